@@ -1,0 +1,1 @@
+//! placeholder: filled by the BLAS/LAPACK provider work (issue 3).

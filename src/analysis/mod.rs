@@ -1,0 +1,1 @@
+//! Stage `analysis`: independent verification of closed loops (eigenvalues, H∞ norm, responses, discretization).

@@ -1,0 +1,1 @@
+//! Stage `dynamics`: numeric rigid-body dynamics on nalgebra (spatial algebra).

@@ -1,0 +1,14 @@
+//! hinfgen: a model compiler from a constrained robot (URDF + constraint spec) to a
+//! verified H∞ observer-based controller.
+//!
+//! Stages, each a module, data flowing one way:
+//! `urdf` → `model` → `dynamics` → `linearize` → `synthesis` → `analysis` → `codegen`.
+
+pub mod analysis;
+pub mod dynamics;
+pub mod model;
+pub mod spec;
+pub mod urdf;
+
+// Clarabel's PSD cone calls 8 BLAS/LAPACK symbols; this crate defines them in pure Rust.
+use hinfgen_lapack as _;

@@ -1,0 +1,3 @@
+fn main() {
+    println!("hinfgen {}", env!("CARGO_PKG_VERSION"));
+}

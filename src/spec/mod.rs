@@ -1,0 +1,1 @@
+//! Stage `spec`: the constraint spec (TOML) and its checks against the model.

@@ -1,0 +1,1 @@
+//! Stage `urdf`: reading and validating URDF text, with source positions for errors.
