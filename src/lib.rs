@@ -6,8 +6,10 @@
 
 pub mod analysis;
 pub mod dynamics;
+pub mod linearize;
 pub mod model;
 pub mod spec;
+pub mod synthesis;
 pub mod urdf;
 
 // Clarabel's PSD cone calls 8 BLAS/LAPACK symbols; this crate defines them in pure Rust.

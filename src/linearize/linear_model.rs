@@ -1,0 +1,128 @@
+//! The linear model on the tangent space of the constraint manifold (METHOD §3):
+//!
+//! ```text
+//! ṙ = A_r r + A_ρ ρ + B u + D₁ w,   ρ̇ = 0
+//! y = C E x̃ + D₂ w,                 x̃ = (r, ρ),  E = [N R]
+//! z = C₁ r + C₂ e + D₃ w
+//! ```
+
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+/// The matrices Theorem 1 works on. Dimensions: n_r active states, n_ρ static states,
+/// n = n_r + n_ρ, n_u inputs, n_w disturbances, n_y sensors, n_z performance outputs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LinearModel {
+    /// A_r (n_r × n_r).
+    pub a_r: DMatrix<f64>,
+    /// A_ρ (n_r × n_ρ).
+    pub a_rho: DMatrix<f64>,
+    /// B (n_r × n_u).
+    pub b: DMatrix<f64>,
+    /// D₁ (n_r × n_w).
+    pub d1: DMatrix<f64>,
+    /// C E: the sensors on the decomposed state (r, ρ) (n_y × n).
+    pub ce: DMatrix<f64>,
+    /// D₂ (n_y × n_w).
+    pub d2: DMatrix<f64>,
+    /// C₁ (n_z × n_r).
+    pub c1: DMatrix<f64>,
+    /// C₂ (n_z × n).
+    pub c2: DMatrix<f64>,
+    /// D₃ (n_z × n_w).
+    pub d3: DMatrix<f64>,
+}
+
+impl LinearModel {
+    pub fn n_r(&self) -> usize {
+        self.a_r.nrows()
+    }
+    pub fn n_rho(&self) -> usize {
+        self.a_rho.ncols()
+    }
+    pub fn n(&self) -> usize {
+        self.n_r() + self.n_rho()
+    }
+    pub fn n_u(&self) -> usize {
+        self.b.ncols()
+    }
+    pub fn n_w(&self) -> usize {
+        self.d1.ncols()
+    }
+    pub fn n_y(&self) -> usize {
+        self.ce.nrows()
+    }
+    pub fn n_z(&self) -> usize {
+        self.c1.nrows()
+    }
+
+    /// A_c = [A_r A_ρ; 0 0] (n × n).
+    pub fn a_c(&self) -> DMatrix<f64> {
+        let (nr, n) = (self.n_r(), self.n());
+        let mut a = DMatrix::zeros(n, n);
+        a.view_mut((0, 0), (nr, nr)).copy_from(&self.a_r);
+        a.view_mut((0, nr), (nr, self.n_rho())).copy_from(&self.a_rho);
+        a
+    }
+
+    /// K_ρ = −B⁺ A_ρ: the static-state feedback that cancels ρ where range(A_ρ) ⊆ range(B).
+    pub fn k_rho(&self) -> DMatrix<f64> {
+        -pinv(&self.b) * &self.a_rho
+    }
+
+    /// ‖(I − B B⁺) A_ρ‖₂: how much of A_ρ's effect K_ρ cannot cancel (0 when exact).
+    pub fn k_rho_residual(&self) -> f64 {
+        let bb = &self.b * pinv(&self.b);
+        let resid = &self.a_rho - bb * &self.a_rho;
+        spectral_norm(&resid)
+    }
+
+    /// Checks every dimension agrees; returns a message naming the first mismatch.
+    pub fn check_dimensions(&self) -> Result<(), String> {
+        let (nr, n, nu, nw, ny, nz) = (
+            self.n_r(),
+            self.n(),
+            self.n_u(),
+            self.n_w(),
+            self.n_y(),
+            self.n_z(),
+        );
+        let checks = [
+            ("A_r", self.a_r.shape(), (nr, nr)),
+            ("A_rho", self.a_rho.shape(), (nr, self.n_rho())),
+            ("B", self.b.shape(), (nr, nu)),
+            ("D1", self.d1.shape(), (nr, nw)),
+            ("CE", self.ce.shape(), (ny, n)),
+            ("D2", self.d2.shape(), (ny, nw)),
+            ("C1", self.c1.shape(), (nz, nr)),
+            ("C2", self.c2.shape(), (nz, n)),
+            ("D3", self.d3.shape(), (nz, nw)),
+        ];
+        for (name, got, want) in checks {
+            if got != want {
+                return Err(format!("{name} is {got:?}, expected {want:?}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Moore–Penrose pseudoinverse by SVD with the rank tolerance max(m, n)·eps·σ_max.
+pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let (m, n) = a.shape();
+    if m == 0 || n == 0 {
+        return DMatrix::zeros(n, m);
+    }
+    let svd = a.clone().svd(true, true);
+    let smax = svd.singular_values.max();
+    let tol = (m.max(n) as f64) * f64::EPSILON * smax;
+    svd.pseudo_inverse(tol).unwrap_or_else(|_| DMatrix::zeros(n, m))
+}
+
+/// Largest singular value (0 for an empty matrix).
+pub fn spectral_norm(a: &DMatrix<f64>) -> f64 {
+    if a.is_empty() {
+        return 0.0;
+    }
+    a.singular_values().max()
+}

@@ -1,0 +1,330 @@
+//! Theorem 1 (METHOD §5, in the smaller exact form of §5b) as one Clarabel SDP at fixed ε.
+//!
+//! Decision variables: P₁ ≻ 0 (n_r), Q₂ ≻ 0 (n), U (n_u × n_r), V (n × n_y), γ. Blocks of
+//! the main LMI, in order: r (n_r), e (n), w (n_w), z (n_z), a (n_r), b (n_r):
+//!
+//! ```text
+//! (r,r) A_r P₁ + P₁ A_rᵀ + B U + Uᵀ Bᵀ + ε (B K_ρ)(B K_ρ)ᵀ
+//! (e,e) A_cᵀ Q₂ + Q₂ A_c − V C E − (C E)ᵀ Vᵀ + (1/ε) diag(0, I_ρ)
+//! (r,w) D₁      (r,z) P₁ C₁ᵀ      (r,a) B U
+//! (e,w) Q₂ S D₁ − V D₂      (e,z) C₂ᵀ      (e,b) [I_{n_r}; 0]
+//! (w,w) −γ I    (w,z) D₃ᵀ     (z,z) −γ I    (a,a) −P₁/ε    (b,b) −ε P₁
+//! ```
+//!
+//! The ρ-parts of the last two blocks of eq. 34 are constants (H = diag(P₁, I)), removed
+//! by exact Schur complements into the (r,r) and (e,e) blocks. Strict inequalities are
+//! imposed with a margin δ: LMI ⪯ −δI, P₁ ⪰ δI, Q₂ ⪰ δI.
+//!
+//! Optional gain bounds (sufficient conditions, each an LMI in new scalars α, β ≥ 0):
+//! P₁ ⪰ αI and [k_r α I, U; Uᵀ, k_r α I] ⪰ 0 give ‖U‖ ≤ k_r α and ‖P₁⁻¹‖ ≤ 1/α, so
+//! ‖K_r‖ = ‖U P₁⁻¹‖ ≤ k_r; likewise Q₂ ⪰ βI and [k_L β I, V; Vᵀ, k_L β I] ⪰ 0 give ‖L‖ ≤ k_L.
+
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus};
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use super::lmi::{conic_data, Layout, Lmi, Var};
+use crate::linearize::LinearModel;
+
+/// Options of one solve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolveOptions {
+    /// Strictness margin δ of every LMI (default 1e-7).
+    pub margin: f64,
+    /// Bound on ‖K_r‖₂ (spectral norm), if any.
+    pub max_gain_kr: Option<f64>,
+    /// Bound on ‖L‖₂, if any.
+    pub max_gain_l: Option<f64>,
+    /// Clarabel's equilibration. Off by default: with it on, γ(ε) jumps by percents for
+    /// relative changes of ε of 1e-8 on the shipped robots (METHOD §7).
+    pub equilibrate: bool,
+    /// Clarabel iteration limit.
+    pub max_iter: u32,
+    /// Clarabel's relative gap and feasibility tolerances.
+    pub tol: f64,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            margin: 1e-7,
+            max_gain_kr: None,
+            max_gain_l: None,
+            equilibrate: false,
+            max_iter: 200,
+            tol: 1e-8,
+        }
+    }
+}
+
+/// The solver's verdict, as data. Only `Solved` and `AlmostSolved` carry a candidate;
+/// an `AlmostSolved` candidate counts only once the analysis stage verifies it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+pub enum SolveStatus {
+    Solved,
+    AlmostSolved,
+    PrimalInfeasible,
+    AlmostPrimalInfeasible,
+    DualInfeasible,
+    AlmostDualInfeasible,
+    MaxIterations,
+    MaxTime,
+    NumericalError,
+    InsufficientProgress,
+    /// Dimensions did not fit or the data was not finite; nothing was solved.
+    BadData,
+}
+
+impl SolveStatus {
+    fn from_clarabel(s: SolverStatus) -> Self {
+        match s {
+            SolverStatus::Solved => SolveStatus::Solved,
+            SolverStatus::AlmostSolved => SolveStatus::AlmostSolved,
+            SolverStatus::PrimalInfeasible => SolveStatus::PrimalInfeasible,
+            SolverStatus::AlmostPrimalInfeasible => SolveStatus::AlmostPrimalInfeasible,
+            SolverStatus::DualInfeasible => SolveStatus::DualInfeasible,
+            SolverStatus::AlmostDualInfeasible => SolveStatus::AlmostDualInfeasible,
+            SolverStatus::MaxIterations => SolveStatus::MaxIterations,
+            SolverStatus::MaxTime => SolveStatus::MaxTime,
+            SolverStatus::NumericalError => SolveStatus::NumericalError,
+            _ => SolveStatus::InsufficientProgress,
+        }
+    }
+    /// Whether the solve produced a candidate design.
+    pub fn has_candidate(&self) -> bool {
+        matches!(self, SolveStatus::Solved | SolveStatus::AlmostSolved)
+    }
+    pub fn name(&self) -> &'static str {
+        match self {
+            SolveStatus::Solved => "Solved",
+            SolveStatus::AlmostSolved => "AlmostSolved",
+            SolveStatus::PrimalInfeasible => "PrimalInfeasible",
+            SolveStatus::AlmostPrimalInfeasible => "AlmostPrimalInfeasible",
+            SolveStatus::DualInfeasible => "DualInfeasible",
+            SolveStatus::AlmostDualInfeasible => "AlmostDualInfeasible",
+            SolveStatus::MaxIterations => "MaxIterations",
+            SolveStatus::MaxTime => "MaxTime",
+            SolveStatus::NumericalError => "NumericalError",
+            SolveStatus::InsufficientProgress => "InsufficientProgress",
+            SolveStatus::BadData => "BadData",
+        }
+    }
+}
+
+/// Gains and certificate of a candidate design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Gains {
+    /// K_r = U P₁⁻¹ (n_u × n_r).
+    pub k_r: DMatrix<f64>,
+    /// K_ρ = −B⁺A_ρ (n_u × n_ρ).
+    pub k_rho: DMatrix<f64>,
+    /// L = Q₂⁻¹ V (n × n_y).
+    pub l: DMatrix<f64>,
+    pub p1: DMatrix<f64>,
+    pub q2: DMatrix<f64>,
+}
+
+/// The outcome of one solve at fixed ε.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolveOutcome {
+    pub epsilon: f64,
+    pub status: SolveStatus,
+    /// γ of the candidate (only with a candidate status).
+    pub gamma: Option<f64>,
+    pub gains: Option<Gains>,
+    pub iterations: u32,
+    /// Wall time of assembly + solve (ms).
+    pub solve_ms: f64,
+    /// Size of the main LMI.
+    pub lmi_size: usize,
+}
+
+/// Assembled Theorem 1 program: its LMIs and where the variables live.
+pub struct Program {
+    pub lmis: Vec<Lmi>,
+    pub nvars: usize,
+    pub p1: Var,
+    pub q2: Var,
+    pub u: Var,
+    pub v: Var,
+    pub gamma: Var,
+}
+
+/// Builds the LMIs of Theorem 1 at ε for the linear model.
+pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Program {
+    let (nr, n) = (model.n_r(), model.n());
+    let (nu, nw, ny, nz) = (model.n_u(), model.n_w(), model.n_y(), model.n_z());
+    let mut layout = Layout::default();
+    let p1 = layout.sym(nr);
+    let q2 = layout.sym(n);
+    let u = layout.full(nu, nr);
+    let v = layout.full(n, ny);
+    let gamma = layout.scalar();
+    let alpha = opts.max_gain_kr.map(|_| layout.scalar());
+    let beta = opts.max_gain_l.map(|_| layout.scalar());
+
+    let id = |k: usize| DMatrix::<f64>::identity(k, k);
+    let k_rho = model.k_rho();
+    let bk = &model.b * &k_rho;
+    let a_c = model.a_c();
+    let mut s = DMatrix::zeros(n, nr);
+    s.view_mut((0, 0), (nr, nr)).copy_from(&id(nr));
+
+    let (r, e, w, z, a, b) = (0, 1, 2, 3, 4, 5);
+    let mut m = Lmi::new(&[nr, n, nw, nz, nr, nr]);
+    // (r,r)
+    m.term(r, r, &model.a_r, p1, &id(nr), true);
+    m.term(r, r, &model.b, u, &id(nr), true);
+    m.constant(r, r, &(&bk * bk.transpose() * epsilon));
+    // (e,e)
+    m.term(e, e, &a_c.transpose(), q2, &id(n), true);
+    m.term(e, e, &(-id(n)), v, &model.ce, true);
+    let mut rho_corner = DMatrix::zeros(n, n);
+    for i in nr..n {
+        rho_corner[(i, i)] = 1.0 / epsilon;
+    }
+    m.constant(e, e, &rho_corner);
+    // off-diagonal blocks
+    m.constant(r, w, &model.d1);
+    m.term(r, z, &id(nr), p1, &model.c1.transpose(), false);
+    m.term(r, a, &model.b, u, &id(nr), false);
+    m.term(e, w, &id(n), q2, &(&s * &model.d1), false);
+    m.term(e, w, &(-id(n)), v, &model.d2, false);
+    m.constant(e, z, &model.c2.transpose());
+    m.constant(e, b, &s);
+    m.scalar_identity(w, gamma, -1.0);
+    m.constant(w, z, &model.d3.transpose());
+    m.scalar_identity(z, gamma, -1.0);
+    m.term(a, a, &(id(nr) * (-1.0 / epsilon)), p1, &id(nr), false);
+    m.term(b, b, &id(nr), p1, &(id(nr) * -epsilon), false);
+    m.shift(opts.margin);
+
+    let mut lmis = vec![m];
+    // P₁ ⪰ δI and Q₂ ⪰ δI, i.e. δI − P₁ ⪯ 0.
+    for (var, k) in [(p1, nr), (q2, n)] {
+        let mut pos = Lmi::new(&[k]);
+        pos.term(0, 0, &(-id(k)), var, &id(k), false);
+        pos.shift(opts.margin);
+        lmis.push(pos);
+    }
+    if let (Some(kmax), Some(alpha)) = (opts.max_gain_kr, alpha) {
+        lmis.extend(gain_bound(p1, u, alpha, kmax, nr));
+    }
+    if let (Some(kmax), Some(beta)) = (opts.max_gain_l, beta) {
+        lmis.extend(gain_bound(q2, v, beta, kmax, n));
+    }
+    Program {
+        lmis,
+        nvars: layout.len(),
+        p1,
+        q2,
+        u,
+        v,
+        gamma,
+    }
+}
+
+/// X ⪰ sI and [k s I, Y; Yᵀ, k s I] ⪰ 0 (Y is rows × cols), as two LMIs ⪯ 0.
+fn gain_bound(x: Var, y: Var, s: Var, k: f64, n: usize) -> Vec<Lmi> {
+    let (rows, cols) = y.shape();
+    let id = |k: usize| DMatrix::<f64>::identity(k, k);
+    // s I − X ⪯ 0
+    let mut first = Lmi::new(&[n]);
+    first.scalar_identity(0, s, 1.0);
+    first.term(0, 0, &(-id(n)), x, &id(n), false);
+    // −[k s I, Y; Yᵀ, k s I] ⪯ 0; also s ≥ 0 is implied by the diagonal.
+    let mut second = Lmi::new(&[rows, cols]);
+    second.scalar_identity(0, s, -k);
+    second.scalar_identity(1, s, -k);
+    second.term(0, 1, &(-id(rows)), y, &id(cols), false);
+    vec![first, second]
+}
+
+/// Solves Theorem 1 at ε. Never panics; the status says what happened.
+pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOutcome {
+    let start = Instant::now();
+    let bad = |status| SolveOutcome {
+        epsilon,
+        status,
+        gamma: None,
+        gains: None,
+        iterations: 0,
+        solve_ms: start.elapsed().as_secs_f64() * 1e3,
+        lmi_size: 0,
+    };
+    if model.check_dimensions().is_err() || !(epsilon.is_finite() && epsilon > 0.0) {
+        return bad(SolveStatus::BadData);
+    }
+    let program = assemble(model, epsilon, opts);
+    let lmi_size = program.lmis[0].size();
+    let data = conic_data(&program.lmis, program.nvars);
+    if data.b.iter().any(|v| !v.is_finite()) || data.a.nzval.iter().any(|v| !v.is_finite()) {
+        return bad(SolveStatus::BadData);
+    }
+    let p = CscMatrix::zeros((program.nvars, program.nvars));
+    let mut c = vec![0.0; program.nvars];
+    if let Var::Scalar { offset } = program.gamma {
+        c[offset] = 1.0;
+    }
+    let settings = match DefaultSettingsBuilder::default()
+        .verbose(false)
+        .equilibrate_enable(opts.equilibrate)
+        .max_iter(opts.max_iter)
+        .tol_gap_rel(opts.tol)
+        .tol_gap_abs(opts.tol)
+        .tol_feas(opts.tol)
+        .max_threads(1)
+        .build()
+    {
+        Ok(s) => s,
+        Err(_) => return bad(SolveStatus::BadData),
+    };
+    let mut solver = match DefaultSolver::new(&p, &c, &data.a, &data.b, &data.cones, settings) {
+        Ok(s) => s,
+        Err(_) => return bad(SolveStatus::BadData),
+    };
+    solver.solve();
+    let sol = &solver.solution;
+    let status = SolveStatus::from_clarabel(sol.status);
+    let mut outcome = SolveOutcome {
+        epsilon,
+        status,
+        gamma: None,
+        gains: None,
+        iterations: sol.iterations,
+        solve_ms: 0.0,
+        lmi_size,
+    };
+    if status.has_candidate() {
+        let x = &sol.x;
+        let p1 = program.p1.value(x);
+        let q2 = program.q2.value(x);
+        let u = program.u.value(x);
+        let v = program.v.value(x);
+        let gamma = program.gamma.value(x)[(0, 0)];
+        let k_r = p1
+            .clone()
+            .cholesky()
+            .map(|ch| (ch.solve(&u.transpose())).transpose());
+        let l = q2.clone().cholesky().map(|ch| ch.solve(&v));
+        match (k_r, l) {
+            (Some(k_r), Some(l)) if gamma.is_finite() => {
+                outcome.gamma = Some(gamma);
+                outcome.gains = Some(Gains {
+                    k_r,
+                    k_rho: model.k_rho(),
+                    l,
+                    p1,
+                    q2,
+                });
+            }
+            // A "solution" whose P₁ or Q₂ is not positive definite is no candidate.
+            _ => outcome.status = SolveStatus::NumericalError,
+        }
+    }
+    outcome.solve_ms = start.elapsed().as_secs_f64() * 1e3;
+    outcome
+}
