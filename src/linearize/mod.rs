@@ -1,6 +1,154 @@
 //! Stage `linearize`: the orthogonal decomposition into active and static states and the
 //! linear model on the tangent space of the constraint manifold (METHOD §2–§3).
 
+pub mod decompose;
 pub mod linear_model;
+pub mod plant;
+pub mod scheme;
 
+pub use decompose::{decompose, Decomposition, StaticModel};
 pub use linear_model::LinearModel;
+pub use plant::ConstrainedPlant;
+pub use scheme::{Method, OperatingPoint};
+
+#[cfg(test)]
+mod toy_tests {
+    //! Two point masses on a line held at a fixed distance (x₂ − x₁ = ℓ), force u on the
+    //! first, w on the second, viscous damping d on both: the closed form is known.
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    struct Dumbbell {
+        m1: f64,
+        m2: f64,
+        d: f64,
+    }
+
+    impl ConstrainedPlant for Dumbbell {
+        fn nv(&self) -> usize {
+            2
+        }
+        fn nu(&self) -> usize {
+            1
+        }
+        fn nw(&self) -> usize {
+            1
+        }
+        fn nc(&self) -> usize {
+            1
+        }
+        fn integrate(&self, q: &DVector<f64>, dq: &DVector<f64>) -> DVector<f64> {
+            q + dq
+        }
+        fn constraint(&self, q: &DVector<f64>) -> DVector<f64> {
+            DVector::from_element(1, q[1] - q[0] - 1.0)
+        }
+        fn constraint_jacobian(&self, _q: &DVector<f64>) -> DMatrix<f64> {
+            DMatrix::from_row_slice(1, 2, &[-1.0, 1.0])
+        }
+        fn constraint_jdot_v(&self, _q: &DVector<f64>, _v: &DVector<f64>) -> DVector<f64> {
+            DVector::zeros(1)
+        }
+        fn acceleration(
+            &self,
+            _q: &DVector<f64>,
+            v: &DVector<f64>,
+            u: &DVector<f64>,
+            w: &DVector<f64>,
+        ) -> Result<DVector<f64>, String> {
+            let a = (u[0] + w[0] - self.d * (v[0] + v[1])) / (self.m1 + self.m2);
+            Ok(DVector::from_element(2, a))
+        }
+    }
+
+    #[test]
+    fn dumbbell_matches_closed_form() {
+        let p = Dumbbell {
+            m1: 1.5,
+            m2: 2.5,
+            d: 0.3,
+        };
+        let j = p.constraint_jacobian(&DVector::zeros(2));
+        let dec = decompose(&j, &DMatrix::zeros(1, 2), StaticModel::Position, None);
+        assert_eq!(dec.rank_j, 1);
+        let op = OperatingPoint {
+            q: DVector::from_vec(vec![0.0, 1.0]),
+            v: DVector::zeros(2),
+            u: DVector::zeros(1),
+        };
+        let m = p.m1 + p.m2;
+        let s2 = 2f64.sqrt();
+        for (method, tol) in [(Method::Central, 1e-9), (Method::Paper, 1e-6)] {
+            let lin =
+                scheme::project(&p, &op, &dec.null_basis, &dec.static_basis, method).unwrap();
+            let a_r = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, -2.0 * p.d / m]);
+            assert!((&lin.a_r - a_r).abs().max() < tol, "{:?}", lin.a_r);
+            let b = DMatrix::from_row_slice(2, 1, &[0.0, s2 / m]);
+            assert!((&lin.b - &b).abs().max() < tol);
+            assert!((&lin.d1 - &b).abs().max() < tol);
+            assert!(lin.a_rho.abs().max() < tol);
+        }
+    }
+
+    #[test]
+    fn equilibrium_input_cancels_a_constant_load() {
+        struct Loaded(Dumbbell);
+        impl ConstrainedPlant for Loaded {
+            fn nv(&self) -> usize {
+                2
+            }
+            fn nu(&self) -> usize {
+                1
+            }
+            fn nw(&self) -> usize {
+                1
+            }
+            fn nc(&self) -> usize {
+                1
+            }
+            fn integrate(&self, q: &DVector<f64>, dq: &DVector<f64>) -> DVector<f64> {
+                q + dq
+            }
+            fn constraint(&self, q: &DVector<f64>) -> DVector<f64> {
+                self.0.constraint(q)
+            }
+            fn constraint_jacobian(&self, q: &DVector<f64>) -> DMatrix<f64> {
+                self.0.constraint_jacobian(q)
+            }
+            fn constraint_jdot_v(&self, q: &DVector<f64>, v: &DVector<f64>) -> DVector<f64> {
+                self.0.constraint_jdot_v(q, v)
+            }
+            fn acceleration(
+                &self,
+                q: &DVector<f64>,
+                v: &DVector<f64>,
+                u: &DVector<f64>,
+                w: &DVector<f64>,
+            ) -> Result<DVector<f64>, String> {
+                // a constant 7 N load, as gravity would be
+                let mut a = self.0.acceleration(q, v, u, w)?;
+                a.add_scalar_mut(-7.0 / (self.0.m1 + self.0.m2));
+                Ok(a)
+            }
+        }
+        let p = Loaded(Dumbbell {
+            m1: 1.0,
+            m2: 1.0,
+            d: 0.0,
+        });
+        let dec = decompose(
+            &p.constraint_jacobian(&DVector::zeros(2)),
+            &DMatrix::zeros(1, 2),
+            StaticModel::Position,
+            None,
+        );
+        let mut op = OperatingPoint {
+            q: DVector::from_vec(vec![0.0, 1.0]),
+            v: DVector::zeros(2),
+            u: DVector::zeros(1),
+        };
+        op.u = scheme::equilibrium_input(&p, &op, &dec.null_basis).unwrap();
+        assert!((op.u[0] - 7.0).abs() < 1e-8);
+        assert!(scheme::drift(&p, &op, &dec.null_basis).unwrap().norm() < 1e-9);
+    }
+}

@@ -1,0 +1,298 @@
+//! The orthogonal decomposition x − x₀ = N r + R ρ (METHOD §2) with a documented,
+//! deterministic basis.
+//!
+//! G = [J 0; J_v J] with J_v = ∂(J v)/∂q at (q₀, v₀) (= J̇ for holonomic constraints),
+//! so admissible variations satisfy G Δx = 0.
+//!
+//! **Default basis.** Let J = U Σ Vᵀ, with right singular vectors ordered by decreasing
+//! singular value and each vector's sign fixed so that its largest-magnitude entry is
+//! positive (the first such entry on ties). The rank of J counts σ > tol with
+//! tol = max(nc, nv)·ε_mach·σ_max unless the spec gives one; redundant constraints simply
+//! lower the rank.
+//! - N_J: the null space of J, taken canonically from the projector P = I − J⁺J by
+//!   pivoted Gram–Schmidt (pick the column of P with the largest remaining norm, lowest
+//!   index on ties; normalize so the pivot entry is positive). It depends only on the
+//!   subspace, not on the SVD's arbitrary rotation of repeated singular values.
+//! - N (active states): the columns (a_k; −J⁺J_v a_k) for a_k in N_J, then (0; a_k),
+//!   orthonormalized in that order. At v₀ = 0 this is blkdiag(N_J, N_J): r lists the
+//!   position coordinates along the manifold, then their velocities.
+//! - R (static states), `position` model: (u_k; 0) for the row-space vectors u_k of J:
+//!   offsets of h(q) = 0 only. `full` model (the paper's): (u_k; 0), (0; u_k) per k when
+//!   J_v = 0, otherwise an orthonormal basis of N's complement by pivoted Gram–Schmidt.
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// Which perturbations of the constraints are static states (issue 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum StaticModel {
+    /// Offsets of h(q) = 0 only (a static but uncertain environment): n_ρ = rank J.
+    #[default]
+    Position,
+    /// The paper's: position and velocity offsets, n_ρ = rank G.
+    Full,
+}
+
+/// N, R and what was found on the way.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decomposition {
+    /// G (2nc × 2nv).
+    pub g: DMatrix<f64>,
+    /// N: orthonormal basis of null(G) (2nv × n_r).
+    pub null_basis: DMatrix<f64>,
+    /// R: orthonormal static directions (2nv × n_ρ), orthogonal to N.
+    pub static_basis: DMatrix<f64>,
+    /// Rank of J (independent constraints).
+    pub rank_j: usize,
+    /// Rank of G.
+    pub rank_g: usize,
+    /// Singular values of J, decreasing.
+    pub singular_values: Vec<f64>,
+    /// Rank tolerance used.
+    pub tolerance: f64,
+}
+
+/// Fixes the sign of a vector so its largest-magnitude entry is positive.
+fn fix_sign(v: &mut DVector<f64>) {
+    let mut best = 0;
+    for i in 0..v.len() {
+        if v[i].abs() > v[best].abs() * (1.0 + 1e-12) {
+            best = i;
+        }
+    }
+    if v.len() > 0 && v[best] < 0.0 {
+        v.neg_mut();
+    }
+}
+
+/// Right singular vectors and values of `a` (rows × cols), full set of `cols` vectors,
+/// decreasing singular values (zeros appended beyond the rank).
+fn right_singular(a: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
+    let (m, n) = a.shape();
+    if n == 0 {
+        return (Vec::new(), DMatrix::zeros(0, 0));
+    }
+    // Pad with zero rows so the SVD returns all n right singular vectors.
+    let mut padded = DMatrix::zeros(m.max(n), n);
+    padded.view_mut((0, 0), (m, n)).copy_from(a);
+    let svd = padded.svd(false, true);
+    let vt = svd.v_t.unwrap_or_else(|| DMatrix::identity(n, n));
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
+    let sv: Vec<f64> = order.iter().map(|&i| svd.singular_values[i]).collect();
+    let mut v = DMatrix::zeros(n, n);
+    for (k, &i) in order.iter().enumerate() {
+        let mut col = vt.row(i).transpose();
+        fix_sign(&mut col);
+        v.set_column(k, &col);
+    }
+    (sv, v)
+}
+
+/// Orthonormal basis of the column space of the projector-like matrix `p` by pivoted
+/// Gram–Schmidt, taking `k` columns, pivot entries positive.
+fn pivoted_basis(p: &DMatrix<f64>, k: usize) -> DMatrix<f64> {
+    let n = p.nrows();
+    let mut work = p.clone();
+    let mut out = DMatrix::zeros(n, k);
+    for col in 0..k {
+        let mut best = 0;
+        let mut best_norm = -1.0;
+        for j in 0..work.ncols() {
+            let nj = work.column(j).norm();
+            if nj > best_norm * (1.0 + 1e-10) {
+                best = j;
+                best_norm = nj;
+            }
+        }
+        if best_norm <= 0.0 {
+            break;
+        }
+        let mut q = work.column(best) / best_norm;
+        if q[best] < 0.0 {
+            q.neg_mut();
+        }
+        for j in 0..work.ncols() {
+            let d = q.dot(&work.column(j));
+            let update = &q * d;
+            let mut c = work.column_mut(j);
+            c -= update;
+        }
+        out.set_column(col, &q);
+    }
+    out
+}
+
+/// Orthonormalizes columns in order (modified Gram–Schmidt, twice for stability).
+pub fn orthonormalize(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let mut q = a.clone();
+    for j in 0..q.ncols() {
+        for _ in 0..2 {
+            for i in 0..j {
+                let d = q.column(i).dot(&q.column(j));
+                let qi = q.column(i).into_owned();
+                let mut c = q.column_mut(j);
+                c.axpy(-d, &qi, 1.0);
+            }
+        }
+        let nrm = q.column(j).norm();
+        if nrm > 0.0 {
+            let mut c = q.column_mut(j);
+            c /= nrm;
+        }
+    }
+    q
+}
+
+/// Builds G, N and R at the operating point. `j` is J (nc × nv), `j_v` is ∂(J v)/∂q.
+pub fn decompose(
+    j: &DMatrix<f64>,
+    j_v: &DMatrix<f64>,
+    model: StaticModel,
+    tolerance: Option<f64>,
+) -> Decomposition {
+    let (nc, nv) = j.shape();
+    let mut g = DMatrix::zeros(2 * nc, 2 * nv);
+    g.view_mut((0, 0), (nc, nv)).copy_from(j);
+    g.view_mut((nc, 0), (nc, nv)).copy_from(j_v);
+    g.view_mut((nc, nv), (nc, nv)).copy_from(j);
+
+    let (sv, v) = right_singular(j);
+    let smax = sv.first().copied().unwrap_or(0.0);
+    let tol = tolerance.unwrap_or((nc.max(nv) as f64) * f64::EPSILON * smax);
+    let rank = sv.iter().filter(|&&s| s > tol).count();
+    let row_space = v.columns(0, rank).into_owned();
+    let projector = DMatrix::identity(nv, nv) - &row_space * row_space.transpose();
+    let n_j = pivoted_basis(&projector, nv - rank);
+
+    // J⁺ J_v on the null directions: J b = −J_v a has the minimum-norm solution
+    // b = −V_r Σ_r⁻¹ U_rᵀ J_v a, written here with the row-space basis and J.
+    let jv_a = j_v * &n_j;
+    let correction = if rank > 0 && jv_a.norm() > 0.0 {
+        let jr = j * &row_space; // nc × rank, full column rank
+        let coef = jr
+            .clone()
+            .svd(true, true)
+            .solve(&jv_a, tol)
+            .unwrap_or_else(|_| DMatrix::zeros(rank, nv - rank));
+        -(&row_space * coef)
+    } else {
+        DMatrix::zeros(nv, nv - rank)
+    };
+    let k = nv - rank;
+    let mut raw = DMatrix::zeros(2 * nv, 2 * k);
+    raw.view_mut((0, 0), (nv, k)).copy_from(&n_j);
+    raw.view_mut((nv, 0), (nv, k)).copy_from(&correction);
+    raw.view_mut((nv, k), (nv, k)).copy_from(&n_j);
+    let null_basis = orthonormalize(&raw);
+
+    let jv_zero = j_v.norm() <= tol;
+    let static_basis = match model {
+        // (u_k; 0) ⟂ N always: N's position parts lie in null(J).
+        StaticModel::Position => {
+            let mut r = DMatrix::zeros(2 * nv, rank);
+            r.view_mut((0, 0), (nv, rank)).copy_from(&row_space);
+            r
+        }
+        StaticModel::Full if jv_zero => {
+            let mut r = DMatrix::zeros(2 * nv, 2 * rank);
+            for c in 0..rank {
+                r.view_mut((0, 2 * c), (nv, 1)).copy_from(&row_space.column(c));
+                r.view_mut((nv, 2 * c + 1), (nv, 1)).copy_from(&row_space.column(c));
+            }
+            r
+        }
+        StaticModel::Full => {
+            let proj = DMatrix::identity(2 * nv, 2 * nv) - &null_basis * null_basis.transpose();
+            pivoted_basis(&proj, 2 * rank)
+        }
+    };
+    let rank_g = null_basis.nrows() - null_basis.ncols();
+    Decomposition {
+        g,
+        null_basis,
+        static_basis,
+        rank_j: rank,
+        rank_g,
+        singular_values: sv,
+        tolerance: tol,
+    }
+}
+
+/// Checks a user-supplied N: the right shape, G N ≈ 0 and nearly orthonormal; returns it
+/// re-orthonormalized, or a message saying what is wrong.
+pub fn check_user_basis(
+    g: &DMatrix<f64>,
+    basis: &DMatrix<f64>,
+    expected_cols: usize,
+    tol: f64,
+) -> Result<DMatrix<f64>, String> {
+    if basis.nrows() != g.ncols() || basis.ncols() != expected_cols {
+        return Err(format!(
+            "the basis is {}×{}, expected {}×{} (2·n_v rows, n_r columns)",
+            basis.nrows(),
+            basis.ncols(),
+            g.ncols(),
+            expected_cols
+        ));
+    }
+    let gn = (g * basis).abs().max();
+    if gn > tol {
+        return Err(format!(
+            "the basis is not in null(G): max |G N| = {gn:.3e} > {tol:.1e}"
+        ));
+    }
+    let gram = basis.transpose() * basis - DMatrix::identity(expected_cols, expected_cols);
+    let orth = gram.abs().max();
+    if orth > tol {
+        return Err(format!(
+            "the basis is not orthonormal: max |NᵀN − I| = {orth:.3e} > {tol:.1e}"
+        ));
+    }
+    Ok(orthonormalize(basis))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn basis_is_orthonormal_and_spans_null_space() {
+        let j = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 0.5, -0.3, 0.7, 1.1]);
+        let jv = DMatrix::from_row_slice(2, 3, &[0.2, 0.0, -0.1, 0.05, 0.3, 0.0]);
+        for model in [StaticModel::Position, StaticModel::Full] {
+            let d = decompose(&j, &jv, model, None);
+            let n = &d.null_basis;
+            assert_eq!(n.ncols(), 2);
+            assert!((&d.g * n).abs().max() < 1e-12);
+            let e = DMatrix::from_fn(6, n.ncols() + d.static_basis.ncols(), |r, c| {
+                if c < n.ncols() {
+                    n[(r, c)]
+                } else {
+                    d.static_basis[(r, c - n.ncols())]
+                }
+            });
+            let gram = e.transpose() * &e;
+            assert!((gram - DMatrix::identity(e.ncols(), e.ncols())).abs().max() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn redundant_rows_lower_the_rank() {
+        let j = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 0.5, -0.3, 0.7, 1.1, 2.0, 4.0, 1.0]);
+        let d = decompose(&j, &DMatrix::zeros(3, 3), StaticModel::Position, Some(1e-9));
+        assert_eq!(d.rank_j, 2);
+        assert_eq!(d.null_basis.ncols(), 2);
+        assert_eq!(d.static_basis.ncols(), 2);
+    }
+
+    #[test]
+    fn basis_does_not_depend_on_row_order() {
+        let j = DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]);
+        let j2 = DMatrix::from_row_slice(2, 3, &[1.0, 1.0, 0.0, 2.0, 2.0, 0.0]);
+        let a = decompose(&j, &DMatrix::zeros(1, 3), StaticModel::Position, Some(1e-9));
+        let b = decompose(&j2, &DMatrix::zeros(2, 3), StaticModel::Position, Some(1e-9));
+        assert!((a.null_basis - b.null_basis).abs().max() < 1e-12);
+    }
+}
