@@ -61,7 +61,7 @@ fn fix_sign(v: &mut DVector<f64>) {
             best = i;
         }
     }
-    if v.len() > 0 && v[best] < 0.0 {
+    if !v.is_empty() && v[best] < 0.0 {
         v.neg_mut();
     }
 }
@@ -198,8 +198,10 @@ pub fn decompose(
         StaticModel::Full if jv_zero => {
             let mut r = DMatrix::zeros(2 * nv, 2 * rank);
             for c in 0..rank {
-                r.view_mut((0, 2 * c), (nv, 1)).copy_from(&row_space.column(c));
-                r.view_mut((nv, 2 * c + 1), (nv, 1)).copy_from(&row_space.column(c));
+                r.view_mut((0, 2 * c), (nv, 1))
+                    .copy_from(&row_space.column(c));
+                r.view_mut((nv, 2 * c + 1), (nv, 1))
+                    .copy_from(&row_space.column(c));
             }
             r
         }
@@ -292,7 +294,12 @@ mod tests {
         let j = DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]);
         let j2 = DMatrix::from_row_slice(2, 3, &[1.0, 1.0, 0.0, 2.0, 2.0, 0.0]);
         let a = decompose(&j, &DMatrix::zeros(1, 3), StaticModel::Position, Some(1e-9));
-        let b = decompose(&j2, &DMatrix::zeros(2, 3), StaticModel::Position, Some(1e-9));
+        let b = decompose(
+            &j2,
+            &DMatrix::zeros(2, 3),
+            StaticModel::Position,
+            Some(1e-9),
+        );
         assert!((a.null_basis - b.null_basis).abs().max() < 1e-12);
     }
 }

@@ -61,7 +61,8 @@ impl LinearModel {
         let (nr, n) = (self.n_r(), self.n());
         let mut a = DMatrix::zeros(n, n);
         a.view_mut((0, 0), (nr, nr)).copy_from(&self.a_r);
-        a.view_mut((0, nr), (nr, self.n_rho())).copy_from(&self.a_rho);
+        a.view_mut((0, nr), (nr, self.n_rho()))
+            .copy_from(&self.a_rho);
         a
     }
 
@@ -116,7 +117,8 @@ pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
     let svd = a.clone().svd(true, true);
     let smax = svd.singular_values.max();
     let tol = (m.max(n) as f64) * f64::EPSILON * smax;
-    svd.pseudo_inverse(tol).unwrap_or_else(|_| DMatrix::zeros(n, m))
+    svd.pseudo_inverse(tol)
+        .unwrap_or_else(|_| DMatrix::zeros(n, m))
 }
 
 /// Largest singular value (0 for an empty matrix).

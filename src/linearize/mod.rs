@@ -79,8 +79,7 @@ mod toy_tests {
         let m = p.m1 + p.m2;
         let s2 = 2f64.sqrt();
         for (method, tol) in [(Method::Central, 1e-9), (Method::Paper, 1e-6)] {
-            let lin =
-                scheme::project(&p, &op, &dec.null_basis, &dec.static_basis, method).unwrap();
+            let lin = scheme::project(&p, &op, &dec.null_basis, &dec.static_basis, method).unwrap();
             let a_r = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, -2.0 * p.d / m]);
             assert!((&lin.a_r - a_r).abs().max() < tol, "{:?}", lin.a_r);
             let b = DMatrix::from_row_slice(2, 1, &[0.0, s2 / m]);

@@ -368,7 +368,14 @@ mod tests {
         let mut layout = Layout::default();
         let p = layout.sym(2);
         let mut lmi = Lmi::new(&[2]);
-        lmi.term(0, 0, &DMatrix::identity(2, 2), p, &DMatrix::identity(2, 2), false);
+        lmi.term(
+            0,
+            0,
+            &DMatrix::identity(2, 2),
+            p,
+            &DMatrix::identity(2, 2),
+            false,
+        );
         let data = conic_data(&[lmi], layout.len());
         // s = −svec(P): diagonal coefficient 1, off-diagonal √2.
         assert_eq!(data.a.colptr, vec![0, 1, 2, 3]);
