@@ -1,0 +1,316 @@
+//! The ε search (METHOD §6): Theorem 1 fixes ε, so γ*(ε) is minimized over ε.
+//!
+//! - `grid`: the paper's Remark 2, κ ∈ (0, 1) in steps (default 0.001), ε = κ/(1 − κ),
+//!   restricted to the ε range; solved in parallel (rayon).
+//! - `auto`: a coarse log-spaced bracket (9 points, in parallel) followed by a
+//!   golden-section search on log ε around the best bracket point, to a relative width of
+//!   1e-3 in ε or γ agreement of 1e-4. γ*(ε) is not guaranteed unimodal; the bracket
+//!   makes the search robust to infeasible stretches, and the tests compare it with a
+//!   dense grid.
+//!
+//! The evaluation closure decides what counts: it returns a γ only for a candidate the
+//! caller accepts (a `Solved` status, or an `AlmostSolved` one that verification confirmed).
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::theorem1::{SolveOutcome, SolveStatus};
+
+/// Which search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SearchKind {
+    #[default]
+    Auto,
+    Grid,
+}
+
+/// Search settings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchOptions {
+    pub kind: SearchKind,
+    /// κ step of the grid.
+    pub kappa_step: f64,
+    /// ε range searched (inclusive).
+    pub epsilon_range: (f64, f64),
+    /// Points of the coarse log bracket of `auto`.
+    pub bracket_points: usize,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions {
+            kind: SearchKind::Auto,
+            kappa_step: 0.001,
+            epsilon_range: (1e-5, 1.0),
+            bracket_points: 9,
+        }
+    }
+}
+
+/// One evaluated ε.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Trial {
+    pub epsilon: f64,
+    pub status: SolveStatus,
+    /// Accepted γ (None when no accepted candidate).
+    pub gamma: Option<f64>,
+    pub solve_ms: f64,
+}
+
+/// What the search found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchResult {
+    /// The accepted outcome with the smallest γ.
+    pub best: Option<SolveOutcome>,
+    /// Every ε tried, in the order tried.
+    pub trials: Vec<Trial>,
+    /// Count of statuses over all solves.
+    pub statuses: BTreeMap<String, usize>,
+    pub search_ms: f64,
+}
+
+impl SearchResult {
+    pub fn solves(&self) -> usize {
+        self.trials.len()
+    }
+    /// Mean time of one solve (ms).
+    pub fn per_solve_ms(&self) -> f64 {
+        if self.trials.is_empty() {
+            return 0.0;
+        }
+        self.trials.iter().map(|t| t.solve_ms).sum::<f64>() / self.trials.len() as f64
+    }
+}
+
+/// The ε values of the paper's κ grid inside the range.
+pub fn kappa_grid(step: f64, range: (f64, f64)) -> Vec<f64> {
+    let mut out = Vec::new();
+    if !(step > 0.0 && step < 1.0) {
+        return out;
+    }
+    let mut k = 1usize;
+    loop {
+        let kappa = k as f64 * step;
+        if kappa >= 1.0 {
+            break;
+        }
+        let eps = kappa / (1.0 - kappa);
+        if eps > range.1 {
+            break;
+        }
+        if eps >= range.0 {
+            out.push(eps);
+        }
+        k += 1;
+    }
+    out
+}
+
+/// `count` log-spaced points over the range (both ends included).
+pub fn log_points(range: (f64, f64), count: usize) -> Vec<f64> {
+    let (a, b) = (range.0.ln(), range.1.ln());
+    if count < 2 {
+        return vec![range.0];
+    }
+    (0..count)
+        .map(|i| (a + (b - a) * i as f64 / (count - 1) as f64).exp())
+        .collect()
+}
+
+struct Recorder {
+    trials: Vec<Trial>,
+    best: Option<SolveOutcome>,
+}
+
+impl Recorder {
+    fn record(&mut self, outcome: SolveOutcome, accepted: Option<f64>) {
+        self.trials.push(Trial {
+            epsilon: outcome.epsilon,
+            status: outcome.status,
+            gamma: accepted,
+            solve_ms: outcome.solve_ms,
+        });
+        if let Some(g) = accepted {
+            let better = match &self.best {
+                Some(b) => g < b.gamma.unwrap_or(f64::INFINITY),
+                None => true,
+            };
+            if better {
+                let mut o = outcome;
+                o.gamma = Some(g);
+                self.best = Some(o);
+            }
+        }
+    }
+}
+
+/// Runs the search. `evaluate(ε)` solves at ε and returns the outcome with the γ it
+/// accepts (None to reject a candidate). `progress` is called after each solve with
+/// (done, total-or-0-if-unknown).
+pub fn search<F, P>(opts: &SearchOptions, evaluate: F, progress: P) -> SearchResult
+where
+    F: Fn(f64) -> (SolveOutcome, Option<f64>) + Sync,
+    P: Fn(usize, usize) + Sync,
+{
+    let start = Instant::now();
+    let mut rec = Recorder {
+        trials: Vec::new(),
+        best: None,
+    };
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let run_parallel = |eps: &[f64], total: usize| -> Vec<(SolveOutcome, Option<f64>)> {
+        eps.par_iter()
+            .map(|&e| {
+                let r = evaluate(e);
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress(d, total);
+                r
+            })
+            .collect()
+    };
+    match opts.kind {
+        SearchKind::Grid => {
+            let eps = kappa_grid(opts.kappa_step, opts.epsilon_range);
+            for (o, g) in run_parallel(&eps, eps.len()) {
+                rec.record(o, g);
+            }
+        }
+        SearchKind::Auto => {
+            let eps = log_points(opts.epsilon_range, opts.bracket_points.max(3));
+            let results = run_parallel(&eps, 0);
+            let gammas: Vec<Option<f64>> = results.iter().map(|r| r.1).collect();
+            for (o, g) in results {
+                rec.record(o, g);
+            }
+            let best_i = (0..eps.len())
+                .filter(|&i| gammas[i].is_some())
+                .min_by(|&i, &j| gammas[i].unwrap().total_cmp(&gammas[j].unwrap()));
+            if let Some(i) = best_i {
+                let lo = eps[i.saturating_sub(1)].ln();
+                let hi = eps[(i + 1).min(eps.len() - 1)].ln();
+                golden(&mut rec, lo, hi, &evaluate, &progress, &done);
+            }
+        }
+    }
+    let mut statuses = BTreeMap::new();
+    for t in &rec.trials {
+        *statuses.entry(t.status.name().to_string()).or_insert(0) += 1;
+    }
+    SearchResult {
+        best: rec.best,
+        trials: rec.trials,
+        statuses,
+        search_ms: start.elapsed().as_secs_f64() * 1e3,
+    }
+}
+
+/// Golden-section minimization of γ over log ε in [lo, hi]; a rejected point counts as
+/// +∞ (the interval then shrinks away from it).
+fn golden<F, P>(
+    rec: &mut Recorder,
+    mut lo: f64,
+    mut hi: f64,
+    evaluate: &F,
+    progress: &P,
+    done: &std::sync::atomic::AtomicUsize,
+) where
+    F: Fn(f64) -> (SolveOutcome, Option<f64>) + Sync,
+    P: Fn(usize, usize) + Sync,
+{
+    let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
+    let f = |x: f64, rec: &mut Recorder| -> f64 {
+        let (o, g) = evaluate(x.exp());
+        rec.record(o, g);
+        let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        progress(d, 0);
+        g.unwrap_or(f64::INFINITY)
+    };
+    let mut x1 = hi - inv_phi * (hi - lo);
+    let mut x2 = lo + inv_phi * (hi - lo);
+    let mut f1 = f(x1, rec);
+    let mut f2 = f(x2, rec);
+    // 1e-3 relative width in ε is 1e-3 in log ε.
+    for _ in 0..40 {
+        if hi - lo < 1e-3 {
+            break;
+        }
+        if f1.is_finite() && f2.is_finite() && (f1 - f2).abs() <= 1e-4 * f1.min(f2) {
+            break;
+        }
+        if f1 <= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - inv_phi * (hi - lo);
+            f1 = f(x1, rec);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + inv_phi * (hi - lo);
+            f2 = f(x2, rec);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fake(eps: f64) -> (SolveOutcome, Option<f64>) {
+        // γ(ε) with a minimum at ε = 0.02 and infeasibility above ε = 0.5
+        let feasible = eps <= 0.5;
+        let g = 0.1 + (eps.ln() - 0.02f64.ln()).powi(2);
+        let o = SolveOutcome {
+            epsilon: eps,
+            status: if feasible {
+                SolveStatus::Solved
+            } else {
+                SolveStatus::PrimalInfeasible
+            },
+            gamma: feasible.then_some(g),
+            gains: None,
+            iterations: 10,
+            solve_ms: 1.0,
+            lmi_size: 4,
+        };
+        (o, feasible.then_some(g))
+    }
+
+    #[test]
+    fn kappa_grid_is_the_papers() {
+        let g = kappa_grid(0.001, (0.0, 0.5));
+        assert!((g[0] - 0.001 / 0.999).abs() < 1e-15);
+        assert!(*g.last().unwrap() <= 0.5);
+        assert_eq!(g.len(), 333);
+    }
+
+    #[test]
+    fn auto_finds_the_grid_minimum_with_fewer_solves() {
+        let grid = search(
+            &SearchOptions {
+                kind: SearchKind::Grid,
+                ..Default::default()
+            },
+            fake,
+            |_, _| {},
+        );
+        let auto = search(&SearchOptions::default(), fake, |_, _| {});
+        let (g, a) = (
+            grid.best.as_ref().unwrap().gamma.unwrap(),
+            auto.best.as_ref().unwrap().gamma.unwrap(),
+        );
+        assert!(a <= g * 1.01, "auto {a} grid {g}");
+        assert!(
+            auto.solves() * 10 <= grid.solves(),
+            "{} vs {}",
+            auto.solves(),
+            grid.solves()
+        );
+        assert!(grid.statuses["PrimalInfeasible"] > 0);
+    }
+}
