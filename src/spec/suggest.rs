@@ -1,0 +1,73 @@
+//! "Did you mean `…`?" suggestions from a list of valid names.
+
+/// The candidate closest to `name`, if it is close enough to be a plausible typo:
+/// Damerau–Levenshtein distance at most a third of the name's length (at least 1), or a
+/// case-insensitive match. Ties go to the earlier candidate.
+pub fn closest<'a, I>(name: &str, candidates: I) -> Option<String>
+where
+    I: IntoIterator<Item = &'a str>,
+{
+    let limit = (name.chars().count() / 3).max(1);
+    let lower = name.to_lowercase();
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        if c == name {
+            continue;
+        }
+        let d = if c.to_lowercase() == lower {
+            0
+        } else {
+            strsim::damerau_levenshtein(name, c)
+        };
+        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    best.map(|(_, c)| c.to_string())
+}
+
+/// A help line: "did you mean `x`?" when a candidate is close, otherwise the list of
+/// valid names (up to a dozen), otherwise `None`.
+pub fn help<'a, I>(name: &str, candidates: I, what: &str) -> Option<String>
+where
+    I: IntoIterator<Item = &'a str> + Clone,
+{
+    if let Some(c) = closest(name, candidates.clone()) {
+        return Some(format!("did you mean `{c}`?"));
+    }
+    let all: Vec<&str> = candidates.into_iter().collect();
+    match all.len() {
+        0 => None,
+        1..=12 => Some(format!(
+            "{what} are: {}",
+            all.iter()
+                .map(|c| format!("`{c}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )),
+        n => Some(format!("there are {n} {what}; none is close to `{name}`")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn typos_are_found() {
+        assert_eq!(
+            closest("gravty", ["gravity", "actuated"]).as_deref(),
+            Some("gravity")
+        );
+        assert_eq!(
+            closest("pinn", ["pin", "tie", "joint"]).as_deref(),
+            Some("pin")
+        );
+        assert_eq!(
+            closest("jiont1", ["joint1", "joint2"]).as_deref(),
+            Some("joint1")
+        );
+        assert_eq!(closest("Tip", ["tip", "link1"]).as_deref(), Some("tip"));
+        assert_eq!(closest("banana", ["pin", "tie"]), None);
+    }
+}

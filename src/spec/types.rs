@@ -1,0 +1,509 @@
+//! The parsed spec: plain values, each name and number carrying its byte span in the TOML.
+//!
+//! Units: SI (m, rad, N, N·m, s). "World" means the model's root frame. Everything here
+//! is data; matrices are built by the linearization stage.
+
+use super::error::Source;
+
+/// A byte range in the spec text (`start..end`).
+pub type Span = std::ops::Range<usize>;
+
+/// A name written in the spec (a link, joint, coordinate or entry name) and where.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Name {
+    /// The name as written.
+    pub name: String,
+    /// Where it is written (the string literal, quotes included).
+    pub span: Span,
+}
+
+impl Name {
+    /// The name as a `&str`.
+    pub fn as_str(&self) -> &str {
+        &self.name
+    }
+}
+
+/// A number written in the spec (a TOML number or an expression string) and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Number {
+    /// Its value (always finite).
+    pub value: f64,
+    /// Where it is written.
+    pub span: Span,
+}
+
+/// A world axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Axis {
+    /// World x.
+    X,
+    /// World y.
+    Y,
+    /// World z.
+    Z,
+}
+
+impl Axis {
+    /// 0 for x, 1 for y, 2 for z.
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+
+    /// `"x"`, `"y"` or `"z"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Axis::X => "x",
+            Axis::Y => "y",
+            Axis::Z => "z",
+        }
+    }
+}
+
+/// The whole spec file.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    /// The file name and text (for diagnostics of later stages).
+    pub source: Source,
+    /// Gravity acceleration in world axes (m/s²); default `[0, 0, -9.81]`.
+    pub gravity: [f64; 3],
+    /// The holonomic constraints h(q) = 0, in file order (their rows of G/J in that order).
+    pub constraints: Vec<Constraint>,
+    /// Coordinates whose generalized force is an input, in the order of u (the selection
+    /// matrix S: column k is the unit vector of `actuated[k]`). Never empty.
+    pub actuated: Vec<Name>,
+    /// The linearization point.
+    pub operating_point: OperatingPoint,
+    /// Measured outputs y, in the order of y (rows of C and D₂).
+    pub sensors: Vec<Sensor>,
+    /// Disturbance inputs w, in the order of w (columns of D₁, D₂, D₃).
+    pub disturbances: Vec<Disturbance>,
+    /// The performance output z = C₁ r + C₂ e + D₃ w.
+    pub output: Output,
+    /// Options of the linearization stage.
+    pub linearization: Linearization,
+    /// Options of the synthesis stage.
+    pub synthesis: Synthesis,
+    /// Options of the code generator.
+    pub codegen: Codegen,
+}
+
+impl Spec {
+    /// The spec's file name.
+    pub fn file_name(&self) -> &str {
+        self.source.name()
+    }
+
+    /// Names of the actuated coordinates, in the order of u.
+    pub fn actuated_names(&self) -> Vec<&str> {
+        self.actuated.iter().map(Name::as_str).collect()
+    }
+
+    /// A constraint by name.
+    pub fn constraint(&self, name: &str) -> Option<&Constraint> {
+        self.constraints.iter().find(|c| c.name.name == name)
+    }
+
+    /// A sensor by name.
+    pub fn sensor(&self, name: &str) -> Option<&Sensor> {
+        self.sensors.iter().find(|s| s.name.name == name)
+    }
+
+    /// A disturbance by name.
+    pub fn disturbance(&self, name: &str) -> Option<&Disturbance> {
+        self.disturbances.iter().find(|d| d.name.name == name)
+    }
+}
+
+/// One named holonomic constraint (`[[constraint]]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraint {
+    /// Its name (unique among constraints).
+    pub name: Name,
+    /// What it constrains.
+    pub kind: ConstraintKind,
+    /// The whole `[[constraint]]` table.
+    pub span: Span,
+}
+
+/// What a constraint holds fixed. Each selected axis is one scalar row of h(q).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConstraintKind {
+    /// `kind = "pin"`: the world position of `point` (in `link` coordinates) is fixed
+    /// along each of `axes`, at `target` (world, m) or, when `None`, at its position in
+    /// the operating point.
+    Pin {
+        /// A URDF link (any frame of the model).
+        link: Name,
+        /// The point in link coordinates (m); default the link origin.
+        point: [f64; 3],
+        /// World axes held fixed, in the order of their rows; non-empty, no repeats.
+        axes: Vec<Axis>,
+        /// World position held (m), only the selected axes matter; `None`: the point's
+        /// position at the operating point.
+        target: Option<[f64; 3]>,
+    },
+    /// `kind = "tie"`: the world-axis components of p(link, point) − p(other_link,
+    /// other_point) along `axes` are held at `target` or, when `None`, at their value in
+    /// the operating point (a closed kinematic loop).
+    Tie {
+        /// First link.
+        link: Name,
+        /// Point on the first link, in its coordinates (m).
+        point: [f64; 3],
+        /// Second link.
+        other_link: Name,
+        /// Point on the second link, in its coordinates (m).
+        other_point: [f64; 3],
+        /// World axes of the relative position held fixed.
+        axes: Vec<Axis>,
+        /// Relative position held (world, m); `None`: its value at the operating point.
+        target: Option<[f64; 3]>,
+    },
+    /// `kind = "joint"`: one coordinate locked at `target` (rad or m) or, when `None`,
+    /// at its operating-point value.
+    Joint {
+        /// A coordinate name (see [`crate::model::Model::coordinate_names`]).
+        joint: Name,
+        /// The locked value.
+        target: Option<f64>,
+    },
+}
+
+/// How the operating-point input u₀ is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InputPoint {
+    /// u₀ = 0 (what the paper does; the drift Nᵀφ(x₀, 0, 0) is then dropped).
+    Zero,
+    /// u₀ = the least-squares equilibrium torque (the default).
+    #[default]
+    Equilibrium,
+}
+
+/// The linearization point (`[operating_point]`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct OperatingPoint {
+    /// Coordinate values (rad or m) by coordinate name, in file order; coordinates not
+    /// listed are at the model's neutral configuration (0). For a floating joint the
+    /// `.vx .vy .vz` entries are the position and `.wx .wy .wz` a rotation vector.
+    pub q: Vec<(Name, Number)>,
+    /// Velocities (rad/s or m/s) by coordinate name; unlisted ones are 0.
+    pub v: Vec<(Name, Number)>,
+    /// How u₀ is chosen.
+    pub u0: InputPoint,
+}
+
+impl OperatingPoint {
+    /// The value given for coordinate `name` in `q`, if any.
+    pub fn q_of(&self, name: &str) -> Option<f64> {
+        self.q
+            .iter()
+            .find(|(n, _)| n.name == name)
+            .map(|(_, v)| v.value)
+    }
+
+    /// The value given for coordinate `name` in `v`, if any.
+    pub fn v_of(&self, name: &str) -> Option<f64> {
+        self.v
+            .iter()
+            .find(|(n, _)| n.name == name)
+            .map(|(_, v)| v.value)
+    }
+}
+
+/// Position or velocity part of the state x = (q, v).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum StatePart {
+    /// `q.<coordinate>`: a configuration coordinate (tangent-space for floating joints).
+    Position,
+    /// `v.<coordinate>`: a velocity coordinate.
+    Velocity,
+}
+
+/// One term `coefficient · x[part, coordinate]` of a linear combination of states.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    /// Position or velocity.
+    pub part: StatePart,
+    /// The coordinate name (after the `q.`/`v.` prefix).
+    pub coordinate: String,
+    /// The coefficient.
+    pub coefficient: f64,
+    /// Where the key (`"q.joint1"`) is written.
+    pub span: Span,
+}
+
+/// What a sensor measures.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Measurement {
+    /// `row = { "q.joint1" = 1.0, "v.joint2" = 1.0 }`: a linear combination of states (one
+    /// row of C in physical coordinates). Terms in file order, never empty.
+    Linear(Vec<Term>),
+    /// `kind = "orientation"`: the small-angle rotation of `frame` about the world `axis`
+    /// relative to its orientation at the operating point (rad).
+    Orientation {
+        /// The frame (URDF link).
+        frame: Name,
+        /// The world axis.
+        axis: Axis,
+    },
+    /// `kind = "angular_rate"`: the angular velocity of `frame` about the world `axis`
+    /// (rad/s).
+    AngularRate {
+        /// The frame (URDF link).
+        frame: Name,
+        /// The world axis.
+        axis: Axis,
+    },
+}
+
+/// One measured output (`[[sensor]]`): one row of y = C x + D₂ w.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensor {
+    /// Its name (unique among sensors).
+    pub name: Name,
+    /// What it measures.
+    pub measurement: Measurement,
+    /// Its row of D₂: either one number (allowed only when there is at most one
+    /// disturbance, then it is that entry) or one number per disturbance. Empty when
+    /// `noise` is not given (a zero row).
+    pub noise: Vec<f64>,
+    /// Where `noise` is written (the table when absent).
+    pub noise_span: Span,
+    /// The whole `[[sensor]]` table.
+    pub span: Span,
+}
+
+impl Sensor {
+    /// This sensor's row of D₂ for `n_disturbances` disturbances (zeros when `noise` is
+    /// absent; a single number fills the row). The checked spec guarantees the length fits.
+    pub fn noise_row(&self, n_disturbances: usize) -> Vec<f64> {
+        match self.noise.len() {
+            0 => vec![0.0; n_disturbances],
+            1 => vec![self.noise[0]; n_disturbances],
+            _ => self.noise.clone(),
+        }
+    }
+}
+
+/// Where a disturbance force acts on its link.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ForcePoint {
+    /// `point = "com"`: the centre of mass of the rigid body the link belongs to (the link
+    /// plus every link welded to it by fixed joints).
+    CenterOfMass,
+    /// `point = [x, y, z]`: a point in link coordinates (m).
+    Local([f64; 3]),
+}
+
+/// What a disturbance is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DisturbanceKind {
+    /// `kind = "force"`: w times `direction` (world, N per unit w) applied at `point` on
+    /// `link`; its column of J_dᵀ is the point's Jacobian projected on `direction`.
+    /// The direction is not normalized: its length scales w.
+    Force {
+        /// The link (any frame).
+        link: Name,
+        /// The application point.
+        point: ForcePoint,
+        /// World direction; never zero.
+        direction: [f64; 3],
+    },
+    /// `kind = "joint"`: a generalized force w on one coordinate (its unit vector is the
+    /// column of J_dᵀ).
+    Joint {
+        /// A coordinate name.
+        joint: Name,
+    },
+}
+
+/// One disturbance input (`[[disturbance]]`): one entry of w.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Disturbance {
+    /// Its name (unique among disturbances).
+    pub name: Name,
+    /// Its kind.
+    pub kind: DisturbanceKind,
+    /// The whole `[[disturbance]]` table.
+    pub span: Span,
+}
+
+/// A block of the performance output, written as a word or as a matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Block {
+    /// `"ones"`: every entry 1 (the paper's 1ᵀ rows).
+    Ones,
+    /// `"zero"`: every entry 0.
+    Zero,
+    /// An explicit matrix, row by row; rows all have the same non-zero length.
+    Matrix(Vec<Vec<f64>>),
+}
+
+impl Block {
+    /// Number of rows when explicit.
+    pub fn rows(&self) -> Option<usize> {
+        match self {
+            Block::Matrix(m) => Some(m.len()),
+            _ => None,
+        }
+    }
+
+    /// Number of columns when explicit.
+    pub fn cols(&self) -> Option<usize> {
+        match self {
+            Block::Matrix(m) => m.first().map(Vec::len),
+            _ => None,
+        }
+    }
+}
+
+/// How C₁ (acting on the active states r) is given.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActiveOutput {
+    /// `C1 = …`: directly, in the tool's basis of r (n_r columns).
+    Block(Block),
+    /// `weights = [ { "q.joint1" = 1.0 }, … ]`: each map is one row W_k of physical
+    /// weights on δx; the linearization stage sets C₁ = W N.
+    Weights(Vec<Vec<Term>>),
+}
+
+/// The performance output z = C₁ r + C₂ e + D₃ w (`[output]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Output {
+    /// C₁ (n_z × n_r); default `"ones"`.
+    pub c1: ActiveOutput,
+    /// C₂ (n_z × n, n = 2·nv, on the full estimation error e); default `"ones"`.
+    pub c2: Block,
+    /// D₃ (n_z × n_w); default `"zero"`.
+    pub d3: Block,
+    /// Span of the `[output]` table (or of the file start when absent).
+    pub span: Span,
+}
+
+impl Default for Output {
+    fn default() -> Output {
+        Output {
+            c1: ActiveOutput::Block(Block::Ones),
+            c2: Block::Ones,
+            d3: Block::Zero,
+            span: 0..0,
+        }
+    }
+}
+
+impl Output {
+    /// n_z: the number of rows given by any explicit matrix or weight list (they agree in
+    /// a parsed spec), or 1 when every block is a word.
+    pub fn rows(&self) -> usize {
+        let c1 = match &self.c1 {
+            ActiveOutput::Block(b) => b.rows(),
+            ActiveOutput::Weights(w) => Some(w.len()),
+        };
+        c1.or(self.c2.rows()).or(self.d3.rows()).unwrap_or(1)
+    }
+}
+
+/// Which linearization the next stage computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinearizationMethod {
+    /// One-sided differences with the paper's steps (1e-4 for states and w, 1e-5 for u),
+    /// drift dropped: reproduces the paper's printed matrices.
+    Paper,
+    /// Central differences (the default).
+    #[default]
+    Central,
+    /// Exact derivatives from the symbolic stage.
+    Exact,
+}
+
+/// Which static states ρ the reduction keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StaticStates {
+    /// Only the position components (default; avoids undetectable velocity statics).
+    #[default]
+    Position,
+    /// All of R's columns, as the paper does.
+    Full,
+}
+
+/// `[linearization]`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Linearization {
+    /// Default `"central"`.
+    pub method: LinearizationMethod,
+    /// A user-supplied N, row by row (n = 2·nv rows, n_r columns); `None`: computed.
+    pub basis: Option<Vec<Vec<f64>>>,
+    /// Where `basis` is written (`0..0` when absent).
+    pub basis_span: Span,
+    /// Default `"position"`.
+    pub static_states: StaticStates,
+    /// Singular values below this count as zero in rank decisions; `None`: the stage's
+    /// default.
+    pub rank_tolerance: Option<f64>,
+}
+
+/// How ε is searched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Search {
+    /// The stage picks (default).
+    #[default]
+    Auto,
+    /// A plain grid over the range.
+    Grid,
+}
+
+/// `[synthesis]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Synthesis {
+    /// Default `"auto"`.
+    pub search: Search,
+    /// Step of the κ grid; > 0, default 0.001.
+    pub kappa_step: f64,
+    /// Range of ε searched, `[low, high]` with 0 < low < high; default `[1e-5, 1.0]`.
+    pub epsilon: [f64; 2],
+    /// Bound on the entries' size of K_r (none by default); > 0.
+    pub max_gain_kr: Option<f64>,
+    /// Bound on the size of L (none by default); > 0.
+    pub max_gain_l: Option<f64>,
+    /// Strictness margin of the LMIs (≥ 0; `None`: the stage's default).
+    pub margin: Option<f64>,
+}
+
+impl Default for Synthesis {
+    fn default() -> Synthesis {
+        Synthesis {
+            search: Search::Auto,
+            kappa_step: 0.001,
+            epsilon: [1e-5, 1.0],
+            max_gain_kr: None,
+            max_gain_l: None,
+            margin: None,
+        }
+    }
+}
+
+/// `[codegen]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Codegen {
+    /// Controller sample rate (Hz); > 0, default 1000.
+    pub sample_rate_hz: f64,
+    /// Clamp u to the URDF effort limits; default true.
+    pub saturate: bool,
+    /// Name of the generated crate; `None`: derived from the robot name.
+    pub crate_name: Option<String>,
+}
+
+impl Default for Codegen {
+    fn default() -> Codegen {
+        Codegen {
+            sample_rate_hz: 1000.0,
+            saturate: true,
+            crate_name: None,
+        }
+    }
+}
