@@ -3,11 +3,14 @@
 
 pub mod decompose;
 pub mod linear_model;
+pub mod pipeline;
 pub mod plant;
+pub mod robot;
 pub mod scheme;
 
 pub use decompose::{decompose, Decomposition, StaticModel};
 pub use linear_model::LinearModel;
+pub use pipeline::{linearize, Checks, Linearization, LinearizeError, LinearizeOptions};
 pub use plant::ConstrainedPlant;
 pub use scheme::{Method, OperatingPoint};
 

@@ -193,7 +193,12 @@ pub fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
             &DMatrix::identity(nu, nu),
             Method::Central,
         )?;
-    let d = drift(plant, op, null_basis)?;
-    let step = super::linear_model::pinv(&b) * d;
-    Ok(&op.u - step)
+    let b_pinv = super::linear_model::pinv(&b);
+    // Two Newton steps: the first lands within rounding, the second removes it.
+    let mut at = op.clone();
+    for _ in 0..2 {
+        let d = drift(plant, &at, null_basis)?;
+        at.u -= &b_pinv * d;
+    }
+    Ok(at.u)
 }

@@ -1,0 +1,518 @@
+//! The linearization of a robot at its operating point: manifold check (or projection),
+//! decomposition, u₀, the projected matrices, sensors and outputs, structural checks.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
+use super::linear_model::{pinv, spectral_norm, LinearModel};
+use super::plant::ConstrainedPlant;
+use super::robot::RobotPlant;
+use super::scheme::{self, Method, OperatingPoint};
+use crate::analysis;
+use crate::dynamics::{self, Workspace};
+use crate::model::Model;
+use crate::spec::{
+    ActiveOutput, Block, CheckedSpec, InputPoint, LinearizationMethod, ResolvedMeasurement,
+    StaticStates,
+};
+
+/// What went wrong; each message says what to change.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum LinearizeError {
+    #[error(
+        "the operating point is off the constraint manifold: ‖h(q₀)‖ = {h:.3e}, ‖J q̇₀‖ = {jv:.3e} \
+         (tolerance {tol:.1e}); worst row: {worst}"
+    )]
+    #[diagnostic(
+        code(hinfgen::linearize::off_manifold),
+        help("fix q₀ in [operating_point], or pass --project to move q₀ onto the manifold")
+    )]
+    OffManifold {
+        h: f64,
+        jv: f64,
+        tol: f64,
+        worst: String,
+    },
+    #[error(
+        "projection onto the constraint manifold did not converge: ‖h‖ = {0:.3e} after {1} steps"
+    )]
+    #[diagnostic(
+        code(hinfgen::linearize::projection),
+        help("start from a q₀ closer to the constraints, or check that they are compatible with the joint limits")
+    )]
+    Projection(f64, usize),
+    #[error("user-supplied basis N rejected: {0}")]
+    #[diagnostic(
+        code(hinfgen::linearize::basis),
+        help("[linearization] basis must be an orthonormal basis of null(G), 2·n_v rows by n_r columns")
+    )]
+    Basis(String),
+    #[error("dynamics failed at the operating point: {0}")]
+    #[diagnostic(code(hinfgen::linearize::dynamics))]
+    Dynamics(String),
+    #[error("[output] {0}")]
+    #[diagnostic(code(hinfgen::linearize::output))]
+    Output(String),
+}
+
+/// Structural checks before synthesis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Checks {
+    /// (A_r, B) stabilizable (PBH).
+    pub stabilizable: bool,
+    /// (A_c, C E) detectable (PBH).
+    pub detectable: bool,
+    /// Static directions invisible to the sensors, in physical terms.
+    pub unobservable_static_directions: Vec<String>,
+    /// n_ρ after removing static directions that affect neither dynamics nor sensors.
+    pub reduced_n_rho: usize,
+    /// Uncontrollable modes (eigenvalues), as text.
+    pub uncontrollable_modes: Vec<String>,
+    /// Undetectable modes with their direction in physical coordinates.
+    pub undetectable_modes: Vec<String>,
+    /// Removed static directions and why.
+    pub removed: Vec<String>,
+}
+
+/// Result of linearizing a robot.
+#[derive(Debug, Clone)]
+pub struct Linearization {
+    pub method: Method,
+    pub static_model: StaticModel,
+    /// Names of the state x = (δq, v) entries: `q.<coord>` then `v.<coord>`.
+    pub state_names: Vec<String>,
+    pub input_names: Vec<String>,
+    pub disturbance_names: Vec<String>,
+    pub sensor_names: Vec<String>,
+    pub constraint_rows: Vec<String>,
+    pub q0: DVector<f64>,
+    pub v0: DVector<f64>,
+    pub u0: DVector<f64>,
+    /// Nᵀφ(x₀, u₀, 0), what the linear model drops.
+    pub drift: DVector<f64>,
+    pub decomposition: Decomposition,
+    /// N actually used (the default or the user's, re-orthonormalized).
+    pub null_basis: DMatrix<f64>,
+    /// R actually used, after reduction.
+    pub static_basis: DMatrix<f64>,
+    /// C in physical coordinates (n_y × 2n_v).
+    pub c_physical: DMatrix<f64>,
+    pub model: LinearModel,
+    pub k_rho: DMatrix<f64>,
+    /// ‖(I − BB⁺)A_ρ‖.
+    pub k_rho_residual: f64,
+    /// (‖h(q₀)‖, ‖J q̇₀‖) at the point used.
+    pub manifold_residual: (f64, f64),
+    /// How far `--project` moved q₀ (‖δq‖), if it did.
+    pub projected_by: Option<f64>,
+    pub checks: Checks,
+    pub warnings: Vec<String>,
+}
+
+/// Options beyond the spec.
+#[derive(Debug, Clone, Default)]
+pub struct LinearizeOptions {
+    /// Overrides the spec's method.
+    pub method: Option<Method>,
+    /// Overrides the spec's static model.
+    pub static_model: Option<StaticModel>,
+    /// Move q₀ onto the manifold first.
+    pub project: bool,
+}
+
+/// Tolerance on ‖h(q₀)‖ and ‖J q̇₀‖ (m, or rad for joint rows).
+pub const MANIFOLD_TOLERANCE: f64 = 1e-8;
+
+/// Gauss–Newton on h with joint limits: q ← clamp(q ⊕ (−J⁺h)). Returns the new q and
+/// ‖δq‖ moved.
+pub fn project_onto_manifold<P: ConstrainedPlant>(
+    plant: &P,
+    model: &Model,
+    q0: &DVector<f64>,
+) -> Result<(DVector<f64>, f64), LinearizeError> {
+    let mut q = q0.clone();
+    let mut total = DVector::zeros(plant.nv());
+    for it in 0..50 {
+        let h = plant.constraint(&q);
+        if h.norm() < 1e-13 {
+            return Ok((q, total.norm()));
+        }
+        if it == 49 || !h.iter().all(|x| x.is_finite()) {
+            return Err(LinearizeError::Projection(h.norm(), it));
+        }
+        let j = plant.constraint_jacobian(&q);
+        let step = -(pinv(&j) * h);
+        total += &step;
+        q = plant.integrate(&q, &step);
+        for joint in &model.joints {
+            if joint.kind.nq() == 1 {
+                let i = joint.idx_q;
+                if let Some(lo) = joint.limits.lower {
+                    q[i] = q[i].max(lo);
+                }
+                if let Some(hi) = joint.limits.upper {
+                    q[i] = q[i].min(hi);
+                }
+            }
+        }
+    }
+    Err(LinearizeError::Projection(f64::NAN, 50))
+}
+
+/// Builds the matrix of a `Block` (n_z × cols).
+fn block(b: &Block, rows: usize, cols: usize, what: &str) -> Result<DMatrix<f64>, LinearizeError> {
+    Ok(match b {
+        Block::Ones => DMatrix::from_element(rows, cols, 1.0),
+        Block::Zero => DMatrix::zeros(rows, cols),
+        Block::Matrix(m) => {
+            if m.len() != rows || m.iter().any(|r| r.len() != cols) {
+                return Err(LinearizeError::Output(format!(
+                    "{what} must be {rows}×{cols} here, got {}×{}",
+                    m.len(),
+                    m.first().map_or(0, Vec::len)
+                )));
+            }
+            DMatrix::from_fn(rows, cols, |i, j| m[i][j])
+        }
+    })
+}
+
+/// Linearizes the robot described by `model` + `spec`.
+pub fn linearize(
+    model: &Model,
+    spec: &CheckedSpec,
+    opts: &LinearizeOptions,
+) -> Result<Linearization, LinearizeError> {
+    let dynerr = |e: dynamics::DynamicsError| LinearizeError::Dynamics(e.to_string());
+    let lin = &spec.spec.linearization;
+    let method = opts.method.unwrap_or(match lin.method {
+        LinearizationMethod::Paper => Method::Paper,
+        LinearizationMethod::Central => Method::Central,
+        LinearizationMethod::Exact => Method::Exact,
+    });
+    let static_model = opts.static_model.unwrap_or(match lin.static_states {
+        StaticStates::Position => StaticModel::Position,
+        StaticStates::Full => StaticModel::Full,
+    });
+    let nv = model.nv;
+    let mut q0 = DVector::from_vec(spec.q0.clone());
+    let v0 = DVector::from_vec(spec.v0.clone());
+    let mut warnings = Vec::new();
+
+    let plant = RobotPlant::new(model, spec, &q0).map_err(LinearizeError::Dynamics)?;
+    let mut projected_by = None;
+    let residual = |q: &DVector<f64>| {
+        let h = plant.constraint(q);
+        let jv = plant.constraint_jacobian(q) * &v0;
+        (h, jv)
+    };
+    let (h, jv) = residual(&q0);
+    if h.norm() > MANIFOLD_TOLERANCE || jv.norm() > MANIFOLD_TOLERANCE {
+        if opts.project && jv.norm() <= MANIFOLD_TOLERANCE {
+            let (q, moved) = project_onto_manifold(&plant, model, &q0)?;
+            q0 = q;
+            projected_by = Some(moved);
+        } else {
+            let (i, _) = h
+                .iter()
+                .chain(jv.iter())
+                .enumerate()
+                .fold(
+                    (0, 0.0),
+                    |b, (i, x)| if x.abs() > b.1 { (i, x.abs()) } else { b },
+                );
+            let m = plant.row_names.len();
+            let worst = if i < m {
+                format!("h[{}] = {:.3e}", plant.row_names[i], h[i])
+            } else {
+                format!("(J q̇)[{}] = {:.3e}", plant.row_names[i - m], jv[i - m])
+            };
+            return Err(LinearizeError::OffManifold {
+                h: h.norm(),
+                jv: jv.norm(),
+                tol: MANIFOLD_TOLERANCE,
+                worst,
+            });
+        }
+    }
+    let (h, jv) = residual(&q0);
+
+    // J and J_v = ∂(J v₀)/∂q (central differences; exactly zero at v₀ = 0).
+    let j = plant.constraint_jacobian(&q0);
+    let mut j_v = DMatrix::zeros(j.nrows(), nv);
+    if v0.norm() > 0.0 {
+        let step = 1e-6;
+        for k in 0..nv {
+            let mut d = DVector::zeros(nv);
+            d[k] = step;
+            let plus = plant.constraint_jacobian(&plant.integrate(&q0, &d)) * &v0;
+            let minus = plant.constraint_jacobian(&plant.integrate(&q0, &(-&d))) * &v0;
+            j_v.set_column(k, &((plus - minus) / (2.0 * step)));
+        }
+    }
+    let decomposition = decompose(&j, &j_v, static_model, lin.rank_tolerance);
+    let null_basis = match &lin.basis {
+        Some(rows) => {
+            let n_r = decomposition.null_basis.ncols();
+            let r = rows.len();
+            let c = rows.first().map_or(0, Vec::len);
+            if rows.iter().any(|x| x.len() != c) {
+                return Err(LinearizeError::Basis("rows of different lengths".into()));
+            }
+            let m = DMatrix::from_fn(r, c, |i, k| rows[i][k]);
+            // Printed bases carry few digits: accept them at that precision.
+            check_user_basis(&decomposition.g, &m, n_r, 5e-4).map_err(LinearizeError::Basis)?
+        }
+        None => decomposition.null_basis.clone(),
+    };
+    let mut static_basis = decomposition.static_basis.clone();
+    if lin.basis.is_some() {
+        // Keep R ⟂ N exactly for the user's N.
+        let r = &static_basis - &null_basis * (null_basis.transpose() * &static_basis);
+        static_basis = super::decompose::orthonormalize(&r);
+    }
+
+    let mut op = OperatingPoint {
+        q: q0.clone(),
+        v: v0.clone(),
+        u: DVector::zeros(plant.nu()),
+    };
+    if spec.spec.operating_point.u0 == InputPoint::Equilibrium {
+        op.u = scheme::equilibrium_input(&plant, &op, &null_basis)
+            .map_err(LinearizeError::Dynamics)?;
+    }
+    let drift = scheme::drift(&plant, &op, &null_basis).map_err(LinearizeError::Dynamics)?;
+    if drift.norm() > 1e-6 {
+        warnings.push(format!(
+            "the operating point is not an equilibrium: ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e} is dropped by the linear model{}",
+            drift.norm(),
+            if spec.spec.operating_point.u0 == InputPoint::Zero {
+                " (u0 = \"zero\"; \"equilibrium\" computes the holding torque)"
+            } else {
+                " (the actuators cannot hold this posture)"
+            }
+        ));
+    }
+    let projected = scheme::project(&plant, &op, &null_basis, &static_basis, method)
+        .map_err(LinearizeError::Dynamics)?;
+
+    // Sensors C (n_y × 2nv) in physical coordinates.
+    let mut ws = Workspace::new(model).map_err(dynerr)?;
+    ws.forward_kinematics_velocity(model, &q0, &v0)
+        .map_err(dynerr)?;
+    let ny = spec.sensors.len();
+    let mut c_physical = DMatrix::zeros(ny, 2 * nv);
+    let mut d2 = DMatrix::zeros(ny, plant.nw());
+    for (i, s) in spec.sensors.iter().enumerate() {
+        match &s.measurement {
+            ResolvedMeasurement::Linear(terms) => {
+                for t in terms {
+                    c_physical[(i, t.state_index(nv))] += t.coefficient;
+                }
+            }
+            ResolvedMeasurement::Orientation { frame, axis } => {
+                let ja = ws.frame_jacobian_angular(model, *frame).map_err(dynerr)?;
+                for k in 0..nv {
+                    c_physical[(i, k)] = ja[(axis.index(), k)];
+                }
+            }
+            ResolvedMeasurement::AngularRate { frame, axis } => {
+                let ja = ws.frame_jacobian_angular(model, *frame).map_err(dynerr)?;
+                for k in 0..nv {
+                    c_physical[(i, nv + k)] = ja[(axis.index(), k)];
+                }
+                // ∂(J_ω v₀)/∂q when the operating point moves.
+                if v0.norm() > 0.0 {
+                    let step = 1e-6;
+                    for k in 0..nv {
+                        let mut d = DVector::zeros(nv);
+                        d[k] = step;
+                        let f = |q: &DVector<f64>| -> Result<f64, LinearizeError> {
+                            let ja = dynamics::frame_jacobian_angular(model, q, *frame)
+                                .map_err(dynerr)?;
+                            Ok((ja * &v0)[axis.index()])
+                        };
+                        let plus = f(&plant.integrate(&q0, &d))?;
+                        let minus = f(&plant.integrate(&q0, &(-&d)))?;
+                        c_physical[(i, k)] = (plus - minus) / (2.0 * step);
+                    }
+                }
+            }
+        }
+        for (k, v) in s.noise.iter().enumerate().take(plant.nw()) {
+            d2[(i, k)] = *v;
+        }
+    }
+
+    let n_r = null_basis.ncols();
+    let n_rho = static_basis.ncols();
+    let n = n_r + n_rho;
+    let mut e = DMatrix::zeros(2 * nv, n);
+    e.view_mut((0, 0), (2 * nv, n_r)).copy_from(&null_basis);
+    e.view_mut((0, n_r), (2 * nv, n_rho))
+        .copy_from(&static_basis);
+
+    let out = &spec.spec.output;
+    let nz = out.rows();
+    let c1 = match &out.c1 {
+        ActiveOutput::Block(b) => block(b, nz, n_r, "C1")?,
+        ActiveOutput::Weights(_) => {
+            let rows = spec.output_weights.as_ref().map_or(&[][..], |w| &w[..]);
+            let mut wm = DMatrix::zeros(rows.len(), 2 * nv);
+            for (i, r) in rows.iter().enumerate() {
+                for t in r {
+                    wm[(i, t.state_index(nv))] += t.coefficient;
+                }
+            }
+            wm * &null_basis
+        }
+    };
+    let c2 = block(&out.c2, nz, n, "C2")?;
+    let d3 = block(&out.d3, nz, plant.nw(), "D3")?;
+    let linear = LinearModel {
+        a_r: projected.a_r,
+        a_rho: projected.a_rho,
+        b: projected.b,
+        d1: projected.d1,
+        ce: &c_physical * &e,
+        d2,
+        c1,
+        c2,
+        d3,
+    };
+    let k_rho = linear.k_rho();
+    let k_rho_residual = linear.k_rho_residual();
+    if k_rho_residual > 1e-6 * spectral_norm(&linear.a_rho).max(1.0) {
+        warnings.push(format!(
+            "K_ρ cannot cancel the static states: ‖(I − BB⁺)A_ρ‖ = {k_rho_residual:.3e}"
+        ));
+    }
+    let state_names = state_names(model);
+    let checks = structural_checks(&linear, &e, &state_names);
+    Ok(Linearization {
+        method,
+        static_model,
+        state_names,
+        input_names: spec
+            .actuated
+            .iter()
+            .map(|&i| model.coordinate_names()[i].clone())
+            .collect(),
+        disturbance_names: spec
+            .spec
+            .disturbances
+            .iter()
+            .map(|d| d.name.as_str().to_string())
+            .collect(),
+        sensor_names: spec
+            .spec
+            .sensors
+            .iter()
+            .map(|s| s.name.as_str().to_string())
+            .collect(),
+        constraint_rows: plant.row_names.clone(),
+        q0,
+        v0,
+        u0: op.u,
+        drift,
+        decomposition,
+        null_basis,
+        static_basis,
+        c_physical,
+        model: linear,
+        k_rho,
+        k_rho_residual,
+        manifold_residual: (h.norm(), jv.norm()),
+        projected_by,
+        checks,
+        warnings,
+    })
+}
+
+/// `q.<coord>` for every velocity coordinate, then `v.<coord>`.
+pub fn state_names(model: &Model) -> Vec<String> {
+    let c = model.coordinate_names();
+    c.iter()
+        .map(|n| format!("q.{n}"))
+        .chain(c.iter().map(|n| format!("v.{n}")))
+        .collect()
+}
+
+/// A physical direction as text: "0.52·q.joint2 + 0.85·v.joint3" (terms ≥ 1 % of the
+/// largest, largest first).
+pub fn describe_direction(x: &DVector<f64>, names: &[String]) -> String {
+    let max = x.amax();
+    if max == 0.0 {
+        return "0".into();
+    }
+    let mut terms: Vec<(usize, f64)> = x
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, v)| v.abs() >= 0.01 * max)
+        .collect();
+    terms.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()).then(a.0.cmp(&b.0)));
+    let mut s = String::new();
+    for (k, (i, v)) in terms.iter().enumerate() {
+        let v = v / max * if x[terms[0].0] < 0.0 { -1.0 } else { 1.0 };
+        if k == 0 {
+            s.push_str(&format!("{:.2}·{}", v, names[*i]));
+        } else {
+            s.push_str(&format!(
+                " {} {:.2}·{}",
+                if v < 0.0 { "−" } else { "+" },
+                v.abs(),
+                names[*i]
+            ));
+        }
+    }
+    s
+}
+
+/// PBH tests (tolerances of [`analysis::PbhOptions::default`]: eigenvalues with
+/// Re λ ≥ −1e-9·max(1, ‖A‖₁) are tested, relative rank tolerance 1e-8).
+pub fn structural_checks(m: &LinearModel, e: &DMatrix<f64>, names: &[String]) -> Checks {
+    let opts = analysis::PbhOptions::default();
+    let stab = analysis::stabilizability(&m.a_r, &m.b, &opts);
+    let det = analysis::detectability(&m.a_c(), &m.ce, &opts);
+    let mut uncontrollable = Vec::new();
+    if let Ok(r) = &stab {
+        for d in &r.defects {
+            uncontrollable.push(format!(
+                "λ = {:.4}{:+.4}i",
+                d.eigenvalue.re, d.eigenvalue.im
+            ));
+        }
+    }
+    let mut undetectable = Vec::new();
+    let mut static_dirs = Vec::new();
+    let n_r = m.n_r();
+    if let Ok(r) = &det {
+        for d in &r.defects {
+            for k in 0..d.directions.ncols() {
+                let dir = d.directions.column(k).into_owned();
+                let phys = e * &dir;
+                let text = describe_direction(&phys, names);
+                let active_part = dir.rows(0, n_r).norm();
+                if active_part < 1e-8 * dir.norm() {
+                    static_dirs.push(format!("{text} (normal to the constraints)"));
+                }
+                undetectable.push(format!(
+                    "λ = {:.4}{:+.4}i: {text}",
+                    d.eigenvalue.re, d.eigenvalue.im
+                ));
+            }
+        }
+    }
+    Checks {
+        stabilizable: stab.as_ref().map(|r| r.is_ok()).unwrap_or(false),
+        detectable: det.as_ref().map(|r| r.is_ok()).unwrap_or(false),
+        unobservable_static_directions: static_dirs,
+        reduced_n_rho: m.n_rho(),
+        uncontrollable_modes: uncontrollable,
+        undetectable_modes: undetectable,
+        removed: Vec::new(),
+    }
+}

@@ -1,0 +1,417 @@
+//! A robot from the model and a checked spec, as a [`ConstrainedPlant`].
+//!
+//! h(q) stacks, in order: the spec's constraints in file order (each selected world axis
+//! one row), then one row per URDF mimic relation q_j − m·q_i − o. Targets not given in
+//! the spec are the values at the operating point, so h(q₀) = 0 by construction there.
+
+use std::cell::RefCell;
+
+use nalgebra::{DMatrix, DVector, Matrix3xX, Point3, Vector3};
+
+use super::plant::ConstrainedPlant;
+use crate::dynamics::{self, Workspace};
+use crate::model::Model;
+use crate::spec::{CheckedSpec, ForcePoint, ResolvedConstraint, ResolvedDisturbance};
+
+/// One scalar constraint row.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Row {
+    /// Component `axis` of the world position of `point` on `frame`, minus `target`.
+    Point {
+        frame: usize,
+        point: Vector3<f64>,
+        axis: usize,
+        target: f64,
+    },
+    /// Component `axis` of p(frame, point) − p(other, other_point), minus `target`.
+    Relative {
+        frame: usize,
+        point: Vector3<f64>,
+        other: usize,
+        other_point: Vector3<f64>,
+        axis: usize,
+        target: f64,
+    },
+    /// A velocity coordinate (and its configuration coordinate) locked at `target`.
+    Coordinate {
+        v_index: usize,
+        q_index: usize,
+        target: f64,
+    },
+    /// q_joint − multiplier·q_source − offset (a URDF mimic), as q indices / v indices.
+    Mimic {
+        q_joint: usize,
+        v_joint: usize,
+        q_source: usize,
+        v_source: usize,
+        multiplier: f64,
+        offset: f64,
+    },
+}
+
+/// Where a disturbance acts, resolved to a frame point.
+#[derive(Debug, Clone, PartialEq)]
+enum Push {
+    Force {
+        frame: usize,
+        point: Vector3<f64>,
+        direction: Vector3<f64>,
+    },
+    Coordinate(usize),
+}
+
+/// The robot as a constrained plant.
+pub struct RobotPlant<'m> {
+    pub model: &'m Model,
+    pub gravity: Vector3<f64>,
+    /// v-indices of the actuated coordinates (columns of S).
+    pub actuated: Vec<usize>,
+    pub rows: Vec<Row>,
+    /// A name for each row, e.g. `back_foot.z` or `mimic gripper_b`.
+    pub row_names: Vec<String>,
+    pushes: Vec<Push>,
+    /// Rank tolerance of the KKT solve.
+    pub rank_tolerance: f64,
+    ws: RefCell<Workspace>,
+}
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+impl<'m> RobotPlant<'m> {
+    /// Builds the plant; targets left open in the spec are taken at `q0`.
+    pub fn new(model: &'m Model, spec: &CheckedSpec, q0: &DVector<f64>) -> Result<Self, String> {
+        let mut ws = Workspace::new(model).map_err(|e| e.to_string())?;
+        ws.forward_kinematics(model, q0)
+            .map_err(|e| e.to_string())?;
+        let axis_name = ["x", "y", "z"];
+        let mut rows = Vec::new();
+        let mut row_names = Vec::new();
+        for (c, constraint) in spec.constraints.iter().zip(&spec.spec.constraints) {
+            let cname = c_name(constraint);
+            match c {
+                ResolvedConstraint::Pin {
+                    frame,
+                    point,
+                    axes,
+                    target,
+                } => {
+                    let p = ws
+                        .frame_point(model, *frame, &v3(*point))
+                        .map_err(|e| e.to_string())?;
+                    for a in axes {
+                        let i = a.index();
+                        rows.push(Row::Point {
+                            frame: *frame,
+                            point: v3(*point),
+                            axis: i,
+                            target: target.map_or(p[i], |t| t[i]),
+                        });
+                        row_names.push(format!("{cname}.{}", axis_name[i]));
+                    }
+                }
+                ResolvedConstraint::Tie {
+                    frame,
+                    point,
+                    other_frame,
+                    other_point,
+                    axes,
+                    target,
+                } => {
+                    let p = ws
+                        .frame_point(model, *frame, &v3(*point))
+                        .map_err(|e| e.to_string())?
+                        - ws.frame_point(model, *other_frame, &v3(*other_point))
+                            .map_err(|e| e.to_string())?;
+                    for a in axes {
+                        let i = a.index();
+                        rows.push(Row::Relative {
+                            frame: *frame,
+                            point: v3(*point),
+                            other: *other_frame,
+                            other_point: v3(*other_point),
+                            axis: i,
+                            target: target.map_or(p[i], |t| t[i]),
+                        });
+                        row_names.push(format!("{cname}.{}", axis_name[i]));
+                    }
+                }
+                ResolvedConstraint::Joint { v_index, target } => {
+                    let q_index = q_index_of(model, *v_index);
+                    rows.push(Row::Coordinate {
+                        v_index: *v_index,
+                        q_index,
+                        target: target.unwrap_or(q0[q_index]),
+                    });
+                    row_names.push(cname);
+                }
+            }
+        }
+        for m in &model.mimics {
+            let (j, s) = (&model.joints[m.joint], &model.joints[m.source]);
+            rows.push(Row::Mimic {
+                q_joint: j.idx_q,
+                v_joint: j.idx_v,
+                q_source: s.idx_q,
+                v_source: s.idx_v,
+                multiplier: m.multiplier,
+                offset: m.offset,
+            });
+            row_names.push(format!("mimic {}", j.name));
+        }
+        let mut pushes = Vec::new();
+        for d in &spec.disturbances {
+            pushes.push(match d {
+                ResolvedDisturbance::Force {
+                    frame,
+                    point,
+                    direction,
+                } => {
+                    let local = match point {
+                        ForcePoint::Local(p) => v3(*p),
+                        ForcePoint::CenterOfMass => {
+                            let f = &model.frames[*frame];
+                            let com = model.bodies[f.body].com;
+                            (f.placement.inverse() * Point3::from(com)).coords
+                        }
+                    };
+                    Push::Force {
+                        frame: *frame,
+                        point: local,
+                        direction: v3(*direction),
+                    }
+                }
+                ResolvedDisturbance::Joint { v_index } => Push::Coordinate(*v_index),
+            });
+        }
+        Ok(RobotPlant {
+            model,
+            gravity: v3(spec.spec.gravity),
+            actuated: spec.actuated.clone(),
+            rows,
+            row_names,
+            pushes,
+            rank_tolerance: dynamics::DEFAULT_RANK_TOLERANCE,
+            ws: RefCell::new(ws),
+        })
+    }
+
+    fn kinematics(&self, q: &DVector<f64>, v: Option<&DVector<f64>>) -> Result<(), String> {
+        let mut ws = self.ws.borrow_mut();
+        match v {
+            Some(v) => ws.forward_kinematics_velocity(self.model, q, v),
+            None => ws.forward_kinematics(self.model, q),
+        }
+        .map_err(|e| e.to_string())
+    }
+
+    /// J (nc × nv) and, with `v`, J̇v at the kinematics just computed.
+    fn rows_jacobian(
+        &self,
+        want_jdot: Option<&DVector<f64>>,
+    ) -> Result<(DMatrix<f64>, DVector<f64>), String> {
+        let ws = self.ws.borrow();
+        let (m, nv) = (self.rows.len(), self.model.nv);
+        let mut jac = DMatrix::zeros(m, nv);
+        let mut jdv = DVector::zeros(m);
+        let e = |r: Result<Matrix3xX<f64>, dynamics::DynamicsError>| r.map_err(|e| e.to_string());
+        let ev = |r: Result<Vector3<f64>, dynamics::DynamicsError>| r.map_err(|e| e.to_string());
+        for (i, row) in self.rows.iter().enumerate() {
+            match row {
+                Row::Point {
+                    frame, point, axis, ..
+                } => {
+                    let jl = e(ws.frame_jacobian_linear(self.model, *frame, point))?;
+                    jac.row_mut(i).copy_from(&jl.row(*axis));
+                    if want_jdot.is_some() {
+                        jdv[i] = ev(ws.frame_jdot_v_linear(self.model, *frame, point))?[*axis];
+                    }
+                }
+                Row::Relative {
+                    frame,
+                    point,
+                    other,
+                    other_point,
+                    axis,
+                    ..
+                } => {
+                    let a = e(ws.frame_jacobian_linear(self.model, *frame, point))?;
+                    let b = e(ws.frame_jacobian_linear(self.model, *other, other_point))?;
+                    jac.row_mut(i).copy_from(&(a.row(*axis) - b.row(*axis)));
+                    if want_jdot.is_some() {
+                        jdv[i] = ev(ws.frame_jdot_v_linear(self.model, *frame, point))?[*axis]
+                            - ev(ws.frame_jdot_v_linear(self.model, *other, other_point))?[*axis];
+                    }
+                }
+                Row::Coordinate { v_index, .. } => jac[(i, *v_index)] = 1.0,
+                Row::Mimic {
+                    v_joint,
+                    v_source,
+                    multiplier,
+                    ..
+                } => {
+                    jac[(i, *v_joint)] += 1.0;
+                    jac[(i, *v_source)] -= multiplier;
+                }
+            }
+        }
+        Ok((jac, jdv))
+    }
+
+    /// Generalized force of each disturbance channel (nv × nw) at the last kinematics.
+    fn disturbance_matrix(&self) -> Result<DMatrix<f64>, String> {
+        let ws = self.ws.borrow();
+        let mut out = DMatrix::zeros(self.model.nv, self.pushes.len());
+        for (k, p) in self.pushes.iter().enumerate() {
+            match p {
+                Push::Force {
+                    frame,
+                    point,
+                    direction,
+                } => {
+                    let f = ws
+                        .point_force_generalized(self.model, *frame, point, direction)
+                        .map_err(|e| e.to_string())?;
+                    out.set_column(k, &f);
+                }
+                Push::Coordinate(i) => out[(*i, k)] = 1.0,
+            }
+        }
+        Ok(out)
+    }
+
+    /// J_dᵀ (nv × nw) at q: the generalized force per unit of each disturbance.
+    pub fn disturbance_jacobian_t(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, String> {
+        self.kinematics(q, None)?;
+        self.disturbance_matrix()
+    }
+}
+
+fn c_name(c: &crate::spec::Constraint) -> String {
+    c.name.as_str().to_string()
+}
+
+/// The configuration index of a velocity coordinate of a 1-DoF joint (or the first of
+/// its joint's block otherwise).
+fn q_index_of(model: &Model, v_index: usize) -> usize {
+    for j in &model.joints {
+        if v_index >= j.idx_v && v_index < j.idx_v + j.kind.nv() {
+            return j.idx_q + (v_index - j.idx_v).min(j.kind.nq() - 1);
+        }
+    }
+    0
+}
+
+impl ConstrainedPlant for RobotPlant<'_> {
+    fn nv(&self) -> usize {
+        self.model.nv
+    }
+    fn nu(&self) -> usize {
+        self.actuated.len()
+    }
+    fn nw(&self) -> usize {
+        self.pushes.len()
+    }
+    fn nc(&self) -> usize {
+        self.rows.len()
+    }
+    fn integrate(&self, q: &DVector<f64>, dq: &DVector<f64>) -> DVector<f64> {
+        dynamics::integrate(self.model, q, dq, 1.0).unwrap_or_else(|_| q.clone())
+    }
+    fn constraint(&self, q: &DVector<f64>) -> DVector<f64> {
+        let mut h = DVector::zeros(self.rows.len());
+        if self.kinematics(q, None).is_err() {
+            h.fill(f64::NAN);
+            return h;
+        }
+        let ws = self.ws.borrow();
+        for (i, row) in self.rows.iter().enumerate() {
+            h[i] = match row {
+                Row::Point {
+                    frame,
+                    point,
+                    axis,
+                    target,
+                } => ws
+                    .frame_point(self.model, *frame, point)
+                    .map_or(f64::NAN, |p| p[*axis] - target),
+                Row::Relative {
+                    frame,
+                    point,
+                    other,
+                    other_point,
+                    axis,
+                    target,
+                } => match (
+                    ws.frame_point(self.model, *frame, point),
+                    ws.frame_point(self.model, *other, other_point),
+                ) {
+                    (Ok(a), Ok(b)) => a[*axis] - b[*axis] - target,
+                    _ => f64::NAN,
+                },
+                Row::Coordinate {
+                    q_index, target, ..
+                } => q[*q_index] - target,
+                Row::Mimic {
+                    q_joint,
+                    q_source,
+                    multiplier,
+                    offset,
+                    ..
+                } => q[*q_joint] - multiplier * q[*q_source] - offset,
+            };
+        }
+        h
+    }
+    fn constraint_jacobian(&self, q: &DVector<f64>) -> DMatrix<f64> {
+        match self
+            .kinematics(q, None)
+            .and_then(|_| self.rows_jacobian(None))
+        {
+            Ok((j, _)) => j,
+            Err(_) => DMatrix::from_element(self.rows.len(), self.model.nv, f64::NAN),
+        }
+    }
+    fn constraint_jdot_v(&self, q: &DVector<f64>, v: &DVector<f64>) -> DVector<f64> {
+        match self
+            .kinematics(q, Some(v))
+            .and_then(|_| self.rows_jacobian(Some(v)))
+        {
+            Ok((_, jdv)) => jdv,
+            Err(_) => DVector::from_element(self.rows.len(), f64::NAN),
+        }
+    }
+    fn acceleration(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        u: &DVector<f64>,
+        w: &DVector<f64>,
+    ) -> Result<DVector<f64>, String> {
+        let model = self.model;
+        let err = |e: dynamics::DynamicsError| e.to_string();
+        let mut rhs = {
+            let mut ws = self.ws.borrow_mut();
+            -ws.nonlinear_effects(model, q, v, &self.gravity)
+                .map_err(err)?
+                .clone()
+        };
+        rhs += dynamics::joint_damping_torque(model, v).map_err(err)?;
+        for (k, &i) in self.actuated.iter().enumerate() {
+            rhs[i] += u[k];
+        }
+        self.kinematics(q, Some(v))?;
+        if !self.pushes.is_empty() {
+            rhs += self.disturbance_matrix()? * w;
+        }
+        let (jac, jdv) = self.rows_jacobian(Some(v))?;
+        let h = {
+            let mut ws = self.ws.borrow_mut();
+            ws.mass_matrix(model, q).map_err(err)?.clone()
+        };
+        let sol = dynamics::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, self.rank_tolerance)
+            .map_err(err)?;
+        Ok(sol.qdd)
+    }
+}
