@@ -226,8 +226,7 @@ fn add_inertia(body: &mut Body, m: f64, c: Vector3<f64>, ic: Matrix3<f64>) {
     let shift = |mass: f64, d: Vector3<f64>| -> Matrix3<f64> {
         mass * (Matrix3::identity() * d.dot(&d) - d * d.transpose())
     };
-    body.inertia =
-        body.inertia + shift(body.mass, body.com - com) + ic + shift(m, c - com);
+    body.inertia = body.inertia + shift(body.mass, body.com - com) + ic + shift(m, c - com);
     body.com = com;
     body.mass = total;
 }
@@ -249,26 +248,29 @@ impl Model {
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
         let mut has_parent = vec![false; robot.links.len()];
         for (j, joint) in robot.joints.iter().enumerate() {
-            let p = *link_index
-                .get(joint.parent.link.as_str())
-                .ok_or_else(|| ModelError::MissingLink {
+            let p = *link_index.get(joint.parent.link.as_str()).ok_or_else(|| {
+                ModelError::MissingLink {
                     joint: joint.name.clone(),
                     role: "parent",
                     link: joint.parent.link.clone(),
-                })?;
-            let c = *link_index
-                .get(joint.child.link.as_str())
-                .ok_or_else(|| ModelError::MissingLink {
+                }
+            })?;
+            let c = *link_index.get(joint.child.link.as_str()).ok_or_else(|| {
+                ModelError::MissingLink {
                     joint: joint.name.clone(),
                     role: "child",
                     link: joint.child.link.clone(),
-                })?;
+                }
+            })?;
             children[p].push(j);
             has_parent[c] = true;
         }
         let roots: Vec<usize> = (0..robot.links.len()).filter(|&i| !has_parent[i]).collect();
         if roots.len() != 1 {
-            let names: Vec<&str> = roots.iter().map(|&i| robot.links[i].name.as_str()).collect();
+            let names: Vec<&str> = roots
+                .iter()
+                .map(|&i| robot.links[i].name.as_str())
+                .collect();
             return Err(ModelError::Roots(roots.len(), names.join(", ")));
         }
         let root = roots[0];
@@ -366,12 +368,13 @@ impl Model {
                 ));
                 continue;
             };
-            let source = *joint_of_urdf.get(m.joint.as_str()).ok_or_else(|| {
-                ModelError::MimicSource {
-                    joint: joint.name.clone(),
-                    source_joint: m.joint.clone(),
-                }
-            })?;
+            let source =
+                *joint_of_urdf
+                    .get(m.joint.as_str())
+                    .ok_or_else(|| ModelError::MimicSource {
+                        joint: joint.name.clone(),
+                        source_joint: m.joint.clone(),
+                    })?;
             model.mimics.push(Mimic {
                 joint: target,
                 source,

@@ -2,7 +2,10 @@
 use hinfgen::model::Model;
 
 fn load(name: &str) -> Model {
-    let path = format!("{}/tests/fixtures/urdf/{name}.urdf", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/tests/fixtures/urdf/{name}.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let text = std::fs::read_to_string(&path).unwrap();
     let robot = urdf_rs::read_from_string(&text).unwrap();
     Model::from_urdf(&robot).unwrap()

@@ -1,1 +1,196 @@
 //! Stage `urdf`: reading and validating URDF text, with source positions for errors.
+//!
+//! [`load_file`] and [`load_str`] read a URDF (never running xacro), check it, and return
+//! a [`LoadedUrdf`]: the text, the `urdf_rs::Robot`, the kinematic [`Model`] and the
+//! warnings, plus a [`SourceMap`] through which later stages (e.g. the constraint spec,
+//! which names links and joints) point their own diagnostics at the URDF.
+//!
+//! Every problem is collected before failing: the error, [`UrdfErrors`], holds one
+//! [`UrdfError`] per problem in file order, each naming `file:line:column` in its message
+//! and carrying a labelled span, a code (`hinfgen::urdf::…`) and a help text.
+//!
+//! Checked: well-formed XML; no xacro left (`<xacro:…>`, `${…}`, `$(…)`); a `<robot>`
+//! root; required names and elements; unique link and joint names; parent and child
+//! links exist; one parent per link, one root link, no cycle; finite numbers in
+//! `<inertial>`, `<origin>`, `<axis>`, `<limit>`, `<dynamics>` and `<mimic>`; mass ≥ 0;
+//! inertia positive semi-definite with principal moments satisfying the triangle
+//! inequality (relative tolerance [`inertia::RELATIVE_TOLERANCE`]); a non-zero axis for
+//! revolute, continuous, prismatic and planar joints; known, supported joint types
+//! (`spherical` is refused); lower ≤ upper limits; mimics naming an existing movable
+//! joint. Warnings: negative damping (anti-damping), a `<mimic>` on a fixed joint.
+//!
+//! # Limitations
+//!
+//! - `<visual>`, `<collision>`, `<material>`, `<calibration>`, `<safety_controller>`,
+//!   `<transmission>` and `<gazebo>` are not checked by hinfgen (they do not enter the
+//!   dynamics); should urdf-rs reject one of them, the error points at `<robot>` with
+//!   urdf-rs's message, since urdf-rs keeps no positions.
+//! - Only the first `<inertial>`, `<axis>`, `<limit>`, `<dynamics>` and `<mimic>` of an
+//!   element are read, as urdf-rs does.
+
+mod error;
+pub mod inertia;
+mod source;
+mod validate;
+mod xacro;
+mod xml;
+
+use std::path::Path;
+
+use miette::{NamedSource, SourceSpan};
+
+pub use error::{Src, UrdfError, UrdfErrors, UrdfWarning};
+pub use source::{ElementSpans, Location, SourceFile, SourceMap};
+
+use crate::model::{Model, ModelError};
+use source::span;
+
+/// A URDF that passed every check, with its text, parsed forms and source map.
+#[derive(Debug, Clone)]
+pub struct LoadedUrdf {
+    /// The text and the name (path) it was loaded under.
+    pub source: SourceFile,
+    /// The URDF as urdf-rs reads it.
+    pub robot: urdf_rs::Robot,
+    /// The kinematic tree.
+    pub model: Model,
+    /// Non-fatal findings, in file order.
+    pub warnings: Vec<UrdfWarning>,
+    /// Where each link and joint is defined.
+    pub source_map: SourceMap,
+}
+
+impl LoadedUrdf {
+    /// The name (path) the URDF was loaded under.
+    pub fn name(&self) -> &str {
+        self.source.name()
+    }
+
+    /// The URDF text.
+    pub fn text(&self) -> &str {
+        self.source.text()
+    }
+
+    /// The text as a miette source, for diagnostics of later stages that point here.
+    pub fn named_source(&self) -> NamedSource<std::sync::Arc<str>> {
+        self.source.named_source()
+    }
+
+    /// The start tag of `<link name=…>`.
+    pub fn link_span(&self, name: &str) -> Option<SourceSpan> {
+        self.source_map.link_span(name)
+    }
+
+    /// The start tag of `<joint name=…>`.
+    pub fn joint_span(&self, name: &str) -> Option<SourceSpan> {
+        self.source_map.joint_span(name)
+    }
+
+    /// An attribute value of a link or of an element inside it, e.g. `"inertial/mass/value"`.
+    pub fn link_attr_span(&self, name: &str, path: &str) -> Option<SourceSpan> {
+        self.source_map.link_attr_span(name, path)
+    }
+
+    /// An attribute value of a joint or of an element inside it, e.g. `"limit/lower"`.
+    pub fn joint_attr_span(&self, name: &str, path: &str) -> Option<SourceSpan> {
+        self.source_map.joint_attr_span(name, path)
+    }
+
+    /// The `file:line:column` where a span starts.
+    pub fn location(&self, span: SourceSpan) -> Location {
+        self.source.location(span.offset())
+    }
+}
+
+/// Reads and checks the URDF file at `path`. Never panics; every problem found is in the
+/// error, in file order.
+pub fn load_file(path: impl AsRef<Path>) -> Result<LoadedUrdf, UrdfErrors> {
+    let path = path.as_ref();
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| {
+        UrdfErrors::one(
+            &name,
+            UrdfError::Io {
+                path: name.clone(),
+                message: e.to_string(),
+            },
+        )
+    })?;
+    match String::from_utf8(bytes) {
+        Ok(text) => load_source(SourceFile::new(name, text)),
+        Err(e) => {
+            let valid = e.utf8_error().valid_up_to();
+            let file = SourceFile::new(name, String::from_utf8_lossy(e.as_bytes()).into_owned());
+            // the lossy text has the same bytes up to the first invalid one
+            let err = UrdfError::Xml {
+                at: file.location(valid),
+                message: "the file is not valid UTF-8".into(),
+                src: file.named_source(),
+                span: span(valid..valid),
+            };
+            Err(UrdfErrors::one(file.name(), err))
+        }
+    }
+}
+
+/// Checks URDF `text`, naming it `name` in messages (e.g. its path). Never panics.
+pub fn load_str(name: &str, text: &str) -> Result<LoadedUrdf, UrdfErrors> {
+    load_source(SourceFile::new(name, text))
+}
+
+fn load_source(file: SourceFile) -> Result<LoadedUrdf, UrdfErrors> {
+    let doc = xml::parse(&file).map_err(|e| UrdfErrors::one(file.name(), e))?;
+    if let Some(e) = xacro::check(&file, &doc) {
+        return Err(UrdfErrors::one(file.name(), e));
+    }
+    let checked = validate::validate(&file, &doc);
+    if !checked.errors.is_empty() {
+        return Err(UrdfErrors {
+            file: file.name().to_string(),
+            errors: checked.errors,
+            warnings: checked.warnings,
+        });
+    }
+    let robot_span = span(checked.robot.clone());
+    let fail = |e: UrdfError| UrdfErrors {
+        file: file.name().to_string(),
+        errors: vec![e],
+        warnings: Vec::new(),
+    };
+    let robot = urdf_rs::read_from_string(file.text()).map_err(|e| {
+        fail(UrdfError::Parser {
+            at: file.location(robot_span.offset()),
+            message: e.to_string(),
+            src: file.named_source(),
+            span: robot_span,
+        })
+    })?;
+    let model = Model::from_urdf(&robot).map_err(|e| {
+        let at = model_error_span(&checked.map, &e).unwrap_or(robot_span);
+        fail(UrdfError::Model {
+            at: file.location(at.offset()),
+            message: e.to_string(),
+            src: file.named_source(),
+            span: at,
+        })
+    })?;
+    Ok(LoadedUrdf {
+        source: file.clone(),
+        robot,
+        model,
+        warnings: checked.warnings,
+        source_map: checked.map,
+    })
+}
+
+/// The element a model error is about, where it names one.
+fn model_error_span(map: &SourceMap, e: &ModelError) -> Option<SourceSpan> {
+    match e {
+        ModelError::MissingLink { joint, .. }
+        | ModelError::MimicSource { joint, .. }
+        | ModelError::ZeroAxis(joint)
+        | ModelError::Unsupported(joint, _) => map.joint_span(joint),
+        ModelError::Unreachable(link) => map.link_span(link),
+        _ => None,
+    }
+}

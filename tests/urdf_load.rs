@@ -1,0 +1,95 @@
+//! Every good fixture loads without errors, with the warnings it should have, and the
+//! source map points at its links and joints.
+use hinfgen::urdf::{load_file, load_str, UrdfWarning};
+
+fn fixture(name: &str) -> String {
+    format!("{}/tests/fixtures/urdf/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn all_good_fixtures_load() {
+    let dir = format!("{}/tests/fixtures/urdf", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".urdf"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 7, "{names:?}");
+    for name in names {
+        let loaded = match load_file(fixture(&name)) {
+            Ok(l) => l,
+            Err(e) => panic!("{name}: {e}"),
+        };
+        assert!(!loaded.model.joints.is_empty(), "{name}");
+        let warnings: Vec<String> = loaded.warnings.iter().map(|w| w.to_string()).collect();
+        match name.as_str() {
+            "three_link_paper.urdf" => {
+                assert_eq!(loaded.warnings.len(), 3, "{warnings:#?}");
+                for w in &loaded.warnings {
+                    assert!(
+                        matches!(w, UrdfWarning::NegativeDamping { damping, .. } if *damping == -1.0)
+                    );
+                }
+                assert!(warnings[0].contains("anti-damping"), "{}", warnings[0]);
+                assert!(
+                    warnings[0].contains("three_link_paper.urdf:11:24:"),
+                    "{}",
+                    warnings[0]
+                );
+            }
+            "talos_left_arm.urdf" => {
+                // the gripper's mimics sit on fixed joints
+                assert!(!loaded.warnings.is_empty());
+                assert!(
+                    loaded
+                        .warnings
+                        .iter()
+                        .all(|w| matches!(w, UrdfWarning::MimicOnFixed { .. })),
+                    "{warnings:#?}"
+                );
+            }
+            _ => assert!(loaded.warnings.is_empty(), "{name}: {warnings:#?}"),
+        }
+    }
+}
+
+#[test]
+fn source_map_points_at_links_and_joints() {
+    let loaded = load_file(fixture("three_link_paper.urdf")).unwrap();
+    let joint = loaded.joint_span("joint2").unwrap();
+    let at = loaded.location(joint);
+    assert_eq!((at.line, at.column), (20, 3));
+    assert!(
+        loaded.text()[joint.offset()..].starts_with("<joint name=\"joint2\" type=\"revolute\">")
+    );
+    assert_eq!(
+        joint.len(),
+        "<joint name=\"joint2\" type=\"revolute\">".len()
+    );
+    let link = loaded.link_span("link3").unwrap();
+    assert_eq!(loaded.location(link).line, 43);
+    let lower = loaded.joint_attr_span("joint2", "limit/lower").unwrap();
+    assert_eq!(
+        &loaded.text()[lower.offset()..lower.offset() + lower.len()],
+        "-6.283"
+    );
+    let mass = loaded
+        .link_attr_span("link1", "inertial/mass/value")
+        .unwrap();
+    assert_eq!(loaded.location(mass).line, 16);
+    assert!(loaded.link_span("nope").is_none());
+    assert!(loaded.joint_attr_span("joint2", "nope").is_none());
+}
+
+#[test]
+fn xacro_namespace_declaration_alone_is_fine() {
+    let text = r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <link name="a"/>
+  <link name="b"/>
+  <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+    let loaded = load_str("ns.urdf", text).unwrap();
+    assert_eq!(loaded.model.nv, 1);
+}
