@@ -139,7 +139,7 @@ pub fn load_str(name: &str, text: &str) -> Result<LoadedUrdf, UrdfErrors> {
 }
 
 fn load_source(file: SourceFile) -> Result<LoadedUrdf, UrdfErrors> {
-    let doc = xml::parse(&file).map_err(|e| UrdfErrors::one(file.name(), e))?;
+    let doc = xml::parse(&file).map_err(|e| UrdfErrors::one(file.name(), *e))?;
     if let Some(e) = xacro::check(&file, &doc) {
         return Err(UrdfErrors::one(file.name(), e));
     }

@@ -359,9 +359,10 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
                             first: span(f.value.clone()),
                         },
                     );
-                    continue;
+                } else {
+                    joint_index.insert(info.named.name, joints.len());
                 }
-                joint_index.insert(info.named.name, joints.len());
+                // a duplicate still joins the tree, so it causes no second error there
                 joints.push(info);
                 joint_nodes.push(node);
             }
@@ -378,10 +379,9 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
             .insert(named.name.to_string(), element_spans(named, *node));
     }
     for (info, node) in joints.iter().zip(&joint_nodes) {
-        map.joints.insert(
-            info.named.name.to_string(),
-            element_spans(&info.named, *node),
-        );
+        map.joints
+            .entry(info.named.name.to_string())
+            .or_insert_with(|| element_spans(&info.named, *node));
     }
     finish(cx, map, robot_tag)
 }
@@ -689,8 +689,8 @@ fn check_tree(
             },
         );
     };
-    // parent_of[child link] = (parent link, joint index)
-    let mut parent_of: Vec<Option<(usize, usize)>> = vec![None; links.len()];
+    // parent_of[child link] = (parent link if it exists, joint index)
+    let mut parent_of: Vec<Option<(Option<usize>, usize)>> = vec![None; links.len()];
     for (j, joint) in joints.iter().enumerate() {
         let name = joint.named.name;
         let p = joint.parent.as_ref().and_then(|r| {
@@ -707,7 +707,9 @@ fn check_tree(
             }
             i
         });
-        let (Some(p), Some(c), Some(cref)) = (p, c, joint.child.as_ref()) else {
+        // a joint with a missing parent still gives its child a parent, so the child
+        // is not reported as a second root too
+        let (Some(c), Some(cref)) = (c, joint.child.as_ref()) else {
             continue;
         };
         match parent_of[c] {
@@ -780,8 +782,8 @@ fn check_tree(
                     state[cur] = ON_PATH;
                     path.push(cur);
                     match parent_of[cur] {
-                        Some((p, _)) => cur = p,
-                        None => break,
+                        Some((Some(p), _)) => cur = p,
+                        _ => break,
                     }
                 }
             }
@@ -798,7 +800,7 @@ fn report_cycle(
     cx: &mut Cx<'_>,
     links: &[Named<'_>],
     joints: &[JointInfo<'_>],
-    parent_of: &[Option<(usize, usize)>],
+    parent_of: &[Option<(Option<usize>, usize)>],
     ring: &[usize],
 ) {
     let Some(&first) = ring.first() else { return };

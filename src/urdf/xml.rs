@@ -8,12 +8,12 @@ use super::source::{span, SourceFile};
 
 /// Parses `file` as XML. DTDs are allowed (some exporters write one); entity expansion
 /// is bounded by roxmltree.
-pub(crate) fn parse(file: &SourceFile) -> Result<Document<'_>, UrdfError> {
+pub(crate) fn parse(file: &SourceFile) -> Result<Document<'_>, Box<UrdfError>> {
     let options = ParsingOptions {
         allow_dtd: true,
         ..ParsingOptions::default()
     };
-    Document::parse_with_options(file.text(), options).map_err(|e| syntax_error(file, &e))
+    Document::parse_with_options(file.text(), options).map_err(|e| Box::new(syntax_error(file, &e)))
 }
 
 fn syntax_error(file: &SourceFile, e: &Error) -> UrdfError {
@@ -22,11 +22,22 @@ fn syntax_error(file: &SourceFile, e: &Error) -> UrdfError {
     let mut offset = file.offset_of(pos.row as usize, pos.col as usize);
     if let Error::UnknownNamespace(prefix, _) = e {
         if prefix == "xacro" {
-            let end = super::source::start_tag_end(text, offset);
+            // roxmltree points just after the `<` of the element
+            let start = if offset > 0 && text.as_bytes()[offset - 1] == b'<' {
+                offset - 1
+            } else {
+                offset
+            };
+            let qname: String = text[start..]
+                .trim_start_matches('<')
+                .chars()
+                .take_while(|c| !c.is_whitespace() && !matches!(c, '>' | '/' | '='))
+                .collect();
+            let end = (start + 1 + qname.len()).min(text.len());
             return super::xacro::error(
                 file,
-                offset..end,
-                "an `xacro:` element or attribute (without an `xmlns:xacro` declaration)".into(),
+                start..end,
+                format!("`{qname}`, with no `xmlns:xacro` declaration"),
             );
         }
     }
