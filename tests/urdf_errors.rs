@@ -5,7 +5,10 @@ use hinfgen::urdf::{load_file, load_str, UrdfErrors};
 use miette::{Diagnostic, GraphicalReportHandler, GraphicalTheme};
 
 fn bad(name: &str) -> String {
-    format!("{}/tests/fixtures/bad_urdf/{name}", env!("CARGO_MANIFEST_DIR"))
+    format!(
+        "{}/tests/fixtures/bad_urdf/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
 }
 
 fn load_bad(name: &str) -> UrdfErrors {
@@ -91,11 +94,23 @@ fn at_least_fifteen_fixtures_and_all_are_tested() {
 #[test]
 fn help_suggests_close_names() {
     let e = load_bad("missing_parent_link.urdf");
-    assert!(e.errors[0].help().unwrap().to_string().contains("did you mean `base`?"));
+    assert!(e.errors[0]
+        .help()
+        .unwrap()
+        .to_string()
+        .contains("did you mean `base`?"));
     let e = load_bad("unknown_joint_type.urdf");
-    assert!(e.errors[0].help().unwrap().to_string().contains("did you mean `revolute`?"));
+    assert!(e.errors[0]
+        .help()
+        .unwrap()
+        .to_string()
+        .contains("did you mean `revolute`?"));
     let e = load_bad("mimic_unknown_joint.urdf");
-    assert!(e.errors[0].help().unwrap().to_string().contains("did you mean `left_finger`?"));
+    assert!(e.errors[0]
+        .help()
+        .unwrap()
+        .to_string()
+        .contains("did you mean `left_finger`?"));
     let e = load_bad("xacro_element.urdf");
     assert!(e.errors[0]
         .help()
@@ -127,7 +142,10 @@ fn several_problems_are_all_reported_in_file_order() {
     let text = errors.to_string();
     assert!(text.contains("5 problems in the URDF"), "{text}");
     for line in [5, 9, 13, 18, 20] {
-        assert!(text.contains(&format!("several_problems.urdf:{line}:")), "{text}");
+        assert!(
+            text.contains(&format!("several_problems.urdf:{line}:")),
+            "{text}"
+        );
     }
     assert_eq!(errors.related().unwrap().count(), 5);
 }
@@ -161,26 +179,37 @@ impl Rng {
 
 #[test]
 fn truncated_and_mutated_urdfs_never_panic() {
-    let good = std::fs::read_to_string(format!(
-        "{}/tests/fixtures/urdf/double_pendulum.urdf",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap();
     let mut checked = 0;
-    // every truncation on a char boundary, in steps
-    for cut in (0..good.len()).step_by(7) {
-        if good.is_char_boundary(cut) {
-            let r = load_str("cut.urdf", &good[..cut]);
-            assert!(r.is_err() || cut > good.len() - 20, "cut at {cut} loaded");
-            checked += 1;
+    for (seed, name) in [(42, "double_pendulum"), (7, "three_link_paper")] {
+        let good = std::fs::read_to_string(format!(
+            "{}/tests/fixtures/urdf/{name}.urdf",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap();
+        assert!(load_str("good.urdf", &good).is_ok());
+        // truncations on char boundaries, in steps: all fail (the root is never closed)
+        for cut in (0..good.trim_end().len()).step_by(5) {
+            if good.is_char_boundary(cut) {
+                assert!(
+                    load_str("cut.urdf", &good[..cut]).is_err(),
+                    "{name} cut at {cut} loaded"
+                );
+                checked += 1;
+            }
         }
+        checked += mutate_and_load(&good, seed, 800);
     }
-    // byte mutations: replace, delete or duplicate a few bytes, and inject tokens
+    assert!(checked > 1600);
+}
+
+/// Replaces, deletes, duplicates bytes or injects tokens, `rounds` times; returns how many
+/// inputs were loaded (Ok or Err both fine, but every error message names a position).
+fn mutate_and_load(good: &str, seed: u64, rounds: usize) -> usize {
     let tokens: [&[u8]; 10] = [
         b"<", b">", b"\"", b"NaN", b"-1e400", b"${x}", b"</link>", b"<joint", b"&amp;", b"\xC3",
     ];
-    let mut rng = Rng(42);
-    for _ in 0..1500 {
+    let mut rng = Rng(seed);
+    for _ in 0..rounds {
         let mut bytes = good.as_bytes().to_vec();
         for _ in 0..1 + rng.below(3) {
             let i = rng.below(bytes.len());
@@ -201,15 +230,13 @@ fn truncated_and_mutated_urdfs_never_panic() {
             }
         }
         let text = String::from_utf8_lossy(&bytes);
-        // Ok or Err, both fine; and every error names a position in the message
         if let Err(e) = load_str("mutated.urdf", &text) {
             for err in &e.errors {
                 assert!(err.to_string().starts_with("mutated.urdf:"), "{err}");
             }
         }
-        checked += 1;
     }
-    assert!(checked > 1500);
+    rounds
 }
 
 proptest::proptest! {
