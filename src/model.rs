@@ -319,12 +319,20 @@ impl Model {
                     let new_body = model.bodies.len();
                     let continuous = matches!(joint.joint_type, urdf_rs::JointType::Continuous);
                     let lim = &joint.limit;
-                    let bounded = !continuous && lim.lower < lim.upper;
+                    // URDF < 1.2 writes absent limits as 0, 0 and 1.2 as ±inf: both mean
+                    // "unbounded". Planar and floating joints have no single-range limit.
+                    let one_dof = kind.nv() == 1;
+                    let bounded = !continuous
+                        && one_dof
+                        && lim.lower.is_finite()
+                        && lim.upper.is_finite()
+                        && lim.lower < lim.upper;
+                    let positive = |x: f64| (x.is_finite() && x > 0.0).then_some(x);
                     let limits = Limits {
                         lower: bounded.then_some(lim.lower),
                         upper: bounded.then_some(lim.upper),
-                        effort: (lim.effort > 0.0).then_some(lim.effort),
-                        velocity: (lim.velocity > 0.0).then_some(lim.velocity),
+                        effort: positive(lim.effort),
+                        velocity: positive(lim.velocity),
                     };
                     let (idx_q, idx_v) = (model.nq, model.nv);
                     model.nq += kind.nq();
@@ -404,8 +412,12 @@ impl Model {
     /// The movable kind of a URDF joint, `None` for a fixed joint.
     fn joint_kind(&self, joint: &urdf_rs::Joint) -> Result<Option<JointKind>, ModelError> {
         let unit_axis = || {
-            Unit::try_new(vec3(&joint.axis.xyz), 1e-12)
-                .ok_or_else(|| ModelError::ZeroAxis(joint.name.clone()))
+            let axis = vec3(&joint.axis.xyz);
+            // A NaN norm would pass try_new's `<=` test, so check finiteness first.
+            if !axis.iter().all(|x| x.is_finite()) {
+                return Err(ModelError::ZeroAxis(joint.name.clone()));
+            }
+            Unit::try_new(axis, 1e-12).ok_or_else(|| ModelError::ZeroAxis(joint.name.clone()))
         };
         Ok(match joint.joint_type {
             urdf_rs::JointType::Fixed => None,
