@@ -127,11 +127,10 @@ fn de_error(source: &Source, e: &toml::de::Error, context: &str, fallback: &Span
     let message = first_line(e.message());
     let span = e.span().unwrap_or_else(|| fallback.clone());
     let names = backticked(&message);
-    if let Some(rest) = message.strip_prefix("unknown field ") {
+    if message.starts_with("unknown field ") {
         let key = names.first().copied().unwrap_or("");
         let expected: Vec<&str> = names.iter().skip(1).copied().collect();
         let help = suggest::help(key, expected.iter().copied(), "the keys of this table");
-        let _ = rest;
         return SpecError::new(
             ErrorKind::UnknownKey,
             source,
@@ -174,9 +173,20 @@ fn de_error(source: &Source, e: &toml::de::Error, context: &str, fallback: &Span
     }
     let (message, help) = if let Some(rest) = message.strip_prefix("invalid type: ") {
         let (found, expected) = rest.split_once(", expected ").unwrap_or((rest, "?"));
+        let plain = |s: &str| {
+            s.replace("a sequence", "a list [...]")
+                .replace("sequence", "list")
+                .replace("a map", "a table")
+        };
+        let (found, expected) = (plain(found), plain(expected));
         (
             format!("wrong type in {context}: found {found}, expected {expected}"),
             Some(format!("write {expected} here")),
+        )
+    } else if let Some(rest) = message.strip_prefix("wanted ") {
+        (
+            format!("wrong type in {context}: expected {rest}"),
+            Some("write one of the allowed words as a quoted string".into()),
         )
     } else {
         (format!("{message} in {context}"), None)
@@ -1212,7 +1222,7 @@ impl Parser<'_> {
                 self.sink.push(
                     ErrorKind::Dimension,
                     &span,
-                    format!("[output] `D3` has {c} columns but there are {nw} disturbances"),
+                    format!("[output] `D3` has {c} columns but there are {nw} disturbances (one column each)"),
                     "in this table",
                     Some("D₃ has one column per [[disturbance]]".into()),
                 );
@@ -1225,9 +1235,14 @@ impl Parser<'_> {
                     self.sink.source,
                     &s.noise_span,
                     format!(
-                        "sensor `{}` has {} noise entries but there are {nw} disturbances",
+                        "sensor `{}` has {} noise entries but there {}",
                         s.name.name,
-                        s.noise.len()
+                        s.noise.len(),
+                        if nw == 1 {
+                            "is 1 disturbance".to_string()
+                        } else {
+                            format!("are {nw} disturbances")
+                        }
                     ),
                     format!("{} entries", s.noise.len()),
                     Some("give one number per [[disturbance]], or a single number".into()),

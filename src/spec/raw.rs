@@ -167,11 +167,8 @@ impl<'de> Deserialize<'de> for RawWeights {
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RawAxis {
-    #[serde(alias = "X")]
     X,
-    #[serde(alias = "Y")]
     Y,
-    #[serde(alias = "Z")]
     Z,
 }
 

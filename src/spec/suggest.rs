@@ -1,13 +1,15 @@
 //! "Did you mean `…`?" suggestions from a list of valid names.
 
 /// The candidate closest to `name`, if it is close enough to be a plausible typo:
-/// Damerau–Levenshtein distance at most a third of the name's length (at least 1), or a
+/// Damerau–Levenshtein distance at most a third of the name's length (at least 1 for
+/// names of 3 characters or more; 1- and 2-character names only match up to case), or a
 /// case-insensitive match. Ties go to the earlier candidate.
 pub fn closest<'a, I>(name: &str, candidates: I) -> Option<String>
 where
     I: IntoIterator<Item = &'a str>,
 {
-    let limit = (name.chars().count() / 3).max(1);
+    let len = name.chars().count();
+    let limit = if len >= 3 { (len / 3).max(1) } else { 0 };
     let lower = name.to_lowercase();
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
@@ -69,5 +71,7 @@ mod tests {
         );
         assert_eq!(closest("Tip", ["tip", "link1"]).as_deref(), Some("tip"));
         assert_eq!(closest("banana", ["pin", "tie"]), None);
+        assert_eq!(closest("w", ["x", "y", "z"]), None);
+        assert_eq!(closest("Y", ["x", "y", "z"]).as_deref(), Some("y"));
     }
 }
