@@ -163,3 +163,47 @@ fn quadruped_spec() {
         .collect();
     assert_eq!(imu, [pitch, model.nv + pitch]);
 }
+
+#[test]
+fn docs_show_the_robot_specs_verbatim() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let doc = std::fs::read_to_string(format!("{root}/docs/spec.md")).unwrap();
+    for name in ["three_link_paper", "quadruped"] {
+        let text = std::fs::read_to_string(format!("{root}/robots/{name}.toml")).unwrap();
+        assert!(
+            doc.contains(&format!("```toml\n{text}```")),
+            "docs/spec.md is stale for {name}"
+        );
+    }
+    // Every top-level key is documented.
+    for key in TOP_LEVEL_KEYS {
+        assert!(
+            doc.contains(&format!("`{key}`")) || doc.contains(&format!("[{key}]")),
+            "{key}"
+        );
+    }
+}
+
+#[test]
+fn doc_example_orientation_sensor_checks() {
+    let (model, c) = load("quadruped");
+    let mut text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/robots/quadruped.toml"
+    ))
+    .unwrap();
+    text.push_str("\n[[sensor]]\nname = \"imu_pitch\"\nkind = \"orientation\"\nframe = \"body\"\naxis = \"y\"\nnoise = 0.01\n");
+    let checked = Spec::from_toml("q.toml", &text)
+        .unwrap()
+        .check(&model)
+        .unwrap();
+    let body = model.frame_index("body").unwrap();
+    assert_eq!(checked.sensors.len(), c.sensors.len() + 1);
+    assert_eq!(
+        checked.sensors.last().unwrap().measurement,
+        ResolvedMeasurement::Orientation {
+            frame: body,
+            axis: Axis::Y
+        }
+    );
+}
