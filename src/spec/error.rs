@@ -114,13 +114,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::syntax))]
     Syntax {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -128,13 +134,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::unknown_key))]
     UnknownKey {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -142,13 +154,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::unknown_value))]
     UnknownValue {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -156,13 +174,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::invalid_value))]
     InvalidValue {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -170,13 +194,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::missing_key))]
     MissingKey {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -184,13 +214,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::key_not_allowed))]
     KeyNotAllowed {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -198,13 +234,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::expression))]
     Expression {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -212,15 +254,22 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::duplicate))]
     Duplicate {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The first use of a duplicated name.
         #[label("first used here")]
         first: Option<SourceSpan>,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -228,13 +277,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::unknown_name))]
     UnknownName {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },
@@ -242,13 +297,19 @@ pub enum SpecError {
     #[error("{location}: {message}")]
     #[diagnostic(code(hinfgen::spec::dimension))]
     Dimension {
+        /// The message, without location.
         message: String,
+        /// `file:line:column` of the span start.
         location: String,
+        /// The spec text.
         #[source_code]
         src: NamedSource<Arc<str>>,
+        /// The labelled span.
         #[label("{label}")]
         span: SourceSpan,
+        /// The label text.
         label: String,
+        /// The help line.
         #[help]
         help: Option<String>,
     },

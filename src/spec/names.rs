@@ -25,22 +25,37 @@ struct Coordinate {
 pub enum ResolvedConstraint {
     /// See [`ConstraintKind::Pin`]; `frame` indexes [`Model::frames`].
     Pin {
+        /// Index in `Model::frames`.
         frame: usize,
+        /// Point in link coordinates (m).
         point: [f64; 3],
+        /// World axes held, in row order.
         axes: Vec<Axis>,
+        /// Held value (world, m); `None`: its value at the operating point.
         target: Option<[f64; 3]>,
     },
     /// See [`ConstraintKind::Tie`].
     Tie {
+        /// Index in `Model::frames`.
         frame: usize,
+        /// Point in link coordinates (m).
         point: [f64; 3],
+        /// Index of the second frame in `Model::frames`.
         other_frame: usize,
+        /// Point on the second frame (m).
         other_point: [f64; 3],
+        /// World axes held, in row order.
         axes: Vec<Axis>,
+        /// Held value (world, m); `None`: its value at the operating point.
         target: Option<[f64; 3]>,
     },
     /// See [`ConstraintKind::Joint`]; `v_index` indexes v (and δq).
-    Joint { v_index: usize, target: Option<f64> },
+    Joint {
+        /// Index in v (and δq).
+        v_index: usize,
+        /// Locked value; `None`: the operating-point value.
+        target: Option<f64>,
+    },
 }
 
 impl ResolvedConstraint {
@@ -83,9 +98,19 @@ pub enum ResolvedMeasurement {
     /// A row of C in physical coordinates.
     Linear(Vec<StateTerm>),
     /// Small-angle rotation of frame `frame` about a world axis.
-    Orientation { frame: usize, axis: Axis },
+    Orientation {
+        /// Index in `Model::frames`.
+        frame: usize,
+        /// The world axis.
+        axis: Axis,
+    },
     /// Angular velocity of frame `frame` about a world axis.
-    AngularRate { frame: usize, axis: Axis },
+    AngularRate {
+        /// Index in `Model::frames`.
+        frame: usize,
+        /// The world axis.
+        axis: Axis,
+    },
 }
 
 /// A sensor with names resolved and its full row of D₂.
@@ -102,12 +127,18 @@ pub struct ResolvedSensor {
 pub enum ResolvedDisturbance {
     /// A force on frame `frame` (see [`DisturbanceKind::Force`]).
     Force {
+        /// Index in `Model::frames`.
         frame: usize,
+        /// Application point.
         point: ForcePoint,
+        /// World direction (not normalized).
         direction: [f64; 3],
     },
     /// A generalized force on coordinate `v_index`.
-    Joint { v_index: usize },
+    Joint {
+        /// Index in v.
+        v_index: usize,
+    },
 }
 
 /// A spec whose every name exists in the model, with indices resolved. Produced by
