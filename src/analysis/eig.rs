@@ -315,3 +315,38 @@ fn hqr(mut h: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     }
     Some(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The primary path (own QR iteration) must converge on its own, without the fallback.
+    #[test]
+    fn hqr_converges_without_fallback() {
+        let mut state = 11u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for n in 2..40 {
+            let a = DMatrix::from_fn(n, n, |_, _| next());
+            let h = nalgebra::linalg::Hessenberg::new(a.clone()).unpack_h();
+            let ev = hqr(h).expect("hqr converged");
+            assert_eq!(ev.len(), n);
+            let tr: f64 = ev.iter().map(|z| z.re).sum();
+            assert!((tr - a.trace()).abs() < 1e-10 * n as f64);
+        }
+        // permutation matrix: needs the exceptional shift
+        let mut p = DMatrix::<f64>::zeros(6, 6);
+        for i in 0..6 {
+            p[((i + 1) % 6, i)] = 1.0;
+        }
+        let h = nalgebra::linalg::Hessenberg::new(p).unpack_h();
+        let ev = hqr(h).expect("hqr converged on a permutation");
+        for z in ev {
+            assert!((z.norm() - 1.0).abs() < 1e-12);
+        }
+    }
+}
