@@ -448,3 +448,81 @@ fn dimension_errors() {
     )
     .is_err());
 }
+
+/// Block-diagonal chain of resonances (ωᵢ, ζᵢ) with random input/output mixing.
+fn multi_resonance(rng: &mut Lcg, modes: &[(f64, f64)], m: usize, p: usize) -> StateSpace {
+    let n = 2 * modes.len();
+    let mut a = DMatrix::<f64>::zeros(n, n);
+    for (k, &(w, z)) in modes.iter().enumerate() {
+        a[(2 * k, 2 * k + 1)] = 1.0;
+        a[(2 * k + 1, 2 * k)] = -w * w;
+        a[(2 * k + 1, 2 * k + 1)] = -2.0 * z * w;
+    }
+    // random similarity to hide the structure
+    let t = DMatrix::<f64>::identity(n, n) + rng.mat(n, n) * 0.3;
+    let ti = t.clone().try_inverse().unwrap();
+    StateSpace::new(
+        &t * a * &ti,
+        &t * rng.mat(n, m),
+        rng.mat(p, n) * &ti,
+        rng.mat(p, m) * 0.1,
+    )
+    .unwrap()
+}
+
+#[test]
+fn hard_cases_stress() {
+    let mut rng = Lcg(777);
+    let mut worst: f64 = 0.0;
+    let cases: Vec<Vec<(f64, f64)>> = vec![
+        vec![(1.0, 1e-5), (1.001, 1e-5)],
+        vec![(1e-3, 0.01), (1.0, 0.001), (1e3, 0.02)],
+        vec![(5.0, 0.002), (5.01, 0.003), (5.02, 0.001), (20.0, 0.3)],
+        (0..12)
+            .map(|k| (1.0 + 0.37 * k as f64, 0.005 + 0.001 * k as f64))
+            .collect(),
+    ];
+    for (ci, modes) in cases.iter().enumerate() {
+        for &(m, p) in &[(1usize, 1usize), (2, 3)] {
+            let sys = multi_resonance(&mut rng, modes, m, p);
+            let r = sys.hinf_norm().unwrap();
+            let at = sys.sigma_max_at(r.peak_frequency).unwrap();
+            assert!(
+                (at - r.norm).abs() <= 1e-12 * r.norm,
+                "lower bound must be attained"
+            );
+            // refine on a fine grid around every mode
+            let mut best: f64 = 0.0;
+            for &(w, _) in modes {
+                let lo = w * 0.95;
+                let hi = w * 1.05;
+                let k = 5000;
+                let mut bi = 0;
+                let mut bv = 0.0;
+                for i in 0..=k {
+                    let om = lo + (hi - lo) * i as f64 / k as f64;
+                    let s = sys.sigma_max_at(om).unwrap();
+                    if s > bv {
+                        bv = s;
+                        bi = i;
+                    }
+                }
+                let step = (hi - lo) / k as f64;
+                let om = lo + step * bi as f64;
+                best = best.max(refine(&sys, om - step, om + step));
+            }
+            let e = (best - r.norm) / r.norm;
+            worst = worst.max(e);
+            println!(
+                "stress case {ci} ({m}x{p}): norm {:.12e} refined-grid {:.12e} rel {e:.2e} its {}",
+                r.norm, best, r.iterations
+            );
+            assert!(
+                best <= r.upper * (1.0 + 1e-10),
+                "grid {best} exceeds upper {}",
+                r.upper
+            );
+        }
+    }
+    println!("stress: worst (grid − norm)/norm = {worst:.2e}");
+}

@@ -12,14 +12,20 @@
 //! ±λ(A) that are never on the axis when A is Hurwitz. So H(γ) has an imaginary eigenvalue iff
 //! γ ≤ ‖G‖∞ (for γ > σ_max(D)).
 //!
-//! Iteration: start from a lower bound γ_lb = max of σ_max(D) (ω = ∞), σ_max(G(0)), and
-//! σ_max(G(jω)) at the pole magnitudes, the pole imaginary parts and a logarithmic sweep. Then
+//! Iteration: start from a lower bound γ_lb = max of σ_max(D) (ω = ∞), σ_max(G(0)),
+//! σ_max(G(jω)) at the pole magnitudes, the pole imaginary parts and a logarithmic sweep, and a
+//! local maximisation (grid + golden section) around every lightly damped pole (|Re λ| ≤
+//! 0.1·|λ|), whose resonance peak lies within a few |Re λ| of Im λ. Then
 //! repeat: γ = (1 + 2·rel_tol)·γ_lb; collect the frequencies ω = |Im λ| of the eigenvalues λ of
 //! H(γ) with |Re λ| ≤ `imag_axis_tol`·max(|λ|, √ε·‖H‖₁); if there are none, γ is an upper
 //! bound and we stop; otherwise evaluate σ_max at the midpoints of consecutive frequencies and
 //! raise γ_lb (the step converges quadratically). If no midpoint raises γ_lb above γ, the listed
 //! frequencies are numerical artefacts of a tangency at the tolerance level and γ is accepted
-//! as the upper bound as well. Extra (spurious) candidate frequencies only cost evaluations;
+//! as the upper bound as well. Before accepting an upper bound, a local search (grid + golden
+//! section) of σ_max is run around every eigenvalue of H(γ) with |Re λ| ≤ 0.1·|λ|, because an
+//! unstructured QR perturbs a nearly double imaginary pair by about √(ε‖H‖), which can push true
+//! crossings far off the axis when the poles span many decades; if it finds σ_max > γ the
+//! iteration continues from there. Extra (spurious) candidate frequencies only cost evaluations;
 //! only a *missed* crossing could make the upper bound wrong, hence the generous default
 //! tolerance.
 //!
@@ -184,6 +190,14 @@ pub fn hinf_norm(sys: &StateSpace, opts: &HinfOptions) -> Result<HinfNorm> {
         }
         if z.im.abs() > 0.0 {
             probe(z.im.abs(), &mut lb, &mut w_peak)?;
+            if z.im > 0.0 && z.re.abs() <= NEAR_AXIS * mag {
+                // lightly damped pole (ζ ≤ 0.1): its resonance peak lies within a few |Re λ|
+                let (s, w) = local_max(sys, z.im, z.re.abs().max(1e-6 * mag))?;
+                if s > lb {
+                    lb = s;
+                    w_peak = w;
+                }
+            }
         }
     }
     if wmax > 0.0 {
@@ -221,6 +235,9 @@ pub fn hinf_norm(sys: &StateSpace, opts: &HinfOptions) -> Result<HinfNorm> {
             .map(|z| z.im.abs())
             .collect();
         if ws.is_empty() {
+            if refine_near_axis(sys, &ev, gamma, &mut lb, &mut w_peak)? {
+                continue;
+            }
             return Ok(HinfNorm {
                 norm: lb,
                 peak_frequency: w_peak,
@@ -253,7 +270,7 @@ pub fn hinf_norm(sys: &StateSpace, opts: &HinfOptions) -> Result<HinfNorm> {
                 }
             }
         }
-        if !improved {
+        if !improved && !refine_near_axis(sys, &ev, gamma, &mut lb, &mut w_peak)? {
             return Ok(HinfNorm {
                 norm: lb,
                 peak_frequency: w_peak,
@@ -268,6 +285,84 @@ pub fn hinf_norm(sys: &StateSpace, opts: &HinfOptions) -> Result<HinfNorm> {
         iterations: opts.max_iter,
         detail: format!("; lower bound reached {lb:.12e} at ω = {w_peak:.6e} rad/s"),
     })
+}
+
+/// Relative distance to the axis below which an eigenvalue of H(γ) triggers a local search.
+const NEAR_AXIS: f64 = 0.1;
+
+/// Safeguard against eigenvalues of H(γ) pushed off the axis by rounding (a nearly double
+/// imaginary pair is perturbed by about √(ε‖H‖), which can exceed `imag_axis_tol` when the
+/// poles span many decades). For every eigenvalue with |Re λ| ≤ 0.1·|λ|, σ_max is maximised on
+/// [|Im λ| − 4r, |Im λ| + 4r], r = max(|Re λ|, 1e-6·|λ|), by a 33-point grid followed by golden
+/// section on the best grid cell. Returns `true` (and raises the lower bound) if a value above
+/// γ was found.
+fn refine_near_axis(
+    sys: &StateSpace,
+    ev: &[nalgebra::Complex<f64>],
+    gamma: f64,
+    lb: &mut f64,
+    w_peak: &mut f64,
+) -> Result<bool> {
+    let mut found = false;
+    for z in ev.iter().filter(|z| z.im >= 0.0) {
+        let mag = z.norm();
+        if mag == 0.0 || z.re.abs() > NEAR_AXIS * mag {
+            continue;
+        }
+        let (s, w) = local_max(sys, z.im, z.re.abs().max(1e-6 * mag))?;
+        if s > *lb {
+            *lb = s;
+            *w_peak = w;
+        }
+        if s > gamma {
+            found = true;
+        }
+    }
+    Ok(found)
+}
+
+/// Maximum of σ_max on [w0 − 4r, w0 + 4r] ∩ [0, ∞): 33-point grid, then 60 golden-section
+/// steps on the best grid cell. Returns (value, frequency).
+fn local_max(sys: &StateSpace, w0: f64, r: f64) -> Result<(f64, f64)> {
+    let lo = (w0 - 4.0 * r).max(0.0);
+    let hi = w0 + 4.0 * r;
+    let k = 32;
+    let step = (hi - lo) / k as f64;
+    let mut best = (f64::NEG_INFINITY, lo);
+    for i in 0..=k {
+        let w = lo + step * i as f64;
+        let s = sys.sigma_max_at(w)?;
+        if s > best.0 {
+            best = (s, w);
+        }
+    }
+    let (mut a, mut b) = ((best.1 - step).max(0.0), best.1 + step);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = b - g * (b - a);
+    let mut x2 = a + g * (b - a);
+    let mut f1 = sys.sigma_max_at(x1)?;
+    let mut f2 = sys.sigma_max_at(x2)?;
+    for _ in 0..60 {
+        if f1 < f2 {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (b - a);
+            f2 = sys.sigma_max_at(x2)?;
+        } else {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - g * (b - a);
+            f1 = sys.sigma_max_at(x1)?;
+        }
+    }
+    Ok([best, (f1, x1), (f2, x2)]
+        .into_iter()
+        .fold(
+            (f64::NEG_INFINITY, lo),
+            |acc, v| if v.0 > acc.0 { v } else { acc },
+        ))
 }
 
 impl StateSpace {
