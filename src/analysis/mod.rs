@@ -9,7 +9,7 @@
 //! * [`freq`]: frequency response and singular values.
 //! * [`hinf`]: continuous H∞ norm (BBBS Hamiltonian iteration); [`hinf_discrete`]: discrete H∞
 //!   norm through the norm-preserving bilinear transform.
-//! * [`expm`]: matrix exponential; [`discretize`]: zero-order hold.
+//! * [`expm()`]: matrix exponential; [`discretize`]: zero-order hold.
 //! * [`lyapunov`]: continuous and discrete Lyapunov equations.
 //! * [`response`]: exact response and L2 norm for an exponential input.
 //! * [`pbh`]: PBH stabilizability/detectability with offending directions.
