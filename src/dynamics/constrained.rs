@@ -3,21 +3,19 @@
 //!
 //! Solves `H q̈ = rhs + Jᵀ λ`, `J q̈ + J̇v = 0` (METHOD.md §1: `[H −Jᵀ; J 0][q̈; λ] =
 //! [rhs; −J̇v]`). With H = L Lᵀ (Cholesky) and B = L⁻¹Jᵀ (nv × m) the constraint reads
-//! Bᵀ B λ = −J̇v − Bᵀ L⁻¹ rhs; an SVD B = U Σ Vᵀ gives the minimum-norm solution
+//! Bᵀ B λ = −J̇v − Bᵀ L⁻¹ rhs; an SVD B = U Σ Vᵀ (one-sided Jacobi, see [`super::linalg`]) gives the minimum-norm solution
 //! λ = −V Σ⁻² Vᵀ J̇v − V Σ⁻¹ Uᵀ L⁻¹ rhs over the singular values kept, and then
 //! q̈ = L⁻ᵀ (L⁻¹ rhs + B λ). Working on B instead of J H⁻¹ Jᵀ squares nothing, so rank
 //! decisions are made at the precision of J itself.
 
-use nalgebra::{Cholesky, DMatrix, DVector, SVD};
+use nalgebra::{Cholesky, DMatrix, DVector};
 
+use super::linalg::jacobi_svd;
 use super::DynamicsError;
 
 /// Default relative rank tolerance: singular values of B = L⁻¹Jᵀ below
 /// `DEFAULT_RANK_TOLERANCE · σ_max(B)` count as zero (dependent constraints).
 pub const DEFAULT_RANK_TOLERANCE: f64 = 1e-10;
-
-/// Iteration cap of the SVD (it converges in a few sweeps for these sizes).
-const SVD_MAX_ITERATIONS: usize = 10_000;
 
 /// The result of [`constrained_forward_dynamics`].
 #[derive(Debug, Clone, PartialEq)]
@@ -94,26 +92,20 @@ pub fn constrained_forward_dynamics(
     let b = l
         .solve_lower_triangular(&j.transpose())
         .ok_or(DynamicsError::SingularMassMatrix)?;
-    let svd = SVD::try_new(b.clone(), true, true, f64::EPSILON, SVD_MAX_ITERATIONS).ok_or(
-        DynamicsError::Decomposition("SVD of L⁻¹Jᵀ did not converge"),
-    )?;
-    let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else {
-        return Err(DynamicsError::Decomposition(
-            "SVD did not return its factors",
-        ));
-    };
-    let sigma = &svd.singular_values;
-    let smax = sigma.iter().cloned().fold(0.0, f64::max);
+    let svd = jacobi_svd(&b).ok_or(DynamicsError::Decomposition(
+        "Jacobi SVD of L⁻¹Jᵀ did not converge",
+    ))?;
+    let smax = svd.sigma.iter().copied().fold(0.0, f64::max);
     let tol = rank_tolerance.max(0.0) * smax;
     let mut lambda = DVector::zeros(m);
     let mut rank = 0;
-    for (k, &s) in sigma.iter().enumerate() {
+    for (k, &s) in svd.sigma.iter().enumerate() {
         if s <= tol || s == 0.0 {
             continue;
         }
         rank += 1;
-        let vk = vt.row(k).transpose();
-        let coef = -vk.dot(jdot_v) / (s * s) - u.column(k).dot(&y) / s;
+        let vk = svd.v.column(k);
+        let coef = -(vk.dot(jdot_v) / s + svd.u.column(k).dot(&y)) / s;
         lambda.axpy(coef, &vk, 1.0);
     }
     // q̈ = L⁻ᵀ (y + B λ)

@@ -19,6 +19,7 @@ mod crba;
 pub mod forces;
 mod joint;
 mod kinematics;
+pub mod linalg;
 mod rnea;
 pub mod snapshot;
 pub mod spatial;

@@ -1,0 +1,127 @@
+//! A small, accurate SVD (one-sided Jacobi) for the rank-revealing solves of this stage.
+//!
+//! Why not `nalgebra::SVD`: on rank-deficient input (exactly the redundant-constraint
+//! case) nalgebra 0.35's SVD occasionally returns factors that do not reproduce the
+//! matrix (seen here: ‖UΣVᵀ − B‖ = 5e-3 for a 5 × 4 B with a duplicated column;
+//! reported upstream as dimforge/nalgebra#1172). One-sided Jacobi orthogonalizes the
+//! columns by plane rotations; it is slower for large matrices but converges reliably
+//! and computes small singular values to high relative accuracy.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Maximum number of Jacobi sweeps (convergence is quadratic; a few sweeps suffice).
+const MAX_SWEEPS: usize = 80;
+
+/// A thin SVD `A = U Σ Vᵀ` of an r × c matrix: `u` is r × c (columns for zero singular
+/// values are zero), `sigma` has c entries (not sorted), `v` is c × c orthogonal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JacobiSvd {
+    /// Left singular vectors as columns (r × c); zero columns where σ = 0.
+    pub u: DMatrix<f64>,
+    /// Singular values, one per column of the input, in no particular order.
+    pub sigma: DVector<f64>,
+    /// Right singular vectors as columns (c × c, orthogonal).
+    pub v: DMatrix<f64>,
+}
+
+/// One-sided Jacobi SVD of `a`. Returns `None` when the input is not finite or the
+/// sweeps do not converge (not observed for finite input).
+pub fn jacobi_svd(a: &DMatrix<f64>) -> Option<JacobiSvd> {
+    if a.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let (r, c) = a.shape();
+    let mut w = a.clone();
+    let mut v = DMatrix::<f64>::identity(c, c);
+    let tol = f64::EPSILON * (r.max(1) as f64);
+    // Columns shorter than this are numerically zero: rotating them only stirs round-off.
+    let negligible = (f64::EPSILON * a.norm()).powi(2);
+    let mut converged = false;
+    for _ in 0..MAX_SWEEPS {
+        let mut rotated = false;
+        for p in 0..c {
+            for q in p + 1..c {
+                let alpha = w.column(p).norm_squared();
+                let beta = w.column(q).norm_squared();
+                let gamma = w.column(p).dot(&w.column(q));
+                if alpha <= negligible
+                    || beta <= negligible
+                    || gamma.abs() <= tol * (alpha * beta).sqrt()
+                {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let cs = 1.0 / (1.0 + t * t).sqrt();
+                let sn = cs * t;
+                rotate(&mut w, p, q, cs, sn);
+                rotate(&mut v, p, q, cs, sn);
+            }
+        }
+        if !rotated {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return None;
+    }
+    let mut sigma = DVector::zeros(c);
+    let mut u = DMatrix::zeros(r, c);
+    for k in 0..c {
+        let s = w.column(k).norm();
+        sigma[k] = s;
+        if s > 0.0 {
+            u.set_column(k, &(w.column(k) / s));
+        }
+    }
+    Some(JacobiSvd { u, sigma, v })
+}
+
+/// Columns (p, q) ← (c·p − s·q, s·p + c·q).
+fn rotate(m: &mut DMatrix<f64>, p: usize, q: usize, c: f64, s: f64) {
+    for i in 0..m.nrows() {
+        let (x, y) = (m[(i, p)], m[(i, q)]);
+        m[(i, p)] = c * x - s * y;
+        m[(i, q)] = s * x + c * y;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reconstructs_a_rank_deficient_matrix() {
+        // A duplicated column (rank 3): the redundant-constraint case.
+        let b = DMatrix::from_row_slice(
+            5,
+            4,
+            &[
+                0.20, -0.31, 0.66, 0.20, //
+                -0.19, -0.04, 0.55, -0.19, //
+                0.65, -0.40, -0.40, 0.65, //
+                -0.03, -0.58, -0.71, -0.03, //
+                -0.70, 0.58, -0.31, -0.70,
+            ],
+        );
+        let s = jacobi_svd(&b).unwrap();
+        let back = &s.u * DMatrix::from_diagonal(&s.sigma) * s.v.transpose();
+        assert!((back - &b).norm() < 1e-14);
+        assert!((s.v.transpose() * &s.v - DMatrix::identity(4, 4)).norm() < 1e-14);
+        let mut sv: Vec<f64> = s.sigma.iter().copied().collect();
+        sv.sort_by(f64::total_cmp);
+        assert!(sv[0] < 1e-15 && sv[1] > 0.1);
+    }
+
+    #[test]
+    fn wide_and_empty_inputs() {
+        let a = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let s = jacobi_svd(&a).unwrap();
+        let back = &s.u * DMatrix::from_diagonal(&s.sigma) * s.v.transpose();
+        assert!((back - &a).norm() < 1e-13);
+        assert!(jacobi_svd(&DMatrix::zeros(0, 0)).is_some());
+        assert!(jacobi_svd(&DMatrix::from_element(1, 1, f64::NAN)).is_none());
+    }
+}
