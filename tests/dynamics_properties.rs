@@ -206,6 +206,23 @@ proptest! {
     }
 
     #[test]
+    fn coriolis_power_matches_mass_matrix_rate((model, q, v, _a, _xs) in case()) {
+        // Along q(t) = q ⊕ v t (constant v, so v̇ = 0): dT/dt = ½ vᵀ Ḣ v = vᵀ C(q, v) v.
+        let mut ws = Workspace::new(&model).unwrap();
+        let zero_g = Vector3::zeros();
+        let cv = ws.nonlinear_effects(&model, &q, &v, &zero_g).unwrap().clone();
+        let hstep = 1e-5;
+        let qp = dynamics::integrate(&model, &q, &v, hstep).unwrap();
+        let qm = dynamics::integrate(&model, &q, &v, -hstep).unwrap();
+        let hp = ws.mass_matrix(&model, &qp).unwrap().clone();
+        let hm = ws.mass_matrix(&model, &qm).unwrap().clone();
+        let hdot = (hp - hm) / (2.0 * hstep);
+        let lhs = v.dot(&cv);
+        let rhs = 0.5 * v.dot(&(&hdot * &v));
+        prop_assert!((lhs - rhs).abs() < 1e-6 * (1.0 + lhs.abs()), "vᵀCv {lhs} vs ½vᵀḢv {rhs}");
+    }
+
+    #[test]
     fn jacobians_match_finite_differences((model, q, v, _a, xs) in case()) {
         let mut d = Draw { xs: &xs, at: 7 };
         let mut ws = Workspace::new(&model).unwrap();

@@ -12,6 +12,7 @@
 //!
 //! Two APIs: a [`Workspace`] holding reusable buffers (for hot loops), and the free
 //! functions below that allocate one per call.
+#![warn(missing_docs)]
 
 pub mod configuration;
 pub mod constrained;
@@ -46,8 +47,11 @@ pub enum DynamicsError {
     #[error("{what} has {got} entries, expected {expected}")]
     #[diagnostic(code(hinfgen::dynamics::dimension))]
     Dimension {
+        /// Which input.
         what: &'static str,
+        /// The size it must have.
         expected: usize,
+        /// The size it has.
         got: usize,
     },
     /// A floating joint's quaternion is zero or not finite.
@@ -56,7 +60,10 @@ pub enum DynamicsError {
         code(hinfgen::dynamics::quaternion),
         help("q = (x, y, z, qx, qy, qz, qw); the identity is (0, 0, 0, 1)")
     )]
-    BadQuaternion { joint: String },
+    BadQuaternion {
+        /// The joint's name.
+        joint: String,
+    },
     /// H is not numerically positive definite.
     #[error("the mass matrix is not positive definite (a degree of freedom moves no mass?)")]
     #[diagnostic(code(hinfgen::dynamics::singular_mass_matrix))]
@@ -96,7 +103,10 @@ pub enum DynamicsError {
     /// A frame query needs a kinematics stage that has not been run for the current state.
     #[error("this query needs the {needed:?} kinematics stage; call forward_kinematics(_velocity) first")]
     #[diagnostic(code(hinfgen::dynamics::stage))]
-    Stage { needed: Stage },
+    Stage {
+        /// The stage the query needs.
+        needed: Stage,
+    },
     /// The model's tree is inconsistent.
     #[error("inconsistent model: {0}")]
     #[diagnostic(code(hinfgen::dynamics::invalid_model))]
