@@ -270,7 +270,7 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
         c[offset] = 1.0;
     }
     let settings = match DefaultSettingsBuilder::default()
-        .verbose(false)
+        .verbose(std::env::var("HINFGEN_VERBOSE").is_ok())
         .equilibrate_enable(opts.equilibrate)
         .max_iter(opts.max_iter)
         .tol_gap_rel(opts.tol)
@@ -327,4 +327,21 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
     }
     outcome.solve_ms = start.elapsed().as_secs_f64() * 1e3;
     outcome
+}
+
+/// Writes the conic data of Theorem 1 at ε as JSON (for re-solving with another
+/// front end when investigating a solver status).
+pub fn dump_conic_json(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> String {
+    let program = assemble(model, epsilon, opts);
+    let data = conic_data(&program.lmis, program.nvars);
+    let cones: Vec<usize> = program.lmis.iter().map(|l| l.size()).collect();
+    let gamma = match program.gamma {
+        Var::Scalar { offset } => offset,
+        _ => 0,
+    };
+    serde_json::json!({
+        "m": data.a.m, "n": data.a.n, "colptr": data.a.colptr, "rowval": data.a.rowval,
+        "nzval": data.a.nzval, "b": data.b, "psd_sizes": cones, "gamma_index": gamma,
+    })
+    .to_string()
 }
