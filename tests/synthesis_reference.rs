@@ -46,7 +46,11 @@ fn gamma_matches_cvxpy_full_form() {
         if let Ok(dir) = std::env::var("DUMP") {
             let name = case["name"].as_str().unwrap();
             let path = format!("{dir}/{name}_{eps}_{}.json", opts.max_gain_kr.is_some());
-            std::fs::write(path, hinfgen::synthesis::theorem1::dump_conic_json(&m, eps, &opts)).unwrap();
+            std::fs::write(
+                path,
+                hinfgen::synthesis::theorem1::dump_conic_json(&m, eps, &opts),
+            )
+            .unwrap();
         }
         let out = solve(&m, eps, &opts);
         let want = case["gamma"].as_f64().unwrap();
@@ -55,7 +59,9 @@ fn gamma_matches_cvxpy_full_form() {
             "{name} eps={eps} bounds={:?}/{:?}: {:?} γ={:?} ref {want} ({} it, {:.1} ms)",
             opts.max_gain_kr, opts.max_gain_l, out.status, out.gamma, out.iterations, out.solve_ms
         );
-        if std::env::var("PROBE").is_ok() { continue; }
+        if std::env::var("PROBE").is_ok() {
+            continue;
+        }
         assert!(
             matches!(out.status, SolveStatus::Solved | SolveStatus::AlmostSolved),
             "{name} at ε = {eps}: {:?}",

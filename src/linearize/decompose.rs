@@ -69,21 +69,21 @@ fn fix_sign(v: &mut DVector<f64>) {
 /// Right singular vectors and values of `a` (rows × cols), full set of `cols` vectors,
 /// decreasing singular values (zeros appended beyond the rank).
 fn right_singular(a: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
-    let (m, n) = a.shape();
+    let n = a.ncols();
     if n == 0 {
         return (Vec::new(), DMatrix::zeros(0, 0));
     }
-    // Pad with zero rows so the SVD returns all n right singular vectors.
-    let mut padded = DMatrix::zeros(m.max(n), n);
-    padded.view_mut((0, 0), (m, n)).copy_from(a);
-    let svd = padded.svd(false, true);
-    let vt = svd.v_t.unwrap_or_else(|| DMatrix::identity(n, n));
+    // One-sided Jacobi: reliable on rank-deficient input (see dynamics::linalg) and
+    // returns all n right singular vectors.
+    let Some(svd) = crate::dynamics::linalg::jacobi_svd(a) else {
+        return (vec![f64::NAN; n], DMatrix::identity(n, n));
+    };
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
-    let sv: Vec<f64> = order.iter().map(|&i| svd.singular_values[i]).collect();
+    order.sort_by(|&i, &j| svd.sigma[j].total_cmp(&svd.sigma[i]).then(i.cmp(&j)));
+    let sv: Vec<f64> = order.iter().map(|&i| svd.sigma[i]).collect();
     let mut v = DMatrix::zeros(n, n);
     for (k, &i) in order.iter().enumerate() {
-        let mut col = vt.row(i).transpose();
+        let mut col = svd.v.column(i).into_owned();
         fix_sign(&mut col);
         v.set_column(k, &col);
     }
@@ -92,7 +92,7 @@ fn right_singular(a: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 
 /// Orthonormal basis of the column space of the projector-like matrix `p` by pivoted
 /// Gram–Schmidt, taking `k` columns, pivot entries positive.
-fn pivoted_basis(p: &DMatrix<f64>, k: usize) -> DMatrix<f64> {
+pub fn pivoted_basis(p: &DMatrix<f64>, k: usize) -> DMatrix<f64> {
     let n = p.nrows();
     let mut work = p.clone();
     let mut out = DMatrix::zeros(n, k);
@@ -171,12 +171,7 @@ pub fn decompose(
     let jv_a = j_v * &n_j;
     let correction = if rank > 0 && jv_a.norm() > 0.0 {
         let jr = j * &row_space; // nc × rank, full column rank
-        let coef = jr
-            .clone()
-            .svd(true, true)
-            .solve(&jv_a, tol)
-            .unwrap_or_else(|_| DMatrix::zeros(rank, nv - rank));
-        -(&row_space * coef)
+        -(&row_space * (super::linear_model::pinv(&jr) * jv_a))
     } else {
         DMatrix::zeros(nv, nv - rank)
     };

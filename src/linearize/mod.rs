@@ -5,6 +5,7 @@ pub mod decompose;
 pub mod linear_model;
 pub mod pipeline;
 pub mod plant;
+pub mod reduce;
 pub mod robot;
 pub mod scheme;
 

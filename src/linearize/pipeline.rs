@@ -382,6 +382,32 @@ pub fn linearize(
         c2,
         d3,
     };
+    // Remove the equilibrium families the sensors cannot see (see `reduce`).
+    let mut removed = Vec::new();
+    let (linear, static_basis) = match super::reduce::reduce(&linear) {
+        Some((reduced, red)) => {
+            let e_full = e.clone();
+            let phys = &e_full * &red.family;
+            for x in canonical_directions(&phys) {
+                removed.push(format!(
+                    "{} {} — an equilibrium the sensors cannot see (residuals: ‖A_c X‖ = {:.1e}, ‖C E X‖ = {:.1e} relative); \
+                     the controller regulates the state modulo it",
+                    describe_direction(&x, &state_names(model)),
+                    contact_shift(&j, &x, &plant.row_names),
+                    red.residuals.0,
+                    red.residuals.1
+                ));
+            }
+            let r = &static_basis * &red.kept;
+            (reduced, r)
+        }
+        None => (linear, static_basis),
+    };
+    let n_rho = static_basis.ncols();
+    let mut e = DMatrix::zeros(2 * nv, n_r + n_rho);
+    e.view_mut((0, 0), (2 * nv, n_r)).copy_from(&null_basis);
+    e.view_mut((0, n_r), (2 * nv, n_rho))
+        .copy_from(&static_basis);
     let k_rho = linear.k_rho();
     let k_rho_residual = linear.k_rho_residual();
     if k_rho_residual > 1e-6 * spectral_norm(&linear.a_rho).max(1.0) {
@@ -390,7 +416,8 @@ pub fn linearize(
         ));
     }
     let state_names = state_names(model);
-    let checks = structural_checks(&linear, &e, &state_names);
+    let mut checks = structural_checks(&linear, &e, &state_names, &j, &plant.row_names);
+    checks.removed = removed;
     Ok(Linearization {
         method,
         static_model,
@@ -471,9 +498,60 @@ pub fn describe_direction(x: &DVector<f64>, names: &[String]) -> String {
     s
 }
 
+/// An orthonormal basis of the column space of `d` (orthonormal columns), made canonical
+/// by pivoted Gram–Schmidt on its projector so that it depends only on the subspace: a
+/// 2-D family reads "q.base_x" and "q.base_z", not two arbitrary mixtures.
+pub fn canonical_directions(d: &DMatrix<f64>) -> Vec<DVector<f64>> {
+    let q = super::decompose::orthonormalize(d);
+    let k = q.ncols();
+    let basis = super::decompose::pivoted_basis(&(&q * q.transpose()), k);
+    (0..basis.ncols())
+        .map(|c| basis.column(c).into_owned())
+        .collect()
+}
+
+/// How a state change δx = (δq, δv) moves the constraints: "with the contacts moved by
+/// (back_foot.x +1.00, …)" from J δq, or "with the contacts moving at (…)" from J δv;
+/// "(the contacts do not move)" when neither changes.
+pub fn contact_shift(j: &DMatrix<f64>, dx: &DVector<f64>, rows: &[String]) -> String {
+    let nv = j.ncols();
+    if j.nrows() == 0 || dx.len() != 2 * nv {
+        return String::new();
+    }
+    let scale = dx.amax().max(1e-300);
+    let list = |d: DVector<f64>| -> Option<String> {
+        let max = d.amax();
+        if max < 1e-6 * scale {
+            return None;
+        }
+        let parts: Vec<String> = d
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.abs() >= 0.01 * max)
+            .map(|(i, v)| format!("{} {:+.2}", rows[i], v))
+            .collect();
+        Some(parts.join(", "))
+    };
+    let moved = list(j * dx.rows(0, nv));
+    let moving = list(j * dx.rows(nv, nv));
+    match (moved, moving) {
+        (None, None) => "(the contacts do not move)".into(),
+        (Some(p), None) => format!("with the contacts moved by ({p})"),
+        (None, Some(v)) => format!("with the contacts moving at ({v})"),
+        (Some(p), Some(v)) => format!("with the contacts moved by ({p}) and moving at ({v})"),
+    }
+}
+
 /// PBH tests (tolerances of [`analysis::PbhOptions::default`]: eigenvalues with
-/// Re λ ≥ −1e-9·max(1, ‖A‖₁) are tested, relative rank tolerance 1e-8).
-pub fn structural_checks(m: &LinearModel, e: &DMatrix<f64>, names: &[String]) -> Checks {
+/// Re λ ≥ −1e-9·max(1, ‖A‖₁) are tested, relative rank tolerance 1e-8). Undetectable
+/// directions are named physically, with the sensors that would see them.
+pub fn structural_checks(
+    m: &LinearModel,
+    e: &DMatrix<f64>,
+    names: &[String],
+    j: &DMatrix<f64>,
+    rows: &[String],
+) -> Checks {
     let opts = analysis::PbhOptions::default();
     let stab = analysis::stabilizability(&m.a_r, &m.b, &opts);
     let det = analysis::detectability(&m.a_c(), &m.ce, &opts);
@@ -486,21 +564,32 @@ pub fn structural_checks(m: &LinearModel, e: &DMatrix<f64>, names: &[String]) ->
             ));
         }
     }
+    let nv = e.nrows() / 2;
     let mut undetectable = Vec::new();
     let mut static_dirs = Vec::new();
     let n_r = m.n_r();
     if let Ok(r) = &det {
         for d in &r.defects {
-            for k in 0..d.directions.ncols() {
-                let dir = d.directions.column(k).into_owned();
-                let phys = e * &dir;
-                let text = describe_direction(&phys, names);
-                let active_part = dir.rows(0, n_r).norm();
-                if active_part < 1e-8 * dir.norm() {
-                    static_dirs.push(format!("{text} (normal to the constraints)"));
+            let phys = e * &d.directions;
+            for x in canonical_directions(&phys) {
+                let text = describe_direction(&x, names);
+                let v = e.transpose() * &x;
+                let active_part = v.rows(0, n_r).norm();
+                let shift = contact_shift(j, &x, rows);
+                if active_part < 1e-8 * v.norm() {
+                    static_dirs.push(format!("{text} normal to the constraints {shift}"));
                 }
+                // The coordinates a sensor would have to see: the largest entries of δx.
+                let fix = describe_direction(&x, names)
+                    .split(" + ")
+                    .next()
+                    .unwrap_or("")
+                    .split('·')
+                    .nth(1)
+                    .unwrap_or("")
+                    .to_string();
                 undetectable.push(format!(
-                    "λ = {:.4}{:+.4}i: {text}",
+                    "λ = {:.4}{:+.4}i: {text} {shift} is invisible to the sensors; a sensor on {fix} would see it",
                     d.eigenvalue.re, d.eigenvalue.im
                 ));
             }
