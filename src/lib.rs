@@ -6,8 +6,10 @@
 
 pub mod analysis;
 pub mod dynamics;
+pub mod inputs;
 pub mod linearize;
 pub mod model;
+pub mod present;
 pub mod spec;
 pub mod synthesis;
 pub mod urdf;

@@ -1,3 +1,547 @@
-fn main() {
-    println!("hinfgen {}", env!("CARGO_PKG_VERSION"));
+//! The `hinfgen` command line: a thin shell over the library's stages.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use miette::{Diagnostic, Report};
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use hinfgen::inputs;
+use hinfgen::linearize::{self, LinearizeOptions, Method, StaticModel};
+use hinfgen::model::{JointKind, Model};
+use hinfgen::present::{matrix, num, numbered};
+
+#[derive(Parser)]
+#[command(
+    name = "hinfgen",
+    version,
+    about = "URDF + constraint spec → verified H∞ observer-based controller crate",
+    args_conflicts_with_subcommands = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    main: MainArgs,
+}
+
+#[derive(Args)]
+struct MainArgs {
+    /// The robot's URDF (its spec is the same path with .toml unless --spec is given).
+    urdf: Option<PathBuf>,
+    /// The constraint spec (TOML).
+    #[arg(long)]
+    spec: Option<PathBuf>,
+    /// Where to write the generated crate (default generated/<robot>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate the URDF and spec and print a model summary.
+    Check {
+        urdf: PathBuf,
+        #[arg(long)]
+        spec: Option<PathBuf>,
+    },
+    /// Evaluate the rigid-body dynamics at a state (Pinocchio's quantities).
+    Dynamics {
+        urdf: PathBuf,
+        /// JSON file {"q": {joint: value}, "v": {…}, "tau": {…}, "a": {…}}; missing entries are 0.
+        #[arg(long)]
+        at: PathBuf,
+        /// Gravity in world axes, m/s² (default 0,0,-9.81).
+        #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+        gravity: Option<Vector3<f64>>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Linearize on the constraint manifold and run the structural checks.
+    Linearize {
+        urdf: PathBuf,
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        #[arg(long, value_enum)]
+        method: Option<MethodArg>,
+        /// Static-state model (default: the spec's, else position).
+        #[arg(long, value_enum)]
+        static_states: Option<StaticArg>,
+        /// Move q₀ onto the constraint manifold first (Gauss–Newton, joint limits respected).
+        #[arg(long)]
+        project: bool,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Paper,
+    Central,
+    Exact,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum StaticArg {
+    Position,
+    Full,
+}
+
+fn parse_vec3(s: &str) -> Result<Vector3<f64>, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("expected X,Y,Z (three numbers), got `{s}`"));
+    }
+    let mut v = [0.0; 3];
+    for (i, p) in parts.iter().enumerate() {
+        v[i] = p
+            .trim()
+            .parse::<f64>()
+            .map_err(|e| format!("`{p}` is not a number: {e}"))?;
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+/// A failure the binary reports: a diagnostic from a stage or a plain message.
+enum Failure {
+    Diagnostic(Report),
+    Message(String),
+}
+
+impl<E: Diagnostic + Send + Sync + 'static> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Failure::Diagnostic(Report::new(e))
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Check { urdf, spec }) => check(&urdf, spec.as_deref()),
+        Some(Command::Dynamics {
+            urdf,
+            at,
+            gravity,
+            json,
+        }) => dynamics(&urdf, &at, gravity, json),
+        Some(Command::Linearize {
+            urdf,
+            spec,
+            method,
+            static_states,
+            project,
+            json,
+        }) => linearize_cmd(&urdf, spec.as_deref(), method, static_states, project, json),
+        None => match cli.main.urdf {
+            Some(urdf) => main_job(&urdf, cli.main.spec.as_deref(), cli.main.out.as_deref()),
+            None => Err(Failure::Message(
+                "no URDF given: run `hinfgen robots/quadruped.urdf`, or `hinfgen --help`".into(),
+            )),
+        },
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Diagnostic(r)) => {
+            eprintln!("{r:?}");
+            ExitCode::FAILURE
+        }
+        Err(Failure::Message(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn print_warnings(loaded: &hinfgen::urdf::LoadedUrdf) {
+    for w in &loaded.warnings {
+        eprintln!("{:?}", Report::new(w.clone()));
+    }
+}
+
+fn joint_kind_name(k: &JointKind) -> &'static str {
+    match k {
+        JointKind::Revolute { .. } => "revolute",
+        JointKind::Prismatic { .. } => "prismatic",
+        JointKind::Planar { .. } => "planar",
+        JointKind::Floating => "floating",
+    }
+}
+
+fn check(urdf: &std::path::Path, spec: Option<&std::path::Path>) -> Result<(), Failure> {
+    let inputs = inputs::load(urdf, spec)?;
+    print_warnings(&inputs.urdf);
+    let model = &inputs.urdf.model;
+    let fixed = inputs
+        .urdf
+        .robot
+        .joints
+        .iter()
+        .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Fixed))
+        .count();
+    println!("robot `{}` ({})", model.name, inputs.urdf.name());
+    println!(
+        "  {} links, {} movable joints, {} fixed joints, {} degrees of freedom, total mass {} kg",
+        inputs.urdf.robot.links.len(),
+        model.joints.len(),
+        fixed,
+        model.nv,
+        num(model.total_mass())
+    );
+    for j in &model.joints {
+        let lim = match (j.limits.lower, j.limits.upper) {
+            (Some(a), Some(b)) => format!(" limits [{}, {}]", num(a), num(b)),
+            _ => String::new(),
+        };
+        let damping = if j.damping != 0.0 {
+            format!(" damping {}", num(j.damping))
+        } else {
+            String::new()
+        };
+        println!(
+            "    {:<20} {:<9}{lim}{damping}",
+            j.name,
+            joint_kind_name(&j.kind)
+        );
+    }
+    for m in &model.mimics {
+        println!(
+            "    mimic: {} = {}·{} + {}",
+            model.joints[m.joint].name,
+            num(m.multiplier),
+            model.joints[m.source].name,
+            num(m.offset)
+        );
+    }
+    let spec = &inputs.spec;
+    println!("spec {}", inputs.spec_path.display());
+    let q0 = DVector::from_vec(spec.q0.clone());
+    let plant = linearize::robot::RobotPlant::new(model, spec, &q0).map_err(Failure::Message)?;
+    use linearize::ConstrainedPlant;
+    let h = plant.constraint(&q0);
+    let j = plant.constraint_jacobian(&q0);
+    let rank = linearize::decompose(
+        &j,
+        &DMatrix::zeros(j.nrows(), j.ncols()),
+        StaticModel::Position,
+        spec.spec.linearization.rank_tolerance,
+    )
+    .rank_j;
+    println!(
+        "  {} constraint rows ({}), rank {}",
+        plant.row_names.len(),
+        plant.row_names.join(", "),
+        rank
+    );
+    println!("  residual ‖h(q₀)‖ = {:.3e}", h.norm());
+    println!("  actuated: {}", spec.spec.actuated_names().join(", "));
+    println!(
+        "  {} sensors, {} disturbances, {} performance outputs",
+        spec.sensors.len(),
+        spec.disturbances.len(),
+        spec.spec.output.rows()
+    );
+    for n in &spec.notes {
+        println!("  note: {n}");
+    }
+    Ok(())
+}
+
+/// Reads `{"q": {name: value}, …}` into the model's vectors; unknown names are an error.
+fn read_state(model: &Model, path: &std::path::Path) -> Result<[DVector<f64>; 4], Failure> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::Message(format!("cannot read {}: {e}", path.display())))?;
+    let value: BTreeMap<String, BTreeMap<String, f64>> =
+        serde_json::from_str(&text).map_err(|e| {
+            Failure::Message(format!(
+            "{}:{}:{}: {e} (expected {{\"q\": {{joint: value}}, \"v\": …, \"tau\": …, \"a\": …}})",
+            path.display(),
+            e.line(),
+            e.column()
+        ))
+        })?;
+    let names = model.coordinate_names();
+    let mut q = model.neutral();
+    let mut out = [
+        DVector::zeros(model.nv),
+        DVector::zeros(model.nv),
+        DVector::zeros(model.nv),
+    ];
+    for (key, entries) in &value {
+        let slot = match key.as_str() {
+            "q" => None,
+            "v" => Some(0),
+            "tau" => Some(1),
+            "a" => Some(2),
+            other => {
+                return Err(Failure::Message(format!(
+                    "{}: unknown key `{other}` (expected q, v, tau, a)",
+                    path.display()
+                )))
+            }
+        };
+        for (name, value) in entries {
+            let index = match slot {
+                None => q_index(model, name),
+                Some(_) => names.iter().position(|n| n == name),
+            };
+            let Some(i) = index else {
+                return Err(Failure::Message(format!(
+                    "{}: `{key}.{name}` is not a coordinate of `{}` (coordinates: {})",
+                    path.display(),
+                    model.name,
+                    names.join(", ")
+                )));
+            };
+            match slot {
+                None => q[i] = *value,
+                Some(s) => out[s][i] = *value,
+            }
+        }
+    }
+    let [v, tau, a] = out;
+    Ok([q, v, tau, a])
+}
+
+/// The configuration index of a name: a 1-DoF joint, `<planar>.x|y|theta`, or
+/// `<floating>.x|y|z|qx|qy|qz|qw`.
+fn q_index(model: &Model, name: &str) -> Option<usize> {
+    for j in &model.joints {
+        let suffixes: &[&str] = match j.kind {
+            JointKind::Revolute { .. } | JointKind::Prismatic { .. } => &[""],
+            JointKind::Planar { .. } => &["x", "y", "theta"],
+            JointKind::Floating => &["x", "y", "z", "qx", "qy", "qz", "qw"],
+        };
+        for (k, s) in suffixes.iter().enumerate() {
+            let full = if s.is_empty() {
+                j.name.clone()
+            } else {
+                format!("{}.{}", j.name, s)
+            };
+            if full == name {
+                return Some(j.idx_q + k);
+            }
+        }
+    }
+    None
+}
+
+fn dynamics(
+    urdf: &std::path::Path,
+    at: &std::path::Path,
+    gravity: Option<Vector3<f64>>,
+    json: bool,
+) -> Result<(), Failure> {
+    let loaded = inputs::load_urdf(urdf)?;
+    let model = &loaded.model;
+    let [q, v, tau, a] = read_state(model, at)?;
+    let g = gravity.unwrap_or(hinfgen::dynamics::STANDARD_GRAVITY);
+    let snap = hinfgen::dynamics::snapshot(model, &q, &v, &tau, &a, &g)?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&snap).map_err(|e| Failure::Message(e.to_string()))?
+        );
+        return Ok(());
+    }
+    print_warnings(&loaded);
+    let names = model.coordinate_names();
+    let col = |x: &[f64]| DMatrix::from_column_slice(x.len(), 1, x);
+    let one = vec!["".to_string()];
+    let mm = DMatrix::from_fn(model.nv, model.nv, |i, j| snap.mass_matrix[i][j]);
+    println!("{}", matrix("mass matrix H(q)", &mm, &names, &names));
+    println!(
+        "{}",
+        matrix(
+            "nonlinear effects C(q,v)v + g(q)",
+            &col(&snap.nonlinear_effects),
+            &names,
+            &one
+        )
+    );
+    println!(
+        "{}",
+        matrix(
+            "gravity torque g(q)",
+            &col(&snap.gravity_torque),
+            &names,
+            &one
+        )
+    );
+    if let Some(fd) = &snap.forward_dynamics {
+        println!(
+            "{}",
+            matrix("forward dynamics q̈ for τ", &col(fd), &names, &one)
+        );
+    }
+    println!(
+        "{}",
+        matrix(
+            "inverse dynamics τ for a",
+            &col(&snap.inverse_dynamics),
+            &names,
+            &one
+        )
+    );
+    println!(
+        "{}",
+        matrix(
+            "joint damping torque −d·v (in none of the above)",
+            &col(&snap.joint_damping_torque),
+            &names,
+            &one
+        )
+    );
+    println!("frame positions (world, m)");
+    for (name, f) in &snap.frames {
+        println!(
+            "  {name:<24} {:>10} {:>10} {:>10}",
+            num(f.position[0]),
+            num(f.position[1]),
+            num(f.position[2])
+        );
+    }
+    Ok(())
+}
+
+fn linearize_cmd(
+    urdf: &std::path::Path,
+    spec: Option<&std::path::Path>,
+    method: Option<MethodArg>,
+    static_states: Option<StaticArg>,
+    project: bool,
+    json: bool,
+) -> Result<(), Failure> {
+    let inputs = inputs::load(urdf, spec)?;
+    let opts = LinearizeOptions {
+        method: method.map(|m| match m {
+            MethodArg::Paper => Method::Paper,
+            MethodArg::Central => Method::Central,
+            MethodArg::Exact => Method::Exact,
+        }),
+        static_model: static_states.map(|s| match s {
+            StaticArg::Position => StaticModel::Position,
+            StaticArg::Full => StaticModel::Full,
+        }),
+        project,
+    };
+    let lin = linearize::linearize(&inputs.urdf.model, &inputs.spec, &opts)?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&lin.to_json())
+                .map_err(|e| Failure::Message(e.to_string()))?
+        );
+        return Ok(());
+    }
+    print_warnings(&inputs.urdf);
+    print_linearization(&lin);
+    Ok(())
+}
+
+fn print_linearization(lin: &linearize::Linearization) {
+    let m = &lin.model;
+    let r_names = numbered("r", m.n_r());
+    let rho_names = numbered("ρ", m.n_rho());
+    let e_names: Vec<String> = r_names.iter().chain(rho_names.iter()).cloned().collect();
+    println!(
+        "linearized with `{}` differences, `{}` static states",
+        lin.method.name(),
+        match lin.static_model {
+            StaticModel::Position => "position",
+            StaticModel::Full => "full",
+        }
+    );
+    println!(
+        "  constraint rank {} of {} rows; n_r = {} active, n_ρ = {} static",
+        lin.decomposition.rank_j,
+        lin.constraint_rows.len(),
+        m.n_r(),
+        m.n_rho()
+    );
+    if let Some(d) = lin.projected_by {
+        println!("  q₀ projected onto the manifold: moved by ‖δq‖ = {d:.3e}");
+    }
+    println!(
+        "  manifold residual ‖h(q₀)‖ = {:.3e}, ‖J q̇₀‖ = {:.3e}",
+        lin.manifold_residual.0, lin.manifold_residual.1
+    );
+    let u = DMatrix::from_column_slice(lin.u0.len(), 1, lin.u0.as_slice());
+    println!("{}", matrix("u₀", &u, &lin.input_names, &["".into()]));
+    println!("  drift ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e}\n", lin.drift.norm());
+    println!(
+        "{}",
+        matrix(
+            "Nᵀ (active directions)",
+            &lin.null_basis.transpose(),
+            &r_names,
+            &lin.state_names
+        )
+    );
+    println!(
+        "{}",
+        matrix(
+            "Rᵀ (static directions)",
+            &lin.static_basis.transpose(),
+            &rho_names,
+            &lin.state_names
+        )
+    );
+    println!("{}", matrix("A_r", &m.a_r, &r_names, &r_names));
+    println!("{}", matrix("A_ρ", &m.a_rho, &r_names, &rho_names));
+    println!("{}", matrix("B", &m.b, &r_names, &lin.input_names));
+    println!("{}", matrix("D₁", &m.d1, &r_names, &lin.disturbance_names));
+    println!("{}", matrix("C E", &m.ce, &lin.sensor_names, &e_names));
+    println!(
+        "{}",
+        matrix("D₂", &m.d2, &lin.sensor_names, &lin.disturbance_names)
+    );
+    println!("{}", matrix("C₁", &m.c1, &numbered("z", m.n_z()), &r_names));
+    println!("{}", matrix("C₂", &m.c2, &numbered("z", m.n_z()), &e_names));
+    println!(
+        "{}",
+        matrix("K_ρ = −B⁺A_ρ", &lin.k_rho, &lin.input_names, &rho_names)
+    );
+    println!("  ‖(I − BB⁺)A_ρ‖ = {:.3e}", lin.k_rho_residual);
+    let c = &lin.checks;
+    println!("checks");
+    println!(
+        "  (A_r, B) stabilizable: {}",
+        if c.stabilizable { "yes" } else { "NO" }
+    );
+    println!(
+        "  (A_c, C E) detectable: {}",
+        if c.detectable { "yes" } else { "NO" }
+    );
+    for r in &c.removed {
+        println!("  removed: {r}");
+    }
+    for u in &c.uncontrollable_modes {
+        println!("  uncontrollable: {u}");
+    }
+    for u in &c.undetectable_modes {
+        println!("  undetectable: {u}");
+    }
+    for w in &lin.warnings {
+        println!("warning: {w}");
+    }
+}
+
+fn main_job(
+    urdf: &std::path::Path,
+    spec: Option<&std::path::Path>,
+    _out: Option<&std::path::Path>,
+) -> Result<(), Failure> {
+    let inputs = inputs::load(urdf, spec)?;
+    let lin = linearize::linearize(
+        &inputs.urdf.model,
+        &inputs.spec,
+        &LinearizeOptions::default(),
+    )?;
+    print_linearization(&lin);
+    Err(Failure::Message(
+        "synthesis and code generation are not built yet (issues 5–7); the model checks and linearization above ran".into(),
+    ))
 }

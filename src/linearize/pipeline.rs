@@ -564,7 +564,6 @@ pub fn structural_checks(
             ));
         }
     }
-    let nv = e.nrows() / 2;
     let mut undetectable = Vec::new();
     let mut static_dirs = Vec::new();
     let n_r = m.n_r();
@@ -603,5 +602,59 @@ pub fn structural_checks(
         uncontrollable_modes: uncontrollable,
         undetectable_modes: undetectable,
         removed: Vec::new(),
+    }
+}
+
+impl Linearization {
+    /// The JSON users' scripts read (`hinfgen linearize --json`); keys are stable.
+    /// Matrices are row-major arrays; `C` is in physical coordinates x = (δq, v), `CE` on
+    /// the decomposed state (r, ρ).
+    pub fn to_json(&self) -> serde_json::Value {
+        use crate::present::rows;
+        let m = &self.model;
+        serde_json::json!({
+            "method": self.method.name(),
+            "static_states": match self.static_model { StaticModel::Position => "position", StaticModel::Full => "full" },
+            "n_r": m.n_r(),
+            "n_rho": m.n_rho(),
+            "state_names": self.state_names,
+            "inputs": self.input_names,
+            "sensors": self.sensor_names,
+            "disturbances": self.disturbance_names,
+            "constraint_rows": self.constraint_rows,
+            "q0": self.q0.as_slice(),
+            "v0": self.v0.as_slice(),
+            "N": rows(&self.null_basis),
+            "R": rows(&self.static_basis),
+            "A_r": rows(&m.a_r),
+            "A_rho": rows(&m.a_rho),
+            "B": rows(&m.b),
+            "D1": rows(&m.d1),
+            "C": rows(&self.c_physical),
+            "CE": rows(&m.ce),
+            "D2": rows(&m.d2),
+            "C1": rows(&m.c1),
+            "C2": rows(&m.c2),
+            "D3": rows(&m.d3),
+            "K_rho": rows(&self.k_rho),
+            "K_rho_residual": self.k_rho_residual,
+            "u0": self.u0.as_slice(),
+            "drift": self.drift.as_slice(),
+            "rank": self.decomposition.rank_j,
+            "rank_G": self.decomposition.rank_g,
+            "singular_values": self.decomposition.singular_values,
+            "manifold_residual": { "h": self.manifold_residual.0, "Jv": self.manifold_residual.1 },
+            "projected_by": self.projected_by,
+            "warnings": self.warnings,
+            "checks": {
+                "stabilizable": self.checks.stabilizable,
+                "detectable": self.checks.detectable,
+                "unobservable_static_directions": self.checks.unobservable_static_directions,
+                "reduced_n_rho": self.checks.reduced_n_rho,
+                "uncontrollable_modes": self.checks.uncontrollable_modes,
+                "undetectable_modes": self.checks.undetectable_modes,
+                "removed": self.checks.removed,
+            },
+        })
     }
 }

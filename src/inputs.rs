@@ -1,0 +1,63 @@
+//! Loading the two inputs of every command: the URDF and its constraint spec.
+
+use std::path::{Path, PathBuf};
+
+use crate::spec::{CheckedSpec, Spec, SpecErrors};
+use crate::urdf::{self, LoadedUrdf, UrdfErrors};
+
+/// A loaded, validated robot with its checked spec.
+#[derive(Debug, Clone)]
+pub struct Inputs {
+    pub urdf: LoadedUrdf,
+    pub spec_path: PathBuf,
+    pub spec: CheckedSpec,
+}
+
+/// Why the inputs could not be loaded. Each variant renders the underlying diagnostics
+/// (file:line:column, labelled spans).
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum InputError {
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Urdf(#[from] UrdfErrors),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Spec(#[from] SpecErrors),
+    #[error("cannot read the spec {path}: {message}")]
+    #[diagnostic(
+        code(hinfgen::inputs::spec_missing),
+        help("write a constraint spec beside the URDF (same name, .toml) or pass --spec; see docs/spec.md")
+    )]
+    SpecIo { path: String, message: String },
+}
+
+/// The spec path for a URDF: `--spec` if given, else the URDF's path with `.toml`.
+pub fn default_spec_path(urdf: &Path, spec: Option<&Path>) -> PathBuf {
+    match spec {
+        Some(s) => s.to_path_buf(),
+        None => urdf.with_extension("toml"),
+    }
+}
+
+/// Loads and validates the URDF only.
+pub fn load_urdf(path: &Path) -> Result<LoadedUrdf, InputError> {
+    Ok(urdf::load_file(path)?)
+}
+
+/// Loads the URDF and its spec and checks every name of the spec against the robot.
+pub fn load(urdf_path: &Path, spec_path: Option<&Path>) -> Result<Inputs, InputError> {
+    let urdf = load_urdf(urdf_path)?;
+    let spec_path = default_spec_path(urdf_path, spec_path);
+    let text = std::fs::read_to_string(&spec_path).map_err(|e| InputError::SpecIo {
+        path: spec_path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let spec = Spec::from_toml(&spec_path.display().to_string(), &text)?;
+    let spec = spec.check(&urdf.model)?;
+    Ok(Inputs {
+        urdf,
+        spec_path,
+        spec,
+    })
+}
