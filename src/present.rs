@@ -34,8 +34,18 @@ pub fn matrix(title: &str, m: &DMatrix<f64>, rows: &[String], cols: &[String]) -
         .map(|i| label(rows, i).chars().count())
         .max()
         .unwrap_or(1);
+    // Round-off (finite differences, orthogonalizations) below 1e-12 of the largest entry
+    // prints as 0, so structural zeros read as zeros.
+    let floor = 1e-12 * m.amax();
     let cells: Vec<Vec<String>> = (0..m.nrows())
-        .map(|i| (0..m.ncols()).map(|j| num(m[(i, j)])).collect())
+        .map(|i| {
+            (0..m.ncols())
+                .map(|j| {
+                    let x = m[(i, j)];
+                    num(if x.abs() < floor { 0.0 } else { x })
+                })
+                .collect()
+        })
         .collect();
     let widths: Vec<usize> = (0..m.ncols())
         .map(|j| {
