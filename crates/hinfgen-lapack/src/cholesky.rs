@@ -7,7 +7,7 @@ use faer::linalg::cholesky::llt::factor::{
     cholesky_in_place, cholesky_in_place_scratch, LltError, LltRegularization,
 };
 use faer::linalg::cholesky::llt::solve::solve_in_place;
-use faer::Par;
+use faer::{Mat, Par};
 
 use crate::ffi;
 
@@ -58,20 +58,29 @@ pub unsafe extern "C" fn dpotrf_(
         let a = unsafe { ffi::mat_mut(a, n, n, lda, 3)? };
         // faer factors the lower triangle; the upper triangle of A is the
         // lower triangle of Aᵀ, and its factor Lᵀ is the U LAPACK wants.
-        let view = if upper { a.transpose_mut() } else { a };
+        let mut view = if upper { a.transpose_mut() } else { a };
+        // faer uses the strict upper triangle of its input as scratch, which
+        // LAPACK callers expect untouched: factor a contiguous copy instead.
+        let mut l = Mat::<f64>::from_fn(n, n, |i, j| if i >= j { view[(i, j)] } else { 0.0 });
         let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
             n,
             Par::Seq,
             Default::default(),
         ));
         let stack = MemStack::new(&mut mem);
-        match cholesky_in_place(
-            view,
+        let result = cholesky_in_place(
+            l.as_mut(),
             LltRegularization::default(),
             Par::Seq,
             stack,
             Default::default(),
-        ) {
+        );
+        for j in 0..n {
+            for i in j..n {
+                view[(i, j)] = l[(i, j)];
+            }
+        }
+        match result {
             Ok(_) => Ok(()),
             Err(LltError::NonPositivePivot { index }) => Err(ffi::to_int(index + 1)),
         }

@@ -243,6 +243,11 @@ fn evd(a: MatRef<'_, f64>, w: ColMut<'_, f64>, z: Option<MatMut<'_, f64>>) -> ff
     } else {
         ComputeEigenvectors::No
     };
+    // Do not let faer see the caller's stale data in the output array.
+    let z = z.map(|mut z| {
+        z.fill(0.0);
+        z
+    });
     let req = self_adjoint_evd_scratch::<f64>(n, compute, Par::Seq, Default::default());
     let mut mem = MemBuffer::new(req);
     let stack = MemStack::new(&mut mem);

@@ -121,6 +121,16 @@ impl SvdCall {
                     unsafe { ffi::mat_mut(self.vt, vrows, n, self.ldvt, pos_vt)? }.transpose_mut(),
                 ),
             };
+            // faer may read the output arrays (for the completion of a
+            // full basis), so they must not hold the caller's stale data.
+            let u = u.map(|mut u| {
+                u.fill(0.0);
+                u
+            });
+            let v = v.map(|mut v| {
+                v.fill(0.0);
+                v
+            });
             decompose(
                 a,
                 ColMut::from_slice_mut(s),
