@@ -120,7 +120,9 @@ fn dgemm_rejects_bad_arguments_without_touching_c() {
     let a = vec![1.0; 16];
     let b = vec![1.0; 16];
     let c0 = vec![7.0; 16];
-    let cases: [(u8, u8, i32, i32, i32, i32, i32, i32, i32); 6] = [
+    // (transa, transb, m, n, k, lda, ldb, ldc, position of the bad argument)
+    type Case = (u8, u8, i32, i32, i32, i32, i32, i32, i32);
+    let cases: [Case; 6] = [
         (b'X', b'N', 2, 2, 2, 2, 2, 2, 1),
         (b'N', b'Q', 2, 2, 2, 2, 2, 2, 2),
         (b'N', b'N', -1, 2, 2, 2, 2, 2, 3),

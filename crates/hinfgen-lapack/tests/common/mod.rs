@@ -2,6 +2,8 @@
 //! whose padding rows hold a sentinel that the routines must not touch.
 #![allow(dead_code)]
 
+pub mod sdp;
+
 /// Value stored in every padding element; compared bit for bit afterwards.
 pub const SENTINEL: f64 = -987_654.321;
 
