@@ -3,6 +3,9 @@
 //! `lapack-src` and no backend). Every PSD cone here is at least 4x4, since
 //! Clarabel handles 1x1 to 3x3 blocks without calling LAPACK.
 
+// Index loops mirror the math of these small dense references.
+#![allow(clippy::needless_range_loop)]
+
 use hinfgen_lapack as _;
 
 use clarabel::solver::SolverStatus;

@@ -7,6 +7,8 @@
 //! `svec` stacks the upper triangle column by column with off-diagonal
 //! entries scaled by √2 (Clarabel's convention).
 #![allow(dead_code)]
+// Index loops mirror the math of these small dense references.
+#![allow(clippy::needless_range_loop)]
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
