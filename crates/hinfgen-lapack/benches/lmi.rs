@@ -5,7 +5,6 @@
 // (default "20,50,120").
 use hinfgen_lapack as _; // BACKEND LINE
 
-#[allow(dead_code, clippy::needless_range_loop)]
 #[path = "../tests/common/sdp.rs"]
 mod sdp;
 
