@@ -5,6 +5,7 @@
 //! `urdf` → `model` → `dynamics` → `linearize` → `synthesis` → `analysis` → `codegen`.
 
 pub mod analysis;
+pub mod design;
 pub mod dynamics;
 pub mod inputs;
 pub mod linearize;

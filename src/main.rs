@@ -75,6 +75,25 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Synthesize the H∞ observer-based controller (Theorem 1) and verify it.
+    Synthesize {
+        urdf: PathBuf,
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        /// ε search: `auto` (bracket + golden section, default) or `grid` (the paper's κ grid).
+        #[arg(long, value_enum)]
+        search: Option<SearchArg>,
+        #[arg(long, value_enum)]
+        static_states: Option<StaticArg>,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SearchArg {
+    Auto,
+    Grid,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -135,6 +154,13 @@ fn main() -> ExitCode {
             project,
             json,
         }) => linearize_cmd(&urdf, spec.as_deref(), method, static_states, project, json),
+        Some(Command::Synthesize {
+            urdf,
+            spec,
+            search,
+            static_states,
+            json,
+        }) => synthesize_cmd(&urdf, spec.as_deref(), search, static_states, json).map(|_| ()),
         None => match cli.main.urdf {
             Some(urdf) => main_job(&urdf, cli.main.spec.as_deref(), cli.main.out.as_deref()),
             None => Err(Failure::Message(
@@ -527,6 +553,144 @@ fn print_linearization(lin: &linearize::Linearization) {
     for w in &lin.warnings {
         println!("warning: {w}");
     }
+}
+
+fn static_model(s: StaticArg) -> StaticModel {
+    match s {
+        StaticArg::Position => StaticModel::Position,
+        StaticArg::Full => StaticModel::Full,
+    }
+}
+
+fn synthesize_cmd(
+    urdf: &std::path::Path,
+    spec: Option<&std::path::Path>,
+    search: Option<SearchArg>,
+    static_states: Option<StaticArg>,
+    json: bool,
+) -> Result<hinfgen::design::Design, Failure> {
+    let inputs = inputs::load(urdf, spec)?;
+    let mut opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
+    opts.linearize.static_model = static_states.map(static_model);
+    if let Some(s) = search {
+        opts.search.kind = match s {
+            SearchArg::Auto => hinfgen::synthesis::search::SearchKind::Auto,
+            SearchArg::Grid => hinfgen::synthesis::search::SearchKind::Grid,
+        };
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    if json {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    } else {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("  ε search {bar:30} {pos} solves {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+    }
+    let progress = |done: usize, total: usize| {
+        if total > 0 {
+            bar.set_length(total as u64);
+        }
+        bar.set_position(done as u64);
+    };
+    let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, progress);
+    bar.finish_and_clear();
+    let design = design?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&design.to_json())
+                .map_err(|e| Failure::Message(e.to_string()))?
+        );
+    } else {
+        print_design(&design);
+    }
+    Ok(design)
+}
+
+fn print_design(d: &hinfgen::design::Design) {
+    let v = &d.verification;
+    let lin = &d.linearization;
+    let m = &lin.model;
+    println!(
+        "H∞ design for n_r = {} active, n_ρ = {} static states",
+        m.n_r(),
+        m.n_rho()
+    );
+    for r in &lin.checks.removed {
+        println!("  removed: {r}");
+    }
+    println!(
+        "  γ = {:.6}  at ε = {:.4e} (κ = {:.5}), status {}",
+        d.gamma(),
+        d.chosen.epsilon,
+        d.chosen.epsilon / (1.0 + d.chosen.epsilon),
+        d.chosen.status.name()
+    );
+    println!(
+        "  verified: closed loop Hurwitz (max Re λ = {:.4}), ‖T_wz‖∞ = {:.6} ≤ γ{}",
+        v.spectral_abscissa,
+        v.hinf_norm.unwrap_or(f64::NAN),
+        match v.peak_frequency {
+            Some(f) if f.is_finite() => format!(" (peak at {f:.3} rad/s)"),
+            _ => String::new(),
+        }
+    );
+    if let Some(r) = v.l2_ratio_exp {
+        println!("  response to w = e^(−t) from rest: ‖z‖₂/‖w‖₂ = {r:.6}");
+    }
+    println!(
+        "  gains: ‖K_r‖ = {}, ‖L‖ = {}, fastest pole |λ| = {} rad/s, ρ residual ‖A_ρ + B K_ρ‖ = {:.2e}",
+        num(v.gain_norm_kr),
+        num(v.gain_norm_l),
+        num(v.fastest_pole),
+        v.rho_residual
+    );
+    let statuses: Vec<String> = d
+        .search
+        .statuses
+        .iter()
+        .map(|(k, n)| format!("{n}× {k}"))
+        .collect();
+    println!(
+        "  search: {} solves ({}), {:.1} ms per solve, {:.0} ms in all",
+        d.search.solves(),
+        statuses.join(", "),
+        d.search.per_solve_ms(),
+        d.search.search_ms
+    );
+    for (eps, why) in &d.rejected {
+        println!("  rejected a candidate at ε = {eps:.4e}: {why}");
+    }
+    let r_names = numbered("r", m.n_r());
+    let e_names: Vec<String> = numbered("e", m.n());
+    println!(
+        "{}",
+        matrix("K_r", &d.gains.k_r, &lin.input_names, &r_names)
+    );
+    println!(
+        "{}",
+        matrix(
+            "K_ρ",
+            &d.gains.k_rho,
+            &lin.input_names,
+            &numbered("ρ", m.n_rho())
+        )
+    );
+    println!("{}", matrix("L", &d.gains.l, &e_names, &lin.sensor_names));
+    let mut poles = v.poles.clone();
+    poles.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let text: Vec<String> = poles
+        .iter()
+        .map(|(re, im)| {
+            if *im == 0.0 {
+                format!("{re:.3}")
+            } else {
+                format!("{re:.3}{im:+.3}i")
+            }
+        })
+        .collect();
+    println!("closed-loop poles: {}", text.join(", "));
 }
 
 fn main_job(

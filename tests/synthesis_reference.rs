@@ -41,6 +41,9 @@ fn gamma_matches_cvxpy_full_form() {
         let opts = SolveOptions {
             max_gain_kr: case["max_gain_kr"].as_f64(),
             max_gain_l: case["max_gain_l"].as_f64(),
+            // the reference uses this margin too; it is small enough that the reduced
+            // (§5b) and full (eq. 34) forms agree to solver precision
+            margin: 1e-9,
             ..Default::default()
         };
         if let Ok(dir) = std::env::var("DUMP") {
@@ -68,14 +71,18 @@ fn gamma_matches_cvxpy_full_form() {
             out.status
         );
         let got = out.gamma.unwrap();
-        // Bounded problems have a unique, attained optimum: compare tightly.
-        if opts.max_gain_kr.is_some() {
-            assert!(
-                (got - want).abs() <= 1e-3 * want,
-                "{name} at ε = {eps}: γ = {got}, CVXPY {want}"
-            );
-            compared += 1;
-        }
+        // Bounded problems have an attained optimum: compare tightly. Unbounded ones
+        // approach their infimum with growing gains, so solvers stop at nearby points.
+        let tol = if opts.max_gain_kr.is_some() {
+            2e-4
+        } else {
+            1e-2
+        };
+        assert!(
+            (got - want).abs() <= tol * want,
+            "{name} at ε = {eps}: γ = {got}, CVXPY {want}"
+        );
+        compared += 1;
     }
-    assert!(compared >= 9);
+    assert_eq!(compared, 18);
 }

@@ -26,6 +26,7 @@ pub mod lyapunov;
 pub mod pbh;
 pub mod response;
 pub mod system;
+pub mod verify;
 
 pub use discretize::{c2d_zoh, zoh};
 pub use eig::{

@@ -66,6 +66,8 @@ pub struct Trial {
 pub struct SearchResult {
     /// The accepted outcome with the smallest γ.
     pub best: Option<SolveOutcome>,
+    /// Every accepted outcome, by increasing γ (the caller verifies them in this order).
+    pub candidates: Vec<SolveOutcome>,
     /// Every ε tried, in the order tried.
     pub trials: Vec<Trial>,
     /// Count of statuses over all solves.
@@ -124,6 +126,7 @@ pub fn log_points(range: (f64, f64), count: usize) -> Vec<f64> {
 struct Recorder {
     trials: Vec<Trial>,
     best: Option<SolveOutcome>,
+    candidates: Vec<SolveOutcome>,
 }
 
 impl Recorder {
@@ -135,6 +138,9 @@ impl Recorder {
             solve_ms: outcome.solve_ms,
         });
         if let Some(g) = accepted {
+            let mut c = outcome.clone();
+            c.gamma = Some(g);
+            self.candidates.push(c);
             let better = match &self.best {
                 Some(b) => g < b.gamma.unwrap_or(f64::INFINITY),
                 None => true,
@@ -160,6 +166,7 @@ where
     let mut rec = Recorder {
         trials: Vec::new(),
         best: None,
+        candidates: Vec::new(),
     };
     let done = std::sync::atomic::AtomicUsize::new(0);
     let run_parallel = |eps: &[f64], total: usize| -> Vec<(SolveOutcome, Option<f64>)> {
@@ -200,8 +207,14 @@ where
     for t in &rec.trials {
         *statuses.entry(t.status.name().to_string()).or_insert(0) += 1;
     }
+    rec.candidates.sort_by(|a, b| {
+        a.gamma
+            .unwrap_or(f64::INFINITY)
+            .total_cmp(&b.gamma.unwrap_or(f64::INFINITY))
+    });
     SearchResult {
         best: rec.best,
+        candidates: rec.candidates,
         trials: rec.trials,
         statuses,
         search_ms: start.elapsed().as_secs_f64() * 1e3,

@@ -39,7 +39,7 @@ def theorem1(m, eps, kr=None, kl=None):
         [Xi.T, Z((n, n)), Z((n, nw)), Z((n, nz)), -H / eps, Z((n, n))],
         [Z((n, nr)), np.eye(n), Z((n, nw)), Z((n, nz)), Z((n, n)), -eps * H],
     ])
-    d = 1e-7
+    d = 1e-9
     size = M.shape[0]
     cons = [(M + M.T) / 2 << -d * np.eye(size), P1 >> d * np.eye(nr), Q2 >> d * np.eye(n)]
     if kr is not None:  # ‖K_r‖ ≤ kr via P₁ ⪰ αI, [kr·α·I, U; Uᵀ, kr·α·I] ⪰ 0

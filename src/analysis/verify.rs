@@ -1,0 +1,144 @@
+//! Independent verification of a synthesized design: the closed loop of METHOD §4
+//! (eq. 32) built from the gains alone, never from the SDP's certificate.
+//!
+//! State (r, e), e = x̃ − x̂ ∈ ℝⁿ, with ρ = 0 (its effect is the cancellation residual):
+//!
+//! ```text
+//! A_cl = [A_r + B K_r, −B K; 0, A_c − L C E]     B_cl = [D₁; S D₁ − L D₂]
+//! C_cl = [C₁, C₂]                                D_cl = D₃
+//! ```
+
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::Serialize;
+
+use super::{eigenvalues, exp_input_l2, hinf_norm, HinfOptions, StateSpace};
+use crate::linearize::linear_model::spectral_norm;
+use crate::linearize::LinearModel;
+
+/// Relative slack allowed between the computed H∞ norm and γ (the norm's own bisection
+/// tolerance is 1e-9 relative; the SDP is solved to about 1e-8).
+pub const GAMMA_SLACK: f64 = 1e-6;
+
+/// The numbers verification found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verification {
+    /// γ the design claims.
+    pub gamma: f64,
+    /// Closed-loop eigenvalues (re, im).
+    pub poles: Vec<(f64, f64)>,
+    /// max Re λ of the closed loop.
+    pub spectral_abscissa: f64,
+    /// |λ| of the fastest pole (rad/s).
+    pub fastest_pole: f64,
+    /// ‖T_wz‖∞ computed by the Hamiltonian iteration (None when unstable).
+    pub hinf_norm: Option<f64>,
+    /// Frequency of the peak (rad/s; infinite when the peak is the feed-through).
+    pub peak_frequency: Option<f64>,
+    /// ‖z‖₂/‖w‖₂ for w(t) = e^{−t} from rest, exact (Lyapunov of the augmented system).
+    pub l2_ratio_exp: Option<f64>,
+    /// ‖A_ρ + B K_ρ‖: how much of ρ reaches ṙ after cancellation.
+    pub rho_residual: f64,
+    /// ‖K_r‖₂ and ‖L‖₂.
+    pub gain_norm_kr: f64,
+    pub gain_norm_l: f64,
+    /// Whether every check passed.
+    pub passed: bool,
+    /// What failed, with the numbers.
+    pub failure: Option<String>,
+}
+
+/// The gains a design consists of: u = K_r r̂ + K_ρ ρ̂, observer gain L.
+#[derive(Debug, Clone, Copy)]
+pub struct DesignGains<'a> {
+    pub k_r: &'a DMatrix<f64>,
+    pub k_rho: &'a DMatrix<f64>,
+    pub l: &'a DMatrix<f64>,
+}
+
+/// The closed loop w → z of eq. 32.
+pub fn closed_loop(m: &LinearModel, g: DesignGains) -> Result<StateSpace, super::AnalysisError> {
+    let (nr, n) = (m.n_r(), m.n());
+    let mut k = DMatrix::zeros(m.n_u(), n);
+    k.view_mut((0, 0), (m.n_u(), nr)).copy_from(g.k_r);
+    k.view_mut((0, nr), (m.n_u(), m.n_rho())).copy_from(g.k_rho);
+    let mut a = DMatrix::zeros(nr + n, nr + n);
+    a.view_mut((0, 0), (nr, nr))
+        .copy_from(&(&m.a_r + &m.b * g.k_r));
+    a.view_mut((0, nr), (nr, n)).copy_from(&(-(&m.b * &k)));
+    a.view_mut((nr, nr), (n, n))
+        .copy_from(&(m.a_c() - g.l * &m.ce));
+    let mut s_d1 = DMatrix::zeros(n, m.n_w());
+    s_d1.view_mut((0, 0), (nr, m.n_w())).copy_from(&m.d1);
+    let mut b = DMatrix::zeros(nr + n, m.n_w());
+    b.view_mut((0, 0), (nr, m.n_w())).copy_from(&m.d1);
+    b.view_mut((nr, 0), (n, m.n_w()))
+        .copy_from(&(s_d1 - g.l * &m.d2));
+    let mut c = DMatrix::zeros(m.n_z(), nr + n);
+    c.view_mut((0, 0), (m.n_z(), nr)).copy_from(&m.c1);
+    c.view_mut((0, nr), (m.n_z(), n)).copy_from(&m.c2);
+    StateSpace::new(a, b, c, m.d3.clone())
+}
+
+/// Verifies a design claiming ‖T_wz‖∞ < γ.
+pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
+    let mut v = Verification {
+        gamma,
+        poles: Vec::new(),
+        spectral_abscissa: f64::NAN,
+        fastest_pole: f64::NAN,
+        hinf_norm: None,
+        peak_frequency: None,
+        l2_ratio_exp: None,
+        rho_residual: spectral_norm(&(&m.a_rho + &m.b * g.k_rho)),
+        gain_norm_kr: spectral_norm(g.k_r),
+        gain_norm_l: spectral_norm(g.l),
+        passed: false,
+        failure: None,
+    };
+    let sys = match closed_loop(m, g) {
+        Ok(s) => s,
+        Err(e) => {
+            v.failure = Some(format!("closed loop could not be formed: {e}"));
+            return v;
+        }
+    };
+    let poles: Vec<Complex<f64>> = match eigenvalues(sys.a()) {
+        Ok(p) => p,
+        Err(e) => {
+            v.failure = Some(format!("closed-loop eigenvalues failed: {e}"));
+            return v;
+        }
+    };
+    v.poles = poles.iter().map(|p| (p.re, p.im)).collect();
+    v.spectral_abscissa = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+    v.fastest_pole = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
+    if v.spectral_abscissa >= 0.0 {
+        v.failure = Some(format!(
+            "the closed loop is not Hurwitz: max Re λ = {:.3e}",
+            v.spectral_abscissa
+        ));
+        return v;
+    }
+    match hinf_norm(&sys, &HinfOptions::default()) {
+        Ok(h) => {
+            v.hinf_norm = Some(h.norm);
+            v.peak_frequency = Some(h.peak_frequency);
+        }
+        Err(e) => {
+            v.failure = Some(format!("H∞ norm computation failed: {e}"));
+            return v;
+        }
+    }
+    let dir = DVector::from_element(m.n_w(), 1.0);
+    v.l2_ratio_exp = exp_input_l2(&sys, &dir, 1.0).ok().map(|r| r.ratio);
+    let norm = v.hinf_norm.unwrap_or(f64::INFINITY);
+    if norm > gamma * (1.0 + GAMMA_SLACK) {
+        v.failure = Some(format!(
+            "the verified H∞ norm {norm:.6e} exceeds the claimed γ = {gamma:.6e} (relative excess {:.2e})",
+            norm / gamma - 1.0
+        ));
+        return v;
+    }
+    v.passed = true;
+    v
+}

@@ -1,0 +1,295 @@
+//! The design pipeline: linearize → structural checks → ε search on Theorem 1 →
+//! independent verification. Only a verified candidate becomes a [`Design`].
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::analysis::verify::{verify, DesignGains, Verification};
+use crate::linearize::{self, Linearization, LinearizeError, LinearizeOptions};
+use crate::model::Model;
+use crate::spec::{CheckedSpec, Search};
+use crate::synthesis::search::{search, SearchKind, SearchOptions, SearchResult};
+use crate::synthesis::{solve, SolveOptions, SolveOutcome, SolveStatus};
+
+/// Everything that steers a design; defaults come from the spec's `[synthesis]`.
+#[derive(Debug, Clone, Default)]
+pub struct DesignOptions {
+    pub linearize: LinearizeOptions,
+    pub solve: SolveOptions,
+    pub search: SearchOptions,
+}
+
+impl DesignOptions {
+    /// The spec's choices (search kind, κ step, ε range, gain bounds, margin).
+    pub fn from_spec(spec: &CheckedSpec) -> DesignOptions {
+        let s = &spec.spec.synthesis;
+        let mut solve = SolveOptions {
+            max_gain_kr: s.max_gain_kr,
+            max_gain_l: s.max_gain_l,
+            ..Default::default()
+        };
+        if let Some(m) = s.margin {
+            solve.margin = m;
+        }
+        DesignOptions {
+            linearize: LinearizeOptions::default(),
+            solve,
+            search: SearchOptions {
+                kind: match s.search {
+                    Search::Auto => SearchKind::Auto,
+                    Search::Grid => SearchKind::Grid,
+                },
+                kappa_step: s.kappa_step,
+                epsilon_range: (s.epsilon[0], s.epsilon[1]),
+                ..Default::default()
+            },
+        }
+    }
+}
+
+/// A verified design.
+#[derive(Debug, Clone)]
+pub struct Design {
+    pub linearization: Linearization,
+    pub search: SearchResult,
+    /// The chosen solve.
+    pub chosen: SolveOutcome,
+    /// Its gains.
+    pub gains: crate::synthesis::Gains,
+    pub verification: Verification,
+    /// Candidates with a smaller γ that failed verification (ε, reason).
+    pub rejected: Vec<(f64, String)>,
+}
+
+/// Why no design came out; every message carries the numbers and what to change.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum DesignError {
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Linearize(#[from] LinearizeError),
+    #[error("the design problem is ill posed before any SDP: {findings}")]
+    #[diagnostic(code(hinfgen::synthesis::ill_posed), help("{help}"))]
+    IllPosed { findings: String, help: String },
+    #[error(
+        "no ε in [{lo:.1e}, {hi:.1e}] gave a solution Theorem 1 accepts ({solves} solves: {statuses})"
+    )]
+    #[diagnostic(code(hinfgen::synthesis::no_solution), help("{help}"))]
+    NoSolution {
+        lo: f64,
+        hi: f64,
+        solves: usize,
+        statuses: String,
+        help: String,
+    },
+    #[error("every candidate failed independent verification; best: {reason}")]
+    #[diagnostic(
+        code(hinfgen::synthesis::verification_failed),
+        help("tighten the solver (smaller [synthesis] margin is not it: raise it, e.g. margin = 1e-6) or bound the gains")
+    )]
+    VerificationFailed { reason: String },
+}
+
+fn statuses_text(s: &BTreeMap<String, usize>) -> String {
+    s.iter()
+        .map(|(k, v)| format!("{v}× {k}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Runs the whole design. `progress(done, total)` reports solves (total 0 = unknown).
+pub fn design<P: Fn(usize, usize) + Sync>(
+    model: &Model,
+    spec: &CheckedSpec,
+    opts: &DesignOptions,
+    progress: P,
+) -> Result<Design, DesignError> {
+    let lin = linearize::linearize(model, spec, &opts.linearize)?;
+    let c = &lin.checks;
+    if !c.stabilizable || !c.detectable {
+        let mut findings = Vec::new();
+        let mut help = Vec::new();
+        if !c.stabilizable {
+            findings.push(format!(
+                "(A_r, B) is not stabilizable: {}",
+                c.uncontrollable_modes.join("; ")
+            ));
+            help.push("actuate more joints (`actuated` in the spec)".to_string());
+        }
+        if !c.detectable {
+            findings.push(format!(
+                "(A_c, C E) is not detectable: {}",
+                c.undetectable_modes.join("; ")
+            ));
+            help.push(
+                "add a [[sensor]] that sees the named direction, or use static_states = \"position\""
+                    .to_string(),
+            );
+        }
+        return Err(DesignError::IllPosed {
+            findings: findings.join("; "),
+            help: help.join("; "),
+        });
+    }
+    let m = &lin.model;
+    let evaluate = |eps: f64| -> (SolveOutcome, Option<f64>) {
+        let out = solve(m, eps, &opts.solve);
+        let accepted = match (out.status, &out.gains, out.gamma) {
+            (SolveStatus::Solved, Some(_), Some(g)) => Some(g),
+            // An inaccurate solve counts only when the closed loop confirms its bound.
+            (SolveStatus::AlmostSolved, Some(gains), Some(g)) => {
+                let v = verify(m, design_gains(gains), g);
+                v.passed.then_some(g)
+            }
+            _ => None,
+        };
+        (out, accepted)
+    };
+    let result = search(&opts.search, evaluate, progress);
+    let mut rejected = Vec::new();
+    for cand in &result.candidates {
+        let (Some(gains), Some(g)) = (&cand.gains, cand.gamma) else {
+            continue;
+        };
+        let v = verify(m, design_gains(gains), g);
+        if v.passed {
+            return Ok(Design {
+                gains: gains.clone(),
+                chosen: cand.clone(),
+                verification: v,
+                search: result.clone(),
+                linearization: lin,
+                rejected,
+            });
+        }
+        rejected.push((cand.epsilon, v.failure.unwrap_or_else(|| "unknown".into())));
+    }
+    if let Some((eps, reason)) = rejected.first() {
+        return Err(DesignError::VerificationFailed {
+            reason: format!("at ε = {eps:.4e}: {reason}"),
+        });
+    }
+    Err(DesignError::NoSolution {
+        lo: opts.search.epsilon_range.0,
+        hi: opts.search.epsilon_range.1,
+        solves: result.solves(),
+        statuses: statuses_text(&result.statuses),
+        help: "the structural checks passed, so widen [synthesis] epsilon, relax max_gain_kr / max_gain_l, \
+               or try search = \"grid\" to see γ(ε)"
+            .into(),
+    })
+}
+
+/// The gains of a solve in the form the analysis stage takes.
+pub fn design_gains(g: &crate::synthesis::Gains) -> DesignGains<'_> {
+    DesignGains {
+        k_r: &g.k_r,
+        k_rho: &g.k_rho,
+        l: &g.l,
+    }
+}
+
+/// JSON of a design (`hinfgen synthesize --json`); keys are stable.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignJson {
+    pub gamma: f64,
+    pub epsilon: f64,
+    pub kappa: f64,
+    pub status: String,
+    pub n_r: usize,
+    pub n_rho: usize,
+    #[serde(rename = "K_r")]
+    pub k_r: Vec<Vec<f64>>,
+    #[serde(rename = "K_rho")]
+    pub k_rho: Vec<Vec<f64>>,
+    #[serde(rename = "L")]
+    pub l: Vec<Vec<f64>>,
+    pub solves: usize,
+    pub statuses: BTreeMap<String, usize>,
+    pub closed_loop: ClosedLoopJson,
+    pub poles: Vec<[f64; 2]>,
+    pub hinf_norm: f64,
+    pub peak_frequency: f64,
+    pub l2_ratio_exp: Option<f64>,
+    pub rho_residual: f64,
+    pub gain_norms: BTreeMap<String, f64>,
+    pub fastest_pole: f64,
+    pub removed: Vec<String>,
+    pub trials: Vec<[f64; 2]>,
+    pub timings: TimingsJson,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ClosedLoopJson {
+    #[serde(rename = "A")]
+    pub a: Vec<Vec<f64>>,
+    #[serde(rename = "B")]
+    pub b: Vec<Vec<f64>>,
+    #[serde(rename = "C")]
+    pub c: Vec<Vec<f64>>,
+    #[serde(rename = "D")]
+    pub d: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct TimingsJson {
+    pub per_solve_ms: f64,
+    pub search_ms: f64,
+}
+
+impl Design {
+    /// γ of the chosen design.
+    pub fn gamma(&self) -> f64 {
+        self.chosen.gamma.unwrap_or(f64::NAN)
+    }
+
+    /// The stable JSON form.
+    pub fn to_json(&self) -> DesignJson {
+        use crate::present::rows;
+        let gains = &self.gains;
+        let cl =
+            crate::analysis::verify::closed_loop(&self.linearization.model, design_gains(gains));
+        let (a, b, c, d) = match &cl {
+            Ok(s) => (rows(s.a()), rows(s.b()), rows(s.c()), rows(s.d())),
+            Err(_) => Default::default(),
+        };
+        let eps = self.chosen.epsilon;
+        let v = &self.verification;
+        let mut gain_norms = BTreeMap::new();
+        gain_norms.insert("K_r".to_string(), v.gain_norm_kr);
+        gain_norms.insert("L".to_string(), v.gain_norm_l);
+        DesignJson {
+            gamma: self.gamma(),
+            epsilon: eps,
+            kappa: eps / (1.0 + eps),
+            status: self.chosen.status.name().into(),
+            n_r: self.linearization.model.n_r(),
+            n_rho: self.linearization.model.n_rho(),
+            k_r: rows(&gains.k_r),
+            k_rho: rows(&gains.k_rho),
+            l: rows(&gains.l),
+            solves: self.search.solves(),
+            statuses: self.search.statuses.clone(),
+            closed_loop: ClosedLoopJson { a, b, c, d },
+            poles: v.poles.iter().map(|p| [p.0, p.1]).collect(),
+            hinf_norm: v.hinf_norm.unwrap_or(f64::NAN),
+            peak_frequency: v.peak_frequency.unwrap_or(f64::NAN),
+            l2_ratio_exp: v.l2_ratio_exp,
+            rho_residual: v.rho_residual,
+            gain_norms,
+            fastest_pole: v.fastest_pole,
+            removed: self.linearization.checks.removed.clone(),
+            trials: self
+                .search
+                .trials
+                .iter()
+                .map(|t| [t.epsilon, t.gamma.unwrap_or(f64::NAN)])
+                .collect(),
+            timings: TimingsJson {
+                per_solve_ms: self.search.per_solve_ms(),
+                search_ms: self.search.search_ms,
+            },
+        }
+    }
+}
