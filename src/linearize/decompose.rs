@@ -217,37 +217,51 @@ pub fn decompose(
     }
 }
 
-/// Checks a user-supplied N: the right shape, G N ≈ 0 and nearly orthonormal; returns it
-/// re-orthonormalized, or a message saying what is wrong.
+/// The orthonormal matrix closest to `a` (its polar factor U Vᵀ, for a = U Σ Vᵀ): unlike
+/// Gram–Schmidt it treats every column alike, so a basis printed to few digits is
+/// restored without favouring its first column.
+pub fn nearest_orthonormal(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let svd = crate::dynamics::linalg::jacobi_svd(a)?;
+    if svd.sigma.iter().any(|&s| s <= 1e-12) {
+        return None;
+    }
+    Some(&svd.u * svd.v.transpose())
+}
+
+/// Checks a user-supplied basis (N, or R with `inside = false`): the right shape,
+/// nearly orthonormal, and nearly inside null(G) (N) or orthogonal to `other` (R ⟂ N).
+/// Returns it projected exactly onto that subspace and made orthonormal (nearest
+/// orthonormal matrix), or a message saying what is wrong.
 pub fn check_user_basis(
-    g: &DMatrix<f64>,
+    projector: &DMatrix<f64>,
     basis: &DMatrix<f64>,
     expected_cols: usize,
     tol: f64,
 ) -> Result<DMatrix<f64>, String> {
-    if basis.nrows() != g.ncols() || basis.ncols() != expected_cols {
+    let rows = projector.nrows();
+    if basis.nrows() != rows || basis.ncols() != expected_cols {
         return Err(format!(
-            "the basis is {}×{}, expected {}×{} (2·n_v rows, n_r columns)",
+            "it is {}×{}, expected {}×{} (2·n_v rows, one column per direction)",
             basis.nrows(),
             basis.ncols(),
-            g.ncols(),
+            rows,
             expected_cols
         ));
     }
-    let gn = (g * basis).abs().max();
-    if gn > tol {
+    let outside = (basis - projector * basis).abs().max();
+    if outside > tol {
         return Err(format!(
-            "the basis is not in null(G): max |G N| = {gn:.3e} > {tol:.1e}"
+            "it leaves its subspace: max |(I − P) basis| = {outside:.3e} > {tol:.1e}"
         ));
     }
     let gram = basis.transpose() * basis - DMatrix::identity(expected_cols, expected_cols);
     let orth = gram.abs().max();
     if orth > tol {
         return Err(format!(
-            "the basis is not orthonormal: max |NᵀN − I| = {orth:.3e} > {tol:.1e}"
+            "it is not orthonormal: max |BᵀB − I| = {orth:.3e} > {tol:.1e}"
         ));
     }
-    Ok(orthonormalize(basis))
+    nearest_orthonormal(&(projector * basis)).ok_or_else(|| "its columns are dependent".into())
 }
 
 #[cfg(test)]

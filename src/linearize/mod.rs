@@ -11,7 +11,7 @@ pub mod scheme;
 
 pub use decompose::{decompose, Decomposition, StaticModel};
 pub use linear_model::LinearModel;
-pub use pipeline::{linearize, Checks, Linearization, LinearizeError, LinearizeOptions};
+pub use pipeline::{linearize, Checks, Linearization, LinearizeError, LinearizeOptions, Unreduced};
 pub use plant::ConstrainedPlant;
 pub use scheme::{Method, OperatingPoint};
 

@@ -46,7 +46,7 @@ pub enum LinearizeError {
     #[error("user-supplied basis N rejected: {0}")]
     #[diagnostic(
         code(hinfgen::linearize::basis),
-        help("[linearization] basis must be an orthonormal basis of null(G), 2·n_v rows by n_r columns")
+        help("[linearization] `basis` must be an orthonormal basis of null(G) (2·n_v rows, n_r columns) and `static_basis` one of its complement (2·n_v rows, n_ρ columns); `hinfgen linearize --json` prints the default N and R")
     )]
     Basis(String),
     #[error("dynamics failed at the operating point: {0}")]
@@ -108,7 +108,20 @@ pub struct Linearization {
     /// How far `--project` moved q₀ (‖δq‖), if it did.
     pub projected_by: Option<f64>,
     pub checks: Checks,
+    /// The model before the invisible equilibrium families were removed (when any were):
+    /// what the paper's method works on, with its own checks (METHOD §7's diagnosis).
+    pub unreduced: Option<Unreduced>,
     pub warnings: Vec<String>,
+}
+
+/// The linear model before reduction.
+#[derive(Debug, Clone)]
+pub struct Unreduced {
+    pub model: LinearModel,
+    /// R before reduction.
+    pub static_basis: DMatrix<f64>,
+    pub k_rho: DMatrix<f64>,
+    pub checks: Checks,
 }
 
 /// Options beyond the spec.
@@ -253,26 +266,34 @@ pub fn linearize(
         }
     }
     let decomposition = decompose(&j, &j_v, static_model, lin.rank_tolerance);
+    let user = |rows: &Vec<Vec<f64>>| -> Result<DMatrix<f64>, LinearizeError> {
+        let c = rows.first().map_or(0, Vec::len);
+        if rows.iter().any(|x| x.len() != c) {
+            return Err(LinearizeError::Basis("rows of different lengths".into()));
+        }
+        Ok(DMatrix::from_fn(rows.len(), c, |i, k| rows[i][k]))
+    };
+    // Printed bases carry few digits: accept them at that precision, then restore them
+    // exactly onto their subspace.
+    const USER_BASIS_TOLERANCE: f64 = 5e-4;
+    let n_default = &decomposition.null_basis;
     let null_basis = match &lin.basis {
         Some(rows) => {
-            let n_r = decomposition.null_basis.ncols();
-            let r = rows.len();
-            let c = rows.first().map_or(0, Vec::len);
-            if rows.iter().any(|x| x.len() != c) {
-                return Err(LinearizeError::Basis("rows of different lengths".into()));
-            }
-            let m = DMatrix::from_fn(r, c, |i, k| rows[i][k]);
-            // Printed bases carry few digits: accept them at that precision.
-            check_user_basis(&decomposition.g, &m, n_r, 5e-4).map_err(LinearizeError::Basis)?
+            let p = n_default * n_default.transpose();
+            check_user_basis(&p, &user(rows)?, n_default.ncols(), USER_BASIS_TOLERANCE)
+                .map_err(LinearizeError::Basis)?
         }
-        None => decomposition.null_basis.clone(),
+        None => n_default.clone(),
     };
-    let mut static_basis = decomposition.static_basis.clone();
-    if lin.basis.is_some() {
-        // Keep R ⟂ N exactly for the user's N.
-        let r = &static_basis - &null_basis * (null_basis.transpose() * &static_basis);
-        static_basis = super::decompose::orthonormalize(&r);
-    }
+    let r_default = &decomposition.static_basis;
+    let static_basis = match &lin.static_basis {
+        Some(rows) => {
+            let p = r_default * r_default.transpose();
+            check_user_basis(&p, &user(rows)?, r_default.ncols(), USER_BASIS_TOLERANCE)
+                .map_err(|e| LinearizeError::Basis(format!("(static_basis) {e}")))?
+        }
+        None => r_default.clone(),
+    };
 
     let mut op = OperatingPoint {
         q: q0.clone(),
@@ -384,9 +405,23 @@ pub fn linearize(
     };
     // Remove the equilibrium families the sensors cannot see (see `reduce`).
     let mut removed = Vec::new();
+    let mut unreduced = None;
     let (linear, static_basis) = match super::reduce::reduce(&linear) {
         Some((reduced, red)) => {
             let e_full = e.clone();
+            unreduced = Some(Unreduced {
+                checks: structural_checks(
+                    &linear,
+                    &e_full,
+                    &state_names(model),
+                    &j,
+                    &plant.row_names,
+                    method,
+                ),
+                model: linear.clone(),
+                static_basis: static_basis.clone(),
+                k_rho: linear.k_rho(),
+            });
             let phys = &e_full * &red.family;
             for x in canonical_directions(&phys) {
                 removed.push(format!(
@@ -416,7 +451,7 @@ pub fn linearize(
         ));
     }
     let state_names = state_names(model);
-    let mut checks = structural_checks(&linear, &e, &state_names, &j, &plant.row_names);
+    let mut checks = structural_checks(&linear, &e, &state_names, &j, &plant.row_names, method);
     checks.removed = removed;
     Ok(Linearization {
         method,
@@ -454,6 +489,7 @@ pub fn linearize(
         manifold_residual: (h.norm(), jv.norm()),
         projected_by,
         checks,
+        unreduced,
         warnings,
     })
 }
@@ -542,8 +578,19 @@ pub fn contact_shift(j: &DMatrix<f64>, dx: &DVector<f64>, rows: &[String]) -> St
     }
 }
 
-/// PBH tests (tolerances of [`analysis::PbhOptions::default`]: eigenvalues with
-/// Re λ ≥ −1e-9·max(1, ‖A‖₁) are tested, relative rank tolerance 1e-8). Undetectable
+/// The relative rank tolerance of the PBH tests: the derivatives' own error level, so a
+/// direction the exact model cannot see is not declared visible because of difference
+/// noise (the paper's one-sided steps leave O(1e-4) where exact derivatives are zero).
+pub fn pbh_rank_tolerance(method: Method) -> f64 {
+    match method {
+        Method::Paper => 1e-5,
+        Method::Central => 1e-8,
+        Method::Exact => 1e-10,
+    }
+}
+
+/// PBH tests: eigenvalues with Re λ ≥ −1e-9·max(1, ‖A‖₁) are tested, with the relative
+/// rank tolerance of [`pbh_rank_tolerance`]. Undetectable
 /// directions are named physically, with the sensors that would see them.
 pub fn structural_checks(
     m: &LinearModel,
@@ -551,8 +598,12 @@ pub fn structural_checks(
     names: &[String],
     j: &DMatrix<f64>,
     rows: &[String],
+    method: Method,
 ) -> Checks {
-    let opts = analysis::PbhOptions::default();
+    let opts = analysis::PbhOptions {
+        rank_tol: pbh_rank_tolerance(method),
+        ..Default::default()
+    };
     let stab = analysis::stabilizability(&m.a_r, &m.b, &opts);
     let det = analysis::detectability(&m.a_c(), &m.ce, &opts);
     let mut uncontrollable = Vec::new();
@@ -575,18 +626,11 @@ pub fn structural_checks(
                 let v = e.transpose() * &x;
                 let active_part = v.rows(0, n_r).norm();
                 let shift = contact_shift(j, &x, rows);
-                if active_part < 1e-8 * v.norm() {
+                if active_part < 1e-6 * v.norm() {
                     static_dirs.push(format!("{text} normal to the constraints {shift}"));
                 }
-                // The coordinates a sensor would have to see: the largest entries of δx.
-                let fix = describe_direction(&x, names)
-                    .split(" + ")
-                    .next()
-                    .unwrap_or("")
-                    .split('·')
-                    .nth(1)
-                    .unwrap_or("")
-                    .to_string();
+                // The coordinate a sensor would have to see: the largest entry of δx.
+                let fix = names.get(x.iamax()).cloned().unwrap_or_default();
                 undetectable.push(format!(
                     "λ = {:.4}{:+.4}i: {text} {shift} is invisible to the sensors; a sensor on {fix} would see it",
                     d.eigenvalue.re, d.eigenvalue.im
@@ -612,7 +656,21 @@ impl Linearization {
     pub fn to_json(&self) -> serde_json::Value {
         use crate::present::rows;
         let m = &self.model;
-        serde_json::json!({
+        let unreduced = self.unreduced.as_ref().map(|u| {
+            serde_json::json!({
+                "n_rho": u.model.n_rho(),
+                "R": rows(&u.static_basis),
+                "A_rho": rows(&u.model.a_rho),
+                "CE": rows(&u.model.ce),
+                "C2": rows(&u.model.c2),
+                "K_rho": rows(&u.k_rho),
+                "stabilizable": u.checks.stabilizable,
+                "detectable": u.checks.detectable,
+                "unobservable_static_directions": u.checks.unobservable_static_directions,
+                "undetectable_modes": u.checks.undetectable_modes,
+            })
+        });
+        let mut out = serde_json::json!({
             "method": self.method.name(),
             "static_states": match self.static_model { StaticModel::Position => "position", StaticModel::Full => "full" },
             "n_r": m.n_r(),
@@ -655,6 +713,8 @@ impl Linearization {
                 "undetectable_modes": self.checks.undetectable_modes,
                 "removed": self.checks.removed,
             },
-        })
+        });
+        out["unreduced"] = unreduced.unwrap_or(serde_json::Value::Null);
+        out
     }
 }

@@ -493,34 +493,37 @@ impl Checker<'_, '_> {
         }
     }
 
-    /// Sizes that need the model: C₂ has 2·nv columns, a user basis 2·nv rows.
+    /// Sizes that need the model: a user basis has 2·nv rows.
     fn dimensions(&mut self, spec: &Spec) {
         let n = 2 * self.model.nv;
-        if let Some(c) = spec.output.c2.cols() {
-            if c != n {
-                self.sink.push(
-                    ErrorKind::Dimension,
-                    &spec.output.span,
-                    format!(
-                        "[output] `C2` has {c} columns but the estimation error has n = 2·nv = {n} entries"
-                    ),
-                    "in this table",
-                    Some("C₂ acts on the full error e = x − x̂ (static and active parts)".into()),
-                );
-            }
-        }
-        if let Some(b) = &spec.linearization.basis {
-            if b.len() != n {
-                self.sink.push(
-                    ErrorKind::Dimension,
-                    &spec.linearization.basis_span,
-                    format!(
-                        "[linearization] `basis` has {} rows but n = 2·nv = {n}",
-                        b.len()
-                    ),
-                    "here",
-                    Some("write N row by row: one row per state of x = (δq, v)".into()),
-                );
+        // C₂'s width depends on the static-state model and the reductions, so the
+        // linearization stage checks it.
+        let bases = [
+            (
+                "basis",
+                &spec.linearization.basis,
+                &spec.linearization.basis_span,
+            ),
+            (
+                "static_basis",
+                &spec.linearization.static_basis,
+                &spec.linearization.static_basis_span,
+            ),
+        ];
+        for (key, basis, span) in bases {
+            if let Some(b) = basis {
+                if b.len() != n {
+                    self.sink.push(
+                        ErrorKind::Dimension,
+                        span,
+                        format!(
+                            "[linearization] `{key}` has {} rows but n = 2·nv = {n}",
+                            b.len()
+                        ),
+                        "here",
+                        Some("write it row by row: one row per state of x = (δq, v)".into()),
+                    );
+                }
             }
         }
     }

@@ -1295,6 +1295,11 @@ impl Parser<'_> {
             self.spec.linearization.basis = m;
             self.spec.linearization.basis_span = b.span();
         }
+        if let Some(b) = &raw.static_basis {
+            let m = self.matrix(b.get_ref(), &b.span(), "[linearization] `static_basis`");
+            self.spec.linearization.static_basis = m;
+            self.spec.linearization.static_basis_span = b.span();
+        }
         if let Some(t) = self.positive(
             &raw.rank_tolerance,
             "[linearization] `rank_tolerance`",

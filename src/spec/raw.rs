@@ -320,6 +320,7 @@ pub enum RawStaticStates {
 pub struct RawLinearization {
     pub method: Option<Spanned<RawMethod>>,
     pub basis: Option<Spanned<Vec<Vec<f64>>>>,
+    pub static_basis: Option<Spanned<Vec<Vec<f64>>>>,
     pub static_states: Option<Spanned<RawStaticStates>>,
     pub rank_tolerance: Option<Spanned<f64>>,
 }

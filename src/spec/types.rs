@@ -440,6 +440,11 @@ pub struct Linearization {
     pub basis: Option<Vec<Vec<f64>>>,
     /// Where `basis` is written (`0..0` when absent).
     pub basis_span: Span,
+    /// A user-supplied R (static directions), row by row (2·nv rows, n_ρ columns);
+    /// `None`: computed.
+    pub static_basis: Option<Vec<Vec<f64>>>,
+    /// Where `static_basis` is written (`0..0` when absent).
+    pub static_basis_span: Span,
     /// Default `"position"`.
     pub static_states: StaticStates,
     /// Singular values below this count as zero in rank decisions; `None`: the stage's

@@ -1,0 +1,312 @@
+//! The linearization stage on the paper's robots (issue 4's "done when").
+
+use hinfgen::linearize::{linearize, Linearization, LinearizeError, LinearizeOptions, StaticModel};
+use hinfgen::model::Model;
+use hinfgen::spec::Spec;
+use nalgebra::DMatrix;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn model(urdf: &str) -> Model {
+    hinfgen::urdf::load_file(format!("{ROOT}/robots/{urdf}.urdf"))
+        .unwrap()
+        .model
+}
+
+fn run(
+    urdf: &str,
+    spec_text: &str,
+    opts: &LinearizeOptions,
+) -> Result<Linearization, LinearizeError> {
+    let m = model(urdf);
+    let spec = Spec::from_toml("test.toml", spec_text)
+        .unwrap()
+        .check(&m)
+        .unwrap();
+    linearize(&m, &spec, opts)
+}
+
+fn robot_spec(name: &str) -> String {
+    std::fs::read_to_string(format!("{ROOT}/robots/{name}.toml")).unwrap()
+}
+
+fn assert_close(what: &str, got: &DMatrix<f64>, printed: &[f64], cols: usize, tol: f64) {
+    let want = DMatrix::from_row_slice(printed.len() / cols, cols, printed);
+    assert_eq!(got.shape(), want.shape(), "{what}");
+    let err = (got - &want).abs().max();
+    assert!(
+        err <= tol,
+        "{what}: max deviation {err:.2e} > {tol:.0e}\n{got:.5}"
+    );
+}
+
+/// METHOD §8's printed matrices with the paper's N (printed, restored onto null(G)) and
+/// its R (LAPACK's order and signs). Observed agreement: N exact to its printed digits,
+/// A_r within 3.1e-4, B and D₁ within 5e-5, A_ρ within 5e-4 (1.6e-4 relative), K_ρ to
+/// its printed digits. The last digit of A_r differs by up to 3 units; central and
+/// one-sided differences agree with each other to 3e-5 there, so the authors' model
+/// differs from ours in something below the printed precision of its parameters.
+#[test]
+fn three_link_paper_reproduces_the_printed_matrices() {
+    let spec = std::fs::read_to_string(format!(
+        "{ROOT}/tests/fixtures/specs/three_link_paper_full.toml"
+    ))
+    .unwrap();
+    let lin = run("three_link_paper", &spec, &LinearizeOptions::default()).unwrap();
+    assert_close(
+        "Nᵀ",
+        &lin.null_basis.transpose(),
+        &[
+            -0.5368, 0.6062, 0.5053, -0.1678, 0.1895, 0.1580, //
+            0.1678, -0.1895, -0.1580, -0.5368, 0.6062, 0.5053,
+        ],
+        6,
+        5e-5,
+    );
+    assert_close(
+        "A_r",
+        &lin.model.a_r,
+        &[0.7144, 0.9777, 1.2855, -0.0714],
+        2,
+        3.5e-4,
+    );
+    assert_close("B", &lin.model.b, &[-0.1079, -0.3453], 1, 6e-5);
+    assert_close("D1", &lin.model.d1, &[0.0415, 0.1329], 1, 6e-5);
+    let un = lin
+        .unreduced
+        .as_ref()
+        .expect("the full model reduces one direction");
+    assert_close(
+        "A_rho",
+        &un.model.a_rho,
+        &[0.0, 8.5626, 0.0, -0.4096, 0.0, 27.3915, 0.0, -1.3103],
+        4,
+        6e-4,
+    );
+    assert_close("K_rho", &un.k_rho, &[0.0, 79.32, 0.0, -3.79], 4, 6e-3);
+}
+
+/// The paper's sensors (q₁, q₂, q₃, q̇₁ + q̇₂) with its velocity-level static states:
+/// METHOD §7's diagnosis on the model as the paper writes it, and a detectable model
+/// once the invisible direction is removed.
+#[test]
+fn three_link_paper_full_static_states_are_diagnosed_then_reduced() {
+    let lin = run(
+        "three_link_paper",
+        &robot_spec("three_link_paper"),
+        &LinearizeOptions {
+            static_model: Some(StaticModel::Full),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let un = lin.unreduced.as_ref().unwrap();
+    assert_eq!(un.model.n_rho(), 4);
+    assert!(!un.checks.detectable);
+    assert_eq!(un.checks.undetectable_modes.len(), 1);
+    let text = &un.checks.undetectable_modes[0];
+    assert!(
+        text.contains("v.joint3") && text.contains("contacts moving"),
+        "{text}"
+    );
+    assert_eq!(un.checks.unobservable_static_directions.len(), 1);
+    assert!(lin.checks.detectable && lin.checks.stabilizable);
+    assert_eq!(lin.model.n_rho(), 3);
+    assert_eq!(lin.checks.removed.len(), 1);
+}
+
+#[test]
+fn three_link_paper_position_static_states_are_detectable_as_is() {
+    let lin = run(
+        "three_link_paper",
+        &robot_spec("three_link_paper"),
+        &LinearizeOptions::default(),
+    )
+    .unwrap();
+    assert_eq!((lin.model.n_r(), lin.model.n_rho()), (2, 2));
+    assert!(lin.unreduced.is_none());
+    assert!(lin.checks.detectable && lin.checks.stabilizable);
+}
+
+#[test]
+fn quadruped_dimensions_equilibrium_and_checks() {
+    let full = run(
+        "quadruped",
+        &robot_spec("quadruped"),
+        &LinearizeOptions {
+            static_model: Some(StaticModel::Full),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let un = full.unreduced.as_ref().unwrap();
+    assert_eq!((full.model.n_r(), un.model.n_rho()), (6, 8));
+    assert!(!un.checks.detectable);
+
+    let lin = run(
+        "quadruped",
+        &robot_spec("quadruped"),
+        &LinearizeOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(lin.model.n_r(), 6);
+    assert_eq!(lin.unreduced.as_ref().unwrap().model.n_rho(), 4);
+    // METHOD §8: minimum-norm equilibrium torques and the eigenvalues of A_r.
+    let u0 = [-3.649, -10.359, -2.237, -13.185];
+    for (g, w) in lin.u0.iter().zip(u0) {
+        assert!((g - w).abs() < 5e-4, "u0 {g} vs {w}");
+    }
+    assert!(lin.drift.norm() < 1e-9, "drift {}", lin.drift.norm());
+    let mut eig: Vec<f64> = lin
+        .model
+        .a_r
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| c.re)
+        .collect();
+    eig.sort_by(f64::total_cmp);
+    for (g, w) in eig.iter().zip([-8.75, -6.53, -4.37, 4.37, 6.53, 8.75]) {
+        assert!((g - w).abs() < 5e-3, "eig {g} vs {w}");
+    }
+    // The whole robot moved with its feet (x and z) is invisible and inert: removed.
+    assert_eq!(lin.checks.removed.len(), 2);
+    assert!(
+        lin.checks.removed[0].starts_with("1.00·q.base_x"),
+        "{}",
+        lin.checks.removed[0]
+    );
+    assert!(
+        lin.checks.removed[1].starts_with("1.00·q.base_z"),
+        "{}",
+        lin.checks.removed[1]
+    );
+    assert!(lin.checks.detectable && lin.checks.stabilizable);
+    assert_eq!(lin.checks.reduced_n_rho, 2);
+}
+
+#[test]
+fn off_manifold_operating_point_fails_then_projects() {
+    let spec = robot_spec("three_link_paper").replace(
+        "axes = [\"y\", \"z\"]",
+        "axes = [\"y\", \"z\"]\ntarget = [0.0, -0.25, 0.8]",
+    );
+    let err = run("three_link_paper", &spec, &LinearizeOptions::default()).unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err, LinearizeError::OffManifold { .. }), "{text}");
+    assert!(text.contains("tip.y") || text.contains("tip.z"), "{text}");
+    let lin = run(
+        "three_link_paper",
+        &spec,
+        &LinearizeOptions {
+            project: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let moved = lin.projected_by.unwrap();
+    assert!(moved > 1e-3, "moved {moved}");
+    assert!(
+        lin.manifold_residual.0 < 1e-12,
+        "{:?}",
+        lin.manifold_residual
+    );
+}
+
+#[test]
+fn redundant_constraint_rows_are_handled_by_rank() {
+    let spec = robot_spec("quadruped").replace(
+        "[[constraint]]\nname = \"front_foot\"",
+        "[[constraint]]\nname = \"back_foot_again\"\nkind = \"pin\"\nlink = \"back_foot\"\naxes = [\"x\"]\n\n[[constraint]]\nname = \"front_foot\"",
+    );
+    let lin = run("quadruped", &spec, &LinearizeOptions::default()).unwrap();
+    assert_eq!(lin.constraint_rows.len(), 5);
+    assert_eq!(lin.decomposition.rank_j, 4);
+    assert_eq!(lin.model.n_r(), 6);
+    let plain = run(
+        "quadruped",
+        &robot_spec("quadruped"),
+        &LinearizeOptions::default(),
+    )
+    .unwrap();
+    assert!((&lin.model.a_r - &plain.model.a_r).abs().max() < 1e-7);
+}
+
+/// Eigenvalues of A_r do not depend on the basis chosen inside null(G).
+#[test]
+fn eigenvalues_of_a_r_are_basis_invariant() {
+    let spec = robot_spec("three_link");
+    let a = run("three_link", &spec, &LinearizeOptions::default()).unwrap();
+    // Rotate N by 0.7 rad inside its span and hand it back as a user basis.
+    let (c, s) = (0.7f64.cos(), 0.7f64.sin());
+    let rot = DMatrix::from_row_slice(2, 2, &[c, -s, s, c]);
+    let n2 = &a.null_basis * rot;
+    let rows: Vec<String> = (0..n2.nrows())
+        .map(|i| format!("[{:?}, {:?}]", n2[(i, 0)], n2[(i, 1)]))
+        .collect();
+    let spec2 = spec.replace(
+        "[linearization]",
+        &format!("[linearization]\nbasis = [{}]", rows.join(", ")),
+    );
+    let b = run("three_link", &spec2, &LinearizeOptions::default()).unwrap();
+    let mut ea: Vec<f64> = a
+        .model
+        .a_r
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.re)
+        .collect();
+    let mut eb: Vec<f64> = b
+        .model
+        .a_r
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.re)
+        .collect();
+    ea.sort_by(f64::total_cmp);
+    eb.sort_by(f64::total_cmp);
+    for (x, y) in ea.iter().zip(&eb) {
+        assert!((x - y).abs() < 1e-7 * x.abs().max(1.0), "{ea:?} vs {eb:?}");
+    }
+    assert!(
+        (&a.model.a_r - &b.model.a_r).abs().max() > 1e-3,
+        "the basis really changed"
+    );
+}
+
+#[test]
+fn a_wrong_user_basis_is_rejected_with_the_reason() {
+    let spec = robot_spec("three_link").replace(
+        "[linearization]",
+        "[linearization]\nbasis = [[1, 0], [0, 1], [0, 0], [0, 0], [0, 0], [0, 0]]",
+    );
+    let err = run("three_link", &spec, &LinearizeOptions::default()).unwrap_err();
+    assert!(matches!(err, LinearizeError::Basis(_)));
+    assert!(err.to_string().contains("leaves its subspace"), "{err}");
+}
+
+#[test]
+fn json_has_the_documented_keys() {
+    let lin = run(
+        "quadruped",
+        &robot_spec("quadruped"),
+        &LinearizeOptions::default(),
+    )
+    .unwrap();
+    let j = lin.to_json();
+    for key in [
+        "n_r", "n_rho", "N", "R", "A_r", "A_rho", "B", "D1", "C", "D2", "C1", "C2", "D3", "K_rho",
+        "u0", "drift", "rank",
+    ] {
+        assert!(!j[key].is_null(), "{key}");
+    }
+    for key in [
+        "stabilizable",
+        "detectable",
+        "unobservable_static_directions",
+        "reduced_n_rho",
+    ] {
+        assert!(!j["checks"][key].is_null(), "checks.{key}");
+    }
+    assert_eq!(j["n_r"], 6);
+    assert_eq!(j["rank"], 4);
+}
