@@ -176,7 +176,12 @@ fn model_sized_checks() {
     ))
     .unwrap();
     let model = Model::from_urdf(&urdf_rs::read_from_string(&urdf).unwrap()).unwrap();
-    let text = FULL.replace("C2 = \"zero\"", "C2 = [[1, 1], [0, 0]]");
+    // C₂'s width depends on the static-state model and the reductions: the linearization
+    // stage checks it. A user basis needs 2·nv rows, known here.
+    let text = FULL.replace(
+        "[linearization]",
+        "[linearization]\nstatic_basis = [[1, 0], [0, 1]]",
+    );
     let e = Spec::from_toml("full.toml", &text)
         .unwrap()
         .check(&model)
@@ -184,7 +189,7 @@ fn model_sized_checks() {
     assert_eq!(e.len(), 1, "{e}");
     assert!(
         e.to_string()
-            .contains("`C2` has 2 columns but the estimation error has n = 2·nv = 6"),
+            .contains("`static_basis` has 2 rows but n = 2·nv = 6"),
         "{e}"
     );
     let text = FULL.replace(

@@ -115,7 +115,14 @@ fn three_link_spec() {
     let (_, c) = three_link_common("three_link");
     assert_eq!(c.spec.operating_point.u0, InputPoint::Equilibrium);
     assert_eq!(c.spec.linearization.method, LinearizationMethod::Central);
-    assert_eq!(c.spec.synthesis, Synthesis::default());
+    assert_eq!(
+        c.spec.synthesis,
+        Synthesis {
+            max_gain_kr: Some(200.0),
+            max_gain_l: Some(50.0),
+            ..Synthesis::default()
+        }
+    );
     assert_eq!(c.spec.codegen, Codegen::default());
 }
 
