@@ -3,6 +3,7 @@
 //! tools/reference/theorem1_reference.py).
 
 use hinfgen::linearize::LinearModel;
+use hinfgen::synthesis::theorem1::GAIN_BOUND_BACKOFF;
 use hinfgen::synthesis::{solve, SolveOptions, SolveStatus};
 use nalgebra::DMatrix;
 
@@ -38,9 +39,11 @@ fn gamma_matches_cvxpy_full_form() {
     for case in data["cases"].as_array().unwrap() {
         let m = model(&case["model"]);
         let eps = case["epsilon"].as_f64().unwrap();
+        // hinfgen imposes bounds GAIN_BOUND_BACKOFF tighter; undo that to compare.
+        let loosen = |k: Option<f64>| k.map(|k| k / (1.0 - GAIN_BOUND_BACKOFF));
         let opts = SolveOptions {
-            max_gain_kr: case["max_gain_kr"].as_f64(),
-            max_gain_l: case["max_gain_l"].as_f64(),
+            max_gain_kr: loosen(case["max_gain_kr"].as_f64()),
+            max_gain_l: loosen(case["max_gain_l"].as_f64()),
             // the reference uses this margin too; it is small enough that the reduced
             // (§5b) and full (eq. 34) forms agree to solver precision
             margin: 1e-9,

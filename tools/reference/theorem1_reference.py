@@ -51,7 +51,7 @@ def theorem1(m, eps, kr=None, kl=None):
         cons += [Q2 >> b * np.eye(n),
                  cp.bmat([[kl * b * np.eye(n), V], [V.T, kl * b * np.eye(ny)]]) >> 0]
     prob = cp.Problem(cp.Minimize(g), cons)
-    prob.solve(solver=cp.CLARABEL)
+    prob.solve(solver=cp.CLARABEL, equilibrate_enable=False, tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10, max_iter=500)
     return prob.status, (float(g.value) if g.value is not None else None)
 
 

@@ -1,0 +1,220 @@
+//! Synthesis and verification on the shipped robots (issues 5 and 6).
+
+use hinfgen::design::{design, design_gains, DesignError, DesignOptions};
+use hinfgen::linearize::{linear_model::spectral_norm, StaticModel};
+use hinfgen::model::Model;
+use hinfgen::spec::{CheckedSpec, Spec};
+use hinfgen::synthesis::search::{log_points, SearchKind};
+use hinfgen::synthesis::solve;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn load(urdf: &str, spec_text: &str) -> (Model, CheckedSpec) {
+    let model = hinfgen::urdf::load_file(format!("{ROOT}/robots/{urdf}.urdf"))
+        .unwrap()
+        .model;
+    let spec = Spec::from_toml("test.toml", spec_text)
+        .unwrap()
+        .check(&model)
+        .unwrap();
+    (model, spec)
+}
+
+fn robot_spec(name: &str) -> String {
+    std::fs::read_to_string(format!("{ROOT}/robots/{name}.toml")).unwrap()
+}
+
+/// Every accepted design: the closed loop is Hurwitz, its independently computed H∞
+/// norm is below γ, the e^{−t} response ratio is below the norm, and the gain bounds hold.
+fn check_design(d: &hinfgen::design::Design, kr: Option<f64>, kl: Option<f64>) {
+    let v = &d.verification;
+    assert!(v.passed, "{:?}", v.failure);
+    assert!(v.spectral_abscissa < 0.0);
+    let norm = v.hinf_norm.unwrap();
+    assert!(
+        norm <= d.gamma() * (1.0 + 1e-6),
+        "‖T‖∞ = {norm} > γ = {}",
+        d.gamma()
+    );
+    let ratio = v.l2_ratio_exp.unwrap();
+    assert!(
+        ratio <= norm * (1.0 + 1e-6),
+        "L2 ratio {ratio} > ‖T‖∞ {norm}"
+    );
+    if let Some(k) = kr {
+        let g = spectral_norm(&d.gains.k_r);
+        assert!(g <= k * (1.0 + 1e-6), "‖K_r‖ = {g} > {k}");
+    }
+    if let Some(k) = kl {
+        assert!(spectral_norm(&d.gains.l) <= k * (1.0 + 1e-6));
+    }
+}
+
+#[test]
+fn three_link_paper_sensors_position_static_states_give_a_verified_gamma() {
+    let (m, s) = load("three_link_paper", &robot_spec("three_link_paper"));
+    let d = design(&m, &s, &DesignOptions::from_spec(&s), |_, _| {}).unwrap();
+    check_design(&d, Some(200.0), Some(50.0));
+    assert_eq!(d.linearization.model.n_rho(), 2);
+}
+
+#[test]
+fn three_link_paper_full_static_states_unreduced_is_the_method7_diagnosis() {
+    let (m, s) = load("three_link_paper", &robot_spec("three_link_paper"));
+    let mut opts = DesignOptions::from_spec(&s);
+    opts.linearize.static_model = Some(StaticModel::Full);
+    let d = design(&m, &s, &opts, |_, _| {}).unwrap();
+    // As the paper writes it, the velocity static state the sensors miss makes the
+    // problem undetectable (no γ exists for any ε) ...
+    let un = d.linearization.unreduced.as_ref().unwrap();
+    assert!(!un.checks.detectable);
+    // ... and with that direction removed the reduced problem is well posed.
+    check_design(&d, Some(200.0), Some(50.0));
+    assert_eq!(d.linearization.model.n_rho(), 3);
+}
+
+#[test]
+fn three_link_paper_with_a_qdot3_sensor_gives_a_verified_gamma() {
+    let spec = robot_spec("three_link_paper").replace(
+        "[[disturbance]]",
+        "[[sensor]]\nname = \"v3\"\nrow = { \"v.joint3\" = 1.0 }\nnoise = 0.01\n\n[[disturbance]]",
+    );
+    let (m, s) = load("three_link_paper", &spec);
+    assert_eq!(s.sensors.len(), 5);
+    let mut opts = DesignOptions::from_spec(&s);
+    opts.linearize.static_model = Some(StaticModel::Full);
+    let d = design(&m, &s, &opts, |_, _| {}).unwrap();
+    assert!(
+        d.linearization.unreduced.is_none(),
+        "q̇₃ makes every static state visible"
+    );
+    check_design(&d, Some(200.0), Some(50.0));
+}
+
+#[test]
+fn quadruped_encoders_and_imu_give_a_verified_gamma() {
+    let (m, s) = load("quadruped", &robot_spec("quadruped"));
+    let d = design(&m, &s, &DesignOptions::from_spec(&s), |_, _| {}).unwrap();
+    check_design(&d, Some(100.0), Some(50.0));
+    assert_eq!(d.linearization.checks.removed.len(), 2);
+    // implementable at 1 kHz: the fastest pole far below the sample rate
+    assert!(d.verification.fastest_pole < 2.0 * std::f64::consts::PI * 1000.0 / 10.0);
+}
+
+#[test]
+fn an_undetectable_design_is_a_diagnosis_never_a_gamma() {
+    // One sensor along the constraint normal (a row of J: constant on the manifold):
+    // the unstable motion of the arm is invisible.
+    let base = robot_spec("three_link_paper");
+    let (m, s) = load("three_link_paper", &base);
+    let lin = hinfgen::linearize::linearize(&m, &s, &Default::default()).unwrap();
+    let normal = lin.static_basis.column(0);
+    let row = format!(
+        "row = {{ \"q.joint1\" = {:?}, \"q.joint2\" = {:?}, \"q.joint3\" = {:?} }}",
+        normal[0], normal[1], normal[2]
+    );
+    let parts: Vec<&str> = base.split("[[sensor]]").collect();
+    let tail = parts
+        .last()
+        .unwrap()
+        .split_once("[[disturbance]]")
+        .unwrap()
+        .1;
+    let spec = format!(
+        "{}[[sensor]]\nname = \"normal\"\n{row}\nnoise = 0.01\n\n[[disturbance]]{tail}",
+        parts[0]
+    );
+    let (m, s) = load("three_link_paper", &spec);
+    assert_eq!(s.sensors.len(), 1);
+    match design(&m, &s, &DesignOptions::from_spec(&s), |_, _| {}) {
+        Err(DesignError::IllPosed { findings, help }) => {
+            assert!(findings.contains("not detectable"), "{findings}");
+            assert!(findings.contains("a sensor on"), "{findings}");
+            assert!(help.contains("[[sensor]]"), "{help}");
+        }
+        Err(e) => panic!("unexpected error {e}"),
+        Ok(d) => panic!("a γ = {} for an undetectable problem", d.gamma()),
+    }
+}
+
+#[test]
+fn no_accepted_solve_is_reported_with_the_statuses() {
+    // Only the back hip's encoder: structurally detectable, but no ε gives a design
+    // within the gain bounds.
+    let spec = robot_spec("quadruped");
+    let parts: Vec<&str> = spec.split("[[sensor]]").collect();
+    let tail = parts
+        .last()
+        .unwrap()
+        .split_once("[[disturbance]]")
+        .unwrap()
+        .1;
+    let kept = format!("{}[[sensor]]{}[[disturbance]]{tail}", parts[0], parts[1]);
+    let (m, s) = load("quadruped", &kept);
+    assert_eq!(s.sensors.len(), 1);
+    match design(&m, &s, &DesignOptions::from_spec(&s), |_, _| {}) {
+        Err(DesignError::NoSolution {
+            solves, statuses, ..
+        }) => {
+            assert!(solves >= 9);
+            assert!(statuses.contains("Infeasible"), "{statuses}");
+        }
+        Err(e) => panic!("unexpected error {e}"),
+        Ok(d) => panic!("a γ = {} was accepted", d.gamma()),
+    }
+}
+
+/// γ must not jump when ε moves by a relative 1e-8 (issue 6).
+fn reproducible(urdf: &str) {
+    let (m, s) = load(urdf, &robot_spec(urdf));
+    let opts = DesignOptions::from_spec(&s);
+    let d = design(&m, &s, &opts, |_, _| {}).unwrap();
+    let eps = d.chosen.epsilon;
+    let lm = &d.linearization.model;
+    let a = solve(lm, eps, &opts.solve);
+    let b = solve(lm, eps * (1.0 + 1e-8), &opts.solve);
+    let (ga, gb) = (a.gamma.unwrap(), b.gamma.unwrap());
+    assert!(
+        (ga - gb).abs() <= 1e-3 * ga,
+        "{urdf}: γ({eps}) = {ga}, γ(ε(1+1e-8)) = {gb}"
+    );
+    let v = hinfgen::analysis::verify::verify(lm, design_gains(b.gains.as_ref().unwrap()), gb);
+    assert!(v.passed, "{:?}", v.failure);
+}
+
+#[test]
+fn gamma_is_reproducible_three_link_paper() {
+    reproducible("three_link_paper");
+}
+
+#[test]
+fn gamma_is_reproducible_quadruped() {
+    reproducible("quadruped");
+}
+
+/// `auto` finds a dense log grid's best γ (300 points over [1e-5, 1]) within 1 % with at
+/// least 10× fewer solves (issue 6), on the three-link arm (the quadruped's version is in
+/// benches/synthesis.rs: 300 quadruped solves take too long for the test suite).
+#[test]
+fn auto_search_matches_a_dense_log_grid_three_link_paper() {
+    let (m, s) = load("three_link_paper", &robot_spec("three_link_paper"));
+    let opts = DesignOptions::from_spec(&s);
+    let d = design(&m, &s, &opts, |_, _| {}).unwrap();
+    let lm = &d.linearization.model;
+    let grid = log_points((1e-5, 1.0), 300);
+    let best = grid
+        .iter()
+        .filter_map(|&e| solve(lm, e, &opts.solve).gamma)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        d.gamma() <= best * 1.01,
+        "auto γ = {} vs grid {best}",
+        d.gamma()
+    );
+    assert!(
+        d.search.solves() * 10 <= grid.len(),
+        "{} solves",
+        d.search.solves()
+    );
+    assert_eq!(opts.search.kind, SearchKind::Auto);
+}
