@@ -12,6 +12,7 @@ pub mod linearize;
 pub mod model;
 pub mod present;
 pub mod spec;
+pub mod symbolic;
 pub mod synthesis;
 pub mod urdf;
 
