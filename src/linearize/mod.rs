@@ -2,6 +2,7 @@
 //! linear model on the tangent space of the constraint manifold (METHOD §2–§3).
 
 pub mod decompose;
+pub mod exact;
 pub mod linear_model;
 pub mod pipeline;
 pub mod plant;

@@ -31,4 +31,9 @@ pub trait ConstrainedPlant {
         u: &DVector<f64>,
         w: &DVector<f64>,
     ) -> Result<DVector<f64>, String>;
+    /// The robot behind this plant, if there is one: exact linearization rebuilds its
+    /// dynamics symbolically. Hand-made plants keep the default `None`.
+    fn robot(&self) -> Option<&super::robot::RobotPlant<'_>> {
+        None
+    }
 }

@@ -304,6 +304,9 @@ fn q_index_of(model: &Model, v_index: usize) -> usize {
 }
 
 impl ConstrainedPlant for RobotPlant<'_> {
+    fn robot(&self) -> Option<&RobotPlant<'_>> {
+        Some(self)
+    }
     fn nv(&self) -> usize {
         self.model.nv
     }

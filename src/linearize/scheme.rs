@@ -132,11 +132,7 @@ pub fn project<P: ConstrainedPlant + ?Sized>(
     method: Method,
 ) -> Result<Projected, String> {
     if method == Method::Exact {
-        return Err(
-            "`exact` derivatives need the symbolic dynamics stage, which is not built yet; \
-             use `central`"
-                .into(),
-        );
+        return super::exact::project(plant, op, null_basis, static_basis);
     }
     let nt = null_basis.transpose();
     let a_r = &nt * directional(plant, op, Arg::State, null_basis, method)?;

@@ -1,0 +1,258 @@
+//! Exact linearization (`--method exact`): the derivatives of ψ by implicit
+//! differentiation of the KKT system, with every model derivative taken from the
+//! symbolic graph ([`crate::symbolic`]).
+//!
+//! ψ solves `H q̈ = r + Jᵀλ`, `J q̈ + J̇v = 0` with r = S u − c(q, v) − d·v + J_dᵀ w.
+//! Differentiating both equations at the numeric (q̈, λ) of the point:
+//!
+//! ```text
+//! H dq̈ = [dr − dH·q̈ + dJᵀ·λ] + Jᵀ dλ
+//! J dq̈ + [dJ·q̈ + d(J̇v)] = 0
+//! ```
+//!
+//! which is the same constrained solve as ψ itself (same H, J, rank tolerance) with the
+//! brackets as its right-hand side and its "J̇v", so redundant rows are handled the same
+//! way (dq̈ is unique even where dλ is not). The graph supplies −dc − dH·q̈ as the
+//! derivative of RNEA(q, v, a) at a = q̈, dJᵀλ as that of Jᵀλ at fixed λ, dJ·q̈ likewise,
+//! and d(J̇v); all with respect to q and v. Configuration derivatives are mapped to the
+//! tangent coordinates of `q ⊕ δq` by the chain rule with Q(q) = ∂(q ⊕ δq)/∂δq at δq = 0
+//! (the columns of [`dynamics::qdot_from_v`]; the identity for 1-DoF joints, R(θ) for the
+//! planar translation, R and ½ q ⊗ (ω, 0) for a floating joint, whose quaternion is
+//! normalized first).
+//!
+//! Supported: every joint kind of the model, every constraint row kind, at w = 0 (where
+//! linearization always takes place). At w ≠ 0 the term ∂(J_dᵀ w)/∂q would be needed and
+//! an error is returned.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::plant::ConstrainedPlant;
+use super::robot::RobotPlant;
+use super::scheme::{OperatingPoint, Projected};
+use crate::dynamics;
+use crate::symbolic::{Expr, SymbolicModel, Tape};
+
+/// ∂ψ/∂(δq, v, u, w) at a point (each nv × ·).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PsiJacobians {
+    /// ∂ψ/∂δq (nv × nv), δq in tangent coordinates.
+    pub dq: DMatrix<f64>,
+    /// ∂ψ/∂v (nv × nv).
+    pub dv: DMatrix<f64>,
+    /// ∂ψ/∂u (nv × nu).
+    pub du: DMatrix<f64>,
+    /// ∂ψ/∂w (nv × nw).
+    pub dw: DMatrix<f64>,
+    /// q̈ at the point.
+    pub qdd: DVector<f64>,
+    /// λ at the point (minimum norm).
+    pub lambda: DVector<f64>,
+}
+
+/// The compiled derivative graph of one plant, reusable at many points.
+pub struct ExactModel<'p, 'm> {
+    plant: &'p RobotPlant<'m>,
+    /// Inputs (q, v, a, λ) → the Jacobian of (RNEA(q,v,a), Jᵀλ, J a, J̇v) w.r.t. (q, v),
+    /// row-major.
+    tape: Tape,
+}
+
+impl<'p, 'm> ExactModel<'p, 'm> {
+    /// Builds and compiles the graph for `plant`.
+    pub fn new(plant: &'p RobotPlant<'m>) -> Result<Self, String> {
+        let model = plant.model;
+        let (nq, nv, m) = (model.nq, model.nv, plant.rows.len());
+        let err = |e: crate::symbolic::SymbolicError| e.to_string();
+        let mut s = SymbolicModel::new(model).map_err(err)?;
+        let a = s.symbols("a", nv);
+        let lam = s.symbols("lambda", m);
+        let tau = s.rnea(Some(&a), &plant.gravity).map_err(err)?;
+        let jac = s.constraint_jacobian(&plant.rows).map_err(err)?;
+        let jdv = s.constraint_jdot_v(&plant.rows).map_err(err)?;
+        let g = s.graph_mut();
+        let mut f: Vec<Expr> = tau;
+        for k in 0..nv {
+            let terms: Vec<Expr> = (0..m).map(|i| g.mul(jac[i][k], lam[i])).collect();
+            f.push(g.sum(&terms));
+        }
+        for row in &jac {
+            let terms: Vec<Expr> = (0..nv).map(|k| g.mul(row[k], a[k])).collect();
+            f.push(g.sum(&terms));
+        }
+        f.extend(jdv);
+        let mut wrt = s.q().to_vec();
+        wrt.extend_from_slice(s.v());
+        let d = s.graph_mut().jacobian(&f, &wrt).map_err(err)?;
+        let flat: Vec<Expr> = d.into_iter().flatten().collect();
+        let mut inputs = wrt;
+        inputs.extend(a);
+        inputs.extend(lam);
+        debug_assert_eq!(inputs.len(), nq + 2 * nv + m);
+        let tape = Tape::compile(s.graph(), &inputs, &flat).map_err(err)?;
+        Ok(ExactModel { plant, tape })
+    }
+
+    /// Number of tape instructions (for reports).
+    pub fn instructions(&self) -> usize {
+        self.tape.n_instructions()
+    }
+
+    /// ∂ψ at (q, v, u, w).
+    pub fn psi_jacobians(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        u: &DVector<f64>,
+        w: &DVector<f64>,
+    ) -> Result<PsiJacobians, String> {
+        let plant = self.plant;
+        let model = plant.model;
+        let (nq, nv, m) = (model.nq, model.nv, plant.rows.len());
+        let (nu, nw) = (plant.nu(), plant.nw());
+        let err = |e: dynamics::DynamicsError| e.to_string();
+        if u.len() != nu || w.len() != nw {
+            return Err(format!(
+                "exact linearization: u has {} entries (expected {nu}), w {} (expected {nw})",
+                u.len(),
+                w.len()
+            ));
+        }
+        if w.iter().any(|x| *x != 0.0) {
+            return Err(
+                "exact linearization is implemented at w = 0 (∂(J_dᵀw)/∂q is not in the graph)"
+                    .into(),
+            );
+        }
+        let q = dynamics::normalize(model, q).map_err(err)?;
+        // The point: the same numbers ψ uses.
+        let h = dynamics::mass_matrix(model, &q).map_err(err)?;
+        let mut rhs = -dynamics::nonlinear_effects(model, &q, v, &plant.gravity).map_err(err)?;
+        rhs += dynamics::joint_damping_torque(model, v).map_err(err)?;
+        for (k, &i) in plant.actuated.iter().enumerate() {
+            rhs[i] += u[k];
+        }
+        let jd_t = plant.disturbance_jacobian_t(&q)?;
+        let jac = plant.constraint_jacobian(&q);
+        let jdv = plant.constraint_jdot_v(&q, v);
+        let tol = plant.rank_tolerance;
+        let sol = dynamics::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, tol).map_err(err)?;
+
+        let mut x: Vec<f64> = q.iter().copied().collect();
+        x.extend(v.iter());
+        x.extend(sol.qdd.iter());
+        x.extend(sol.lambda.iter());
+        let d = self.tape.eval(&x).map_err(|e| e.to_string())?;
+        let cols = nq + nv;
+        let rows = 2 * nv + 2 * m;
+        let dmat = DMatrix::from_row_slice(rows, cols, &d);
+        // Q(q): ∂(q ⊕ δq)/∂δq at δq = 0.
+        let mut tangent = DMatrix::zeros(nq, nv);
+        for k in 0..nv {
+            let mut e = DVector::zeros(nv);
+            e[k] = 1.0;
+            tangent.set_column(k, &dynamics::qdot_from_v(model, &q, &e).map_err(err)?);
+        }
+        let dq = dmat.columns(0, nq) * &tangent;
+        let dv = dmat.columns(nq, nv).into_owned();
+        let (tau, jtl, ja, jdv_r) = (0, nv, 2 * nv, 2 * nv + m);
+        let solve = |r: &DVector<f64>, c: &DVector<f64>| -> Result<DVector<f64>, String> {
+            Ok(dynamics::constrained_forward_dynamics(&h, r, &jac, c, tol)
+                .map_err(err)?
+                .qdd)
+        };
+        let mut out_q = DMatrix::zeros(nv, nv);
+        let mut out_v = DMatrix::zeros(nv, nv);
+        for k in 0..nv {
+            let r = dq.view((jtl, k), (nv, 1)) - dq.view((tau, k), (nv, 1));
+            let c = dq.view((ja, k), (m, 1)) + dq.view((jdv_r, k), (m, 1));
+            out_q.set_column(
+                k,
+                &solve(&r.column(0).into_owned(), &c.column(0).into_owned())?,
+            );
+            let mut r = -dv.view((tau, k), (nv, 1)).into_owned();
+            let c = dv.view((jdv_r, k), (m, 1)).into_owned();
+            for j in &model.joints {
+                if (j.idx_v..j.idx_v + j.kind.nv()).contains(&k) {
+                    r[k] -= j.damping;
+                }
+            }
+            out_v.set_column(
+                k,
+                &solve(&r.column(0).into_owned(), &c.column(0).into_owned())?,
+            );
+        }
+        let zero_c = DVector::zeros(m);
+        let mut out_u = DMatrix::zeros(nv, nu);
+        for (k, &i) in plant.actuated.iter().enumerate() {
+            let mut r = DVector::zeros(nv);
+            r[i] = 1.0;
+            out_u.set_column(k, &solve(&r, &zero_c)?);
+        }
+        let mut out_w = DMatrix::zeros(nv, nw);
+        for k in 0..nw {
+            out_w.set_column(k, &solve(&jd_t.column(k).into_owned(), &zero_c)?);
+        }
+        Ok(PsiJacobians {
+            dq: out_q,
+            dv: out_v,
+            du: out_u,
+            dw: out_w,
+            qdd: sol.qdd,
+            lambda: sol.lambda,
+        })
+    }
+}
+
+/// A_r, A_ρ, B, D₁ with exact derivatives (φ = (v, ψ), states x₀ ⊕ δ).
+pub fn project_robot(
+    plant: &RobotPlant,
+    op: &OperatingPoint,
+    null_basis: &DMatrix<f64>,
+    static_basis: &DMatrix<f64>,
+) -> Result<Projected, String> {
+    let nv = plant.model.nv;
+    let dims_ok = null_basis.nrows() == 2 * nv
+        && static_basis.nrows() == 2 * nv
+        && op.q.len() == plant.model.nq
+        && op.v.len() == nv;
+    if !dims_ok {
+        return Err("exact linearization: bases or operating point of the wrong size".into());
+    }
+    let exact = ExactModel::new(plant)?;
+    let d = exact.psi_jacobians(&op.q, &op.v, &op.u, &DVector::zeros(plant.nw()))?;
+    let mut phi_x = DMatrix::zeros(2 * nv, 2 * nv);
+    phi_x
+        .view_mut((0, nv), (nv, nv))
+        .copy_from(&DMatrix::identity(nv, nv));
+    phi_x.view_mut((nv, 0), (nv, nv)).copy_from(&d.dq);
+    phi_x.view_mut((nv, nv), (nv, nv)).copy_from(&d.dv);
+    let lift = |x: &DMatrix<f64>| {
+        let mut out = DMatrix::zeros(2 * nv, x.ncols());
+        out.view_mut((nv, 0), (nv, x.ncols())).copy_from(x);
+        out
+    };
+    let nt = null_basis.transpose();
+    Ok(Projected {
+        a_r: &nt * &phi_x * null_basis,
+        a_rho: &nt * &phi_x * static_basis,
+        b: &nt * lift(&d.du),
+        d1: &nt * lift(&d.dw),
+    })
+}
+
+/// The `Method::Exact` branch of [`super::scheme::project`]: needs a robot plant.
+pub fn project<P: ConstrainedPlant + ?Sized>(
+    plant: &P,
+    op: &OperatingPoint,
+    null_basis: &DMatrix<f64>,
+    static_basis: &DMatrix<f64>,
+) -> Result<Projected, String> {
+    match plant.robot() {
+        Some(robot) => project_robot(robot, op, null_basis, static_basis),
+        None => Err(
+            "`exact` derivatives need a robot model (the symbolic dynamics); this plant has \
+             none — use `central`"
+                .into(),
+        ),
+    }
+}
