@@ -13,6 +13,7 @@ use hinfgen::symbolic::{Expr, SymbolicModel, Tape};
 use nalgebra::{DVector, Vector3};
 
 #[allow(dead_code)]
+#[rustfmt::skip]
 #[path = "generated/solo12_model.rs"]
 mod solo12_model;
 

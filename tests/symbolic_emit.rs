@@ -265,7 +265,7 @@ fn emitted_model_compiles_no_std_and_matches() {
             it.next().unwrap(),
         );
         let got: Vec<f64> = vals
-            .split(|ch: char| ch == '[' || ch == ']' || ch == ',' || ch == ' ')
+            .split(['[', ']', ',', ' '])
             .filter(|s| !s.is_empty())
             .map(|s| s.parse().unwrap())
             .collect();

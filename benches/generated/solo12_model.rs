@@ -3803,26 +3803,30 @@ pub fn bias(q: &[f64; 12], v: &[f64; 12]) -> [f64; 12] {
 }
 
 /// x = k·π/2 + r with |r| ≤ π/4 (Cody–Waite; exact products for |x| < 1.6e6).
+#[allow(clippy::all, clippy::pedantic)]
 fn reduce_half_pi(x: f64) -> (i64, f64) {
-    let y = x * 0.6366197723675814;
+    let y = x * core::f64::consts::FRAC_2_PI;
     let k = if y >= 0.0 { (y + 0.5) as i64 } else { (y - 0.5) as i64 };
     let kf = k as f64;
     (k, ((x - kf * 1.5707963267341256) - kf * 6.077094383272197e-11) - kf * 6.123233995736766e-17)
 }
 
 /// sin r for |r| ≤ π/4 (Taylor to r¹⁷).
+#[allow(clippy::all, clippy::pedantic)]
 fn sin_kernel(r: f64) -> f64 {
     let z = r * r;
     r + r * z * (-0.16666666666666666 + z * (0.008333333333333333 + z * (-0.0001984126984126984 + z * (2.7557319223985893e-6 + z * (-2.505210838544172e-8 + z * (1.6059043836821613e-10 + z * (-7.647163731819816e-13 + z * (2.8114572543455206e-15))))))))
 }
 
 /// cos r for |r| ≤ π/4 (Taylor to r¹⁸).
+#[allow(clippy::all, clippy::pedantic)]
 fn cos_kernel(r: f64) -> f64 {
     let z = r * r;
     1.0 + z * (-0.5 + z * (0.041666666666666664 + z * (-0.001388888888888889 + z * (2.48015873015873e-5 + z * (-2.755731922398589e-7 + z * (2.08767569878681e-9 + z * (-1.1470745597729725e-11 + z * (4.779477332387385e-14 + z * (-1.5619206968586225e-16)))))))))
 }
 
 /// sine without `std`.
+#[allow(clippy::all, clippy::pedantic)]
 fn sin(x: f64) -> f64 {
     let (k, r) = reduce_half_pi(x);
     match k & 3 {
@@ -3834,6 +3838,7 @@ fn sin(x: f64) -> f64 {
 }
 
 /// cosine without `std`.
+#[allow(clippy::all, clippy::pedantic)]
 fn cos(x: f64) -> f64 {
     let (k, r) = reduce_half_pi(x);
     match k & 3 {

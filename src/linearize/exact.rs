@@ -72,7 +72,7 @@ impl<'p, 'm> ExactModel<'p, 'm> {
         let g = s.graph_mut();
         let mut f: Vec<Expr> = tau;
         for k in 0..nv {
-            let terms: Vec<Expr> = (0..m).map(|i| g.mul(jac[i][k], lam[i])).collect();
+            let terms: Vec<Expr> = jac.iter().zip(&lam).map(|(r, &l)| g.mul(r[k], l)).collect();
             f.push(g.sum(&terms));
         }
         for row in &jac {

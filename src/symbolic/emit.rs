@@ -254,16 +254,18 @@ fn trig_helpers(sin: bool, cos: bool) -> String {
     let cc: Vec<f64> = (1..=9).map(|n| sign(n) / factorial(2 * n)).collect();
     let mut s = format!(
         "/// x = k·π/2 + r with |r| ≤ π/4 (Cody–Waite; exact products for |x| < 1.6e6).\n\
+         #[allow(clippy::all, clippy::pedantic)]\n\
          fn reduce_half_pi(x: f64) -> (i64, f64) {{\n    \
-             let y = x * {two_pi};\n    \
+             let y = x * core::f64::consts::FRAC_2_PI;\n    \
              let k = if y >= 0.0 {{ (y + 0.5) as i64 }} else {{ (y - 0.5) as i64 }};\n    \
              let kf = k as f64;\n    \
              (k, ((x - kf * {p1}) - kf * {p2}) - kf * {p3})\n}}\n\n\
          /// sin r for |r| ≤ π/4 (Taylor to r¹⁷).\n\
+         #[allow(clippy::all, clippy::pedantic)]\n\
          fn sin_kernel(r: f64) -> f64 {{\n    let z = r * r;\n    r + r * z * ({sk})\n}}\n\n\
          /// cos r for |r| ≤ π/4 (Taylor to r¹⁸).\n\
+         #[allow(clippy::all, clippy::pedantic)]\n\
          fn cos_kernel(r: f64) -> f64 {{\n    let z = r * r;\n    1.0 + z * ({ck})\n}}\n\n",
-        two_pi = literal(std::f64::consts::FRAC_2_PI),
         p1 = literal(p1),
         p2 = literal(p2),
         p3 = literal(p3),
@@ -273,6 +275,7 @@ fn trig_helpers(sin: bool, cos: bool) -> String {
     if sin {
         s.push_str(
             "/// sine without `std`.\n\
+#[allow(clippy::all, clippy::pedantic)]\n\
              fn sin(x: f64) -> f64 {\n    \
                  let (k, r) = reduce_half_pi(x);\n    \
                  match k & 3 {\n        \
@@ -286,6 +289,7 @@ fn trig_helpers(sin: bool, cos: bool) -> String {
     if cos {
         s.push_str(
             "/// cosine without `std`.\n\
+#[allow(clippy::all, clippy::pedantic)]\n\
              fn cos(x: f64) -> f64 {\n    \
                  let (k, r) = reduce_half_pi(x);\n    \
                  match k & 3 {\n        \
@@ -300,6 +304,7 @@ fn trig_helpers(sin: bool, cos: bool) -> String {
 }
 
 const SQRT_HELPER: &str = "/// square root without `std` (Newton's iteration).\n\
+#[allow(clippy::all, clippy::pedantic)]\n\
 fn sqrt(x: f64) -> f64 {\n    \
     if !(x > 0.0) || x == f64::INFINITY {\n        \
         return if x >= 0.0 { x } else { f64::NAN };\n    \
@@ -311,51 +316,6 @@ fn sqrt(x: f64) -> f64 {\n    \
         k += 1;\n    \
     }\n    \
     y\n}\n\n";
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn pi_split_is_exact_in_its_parts() {
-        let (p1, p2, p3) = pi_2_split();
-        assert_eq!(p1 + p2, std::f64::consts::FRAC_PI_2);
-        assert_eq!(p1.to_bits() & ((1 << 20) - 1), 0);
-        assert!(p3 > 0.0 && p3 < 1e-16);
-    }
-
-    /// The helper polynomials, evaluated here the way the emitted code does.
-    #[test]
-    fn helper_math_matches_std() {
-        let (p1, p2, p3) = pi_2_split();
-        let sign = |n: u32| if n % 2 == 0 { 1.0 } else { -1.0 };
-        let sc: Vec<f64> = (1..=8).map(|n| sign(n) / factorial(2 * n + 1)).collect();
-        let cc: Vec<f64> = (1..=9).map(|n| sign(n) / factorial(2 * n)).collect();
-        let poly = |c: &[f64], z: f64| c.iter().rev().fold(0.0, |acc, &k| k + z * acc);
-        let sk = |r: f64| r + r * (r * r) * poly(&sc, r * r);
-        let ck = |r: f64| 1.0 + (r * r) * poly(&cc, r * r);
-        let mut worst: f64 = 0.0;
-        for i in -4000..4000 {
-            let x = i as f64 * 0.01234567 + 1e-3;
-            let y = x * std::f64::consts::FRAC_2_PI;
-            let k = if y >= 0.0 {
-                (y + 0.5) as i64
-            } else {
-                (y - 0.5) as i64
-            };
-            let kf = k as f64;
-            let r = ((x - kf * p1) - kf * p2) - kf * p3;
-            let (s, c) = match k & 3 {
-                0 => (sk(r), ck(r)),
-                1 => (ck(r), -sk(r)),
-                2 => (-sk(r), -ck(r)),
-                _ => (-ck(r), sk(r)),
-            };
-            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
-        }
-        assert!(worst < 5e-16, "{worst}");
-    }
-}
 
 /// The generated crate's `model` module: `no_std` Rust source with
 ///
@@ -412,7 +372,14 @@ pub fn model_module(
     ));
     let qa = [("q", &q[..])];
     let qva = [("q", &q[..]), ("v", &v[..])];
-    let fns: [(&str, &str, &[(&str, &[Expr])], &[Expr], Shape); 5] = [
+    type Spec<'a> = (
+        &'a str,
+        &'a str,
+        &'a [(&'a str, &'a [Expr])],
+        &'a [Expr],
+        Shape,
+    );
+    let fns: [Spec; 5] = [
         (
             "constraint_residual",
             "h(q): the constraint residuals (m, or rad for joint rows), zero on the manifold.",
@@ -460,4 +427,49 @@ pub fn model_module(
         })?;
     }
     Ok(e.finish())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pi_split_is_exact_in_its_parts() {
+        let (p1, p2, p3) = pi_2_split();
+        assert_eq!(p1 + p2, std::f64::consts::FRAC_PI_2);
+        assert_eq!(p1.to_bits() & ((1 << 20) - 1), 0);
+        assert!(p3 > 0.0 && p3 < 1e-16);
+    }
+
+    /// The helper polynomials, evaluated here the way the emitted code does.
+    #[test]
+    fn helper_math_matches_std() {
+        let (p1, p2, p3) = pi_2_split();
+        let sign = |n: u32| if n % 2 == 0 { 1.0 } else { -1.0 };
+        let sc: Vec<f64> = (1..=8).map(|n| sign(n) / factorial(2 * n + 1)).collect();
+        let cc: Vec<f64> = (1..=9).map(|n| sign(n) / factorial(2 * n)).collect();
+        let poly = |c: &[f64], z: f64| c.iter().rev().fold(0.0, |acc, &k| k + z * acc);
+        let sk = |r: f64| r + r * (r * r) * poly(&sc, r * r);
+        let ck = |r: f64| 1.0 + (r * r) * poly(&cc, r * r);
+        let mut worst: f64 = 0.0;
+        for i in -4000..4000 {
+            let x = i as f64 * 0.01234567 + 1e-3;
+            let y = x * std::f64::consts::FRAC_2_PI;
+            let k = if y >= 0.0 {
+                (y + 0.5) as i64
+            } else {
+                (y - 0.5) as i64
+            };
+            let kf = k as f64;
+            let r = ((x - kf * p1) - kf * p2) - kf * p3;
+            let (s, c) = match k & 3 {
+                0 => (sk(r), ck(r)),
+                1 => (ck(r), -sk(r)),
+                2 => (-sk(r), -ck(r)),
+                _ => (-ck(r), sk(r)),
+            };
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 5e-16, "{worst}");
+    }
 }

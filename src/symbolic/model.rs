@@ -7,6 +7,9 @@
 //! which is what the numeric stage computes after normalizing. Joint axes, origins,
 //! masses and inertias are constants, so structural zeros fold away.
 
+// Index loops over coordinate blocks mirror the numeric algorithms line by line.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
 use super::graph::{Expr, Graph};
