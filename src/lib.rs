@@ -11,6 +11,7 @@ pub mod inputs;
 pub mod linearize;
 pub mod model;
 pub mod present;
+pub mod report;
 pub mod spec;
 pub mod synthesis;
 pub mod urdf;

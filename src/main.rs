@@ -88,6 +88,18 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Design the controller and write REPORT.md with SVG plots (response, γ(ε), poles, σ).
+    Report {
+        urdf: PathBuf,
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        /// Folder of the report (default generated/<robot>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Leave out the solver's wall-clock timings, so that re-running gives the same bytes.
+        #[arg(long)]
+        no_timings: bool,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -161,6 +173,12 @@ fn main() -> ExitCode {
             static_states,
             json,
         }) => synthesize_cmd(&urdf, spec.as_deref(), search, static_states, json).map(|_| ()),
+        Some(Command::Report {
+            urdf,
+            spec,
+            out,
+            no_timings,
+        }) => report_cmd(&urdf, spec.as_deref(), out.as_deref(), !no_timings),
         None => match cli.main.urdf {
             Some(urdf) => main_job(&urdf, cli.main.spec.as_deref(), cli.main.out.as_deref()),
             None => Err(Failure::Message(
@@ -708,4 +726,52 @@ fn main_job(
     Err(Failure::Message(
         "synthesis and code generation are not built yet (issues 5–7); the model checks and linearization above ran".into(),
     ))
+}
+
+fn report_cmd(
+    urdf: &std::path::Path,
+    spec: Option<&std::path::Path>,
+    out: Option<&std::path::Path>,
+    timings: bool,
+) -> Result<(), Failure> {
+    let inputs = inputs::load(urdf, spec)?;
+    let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("  ε search {bar:30} {pos} solves {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let progress = |done: usize, total: usize| {
+        if total > 0 {
+            bar.set_length(total as u64);
+        }
+        bar.set_position(done as u64);
+    };
+    let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, progress);
+    bar.finish_and_clear();
+    let design = design?;
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => {
+            let stem = urdf
+                .file_stem()
+                .map_or_else(|| "robot".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from("generated").join(stem)
+        }
+    };
+    let report_opts = hinfgen::report::ReportOptions {
+        timings,
+        ..Default::default()
+    };
+    let files = hinfgen::report::write_report_with(&design, &inputs, &dir, &report_opts)?;
+    println!(
+        "γ = {}, verified ‖T_wz‖∞ = {}; report written to {}",
+        num(design.gamma()),
+        num(design.verification.hinf_norm.unwrap_or(f64::NAN)),
+        files.report.display()
+    );
+    for p in &files.plots {
+        println!("  {}", p.display());
+    }
+    Ok(())
 }

@@ -1,0 +1,210 @@
+//! Stage `report`: a human report of a verified design — `REPORT.md` with every number that
+//! matters, and SVG plots (plotters, SVG backend, no fonts, no browser).
+//!
+//! | file | content |
+//! | --- | --- |
+//! | `REPORT.md` | inputs' hash, summary, model, operating point, matrices, gains, poles, checks with margins, solver statistics, timings |
+//! | `response.svg` | z(t) for w(t) = e^{−t} from rest, w overlaid (right axis), linear scale |
+//! | `response_log.svg` | \|z(t)\| and w(t), log scale |
+//! | `gamma_epsilon.svg` | γ(ε) of every ε-search trial, log-log, chosen point and trials without an accepted γ marked |
+//! | `poles.svg` | closed-loop poles: all, the slow ones, and the discrete ones when given |
+//! | `sigma.svg` | singular values of the closed loop w → z over log ω, γ and the verified ‖T_wz‖∞ |
+//!
+//! Every number comes from the [`Design`] and the analysis stage; nothing is re-solved.
+//! Output is deterministic: the same design and inputs give the same bytes, except the
+//! wall-clock timings of the solver, which [`ReportOptions::timings`] leaves out.
+//!
+//! Files are written to temporary names in the target folder and renamed into place only
+//! once every file has been written, so a failure leaves the previous report intact.
+
+mod data;
+pub mod hash;
+mod markdown;
+pub mod num;
+mod plots;
+
+use std::path::{Path, PathBuf};
+
+use crate::design::Design;
+use crate::inputs::Inputs;
+
+pub use data::{
+    frequency_grid, horizon, PlotData, Response, Sigma, RESPONSE_SAMPLES, SIGMA_SAMPLES,
+    ZOOM_FACTOR,
+};
+pub use hash::InputsHash;
+pub use plots::{
+    ACCEPTED, DISCRETE_POLE, GAMMA, INPUT, NORM, POLE, REJECTED, SERIES, SIZE, SLOW_POLE,
+};
+
+/// The report's file names, in the order they are written.
+pub const FILES: [&str; 6] = [
+    "REPORT.md",
+    "response.svg",
+    "response_log.svg",
+    "gamma_epsilon.svg",
+    "poles.svg",
+    "sigma.svg",
+];
+
+/// Why a report could not be produced.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum ReportError {
+    #[error("cannot write the report file {path}: {message}")]
+    #[diagnostic(
+        code(hinfgen::report::io),
+        help("check that the output folder is writable (pass --out to choose another)")
+    )]
+    Io { path: String, message: String },
+    #[error("the report's {what} could not be computed: {message}")]
+    #[diagnostic(code(hinfgen::report::analysis))]
+    Analysis { what: String, message: String },
+    #[error("the plot {plot} could not be drawn: {message}")]
+    #[diagnostic(code(hinfgen::report::plot))]
+    Plot { plot: String, message: String },
+    #[error("invalid report option: {0}")]
+    #[diagnostic(code(hinfgen::report::options))]
+    Options(String),
+}
+
+/// What a report includes beyond the design.
+#[derive(Debug, Clone, Copy)]
+pub struct ReportOptions<'a> {
+    /// Poles (re, im) of the sampled-data closed loop, if the design has one (the codegen
+    /// stage fills this); drawn in the z-plane and tabled.
+    pub discrete_poles: Option<&'a [(f64, f64)]>,
+    /// Sample period (s) of the discrete part, printed with its poles.
+    pub sample_period: Option<f64>,
+    /// Include the solver's wall-clock timings (default true). They are the only content
+    /// that differs between two designs of the same inputs; leave them out for a report
+    /// that is checked in and compared byte for byte.
+    pub timings: bool,
+}
+
+impl Default for ReportOptions<'_> {
+    fn default() -> Self {
+        ReportOptions {
+            discrete_poles: None,
+            sample_period: None,
+            timings: true,
+        }
+    }
+}
+
+/// A rendered report: file name → content, in [`FILES`] order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    pub files: Vec<(String, String)>,
+    /// The data the plots were drawn from.
+    pub data: PlotData,
+}
+
+/// The files a report was written to.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReportFiles {
+    /// The folder.
+    pub dir: PathBuf,
+    /// `dir/REPORT.md`.
+    pub report: PathBuf,
+    /// The SVG plots, in [`FILES`] order.
+    pub plots: Vec<PathBuf>,
+}
+
+/// Renders the report in memory.
+pub fn render(
+    design: &Design,
+    inputs: &Inputs,
+    opts: &ReportOptions,
+) -> Result<Report, ReportError> {
+    if let Some(z) = opts.discrete_poles {
+        if z.iter().any(|p| !(p.0.is_finite() && p.1.is_finite())) {
+            return Err(ReportError::Options(
+                "a discrete pole is not finite".into(),
+            ));
+        }
+    }
+    if let Some(t) = opts.sample_period {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(ReportError::Options(format!(
+                "the sample period must be finite and > 0, got {t}"
+            )));
+        }
+    }
+    let data = data::plot_data(design, opts.discrete_poles)?;
+    let files = vec![
+        (
+            FILES[0].to_string(),
+            markdown::render(design, inputs, &data, opts)?,
+        ),
+        (FILES[1].to_string(), plots::response(&data)?),
+        (FILES[2].to_string(), plots::response_log(&data)?),
+        (FILES[3].to_string(), plots::gamma_epsilon(&data)?),
+        (FILES[4].to_string(), plots::poles(&data)?),
+        (FILES[5].to_string(), plots::sigma(&data)?),
+    ];
+    Ok(Report { files, data })
+}
+
+/// Writes `REPORT.md` and the plots into `dir` (created if missing), with the default
+/// options (timings included, no discrete part).
+pub fn write_report(
+    design: &Design,
+    inputs: &Inputs,
+    dir: &Path,
+) -> Result<ReportFiles, ReportError> {
+    write_report_with(design, inputs, dir, &ReportOptions::default())
+}
+
+/// [`write_report`] with options.
+pub fn write_report_with(
+    design: &Design,
+    inputs: &Inputs,
+    dir: &Path,
+    opts: &ReportOptions,
+) -> Result<ReportFiles, ReportError> {
+    let report = render(design, inputs, opts)?;
+    write_files(dir, &report.files)?;
+    let mut paths = report.files.iter().map(|(name, _)| dir.join(name));
+    let first = paths.next().unwrap_or_else(|| dir.join(FILES[0]));
+    Ok(ReportFiles {
+        dir: dir.to_path_buf(),
+        report: first,
+        plots: paths.collect(),
+    })
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> ReportError + '_ {
+    move |e| ReportError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Writes every file to a temporary name in `dir`, then renames them into place.
+fn write_files(dir: &Path, files: &[(String, String)]) -> Result<(), ReportError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mut temps: Vec<(PathBuf, PathBuf)> = Vec::new();
+    let cleanup = |temps: &[(PathBuf, PathBuf)]| {
+        for (t, _) in temps {
+            let _ = std::fs::remove_file(t);
+        }
+    };
+    for (name, content) in files {
+        let target = dir.join(name);
+        let temp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+        if let Err(e) = std::fs::write(&temp, content) {
+            let _ = std::fs::remove_file(&temp);
+            cleanup(&temps);
+            return Err(io_err(&temp)(e));
+        }
+        temps.push((temp, target));
+    }
+    for (i, (temp, target)) in temps.iter().enumerate() {
+        if let Err(e) = std::fs::rename(temp, target) {
+            cleanup(&temps[i..]);
+            return Err(io_err(target)(e));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,561 @@
+//! The report's SVG plots, drawn with plotters' SVG backend into strings.
+//!
+//! Plotters maps every point to whole pixels and formats numbers with Rust's exact float
+//! formatting, so the same data gives the same bytes. Text is written as SVG `<text>`
+//! elements (no font files are read: plotters is built without its `ttf` feature and only
+//! estimates label widths). Each data series is one `<polyline>` with one vertex per
+//! sample; markers have colours of their own (see the constants), which is how the tests
+//! find them.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::data::PlotData;
+use super::num::tick;
+use super::ReportError;
+
+/// Size of every plot (pixels).
+pub const SIZE: (u32, u32) = (900, 540);
+
+/// Colours of the z_i series (repeating).
+pub const SERIES: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+];
+/// w(t).
+pub const INPUT: RGBColor = RGBColor(90, 90, 90);
+/// γ (lines and the chosen point).
+pub const GAMMA: RGBColor = RGBColor(214, 39, 40);
+/// The verified H∞ norm.
+pub const NORM: RGBColor = RGBColor(23, 190, 207);
+/// Accepted trials of the ε search.
+pub const ACCEPTED: RGBColor = RGBColor(31, 119, 180);
+/// Trials without an accepted γ.
+pub const REJECTED: RGBColor = RGBColor(127, 127, 127);
+/// Continuous poles, all.
+pub const POLE: RGBColor = RGBColor(214, 39, 40);
+/// Continuous poles in the slow-pole panel.
+pub const SLOW_POLE: RGBColor = RGBColor(148, 103, 189);
+/// Discrete poles.
+pub const DISCRETE_POLE: RGBColor = RGBColor(44, 160, 44);
+/// The unit circle and the imaginary axis.
+pub const GUIDE: RGBColor = RGBColor(150, 150, 150);
+
+const FONT: &str = "sans-serif";
+
+fn perr<E: std::fmt::Display>(plot: &'static str) -> impl Fn(E) -> ReportError {
+    move |e| ReportError::Plot {
+        plot: plot.to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn legend_box(c: RGBColor) -> impl Fn((i32, i32)) -> Rectangle<(i32, i32)> {
+    move |(x, y)| Rectangle::new([(x, y - 4), (x + 16, y + 4)], c.filled())
+}
+
+/// (lo, hi) padded by 5 % of the span (or ±1 around a constant).
+fn padded(lo: f64, hi: f64) -> (f64, f64) {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    if span <= 0.0 {
+        let d = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+        return (lo - d, hi + d);
+    }
+    (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+/// Decade bounds enclosing positive values.
+fn decades(lo: f64, hi: f64) -> (f64, f64) {
+    let lo = if lo.is_finite() && lo > 0.0 { lo } else { 1e-12 };
+    let hi = if hi.is_finite() && hi > lo { hi } else { lo * 10.0 };
+    let a = lo.log10().floor();
+    let mut b = hi.log10().ceil();
+    if b <= a {
+        b = a + 1.0;
+    }
+    (10f64.powf(a), 10f64.powf(b))
+}
+
+fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        })
+}
+
+fn z_label(i: usize, n: usize) -> String {
+    if n == 1 {
+        "z".into()
+    } else {
+        format!("z{}", i + 1)
+    }
+}
+
+/// response.svg: z(t) (left axis) and w(t) = e^{−t} (right axis), linear scale.
+pub fn response(d: &PlotData) -> Result<String, ReportError> {
+    let e = perr("response.svg");
+    let r = &d.response;
+    let t_end = r.times.last().copied().unwrap_or(1.0);
+    let (lo, hi) = padded_z(r);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "Response z(t) to w(t) = exp(-t) from rest (linear scale)",
+                (FONT, 20),
+            )
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(80)
+            .right_y_label_area_size(60)
+            .build_cartesian_2d(0.0..t_end, lo..hi)
+            .map_err(&e)?
+            .set_secondary_coord(0.0..t_end, 0.0..1.05);
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc("z")
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .draw()
+            .map_err(&e)?;
+        chart
+            .configure_secondary_axes()
+            .y_desc("w")
+            .y_label_formatter(&|v| tick(*v))
+            .draw()
+            .map_err(&e)?;
+        for (i, z) in r.z.iter().enumerate() {
+            let c = SERIES[i % SERIES.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    r.times.iter().copied().zip(z.iter().copied()),
+                    c.stroke_width(2),
+                ))
+                .map_err(&e)?
+                .label(format!("{} (left axis)", z_label(i, r.z.len())))
+                .legend(legend_box(c));
+        }
+        chart
+            .draw_secondary_series(LineSeries::new(
+                r.times.iter().copied().zip(r.w.iter().copied()),
+                INPUT.stroke_width(1),
+            ))
+            .map_err(&e)?
+            .label("w = exp(-t) (right axis)")
+            .legend(legend_box(INPUT));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(&e)?;
+        root.present().map_err(&e)?;
+    }
+    Ok(svg)
+}
+
+fn padded_z(r: &super::data::Response) -> (f64, f64) {
+    let (lo, hi) = min_max(r.z.iter().flatten().copied());
+    padded(lo, hi)
+}
+
+/// The floor of the log plot: values below it are drawn on it.
+pub fn log_floor(d: &PlotData) -> f64 {
+    let r = &d.response;
+    let (_, zmax) = min_max(r.z.iter().flatten().map(|v| v.abs()));
+    let w_end = r.w.last().copied().unwrap_or(1.0);
+    let zmax = if zmax.is_finite() && zmax > 0.0 {
+        zmax
+    } else {
+        1.0
+    };
+    let floor = w_end.min(zmax * 1e-6).max(1e-300);
+    10f64.powf(floor.log10().floor())
+}
+
+/// response_log.svg: |z_i(t)| and w(t) on a log scale.
+pub fn response_log(d: &PlotData) -> Result<String, ReportError> {
+    let e = perr("response_log.svg");
+    let r = &d.response;
+    let t_end = r.times.last().copied().unwrap_or(1.0);
+    let floor = log_floor(d);
+    let (_, zmax) = min_max(r.z.iter().flatten().map(|v| v.abs()));
+    let top = decades(floor, zmax.max(1.0)).1;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption("|z(t)| and w(t) = exp(-t) (log scale)", (FONT, 20))
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0.0..t_end, (floor..top).log_scale())
+            .map_err(&e)?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc("|z|, w")
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .draw()
+            .map_err(&e)?;
+        let clip = |v: f64| {
+            if v.is_finite() {
+                v.abs().clamp(floor, top)
+            } else {
+                top
+            }
+        };
+        for (i, z) in r.z.iter().enumerate() {
+            let c = SERIES[i % SERIES.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    r.times.iter().copied().zip(z.iter().map(|v| clip(*v))),
+                    c.stroke_width(2),
+                ))
+                .map_err(&e)?
+                .label(format!("|{}|", z_label(i, r.z.len())))
+                .legend(legend_box(c));
+        }
+        chart
+            .draw_series(LineSeries::new(
+                r.times.iter().copied().zip(r.w.iter().map(|v| clip(*v))),
+                INPUT.stroke_width(2),
+            ))
+            .map_err(&e)?
+            .label("w = exp(-t)")
+            .legend(legend_box(INPUT));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(&e)?;
+        root.present().map_err(&e)?;
+    }
+    Ok(svg)
+}
+
+/// gamma_epsilon.svg: γ(ε) of every trial (log-log); trials without an accepted γ are
+/// triangles along the top edge; the chosen design is a filled red circle.
+pub fn gamma_epsilon(d: &PlotData) -> Result<String, ReportError> {
+    let e = perr("gamma_epsilon.svg");
+    let mut accepted: Vec<(f64, f64)> = d
+        .trials
+        .iter()
+        .filter_map(|t| t.gamma.map(|g| (t.epsilon, g)))
+        .filter(|(x, g)| *x > 0.0 && *g > 0.0 && g.is_finite())
+        .collect();
+    accepted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let others: Vec<f64> = d
+        .trials
+        .iter()
+        .filter(|t| !matches!(t.gamma, Some(g) if g > 0.0 && g.is_finite()))
+        .map(|t| t.epsilon)
+        .filter(|x| *x > 0.0)
+        .collect();
+    let (elo, ehi) = min_max(d.trials.iter().map(|t| t.epsilon).filter(|x| *x > 0.0));
+    let (xlo, xhi) = decades(elo, ehi);
+    let (glo, ghi) = min_max(accepted.iter().map(|p| p.1).chain([d.gamma]));
+    let (ylo, yhi) = decades(glo, ghi * 1.5);
+    let top = yhi / 10f64.powf(0.05 * (yhi / ylo).log10());
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption("gamma(epsilon) over the epsilon search", (FONT, 20))
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(80)
+            .build_cartesian_2d((xlo..xhi).log_scale(), (ylo..yhi).log_scale())
+            .map_err(&e)?;
+        chart
+            .configure_mesh()
+            .x_desc("epsilon")
+            .y_desc("gamma")
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .draw()
+            .map_err(&e)?;
+        chart
+            .draw_series(LineSeries::new(
+                accepted.iter().copied(),
+                ACCEPTED.stroke_width(1),
+            ))
+            .map_err(&e)?;
+        chart
+            .draw_series(
+                accepted
+                    .iter()
+                    .map(|p| Circle::new(*p, 3, ACCEPTED.stroke_width(1))),
+            )
+            .map_err(&e)?
+            .label(format!("accepted solve ({})", accepted.len()))
+            .legend(legend_box(ACCEPTED));
+        if !others.is_empty() {
+            chart
+                .draw_series(
+                    others
+                        .iter()
+                        .map(|x| TriangleMarker::new((*x, top), 6, REJECTED.filled())),
+                )
+                .map_err(&e)?
+                .label(format!("no accepted gamma ({})", others.len()))
+                .legend(legend_box(REJECTED));
+        }
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (d.chosen_epsilon, d.gamma),
+                6,
+                GAMMA.filled(),
+            )))
+            .map_err(&e)?
+            .label(format!(
+                "chosen: eps = {}, gamma = {}",
+                tick(d.chosen_epsilon),
+                tick(d.gamma)
+            ))
+            .legend(legend_box(GAMMA));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(&e)?;
+        root.present().map_err(&e)?;
+    }
+    Ok(svg)
+}
+
+fn pole_panel(
+    area: &DrawingArea<SVGBackend, Shift>,
+    title: &str,
+    poles: &[(f64, f64)],
+    color: RGBColor,
+    discrete: bool,
+) -> Result<(), ReportError> {
+    let e = perr("poles.svg");
+    let (rlo, rhi) = min_max(poles.iter().map(|p| p.0));
+    let (ilo, ihi) = min_max(poles.iter().map(|p| p.1));
+    let (mut xlo, mut xhi) = if discrete {
+        padded(rlo.min(-1.0), rhi.max(1.0))
+    } else {
+        padded(rlo.min(0.0), rhi.max(0.0))
+    };
+    let (mut ylo, mut yhi) = if discrete {
+        padded(ilo.min(-1.0), ihi.max(1.0))
+    } else {
+        let m = ilo.abs().max(ihi.abs());
+        let m = if m > 0.0 { m } else { 0.1 * (xhi - xlo) };
+        padded(-m, m)
+    };
+    if !(xlo.is_finite() && xhi.is_finite() && xhi > xlo) {
+        (xlo, xhi) = (-1.0, 1.0);
+    }
+    if !(ylo.is_finite() && yhi.is_finite() && yhi > ylo) {
+        (ylo, yhi) = (-1.0, 1.0);
+    }
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 16))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(64)
+        .build_cartesian_2d(xlo..xhi, ylo..yhi)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("Re")
+        .y_desc("Im")
+        .x_labels(6)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(&e)?;
+    if discrete {
+        let n = 180;
+        chart
+            .draw_series(LineSeries::new(
+                (0..=n).map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    (a.cos(), a.sin())
+                }),
+                GUIDE.stroke_width(1),
+            ))
+            .map_err(&e)?;
+    } else if xhi > 0.0 {
+        chart
+            .draw_series(LineSeries::new(
+                [(0.0, ylo), (0.0, yhi)],
+                GUIDE.stroke_width(1),
+            ))
+            .map_err(&e)?;
+    }
+    chart
+        .draw_series(
+            poles
+                .iter()
+                .map(|p| Cross::new(*p, 5, color.stroke_width(2))),
+        )
+        .map_err(&e)?;
+    Ok(())
+}
+
+/// poles.svg: the closed-loop poles (×) in the complex plane: all of them, the slow ones
+/// when the poles span more than [`super::data::ZOOM_FACTOR`], and the discrete poles with
+/// the unit circle when the design has a sampled-data part.
+pub fn poles(d: &PlotData) -> Result<String, ReportError> {
+    let e = perr("poles.svg");
+    let panels = 1 + usize::from(d.zoom.is_some()) + usize::from(d.discrete_poles.is_some());
+    let mut svg = String::new();
+    {
+        let width = SIZE.0.max(460 * panels as u32);
+        let root = SVGBackend::with_string(&mut svg, (width, SIZE.1)).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let root = root
+            .titled("Closed-loop poles", (FONT, 20))
+            .map_err(&e)?;
+        let areas = root.split_evenly((1, panels));
+        let mut k = 0;
+        pole_panel(
+            &areas[k],
+            &format!("continuous, all {} poles", d.poles.len()),
+            &d.poles,
+            POLE,
+            false,
+        )?;
+        if let Some((bound, slow)) = &d.zoom {
+            k += 1;
+            pole_panel(
+                &areas[k],
+                &format!("slow poles, |s| <= {} ({})", tick(*bound), slow.len()),
+                slow,
+                SLOW_POLE,
+                false,
+            )?;
+        }
+        if let Some(z) = &d.discrete_poles {
+            k += 1;
+            pole_panel(
+                &areas[k],
+                &format!("discrete (z-plane), {} poles", z.len()),
+                z,
+                DISCRETE_POLE,
+                true,
+            )?;
+        }
+        root.present().map_err(&e)?;
+    }
+    Ok(svg)
+}
+
+/// sigma.svg: σ_i(T_wz(jω)) over log ω, with γ and the verified ‖T_wz‖∞.
+pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
+    let e = perr("sigma.svg");
+    let s = &d.sigma;
+    let (wlo, whi) = (
+        s.omegas.first().copied().unwrap_or(0.1),
+        s.omegas.last().copied().unwrap_or(10.0),
+    );
+    let (_, smax) = min_max(s.sigmas.iter().flatten().copied().chain([d.gamma, d.hinf_norm]));
+    let smax = if smax.is_finite() && smax > 0.0 {
+        smax
+    } else {
+        1.0
+    };
+    let floor = {
+        let (smin, _) = min_max(s.sigmas.iter().flatten().copied().filter(|v| *v > 0.0));
+        smin.max(smax * 1e-12)
+    };
+    let (ylo, yhi) = decades(floor, smax * 1.5);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption("Singular values of the closed loop w -> z", (FONT, 20))
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(80)
+            .build_cartesian_2d((wlo..whi).log_scale(), (ylo..yhi).log_scale())
+            .map_err(&e)?;
+        chart
+            .configure_mesh()
+            .x_desc("omega (rad/s)")
+            .y_desc("sigma")
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .draw()
+            .map_err(&e)?;
+        for (i, series) in s.sigmas.iter().enumerate() {
+            let c = SERIES[i % SERIES.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    s.omegas
+                        .iter()
+                        .copied()
+                        .zip(series.iter().map(|v| v.clamp(ylo, yhi))),
+                    c.stroke_width(2),
+                ))
+                .map_err(&e)?
+                .label(if s.sigmas.len() == 1 {
+                    "sigma_max".to_string()
+                } else {
+                    format!("sigma_{}", i + 1)
+                })
+                .legend(legend_box(c));
+        }
+        for (value, color, name) in [
+            (d.gamma, GAMMA, "gamma"),
+            (d.hinf_norm, NORM, "verified Hinf norm"),
+        ] {
+            if value.is_finite() && value > 0.0 {
+                chart
+                    .draw_series(LineSeries::new(
+                        [(wlo, value), (whi, value)],
+                        color.stroke_width(1),
+                    ))
+                    .map_err(&e)?
+                    .label(format!("{name} = {}", tick(value)))
+                    .legend(legend_box(color));
+            }
+        }
+        if d.peak_frequency.is_finite() && d.peak_frequency > wlo && d.peak_frequency < whi {
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (d.peak_frequency, d.hinf_norm.clamp(ylo, yhi)),
+                    5,
+                    NORM.filled(),
+                )))
+                .map_err(&e)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(&e)?;
+        root.present().map_err(&e)?;
+    }
+    Ok(svg)
+}
