@@ -79,8 +79,7 @@ pub fn response(sys: &StateSpace, t_end: f64) -> Result<Response, ReportError> {
     let n = RESPONSE_SAMPLES - 1;
     let times: Vec<f64> = (0..=n).map(|k| k as f64 * t_end / n as f64).collect();
     let v = DVector::from_element(sys.n_inputs(), 1.0);
-    let out =
-        exp_input_trajectory(sys, &v, 1.0, &times).map_err(analysis_err("time response"))?;
+    let out = exp_input_trajectory(sys, &v, 1.0, &times).map_err(analysis_err("time response"))?;
     let z = (0..sys.n_outputs())
         .map(|i| out.iter().map(|zk| zk[i]).collect())
         .collect();
@@ -138,7 +137,11 @@ pub fn sigma(sys: &StateSpace, omegas: &[f64]) -> Result<Sigma, ReportError> {
 /// The slow-pole panel: (bound on |λ|, poles within it), when the poles span a wide range.
 pub fn zoom(poles: &[(f64, f64)]) -> Option<(f64, Vec<(f64, f64)>)> {
     let mags: Vec<f64> = poles.iter().map(|p| p.0.hypot(p.1)).collect();
-    let slow = mags.iter().copied().filter(|m| *m > 0.0).fold(f64::INFINITY, f64::min);
+    let slow = mags
+        .iter()
+        .copied()
+        .filter(|m| *m > 0.0)
+        .fold(f64::INFINITY, f64::min);
     let fast = mags.iter().copied().fold(0.0, f64::max);
     if !(slow.is_finite() && fast > ZOOM_FACTOR * slow) {
         return None;

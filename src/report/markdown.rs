@@ -31,8 +31,20 @@ fn numbered(prefix: &str, n: usize) -> Vec<String> {
 
 /// A Markdown table of `m` under a `#### title` heading. Entries below 1e-12 of the
 /// largest are round-off of the finite differences and print as 0.
-fn matrix(out: &mut String, title: &str, what: &str, m: &DMatrix<f64>, rows: &[String], cols: &[String]) {
-    let _ = writeln!(out, "#### {title}\n\n{} × {}: {what}.\n", m.nrows(), m.ncols());
+fn matrix(
+    out: &mut String,
+    title: &str,
+    what: &str,
+    m: &DMatrix<f64>,
+    rows: &[String],
+    cols: &[String],
+) {
+    let _ = writeln!(
+        out,
+        "#### {title}\n\n{} × {}: {what}.\n",
+        m.nrows(),
+        m.ncols()
+    );
     if m.is_empty() {
         out.push_str("(empty)\n\n");
         return;
@@ -152,9 +164,26 @@ pub fn render(
     );
     out.push_str("## Inputs\n\nHash: FNV-1a 64 of each file's text; *both* hashes `len ‖ URDF ‖ len ‖ spec` (lengths as 8 little-endian bytes).\n\n");
     out.push_str("| input | file | bytes | FNV-1a 64 |\n| --- | --- | ---: | --- |\n");
-    let _ = writeln!(out, "| URDF | `{}` | {} | `{}` |", cell(&urdf_name), urdf_text.len(), hex(h.urdf));
-    let _ = writeln!(out, "| spec | `{}` | {} | `{}` |", cell(&spec_name), spec_text.len(), hex(h.spec));
-    let _ = writeln!(out, "| both | | {} | `{}` |\n", urdf_text.len() + spec_text.len(), hex(h.combined));
+    let _ = writeln!(
+        out,
+        "| URDF | `{}` | {} | `{}` |",
+        cell(&urdf_name),
+        urdf_text.len(),
+        hex(h.urdf)
+    );
+    let _ = writeln!(
+        out,
+        "| spec | `{}` | {} | `{}` |",
+        cell(&spec_name),
+        spec_text.len(),
+        hex(h.spec)
+    );
+    let _ = writeln!(
+        out,
+        "| both | — | {} | `{}` |\n",
+        urdf_text.len() + spec_text.len(),
+        hex(h.combined)
+    );
 
     // ---- summary
     out.push_str("## Summary\n\n");
@@ -163,13 +192,25 @@ pub fn render(
         &mut out,
         ("quantity", "value"),
         &[
-            ("γ (guaranteed bound on ‖T_wz‖∞)".into(), num(design.gamma())),
+            (
+                "γ (guaranteed bound on ‖T_wz‖∞)".into(),
+                num(design.gamma()),
+            ),
             ("ε".into(), num(design.chosen.epsilon)),
-            ("κ = ε/(1+ε)".into(), num(design.chosen.epsilon / (1.0 + design.chosen.epsilon))),
+            (
+                "κ = ε/(1+ε)".into(),
+                num(design.chosen.epsilon / (1.0 + design.chosen.epsilon)),
+            ),
             ("solver status".into(), design.chosen.status.name().into()),
             ("‖T_wz‖∞ (verified)".into(), num(hinf)),
-            ("peak frequency (rad/s)".into(), num(v.peak_frequency.unwrap_or(f64::NAN))),
-            ("‖z‖₂/‖w‖₂ for w = e^(−t)".into(), v.l2_ratio_exp.map_or("n/a".into(), num)),
+            (
+                "peak frequency (rad/s)".into(),
+                num(v.peak_frequency.unwrap_or(f64::NAN)),
+            ),
+            (
+                "‖z‖₂/‖w‖₂ for w = e^(−t)".into(),
+                v.l2_ratio_exp.map_or("n/a".into(), num),
+            ),
             ("max Re λ (1/s)".into(), num(v.spectral_abscissa)),
             ("fastest |λ| (rad/s)".into(), num(v.fastest_pole)),
             ("‖K_r‖₂".into(), num(v.gain_norm_kr)),
@@ -212,7 +253,10 @@ pub fn render(
         None => String::new(),
     };
     let disc = match &data.discrete_poles {
-        Some(z) => format!("; the right panel shows the {} discrete poles and the unit circle", z.len()),
+        Some(z) => format!(
+            "; the right panel shows the {} discrete poles and the unit circle",
+            z.len()
+        ),
         None => String::new(),
     };
     let _ = writeln!(
@@ -249,17 +293,38 @@ pub fn render(
         ("quantity", "value"),
         &[
             ("robot".into(), model.name.clone()),
-            ("bodies, joints".into(), format!("{}, {}", model.bodies.len(), model.joints.len())),
-            ("DoF n_v (configuration size n_q)".into(), format!("{} ({})", model.nv, model.nq)),
+            (
+                "bodies, joints".into(),
+                format!("{}, {}", model.bodies.len(), model.joints.len()),
+            ),
+            (
+                "DoF n_v (configuration size n_q)".into(),
+                format!("{} ({})", model.nv, model.nq),
+            ),
             ("actuated inputs n_u".into(), format!("{} ({act})", m.n_u())),
-            ("constraint rows".into(), format!("{} ({rows})", lin.constraint_rows.len())),
+            (
+                "constraint rows".into(),
+                format!("{} ({rows})", lin.constraint_rows.len()),
+            ),
             ("rank J".into(), lin.decomposition.rank_j.to_string()),
             ("rank G".into(), lin.decomposition.rank_g.to_string()),
-            ("active states n_r = dim null(G)".into(), m.n_r().to_string()),
+            (
+                "active states n_r = dim null(G)".into(),
+                m.n_r().to_string(),
+            ),
             ("static-state model".into(), static_model.into()),
-            ("static states n_ρ".into(), format!("{} ({} before reduction)", m.n_rho(), n_rho_before)),
-            ("sensors n_y".into(), format!("{} ({})", m.n_y(), lin.sensor_names.join(", "))),
-            ("disturbances n_w".into(), format!("{} ({})", m.n_w(), lin.disturbance_names.join(", "))),
+            (
+                "static states n_ρ".into(),
+                format!("{} ({} before reduction)", m.n_rho(), n_rho_before),
+            ),
+            (
+                "sensors n_y".into(),
+                format!("{} ({})", m.n_y(), lin.sensor_names.join(", ")),
+            ),
+            (
+                "disturbances n_w".into(),
+                format!("{} ({})", m.n_w(), lin.disturbance_names.join(", ")),
+            ),
             ("performance outputs n_z".into(), m.n_z().to_string()),
             ("linearization".into(), lin.method.name().into()),
         ],
@@ -290,8 +355,22 @@ pub fn render(
     let rho_names = numbered("ρ", m.n_rho());
     let e_names: Vec<String> = r_names.iter().chain(&rho_names).cloned().collect();
     let z_names = numbered("z", m.n_z());
-    matrix(&mut out, "Nᵀ", "active directions r in physical coordinates x = (δq, v)", &lin.null_basis.transpose(), &r_names, &lin.state_names);
-    matrix(&mut out, "Rᵀ", "static directions ρ in physical coordinates", &lin.static_basis.transpose(), &rho_names, &lin.state_names);
+    matrix(
+        &mut out,
+        "Nᵀ",
+        "active directions r in physical coordinates x = (δq, v)",
+        &lin.null_basis.transpose(),
+        &r_names,
+        &lin.state_names,
+    );
+    matrix(
+        &mut out,
+        "Rᵀ",
+        "static directions ρ in physical coordinates",
+        &lin.static_basis.transpose(),
+        &rho_names,
+        &lin.state_names,
+    );
 
     // ---- operating point
     out.push_str("## Operating point\n\n");
@@ -311,31 +390,129 @@ pub fn render(
         num(lin.drift.norm())
     );
     let q0 = DMatrix::from_column_slice(lin.q0.len(), 1, lin.q0.as_slice());
-    matrix(&mut out, "q₀", "configuration (rad or m)", &q0, &qn, &["q₀".into()]);
+    matrix(
+        &mut out,
+        "q₀",
+        "configuration (rad or m)",
+        &q0,
+        &qn,
+        &["q₀".into()],
+    );
     if lin.v0.iter().any(|x| *x != 0.0) {
         let v0 = DMatrix::from_column_slice(lin.v0.len(), 1, lin.v0.as_slice());
-        matrix(&mut out, "v₀", "velocity", &v0, &model.coordinate_names(), &["v₀".into()]);
+        matrix(
+            &mut out,
+            "v₀",
+            "velocity",
+            &v0,
+            &model.coordinate_names(),
+            &["v₀".into()],
+        );
     }
     let u0 = DMatrix::from_column_slice(lin.u0.len(), 1, lin.u0.as_slice());
-    matrix(&mut out, "u₀", "input at the operating point (N·m or N)", &u0, &lin.input_names, &["u₀".into()]);
+    matrix(
+        &mut out,
+        "u₀",
+        "input at the operating point (N·m or N)",
+        &u0,
+        &lin.input_names,
+        &["u₀".into()],
+    );
 
     // ---- matrices
     out.push_str("## Linear model\n\nṙ = A_r r + A_ρ ρ + B u + D₁ w, y = C E (r, ρ) + D₂ w, z = C₁ r + C₂ e + D₃ w (METHOD.md).\n\n");
-    matrix(&mut out, "A_r", "active dynamics", &m.a_r, &r_names, &r_names);
-    matrix(&mut out, "A_ρ", "static-state coupling", &m.a_rho, &r_names, &rho_names);
+    matrix(
+        &mut out,
+        "A_r",
+        "active dynamics",
+        &m.a_r,
+        &r_names,
+        &r_names,
+    );
+    matrix(
+        &mut out,
+        "A_ρ",
+        "static-state coupling",
+        &m.a_rho,
+        &r_names,
+        &rho_names,
+    );
     matrix(&mut out, "B", "input", &m.b, &r_names, &lin.input_names);
-    matrix(&mut out, "D₁", "disturbance", &m.d1, &r_names, &lin.disturbance_names);
-    matrix(&mut out, "C E", "sensors over (r, ρ)", &m.ce, &lin.sensor_names, &e_names);
-    matrix(&mut out, "D₂", "sensor noise", &m.d2, &lin.sensor_names, &lin.disturbance_names);
-    matrix(&mut out, "C₁", "performance output over r", &m.c1, &z_names, &r_names);
-    matrix(&mut out, "C₂", "performance output over the estimation error e", &m.c2, &z_names, &e_names);
-    matrix(&mut out, "D₃", "feed-through", &m.d3, &z_names, &lin.disturbance_names);
+    matrix(
+        &mut out,
+        "D₁",
+        "disturbance",
+        &m.d1,
+        &r_names,
+        &lin.disturbance_names,
+    );
+    matrix(
+        &mut out,
+        "C E",
+        "sensors over (r, ρ)",
+        &m.ce,
+        &lin.sensor_names,
+        &e_names,
+    );
+    matrix(
+        &mut out,
+        "D₂",
+        "sensor noise",
+        &m.d2,
+        &lin.sensor_names,
+        &lin.disturbance_names,
+    );
+    matrix(
+        &mut out,
+        "C₁",
+        "performance output over r",
+        &m.c1,
+        &z_names,
+        &r_names,
+    );
+    matrix(
+        &mut out,
+        "C₂",
+        "performance output over the estimation error e",
+        &m.c2,
+        &z_names,
+        &e_names,
+    );
+    matrix(
+        &mut out,
+        "D₃",
+        "feed-through",
+        &m.d3,
+        &z_names,
+        &lin.disturbance_names,
+    );
 
     out.push_str("## Gains\n\nu = u₀ + K_r r̂ + K_ρ ρ̂; the observer's gain is L.\n\n");
     let g = &design.gains;
-    matrix(&mut out, "K_r", "state feedback", &g.k_r, &lin.input_names, &r_names);
-    matrix(&mut out, "K_ρ", "static-state cancellation", &g.k_rho, &lin.input_names, &rho_names);
-    matrix(&mut out, "L", "observer gain", &g.l, &e_names, &lin.sensor_names);
+    matrix(
+        &mut out,
+        "K_r",
+        "state feedback",
+        &g.k_r,
+        &lin.input_names,
+        &r_names,
+    );
+    matrix(
+        &mut out,
+        "K_ρ",
+        "static-state cancellation",
+        &g.k_rho,
+        &lin.input_names,
+        &rho_names,
+    );
+    matrix(
+        &mut out,
+        "L",
+        "observer gain",
+        &g.l,
+        &e_names,
+        &lin.sensor_names,
+    );
 
     // ---- poles
     out.push_str("## Closed-loop poles\n\nEigenvalues of the closed loop (r, e) of METHOD §4, in the order the verification lists them.\n\n");
@@ -343,7 +520,15 @@ pub fn render(
     for (i, (re, im)) in v.poles.iter().enumerate() {
         let a = re.hypot(*im);
         let zeta = if a > 0.0 { -re / a } else { f64::NAN };
-        let _ = writeln!(out, "| {} | {} | {} | {} | {} |", i + 1, num(*re), num(*im), num(a), num(zeta));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} |",
+            i + 1,
+            num(*re),
+            num(*im),
+            num(a),
+            num(zeta)
+        );
     }
     out.push('\n');
     if let Some(z) = &data.discrete_poles {
@@ -353,37 +538,59 @@ pub fn render(
             opts.sample_period.map_or(String::new(), |t| format!(" at T = {} s", num(t)))
         );
         for (i, (re, im)) in z.iter().enumerate() {
-            let _ = writeln!(out, "| {} | {} | {} | {} |", i + 1, num(*re), num(*im), num(re.hypot(*im)));
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} |",
+                i + 1,
+                num(*re),
+                num(*im),
+                num(re.hypot(*im))
+            );
         }
         out.push('\n');
     }
 
     // ---- checks
     out.push_str("## Checks\n\nEvery check the pipeline makes, with the number it found and the bound it compares with.\n\n");
-    out.push_str("| check | result | value | bound | margin |\n| --- | --- | ---: | ---: | --- |\n");
+    out.push_str(
+        "| check | result | value | bound | margin |\n| --- | --- | ---: | ---: | --- |\n",
+    );
     let mut check = |name: &str, ok: &str, value: String, bound: String, margin: String| {
-        let _ = writeln!(out, "| {} | {ok} | {} | {} | {} |", cell(name), cell(&value), cell(&bound), cell(&margin));
+        let _ = writeln!(
+            out,
+            "| {} | {ok} | {} | {} | {} |",
+            cell(name),
+            cell(&value),
+            cell(&bound),
+            cell(&margin)
+        );
     };
     let pbh = PbhOptions::default();
-    let pbh_row = |ok: bool, rep: Result<crate::analysis::PbhReport, crate::analysis::AnalysisError>| {
-        match rep.as_ref().ok().and_then(pbh_margin) {
-            Some((s, at)) => (
-                yes(ok),
-                num(s),
-                format!("> {}", num(pbh.rank_tol)),
-                format!("min σ_min/σ₁ of the PBH matrix at λ = {at}: {}× the tolerance", num(s / pbh.rank_tol)),
-            ),
-            None => (
-                yes(ok),
-                "—".into(),
-                format!("> {}", num(pbh.rank_tol)),
-                "no eigenvalue with Re λ ≥ 0 to test".into(),
-            ),
-        }
-    };
-    let (ok, val, bound, margin) = pbh_row(lin.checks.stabilizable, stabilizability(&m.a_r, &m.b, &pbh));
+    let pbh_row =
+        |ok: bool, rep: Result<crate::analysis::PbhReport, crate::analysis::AnalysisError>| {
+            match rep.as_ref().ok().and_then(pbh_margin) {
+                Some((s, at)) => (
+                    yes(ok),
+                    num(s),
+                    format!("> {}", num(pbh.rank_tol)),
+                    format!(
+                        "min σ_min/σ₁ of the PBH matrix at λ = {at}: {}× the tolerance",
+                        num(s / pbh.rank_tol)
+                    ),
+                ),
+                None => (
+                    yes(ok),
+                    "—".into(),
+                    format!("> {}", num(pbh.rank_tol)),
+                    "no eigenvalue with Re λ ≥ 0 to test".into(),
+                ),
+            }
+        };
+    let (ok, val, bound, margin) =
+        pbh_row(lin.checks.stabilizable, stabilizability(&m.a_r, &m.b, &pbh));
     check("(A_r, B) stabilizable (PBH)", ok, val, bound, margin);
-    let (ok, val, bound, margin) = pbh_row(lin.checks.detectable, detectability(&m.a_c(), &m.ce, &pbh));
+    let (ok, val, bound, margin) =
+        pbh_row(lin.checks.detectable, detectability(&m.a_c(), &m.ce, &pbh));
     check("(A_c, C E) detectable (PBH)", ok, val, bound, margin);
     check(
         "closed loop Hurwitz: max Re λ < 0",
@@ -411,25 +618,45 @@ pub fn render(
     let rho_bound = 1e-6 * spectral_norm(&m.a_rho).max(1.0);
     check(
         "ρ cancelled: ‖A_ρ + B K_ρ‖₂",
-        if v.rho_residual <= rho_bound { "pass" } else { "warn" },
+        if v.rho_residual <= rho_bound {
+            "pass"
+        } else {
+            "warn"
+        },
         num(v.rho_residual),
         format!("≤ {}", num(rho_bound)),
-        format!("{}× below", num(rho_bound / v.rho_residual.max(f64::MIN_POSITIVE))),
+        format!(
+            "{}× below",
+            num(rho_bound / v.rho_residual.max(f64::MIN_POSITIVE))
+        ),
     );
     check(
         "K_ρ = −B⁺A_ρ exact: ‖(I − BB⁺)A_ρ‖₂",
-        if lin.k_rho_residual <= rho_bound { "pass" } else { "warn" },
+        if lin.k_rho_residual <= rho_bound {
+            "pass"
+        } else {
+            "warn"
+        },
         num(lin.k_rho_residual),
         format!("≤ {}", num(rho_bound)),
-        format!("{}× below", num(rho_bound / lin.k_rho_residual.max(f64::MIN_POSITIVE))),
+        format!(
+            "{}× below",
+            num(rho_bound / lin.k_rho_residual.max(f64::MIN_POSITIVE))
+        ),
     );
-    for (what, value) in [("‖h(q₀)‖", lin.manifold_residual.0), ("‖J q̇₀‖", lin.manifold_residual.1)] {
+    for (what, value) in [
+        ("‖h(q₀)‖", lin.manifold_residual.0),
+        ("‖J q̇₀‖", lin.manifold_residual.1),
+    ] {
         check(
             &format!("on the constraint manifold: {what}"),
             yes(value <= MANIFOLD_TOLERANCE),
             num(value),
             format!("≤ {}", num(MANIFOLD_TOLERANCE)),
-            format!("{}× below", num(MANIFOLD_TOLERANCE / value.max(f64::MIN_POSITIVE))),
+            format!(
+                "{}× below",
+                num(MANIFOLD_TOLERANCE / value.max(f64::MIN_POSITIVE))
+            ),
         );
     }
     let drift = lin.drift.norm();
@@ -438,10 +665,17 @@ pub fn render(
         if drift <= 1e-6 { "pass" } else { "warn" },
         num(drift),
         "≤ 1e-6".into(),
-        if drift <= 1e-6 { "the linear model drops nothing".into() } else { "the linear model drops this drift".into() },
+        if drift <= 1e-6 {
+            "the linear model drops nothing".into()
+        } else {
+            "the linear model drops this drift".into()
+        },
     );
     let syn = &spec.synthesis;
-    for (what, value, bound) in [("‖K_r‖₂", v.gain_norm_kr, syn.max_gain_kr), ("‖L‖₂", v.gain_norm_l, syn.max_gain_l)] {
+    for (what, value, bound) in [
+        ("‖K_r‖₂", v.gain_norm_kr, syn.max_gain_kr),
+        ("‖L‖₂", v.gain_norm_l, syn.max_gain_l),
+    ] {
         match bound {
             Some(b) => check(
                 &format!("gain bound {what}"),
@@ -450,7 +684,13 @@ pub fn render(
                 format!("≤ {} (spec)", num(b)),
                 format!("{}× below", num(b / value)),
             ),
-            None => check(&format!("gain bound {what}"), "—", num(value), "none in the spec".into(), "—".into()),
+            None => check(
+                &format!("gain bound {what}"),
+                "—",
+                num(value),
+                "none in the spec".into(),
+                "—".into(),
+            ),
         }
     }
     if let Some(z) = &data.discrete_poles {
@@ -475,22 +715,41 @@ pub fn render(
     // ---- solver
     out.push_str("## Solver\n\n");
     let st = &design.search;
-    let statuses: Vec<String> = st.statuses.iter().map(|(k, n)| format!("{n}× {k}")).collect();
+    let statuses: Vec<String> = st
+        .statuses
+        .iter()
+        .map(|(k, n)| format!("{n}× {k}"))
+        .collect();
     let mut rows = vec![
-        ("search".to_string(), match syn.search {
-            Search::Auto => "auto (log bracket, then golden section on log ε)".to_string(),
-            Search::Grid => format!("grid (κ step {})", num(syn.kappa_step)),
-        }),
-        ("ε range".into(), format!("[{}, {}]", num(syn.epsilon[0]), num(syn.epsilon[1]))),
+        (
+            "search".to_string(),
+            match syn.search {
+                Search::Auto => "auto (log bracket, then golden section on log ε)".to_string(),
+                Search::Grid => format!("grid (κ step {})", num(syn.kappa_step)),
+            },
+        ),
+        (
+            "ε range".into(),
+            format!("[{}, {}]", num(syn.epsilon[0]), num(syn.epsilon[1])),
+        ),
         ("solves".into(), st.solves().to_string()),
         ("statuses".into(), statuses.join(", ")),
-        ("candidates accepted".into(), st.candidates.len().to_string()),
-        ("candidates rejected by verification".into(), design.rejected.len().to_string()),
+        (
+            "candidates accepted".into(),
+            st.candidates.len().to_string(),
+        ),
+        (
+            "candidates rejected by verification".into(),
+            design.rejected.len().to_string(),
+        ),
         ("chosen ε".into(), num(design.chosen.epsilon)),
         ("chosen status".into(), design.chosen.status.name().into()),
     ];
     if opts.timings {
-        rows.push(("per-solve ms (mean)".into(), format!("{:.1}", st.per_solve_ms())));
+        rows.push((
+            "per-solve ms (mean)".into(),
+            format!("{:.1}", st.per_solve_ms()),
+        ));
         rows.push(("search ms".into(), format!("{:.0}", st.search_ms)));
     } else {
         rows.push(("timings".into(), "left out (deterministic report)".into()));
@@ -502,7 +761,9 @@ pub fn render(
     }
     out.push_str("\n### Trials\n\nIn the order tried; γ only where the solve was accepted.\n\n");
     if opts.timings {
-        out.push_str("| # | ε | κ | status | γ | ms |\n| ---: | ---: | ---: | --- | ---: | ---: |\n");
+        out.push_str(
+            "| # | ε | κ | status | γ | ms |\n| ---: | ---: | ---: | --- | ---: | ---: |\n",
+        );
     } else {
         out.push_str("| # | ε | κ | status | γ |\n| ---: | ---: | ---: | --- | ---: |\n");
     }
@@ -524,7 +785,12 @@ pub fn render(
     out.push('\n');
 
     // ---- warnings
-    let notes: Vec<&String> = lin.warnings.iter().chain(&inputs.spec.notes).chain(&model.notes).collect();
+    let notes: Vec<&String> = lin
+        .warnings
+        .iter()
+        .chain(&inputs.spec.notes)
+        .chain(&model.notes)
+        .collect();
     if !notes.is_empty() {
         out.push_str("## Warnings and notes\n\n");
         for n in notes {

@@ -119,9 +119,7 @@ pub fn render(
 ) -> Result<Report, ReportError> {
     if let Some(z) = opts.discrete_poles {
         if z.iter().any(|p| !(p.0.is_finite() && p.1.is_finite())) {
-            return Err(ReportError::Options(
-                "a discrete pole is not finite".into(),
-            ));
+            return Err(ReportError::Options("a discrete pole is not finite".into()));
         }
     }
     if let Some(t) = opts.sample_period {

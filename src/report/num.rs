@@ -47,6 +47,8 @@ pub fn tick(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return num(x);
     }
+    // Key points of log axes arrive as 0.009999999…: round to 4 digits first.
+    let x: f64 = format!("{x:.3e}").parse().unwrap_or(x);
     let a = x.abs();
     if (1e-2..1e4).contains(&a) {
         let mag = a.log10().floor() as i32;
@@ -78,7 +80,14 @@ mod tests {
         assert_eq!(num(2.154e6), "2.154e6");
         assert_eq!(num(f64::INFINITY), "inf");
         assert_eq!(num(f64::NAN), "NaN");
-        for x in [1.234567e-7, -9.87654321, 123456.7, 0.00123456, 1e300, -5e-300] {
+        for x in [
+            1.234567e-7,
+            -9.87654321,
+            123456.7,
+            0.00123456,
+            1e300,
+            -5e-300,
+        ] {
             let back: f64 = num(x).parse().unwrap();
             assert!((back - x).abs() <= 5e-6 * x.abs(), "{x} → {}", num(x));
         }
@@ -90,5 +99,6 @@ mod tests {
         assert_eq!(tick(1e-5), "1e-5");
         assert_eq!(tick(2.0), "2");
         assert_eq!(tick(-1500.0), "-1500");
+        assert_eq!(tick(0.009999999999), "0.01");
     }
 }

@@ -18,32 +18,37 @@ use super::ReportError;
 pub const SIZE: (u32, u32) = (900, 540);
 
 /// Colours of the z_i series (repeating).
-pub const SERIES: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
+pub const SERIES: [(u8, u8, u8); 6] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
 ];
 /// w(t).
-pub const INPUT: RGBColor = RGBColor(90, 90, 90);
+pub const INPUT: (u8, u8, u8) = (90, 90, 90);
 /// γ (lines and the chosen point).
-pub const GAMMA: RGBColor = RGBColor(214, 39, 40);
+pub const GAMMA: (u8, u8, u8) = (214, 39, 40);
 /// The verified H∞ norm.
-pub const NORM: RGBColor = RGBColor(23, 190, 207);
+pub const NORM: (u8, u8, u8) = (23, 190, 207);
 /// Accepted trials of the ε search.
-pub const ACCEPTED: RGBColor = RGBColor(31, 119, 180);
+pub const ACCEPTED: (u8, u8, u8) = (31, 119, 180);
 /// Trials without an accepted γ.
-pub const REJECTED: RGBColor = RGBColor(127, 127, 127);
+pub const REJECTED: (u8, u8, u8) = (127, 127, 127);
 /// Continuous poles, all.
-pub const POLE: RGBColor = RGBColor(214, 39, 40);
+pub const POLE: (u8, u8, u8) = (214, 39, 40);
 /// Continuous poles in the slow-pole panel.
-pub const SLOW_POLE: RGBColor = RGBColor(148, 103, 189);
+pub const SLOW_POLE: (u8, u8, u8) = (148, 103, 189);
 /// Discrete poles.
-pub const DISCRETE_POLE: RGBColor = RGBColor(44, 160, 44);
+pub const DISCRETE_POLE: (u8, u8, u8) = (44, 160, 44);
 /// The unit circle and the imaginary axis.
-pub const GUIDE: RGBColor = RGBColor(150, 150, 150);
+pub const GUIDE: (u8, u8, u8) = (150, 150, 150);
+
+/// The plotters colour of an (r, g, b) constant.
+fn rgb(c: (u8, u8, u8)) -> RGBColor {
+    RGBColor(c.0, c.1, c.2)
+}
 
 const FONT: &str = "sans-serif";
 
@@ -73,8 +78,16 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
 
 /// Decade bounds enclosing positive values.
 fn decades(lo: f64, hi: f64) -> (f64, f64) {
-    let lo = if lo.is_finite() && lo > 0.0 { lo } else { 1e-12 };
-    let hi = if hi.is_finite() && hi > lo { hi } else { lo * 10.0 };
+    let lo = if lo.is_finite() && lo > 0.0 {
+        lo
+    } else {
+        1e-12
+    };
+    let hi = if hi.is_finite() && hi > lo {
+        hi
+    } else {
+        lo * 10.0
+    };
     let a = lo.log10().floor();
     let mut b = hi.log10().ceil();
     if b <= a {
@@ -105,6 +118,13 @@ pub fn response(d: &PlotData) -> Result<String, ReportError> {
     let r = &d.response;
     let t_end = r.times.last().copied().unwrap_or(1.0);
     let (lo, hi) = padded_z(r);
+    // w's axis puts w = 0 level with z = 0 when z changes sign.
+    let w_top = 1.05;
+    let w_bottom = if lo < 0.0 && hi > 0.0 {
+        w_top * lo / hi
+    } else {
+        0.0
+    };
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
@@ -120,7 +140,7 @@ pub fn response(d: &PlotData) -> Result<String, ReportError> {
             .right_y_label_area_size(60)
             .build_cartesian_2d(0.0..t_end, lo..hi)
             .map_err(&e)?
-            .set_secondary_coord(0.0..t_end, 0.0..1.05);
+            .set_secondary_coord(0.0..t_end, w_bottom..w_top);
         chart
             .configure_mesh()
             .x_desc("t (s)")
@@ -136,7 +156,7 @@ pub fn response(d: &PlotData) -> Result<String, ReportError> {
             .draw()
             .map_err(&e)?;
         for (i, z) in r.z.iter().enumerate() {
-            let c = SERIES[i % SERIES.len()];
+            let c = rgb(SERIES[i % SERIES.len()]);
             chart
                 .draw_series(LineSeries::new(
                     r.times.iter().copied().zip(z.iter().copied()),
@@ -149,11 +169,11 @@ pub fn response(d: &PlotData) -> Result<String, ReportError> {
         chart
             .draw_secondary_series(LineSeries::new(
                 r.times.iter().copied().zip(r.w.iter().copied()),
-                INPUT.stroke_width(1),
+                rgb(INPUT).stroke_width(1),
             ))
             .map_err(&e)?
             .label("w = exp(-t) (right axis)")
-            .legend(legend_box(INPUT));
+            .legend(legend_box(rgb(INPUT)));
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
@@ -221,7 +241,7 @@ pub fn response_log(d: &PlotData) -> Result<String, ReportError> {
             }
         };
         for (i, z) in r.z.iter().enumerate() {
-            let c = SERIES[i % SERIES.len()];
+            let c = rgb(SERIES[i % SERIES.len()]);
             chart
                 .draw_series(LineSeries::new(
                     r.times.iter().copied().zip(z.iter().map(|v| clip(*v))),
@@ -234,11 +254,11 @@ pub fn response_log(d: &PlotData) -> Result<String, ReportError> {
         chart
             .draw_series(LineSeries::new(
                 r.times.iter().copied().zip(r.w.iter().map(|v| clip(*v))),
-                INPUT.stroke_width(2),
+                rgb(INPUT).stroke_width(2),
             ))
             .map_err(&e)?
             .label("w = exp(-t)")
-            .legend(legend_box(INPUT));
+            .legend(legend_box(rgb(INPUT)));
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
@@ -271,7 +291,16 @@ pub fn gamma_epsilon(d: &PlotData) -> Result<String, ReportError> {
         .filter(|x| *x > 0.0)
         .collect();
     let (elo, ehi) = min_max(d.trials.iter().map(|t| t.epsilon).filter(|x| *x > 0.0));
-    let (xlo, xhi) = decades(elo, ehi);
+    // 4 % of the decades spanned on each side, so no marker sits on the frame.
+    let (xlo, xhi) = {
+        let (elo, ehi) = if elo.is_finite() && ehi >= elo && elo > 0.0 {
+            (elo, ehi)
+        } else {
+            (1e-5, 1.0)
+        };
+        let pad = 10f64.powf(0.04 * (ehi / elo).log10().max(1.0));
+        (elo / pad, ehi * pad)
+    };
     let (glo, ghi) = min_max(accepted.iter().map(|p| p.1).chain([d.gamma]));
     let (ylo, yhi) = decades(glo, ghi * 1.5);
     let top = yhi / 10f64.powf(0.05 * (yhi / ylo).log10());
@@ -297,34 +326,34 @@ pub fn gamma_epsilon(d: &PlotData) -> Result<String, ReportError> {
         chart
             .draw_series(LineSeries::new(
                 accepted.iter().copied(),
-                ACCEPTED.stroke_width(1),
+                rgb(ACCEPTED).stroke_width(1),
             ))
             .map_err(&e)?;
         chart
             .draw_series(
                 accepted
                     .iter()
-                    .map(|p| Circle::new(*p, 3, ACCEPTED.stroke_width(1))),
+                    .map(|p| Circle::new(*p, 3, rgb(ACCEPTED).stroke_width(1))),
             )
             .map_err(&e)?
             .label(format!("accepted solve ({})", accepted.len()))
-            .legend(legend_box(ACCEPTED));
+            .legend(legend_box(rgb(ACCEPTED)));
         if !others.is_empty() {
             chart
                 .draw_series(
                     others
                         .iter()
-                        .map(|x| TriangleMarker::new((*x, top), 6, REJECTED.filled())),
+                        .map(|x| TriangleMarker::new((*x, top), 6, rgb(REJECTED).filled())),
                 )
                 .map_err(&e)?
                 .label(format!("no accepted gamma ({})", others.len()))
-                .legend(legend_box(REJECTED));
+                .legend(legend_box(rgb(REJECTED)));
         }
         chart
             .draw_series(std::iter::once(Circle::new(
                 (d.chosen_epsilon, d.gamma),
                 6,
-                GAMMA.filled(),
+                rgb(GAMMA).filled(),
             )))
             .map_err(&e)?
             .label(format!(
@@ -332,7 +361,7 @@ pub fn gamma_epsilon(d: &PlotData) -> Result<String, ReportError> {
                 tick(d.chosen_epsilon),
                 tick(d.gamma)
             ))
-            .legend(legend_box(GAMMA));
+            .legend(legend_box(rgb(GAMMA)));
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::LowerRight)
@@ -398,14 +427,14 @@ fn pole_panel(
                     let a = std::f64::consts::TAU * k as f64 / n as f64;
                     (a.cos(), a.sin())
                 }),
-                GUIDE.stroke_width(1),
+                rgb(GUIDE).stroke_width(1),
             ))
             .map_err(&e)?;
     } else if xhi > 0.0 {
         chart
             .draw_series(LineSeries::new(
                 [(0.0, ylo), (0.0, yhi)],
-                GUIDE.stroke_width(1),
+                rgb(GUIDE).stroke_width(1),
             ))
             .map_err(&e)?;
     }
@@ -430,16 +459,14 @@ pub fn poles(d: &PlotData) -> Result<String, ReportError> {
         let width = SIZE.0.max(460 * panels as u32);
         let root = SVGBackend::with_string(&mut svg, (width, SIZE.1)).into_drawing_area();
         root.fill(&WHITE).map_err(&e)?;
-        let root = root
-            .titled("Closed-loop poles", (FONT, 20))
-            .map_err(&e)?;
+        let root = root.titled("Closed-loop poles", (FONT, 20)).map_err(&e)?;
         let areas = root.split_evenly((1, panels));
         let mut k = 0;
         pole_panel(
             &areas[k],
             &format!("continuous, all {} poles", d.poles.len()),
             &d.poles,
-            POLE,
+            rgb(POLE),
             false,
         )?;
         if let Some((bound, slow)) = &d.zoom {
@@ -448,7 +475,7 @@ pub fn poles(d: &PlotData) -> Result<String, ReportError> {
                 &areas[k],
                 &format!("slow poles, |s| <= {} ({})", tick(*bound), slow.len()),
                 slow,
-                SLOW_POLE,
+                rgb(SLOW_POLE),
                 false,
             )?;
         }
@@ -458,7 +485,7 @@ pub fn poles(d: &PlotData) -> Result<String, ReportError> {
                 &areas[k],
                 &format!("discrete (z-plane), {} poles", z.len()),
                 z,
-                DISCRETE_POLE,
+                rgb(DISCRETE_POLE),
                 true,
             )?;
         }
@@ -475,7 +502,13 @@ pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
         s.omegas.first().copied().unwrap_or(0.1),
         s.omegas.last().copied().unwrap_or(10.0),
     );
-    let (_, smax) = min_max(s.sigmas.iter().flatten().copied().chain([d.gamma, d.hinf_norm]));
+    let (_, smax) = min_max(
+        s.sigmas
+            .iter()
+            .flatten()
+            .copied()
+            .chain([d.gamma, d.hinf_norm]),
+    );
     let smax = if smax.is_finite() && smax > 0.0 {
         smax
     } else {
@@ -506,7 +539,7 @@ pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
             .draw()
             .map_err(&e)?;
         for (i, series) in s.sigmas.iter().enumerate() {
-            let c = SERIES[i % SERIES.len()];
+            let c = rgb(SERIES[i % SERIES.len()]);
             chart
                 .draw_series(LineSeries::new(
                     s.omegas
@@ -524,8 +557,8 @@ pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
                 .legend(legend_box(c));
         }
         for (value, color, name) in [
-            (d.gamma, GAMMA, "gamma"),
-            (d.hinf_norm, NORM, "verified Hinf norm"),
+            (d.gamma, rgb(GAMMA), "gamma"),
+            (d.hinf_norm, rgb(NORM), "verified Hinf norm"),
         ] {
             if value.is_finite() && value > 0.0 {
                 chart
@@ -543,7 +576,7 @@ pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
                 .draw_series(std::iter::once(Circle::new(
                     (d.peak_frequency, d.hinf_norm.clamp(ylo, yhi)),
                     5,
-                    NORM.filled(),
+                    rgb(NORM).filled(),
                 )))
                 .map_err(&e)?;
         }
