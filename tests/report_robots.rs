@@ -351,6 +351,23 @@ fn check_report(robot: &str, d: &Design, inputs: &Inputs, dir: &Path) {
         2 * jp.len(),
         "{robot} poles.svg: one × (two lines) per pole"
     );
+    let slow = md
+        .split("the second panel shows the ")
+        .nth(1)
+        .map(|rest| rest.split(' ').next().unwrap().parse::<usize>().unwrap());
+    let mut mags: Vec<f64> = jp.iter().map(|p| p[0].hypot(p[1])).collect();
+    mags.sort_by(f64::total_cmp);
+    let gap = mags.windows(2).map(|w| w[1] / w[0]).fold(0.0, f64::max);
+    assert_eq!(
+        slow.is_some(),
+        gap >= report::ZOOM_FACTOR,
+        "{robot}: slow-pole panel"
+    );
+    assert_eq!(
+        count(&doc, "line", "stroke", &color(report::SLOW_POLE)),
+        2 * slow.unwrap_or(0),
+        "{robot} poles.svg: slow-pole panel"
+    );
 }
 
 #[test]

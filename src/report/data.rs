@@ -11,9 +11,8 @@ use crate::synthesis::search::Trial;
 pub const RESPONSE_SAMPLES: usize = 601;
 /// Log-spaced frequencies of the σ sweep (the peak frequency is added when it is finite).
 pub const SIGMA_SAMPLES: usize = 401;
-/// The slow-pole panel shows poles with |λ| ≤ this × the slowest |λ| when the poles span more
-/// than this factor.
-pub const ZOOM_FACTOR: f64 = 100.0;
+/// The slow-pole panel appears when two consecutive pole magnitudes differ by this factor.
+pub const ZOOM_FACTOR: f64 = 10.0;
 
 /// z(t) for w(t) = e^{−t}·1 from rest.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,7 +38,7 @@ pub struct PlotData {
     pub response: Response,
     pub sigma: Sigma,
     pub poles: Vec<(f64, f64)>,
-    /// Poles drawn in the slow-pole panel (None when the poles span less than ZOOM_FACTOR).
+    /// The slow-pole panel (bound on |λ|, its poles), see [`zoom`].
     pub zoom: Option<(f64, Vec<(f64, f64)>)>,
     pub discrete_poles: Option<Vec<(f64, f64)>>,
     pub trials: Vec<Trial>,
@@ -134,24 +133,31 @@ pub fn sigma(sys: &StateSpace, omegas: &[f64]) -> Result<Sigma, ReportError> {
     })
 }
 
-/// The slow-pole panel: (bound on |λ|, poles within it), when the poles span a wide range.
+/// The slow-pole panel: (bound on |λ|, poles within it). The poles' magnitudes are sorted
+/// and split at the widest ratio between neighbours; the panel exists when that ratio is
+/// at least [`ZOOM_FACTOR`] and shows the poles below the split.
 pub fn zoom(poles: &[(f64, f64)]) -> Option<(f64, Vec<(f64, f64)>)> {
-    let mags: Vec<f64> = poles.iter().map(|p| p.0.hypot(p.1)).collect();
-    let slow = mags
+    let mut mags: Vec<f64> = poles
         .iter()
-        .copied()
-        .filter(|m| *m > 0.0)
-        .fold(f64::INFINITY, f64::min);
-    let fast = mags.iter().copied().fold(0.0, f64::max);
-    if !(slow.is_finite() && fast > ZOOM_FACTOR * slow) {
+        .map(|p| p.0.hypot(p.1))
+        .filter(|m| m.is_finite())
+        .collect();
+    mags.sort_by(f64::total_cmp);
+    let (bound, ratio) = mags
+        .windows(2)
+        .filter(|w| w[0] > 0.0)
+        .map(|w| (w[0], w[1] / w[0]))
+        .fold(
+            (f64::NAN, 0.0),
+            |best, x| if x.1 > best.1 { x } else { best },
+        );
+    if ratio < ZOOM_FACTOR {
         return None;
     }
-    let bound = ZOOM_FACTOR * slow;
     let inside = poles
         .iter()
-        .zip(&mags)
-        .filter(|(_, m)| **m <= bound)
-        .map(|(p, _)| *p)
+        .filter(|p| p.0.hypot(p.1) <= bound)
+        .copied()
         .collect();
     Some((bound, inside))
 }

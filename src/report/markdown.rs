@@ -107,6 +107,15 @@ fn file_name(name: &str) -> String {
         .map_or_else(|| name.to_string(), |f| f.to_string_lossy().into_owned())
 }
 
+/// How far below its bound a value is.
+fn below(bound: f64, value: f64) -> String {
+    if value == 0.0 {
+        "exactly 0".into()
+    } else {
+        format!("{}× below", num(bound / value))
+    }
+}
+
 fn yes(b: bool) -> &'static str {
     if b {
         "pass"
@@ -245,7 +254,7 @@ pub fn render(
     );
     let zoom = match &data.zoom {
         Some((bound, slow)) => format!(
-            "; the middle panel shows the {} poles with |λ| ≤ {} (ZOOM_FACTOR {} × the slowest)",
+            "; the second panel shows the {} slow poles, |λ| ≤ {} (the next is more than {}× faster)",
             slow.len(),
             num(*bound),
             num(ZOOM_FACTOR)
@@ -331,12 +340,12 @@ pub fn render(
     );
     out.push_str("### Reduced directions\n\n");
     if lin.checks.removed.is_empty() {
-        out.push_str("None: every static direction reaches the dynamics or the sensors.\n\n");
+        out.push_str("None: the linearization removed no static direction.\n\n");
     } else {
         let _ = writeln!(
             out,
-            "{} static direction(s) removed (each is an equilibrium family: it changes neither the \
-             dynamics nor what the sensors see, so no controller can or needs to regulate it):\n",
+            "{} static direction(s) removed by the linearization, each with its reason \
+             (so n_ρ is smaller than the static-state model gives):\n",
             lin.checks.removed.len()
         );
         for r in &lin.checks.removed {
@@ -396,7 +405,7 @@ pub fn render(
         "configuration (rad or m)",
         &q0,
         &qn,
-        &["q₀".into()],
+        &["value".into()],
     );
     if lin.v0.iter().any(|x| *x != 0.0) {
         let v0 = DMatrix::from_column_slice(lin.v0.len(), 1, lin.v0.as_slice());
@@ -406,7 +415,7 @@ pub fn render(
             "velocity",
             &v0,
             &model.coordinate_names(),
-            &["v₀".into()],
+            &["value".into()],
         );
     }
     let u0 = DMatrix::from_column_slice(lin.u0.len(), 1, lin.u0.as_slice());
@@ -416,7 +425,7 @@ pub fn render(
         "input at the operating point (N·m or N)",
         &u0,
         &lin.input_names,
-        &["u₀".into()],
+        &["value".into()],
     );
 
     // ---- matrices
@@ -625,10 +634,7 @@ pub fn render(
         },
         num(v.rho_residual),
         format!("≤ {}", num(rho_bound)),
-        format!(
-            "{}× below",
-            num(rho_bound / v.rho_residual.max(f64::MIN_POSITIVE))
-        ),
+        below(rho_bound, v.rho_residual),
     );
     check(
         "K_ρ = −B⁺A_ρ exact: ‖(I − BB⁺)A_ρ‖₂",
@@ -639,10 +645,7 @@ pub fn render(
         },
         num(lin.k_rho_residual),
         format!("≤ {}", num(rho_bound)),
-        format!(
-            "{}× below",
-            num(rho_bound / lin.k_rho_residual.max(f64::MIN_POSITIVE))
-        ),
+        below(rho_bound, lin.k_rho_residual),
     );
     for (what, value) in [
         ("‖h(q₀)‖", lin.manifold_residual.0),
@@ -653,10 +656,7 @@ pub fn render(
             yes(value <= MANIFOLD_TOLERANCE),
             num(value),
             format!("≤ {}", num(MANIFOLD_TOLERANCE)),
-            format!(
-                "{}× below",
-                num(MANIFOLD_TOLERANCE / value.max(f64::MIN_POSITIVE))
-            ),
+            below(MANIFOLD_TOLERANCE, value),
         );
     }
     let drift = lin.drift.norm();
@@ -682,7 +682,7 @@ pub fn render(
                 yes(value <= b * (1.0 + 1e-6)),
                 num(value),
                 format!("≤ {} (spec)", num(b)),
-                format!("{}× below", num(b / value)),
+                below(b, value),
             ),
             None => check(
                 &format!("gain bound {what}"),

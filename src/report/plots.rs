@@ -202,7 +202,8 @@ pub fn log_floor(d: &PlotData) -> f64 {
     } else {
         1.0
     };
-    let floor = w_end.min(zmax * 1e-6).max(1e-300);
+    // Low enough for w at the end and six decades of z, but at most nine decades below z's peak.
+    let floor = w_end.min(zmax * 1e-6).max(zmax * 1e-9).max(1e-300);
     10f64.powf(floor.log10().floor())
 }
 
@@ -449,7 +450,7 @@ fn pole_panel(
 }
 
 /// poles.svg: the closed-loop poles (×) in the complex plane: all of them, the slow ones
-/// when the poles span more than [`super::data::ZOOM_FACTOR`], and the discrete poles with
+/// when there is a gap of [`super::data::ZOOM_FACTOR`] between them, and the discrete poles with
 /// the unit circle when the design has a sampled-data part.
 pub fn poles(d: &PlotData) -> Result<String, ReportError> {
     let e = perr("poles.svg");
