@@ -16,6 +16,11 @@
 //!
 //! Files are written to temporary names in the target folder and renamed into place only
 //! once every file has been written, so a failure leaves the previous report intact.
+//!
+//! The main job calls `write_report_with(&design, &inputs, &crate_dir, &opts)` on the folder
+//! of the generated crate (its temporary folder, if the crate is renamed into place after),
+//! with `discrete_poles` from the discretized observer and `timings: false` when the output
+//! is checked in and compared for staleness.
 
 mod data;
 pub mod hash;
