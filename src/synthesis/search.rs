@@ -4,7 +4,7 @@
 //!   restricted to the ε range; solved in parallel (rayon).
 //! - `auto`: a coarse log-spaced bracket (9 points, in parallel) followed by a
 //!   golden-section search on log ε around the best bracket point, to a relative width of
-//!   1e-3 in ε or γ agreement of 1e-4. γ*(ε) is not guaranteed unimodal; the bracket
+//!   2 % in ε or γ agreement of 1e-3. γ*(ε) is not guaranteed unimodal; the bracket
 //!   makes the search robust to infeasible stretches, and the tests compare it with a
 //!   dense grid.
 //!
@@ -246,12 +246,14 @@ fn golden<F, P>(
     let mut x2 = lo + inv_phi * (hi - lo);
     let mut f1 = f(x1, rec);
     let mut f2 = f(x2, rec);
-    // 1e-3 relative width in ε is 1e-3 in log ε.
+    // Stop at a 2 % wide bracket in ε (0.02 in log ε) or when the two inner points
+    // agree to 1e-3: near its minimum γ(ε) is flat, so either leaves γ within a small
+    // fraction of a percent of the bracket's best (the tests compare with a dense grid).
     for _ in 0..40 {
-        if hi - lo < 1e-3 {
+        if hi - lo < 0.02 {
             break;
         }
-        if f1.is_finite() && f2.is_finite() && (f1 - f2).abs() <= 1e-4 * f1.min(f2) {
+        if f1.is_finite() && f2.is_finite() && (f1 - f2).abs() <= 1e-3 * f1.min(f2) {
             break;
         }
         if f1 <= f2 {
