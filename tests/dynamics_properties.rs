@@ -3,121 +3,12 @@
 //! base, random masses and physically valid inertias).
 
 use hinfgen::dynamics::{self, Workspace, DEFAULT_RANK_TOLERANCE};
-use hinfgen::model::{plane_basis, Body, Frame, Joint, JointKind, Limits, Model};
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use hinfgen::model::{JointKind, Model};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 
-/// Deterministic reader of the random numbers proptest drew (each in [−1, 1)).
-struct Draw<'a> {
-    xs: &'a [f64],
-    at: usize,
-}
-
-impl Draw<'_> {
-    fn next(&mut self) -> f64 {
-        let x = self.xs[self.at % self.xs.len()];
-        self.at += 1;
-        x
-    }
-    fn unit(&mut self) -> f64 {
-        0.5 * (self.next() + 1.0)
-    }
-    fn vec3(&mut self, scale: f64) -> Vector3<f64> {
-        Vector3::new(self.next(), self.next(), self.next()) * scale
-    }
-    fn direction(&mut self) -> Unit<Vector3<f64>> {
-        let v = self.vec3(1.0);
-        Unit::try_new(v, 1e-3).unwrap_or(Vector3::z_axis())
-    }
-    fn rotation(&mut self) -> UnitQuaternion<f64> {
-        UnitQuaternion::from_euler_angles(self.next() * 3.1, self.next() * 1.5, self.next() * 3.1)
-    }
-    fn isometry(&mut self, reach: f64) -> Isometry3<f64> {
-        Isometry3::from_parts(Translation3::from(self.vec3(reach)), self.rotation())
-    }
-}
-
-/// `base`: 0 or 1 fixed base, 2 floating base, 3 planar base.
-fn random_model(n: usize, base: u8, xs: &[f64]) -> Model {
-    let mut d = Draw { xs, at: 0 };
-    let mut bodies = vec![Body {
-        name: "root".into(),
-        mass: 0.0,
-        com: Vector3::zeros(),
-        inertia: Matrix3::zeros(),
-        parent_joint: None,
-    }];
-    let mut frames = vec![Frame {
-        name: "root".into(),
-        body: 0,
-        placement: Isometry3::identity(),
-    }];
-    let mut joints = Vec::new();
-    let (mut nq, mut nv) = (0, 0);
-    for i in 0..n {
-        let kind = if i == 0 && base == 2 {
-            JointKind::Floating
-        } else if i == 0 && base == 3 {
-            let normal = d.direction();
-            let (u, w) = plane_basis(&normal);
-            JointKind::Planar { normal, u, w }
-        } else if d.next() < 0.4 {
-            JointKind::Prismatic {
-                axis: d.direction(),
-            }
-        } else {
-            JointKind::Revolute {
-                axis: d.direction(),
-            }
-        };
-        let parent = ((d.unit() * (i + 1) as f64) as usize).min(i);
-        // Principal moments (y+z, x+z, x+y) satisfy the triangle inequality.
-        let (x, y, z) = (0.01 + d.unit(), 0.01 + d.unit(), 0.01 + d.unit());
-        let scale = 0.05 + 0.2 * d.unit();
-        let r = d.rotation().to_rotation_matrix();
-        let principal = Matrix3::from_diagonal(&Vector3::new(y + z, x + z, x + y)) * scale;
-        bodies.push(Body {
-            name: format!("link{i}"),
-            mass: 0.1 + 4.9 * d.unit(),
-            com: d.vec3(0.2),
-            inertia: r.matrix() * principal * r.matrix().transpose(),
-            parent_joint: Some(i),
-        });
-        joints.push(Joint {
-            name: format!("joint{i}"),
-            parent,
-            body: i + 1,
-            origin: d.isometry(0.5),
-            idx_q: nq,
-            idx_v: nv,
-            damping: d.unit(),
-            limits: Limits::default(),
-            kind: kind.clone(),
-        });
-        nq += kind.nq();
-        nv += kind.nv();
-        frames.push(Frame {
-            name: format!("link{i}"),
-            body: i + 1,
-            placement: Isometry3::identity(),
-        });
-        frames.push(Frame {
-            name: format!("tool{i}"),
-            body: i + 1,
-            placement: d.isometry(0.3),
-        });
-    }
-    Model {
-        name: "random".into(),
-        bodies,
-        joints,
-        frames,
-        mimics: Vec::new(),
-        nq,
-        nv,
-        notes: Vec::new(),
-    }
-}
+mod common;
+use common::{random_model, Draw};
 
 /// A random configuration (unit quaternions for floating joints).
 fn random_q(model: &Model, d: &mut Draw) -> DVector<f64> {
