@@ -5,6 +5,8 @@
 //! `urdf` → `model` → `dynamics` → `linearize` → `synthesis` → `analysis` → `codegen`.
 
 pub mod analysis;
+pub mod codegen;
+pub mod config;
 pub mod design;
 pub mod dynamics;
 pub mod inputs;

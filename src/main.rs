@@ -696,16 +696,92 @@ fn print_design(d: &hinfgen::design::Design) {
 fn main_job(
     urdf: &std::path::Path,
     spec: Option<&std::path::Path>,
-    _out: Option<&std::path::Path>,
+    out: Option<&std::path::Path>,
 ) -> Result<(), Failure> {
+    use std::time::Instant;
+    let t0 = Instant::now();
     let inputs = inputs::load(urdf, spec)?;
-    let lin = linearize::linearize(
-        &inputs.urdf.model,
-        &inputs.spec,
-        &LinearizeOptions::default(),
-    )?;
-    print_linearization(&lin);
-    Err(Failure::Message(
-        "synthesis and code generation are not built yet (issues 5–7); the model checks and linearization above ran".into(),
-    ))
+    print_warnings(&inputs.urdf);
+    let t_load = t0.elapsed();
+    let model = &inputs.urdf.model;
+    println!(
+        "robot `{}` ({}), {} degrees of freedom; spec {}",
+        model.name,
+        inputs.urdf.name(),
+        model.nv,
+        inputs.spec_path.display()
+    );
+    for n in &inputs.spec.notes {
+        println!("  note: {n}");
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("  ε search {bar:30} {pos} solves {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let progress = |done: usize, total: usize| {
+        if total > 0 {
+            bar.set_length(total as u64);
+        }
+        bar.set_position(done as u64);
+    };
+    let t1 = Instant::now();
+    let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
+    let design = hinfgen::design::design(model, &inputs.spec, &opts, progress);
+    bar.finish_and_clear();
+    let design = design?;
+    let t_design = t1.elapsed();
+    print_design(&design);
+    for w in &design.linearization.warnings {
+        println!("warning: {w}");
+    }
+    let t2 = Instant::now();
+    let stored = hinfgen::codegen::store(&inputs, &design)?;
+    let t_sampled = t2.elapsed();
+    print_sampled(&stored);
+    let t3 = Instant::now();
+    let files = hinfgen::codegen::crate_files(&stored)?;
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => std::path::Path::new("generated").join(&stored.robot),
+    };
+    let changed = hinfgen::codegen::write_crate(&dir, &files)?;
+    let t_codegen = t3.elapsed();
+    println!(
+        "{} {} (crate `{}`): {}",
+        if changed { "wrote" } else { "unchanged" },
+        dir.display(),
+        stored.crate_name,
+        files.keys().cloned().collect::<Vec<_>>().join(", ")
+    );
+    println!(
+        "  test it: cargo test --manifest-path {}",
+        dir.join("Cargo.toml").display()
+    );
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    println!(
+        "timings: load {:.0} ms, linearize + synthesis + verification {:.0} ms, sampled-data analysis {:.0} ms, codegen {:.0} ms",
+        ms(t_load),
+        ms(t_design),
+        ms(t_sampled),
+        ms(t_codegen)
+    );
+    Ok(())
+}
+
+/// The sampled-data re-verification beside the continuous figures.
+fn print_sampled(d: &hinfgen::codegen::StoredDesign) {
+    let s = &d.figures.sampled;
+    println!(
+        "sampled at {} Hz (T = {} s, zero-order hold): spectral radius {:.9} (< 1), ‖T_wz‖∞ = {:.6e} (continuous: verified {:.6e}, γ = {:.6e})",
+        s.sample_rate_hz,
+        s.dt,
+        s.spectral_radius,
+        s.hinf_norm,
+        d.figures.hinf_norm,
+        s.continuous_gamma
+    );
+    for w in &s.warnings {
+        println!("  warning: {w}");
+    }
 }

@@ -25,6 +25,7 @@ mod linalg;
 pub mod lyapunov;
 pub mod pbh;
 pub mod response;
+pub mod sampled;
 pub mod system;
 pub mod verify;
 

@@ -1,0 +1,445 @@
+//! `design.json`: everything the generated crate is made from, so that it can be regenerated
+//! without solving any SDP ([`crate::Config::from_design`]).
+//!
+//! Matrices are row-major `Vec<Vec<f64>>`; floats are written by serde_json with
+//! `float_roundtrip`, so reading the file back gives the very same bits.
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use super::CodegenError;
+use crate::analysis::sampled::{self, DiscreteController, DiscretePlant, SampledVerification};
+use crate::design::{design_gains, Design};
+use crate::inputs::Inputs;
+use crate::model::{JointKind, Model};
+use crate::present::rows;
+use crate::spec::ResolvedMeasurement;
+
+/// Version of the `design.json` layout.
+pub const FORMAT: u32 = 1;
+
+/// The continuous linear model (METHOD §3), as stored.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct StoredModel {
+    pub A_r: Vec<Vec<f64>>,
+    pub A_rho: Vec<Vec<f64>>,
+    pub B: Vec<Vec<f64>>,
+    pub D1: Vec<Vec<f64>>,
+    pub CE: Vec<Vec<f64>>,
+    pub D2: Vec<Vec<f64>>,
+    pub C1: Vec<Vec<f64>>,
+    pub C2: Vec<Vec<f64>>,
+    pub D3: Vec<Vec<f64>>,
+    /// N (2n_v × n_r) and R (2n_v × n_ρ): x ≈ N r + R ρ.
+    pub N: Vec<Vec<f64>>,
+    pub R: Vec<Vec<f64>>,
+    /// C in physical coordinates x = (δq, v) (n_y × 2n_v).
+    pub C_physical: Vec<Vec<f64>>,
+}
+
+/// The gains of Theorem 1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct StoredGains {
+    pub K_r: Vec<Vec<f64>>,
+    pub K_rho: Vec<Vec<f64>>,
+    pub L: Vec<Vec<f64>>,
+}
+
+/// The implemented discrete controller and the discretized plant it was verified with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct StoredDiscrete {
+    /// Φ, Γ, K of x̂[k+1] = Φ x̂[k] + Γ y[k], u[k] = K x̂[k].
+    pub Phi: Vec<Vec<f64>>,
+    pub Gamma: Vec<Vec<f64>>,
+    pub K: Vec<Vec<f64>>,
+    /// Plant (ρ = 0) by zero-order hold: r⁺ = Φ_p r + Γ_u u + Γ_w w, y = C_r r + D₂ w.
+    pub plant_Phi: Vec<Vec<f64>>,
+    pub plant_Gamma_u: Vec<Vec<f64>>,
+    pub plant_Gamma_w: Vec<Vec<f64>>,
+    pub plant_C: Vec<Vec<f64>>,
+    pub plant_D2: Vec<Vec<f64>>,
+}
+
+/// The design's figures of merit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredFigures {
+    /// γ the SDP certified (continuous time).
+    pub gamma: f64,
+    /// ε of the chosen solve and the solver status.
+    pub epsilon: f64,
+    pub status: String,
+    /// ‖T_wz‖∞ of the continuous loop, computed independently.
+    pub hinf_norm: f64,
+    /// Continuous closed-loop poles (re, im) and max Re λ.
+    pub poles: Vec<(f64, f64)>,
+    pub spectral_abscissa: f64,
+    /// The sampled-data re-verification.
+    pub sampled: SampledVerification,
+}
+
+/// The content of `design.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredDesign {
+    pub format: u32,
+    /// The hinfgen that wrote it.
+    pub hinfgen_version: String,
+    /// The robot (URDF file stem) and the generated crate's name.
+    pub robot: String,
+    pub crate_name: String,
+    /// File names (no directories, so the crate does not depend on where it was made).
+    pub urdf_file: String,
+    pub spec_file: String,
+    /// SHA-256 of the inputs (see [`input_hash`]).
+    pub input_hash: String,
+    pub sample_rate_hz: f64,
+    /// Whether the torque is clamped at the effort limits.
+    pub saturate: bool,
+    /// Names in the order of y, u (actuated coordinates), x̂ = (r, ρ) and w.
+    pub sensor_names: Vec<String>,
+    pub input_names: Vec<String>,
+    pub state_names: Vec<String>,
+    pub disturbance_names: Vec<String>,
+    /// Physical operating point: q₀ (n_q), v₀ (n_v), the measurement there y_op, torque u₀.
+    pub q0: Vec<f64>,
+    pub v0: Vec<f64>,
+    pub y_op: Vec<f64>,
+    pub u0: Vec<f64>,
+    /// URDF effort limit of each actuated coordinate (N·m or N), `None` when absent.
+    pub effort_limits: Vec<Option<f64>>,
+    pub figures: StoredFigures,
+    pub gains: StoredGains,
+    pub model: StoredModel,
+    pub discrete: StoredDiscrete,
+}
+
+/// SHA-256 over the URDF and spec bytes, each preceded by its length, as lowercase hex.
+pub fn input_hash(urdf: &[u8], spec: &[u8]) -> String {
+    let mut h = Sha256::new();
+    h.update(b"hinfgen-inputs-v1\0");
+    h.update((urdf.len() as u64).to_le_bytes());
+    h.update(urdf);
+    h.update((spec.len() as u64).to_le_bytes());
+    h.update(spec);
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The measurement at the operating point, y_op, in physical units: the generated controller
+/// feeds y − y_op to the observer.
+///
+/// * `q.<coord>` terms: coefficient · q₀ of that coordinate (for a floating joint's rotation
+///   coordinates, which have no scalar angle, 0: they are measured relative to the operating
+///   posture);
+/// * `v.<coord>` terms: coefficient · v₀;
+/// * orientation sensors: 0 (relative to the operating posture);
+/// * angular-rate sensors: the frame's angular velocity J_ω(q₀)·v₀ about the axis.
+///
+/// # Errors
+/// When the kinematics fail at q₀.
+pub fn measurement_at_operating_point(
+    model: &Model,
+    spec: &crate::spec::CheckedSpec,
+    q0: &DVector<f64>,
+    v0: &DVector<f64>,
+) -> Result<Vec<f64>, CodegenError> {
+    let q_of_v = |v: usize| -> f64 {
+        for j in &model.joints {
+            if v >= j.idx_v && v < j.idx_v + j.kind.nv() {
+                let k = v - j.idx_v;
+                return match j.kind {
+                    JointKind::Floating if k >= 3 => 0.0,
+                    _ => q0[j.idx_q + k],
+                };
+            }
+        }
+        0.0
+    };
+    let mut y = Vec::with_capacity(spec.sensors.len());
+    for s in &spec.sensors {
+        let value = match &s.measurement {
+            ResolvedMeasurement::Linear(terms) => terms
+                .iter()
+                .map(|t| {
+                    t.coefficient
+                        * match t.part {
+                            crate::spec::StatePart::Position => q_of_v(t.index),
+                            crate::spec::StatePart::Velocity => v0[t.index],
+                        }
+                })
+                .sum(),
+            ResolvedMeasurement::Orientation { .. } => 0.0,
+            ResolvedMeasurement::AngularRate { frame, axis } => {
+                let ja = crate::dynamics::frame_jacobian_angular(model, q0, *frame)
+                    .map_err(|e| CodegenError::Kinematics(e.to_string()))?;
+                (ja * v0)[axis.index()]
+            }
+        };
+        y.push(clean(value));
+    }
+    Ok(y)
+}
+
+/// −0.0 → 0.0 (so that no negative zero reaches a file).
+fn clean(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        x
+    }
+}
+
+fn mat(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    rows(m)
+        .into_iter()
+        .map(|r| r.into_iter().map(clean).collect())
+        .collect()
+}
+
+/// A valid crate name from a robot name: lowercase, `[a-z0-9_]`, `_controller` appended.
+pub fn default_crate_name(robot: &str) -> String {
+    let mut s: String = robot
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert_str(0, "robot_");
+    }
+    s.push_str("_controller");
+    s
+}
+
+/// Runs the sampled-data re-verification of a design and assembles `design.json`.
+///
+/// # Errors
+/// [`CodegenError::Sampled`] when the sample rate is too slow (naming the rate needed) or the
+/// analysis fails; [`CodegenError::Io`] when the spec cannot be re-read for hashing.
+pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenError> {
+    let spec_bytes = std::fs::read(&inputs.spec_path).map_err(|e| CodegenError::Io {
+        path: inputs.spec_path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let file_name = |p: &str| -> String {
+        std::path::Path::new(p)
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| p.to_string())
+    };
+    let urdf_file = file_name(inputs.urdf.name());
+    let robot = std::path::Path::new(&urdf_file)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| inputs.urdf.model.name.clone());
+    let cg = &inputs.spec.spec.codegen;
+    let crate_name = cg
+        .crate_name
+        .clone()
+        .unwrap_or_else(|| default_crate_name(&robot));
+    let lin = &design.linearization;
+    let m = &lin.model;
+    let g = design_gains(&design.gains);
+    let gamma = design.gamma();
+    let (sampled_v, ctrl, plant): (SampledVerification, DiscreteController, DiscretePlant) =
+        sampled::verify_sampled(m, g, gamma, cg.sample_rate_hz)?;
+    let model = &inputs.urdf.model;
+    let y_op = measurement_at_operating_point(model, &inputs.spec, &lin.q0, &lin.v0)?;
+    let effort_limits = inputs
+        .spec
+        .actuated
+        .iter()
+        .map(|&v| {
+            model
+                .joints
+                .iter()
+                .find(|j| v >= j.idx_v && v < j.idx_v + j.kind.nv() && j.kind.nv() == 1)
+                .and_then(|j| j.limits.effort)
+                .filter(|e| e.is_finite() && *e > 0.0)
+        })
+        .collect();
+    let mut state_names = crate::present::numbered("r", m.n_r());
+    state_names.extend(crate::present::numbered("rho", m.n_rho()));
+    let v = &design.verification;
+    Ok(StoredDesign {
+        format: FORMAT,
+        hinfgen_version: env!("CARGO_PKG_VERSION").to_string(),
+        robot,
+        crate_name,
+        spec_file: file_name(&inputs.spec_path.display().to_string()),
+        urdf_file,
+        input_hash: input_hash(inputs.urdf.text().as_bytes(), &spec_bytes),
+        sample_rate_hz: cg.sample_rate_hz,
+        saturate: cg.saturate,
+        sensor_names: lin.sensor_names.clone(),
+        input_names: lin.input_names.clone(),
+        state_names,
+        disturbance_names: lin.disturbance_names.clone(),
+        q0: lin.q0.iter().copied().map(clean).collect(),
+        v0: lin.v0.iter().copied().map(clean).collect(),
+        y_op,
+        u0: lin.u0.iter().copied().map(clean).collect(),
+        effort_limits,
+        figures: StoredFigures {
+            gamma,
+            epsilon: design.chosen.epsilon,
+            status: design.chosen.status.name().to_string(),
+            hinf_norm: v.hinf_norm.unwrap_or(f64::INFINITY),
+            poles: v.poles.clone(),
+            spectral_abscissa: v.spectral_abscissa,
+            sampled: sampled_v,
+        },
+        gains: StoredGains {
+            K_r: mat(&design.gains.k_r),
+            K_rho: mat(&design.gains.k_rho),
+            L: mat(&design.gains.l),
+        },
+        model: StoredModel {
+            A_r: mat(&m.a_r),
+            A_rho: mat(&m.a_rho),
+            B: mat(&m.b),
+            D1: mat(&m.d1),
+            CE: mat(&m.ce),
+            D2: mat(&m.d2),
+            C1: mat(&m.c1),
+            C2: mat(&m.c2),
+            D3: mat(&m.d3),
+            N: mat(&lin.null_basis),
+            R: mat(&lin.static_basis),
+            C_physical: mat(&lin.c_physical),
+        },
+        discrete: StoredDiscrete {
+            Phi: mat(&ctrl.phi),
+            Gamma: mat(&ctrl.gamma),
+            K: mat(&ctrl.k),
+            plant_Phi: mat(&plant.phi),
+            plant_Gamma_u: mat(&plant.gamma_u),
+            plant_Gamma_w: mat(&plant.gamma_w),
+            plant_C: mat(&plant.c),
+            plant_D2: mat(&plant.d2),
+        },
+    })
+}
+
+impl StoredDesign {
+    /// Pretty JSON, with a trailing newline.
+    ///
+    /// # Errors
+    /// When a number is not finite (JSON has no NaN).
+    pub fn to_json(&self) -> Result<String, CodegenError> {
+        let mut s = serde_json::to_string_pretty(self)
+            .map_err(|e| CodegenError::Invalid(format!("design.json: {e}")))?;
+        s.push('\n');
+        Ok(s)
+    }
+
+    /// Reads and checks a stored design.
+    ///
+    /// # Errors
+    /// Parse errors (with line and column), a wrong format version, inconsistent dimensions.
+    pub fn from_json(name: &str, text: &str) -> Result<StoredDesign, CodegenError> {
+        let d: StoredDesign = serde_json::from_str(text).map_err(|e| {
+            CodegenError::Invalid(format!("{name}:{}:{}: {e}", e.line(), e.column()))
+        })?;
+        if d.format != FORMAT {
+            return Err(CodegenError::Invalid(format!(
+                "{name}: format {} is not the supported {FORMAT}; regenerate it with this hinfgen",
+                d.format
+            )));
+        }
+        d.check()
+            .map_err(|m| CodegenError::Invalid(format!("{name}: {m}")))?;
+        Ok(d)
+    }
+
+    /// Dimensions (n, n_y, n_u) of the discrete controller.
+    pub fn dims(&self) -> (usize, usize, usize) {
+        (
+            self.discrete.Phi.len(),
+            self.sensor_names.len(),
+            self.input_names.len(),
+        )
+    }
+
+    /// Checks that every matrix has the shape the names imply and every number is finite.
+    ///
+    /// # Errors
+    /// A message naming the first problem.
+    pub fn check(&self) -> Result<(), String> {
+        let (n, p, u) = self.dims();
+        let nr = self.discrete.plant_Phi.len();
+        let nw = self.disturbance_names.len();
+        let shape = |name: &str, m: &Vec<Vec<f64>>, r: usize, c: usize| -> Result<(), String> {
+            if m.len() != r || m.iter().any(|row| row.len() != c) {
+                return Err(format!("{name} is not {r}×{c}"));
+            }
+            if m.iter().flatten().any(|x| !x.is_finite()) {
+                return Err(format!("{name} has a non-finite entry"));
+            }
+            Ok(())
+        };
+        let d = &self.discrete;
+        shape("Phi", &d.Phi, n, n)?;
+        shape("Gamma", &d.Gamma, n, p)?;
+        shape("K", &d.K, u, n)?;
+        shape("plant_Phi", &d.plant_Phi, nr, nr)?;
+        shape("plant_Gamma_u", &d.plant_Gamma_u, nr, u)?;
+        shape("plant_Gamma_w", &d.plant_Gamma_w, nr, nw)?;
+        shape("plant_C", &d.plant_C, p, nr)?;
+        shape("plant_D2", &d.plant_D2, p, nw)?;
+        let vecs = [
+            ("y_op", &self.y_op, p),
+            ("u0", &self.u0, u),
+            ("state_names", &vec![0.0; self.state_names.len()], n),
+        ];
+        for (name, v, len) in vecs {
+            if v.len() != len {
+                return Err(format!("{name} has {} entries, expected {len}", v.len()));
+            }
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(format!("{name} has a non-finite entry"));
+            }
+        }
+        if self.effort_limits.len() != u {
+            return Err(format!(
+                "effort_limits has {} entries, expected {u}",
+                self.effort_limits.len()
+            ));
+        }
+        if !(self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0) {
+            return Err(format!(
+                "sample_rate_hz = {} is not positive",
+                self.sample_rate_hz
+            ));
+        }
+        if !is_crate_name(&self.crate_name) {
+            return Err(format!("`{}` is not a valid crate name", self.crate_name));
+        }
+        Ok(())
+    }
+
+    /// The torque bounds the generated code clamps at (±limit, ±∞ when absent or off).
+    pub fn torque_bounds(&self) -> Vec<(f64, f64)> {
+        self.u0
+            .iter()
+            .zip(&self.effort_limits)
+            .map(|(_, l)| match (self.saturate, l) {
+                (true, Some(e)) => (-e, *e),
+                _ => (f64::NEG_INFINITY, f64::INFINITY),
+            })
+            .collect()
+    }
+}
+
+fn is_crate_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-')
+        && s.starts_with(|c: char| c.is_ascii_lowercase())
+}

@@ -1,0 +1,249 @@
+//! The build-script API, modelled on prost-build:
+//!
+//! ```no_run
+//! // build.rs: the whole pipeline (solves the SDP; seconds).
+//! hinfgen::Config::new()
+//!     .spec("robots/quadruped.toml")
+//!     .compile("robots/quadruped.urdf")?;
+//! // or, solver-free: regenerate from a stored design.
+//! hinfgen::Config::from_design("generated/quadruped/design.json").generate()?;
+//! # Ok::<(), hinfgen::config::ConfigError>(())
+//! ```
+//!
+//! Either writes `<crate_name>.rs` into `OUT_DIR` (or [`Config::out_dir`]), only if its bytes
+//! changed, to be used as
+//! `mod controller { include!(concat!(env!("OUT_DIR"), "/quadruped_controller.rs")); }`.
+//! Inside a build script (`OUT_DIR` set) every input is announced with
+//! `cargo:rerun-if-changed=` and every warning and error is printed as `cargo:warning=`.
+
+use std::path::{Path, PathBuf};
+
+use crate::codegen::{self, CodegenError, StoredDesign};
+use crate::design::{self, Design, DesignError, DesignOptions};
+use crate::inputs::{self, InputError, Inputs};
+
+/// Why a build-script run failed.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum ConfigError {
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Inputs(#[from] InputError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Design(#[from] DesignError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Codegen(#[from] CodegenError),
+    #[error(
+        "no output folder: OUT_DIR is not set (not in a build script) and no out_dir was given"
+    )]
+    #[diagnostic(
+        code(hinfgen::config::out_dir),
+        help("call .out_dir(…) or run from a build script")
+    )]
+    NoOutDir,
+    #[error("this Config was made with Config::new(); generate() needs Config::from_design(path)")]
+    #[diagnostic(
+        code(hinfgen::config::no_design),
+        help("use .compile(urdf) to run the whole pipeline")
+    )]
+    NoDesign,
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct Generated {
+    /// The module file written (or left as it was).
+    pub path: PathBuf,
+    /// Whether its bytes changed.
+    pub changed: bool,
+    /// The design it was generated from.
+    pub design: StoredDesign,
+    /// Non-fatal findings (also printed as `cargo:warning=` in a build script).
+    pub warnings: Vec<String>,
+}
+
+/// Options of a build-script run; see the module.
+#[derive(Debug, Clone, Default)]
+pub struct Config {
+    spec: Option<PathBuf>,
+    out_dir: Option<PathBuf>,
+    design: Option<PathBuf>,
+    cargo_metadata: Option<bool>,
+}
+
+/// Runs linearize → synthesize → verify → sampled re-verification for loaded inputs;
+/// `progress(done, total)` reports SDP solves. Shared by [`Config::compile`] and the CLI.
+///
+/// # Errors
+/// A failed design, or a sample rate too slow for it (naming the rate needed).
+pub fn design_and_store<P: Fn(usize, usize) + Sync>(
+    inputs: &Inputs,
+    progress: P,
+) -> Result<(Design, StoredDesign), ConfigError> {
+    let opts = DesignOptions::from_spec(&inputs.spec);
+    let d = design::design(&inputs.urdf.model, &inputs.spec, &opts, progress)?;
+    let stored = codegen::store(inputs, &d)?;
+    Ok((d, stored))
+}
+
+impl Config {
+    /// Defaults: spec beside the URDF, output to `OUT_DIR`.
+    pub fn new() -> Config {
+        Config::default()
+    }
+
+    /// Regenerates from a stored `design.json` (as written beside every generated crate)
+    /// without solving anything; see [`Config::generate`].
+    pub fn from_design(path: impl AsRef<Path>) -> Config {
+        Config {
+            design: Some(path.as_ref().to_path_buf()),
+            ..Config::default()
+        }
+    }
+
+    /// The constraint spec (default: the URDF path with `.toml`).
+    pub fn spec(&mut self, path: impl AsRef<Path>) -> &mut Config {
+        self.spec = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// Where the module is written (default: `OUT_DIR`).
+    pub fn out_dir(&mut self, path: impl AsRef<Path>) -> &mut Config {
+        self.out_dir = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// Whether to print `cargo:` lines (default: when `OUT_DIR` is set, i.e. in a build script).
+    pub fn cargo_metadata(&mut self, on: bool) -> &mut Config {
+        self.cargo_metadata = Some(on);
+        self
+    }
+
+    fn cargo(&self) -> bool {
+        self.cargo_metadata
+            .unwrap_or_else(|| std::env::var_os("OUT_DIR").is_some())
+    }
+
+    fn out(&self) -> Result<PathBuf, ConfigError> {
+        match &self.out_dir {
+            Some(p) => Ok(p.clone()),
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or(ConfigError::NoOutDir),
+        }
+    }
+
+    fn rerun(&self, path: &Path) {
+        if self.cargo() {
+            println!("cargo:rerun-if-changed={}", path.display());
+        }
+    }
+
+    fn finish<T>(&self, r: Result<T, ConfigError>) -> Result<T, ConfigError> {
+        if let (Err(e), true) = (&r, self.cargo()) {
+            for line in e.to_string().lines() {
+                println!("cargo:warning=hinfgen: {line}");
+            }
+        }
+        r
+    }
+
+    fn emit(
+        &self,
+        stored: StoredDesign,
+        mut warnings: Vec<String>,
+    ) -> Result<Generated, ConfigError> {
+        warnings.extend(stored.figures.sampled.warnings.iter().cloned());
+        let text = codegen::module(&stored)?;
+        let path = self.out()?.join(format!("{}.rs", stored.crate_name));
+        let changed = codegen::write_if_changed(&path, &text)?;
+        if self.cargo() {
+            for w in &warnings {
+                println!("cargo:warning=hinfgen: {w}");
+            }
+        }
+        Ok(Generated {
+            path,
+            changed,
+            design: stored,
+            warnings,
+        })
+    }
+
+    /// The whole pipeline for `urdf` (with [`Config::from_design`]: only checks that the
+    /// stored design was made from these inputs, warning when not, and regenerates from it).
+    ///
+    /// # Errors
+    /// Invalid inputs, no design, a sample rate too slow, or an I/O failure; inside a build
+    /// script each is also printed as `cargo:warning=`.
+    pub fn compile(&self, urdf: impl AsRef<Path>) -> Result<Generated, ConfigError> {
+        let urdf = urdf.as_ref();
+        let r = (|| {
+            let spec_path = inputs::default_spec_path(urdf, self.spec.as_deref());
+            self.rerun(urdf);
+            self.rerun(&spec_path);
+            if self.design.is_some() {
+                let mut g = self.generate_inner()?;
+                let hash = codegen::input_hash(
+                    &std::fs::read(urdf).map_err(|e| io(urdf, e))?,
+                    &std::fs::read(&spec_path).map_err(|e| io(&spec_path, e))?,
+                );
+                if hash != g.design.input_hash {
+                    let w = format!(
+                        "the stored design was made from other inputs than {} + {}; regenerate it with `hinfgen {}`",
+                        urdf.display(),
+                        spec_path.display(),
+                        urdf.display()
+                    );
+                    if self.cargo() {
+                        println!("cargo:warning=hinfgen: {w}");
+                    }
+                    g.warnings.push(w);
+                }
+                return Ok(g);
+            }
+            let inputs = inputs::load(urdf, Some(&spec_path))?;
+            let mut warnings: Vec<String> =
+                inputs.urdf.warnings.iter().map(|w| w.to_string()).collect();
+            warnings.extend(inputs.spec.notes.iter().cloned());
+            let (d, stored) = design_and_store(&inputs, |_, _| {})?;
+            warnings.extend(d.linearization.warnings.iter().cloned());
+            self.emit(stored, warnings)
+        })();
+        self.finish(r)
+    }
+
+    /// Regenerates from the stored design of [`Config::from_design`], solver-free.
+    ///
+    /// # Errors
+    /// [`ConfigError::NoDesign`] for a `Config::new()`; an unreadable or invalid design file.
+    pub fn generate(&self) -> Result<Generated, ConfigError> {
+        let r = self.generate_inner();
+        self.finish(r)
+    }
+
+    fn generate_inner(&self) -> Result<Generated, ConfigError> {
+        let path = self.design.as_ref().ok_or(ConfigError::NoDesign)?;
+        self.rerun(path);
+        let stored = load_design(path)?;
+        self.emit(stored, Vec::new())
+    }
+}
+
+fn io(path: &Path, e: std::io::Error) -> ConfigError {
+    ConfigError::Codegen(CodegenError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Reads and checks a `design.json`.
+///
+/// # Errors
+/// I/O and format errors naming the file.
+pub fn load_design(path: &Path) -> Result<StoredDesign, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
+    Ok(StoredDesign::from_json(&path.display().to_string(), &text)?)
+}

@@ -1,0 +1,157 @@
+/// Number of measurements: the length of `y`, in the order of [`SENSOR_NAMES`].
+pub const P: usize = {{ p }};
+/// Number of actuators: the length of the returned torque, in the order of [`ACTUATOR_NAMES`].
+pub const U: usize = {{ u }};
+/// Observer state dimension n = n_r + n_ρ: x̂ = (r̂, ρ̂), in the order of [`STATE_NAMES`].
+pub const N: usize = {{ n }};
+/// Active (controlled) directions n_r on the constraint manifold.
+pub const N_ACTIVE: usize = {{ n_r }};
+/// Static directions n_ρ (estimated, cancelled by K_ρ, not regulated).
+pub const N_STATIC: usize = {{ n_rho }};
+/// Configuration dimension n_q of the robot (the length of [`Q0`]).
+pub const NQ: usize = {{ nq }};
+/// Velocity dimension n_v of the robot (the length of [`V0`]).
+pub const NV: usize = {{ nv }};
+
+/// Sensor names, in the order of `y` (the spec's `[[sensor]]` tables).
+pub const SENSOR_NAMES: [&str; P] = [{{ sensor_names }}];
+/// Actuated coordinates, in the order of the torque (the spec's `actuated`).
+pub const ACTUATOR_NAMES: [&str; U] = [{{ input_names }}];
+/// Observer states: `r<i>` along the null-space basis N, `rho<i>` along the static basis R.
+pub const STATE_NAMES: [&str; N] = [{{ state_names }}];
+
+/// Operating point x₀ = (q₀, v₀): configuration q₀ (URDF units, rad or m; quaternions x, y, z, w).
+pub const Q0: [f64; NQ] = {{ q0 }};
+/// Operating point x₀ = (q₀, v₀): velocity v₀ (rad/s or m/s).
+pub const V0: [f64; NV] = {{ v0 }};
+/// The measurement at the operating point (physical units); the observer sees `y − Y_OP`.
+/// Joint-coordinate rows are the coefficient times q₀ / v₀; orientation rows are 0 (they are
+/// measured relative to the operating posture); angular-rate rows are J_ω(q₀)·v₀.
+pub const Y_OP: [f64; P] = {{ y_op }};
+/// Operating-point torque u₀ (N·m or N); the controller returns `U0 + K x̂`.
+pub const U0: [f64; U] = {{ u0 }};
+/// Lower torque bound applied to the output (−effort limit of the URDF, or −∞).
+pub const TAU_MIN: [f64; U] = {{ tau_min }};
+/// Upper torque bound applied to the output (effort limit of the URDF, or +∞).
+pub const TAU_MAX: [f64; U] = {{ tau_max }};
+
+/// State-feedback gain K_r on the active directions (U × N_ACTIVE).
+pub const K_R: [[f64; N_ACTIVE]; U] = {{ k_r }};
+/// Static-state gain K_ρ = −B⁺A_ρ (U × N_STATIC).
+pub const K_RHO: [[f64; N_STATIC]; U] = {{ k_rho }};
+/// Continuous observer gain L (N × P).
+pub const L: [[f64; P]; N] = {{ l }};
+/// The gain applied to x̂: K = [K_r K_ρ] (U × N).
+pub const GAIN_K: [[f64; N]; U] = {{ k }};
+/// Discrete observer transition Φ = e^{A_obs T}, A_obs = A_c + B̄K − L C E (N × N).
+pub const OBSERVER_PHI: [[f64; N]; N] = {{ phi }};
+/// Discrete observer input Γ = ∫₀ᵀ e^{A_obs τ} dτ · L (N × P).
+pub const OBSERVER_GAMMA: [[f64; P]; N] = {{ gamma_y }};
+
+/// Sample rate (Hz): call [`Controller::step`] at exactly this rate.
+pub const SAMPLE_RATE_HZ: f64 = {{ rate }};
+/// Sample period T (s).
+pub const SAMPLE_PERIOD: f64 = {{ dt }};
+/// γ: the H∞ bound the continuous design was certified for (Theorem 1), ‖T_wz‖∞ < γ.
+pub const GAMMA: f64 = {{ gamma_bound }};
+/// ε of the chosen solve.
+pub const EPSILON: f64 = {{ epsilon }};
+/// ‖T_wz‖∞ of the continuous closed loop, verified independently of the SDP.
+pub const HINF_NORM_CONTINUOUS: f64 = {{ hinf_c }};
+/// ‖T_wz‖∞ of the sampled-data loop at [`SAMPLE_RATE_HZ`] (plant by zero-order hold).
+pub const HINF_NORM_SAMPLED: f64 = {{ hinf_d }};
+/// Spectral radius of the sampled-data closed loop (< 1).
+pub const SPECTRAL_RADIUS_SAMPLED: f64 = {{ radius_d }};
+
+/// Why a step was refused. The controller state is unchanged when a step fails.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StepError {
+    /// `y[index]` is NaN or infinite.
+    NonFinite {
+        /// The offending entry (see [`SENSOR_NAMES`]).
+        index: usize,
+    },
+    /// The update would leave the observer state non-finite (overflow).
+    Diverged,
+}
+
+impl core::fmt::Display for StepError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StepError::NonFinite { index } => write!(
+                f,
+                "measurement {} (`{}`) is not finite",
+                index, SENSOR_NAMES[*index]
+            ),
+            StepError::Diverged => f.write_str("the observer state would overflow"),
+        }
+    }
+}
+
+/// The discrete observer-based controller. One [`Controller::step`] per sample:
+/// first the torque from the current estimate, `τ[k] = U0 + K x̂[k]`{% if saturate %} (clamped to
+/// [`TAU_MIN`], [`TAU_MAX`]){% endif %}, then the update `x̂[k+1] = Φ x̂[k] + Γ (y[k] − Y_OP)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Controller {
+    x: [f64; N],
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Controller {
+    /// A controller at the operating point (x̂ = 0).
+    pub const fn new() -> Self {
+        Controller { x: [0.0; N] }
+    }
+
+    /// Back to the operating point (x̂ = 0).
+    pub fn reset(&mut self) {
+        self.x = [0.0; N];
+    }
+
+    /// The observer state x̂ = (r̂, ρ̂).
+    pub fn state(&self) -> &[f64; N] {
+        &self.x
+    }
+
+    /// One sample: `y` is the physical measurement (units of the spec's sensors), the result
+    /// the torque for the actuators in [`ACTUATOR_NAMES`] (N·m or N), to be held until the
+    /// next sample. A non-finite `y` is refused and leaves the state untouched.
+    ///
+    /// # Errors
+    /// [`StepError::NonFinite`] for a NaN or infinite measurement, [`StepError::Diverged`]
+    /// if the state update overflows.
+    pub fn step(&mut self, y: &[f64; P]) -> Result<[f64; U], StepError> {
+        let mut dy = [0.0; P];
+        for (i, ((d, &yi), &yo)) in dy.iter_mut().zip(y.iter()).zip(Y_OP.iter()).enumerate() {
+            if !yi.is_finite() {
+                return Err(StepError::NonFinite { index: i });
+            }
+            *d = yi - yo;
+        }
+        let mut tau = [0.0; U];
+        for (j, t) in tau.iter_mut().enumerate() {
+            *t = (U0[j] + dot(&GAIN_K[j], &self.x)){% if saturate %}.clamp(TAU_MIN[j], TAU_MAX[j]){% endif %};
+        }
+        let mut next = [0.0; N];
+        for (i, x) in next.iter_mut().enumerate() {
+            *x = dot(&OBSERVER_PHI[i], &self.x) + dot(&OBSERVER_GAMMA[i], &dy);
+        }
+        if next.iter().any(|x| !x.is_finite()) {
+            return Err(StepError::Diverged);
+        }
+        self.x = next;
+        Ok(tau)
+    }
+}
+
+/// Σ a[i]·b[i] as a left fold from 0 in index order (hinfgen's reference uses the same order).
+#[inline(always)]
+fn dot<const M: usize>(a: &[f64; M], b: &[f64; M]) -> f64 {
+    a.iter().zip(b.iter()).fold(0.0, |acc, (x, y)| acc + x * y)
+}
