@@ -177,7 +177,7 @@ pub struct SampledVerification {
 pub enum SampledError {
     #[error(
         "sample rate too slow: at {rate_hz} Hz the sampled closed loop is unstable (spectral radius \
-         {radius:.6} ≥ 1 − {SAMPLED_STABILITY_MARGIN:.0e}); this design needs ≥ {needed} \
+         {radius:.6} ≥ 1 − {SAMPLED_STABILITY_MARGIN:.0e}); it needs a faster rate: stable at {needed} \
          (fastest continuous closed-loop pole |λ| = {fastest_pole:.4e} rad/s; the rule \
          f ≥ 10·|λ|/(2π) gives {rule_hz:.4e} Hz)"
     )]
@@ -248,7 +248,7 @@ pub fn verify_sampled(
     if radius.is_nan() || radius > 1.0 - SAMPLED_STABILITY_MARGIN {
         let needed_hz = stable_rate_by_doubling(m, g, rate_hz);
         let needed = match needed_hz {
-            Some(f) => format!("{f} Hz"),
+            Some(f) => format!("{f} Hz (the first doubling of the rate that is)"),
             None => format!("more than {} Hz", rate_hz * f64::powi(2.0, 30)),
         };
         return Err(SampledError::TooSlow {
