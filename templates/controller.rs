@@ -1,3 +1,5 @@
+// Every float constant below is an exact value computed by hinfgen (allow(clippy::approx_constant):
+// none of them is an approximation of π).
 /// Number of measurements: the length of `y`, in the order of [`SENSOR_NAMES`].
 pub const P: usize = {{ p }};
 /// Number of actuators: the length of the returned torque, in the order of [`ACTUATOR_NAMES`].
@@ -21,46 +23,65 @@ pub const ACTUATOR_NAMES: [&str; U] = [{{ input_names }}];
 pub const STATE_NAMES: [&str; N] = [{{ state_names }}];
 
 /// Operating point x₀ = (q₀, v₀): configuration q₀ (URDF units, rad or m; quaternions x, y, z, w).
+#[allow(clippy::approx_constant)]
 pub const Q0: [f64; NQ] = {{ q0 }};
 /// Operating point x₀ = (q₀, v₀): velocity v₀ (rad/s or m/s).
+#[allow(clippy::approx_constant)]
 pub const V0: [f64; NV] = {{ v0 }};
 /// The measurement at the operating point (physical units); the observer sees `y − Y_OP`.
 /// Joint-coordinate rows are the coefficient times q₀ / v₀; orientation rows are 0 (they are
 /// measured relative to the operating posture); angular-rate rows are J_ω(q₀)·v₀.
+#[allow(clippy::approx_constant)]
 pub const Y_OP: [f64; P] = {{ y_op }};
 /// Operating-point torque u₀ (N·m or N); the controller returns `U0 + K x̂`.
+#[allow(clippy::approx_constant)]
 pub const U0: [f64; U] = {{ u0 }};
 /// Lower torque bound applied to the output (−effort limit of the URDF, or −∞).
+#[allow(clippy::approx_constant)]
 pub const TAU_MIN: [f64; U] = {{ tau_min }};
 /// Upper torque bound applied to the output (effort limit of the URDF, or +∞).
+#[allow(clippy::approx_constant)]
 pub const TAU_MAX: [f64; U] = {{ tau_max }};
 
 /// State-feedback gain K_r on the active directions (U × N_ACTIVE).
+#[allow(clippy::approx_constant)]
 pub const K_R: [[f64; N_ACTIVE]; U] = {{ k_r }};
 /// Static-state gain K_ρ = −B⁺A_ρ (U × N_STATIC).
+#[allow(clippy::approx_constant)]
 pub const K_RHO: [[f64; N_STATIC]; U] = {{ k_rho }};
 /// Continuous observer gain L (N × P).
+#[allow(clippy::approx_constant)]
 pub const L: [[f64; P]; N] = {{ l }};
 /// The gain applied to x̂: K = [K_r K_ρ] (U × N).
+#[allow(clippy::approx_constant)]
 pub const GAIN_K: [[f64; N]; U] = {{ k }};
 /// Discrete observer transition Φ = e^{A_obs T}, A_obs = A_c + B̄K − L C E (N × N).
+#[allow(clippy::approx_constant)]
 pub const OBSERVER_PHI: [[f64; N]; N] = {{ phi }};
 /// Discrete observer input Γ = ∫₀ᵀ e^{A_obs τ} dτ · L (N × P).
+#[allow(clippy::approx_constant)]
 pub const OBSERVER_GAMMA: [[f64; P]; N] = {{ gamma_y }};
 
 /// Sample rate (Hz): call [`Controller::step`] at exactly this rate.
+#[allow(clippy::approx_constant)]
 pub const SAMPLE_RATE_HZ: f64 = {{ rate }};
 /// Sample period T (s).
+#[allow(clippy::approx_constant)]
 pub const SAMPLE_PERIOD: f64 = {{ dt }};
 /// γ: the H∞ bound the continuous design was certified for (Theorem 1), ‖T_wz‖∞ < γ.
+#[allow(clippy::approx_constant)]
 pub const GAMMA: f64 = {{ gamma_bound }};
 /// ε of the chosen solve.
+#[allow(clippy::approx_constant)]
 pub const EPSILON: f64 = {{ epsilon }};
 /// ‖T_wz‖∞ of the continuous closed loop, verified independently of the SDP.
+#[allow(clippy::approx_constant)]
 pub const HINF_NORM_CONTINUOUS: f64 = {{ hinf_c }};
 /// ‖T_wz‖∞ of the sampled-data loop at [`SAMPLE_RATE_HZ`] (plant by zero-order hold).
+#[allow(clippy::approx_constant)]
 pub const HINF_NORM_SAMPLED: f64 = {{ hinf_d }};
 /// Spectral radius of the sampled-data closed loop (< 1).
+#[allow(clippy::approx_constant)]
 pub const SPECTRAL_RADIUS_SAMPLED: f64 = {{ radius_d }};
 
 /// Why a step was refused. The controller state is unchanged when a step fails.

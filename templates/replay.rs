@@ -7,10 +7,12 @@ use {{ crate_ident }}::{Controller, StepError, N, P, U};
 const STEPS: usize = {{ steps }};
 
 /// Physical measurements fed to the controller, one row per sample.
-const Y: [[f64; P]; STEPS] = {{ y_rows }};
+#[allow(clippy::approx_constant)]
+static Y: [[f64; P]; STEPS] = {{ y_rows }};
 
 /// Torques the controller must return, one row per sample.
-const TAU: [[f64; U]; STEPS] = {{ tau_rows }};
+#[allow(clippy::approx_constant)]
+static TAU: [[f64; U]; STEPS] = {{ tau_rows }};
 
 /// Absolute plus relative tolerance: the replay is bit-exact by construction; 1e-12 leaves
 /// room only for a platform whose `f64` arithmetic is not IEEE round-to-nearest.

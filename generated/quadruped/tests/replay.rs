@@ -5,7 +5,8 @@
 use quadruped_controller::{Controller, StepError, N, P, U};
 const STEPS: usize = 500;
 /// Physical measurements fed to the controller, one row per sample.
-const Y: [[f64; P]; STEPS] = [
+#[allow(clippy::approx_constant)]
+static Y: [[f64; P]; STEPS] = [
     [
         -0.5135987755982988,
         1.0571975511965976,
@@ -6008,7 +6009,8 @@ const Y: [[f64; P]; STEPS] = [
     ],
 ];
 /// Torques the controller must return, one row per sample.
-const TAU: [[f64; U]; STEPS] = [
+#[allow(clippy::approx_constant)]
+static TAU: [[f64; U]; STEPS] = [
     [-3.6493199984684264, -10.359359999234242, -2.236680001531459, -13.184640000765691],
     [-3.973983751052802, -10.36479065276395, -2.4356722667406645, -13.441413677443705],
     [-3.922339083579672, -10.359862933191568, -2.4038333420059246, -13.396874470481997],

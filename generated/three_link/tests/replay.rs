@@ -5,7 +5,8 @@
 use three_link_controller::{Controller, StepError, N, P, U};
 const STEPS: usize = 500;
 /// Physical measurements fed to the controller, one row per sample.
-const Y: [[f64; P]; STEPS] = [
+#[allow(clippy::approx_constant)]
+static Y: [[f64; P]; STEPS] = [
     [0.7953981633974483, -2.0843951023931955, 2.209114857512855, 0.01],
     [0.7953881252974065, -2.0844050487279913, 2.2091049030780514, 0.010001141976553192],
     [0.7953780542640974, -2.084414936603637, 2.2090949990352984, 0.009991111717014804],
@@ -508,7 +509,8 @@ const Y: [[f64; P]; STEPS] = [
     [0.7914639689535556, -2.088317438486594, 2.205191474697112, 0.006069693193300307],
 ];
 /// Torques the controller must return, one row per sample.
-const TAU: [[f64; U]; STEPS] = [
+#[allow(clippy::approx_constant)]
+static TAU: [[f64; U]; STEPS] = [
     [-75.41175064393246],
     [-75.02582292900622],
     [-75.06274153661138],

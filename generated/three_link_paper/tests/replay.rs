@@ -5,7 +5,8 @@
 use three_link_paper_controller::{Controller, StepError, N, P, U};
 const STEPS: usize = 500;
 /// Physical measurements fed to the controller, one row per sample.
-const Y: [[f64; P]; STEPS] = [
+#[allow(clippy::approx_constant)]
+static Y: [[f64; P]; STEPS] = [
     [0.7953981633974483, -2.0843951023931955, 2.209114857512855, 0.01],
     [0.7953881292402755, -2.0844050531802956, 2.209104899366779, 0.010000124202840292],
     [0.7953780660489143, -2.084414949911103, 2.2090949879426987, 0.009990103085362438],
@@ -508,7 +509,8 @@ const Y: [[f64; P]; STEPS] = [
     [0.7914611644158469, -2.0883142715905927, 2.2051941145018374, 0.006067630838710942],
 ];
 /// Torques the controller must return, one row per sample.
-const TAU: [[f64; U]; STEPS] = [
+#[allow(clippy::approx_constant)]
+static TAU: [[f64; U]; STEPS] = [
     [0.0],
     [0.3859901640802251],
     [0.3375603571565456],
