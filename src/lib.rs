@@ -19,3 +19,5 @@ pub mod urdf;
 
 // Clarabel's PSD cone calls 8 BLAS/LAPACK symbols; this crate defines them in pure Rust.
 use hinfgen_lapack as _;
+
+pub use config::Config;
