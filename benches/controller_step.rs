@@ -7,9 +7,15 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use gen::{N, P, U};
 use nalgebra::{SMatrix, SVector};
-use quadruped_controller as gen;
-use quadruped_controller::{N, P, U};
+
+/// The generated controller, included as a module (`include!` also keeps `cargo fmt` out of
+/// the generated file).
+#[allow(dead_code)]
+mod gen {
+    include!("../generated/quadruped/src/controller.rs");
+}
 
 /// The same controller on nalgebra fixed-size matrices.
 struct Nalgebra {
@@ -42,7 +48,8 @@ impl Nalgebra {
             return None;
         }
         let dy = y - self.y_op;
-        let tau = (self.u0 + self.k * self.x).zip_zip_map(&self.lo, &self.hi, |t, l, h| t.clamp(l, h));
+        let tau =
+            (self.u0 + self.k * self.x).zip_zip_map(&self.lo, &self.hi, |t, l, h| t.clamp(l, h));
         let next = self.phi * self.x + self.gamma * dy;
         if !next.iter().all(|v| v.is_finite()) {
             return None;
@@ -52,7 +59,9 @@ impl Nalgebra {
     }
 }
 
-/// Measurements: the operating point plus a small deterministic excitation.
+/// Measurements: the operating point plus a small deterministic excitation. The controller
+/// alone (no plant in the loop) need not be stable, so both versions are reset every 1024
+/// steps, which keeps every number bounded and costs N stores.
 fn inputs(count: usize) -> Vec<[f64; P]> {
     (0..count)
         .map(|k| {
@@ -94,6 +103,9 @@ fn main() {
         let mut c = gen::Controller::new();
         let mut acc = 0.0;
         for k in 0..steps {
+            if k & 1023 == 0 {
+                c.reset();
+            }
             let tau = c.step(black_box(&ys[k & 1023])).expect("finite");
             acc += tau[0];
         }
@@ -103,6 +115,9 @@ fn main() {
         let mut c = Nalgebra::new();
         let mut acc = 0.0;
         for k in 0..steps {
+            if k & 1023 == 0 {
+                c.x = SVector::zeros();
+            }
             let tau = c.step(black_box(&yn[k & 1023])).expect("finite");
             acc += tau[0];
         }

@@ -10,4 +10,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
-{{ body }}
+// The controller itself: the same file a build script gets in `OUT_DIR`
+// (`hinfgen::Config`), included rather than declared as a module so that its items sit at
+// the crate root.
+include!("controller.rs");

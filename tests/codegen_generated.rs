@@ -93,6 +93,7 @@ fn snapshots_of_the_generated_sources() {
         let files = codegen::crate_files(&load(&robot)).expect("renders");
         for (rel, key) in [
             ("src/lib.rs", "lib_rs"),
+            ("src/controller.rs", "controller_rs"),
             ("Cargo.toml", "cargo_toml"),
             ("README.md", "readme"),
         ] {

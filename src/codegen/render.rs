@@ -108,7 +108,6 @@ struct LibRs<'a> {
     rate_text: String,
     radius_d_text: String,
     hinf_d_text: String,
-    body: &'a str,
 }
 
 #[derive(Template)]
@@ -239,7 +238,6 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
     let f = &d.figures;
     let rate_text = format!("{}", d.sample_rate_hz);
     let n_r = d.gains.K_r.first().map_or(0, Vec::len);
-    let body = body(d)?;
     let lib = LibRs {
         robot: &d.robot,
         version,
@@ -255,9 +253,9 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
         rate_text: rate_text.clone(),
         radius_d_text: format!("{:.9}", f.sampled.spectral_radius),
         hinf_d_text: fig(f.sampled.hinf_norm),
-        body: &body,
     };
     let mut files = BTreeMap::new();
+    files.insert("src/controller.rs".to_string(), module(d)?);
     files.insert(
         "src/lib.rs".to_string(),
         format_rust(&header(d), &rendered(&lib, "lib.rs")?, "src/lib.rs")?,
