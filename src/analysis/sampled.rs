@@ -288,22 +288,22 @@ pub fn verify_sampled(
 mod tests {
     use super::*;
 
-    /// A scalar plant ṙ = r + u + w with a static state that does nothing, y = r + ρ.
+    /// A scalar plant ṙ = r + u + w, y = r + 0.1 w, no static state.
     fn toy(kr: f64, l: f64) -> (LinearModel, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let m = LinearModel {
             a_r: DMatrix::from_element(1, 1, 1.0),
-            a_rho: DMatrix::zeros(1, 1),
+            a_rho: DMatrix::zeros(1, 0),
             b: DMatrix::from_element(1, 1, 1.0),
             d1: DMatrix::from_element(1, 1, 1.0),
-            ce: DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            ce: DMatrix::from_element(1, 1, 1.0),
             d2: DMatrix::from_element(1, 1, 0.1),
             c1: DMatrix::from_element(1, 1, 1.0),
-            c2: DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            c2: DMatrix::from_element(1, 1, 1.0),
             d3: DMatrix::zeros(1, 1),
         };
         let k_r = DMatrix::from_element(1, 1, kr);
-        let k_rho = DMatrix::zeros(1, 1);
-        let l = DMatrix::from_row_slice(2, 1, &[l, 0.0]);
+        let k_rho = DMatrix::zeros(1, 0);
+        let l = DMatrix::from_element(1, 1, l);
         (m, k_r, k_rho, l)
     }
 
@@ -317,10 +317,11 @@ mod tests {
         };
         let (v, ctrl, _) = verify_sampled(&m, g, 10.0, 1000.0).expect("stable");
         assert!(v.spectral_radius < 1.0);
-        // Φ of the observer: A_obs = [1 + (−3) − 4, 0; 0, 0] → e^{−6T} on the r entry.
+        // Φ of the observer: A_obs = 1 + (−3) − 4 = −6 → e^{−6T}.
         assert!((ctrl.phi[(0, 0)] - (-6.0f64 * 1e-3).exp()).abs() < 1e-14);
-        // The ρ̂ entry is a pure integrator of nothing: Φ = 1 there.
-        assert!((ctrl.phi[(1, 1)] - 1.0).abs() < 1e-15);
+        // Γ = (e^{−6T} − 1)/(−6) · L.
+        let want = (1.0 - (-6.0f64 * 1e-3).exp()) / 6.0 * 4.0;
+        assert!((ctrl.gamma[(0, 0)] - want).abs() < 1e-14);
         assert!(v.hinf_norm.is_finite() && v.hinf_norm > 0.0);
     }
 
