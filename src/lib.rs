@@ -5,6 +5,8 @@
 //! `urdf` → `model` → `dynamics` → `linearize` → `synthesis` → `analysis` → `codegen`.
 
 pub mod analysis;
+pub mod codegen;
+pub mod config;
 pub mod design;
 pub mod dynamics;
 pub mod inputs;
@@ -19,3 +21,5 @@ pub mod urdf;
 
 // Clarabel's PSD cone calls 8 BLAS/LAPACK symbols; this crate defines them in pure Rust.
 use hinfgen_lapack as _;
+
+pub use config::Config;
