@@ -758,7 +758,22 @@ fn main_job(
     let t_sampled = t2.elapsed();
     print_sampled(&stored);
     let t3 = Instant::now();
-    let files = hinfgen::codegen::crate_files(&stored)?;
+    let mut files = hinfgen::codegen::crate_files(&stored)?;
+    // The design report goes beside the crate, written in the same atomic step; without
+    // timings, so that regenerating the same inputs gives the same bytes.
+    let sampled = &stored.figures.sampled;
+    let report = hinfgen::report::render(
+        &design,
+        &inputs,
+        &hinfgen::report::ReportOptions {
+            discrete_poles: Some(&sampled.poles),
+            sample_period: Some(sampled.dt),
+            timings: false,
+        },
+    )?;
+    for (name, text) in report.files {
+        files.insert(name, text);
+    }
     let dir = match out {
         Some(d) => d.to_path_buf(),
         None => std::path::Path::new("generated").join(&stored.robot),
