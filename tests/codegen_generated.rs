@@ -2,7 +2,8 @@
 //! from its `design.json`, and that design was made from the current `robots/` inputs.
 //! Regenerate with `cargo run --release -- robots/<robot>.urdf`.
 //!
-//! Also insta snapshots of the generated sources (the `@generated` line masked).
+//! Also insta snapshots of the generated sources, the emitted `model` module among them (the
+//! `@generated` line masked).
 
 use std::path::Path;
 
@@ -94,6 +95,7 @@ fn snapshots_of_the_generated_sources() {
         for (rel, key) in [
             ("src/lib.rs", "lib_rs"),
             ("src/controller.rs", "controller_rs"),
+            ("src/model.rs", "model_rs"),
             ("Cargo.toml", "cargo_toml"),
             ("README.md", "readme"),
         ] {

@@ -142,6 +142,7 @@ struct Readme<'a> {
     hinf_d_text: String,
     radius_d_text: String,
     saturation_text: String,
+    model_states: usize,
 }
 
 #[derive(Template)]
@@ -153,6 +154,25 @@ struct Replay<'a> {
     crate_ident: String,
     y_rows: String,
     tau_rows: String,
+}
+
+#[derive(Template)]
+#[template(path = "model_test.rs", escape = "none")]
+struct ModelTest<'a> {
+    version: &'a str,
+    crate_ident: String,
+    states: usize,
+    nq: usize,
+    nv: usize,
+    nc: usize,
+    gravity: String,
+    q: String,
+    v: String,
+    h: String,
+    j: String,
+    jdot_v: String,
+    mass: String,
+    bias: String,
 }
 
 fn rendered<T: Template>(t: &T, what: &str) -> Result<String, CodegenError> {
@@ -317,6 +337,7 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                 hinf_d_text: fig(f.sampled.hinf_norm),
                 radius_d_text: format!("{:.9}", f.sampled.spectral_radius),
                 saturation_text,
+                model_states: d.nonlinear.checks.len(),
             },
             "README.md",
         )?,
@@ -338,12 +359,60 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
             "tests/replay.rs",
         )?,
     );
+    files.insert("src/model.rs".to_string(), model_rs(d)?);
+    files.insert(
+        "tests/model.rs".to_string(),
+        format_rust(&header(d), &model_test(d, version)?, "tests/model.rs")?,
+    );
     files.insert(
         ".gitignore".to_string(),
         "/target\n/Cargo.lock\n".to_string(),
     );
     files.insert("design.json".to_string(), d.to_json()?);
     Ok(files)
+}
+
+/// `src/model.rs`: the stored emitted module, formatted; its leading `//` comment lines are
+/// kept below the `@generated` header (prettyplease drops plain comments).
+fn model_rs(d: &StoredDesign) -> Result<String, CodegenError> {
+    let src = &d.nonlinear.source;
+    let mut head = header(d);
+    for line in src.lines() {
+        let t = line.trim_start();
+        if t.starts_with("//") && !t.starts_with("///") {
+            head.push_str(line);
+            head.push('\n');
+        } else if !t.is_empty() {
+            break;
+        }
+    }
+    head.push('\n');
+    format_rust(&head, src, "src/model.rs")
+}
+
+fn model_test(d: &StoredDesign, version: &str) -> Result<String, CodegenError> {
+    let nl = &d.nonlinear;
+    let list = |f: &dyn Fn(&super::stored::ModelCheck) -> Result<String, CodegenError>| {
+        let items: Result<Vec<String>, CodegenError> = nl.checks.iter().map(f).collect();
+        Ok::<String, CodegenError>(format!("[{}]", items?.join(", ")))
+    };
+    let t = ModelTest {
+        version,
+        crate_ident: d.crate_name.replace('-', "_"),
+        states: nl.checks.len(),
+        nq: nl.nq,
+        nv: nl.nv,
+        nc: nl.nc,
+        gravity: vec_lit(&nl.gravity)?,
+        q: list(&|c| vec_lit(&c.q))?,
+        v: list(&|c| vec_lit(&c.v))?,
+        h: list(&|c| vec_lit(&c.h))?,
+        j: list(&|c| mat_lit(&c.J))?,
+        jdot_v: list(&|c| vec_lit(&c.jdot_v))?,
+        mass: list(&|c| mat_lit(&c.H))?,
+        bias: list(&|c| vec_lit(&c.bias))?,
+    };
+    rendered(&t, "tests/model.rs")
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@ use crate::present::rows;
 use crate::spec::ResolvedMeasurement;
 
 /// Version of the `design.json` layout.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 /// The continuous linear model (METHOD §3), as stored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,6 +81,93 @@ pub struct StoredFigures {
     pub sampled: SampledVerification,
 }
 
+/// One state (q, v) and what the numeric dynamics stage gives there: the reference values
+/// the generated `tests/model.rs` checks the emitted `model` functions against.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct ModelCheck {
+    pub q: Vec<f64>,
+    pub v: Vec<f64>,
+    /// h(q) (n_c), J(q) (n_c × n_v), J̇v (n_c).
+    pub h: Vec<f64>,
+    pub J: Vec<Vec<f64>>,
+    pub jdot_v: Vec<f64>,
+    /// H(q) (n_v × n_v) and c(q, v) = C v + g + d·v (n_v).
+    pub H: Vec<Vec<f64>>,
+    pub bias: Vec<f64>,
+}
+
+/// The generated crate's `model` module: the source emitted from the symbolic graph
+/// ([`crate::symbolic::emit::model_module`]) and numeric reference values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredNonlinear {
+    pub nq: usize,
+    pub nv: usize,
+    pub nc: usize,
+    /// Gravity (world axes, m/s²) inside the bias.
+    pub gravity: [f64; 3],
+    /// The module body (items only), as emitted.
+    pub source: String,
+    /// q = q₀ and two perturbed configurations, each with a nonzero v.
+    pub checks: Vec<ModelCheck>,
+}
+
+/// Emits the `model` module for the plant at `q0` and evaluates the numeric dynamics at the
+/// reference states.
+///
+/// # Errors
+/// [`CodegenError::Invalid`] when emission fails, [`CodegenError::Kinematics`] when the
+/// numeric dynamics fail at a reference state.
+pub fn nonlinear(
+    model: &Model,
+    spec: &crate::spec::CheckedSpec,
+    q0: &DVector<f64>,
+) -> Result<StoredNonlinear, CodegenError> {
+    use crate::linearize::plant::ConstrainedPlant;
+    let plant = crate::linearize::robot::RobotPlant::new(model, spec, q0)
+        .map_err(CodegenError::Kinematics)?;
+    let source = crate::symbolic::emit::model_module(model, &plant.rows, &plant.gravity)
+        .map_err(|e| CodegenError::Invalid(format!("emitting the model module: {e}")))?;
+    let kin = |e: crate::dynamics::DynamicsError| CodegenError::Kinematics(e.to_string());
+    let vec = |v: &DVector<f64>| -> Vec<f64> { v.iter().copied().map(clean).collect() };
+    let wave =
+        |i: usize, k: usize, scale: f64| (((i * 7 + k * 13 + 3) as f64) * 0.77).sin() * scale;
+    let mut checks = Vec::new();
+    for k in 0..3 {
+        let q = if k == 0 {
+            q0.clone()
+        } else {
+            let dq = DVector::from_fn(model.nv, |i, _| wave(i, k, 0.2));
+            crate::dynamics::integrate(model, q0, &dq, 1.0).map_err(kin)?
+        };
+        let v = DVector::from_fn(model.nv, |i, _| wave(i + 5, k, 0.8));
+        let h = plant.constraint(&q);
+        let j = plant.constraint_jacobian(&q);
+        let jdv = plant.constraint_jdot_v(&q, &v);
+        let mm = crate::dynamics::mass_matrix(model, &q).map_err(kin)?;
+        let bias = crate::dynamics::nonlinear_effects(model, &q, &v, &plant.gravity)
+            .map_err(kin)?
+            - crate::dynamics::joint_damping_torque(model, &v).map_err(kin)?;
+        checks.push(ModelCheck {
+            q: vec(&q),
+            v: vec(&v),
+            h: vec(&h),
+            J: mat(&j),
+            jdot_v: vec(&jdv),
+            H: mat(&mm),
+            bias: vec(&bias),
+        });
+    }
+    Ok(StoredNonlinear {
+        nq: model.nq,
+        nv: model.nv,
+        nc: plant.rows.len(),
+        gravity: [plant.gravity.x, plant.gravity.y, plant.gravity.z],
+        source,
+        checks,
+    })
+}
+
 /// The content of `design.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StoredDesign {
@@ -114,6 +201,8 @@ pub struct StoredDesign {
     pub gains: StoredGains,
     pub model: StoredModel,
     pub discrete: StoredDiscrete,
+    /// The nonlinear `model` module and its reference values.
+    pub nonlinear: StoredNonlinear,
 }
 
 /// SHA-256 over the URDF and spec bytes, each preceded by its length, as lowercase hex.
@@ -266,6 +355,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
         .collect();
     let mut state_names = crate::present::numbered("r", m.n_r());
     state_names.extend(crate::present::numbered("rho", m.n_rho()));
+    let nonlinear = nonlinear(model, &inputs.spec, &lin.q0)?;
     let v = &design.verification;
     Ok(StoredDesign {
         format: FORMAT,
@@ -324,6 +414,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
             plant_C: mat(&plant.c),
             plant_D2: mat(&plant.d2),
         },
+        nonlinear,
     })
 }
 
@@ -417,6 +508,36 @@ impl StoredDesign {
                 "sample_rate_hz = {} is not positive",
                 self.sample_rate_hz
             ));
+        }
+        let nl = &self.nonlinear;
+        if nl.nq != self.q0.len() || nl.nv != self.v0.len() {
+            return Err(format!(
+                "nonlinear: nq = {}, nv = {} do not match q0, v0 ({}, {})",
+                nl.nq,
+                nl.nv,
+                self.q0.len(),
+                self.v0.len()
+            ));
+        }
+        if nl.checks.is_empty() {
+            return Err("nonlinear: no reference states".into());
+        }
+        for (k, c) in nl.checks.iter().enumerate() {
+            shape(&format!("nonlinear.checks[{k}].J"), &c.J, nl.nc, nl.nv)?;
+            shape(&format!("nonlinear.checks[{k}].H"), &c.H, nl.nv, nl.nv)?;
+            for (name, v, len) in [
+                ("q", &c.q, nl.nq),
+                ("v", &c.v, nl.nv),
+                ("h", &c.h, nl.nc),
+                ("jdot_v", &c.jdot_v, nl.nc),
+                ("bias", &c.bias, nl.nv),
+            ] {
+                if v.len() != len || v.iter().any(|x| !x.is_finite()) {
+                    return Err(format!(
+                        "nonlinear.checks[{k}].{name} is not {len} finite numbers"
+                    ));
+                }
+            }
         }
         if !is_crate_name(&self.crate_name) {
             return Err(format!("`{}` is not a valid crate name", self.crate_name));

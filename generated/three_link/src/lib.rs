@@ -11,3 +11,8 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 include!("controller.rs");
+/// The nonlinear plant, emitted from hinfgen's symbolic dynamics: the constraint residual
+/// h(q), its Jacobian J(q) and J̇v, the mass matrix H(q) and the bias c(q, v), so that
+/// `H q̈ + c = S u + J_dᵀ w + Jᵀλ` and `J q̈ + J̇v = 0`. Use it to monitor the constraint
+/// violation on the robot or to simulate the nonlinear closed loop.
+pub mod model;
