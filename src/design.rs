@@ -12,6 +12,11 @@ use crate::spec::{CheckedSpec, Search};
 use crate::synthesis::search::{search, SearchKind, SearchOptions, SearchResult};
 use crate::synthesis::{solve, SolveOptions, SolveOutcome, SolveStatus};
 
+/// Relative change of ε used to check that a candidate's γ is reproducible.
+pub const REPRODUCIBILITY_STEP: f64 = 1e-8;
+/// Largest relative change of γ accepted for that change of ε (0.1 %).
+pub const REPRODUCIBILITY_TOLERANCE: f64 = 1e-3;
+
 /// Everything that steers a design; defaults come from the spec's `[synthesis]`.
 #[derive(Debug, Clone, Default)]
 pub struct DesignOptions {
@@ -153,17 +158,33 @@ pub fn design<P: Fn(usize, usize) + Sync>(
             continue;
         };
         let v = verify(m, design_gains(gains), g);
-        if v.passed {
-            return Ok(Design {
-                gains: gains.clone(),
-                chosen: cand.clone(),
-                verification: v,
-                search: result.clone(),
-                linearization: lin,
-                rejected,
-            });
+        if !v.passed {
+            rejected.push((cand.epsilon, v.failure.unwrap_or_else(|| "unknown".into())));
+            continue;
         }
-        rejected.push((cand.epsilon, v.failure.unwrap_or_else(|| "unknown".into())));
+        // A γ that moves when ε moves by a relative 1e-8 is a point where the interior
+        // point method stopped early, not a property of the design problem: take the
+        // next candidate instead (one extra solve per candidate).
+        let again = solve(m, cand.epsilon * (1.0 + REPRODUCIBILITY_STEP), &opts.solve).gamma;
+        let drift = again.map_or(f64::INFINITY, |a| (a - g).abs() / g);
+        if drift > REPRODUCIBILITY_TOLERANCE {
+            rejected.push((
+                cand.epsilon,
+                format!(
+                    "γ is not reproducible there: it moves by {:.3} % when ε moves by a relative {REPRODUCIBILITY_STEP:e}",
+                    drift * 100.0
+                ),
+            ));
+            continue;
+        }
+        return Ok(Design {
+            gains: gains.clone(),
+            chosen: cand.clone(),
+            verification: v,
+            search: result.clone(),
+            linearization: lin,
+            rejected,
+        });
     }
     if let Some((eps, reason)) = rejected.first() {
         return Err(DesignError::VerificationFailed {
