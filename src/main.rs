@@ -573,6 +573,33 @@ fn print_linearization(lin: &linearize::Linearization) {
     }
 }
 
+/// Runs the design with a progress bar of the ε search (hidden when `show` is false,
+/// e.g. for `--json`).
+fn design_with_progress(
+    inputs: &inputs::Inputs,
+    opts: &hinfgen::design::DesignOptions,
+    show: bool,
+) -> Result<hinfgen::design::Design, hinfgen::design::DesignError> {
+    let bar = indicatif::ProgressBar::new(0);
+    if show {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("  ε search {bar:30} {pos} solves {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let progress = |done: usize, total: usize| {
+        if total > 0 {
+            bar.set_length(total as u64);
+        }
+        bar.set_position(done as u64);
+    };
+    let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, opts, progress);
+    bar.finish_and_clear();
+    design
+}
+
 fn static_model(s: StaticArg) -> StaticModel {
     match s {
         StaticArg::Position => StaticModel::Position,
@@ -596,24 +623,7 @@ fn synthesize_cmd(
             SearchArg::Grid => hinfgen::synthesis::search::SearchKind::Grid,
         };
     }
-    let bar = indicatif::ProgressBar::new(0);
-    if json {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    } else {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("  ε search {bar:30} {pos} solves {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-    }
-    let progress = |done: usize, total: usize| {
-        if total > 0 {
-            bar.set_length(total as u64);
-        }
-        bar.set_position(done as u64);
-    };
-    let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, progress);
-    bar.finish_and_clear();
-    let design = design?;
+    let design = design_with_progress(&inputs, &opts, !json)?;
     if json {
         println!(
             "{}",
@@ -732,22 +742,9 @@ fn main_job(
     for n in &inputs.spec.notes {
         println!("  note: {n}");
     }
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("  ε search {bar:30} {pos} solves {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let progress = |done: usize, total: usize| {
-        if total > 0 {
-            bar.set_length(total as u64);
-        }
-        bar.set_position(done as u64);
-    };
     let t1 = Instant::now();
     let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
-    let design = hinfgen::design::design(model, &inputs.spec, &opts, progress);
-    bar.finish_and_clear();
-    let design = design?;
+    let design = design_with_progress(&inputs, &opts, true)?;
     let t_design = t1.elapsed();
     print_design(&design);
     for w in &design.linearization.warnings {
@@ -827,20 +824,7 @@ fn report_cmd(
 ) -> Result<(), Failure> {
     let inputs = inputs::load(urdf, spec)?;
     let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("  ε search {bar:30} {pos} solves {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let progress = |done: usize, total: usize| {
-        if total > 0 {
-            bar.set_length(total as u64);
-        }
-        bar.set_position(done as u64);
-    };
-    let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, progress);
-    bar.finish_and_clear();
-    let design = design?;
+    let design = design_with_progress(&inputs, &opts, true)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
         None => {
