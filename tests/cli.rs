@@ -1,0 +1,155 @@
+//! The binary as users run it: exit codes, positioned errors, stable JSON keys, and the
+//! numbers it prints checked against independent sources (Pinocchio's reference file,
+//! the closed loop recomputed from the printed matrices).
+
+use std::process::Command;
+
+use hinfgen::analysis::{hinf_norm, HinfOptions, StateSpace};
+use nalgebra::DMatrix;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn hinfgen(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+        .args(args)
+        .current_dir(ROOT)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn mat(v: &serde_json::Value) -> DMatrix<f64> {
+    let rows: Vec<Vec<f64>> = serde_json::from_value(v.clone()).expect("a matrix");
+    let (r, c) = (rows.len(), rows.first().map_or(0, Vec::len));
+    DMatrix::from_fn(r, c, |i, j| rows[i][j])
+}
+
+#[test]
+fn bad_urdf_exits_non_zero_with_file_and_line() {
+    let (code, _, err) = hinfgen(&["check", "tests/fixtures/bad_urdf/cycle.urdf"]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("tests/fixtures/bad_urdf/cycle.urdf:14:3"),
+        "{err}"
+    );
+}
+
+#[test]
+fn missing_spec_is_an_error_naming_the_path() {
+    let (code, _, err) = hinfgen(&["check", "tests/fixtures/urdf/solo12.urdf"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("solo12.toml"), "{err}");
+}
+
+#[test]
+fn check_prints_the_model_summary() {
+    let (code, out, err) = hinfgen(&["check", "robots/quadruped.urdf"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("7 degrees of freedom, total mass 18.0000 kg"),
+        "{out}"
+    );
+    assert!(out.contains("4 constraint rows"), "{out}");
+    assert!(out.contains("rank 4"), "{out}");
+}
+
+/// `dynamics --json` at a reference state of Pinocchio's file gives its numbers.
+#[test]
+fn dynamics_json_matches_pinocchio() {
+    let text = std::fs::read_to_string(format!(
+        "{ROOT}/tests/fixtures/pinocchio/three_link.pinocchio.json"
+    ))
+    .unwrap();
+    let reference: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let sample = &reference["samples"][0];
+    let names: Vec<String> = serde_json::from_value(reference["coordinates"].clone()).unwrap();
+    let mut state = serde_json::Map::new();
+    for key in ["q", "v", "tau", "a"] {
+        let mut m = serde_json::Map::new();
+        for (i, n) in names.iter().enumerate() {
+            m.insert(n.clone(), sample[key][i].clone());
+        }
+        state.insert(key.into(), serde_json::Value::Object(m));
+    }
+    let dir = std::env::temp_dir().join(format!("hinfgen-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("state.json");
+    std::fs::write(&path, serde_json::Value::Object(state).to_string()).unwrap();
+    let (code, out, err) = hinfgen(&[
+        "dynamics",
+        "tests/fixtures/urdf/three_link.urdf",
+        "--at",
+        path.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let got: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let ours: Vec<String> = serde_json::from_value(got["coordinates"].clone()).unwrap();
+    assert_eq!(ours, names, "three_link has Pinocchio's order");
+    for key in [
+        "nonlinear_effects",
+        "gravity_torque",
+        "forward_dynamics",
+        "inverse_dynamics",
+    ] {
+        for i in 0..names.len() {
+            let (a, b) = (
+                got[key][i].as_f64().unwrap(),
+                sample[key][i].as_f64().unwrap(),
+            );
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+                "{key}[{i}]: {a} vs {b}"
+            );
+        }
+    }
+    assert!(got["joint_damping_torque"].is_array());
+}
+
+/// `synthesize --json` has the documented keys, and the bound it prints holds for the
+/// closed loop rebuilt from the printed matrices (not from the design in memory).
+#[test]
+fn synthesize_json_keys_and_bound() {
+    let (code, out, err) = hinfgen(&["synthesize", "robots/three_link_paper.urdf", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in [
+        "gamma",
+        "epsilon",
+        "kappa",
+        "K_r",
+        "K_rho",
+        "L",
+        "solves",
+        "statuses",
+        "closed_loop",
+        "poles",
+        "hinf_norm",
+        "l2_ratio_exp",
+        "timings",
+    ] {
+        assert!(!j[key].is_null(), "{key}");
+    }
+    for key in ["A", "B", "C", "D"] {
+        assert!(j["closed_loop"][key].is_array(), "closed_loop.{key}");
+    }
+    for key in ["per_solve_ms", "search_ms"] {
+        assert!(j["timings"][key].is_number(), "timings.{key}");
+    }
+    let cl = &j["closed_loop"];
+    let sys = StateSpace::new(mat(&cl["A"]), mat(&cl["B"]), mat(&cl["C"]), mat(&cl["D"])).unwrap();
+    let norm = hinf_norm(&sys, &HinfOptions::default()).unwrap().norm;
+    let gamma = j["gamma"].as_f64().unwrap();
+    let printed = j["hinf_norm"].as_f64().unwrap();
+    assert!(
+        (norm - printed).abs() <= 1e-6 * printed,
+        "{norm} vs {printed}"
+    );
+    assert!(norm <= gamma, "‖T‖∞ = {norm} > γ = {gamma}");
+    let eps = j["epsilon"].as_f64().unwrap();
+    assert!((j["kappa"].as_f64().unwrap() - eps / (1.0 + eps)).abs() < 1e-15);
+}
