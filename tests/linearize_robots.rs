@@ -40,12 +40,68 @@ fn assert_close(what: &str, got: &DMatrix<f64>, printed: &[f64], cols: usize, to
     );
 }
 
+/// Whether `printed` is `x` rounded or truncated to two decimals: the paper (Section
+/// 7.1) prints every matrix to two decimals and does both (0.97 and 1.28 are truncations
+/// of 0.9777 and 1.2858, 0.41 and 0.54 roundings of 0.4095 and 0.5368).
+fn two_decimals_of(x: f64, printed: f64) -> bool {
+    let rounded = (x * 100.0).round() / 100.0;
+    let truncated = (x * 100.0).trunc() / 100.0;
+    (rounded - printed).abs() < 1e-9 || (truncated - printed).abs() < 1e-9
+}
+
+/// The digits the paper itself prints (its text lost the minus signs; METHOD §8 restores
+/// them): every entry of Nᵀ, A_r, A_ρ, B, D₁ and K_ρ is reproduced, with the paper's
+/// one-sided scheme and its N.
+#[test]
+fn three_link_paper_reproduces_the_papers_two_decimal_matrices() {
+    let spec = std::fs::read_to_string(format!(
+        "{ROOT}/tests/fixtures/specs/three_link_paper_full.toml"
+    ))
+    .unwrap();
+    let lin = run("three_link_paper", &spec, &LinearizeOptions::default()).unwrap();
+    let un = lin.unreduced.as_ref().expect("the full model reduces");
+    let cases: [(&str, DMatrix<f64>, &[f64]); 6] = [
+        (
+            "Nᵀ",
+            lin.null_basis.transpose(),
+            &[
+                -0.54, 0.61, 0.50, -0.17, 0.19, 0.16, //
+                0.17, -0.19, -0.16, -0.54, 0.61, 0.50,
+            ],
+        ),
+        ("A_r", lin.model.a_r.clone(), &[0.71, 0.97, 1.28, -0.07]),
+        (
+            "A_rho",
+            un.model.a_rho.clone(),
+            &[0.00, 8.56, 0.00, -0.41, 0.00, 27.39, 0.00, -1.31],
+        ),
+        ("B", lin.model.b.clone(), &[-0.11, -0.34]),
+        ("D1", lin.model.d1.clone(), &[0.04, 0.13]),
+        ("K_rho", un.k_rho.clone(), &[0.00, 79.32, 0.00, -3.79]),
+    ];
+    for (what, got, printed) in cases {
+        assert_eq!(got.len(), printed.len(), "{what}");
+        // Row-major, as printed.
+        let got_rows: Vec<f64> = got.transpose().iter().copied().collect();
+        for (i, (&x, &p)) in got_rows.iter().zip(printed).enumerate() {
+            assert!(
+                two_decimals_of(x, p),
+                "{what}[{i}] = {x:.5} is neither rounded nor truncated to the printed {p}"
+            );
+        }
+    }
+}
+
 /// METHOD §8's printed matrices with the paper's N (printed, restored onto null(G)) and
 /// its R (LAPACK's order and signs). Observed agreement: N exact to its printed digits,
 /// A_r within 3.1e-4, B and D₁ within 5e-5, A_ρ within 5e-4 (1.6e-4 relative), K_ρ to
 /// its printed digits. The last digit of A_r differs by up to 3 units; central and
-/// one-sided differences agree with each other to 3e-5 there, so the authors' model
-/// differs from ours in something below the printed precision of its parameters.
+/// one-sided differences agree with each other to 3e-5 there. These four-digit values
+/// are METHOD's, not the paper's (which prints two decimals, matched exactly by the test
+/// above); the authors' published code (SRD) was read and computes the model used here
+/// (same inertia, damping, gravity, q₀, pseudoinverse KKT, steps), and an independent
+/// Python implementation of it gives our digits, so the source of the 4th digit is
+/// unknown.
 #[test]
 fn three_link_paper_reproduces_the_printed_matrices() {
     let spec = std::fs::read_to_string(format!(
