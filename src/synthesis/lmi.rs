@@ -245,6 +245,41 @@ impl Lmi {
     }
 
     /// Adds `c · I` to the whole matrix (a strictness margin: F + δI ⪯ 0 ⇔ F ⪯ −δI).
+    /// Replaces F by D F D with D = blockdiag(d₀ I, d₁ I, …): an exact congruence
+    /// (D ≻ 0), so F ⪯ 0 is unchanged; it only rescales the data the solver sees.
+    pub fn congruence(&mut self, d: &[f64]) {
+        assert_eq!(d.len(), self.offsets.len(), "one factor per block");
+        let block = |g: usize| self.offsets.partition_point(|&o| o <= g) - 1;
+        let factor: Vec<f64> = (0..self.size).map(|g| d[block(g)]).collect();
+        for c in 0..self.size {
+            for r in 0..self.size {
+                self.constant[(r, c)] *= factor[r] * factor[c];
+            }
+        }
+        for (&(_, r, c), v) in self.coef.iter_mut() {
+            *v *= factor[r] * factor[c];
+        }
+    }
+
+    /// Substitutes X = s·X̃ for the variable X: its coefficients are multiplied by s, and
+    /// the solver's value of X̃ must be multiplied by s to give X.
+    pub fn scale_var(&mut self, x: Var, s: f64) {
+        let (lo, hi) = match x {
+            Var::Sym { offset, .. } | Var::Full { offset, .. } | Var::Scalar { offset } => {
+                (offset, offset + x.len())
+            }
+        };
+        for (&(k, _, _), v) in self.coef.iter_mut() {
+            if (lo..hi).contains(&k) {
+                *v *= s;
+            }
+        }
+    }
+
+    pub fn block_count(&self) -> usize {
+        self.offsets.len()
+    }
+
     pub fn shift(&mut self, c: f64) {
         for i in 0..self.size {
             self.constant[(i, i)] += c;

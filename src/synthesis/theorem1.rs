@@ -12,8 +12,10 @@
 //! ```
 //!
 //! The ρ-parts of the last two blocks of eq. 34 are constants (H = diag(P₁, I)), removed
-//! by exact Schur complements into the (r,r) and (e,e) blocks. Strict inequalities are
-//! imposed with a margin δ: LMI ⪯ −δI, P₁ ⪰ δI, Q₂ ⪰ δI.
+//! by exact Schur complements into the (r,r) and (e,e) blocks. The solver sees each LMI
+//! after an exact congruence and with Q₂, V rescaled by 1/ε (see [`assemble`]), which
+//! keeps its data O(1) at small ε. Strict inequalities are imposed with a margin δ in
+//! that scaled frame: LMI ⪯ −δI, P₁ ⪰ δI, Q₂ ⪰ δI.
 //!
 //! Optional gain bounds (sufficient conditions, each an LMI in new scalars α, β ≥ 0):
 //! P₁ ⪰ αI and [k_r α I, U; Uᵀ, k_r α I] ⪰ 0 give ‖U‖ ≤ k_r α and ‖P₁⁻¹‖ ≤ 1/α, so
@@ -46,11 +48,10 @@ pub struct SolveOptions {
     pub equilibrate: bool,
     /// Clarabel iteration limit.
     pub max_iter: u32,
-    /// Clarabel's gap (absolute and relative) and feasibility tolerances. Default 1e-11
-    /// (with a KKT-ratio tolerance of 1e-10): at the small ε where these problems have
-    /// their best γ the data spans 1/ε ≈ 1e5, and Clarabel's default 1e-8 stops at points
-    /// whose γ differs by 0.3 % for a 1e-8 relative change of ε (measured on the
-    /// three-link arm); 1e-11 brings that to about 0.04 %.
+    /// Clarabel's gap (absolute and relative) and feasibility tolerances, with a KKT-ratio
+    /// tolerance 10× larger. Default 1e-9: on the scaled LMI, γ(ε) then moves by at most
+    /// 7e-6 (three-link) and 4e-4 (quadruped) for a 1e-8 relative change of ε over
+    /// [1e-5, 1e-3]; 1e-8 gives 3e-5 and 5e-4, 1e-10 costs 15 % more iterations.
     pub tol: f64,
 }
 
@@ -62,7 +63,7 @@ impl Default for SolveOptions {
             max_gain_l: None,
             equilibrate: false,
             max_iter: 200,
-            tol: 1e-10,
+            tol: 1e-9,
         }
     }
 }
@@ -151,6 +152,8 @@ pub struct SolveOutcome {
 
 /// Assembled Theorem 1 program: its LMIs and where the variables live.
 pub struct Program {
+    /// The solver's variables are Q̃₂ = Q₂ / qscale and Ṽ = V / qscale (conditioning).
+    pub qscale: f64,
     pub lmis: Vec<Lmi>,
     pub nvars: usize,
     pub p1: Var,
@@ -207,6 +210,14 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     m.scalar_identity(z, gamma, -1.0);
     m.term(a, a, &(id(nr) * (-1.0 / epsilon)), p1, &id(nr), false);
     m.term(b, b, &id(nr), p1, &(id(nr) * -epsilon), false);
+    // Conditioning (docs/design-notes.md §4): the main LMI is solved in the scaled
+    // frame D F D, D = blockdiag(I, √ε I, I, I, I, I/√ε), with Q₂ = Q̃₂/ε and V = Ṽ/ε
+    // below. At the small ε where γ is best, Q₂ and V grow like 1/ε, so the e-block is
+    // O(1/ε) and the (b,b) block O(ε); unscaled, γ(ε) moved by up to 5 % for a 1e-8
+    // relative change of ε; scaled, by at most 1e-5 (three-link) and 2e-4 (quadruped)
+    // on a 16-point grid over [1e-5, 1e-3], in fewer iterations.
+    let se = epsilon.sqrt();
+    m.congruence(&[1.0, se, 1.0, 1.0, 1.0, 1.0 / se]);
     m.shift(opts.margin);
 
     let mut lmis = vec![m];
@@ -237,7 +248,25 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
             n,
         ));
     }
+    // Q₂ = qscale·Q̃₂, V = qscale·Ṽ (and β, the bound's scalar on Q₂). The LMIs on Q₂
+    // alone (Q₂ ⪰ δI and the two L-bound LMIs, the last two) are brought back to O(1)
+    // by the congruence 1/√qscale; a congruence changes no inequality, only the data.
+    let qscale = 1.0 / epsilon;
+    let count = lmis.len();
+    for (i, l) in lmis.iter_mut().enumerate() {
+        let only_q2 = i == 2 || (opts.max_gain_l.is_some() && i + 2 >= count);
+        if only_q2 {
+            let blocks = l.block_count();
+            l.congruence(&vec![1.0 / qscale.sqrt(); blocks]);
+        }
+        l.scale_var(q2, qscale);
+        l.scale_var(v, qscale);
+        if let Some(beta) = beta {
+            l.scale_var(beta, qscale);
+        }
+    }
     Program {
+        qscale,
         lmis,
         nvars: layout.len(),
         p1,
@@ -323,9 +352,9 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
     if status.has_candidate() {
         let x = &sol.x;
         let p1 = program.p1.value(x);
-        let q2 = program.q2.value(x);
+        let q2 = program.q2.value(x) * program.qscale;
         let u = program.u.value(x);
-        let v = program.v.value(x);
+        let v = program.v.value(x) * program.qscale;
         let gamma = program.gamma.value(x)[(0, 0)];
         let k_r = p1
             .clone()

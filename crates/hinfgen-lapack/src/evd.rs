@@ -230,6 +230,13 @@ pub unsafe extern "C" fn dsyevr_(
     unsafe { ffi::set_info(info, code) };
 }
 
+/// Largest order for which eigenvalues alone come from nalgebra: faer's EVD
+/// has a fixed cost per call (scratch sizing, allocation, dispatch) that
+/// dominates at the sizes Clarabel's step-length search asks for (2 to 12,
+/// hundreds of calls per solve); nalgebra's was 1.5-2.8x faster from n = 2
+/// to 28 on this machine (`cargo bench -p hinfgen-lapack`).
+const SMALL_EIGVALS: usize = 32;
+
 /// All eigenvalues (ascending) into `w`, and eigenvectors into `z` if given.
 fn evd(a: MatRef<'_, f64>, w: ColMut<'_, f64>, z: Option<MatMut<'_, f64>>) -> ffi::Info {
     let n = a.nrows();
@@ -237,6 +244,16 @@ fn evd(a: MatRef<'_, f64>, w: ColMut<'_, f64>, z: Option<MatMut<'_, f64>>) -> ff
         // LAPACK's result is meaningless for such input; report failure
         // rather than hand back NaN eigenvalues as a success.
         return Err(1);
+    }
+    if z.is_none() && n <= SMALL_EIGVALS {
+        // nalgebra reads the lower triangle, as faer does.
+        let m = nalgebra::DMatrix::from_fn(n, n, |i, j| if i >= j { a[(i, j)] } else { 0.0 });
+        let mut vals: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
+        vals.sort_by(f64::total_cmp);
+        for (dst, v) in w.iter_mut().zip(vals) {
+            *dst = v;
+        }
+        return Ok(());
     }
     let compute = if z.is_some() {
         ComputeEigenvectors::Yes
