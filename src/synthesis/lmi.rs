@@ -398,6 +398,43 @@ mod tests {
         assert!((f - expect).abs().max() < 1e-14);
     }
 
+    fn sample() -> (Lmi, Var, Var) {
+        let mut layout = Layout::default();
+        let p = layout.sym(2);
+        let g = layout.scalar();
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, -3.0, 0.5]);
+        let cvec = DMatrix::from_row_slice(2, 1, &[0.7, -1.1]);
+        let mut lmi = Lmi::new(&[2, 1]);
+        lmi.term(0, 0, &a, p, &DMatrix::identity(2, 2), true);
+        lmi.term(0, 1, &DMatrix::identity(2, 2), p, &cvec, false);
+        lmi.scalar_identity(1, g, -1.0);
+        lmi.constant(0, 1, &cvec);
+        lmi.constant(1, 1, &DMatrix::from_element(1, 1, 0.25));
+        (lmi, p, g)
+    }
+
+    #[test]
+    fn congruence_is_d_f_d() {
+        let (lmi, _, _) = sample();
+        let x = [0.3, -0.2, 1.7, 2.0];
+        let mut scaled = lmi.clone();
+        scaled.congruence(&[0.5, 3.0]);
+        let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![0.5, 0.5, 3.0]));
+        let expect = &d * lmi.evaluate(&x) * &d;
+        assert!((scaled.evaluate(&x) - expect).abs().max() < 1e-14);
+    }
+
+    #[test]
+    fn scaled_variable_gives_the_same_matrix_at_the_rescaled_point() {
+        let (lmi, p, _) = sample();
+        let x = [0.3, -0.2, 1.7, 2.0];
+        let mut scaled = lmi.clone();
+        scaled.scale_var(p, 1e3);
+        // X = 1e3·X̃: the scaled LMI at X̃ = X/1e3 is the original at X; g is untouched.
+        let xt = [0.3e-3, -0.2e-3, 1.7e-3, 2.0];
+        assert!((scaled.evaluate(&xt) - lmi.evaluate(&x)).abs().max() < 1e-13);
+    }
+
     #[test]
     fn conic_rows_are_scaled_svec() {
         let mut layout = Layout::default();
