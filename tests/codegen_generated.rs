@@ -103,3 +103,51 @@ fn snapshots_of_the_generated_sources() {
         }
     }
 }
+
+/// The stored designs are what this hinfgen's synthesis gives today: a change of the
+/// solver, its settings or the search shows up here, not only in the rendered files.
+/// (Tolerances allow for floating-point differences between machines, which move an
+/// interior-point path slightly; a change of method moves γ by far more.)
+#[test]
+fn stored_designs_are_what_synthesis_gives_now() {
+    use hinfgen::design::{design, DesignOptions};
+    use hinfgen::spec::Spec;
+    for robot in robots_with_crates() {
+        let d = load(&robot);
+        let regen = format!("run `cargo run --release -- robots/{}`", d.urdf_file);
+        let model = hinfgen::urdf::load_file(root().join("robots").join(&d.urdf_file))
+            .expect("urdf")
+            .model;
+        let text = std::fs::read_to_string(root().join("robots").join(&d.spec_file)).unwrap();
+        let spec = Spec::from_toml(&d.spec_file, &text)
+            .unwrap()
+            .check(&model)
+            .unwrap();
+        let now = design(&model, &spec, &DesignOptions::from_spec(&spec), |_, _| {})
+            .expect("the shipped robots synthesize");
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+        assert!(
+            rel(now.gamma(), d.figures.gamma) < 1e-4,
+            "generated/{robot}: γ now {} vs stored {}: {regen}",
+            now.gamma(),
+            d.figures.gamma
+        );
+        assert!(
+            rel(now.chosen.epsilon, d.figures.epsilon) < 1e-3,
+            "generated/{robot}: ε now {} vs stored {}: {regen}",
+            now.chosen.epsilon,
+            d.figures.epsilon
+        );
+        let k_r = &now.chosen.gains.as_ref().expect("gains").k_r;
+        let scale = k_r.abs().max();
+        for (i, row) in d.gains.K_r.iter().enumerate() {
+            for (j, &stored) in row.iter().enumerate() {
+                assert!(
+                    (k_r[(i, j)] - stored).abs() <= 1e-3 * scale,
+                    "generated/{robot}: K_r[{i},{j}] now {} vs stored {stored}: {regen}",
+                    k_r[(i, j)]
+                );
+            }
+        }
+    }
+}

@@ -15,7 +15,7 @@
 //! by exact Schur complements into the (r,r) and (e,e) blocks. The solver sees each LMI
 //! after an exact congruence and with Q₂, V rescaled by 1/ε (see [`assemble`]), which
 //! keeps its data O(1) at small ε. Strict inequalities are imposed with a margin δ in
-//! that scaled frame: LMI ⪯ −δI, P₁ ⪰ δI, Q₂ ⪰ δI.
+//! that scaled frame: LMI ⪯ −δI, P₁ ⪰ δI, Q₂ ⪰ δI (with a gain bound, through its scalar).
 //!
 //! Optional gain bounds (sufficient conditions, each an LMI in new scalars α, β ≥ 0):
 //! P₁ ⪰ αI and [k_r α I, U; Uᵀ, k_r α I] ⪰ 0 give ‖U‖ ≤ k_r α and ‖P₁⁻¹‖ ≤ 1/α, so
@@ -53,6 +53,11 @@ pub struct SolveOptions {
     /// 7e-6 (three-link) and 4e-4 (quadruped) for a 1e-8 relative change of ε over
     /// [1e-5, 1e-3]; 1e-8 gives 3e-5 and 5e-4, 1e-10 costs 15 % more iterations.
     pub tol: f64,
+    /// Clarabel's iterative-refinement steps per KKT solve (its default is 10). 1: the
+    /// refinement's extra solves and products were a quarter of a quadruped solve
+    /// (108 → 89 ms at the chosen ε), with the same iteration counts and the same
+    /// reproducibility of γ (worst 1.8e-4 vs 1.9e-4 over 16 ε in [1e-5, 1e-3]).
+    pub refinement_steps: u32,
 }
 
 impl Default for SolveOptions {
@@ -64,6 +69,7 @@ impl Default for SolveOptions {
             equilibrate: false,
             max_iter: 200,
             tol: 1e-9,
+            refinement_steps: 1,
         }
     }
 }
@@ -220,51 +226,56 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     m.congruence(&[1.0, se, 1.0, 1.0, 1.0, 1.0 / se]);
     m.shift(opts.margin);
 
-    let mut lmis = vec![m];
-    // P₁ ⪰ δI and Q₂ ⪰ δI, i.e. δI − P₁ ⪯ 0.
-    for (var, k) in [(p1, nr), (q2, n)] {
-        let mut pos = Lmi::new(&[k]);
-        pos.term(0, 0, &(-id(k)), var, &id(k), false);
-        pos.shift(opts.margin);
-        lmis.push(pos);
+    // Each LMI, and whether it involves only Q₂, V and β (rescaled below).
+    let mut lmis = vec![(m, false)];
+    // P₁ ⪰ δI and Q₂ ⪰ δI; with a bound on the gain, X ⪰ sI, [k s I, Y; Yᵀ, k s I] ⪰ 0
+    // and s ≥ δ instead, which imply X ⪰ δI and lose nothing (raising s to δ keeps a
+    // point feasible), so the separate X ⪰ δI cone is left out. Bounds are imposed
+    // GAIN_BOUND_BACKOFF tighter, so that the recovered gains meet them despite the
+    // solver's feasibility tolerance.
+    let sides = [
+        (p1, nr, u, alpha, opts.max_gain_kr, false),
+        (q2, n, v, beta, opts.max_gain_l, true),
+    ];
+    for (x, k, y, scalar, bound, q_side) in sides {
+        match (bound, scalar) {
+            (Some(kmax), Some(scalar)) => {
+                let kmax = kmax * (1.0 - GAIN_BOUND_BACKOFF);
+                for l in gain_bound(x, y, scalar, kmax, k) {
+                    lmis.push((l, q_side));
+                }
+                let mut floor = Lmi::new(&[1]);
+                floor.scalar_identity(0, scalar, -1.0);
+                floor.shift(opts.margin);
+                lmis.push((floor, q_side));
+            }
+            _ => {
+                let mut pos = Lmi::new(&[k]);
+                pos.term(0, 0, &(-id(k)), x, &id(k), false);
+                pos.shift(opts.margin);
+                lmis.push((pos, q_side));
+            }
+        }
     }
-    // Bounds are imposed GAIN_BOUND_BACKOFF tighter, so that the recovered gains meet
-    // them despite the solver's feasibility tolerance.
-    if let (Some(kmax), Some(alpha)) = (opts.max_gain_kr, alpha) {
-        lmis.extend(gain_bound(
-            p1,
-            u,
-            alpha,
-            kmax * (1.0 - GAIN_BOUND_BACKOFF),
-            nr,
-        ));
-    }
-    if let (Some(kmax), Some(beta)) = (opts.max_gain_l, beta) {
-        lmis.extend(gain_bound(
-            q2,
-            v,
-            beta,
-            kmax * (1.0 - GAIN_BOUND_BACKOFF),
-            n,
-        ));
-    }
-    // Q₂ = qscale·Q̃₂, V = qscale·Ṽ (and β, the bound's scalar on Q₂). The LMIs on Q₂
-    // alone (Q₂ ⪰ δI and the two L-bound LMIs, the last two) are brought back to O(1)
-    // by the congruence 1/√qscale; a congruence changes no inequality, only the data.
+    // Q₂ = qscale·Q̃₂, V = qscale·Ṽ (and β, the bound's scalar on Q₂). The LMIs on the
+    // Q₂ side alone are brought back to O(1) by the congruence 1/√qscale; a congruence
+    // changes no inequality, only the data.
     let qscale = 1.0 / epsilon;
-    let count = lmis.len();
-    for (i, l) in lmis.iter_mut().enumerate() {
-        let only_q2 = i == 2 || (opts.max_gain_l.is_some() && i + 2 >= count);
-        if only_q2 {
-            let blocks = l.block_count();
-            l.congruence(&vec![1.0 / qscale.sqrt(); blocks]);
-        }
-        l.scale_var(q2, qscale);
-        l.scale_var(v, qscale);
-        if let Some(beta) = beta {
-            l.scale_var(beta, qscale);
-        }
-    }
+    let lmis: Vec<Lmi> = lmis
+        .into_iter()
+        .map(|(mut l, q_side)| {
+            if q_side {
+                let blocks = l.block_count();
+                l.congruence(&vec![1.0 / qscale.sqrt(); blocks]);
+            }
+            l.scale_var(q2, qscale);
+            l.scale_var(v, qscale);
+            if let Some(beta) = beta {
+                l.scale_var(beta, qscale);
+            }
+            l
+        })
+        .collect();
     Program {
         qscale,
         lmis,
@@ -327,6 +338,7 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
         .tol_gap_abs(opts.tol)
         .tol_feas(opts.tol)
         .tol_ktratio(opts.tol * 10.0)
+        .iterative_refinement_max_iter(opts.refinement_steps)
         .max_threads(1)
         .build()
     {
