@@ -312,6 +312,49 @@ fn dsyevr_matches_known_spectrum() {
     }
 }
 
+/// Eigenvalues alone of small matrices take a separate path (nalgebra, n ≤ 32): on the
+/// hard cases of an interior-point method near convergence (eigenvalues spanning 1e-12 to
+/// 1e4, clusters, exact repeats, a scaled identity) they agree with the eigenvalues that
+/// come with the vectors (faer) to 1e-13 of the spectral radius.
+#[test]
+fn dsyevr_eigenvalues_alone_on_graded_and_clustered_spectra() {
+    let mut rng = Rng::new(21);
+    for n in [2, 3, 6, 12, 32] {
+        // A random orthogonal Q from the vectors of a random symmetric matrix.
+        let (sym, _) = symmetric_with_garbage(n, b'L', 0, &mut rng);
+        let mut s0 = sym.clone();
+        let (_, _, q, _) = syevr(b'V', b'A', b'L', &mut s0, 0.0, 0.0, 0, 0, 0);
+        let spectra: [Vec<f64>; 4] = [
+            (0..n).map(|k| 10f64.powf(-12.0 + 16.0 * k as f64 / (n - 1) as f64)).collect(),
+            (0..n).map(|k| 1.0 + 1e-10 * k as f64).collect(),
+            (0..n).map(|k| if k % 2 == 0 { 3.0 } else { -1e-8 }).collect(),
+            vec![7.5; n],
+        ];
+        for lambda in spectra {
+            let ql = Padded::from_fn(n, n, 0, |i, j| q.get(i, j) * lambda[j]);
+            let a0 = matmul(&ql, &q.transpose());
+            let radius = lambda.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for uplo in [b'U', b'L'] {
+                let (mut a1, mut a2) = (a0.clone(), a0.clone());
+                let (i1, alone, _, _) = syevr(b'N', b'A', uplo, &mut a1, 0.0, 0.0, 0, 0, 0);
+                let (i2, with, _, _) = syevr(b'V', b'A', uplo, &mut a2, 0.0, 0.0, 0, 0, 0);
+                assert_eq!((i1, i2), (0, 0));
+                let mut want = lambda.clone();
+                want.sort_by(f64::total_cmp);
+                for k in 0..n {
+                    assert!(
+                        (alone[k] - with[k]).abs() <= 1e-13 * radius,
+                        "n={n} {uplo}: λ_{k} {} vs {}",
+                        alone[k],
+                        with[k]
+                    );
+                    assert!((alone[k] - want[k]).abs() <= 1e-12 * radius, "n={n}: λ_{k}");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn dsyevr_value_and_index_ranges() {
     let mut rng = Rng::new(21);
