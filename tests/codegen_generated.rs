@@ -151,3 +151,22 @@ fn stored_designs_are_what_synthesis_gives_now() {
         }
     }
 }
+
+/// The generated controllers keep the continuous design's performance at their sample
+/// rate: the sampled loop's H∞ norm is within 1 % of the continuous loop's (the observer
+/// models the plant's held input exactly; see `analysis::sampled`).
+#[test]
+fn sampled_norms_of_the_shipped_controllers_match_the_continuous_ones() {
+    for robot in robots_with_crates() {
+        let f = load(&robot).figures;
+        let gap = f.sampled.hinf_norm / f.hinf_norm - 1.0;
+        assert!(
+            gap.abs() < 1e-2,
+            "generated/{robot}: sampled ‖T_wz‖∞ {} vs continuous {} ({:+.2} %)",
+            f.sampled.hinf_norm,
+            f.hinf_norm,
+            100.0 * gap
+        );
+        assert!(f.sampled.spectral_radius < 1.0);
+    }
+}

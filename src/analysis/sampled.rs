@@ -2,8 +2,9 @@
 //!
 //! The controller (METHOD §4) is the observer x̂̇ = A_c x̂ + B̄ u + L (y − C E x̂), B̄ = [B; 0],
 //! with u = K x̂, K = [K_r K_ρ]. Substituting u it is autonomous in y,
-//! x̂̇ = A_obs x̂ + L y with A_obs = A_c + B̄ K − L C E, and it is discretized by zero-order hold
-//! at the sample period T: (Φ, Γ) = zoh(A_obs, L, T). One sample is, in this order,
+//! x̂̇ = A_obs x̂ + L y with A_obs = A_c + B̄ K − L C E. It is discretized at the sample period
+//! T with u and y held over the sample, as the plant receives u (see
+//! [`discretize_controller`]). One sample is, in this order,
 //!
 //! ```text
 //! u[k]   = K x̂[k]                 (output from the current state)
@@ -70,15 +71,32 @@ pub fn full_gain(m: &LinearModel, g: DesignGains) -> DMatrix<f64> {
     k
 }
 
-/// A_obs = A_c + B̄ K − L C E (n × n).
+/// A_obs = A_c + B̄ K − L C E (n × n), the observer with u = K x̂ substituted.
 pub fn observer_matrix(m: &LinearModel, g: DesignGains) -> DMatrix<f64> {
     let k = full_gain(m, g);
-    let mut bbar = DMatrix::zeros(m.n(), m.n_u());
-    bbar.view_mut((0, 0), (m.n_r(), m.n_u())).copy_from(&m.b);
-    m.a_c() + bbar * k - g.l * &m.ce
+    observer_error_matrix(m, g) + input_matrix(m) * k
 }
 
-/// The observer discretized by zero-order hold at period `dt` (see the module).
+/// A_c − L C E (n × n): the observer's own dynamics, with u an input.
+fn observer_error_matrix(m: &LinearModel, g: DesignGains) -> DMatrix<f64> {
+    m.a_c() - g.l * &m.ce
+}
+
+/// B̄ = [B; 0] (n × n_u).
+fn input_matrix(m: &LinearModel) -> DMatrix<f64> {
+    let mut bbar = DMatrix::zeros(m.n(), m.n_u());
+    bbar.view_mut((0, 0), (m.n_r(), m.n_u())).copy_from(&m.b);
+    bbar
+}
+
+/// The observer discretized at period `dt` (see the module): the observer's model of the
+/// plant is discretized exactly as the plant is, with u and y held over the sample,
+/// x̂[k+1] = Φ_e x̂[k] + Γ_u u[k] + Γ_y y[k], (Φ_e, [Γ_u Γ_y]) = zoh(A_c − L C E, [B̄ L], T),
+/// and u[k] = K x̂[k] substituted: Φ = Φ_e + Γ_u K, Γ = Γ_y.
+///
+/// (Discretizing x̂̇ = A_obs x̂ + L y instead treats u as if it followed K x̂(t) inside the
+/// sample, while the plant receives it held: on the three-link arm at 1 kHz that made the
+/// sampled loop's H∞ norm 8.7 % larger than the continuous one.)
 ///
 /// # Errors
 /// Shape or non-finite errors, `dt` ≤ 0, expm failure.
@@ -87,13 +105,15 @@ pub fn discretize_controller(
     g: DesignGains,
     dt: f64,
 ) -> Result<DiscreteController, AnalysisError> {
-    let (phi, gamma) = zoh(&observer_matrix(m, g), g.l, dt)?;
-    Ok(DiscreteController {
-        dt,
-        phi,
-        gamma,
-        k: full_gain(m, g),
-    })
+    let (n, nu, ny) = (m.n(), m.n_u(), m.n_y());
+    let mut inputs = DMatrix::zeros(n, nu + ny);
+    inputs.view_mut((0, 0), (n, nu)).copy_from(&input_matrix(m));
+    inputs.view_mut((0, nu), (n, ny)).copy_from(g.l);
+    let (phi_e, gam) = zoh(&observer_error_matrix(m, g), &inputs, dt)?;
+    let k = full_gain(m, g);
+    let phi = phi_e + gam.view((0, 0), (n, nu)) * &k;
+    let gamma = gam.view((0, nu), (n, ny)).into_owned();
+    Ok(DiscreteController { dt, phi, gamma, k })
 }
 
 /// The plant with ρ = 0 discretized by zero-order hold at period `dt`.
@@ -317,12 +337,24 @@ mod tests {
         };
         let (v, ctrl, _) = verify_sampled(&m, g, 10.0, 1000.0).expect("stable");
         assert!(v.spectral_radius < 1.0);
-        // Φ of the observer: A_obs = 1 + (−3) − 4 = −6 → e^{−6T}.
-        assert!((ctrl.phi[(0, 0)] - (-6.0f64 * 1e-3).exp()).abs() < 1e-14);
-        // Γ = (e^{−6T} − 1)/(−6) · L.
-        let want = (1.0 - (-6.0f64 * 1e-3).exp()) / 6.0 * 4.0;
-        assert!((ctrl.gamma[(0, 0)] - want).abs() < 1e-14);
-        assert!(v.hinf_norm.is_finite() && v.hinf_norm > 0.0);
+        // The observer's own dynamics A_c − L C E = 1 − 4 = −3, with u held:
+        // Φ_e = e^{−3T}, Γ_u = (1 − e^{−3T})/3 · B, Γ_y = (1 − e^{−3T})/3 · L,
+        // and Φ = Φ_e + Γ_u K = e^{−3T} − (1 − e^{−3T}) = 2e^{−3T} − 1.
+        let e3 = (-3.0f64 * 1e-3).exp();
+        assert!((ctrl.phi[(0, 0)] - (2.0 * e3 - 1.0)).abs() < 1e-14);
+        assert!((ctrl.gamma[(0, 0)] - (1.0 - e3) / 3.0 * 4.0).abs() < 1e-14);
+        // The loop's peak is at ω = 0, where the held-input discretization is exact.
+        let cont = crate::analysis::hinf_norm(
+            &super::super::verify::closed_loop(&m, g).unwrap(),
+            &HinfOptions::default(),
+        )
+        .unwrap()
+        .norm;
+        assert!(
+            (v.hinf_norm / cont - 1.0).abs() < 1e-9,
+            "{} vs {cont}",
+            v.hinf_norm
+        );
     }
 
     #[test]
