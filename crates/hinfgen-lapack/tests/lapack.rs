@@ -325,9 +325,13 @@ fn dsyevr_eigenvalues_alone_on_graded_and_clustered_spectra() {
         let mut s0 = sym.clone();
         let (_, _, q, _) = syevr(b'V', b'A', b'L', &mut s0, 0.0, 0.0, 0, 0, 0);
         let spectra: [Vec<f64>; 4] = [
-            (0..n).map(|k| 10f64.powf(-12.0 + 16.0 * k as f64 / (n - 1) as f64)).collect(),
+            (0..n)
+                .map(|k| 10f64.powf(-12.0 + 16.0 * k as f64 / (n - 1) as f64))
+                .collect(),
             (0..n).map(|k| 1.0 + 1e-10 * k as f64).collect(),
-            (0..n).map(|k| if k % 2 == 0 { 3.0 } else { -1e-8 }).collect(),
+            (0..n)
+                .map(|k| if k % 2 == 0 { 3.0 } else { -1e-8 })
+                .collect(),
             vec![7.5; n],
         ];
         for lambda in spectra {
