@@ -595,6 +595,41 @@ fn assert_only_block_written(x: &Padded, rows: usize, cols: usize, what: &str) {
     }
 }
 
+/// Small SVDs of the matrices where small-matrix SVDs go wrong (rank-deficient, zero,
+/// repeated and graded singular values): the factors reproduce A and are orthonormal, and
+/// the values alone agree with those that come with the vectors. (nalgebra's SVD, tried
+/// for its lower cost per call, missed A V = U Σ by up to 4e5·n·ε·σ₁ on a quarter of the
+/// SVDs of a quadruped solve; the provider stays on faer for every SVD.)
+#[test]
+fn small_svds_of_rank_deficient_and_graded_matrices() {
+    let mut rng = Rng::new(31);
+    for n in [2, 3, 5, 12, 32] {
+        let g = Padded::random(n, n, 0, &mut rng);
+        let h = Padded::random(n, n, 0, &mut rng);
+        let rank1 = Padded::from_fn(n, n, 0, |i, j| g.get(i, 0) * h.get(0, j));
+        let half = matmul(
+            &Padded::from_fn(n, n / 2 + 1, 0, |i, j| g.get(i, j)),
+            &Padded::from_fn(n / 2 + 1, n, 0, |i, j| h.get(i, j)),
+        );
+        let zero = Padded::from_fn(n, n, 0, |_, _| 0.0);
+        let repeated = Padded::from_fn(n, n, 0, |i, j| if i == j { 2.5 } else { 0.0 });
+        let graded = Padded::from_fn(n, n, 0, |i, j| g.get(i, j) * 10f64.powi(-(j as i32)));
+        let cases = [rank1, half, zero, repeated, graded];
+        for (c, a0) in cases.iter().enumerate() {
+            let what = format!("case {c} n={n}");
+            let r = run_svd(true, b'A', 0, a0, 1);
+            assert_eq!(r.info, 0, "{what}");
+            check_svd(a0, &r.s, &block(&r.u, n, n), &block(&r.vt, n, n), &what);
+            // Values alone agree with the values that come with the vectors.
+            let vals = run_svd(true, b'N', 0, a0, 0);
+            let s1 = r.s[0].max(1.0);
+            for (x, y) in r.s.iter().zip(&vals.s) {
+                assert!((x - y).abs() < 1e-13 * n as f64 * s1, "{what}: {x} vs {y}");
+            }
+        }
+    }
+}
+
 const SHAPES: [(usize, usize); 6] = [(6, 4), (4, 6), (5, 5), (1, 3), (3, 1), (30, 17)];
 
 #[test]
