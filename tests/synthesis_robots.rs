@@ -131,6 +131,27 @@ fn an_undetectable_design_is_a_diagnosis_never_a_gamma() {
             assert!(findings.contains("not detectable"), "{findings}");
             assert!(findings.contains("a sensor on"), "{findings}");
             assert!(help.contains("[[sensor]]"), "{help}");
+            // The sensor it names does make the problem detectable.
+            let named = findings
+                .split("a sensor on ")
+                .nth(1)
+                .and_then(|t| t.trim_start_matches("any one of ").split([',', ' ']).next())
+                .expect("a named coordinate")
+                .to_string();
+            assert!(
+                named.starts_with("q.") || named.starts_with("v."),
+                "{named}"
+            );
+            let with = spec.replace(
+                "[[disturbance]]",
+                &format!("[[sensor]]\nname = \"fix\"\nrow = {{ \"{named}\" = 1.0 }}\nnoise = 0.01\n\n[[disturbance]]"),
+            );
+            let (m2, s2) = load("three_link_paper", &with);
+            let lin = hinfgen::linearize::linearize(&m2, &s2, &Default::default()).unwrap();
+            assert!(
+                lin.checks.detectable,
+                "adding {named} leaves it undetectable"
+            );
         }
         Err(e) => panic!("unexpected error {e}"),
         Ok(d) => panic!("a γ = {} for an undetectable problem", d.gamma()),

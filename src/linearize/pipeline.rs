@@ -629,10 +629,9 @@ pub fn structural_checks(
                 if active_part < 1e-6 * v.norm() {
                     static_dirs.push(format!("{text} normal to the constraints {shift}"));
                 }
-                // The coordinate a sensor would have to see: the largest entry of δx.
-                let fix = names.get(x.iamax()).cloned().unwrap_or_default();
+                let fix = fixing_sensors(m, e, names, &x, d.eigenvalue, &opts);
                 undetectable.push(format!(
-                    "λ = {:.4}{:+.4}i: {text} {shift} is invisible to the sensors; a sensor on {fix} would see it",
+                    "λ = {:.4}{:+.4}i: {text} {shift} is invisible to the sensors; {fix}",
                     d.eigenvalue.re, d.eigenvalue.im
                 ));
             }
@@ -646,6 +645,55 @@ pub fn structural_checks(
         uncontrollable_modes: uncontrollable,
         undetectable_modes: undetectable,
         removed: Vec::new(),
+    }
+}
+
+/// Which single-coordinate sensor (a row measuring one q or v coordinate) would make the
+/// undetectable mode λ, along the physical direction `x`, visible: each candidate is
+/// appended to C E and the PBH test at λ is re-run, so the named sensors are checked, not
+/// guessed. Ordered by the size of that coordinate in `x`; at most four are named.
+fn fixing_sensors(
+    m: &LinearModel,
+    e: &DMatrix<f64>,
+    names: &[String],
+    x: &nalgebra::DVector<f64>,
+    lambda: nalgebra::Complex<f64>,
+    opts: &analysis::PbhOptions,
+) -> String {
+    let a_c = m.a_c();
+    let still_hidden = |ce: &DMatrix<f64>| match analysis::detectability(&a_c, ce, opts) {
+        Ok(r) => r
+            .defects
+            .iter()
+            .any(|d| (d.eigenvalue - lambda).norm() <= 1e-6 * (1.0 + lambda.norm())),
+        Err(_) => true,
+    };
+    let mut order: Vec<usize> = (0..e.nrows()).collect();
+    order.sort_by(|&i, &j| x[j].abs().total_cmp(&x[i].abs()).then(i.cmp(&j)));
+    let fixes: Vec<&str> = order
+        .into_iter()
+        .filter(|&i| x[i].abs() > 1e-9)
+        .filter(|&i| {
+            let mut ce = m.ce.clone().insert_row(m.ce.nrows(), 0.0);
+            let last = ce.nrows() - 1;
+            ce.row_mut(last).copy_from(&e.row(i));
+            !still_hidden(&ce)
+        })
+        .filter_map(|i| names.get(i).map(String::as_str))
+        .take(4)
+        .collect();
+    match fixes.as_slice() {
+        [] => {
+            let big = names.get(x.iamax()).cloned().unwrap_or_default();
+            format!(
+                "no single-coordinate sensor makes it visible (its largest coordinate is {big})"
+            )
+        }
+        [one] => format!("a sensor on {one} would see it (checked)"),
+        many => format!(
+            "a sensor on any one of {} would see it (checked)",
+            many.join(", ")
+        ),
     }
 }
 
