@@ -103,220 +103,79 @@ pub enum ErrorKind {
     Dimension,
 }
 
+impl ErrorKind {
+    /// The diagnostic code's last part (`hinfgen::spec::<this>`).
+    pub fn code(&self) -> &'static str {
+        match self {
+            ErrorKind::Syntax => "syntax",
+            ErrorKind::UnknownKey => "unknown_key",
+            ErrorKind::UnknownValue => "unknown_value",
+            ErrorKind::InvalidValue => "invalid_value",
+            ErrorKind::MissingKey => "missing_key",
+            ErrorKind::KeyNotAllowed => "key_not_allowed",
+            ErrorKind::Expression => "expression",
+            ErrorKind::Duplicate => "duplicate",
+            ErrorKind::UnknownName => "unknown_name",
+            ErrorKind::Dimension => "dimension",
+        }
+    }
+}
+
 /// One problem in a spec file, with its place in the TOML.
 ///
 /// Display reads `file:line:column: message`; as a miette [`Diagnostic`] it carries a
-/// `code(hinfgen::spec::…)`, a help line, the source and a labelled span.
-#[derive(Debug, Clone, thiserror::Error, Diagnostic)]
-#[non_exhaustive]
-pub enum SpecError {
-    /// The text is not valid TOML.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::syntax))]
-    Syntax {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// A key the spec format does not know.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::unknown_key))]
-    UnknownKey {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// A value that is not one of the allowed words.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::unknown_value))]
-    UnknownValue {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// A value of the wrong type or out of its range.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::invalid_value))]
-    InvalidValue {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// A required key is absent.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::missing_key))]
-    MissingKey {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// A key that does not apply to this `kind`.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::key_not_allowed))]
-    KeyNotAllowed {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// An expression string that does not parse or evaluate.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::expression))]
-    Expression {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// Two entries share a name.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::duplicate))]
-    Duplicate {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The first use of a duplicated name.
-        #[label("first used here")]
-        first: Option<SourceSpan>,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// A name the model does not have.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::unknown_name))]
-    UnknownName {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
-    /// Sizes that do not fit.
-    #[error("{location}: {message}")]
-    #[diagnostic(code(hinfgen::spec::dimension))]
-    Dimension {
-        /// The message, without location.
-        message: String,
-        /// `file:line:column` of the span start.
-        location: String,
-        /// The spec text.
-        #[source_code]
-        src: NamedSource<Arc<str>>,
-        /// The labelled span.
-        #[label("{label}")]
-        span: SourceSpan,
-        /// The label text.
-        label: String,
-        /// The help line.
-        #[help]
-        help: Option<String>,
-    },
+/// `code(hinfgen::spec::…)` named by its [`ErrorKind`], a help line, the source and a
+/// labelled span (a duplicate name also labels its first use).
+#[derive(Debug, Clone)]
+pub struct SpecError {
+    kind: ErrorKind,
+    /// The message, without location.
+    message: String,
+    /// `file:line:column` of the span start.
+    location: String,
+    /// The spec text.
+    src: NamedSource<Arc<str>>,
+    /// The labelled span and its label.
+    span: SourceSpan,
+    label: String,
+    /// The first use of a duplicated name.
+    first: Option<SourceSpan>,
+    help: Option<String>,
+}
+
+impl fmt::Display for SpecError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.location, self.message)
+    }
+}
+
+impl std::error::Error for SpecError {}
+
+impl Diagnostic for SpecError {
+    fn code<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
+        Some(Box::new(format!("hinfgen::spec::{}", self.kind.code())))
+    }
+
+    fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
+        self.help
+            .as_ref()
+            .map(|h| Box::new(h.as_str()) as Box<dyn fmt::Display>)
+    }
+
+    fn source_code(&self) -> Option<&dyn miette::SourceCode> {
+        Some(&self.src)
+    }
+
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
+        let main = miette::LabeledSpan::new_with_span(Some(self.label.clone()), self.span);
+        let first = self
+            .first
+            .map(|f| miette::LabeledSpan::new_with_span(Some("first used here".into()), f));
+        Some(Box::new(std::iter::once(main).chain(first)))
+    }
 }
 
 impl SpecError {
-    /// Builds an error of `kind` at `span` of `source`.
     pub(crate) fn new(
         kind: ErrorKind,
         source: &Source,
@@ -325,93 +184,15 @@ impl SpecError {
         label: impl Into<String>,
         help: Option<String>,
     ) -> SpecError {
-        let message = message.into();
-        let location = source.location(span.start);
-        let src = source.named_source();
-        let span_ = source.clamp(span);
-        let label = label.into();
-        match kind {
-            ErrorKind::Syntax => SpecError::Syntax {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
-            ErrorKind::UnknownKey => SpecError::UnknownKey {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
-            ErrorKind::UnknownValue => SpecError::UnknownValue {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
-            ErrorKind::InvalidValue => SpecError::InvalidValue {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
-            ErrorKind::MissingKey => SpecError::MissingKey {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
-            ErrorKind::KeyNotAllowed => SpecError::KeyNotAllowed {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
-            ErrorKind::Expression => SpecError::Expression {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
-            ErrorKind::Duplicate => SpecError::Duplicate {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                first: None,
-                help,
-            },
-            ErrorKind::UnknownName => SpecError::UnknownName {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
-            ErrorKind::Dimension => SpecError::Dimension {
-                message,
-                location,
-                src,
-                span: span_,
-                label,
-                help,
-            },
+        SpecError {
+            kind,
+            message: message.into(),
+            location: source.location(span.start),
+            src: source.named_source(),
+            span: source.clamp(span),
+            label: label.into(),
+            first: None,
+            help,
         }
     }
 
@@ -431,111 +212,23 @@ impl SpecError {
             "used again here",
             help,
         );
-        if let SpecError::Duplicate { first: f, .. } = &mut e {
-            *f = Some(source.clamp(first));
-        }
+        e.first = Some(source.clamp(first));
         e
     }
 
     /// What the error is about.
     pub fn kind(&self) -> ErrorKind {
-        match self {
-            SpecError::Syntax { .. } => ErrorKind::Syntax,
-            SpecError::UnknownKey { .. } => ErrorKind::UnknownKey,
-            SpecError::UnknownValue { .. } => ErrorKind::UnknownValue,
-            SpecError::InvalidValue { .. } => ErrorKind::InvalidValue,
-            SpecError::MissingKey { .. } => ErrorKind::MissingKey,
-            SpecError::KeyNotAllowed { .. } => ErrorKind::KeyNotAllowed,
-            SpecError::Expression { .. } => ErrorKind::Expression,
-            SpecError::Duplicate { .. } => ErrorKind::Duplicate,
-            SpecError::UnknownName { .. } => ErrorKind::UnknownName,
-            SpecError::Dimension { .. } => ErrorKind::Dimension,
-        }
-    }
-
-    fn parts(&self) -> (&str, &str, &SourceSpan, &Option<String>) {
-        match self {
-            SpecError::Syntax {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::UnknownKey {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::UnknownValue {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::InvalidValue {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::MissingKey {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::KeyNotAllowed {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::Expression {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::Duplicate {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::UnknownName {
-                message,
-                location,
-                span,
-                help,
-                ..
-            }
-            | SpecError::Dimension {
-                message,
-                location,
-                span,
-                help,
-                ..
-            } => (message, location, span, help),
-        }
+        self.kind
     }
 
     /// The message without the location prefix.
     pub fn message(&self) -> &str {
-        self.parts().0
+        &self.message
     }
 
     /// `file:line:column` of the start of the labelled span.
     pub fn location(&self) -> &str {
-        self.parts().1
+        &self.location
     }
 
     /// 1-based line of the labelled span.
@@ -545,7 +238,7 @@ impl SpecError {
 
     /// 1-based (line, column) of the labelled span, parsed back from [`Self::location`].
     pub fn line_column(&self) -> (usize, usize) {
-        let mut it = self.location().rsplitn(3, ':');
+        let mut it = self.location.rsplitn(3, ':');
         let column = it.next().and_then(|c| c.parse().ok()).unwrap_or(0);
         let line = it.next().and_then(|l| l.parse().ok()).unwrap_or(0);
         (line, column)
@@ -553,13 +246,12 @@ impl SpecError {
 
     /// The labelled byte range in the TOML text.
     pub fn span(&self) -> Span {
-        let s = self.parts().2;
-        s.offset()..s.offset() + s.len()
+        self.span.offset()..self.span.offset() + self.span.len()
     }
 
     /// The help line, if any (e.g. a "did you mean `…`?").
     pub fn help_text(&self) -> Option<&str> {
-        self.parts().3.as_deref()
+        self.help.as_deref()
     }
 }
 

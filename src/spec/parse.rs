@@ -241,19 +241,8 @@ impl Parser<'_> {
                 }
             }
             "constraint" => {
-                for (i, item) in self
-                    .array_of_tables(value, "constraint")
-                    .into_iter()
-                    .enumerate()
-                {
-                    let ctx = format!("[[constraint]] #{}", i + 1);
-                    let span = item.span();
-                    if let Some(raw) = self.de::<RawConstraint>(item, &ctx) {
-                        if let Some(c) = self.constraint(raw, span, &ctx) {
-                            self.spec.constraints.push(c);
-                        }
-                    }
-                }
+                let items = self.tables(value, "constraint", Self::constraint);
+                self.spec.constraints.extend(items);
                 let names: Vec<Name> = self
                     .spec
                     .constraints
@@ -268,36 +257,14 @@ impl Parser<'_> {
                 }
             }
             "sensor" => {
-                for (i, item) in self
-                    .array_of_tables(value, "sensor")
-                    .into_iter()
-                    .enumerate()
-                {
-                    let ctx = format!("[[sensor]] #{}", i + 1);
-                    let span = item.span();
-                    if let Some(raw) = self.de::<RawSensor>(item, &ctx) {
-                        if let Some(s) = self.sensor(raw, span, &ctx) {
-                            self.spec.sensors.push(s);
-                        }
-                    }
-                }
+                let items = self.tables(value, "sensor", Self::sensor);
+                self.spec.sensors.extend(items);
                 let names: Vec<Name> = self.spec.sensors.iter().map(|c| c.name.clone()).collect();
                 self.unique(&names, "sensor");
             }
             "disturbance" => {
-                for (i, item) in self
-                    .array_of_tables(value, "disturbance")
-                    .into_iter()
-                    .enumerate()
-                {
-                    let ctx = format!("[[disturbance]] #{}", i + 1);
-                    let span = item.span();
-                    if let Some(raw) = self.de::<RawDisturbance>(item, &ctx) {
-                        if let Some(d) = self.disturbance(raw, span, &ctx) {
-                            self.spec.disturbances.push(d);
-                        }
-                    }
-                }
+                let items = self.tables(value, "disturbance", Self::disturbance);
+                self.spec.disturbances.extend(items);
                 let names: Vec<Name> = self
                     .spec
                     .disturbances
@@ -339,6 +306,26 @@ impl Parser<'_> {
                 );
             }
         }
+    }
+
+    /// Each table of a `[[name]]` array, deserialized and converted by `convert` with its
+    /// span and a context such as "[[sensor]] #2"; those with errors are left out (the
+    /// errors are collected).
+    fn tables<R: DeserializeOwned, T>(
+        &mut self,
+        value: Spanned<DeValue<'_>>,
+        name: &str,
+        convert: impl Fn(&mut Self, R, Span, &str) -> Option<T>,
+    ) -> Vec<T> {
+        let mut out = Vec::new();
+        for (i, item) in self.array_of_tables(value, name).into_iter().enumerate() {
+            let ctx = format!("[[{name}]] #{}", i + 1);
+            let span = item.span();
+            if let Some(raw) = self.de::<R>(item, &ctx) {
+                out.extend(convert(self, raw, span, &ctx));
+            }
+        }
+        out
     }
 
     /// The tables of a `[[name]]` array; an error (with a hint) for anything else.
