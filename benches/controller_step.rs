@@ -20,7 +20,8 @@ mod gen {
 /// The same controller on nalgebra fixed-size matrices.
 struct Nalgebra {
     x: SVector<f64, N>,
-    phi: SMatrix<f64, N, N>,
+    phi_e: SMatrix<f64, N, N>,
+    gamma_u: SMatrix<f64, N, U>,
     gamma: SMatrix<f64, N, P>,
     k: SMatrix<f64, U, N>,
     y_op: SVector<f64, P>,
@@ -33,7 +34,8 @@ impl Nalgebra {
     fn new() -> Self {
         Nalgebra {
             x: SVector::zeros(),
-            phi: SMatrix::from_fn(|i, j| gen::OBSERVER_PHI[i][j]),
+            phi_e: SMatrix::from_fn(|i, j| gen::OBSERVER_PHI_E[i][j]),
+            gamma_u: SMatrix::from_fn(|i, j| gen::OBSERVER_GAMMA_U[i][j]),
             gamma: SMatrix::from_fn(|i, j| gen::OBSERVER_GAMMA[i][j]),
             k: SMatrix::from_fn(|i, j| gen::GAIN_K[i][j]),
             y_op: SVector::from_column_slice(&gen::Y_OP),
@@ -50,7 +52,8 @@ impl Nalgebra {
         let dy = y - self.y_op;
         let tau =
             (self.u0 + self.k * self.x).zip_zip_map(&self.lo, &self.hi, |t, l, h| t.clamp(l, h));
-        let next = self.phi * self.x + self.gamma * dy;
+        // The update with the torque as applied (the generated crate clamps, so it does too).
+        let next = self.phi_e * self.x + self.gamma_u * (tau - self.u0) + self.gamma * dy;
         if !next.iter().all(|v| v.is_finite()) {
             return None;
         }
@@ -124,7 +127,8 @@ fn main() {
         black_box(acc);
     });
     // dy: P subtractions; τ: U·(N mul + N add) + U (u₀) ; x̂⁺: N·(N + P)·2 + N.
-    let flops = P + U * 2 * N + U + N * 2 * (N + P) + N;
+    // dy, τ = u₀ + K x̂, τ − u₀, then Φ_e x̂ + Γ_u (τ − u₀) + Γ dy (multiply-adds as 2).
+    let flops = P + U * 2 * N + U + U + N * 2 * (N + U + P) + 2 * N;
     println!("quadruped controller step: N = {N} states, P = {P} sensors, U = {U} actuators, {flops} flops per step");
     println!(
         "  generated  {generated:8.1} ns/step  ({:.2} Gflop/s)",

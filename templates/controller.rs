@@ -55,12 +55,20 @@ pub const L: [[f64; P]; N] = {{ l }};
 /// The gain applied to x̂: K = [K_r K_ρ] (U × N).
 #[allow(clippy::approx_constant)]
 pub const GAIN_K: [[f64; N]; U] = {{ k }};
-/// Discrete observer transition Φ = e^{A_obs T}, A_obs = A_c + B̄K − L C E (N × N).
+/// Discrete observer: a predictor on the plant's sampled model (zero-order hold at T),
+/// x̂[k+1] = e^{A_c T} x̂[k] + Γ_u u[k] + Γ (y[k] − Y_OP − C E x̂[k]). With u = K x̂ its
+/// transition is Φ = OBSERVER_PHI_E + OBSERVER_GAMMA_U · K (N × N).
 #[allow(clippy::approx_constant)]
 pub const OBSERVER_PHI: [[f64; N]; N] = {{ phi }};
-/// Discrete observer input Γ = ∫₀ᵀ e^{A_obs τ} dτ · L (N × P).
+/// Discrete observer input Γ = ∫₀ᵀ e^{A_c τ} dτ · L (N × P).
 #[allow(clippy::approx_constant)]
 pub const OBSERVER_GAMMA: [[f64; P]; N] = {{ gamma_y }};
+/// Φ_e = e^{A_c T} − Γ C E: the observer's transition with the torque as an input (N × N).
+#[allow(clippy::approx_constant)]
+pub const OBSERVER_PHI_E: [[f64; N]; N] = {{ phi_e }};
+/// Γ_u = ∫₀ᵀ e^{A_c τ} dτ · B̄: how the applied torque (minus U0) enters the update (N × U).
+#[allow(clippy::approx_constant)]
+pub const OBSERVER_GAMMA_U: [[f64; U]; N] = {{ gamma_u }};
 
 /// Sample rate (Hz): call [`Controller::step`] at exactly this rate.
 #[allow(clippy::approx_constant)]
@@ -112,7 +120,10 @@ impl core::fmt::Display for StepError {
 
 /// The discrete observer-based controller. One [`Controller::step`] per sample:
 /// first the torque from the current estimate, `τ[k] = U0 + K x̂[k]`{% if saturate %} (clamped to
-/// [`TAU_MIN`], [`TAU_MAX`]){% endif %}, then the update `x̂[k+1] = Φ x̂[k] + Γ (y[k] − Y_OP)`.
+/// [`TAU_MIN`], [`TAU_MAX`]), then the update with the torque as applied,
+/// `x̂[k+1] = Φ_e x̂[k] + Γ_u (τ[k] − U0) + Γ (y[k] − Y_OP)`: a clamped torque does not
+/// corrupt the estimate (the estimation error does not depend on the torque){% else %}, then
+/// the update `x̂[k+1] = Φ x̂[k] + Γ (y[k] − Y_OP)`{% endif %}.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Controller {
     x: [f64; N],
@@ -160,9 +171,21 @@ impl Controller {
             *t = (U0[j] + dot(&GAIN_K[j], &self.x)){% if saturate %}.clamp(TAU_MIN[j], TAU_MAX[j]){% endif %};
         }
         let mut next = [0.0; N];
+{%- if saturate %}
+        let mut du = [0.0; U];
+        for (d, (&t, &u0)) in du.iter_mut().zip(tau.iter().zip(U0.iter())) {
+            *d = t - u0;
+        }
+        for (i, x) in next.iter_mut().enumerate() {
+            *x = dot(&OBSERVER_PHI_E[i], &self.x)
+                + dot(&OBSERVER_GAMMA_U[i], &du)
+                + dot(&OBSERVER_GAMMA[i], &dy);
+        }
+{%- else %}
         for (i, x) in next.iter_mut().enumerate() {
             *x = dot(&OBSERVER_PHI[i], &self.x) + dot(&OBSERVER_GAMMA[i], &dy);
         }
+{%- endif %}
         if next.iter().any(|x| !x.is_finite()) {
             return Err(StepError::Diverged);
         }

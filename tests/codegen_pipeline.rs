@@ -266,3 +266,85 @@ fn the_reference_step_refuses_nothing_and_the_replay_decays() {
     let last = dev(t.tau.last().expect("steps"));
     assert!(peak > 0.0 && last < 0.5 * peak, "peak {peak}, last {last}");
 }
+
+/// Runs the reference controller against the sampled plant with w[k] = a·e^{−kT}, from
+/// rest; returns the estimation errors (r, 0) − x̂, the torques and the largest state entry.
+fn closed_loop_errors(
+    d: &StoredDesign,
+    a: f64,
+    steps: usize,
+) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, f64) {
+    use hinfgen::codegen::reference::{dot, ReferenceController};
+    let dd = &d.discrete;
+    let nr = dd.plant_Phi.len();
+    let nw = d.disturbance_names.len();
+    let dt = 1.0 / d.sample_rate_hz;
+    let mut ctrl = ReferenceController::new(d);
+    let mut r = vec![0.0; nr];
+    let (mut errors, mut torques, mut size) = (Vec::new(), Vec::new(), 0.0f64);
+    for k in 0..steps {
+        let w = vec![a * (-(k as f64) * dt).exp(); nw];
+        let y: Vec<f64> = (0..d.y_op.len())
+            .map(|i| d.y_op[i] + dot(&dd.plant_C[i], &r) + dot(&dd.plant_D2[i], &w))
+            .collect();
+        let tau = ctrl.step(&y);
+        let u: Vec<f64> = tau.iter().zip(&d.u0).map(|(t, u0)| t - u0).collect();
+        r = (0..nr)
+            .map(|i| {
+                dot(&dd.plant_Phi[i], &r)
+                    + dot(&dd.plant_Gamma_u[i], &u)
+                    + dot(&dd.plant_Gamma_w[i], &w)
+            })
+            .collect();
+        let e: Vec<f64> = (0..ctrl.x.len())
+            .map(|i| r.get(i).copied().unwrap_or(0.0) - ctrl.x[i])
+            .collect();
+        size = ctrl.x.iter().chain(&r).fold(size, |m, x| m.max(x.abs()));
+        errors.push(e);
+        torques.push(tau);
+    }
+    (errors, torques, size)
+}
+
+/// The generated update feeds back the torque as applied, through the plant's own sampled
+/// model: with the torque clamped hard at its limits the plant moves differently, but the
+/// estimation error is the same as without limits (it does not depend on the torque).
+#[test]
+fn a_clamped_torque_does_not_corrupt_the_estimate() {
+    let (_, d) = stored();
+    let (steps, a) = (3000, 50.0);
+    let mut free = d.clone();
+    free.saturate = false;
+    let (e_free, tau_free, _) = closed_loop_errors(&free, a, steps);
+    let peak = tau_free
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, t| m.max(t.abs()));
+    let mut tight = d.clone();
+    tight.saturate = true;
+    tight.effort_limits = vec![Some(0.2 * peak); d.u0.len()];
+    let (e_sat, tau_sat, size) = closed_loop_errors(&tight, a, steps);
+    let clamped = tau_sat
+        .iter()
+        .flatten()
+        .filter(|t| (t.abs() - 0.2 * peak).abs() < 1e-12 * peak)
+        .count();
+    assert!(clamped > 10, "the limits were hit only {clamped} times");
+    let torque_gap = tau_free
+        .iter()
+        .zip(&tau_sat)
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+        .fold(0.0f64, f64::max);
+    assert!(torque_gap > 0.1 * peak, "the clamped loop is not different");
+    // Equal up to rounding at the size of the states (the plant and the estimate both
+    // move far more than their difference).
+    let gap = e_free
+        .iter()
+        .zip(&e_sat)
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+        .fold(0.0f64, f64::max);
+    assert!(
+        gap <= 1e-11 * size,
+        "estimation errors differ by {gap:.3e} (states up to {size:.3e})"
+    );
+}

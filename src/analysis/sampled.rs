@@ -2,8 +2,8 @@
 //!
 //! The controller (METHOD §4) is the observer x̂̇ = A_c x̂ + B̄ u + L (y − C E x̂), B̄ = [B; 0],
 //! with u = K x̂, K = [K_r K_ρ]. Substituting u it is autonomous in y,
-//! x̂̇ = A_obs x̂ + L y with A_obs = A_c + B̄ K − L C E. It is discretized at the sample period
-//! T with u and y held over the sample, as the plant receives u (see
+//! x̂̇ = A_obs x̂ + L y with A_obs = A_c + B̄ K − L C E. It is implemented at the sample period
+//! T as a predictor on the plant's exact sampled model, u and y held over the sample (see
 //! [`discretize_controller`]). One sample is, in this order,
 //!
 //! ```text
@@ -32,17 +32,22 @@ pub const SAMPLED_STABILITY_MARGIN: f64 = 1e-9;
 /// samples per radian of the fastest continuous closed-loop pole, f ≥ 10·|λ|max / (2π).
 pub const SAMPLES_PER_POLE: f64 = 10.0;
 
-/// The discrete controller: x̂[k+1] = Φ x̂[k] + Γ y[k], u[k] = K x̂[k].
+/// The discrete controller: x̂[k+1] = Φ x̂[k] + Γ y[k], u[k] = K x̂[k]; with the applied
+/// u (e.g. clamped) as an input, x̂[k+1] = Φ_e x̂[k] + Γ_u u[k] + Γ y[k].
 #[derive(Debug, Clone, PartialEq)]
 pub struct DiscreteController {
     /// Sample period T (s).
     pub dt: f64,
-    /// Φ = e^{A_obs T} (n × n).
+    /// Φ = Φ_e + Γ_u K (n × n).
     pub phi: DMatrix<f64>,
-    /// Γ = ∫₀ᵀ e^{A_obs τ} dτ · L (n × n_y).
+    /// Γ = ∫₀ᵀ e^{A_c τ} dτ · L (n × n_y).
     pub gamma: DMatrix<f64>,
     /// K = [K_r K_ρ] (n_u × n).
     pub k: DMatrix<f64>,
+    /// Φ_e = e^{A_c T} − Γ C E (n × n).
+    pub phi_e: DMatrix<f64>,
+    /// Γ_u = ∫₀ᵀ e^{A_c τ} dτ · B̄ (n × n_u).
+    pub gamma_u: DMatrix<f64>,
 }
 
 /// The plant (ρ = 0) discretized by zero-order hold.
@@ -71,15 +76,10 @@ pub fn full_gain(m: &LinearModel, g: DesignGains) -> DMatrix<f64> {
     k
 }
 
-/// A_obs = A_c + B̄ K − L C E (n × n), the observer with u = K x̂ substituted.
+/// A_obs = A_c + B̄ K − L C E (n × n), the continuous observer with u = K x̂ substituted.
 pub fn observer_matrix(m: &LinearModel, g: DesignGains) -> DMatrix<f64> {
     let k = full_gain(m, g);
-    observer_error_matrix(m, g) + input_matrix(m) * k
-}
-
-/// A_c − L C E (n × n): the observer's own dynamics, with u an input.
-fn observer_error_matrix(m: &LinearModel, g: DesignGains) -> DMatrix<f64> {
-    m.a_c() - g.l * &m.ce
+    m.a_c() - g.l * &m.ce + input_matrix(m) * k
 }
 
 /// B̄ = [B; 0] (n × n_u).
@@ -89,14 +89,22 @@ fn input_matrix(m: &LinearModel) -> DMatrix<f64> {
     bbar
 }
 
-/// The observer discretized at period `dt` (see the module): the observer's model of the
-/// plant is discretized exactly as the plant is, with u and y held over the sample,
-/// x̂[k+1] = Φ_e x̂[k] + Γ_u u[k] + Γ_y y[k], (Φ_e, [Γ_u Γ_y]) = zoh(A_c − L C E, [B̄ L], T),
-/// and u[k] = K x̂[k] substituted: Φ = Φ_e + Γ_u K, Γ = Γ_y.
+/// The observer discretized at period `dt` (see the module) as a predictor on the exact
+/// sampled model of the plant: with (Φ_c, [Γ_u Γ_y]) = zoh(A_c, [B̄ L], T),
 ///
-/// (Discretizing x̂̇ = A_obs x̂ + L y instead treats u as if it followed K x̂(t) inside the
-/// sample, while the plant receives it held: on the three-link arm at 1 kHz that made the
-/// sampled loop's H∞ norm 8.7 % larger than the continuous one.)
+/// ```text
+/// x̂[k+1] = Φ_c x̂[k] + Γ_u u[k] + Γ_y (y[k] − C E x̂[k]) = Φ_e x̂[k] + Γ_u u[k] + Γ_y y[k]
+/// ```
+///
+/// with Φ_e = Φ_c − Γ_y C E, and, for u[k] = K x̂[k], Φ = Φ_e + Γ_u K. The plant's own
+/// sampled model Φ_c, Γ_u appears in the prediction, so the estimation error
+/// e[k+1] = (Φ_c − Γ_y C E) e[k] + (noise terms) does not depend on u at all: a torque
+/// clamped at its limit (fed back through Γ_u as applied) does not corrupt the estimate.
+///
+/// Measured on the three-link arm, the sampled loop's H∞ norm at 1 kHz against the
+/// continuous 2.803802e-3: this form 2.803836e-3 (+0.001 %); zoh(A_c − L C E, [B̄ L]) with
+/// u held, 2.820e-3 (+0.6 %); zoh(A_obs, L) with u = K x̂ inside the sample, 3.049e-3
+/// (+8.7 %).
 ///
 /// # Errors
 /// Shape or non-finite errors, `dt` ≤ 0, expm failure.
@@ -109,11 +117,20 @@ pub fn discretize_controller(
     let mut inputs = DMatrix::zeros(n, nu + ny);
     inputs.view_mut((0, 0), (n, nu)).copy_from(&input_matrix(m));
     inputs.view_mut((0, nu), (n, ny)).copy_from(g.l);
-    let (phi_e, gam) = zoh(&observer_error_matrix(m, g), &inputs, dt)?;
+    let (phi_c, gam) = zoh(&m.a_c(), &inputs, dt)?;
     let k = full_gain(m, g);
-    let phi = phi_e + gam.view((0, 0), (n, nu)) * &k;
+    let gamma_u = gam.view((0, 0), (n, nu)).into_owned();
     let gamma = gam.view((0, nu), (n, ny)).into_owned();
-    Ok(DiscreteController { dt, phi, gamma, k })
+    let phi_e = phi_c - &gamma * &m.ce;
+    let phi = &phi_e + &gamma_u * &k;
+    Ok(DiscreteController {
+        dt,
+        phi,
+        gamma,
+        k,
+        phi_e,
+        gamma_u,
+    })
 }
 
 /// The plant with ρ = 0 discretized by zero-order hold at period `dt`.
@@ -337,12 +354,13 @@ mod tests {
         };
         let (v, ctrl, _) = verify_sampled(&m, g, 10.0, 1000.0).expect("stable");
         assert!(v.spectral_radius < 1.0);
-        // The observer's own dynamics A_c − L C E = 1 − 4 = −3, with u held:
-        // Φ_e = e^{−3T}, Γ_u = (1 − e^{−3T})/3 · B, Γ_y = (1 − e^{−3T})/3 · L,
-        // and Φ = Φ_e + Γ_u K = e^{−3T} − (1 − e^{−3T}) = 2e^{−3T} − 1.
-        let e3 = (-3.0f64 * 1e-3).exp();
-        assert!((ctrl.phi[(0, 0)] - (2.0 * e3 - 1.0)).abs() < 1e-14);
-        assert!((ctrl.gamma[(0, 0)] - (1.0 - e3) / 3.0 * 4.0).abs() < 1e-14);
+        // The plant's sampled model: Φ_c = e^{T}, Γ_u = (e^{T} − 1)·B, Γ = (e^{T} − 1)·L;
+        // Φ_e = Φ_c − Γ C E and Φ = Φ_e + Γ_u K = e^{T} − (4 + 3)(e^{T} − 1).
+        let et = 1e-3f64.exp();
+        assert!((ctrl.gamma_u[(0, 0)] - (et - 1.0)).abs() < 1e-15);
+        assert!((ctrl.gamma[(0, 0)] - 4.0 * (et - 1.0)).abs() < 1e-15);
+        assert!((ctrl.phi_e[(0, 0)] - (et - 4.0 * (et - 1.0))).abs() < 1e-14);
+        assert!((ctrl.phi[(0, 0)] - (et - 7.0 * (et - 1.0))).abs() < 1e-14);
         // The loop's peak is at ω = 0, where the held-input discretization is exact.
         let cont = crate::analysis::hinf_norm(
             &super::super::verify::closed_loop(&m, g).unwrap(),

@@ -42,12 +42,21 @@ impl<'a> ReferenceController<'a> {
                 .zip(&self.bounds)
                 .map(|((row, u0), (lo, hi))| (u0 + dot(row, &self.x)).clamp(*lo, *hi))
                 .collect();
-        let next: Vec<f64> = dd
-            .Phi
-            .iter()
-            .zip(&dd.Gamma)
-            .map(|(p, g)| dot(p, &self.x) + dot(g, &dy))
-            .collect();
+        let next: Vec<f64> = if self.d.saturates() {
+            // The update with the torque as applied: τ − u₀ through Γ_u.
+            let du: Vec<f64> = tau.iter().zip(&self.d.u0).map(|(t, u0)| t - u0).collect();
+            dd.Phi_e
+                .iter()
+                .zip(dd.Gamma_u.iter().zip(&dd.Gamma))
+                .map(|(p, (gu, g))| dot(p, &self.x) + dot(gu, &du) + dot(g, &dy))
+                .collect()
+        } else {
+            dd.Phi
+                .iter()
+                .zip(&dd.Gamma)
+                .map(|(p, g)| dot(p, &self.x) + dot(g, &dy))
+                .collect()
+        };
         self.x = next;
         tau
     }

@@ -81,6 +81,8 @@ struct ControllerBody {
     k: String,
     phi: String,
     gamma_y: String,
+    phi_e: String,
+    gamma_u: String,
     rate: String,
     dt: String,
     gamma_bound: String,
@@ -232,7 +234,9 @@ fn body(d: &StoredDesign) -> Result<String, CodegenError> {
         hinf_c: f64_literal(f.hinf_norm)?,
         hinf_d: f64_literal(f.sampled.hinf_norm)?,
         radius_d: f64_literal(f.sampled.spectral_radius)?,
-        saturate: bounds.iter().any(|b| b.0.is_finite() || b.1.is_finite()),
+        phi_e: mat_lit(&d.discrete.Phi_e)?,
+        gamma_u: mat_lit(&d.discrete.Gamma_u)?,
+        saturate: d.saturates(),
     };
     rendered(&t, "controller.rs")
 }

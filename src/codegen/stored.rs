@@ -17,7 +17,7 @@ use crate::present::rows;
 use crate::spec::ResolvedMeasurement;
 
 /// Version of the `design.json` layout.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 
 /// The continuous linear model (METHOD §3), as stored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -56,6 +56,10 @@ pub struct StoredDiscrete {
     pub Phi: Vec<Vec<f64>>,
     pub Gamma: Vec<Vec<f64>>,
     pub K: Vec<Vec<f64>>,
+    /// Φ_e, Γ_u of the same update with the applied (clamped) input:
+    /// x̂[k+1] = Φ_e x̂[k] + Γ_u (τ[k] − u₀) + Γ y[k] (Φ = Φ_e + Γ_u K).
+    pub Phi_e: Vec<Vec<f64>>,
+    pub Gamma_u: Vec<Vec<f64>>,
     /// Plant (ρ = 0) by zero-order hold: r⁺ = Φ_p r + Γ_u u + Γ_w w, y = C_r r + D₂ w.
     pub plant_Phi: Vec<Vec<f64>>,
     pub plant_Gamma_u: Vec<Vec<f64>>,
@@ -408,6 +412,8 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
             Phi: mat(&ctrl.phi),
             Gamma: mat(&ctrl.gamma),
             K: mat(&ctrl.k),
+            Phi_e: mat(&ctrl.phi_e),
+            Gamma_u: mat(&ctrl.gamma_u),
             plant_Phi: mat(&plant.phi),
             plant_Gamma_u: mat(&plant.gamma_u),
             plant_Gamma_w: mat(&plant.gamma_w),
@@ -461,6 +467,14 @@ impl StoredDesign {
     /// Checks that every matrix has the shape the names imply and every number is finite.
     ///
     /// # Errors
+    /// Whether the controller clamps its torque (some effort limit is finite); the
+    /// generated update then feeds back the torque as applied.
+    pub fn saturates(&self) -> bool {
+        self.torque_bounds()
+            .iter()
+            .any(|b| b.0.is_finite() || b.1.is_finite())
+    }
+
     /// A message naming the first problem.
     pub fn check(&self) -> Result<(), String> {
         let (n, p, u) = self.dims();
@@ -478,6 +492,8 @@ impl StoredDesign {
         let d = &self.discrete;
         shape("Phi", &d.Phi, n, n)?;
         shape("Gamma", &d.Gamma, n, p)?;
+        shape("Phi_e", &d.Phi_e, n, n)?;
+        shape("Gamma_u", &d.Gamma_u, n, u)?;
         shape("K", &d.K, u, n)?;
         shape("plant_Phi", &d.plant_Phi, nr, nr)?;
         shape("plant_Gamma_u", &d.plant_Gamma_u, nr, u)?;

@@ -4,7 +4,7 @@
 //!
 //! * Measurements P = 10, actuators U = 4, observer states N = 8 (6 active, 2 static).
 //! * Certified (continuous time): ‖T_wz‖∞ < γ = 5.767207e-3 (verified 3.747863e-3).
-//! * Sampled at 1000 Hz: spectral radius 0.999550807, ‖T_wz‖∞ = 3.747863e-3.
+//! * Sampled at 1000 Hz: spectral radius 0.999550766, ‖T_wz‖∞ = 3.747863e-3.
 //!
 //! `no_std`, no heap, no dependencies, no `unsafe`. See [`Controller`] and `README.md`.
 #![no_std]

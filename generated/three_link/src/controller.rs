@@ -63,61 +63,99 @@ pub const L: [[f64; P]; N] = [
 pub const GAIN_K: [[f64; N]; U] = [
     [52.26174117323453, 82.9770805332669, -103.54186034546541, -3.761213729546295],
 ];
-/// Discrete observer transition Φ = e^{A_obs T}, A_obs = A_c + B̄K − L C E (N × N).
+/// Discrete observer: a predictor on the plant's sampled model (zero-order hold at T),
+/// x̂[k+1] = e^{A_c T} x̂[k] + Γ_u u[k] + Γ (y[k] − Y_OP − C E x̂[k]). With u = K x̂ its
+/// transition is Φ = OBSERVER_PHI_E + OBSERVER_GAMMA_U · K (N × N).
 #[allow(clippy::approx_constant)]
 pub const OBSERVER_PHI: [[f64; N]; N] = [
     [
-        0.9984654209568903,
-        0.0009632697614622406,
-        0.0007258188785324155,
-        8.453312698930063e-6,
+        0.9984635618404981,
+        0.0009636574557757376,
+        0.0007266344830565691,
+        8.464646411840307e-6,
     ],
     [
-        -0.04533731524878014,
-        0.9650713463881653,
-        0.011167916404033341,
-        0.0005585925302016406,
+        -0.04539369166148244,
+        0.9650439886626649,
+        0.01118537450156297,
+        0.0005592531058923255,
     ],
     [
-        0.0007102244133701153,
-        2.004347894580872e-5,
-        0.9995668188590916,
-        5.898586291325461e-6,
+        0.0007113765377431995,
+        2.0053374444824566e-5,
+        0.9995663553013844,
+        5.892466579582442e-6,
     ],
     [
-        2.33096893478094e-5,
-        -2.3486980362765031e-7,
-        -6.516307896504548e-6,
-        0.9995997315227403,
+        2.3328812953578917e-5,
+        -2.505341304319207e-7,
+        -6.526075110844815e-6,
+        0.9995996513856041,
     ],
 ];
-/// Discrete observer input Γ = ∫₀ᵀ e^{A_obs τ} dτ · L (N × P).
+/// Discrete observer input Γ = ∫₀ᵀ e^{A_c τ} dτ · L (N × P).
 #[allow(clippy::approx_constant)]
 pub const OBSERVER_GAMMA: [[f64; P]; N] = [
     [
-        -0.0014516974453682707,
-        0.000693978226120458,
-        0.0004931183580436935,
-        0.0002721108430087833,
+        -0.0014532282920334968,
+        0.0006946460141936005,
+        0.0004935767054645467,
+        0.0002726686314716676,
     ],
     [
-        -0.016030433879371715,
-        0.0038764732906743185,
-        0.0013617993755153073,
-        0.02610285917905698,
+        -0.016058751844549156,
+        0.0038860541763083485,
+        0.00136713915920409,
+        0.026130827483332637,
     ],
     [
-        0.0007570941781803624,
-        -0.000282589949612222,
-        -0.00019881743676443802,
-        -0.0002755316104624187,
+        0.0007579348028181438,
+        -0.0002829360005087161,
+        -0.00019905044221116576,
+        -0.0002759485022311909,
     ],
     [
-        -7.5738775142602195e-6,
-        -0.0002814289246090867,
-        0.000285553614693261,
-        3.4475894084549655e-6,
+        -7.5580222532168544e-6,
+        -0.000281493790227174,
+        0.0002856045493019689,
+        3.447525414772514e-6,
     ],
+];
+/// Φ_e = e^{A_c T} − Γ C E: the observer's transition with the torque as an input (N × N).
+#[allow(clippy::approx_constant)]
+pub const OBSERVER_PHI_E: [[f64; N]; N] = [
+    [
+        0.9984739701289713,
+        0.0009801829172599926,
+        0.0007060134029444399,
+        7.715574593186128e-6,
+    ],
+    [
+        -0.02457713614402296,
+        0.9980948776078286,
+        -0.030056743267109484,
+        -0.0009388889891940463,
+    ],
+    [
+        0.0007113765377431995,
+        2.0053374444824566e-5,
+        0.9995663553013844,
+        5.892466579582442e-6,
+    ],
+    [
+        2.3328812953578917e-5,
+        -2.505341304319207e-7,
+        -6.526075110844815e-6,
+        0.9995996513856041,
+    ],
+];
+/// Γ_u = ∫₀ᵀ e^{A_c τ} dτ · B̄: how the applied torque (minus U0) enters the update (N × U).
+#[allow(clippy::approx_constant)]
+pub const OBSERVER_GAMMA_U: [[f64; U]; N] = [
+    [-1.9915694042320128e-7],
+    [-0.00039831347081333994],
+    [0.0],
+    [0.0],
 ];
 /// Sample rate (Hz): call [`Controller::step`] at exactly this rate.
 #[allow(clippy::approx_constant)]
@@ -136,10 +174,10 @@ pub const EPSILON: f64 = 9.999999999999997e-6;
 pub const HINF_NORM_CONTINUOUS: f64 = 0.004749037149250385;
 /// ‖T_wz‖∞ of the sampled-data loop at [`SAMPLE_RATE_HZ`] (plant by zero-order hold).
 #[allow(clippy::approx_constant)]
-pub const HINF_NORM_SAMPLED: f64 = 0.00475004897758805;
+pub const HINF_NORM_SAMPLED: f64 = 0.004748728737460728;
 /// Spectral radius of the sampled-data closed loop (< 1).
 #[allow(clippy::approx_constant)]
-pub const SPECTRAL_RADIUS_SAMPLED: f64 = 0.9995996676964216;
+pub const SPECTRAL_RADIUS_SAMPLED: f64 = 0.9995995875140157;
 /// Why a step was refused. The controller state is unchanged when a step fails.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
@@ -167,7 +205,9 @@ impl core::fmt::Display for StepError {
 }
 /// The discrete observer-based controller. One [`Controller::step`] per sample:
 /// first the torque from the current estimate, `τ[k] = U0 + K x̂[k]` (clamped to
-/// [`TAU_MIN`], [`TAU_MAX`]), then the update `x̂[k+1] = Φ x̂[k] + Γ (y[k] − Y_OP)`.
+/// [`TAU_MIN`], [`TAU_MAX`]), then the update with the torque as applied,
+/// `x̂[k+1] = Φ_e x̂[k] + Γ_u (τ[k] − U0) + Γ (y[k] − Y_OP)`: a clamped torque does not
+/// corrupt the estimate (the estimation error does not depend on the torque).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Controller {
     x: [f64; N],
@@ -215,8 +255,13 @@ impl Controller {
             *t = (U0[j] + dot(&GAIN_K[j], &self.x)).clamp(TAU_MIN[j], TAU_MAX[j]);
         }
         let mut next = [0.0; N];
+        let mut du = [0.0; U];
+        for (d, (&t, &u0)) in du.iter_mut().zip(tau.iter().zip(U0.iter())) {
+            *d = t - u0;
+        }
         for (i, x) in next.iter_mut().enumerate() {
-            *x = dot(&OBSERVER_PHI[i], &self.x) + dot(&OBSERVER_GAMMA[i], &dy);
+            *x = dot(&OBSERVER_PHI_E[i], &self.x) + dot(&OBSERVER_GAMMA_U[i], &du)
+                + dot(&OBSERVER_GAMMA[i], &dy);
         }
         if next.iter().any(|x| !x.is_finite()) {
             return Err(StepError::Diverged);

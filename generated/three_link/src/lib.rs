@@ -4,7 +4,7 @@
 //!
 //! * Measurements P = 4, actuators U = 1, observer states N = 4 (2 active, 2 static).
 //! * Certified (continuous time): ‖T_wz‖∞ < γ = 4.758265e-3 (verified 4.749037e-3).
-//! * Sampled at 1000 Hz: spectral radius 0.999599668, ‖T_wz‖∞ = 4.750049e-3.
+//! * Sampled at 1000 Hz: spectral radius 0.999599588, ‖T_wz‖∞ = 4.748729e-3.
 //!
 //! `no_std`, no heap, no dependencies, no `unsafe`. See [`Controller`] and `README.md`.
 #![no_std]

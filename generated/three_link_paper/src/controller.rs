@@ -68,61 +68,99 @@ pub const L: [[f64; P]; N] = [
 pub const GAIN_K: [[f64; N]; U] = [
     [140.8888395223683, 141.6697094565438, -79.30922226579865, 3.7942244171041097],
 ];
-/// Discrete observer transition Φ = e^{A_obs T}, A_obs = A_c + B̄K − L C E (N × N).
+/// Discrete observer: a predictor on the plant's sampled model (zero-order hold at T),
+/// x̂[k+1] = e^{A_c T} x̂[k] + Γ_u u[k] + Γ (y[k] − Y_OP − C E x̂[k]). With u = K x̂ its
+/// transition is Φ = OBSERVER_PHI_E + OBSERVER_GAMMA_U · K (N × N).
 #[allow(clippy::approx_constant)]
 pub const OBSERVER_PHI: [[f64; N]; N] = [
     [
-        0.9980770219826967,
-        0.0009068815232195123,
-        0.0012816345032636545,
-        -2.298973652604225e-5,
+        0.9980726444051228,
+        0.000905922882374297,
+        0.0012836983958282445,
+        -2.3039830852285444e-5,
     ],
     [
-        -0.06500609798211339,
-        0.9475176989899673,
-        0.01318733481322981,
-        -0.0006991658778251174,
+        -0.06508595755012327,
+        0.9474746346727795,
+        0.013213792065934525,
+        -0.0007001452848582985,
     ],
     [
-        0.0005205020828328069,
-        4.9073057629981376e-5,
-        0.9993819791349248,
-        -3.964686528736206e-7,
+        0.0005227945453992383,
+        5.016572018780276e-5,
+        0.9993811223084573,
+        -3.7314054370281635e-7,
     ],
     [
-        -2.8403484814489446e-5,
-        -3.561757709996156e-7,
-        1.3509842207383033e-5,
-        0.9995930495496936,
+        -2.845149001463285e-5,
+        -3.528216635158157e-7,
+        1.3537316471312714e-5,
+        0.9995929662764043,
     ],
 ];
-/// Discrete observer input Γ = ∫₀ᵀ e^{A_obs τ} dτ · L (N × P).
+/// Discrete observer input Γ = ∫₀ᵀ e^{A_c τ} dτ · L (N × P).
 #[allow(clippy::approx_constant)]
 pub const OBSERVER_GAMMA: [[f64; P]; N] = [
     [
-        -0.002126473939568774,
-        0.0007037826555601017,
-        0.0004851360112931975,
-        0.0009440369446102158,
+        -0.0021296769906322503,
+        0.0007046563145536197,
+        0.0004857177576070259,
+        0.0009462647627118576,
     ],
     [
-        -0.019561540924425316,
-        0.004278193488547763,
-        0.003122037418407473,
-        0.026072818029023417,
+        -0.019601782436958214,
+        0.004288216979849939,
+        0.0031289522658232397,
+        0.026109350266713828,
     ],
     [
-        0.0008028460808276443,
-        -9.661285295838757e-5,
-        -1.6681037331003948e-5,
-        -0.0006892021727609231,
+        0.0008041407513626724,
+        -9.693405448229719e-5,
+        -1.689124334584931e-5,
+        -0.0006903155071113665,
     ],
     [
-        -5.360445096138453e-5,
-        -0.0002606899004601724,
-        0.00030946048387724834,
-        4.8314423668907515e-6,
+        -5.365447240925326e-5,
+        -0.0002607315424637384,
+        0.00030953103030305834,
+        4.855073637097205e-6,
     ],
+];
+/// Φ_e = e^{A_c T} − Γ C E: the observer's transition with the torque as an input (N × N).
+#[allow(clippy::approx_constant)]
+pub const OBSERVER_PHI_E: [[f64; N]; N] = [
+    [
+        0.998098136409559,
+        0.0009315561750764557,
+        0.0012693484228091824,
+        -2.2353315256012973e-5,
+    ],
+    [
+        -0.01409647665467649,
+        0.9987467224285387,
+        -0.01548923428635965,
+        0.000673033272682819,
+    ],
+    [
+        0.0005227945453992383,
+        5.016572018780276e-5,
+        0.9993811223084573,
+        -3.7314054370281635e-7,
+    ],
+    [
+        -2.845149001463285e-5,
+        -3.528216635158157e-7,
+        1.3537316471312714e-5,
+        0.9995929662764043,
+    ],
+];
+/// Γ_u = ∫₀ᵀ e^{A_c τ} dτ · B̄: how the applied torque (minus U0) enters the update (N × U).
+#[allow(clippy::approx_constant)]
+pub const OBSERVER_GAMMA_U: [[f64; U]; N] = [
+    [-1.8093700340383268e-7],
+    [-0.00036191284610127974],
+    [0.0],
+    [0.0],
 ];
 /// Sample rate (Hz): call [`Controller::step`] at exactly this rate.
 #[allow(clippy::approx_constant)]
@@ -141,10 +179,10 @@ pub const EPSILON: f64 = 9.999999999999997e-6;
 pub const HINF_NORM_CONTINUOUS: f64 = 0.0028038023451542665;
 /// ‖T_wz‖∞ of the sampled-data loop at [`SAMPLE_RATE_HZ`] (plant by zero-order hold).
 #[allow(clippy::approx_constant)]
-pub const HINF_NORM_SAMPLED: f64 = 0.002820147773427304;
+pub const HINF_NORM_SAMPLED: f64 = 0.0028038357309756097;
 /// Spectral radius of the sampled-data closed loop (< 1).
 #[allow(clippy::approx_constant)]
-pub const SPECTRAL_RADIUS_SAMPLED: f64 = 0.9995930974404065;
+pub const SPECTRAL_RADIUS_SAMPLED: f64 = 0.9995930146319598;
 /// Why a step was refused. The controller state is unchanged when a step fails.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
@@ -172,7 +210,9 @@ impl core::fmt::Display for StepError {
 }
 /// The discrete observer-based controller. One [`Controller::step`] per sample:
 /// first the torque from the current estimate, `τ[k] = U0 + K x̂[k]` (clamped to
-/// [`TAU_MIN`], [`TAU_MAX`]), then the update `x̂[k+1] = Φ x̂[k] + Γ (y[k] − Y_OP)`.
+/// [`TAU_MIN`], [`TAU_MAX`]), then the update with the torque as applied,
+/// `x̂[k+1] = Φ_e x̂[k] + Γ_u (τ[k] − U0) + Γ (y[k] − Y_OP)`: a clamped torque does not
+/// corrupt the estimate (the estimation error does not depend on the torque).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Controller {
     x: [f64; N],
@@ -220,8 +260,13 @@ impl Controller {
             *t = (U0[j] + dot(&GAIN_K[j], &self.x)).clamp(TAU_MIN[j], TAU_MAX[j]);
         }
         let mut next = [0.0; N];
+        let mut du = [0.0; U];
+        for (d, (&t, &u0)) in du.iter_mut().zip(tau.iter().zip(U0.iter())) {
+            *d = t - u0;
+        }
         for (i, x) in next.iter_mut().enumerate() {
-            *x = dot(&OBSERVER_PHI[i], &self.x) + dot(&OBSERVER_GAMMA[i], &dy);
+            *x = dot(&OBSERVER_PHI_E[i], &self.x) + dot(&OBSERVER_GAMMA_U[i], &du)
+                + dot(&OBSERVER_GAMMA[i], &dy);
         }
         if next.iter().any(|x| !x.is_finite()) {
             return Err(StepError::Diverged);

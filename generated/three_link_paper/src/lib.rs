@@ -4,7 +4,7 @@
 //!
 //! * Measurements P = 4, actuators U = 1, observer states N = 4 (2 active, 2 static).
 //! * Certified (continuous time): ‖T_wz‖∞ < γ = 2.806686e-3 (verified 2.803802e-3).
-//! * Sampled at 1000 Hz: spectral radius 0.999593097, ‖T_wz‖∞ = 2.820148e-3.
+//! * Sampled at 1000 Hz: spectral radius 0.999593015, ‖T_wz‖∞ = 2.803836e-3.
 //!
 //! `no_std`, no heap, no dependencies, no `unsafe`. See [`Controller`] and `README.md`.
 #![no_std]
