@@ -10,7 +10,7 @@
 //! | [`dsyr2k_`] | `C := α(ABᵀ + BAᵀ) + βC` or transposed, one triangle | faer triangular `matmul` |
 //! | [`dpotrf_`] | Cholesky `A = LLᵀ` / `UᵀU` | faer `llt` |
 //! | [`dpotrs_`] | solve with a Cholesky factor | faer `llt` solve |
-//! | [`dsyevr_`] | symmetric eigenvalues (ascending) and vectors | faer `self_adjoint_evd` |
+//! | [`dsyevr_`] | symmetric eigenvalues (ascending) and vectors | faer `self_adjoint_evd`; values alone for n ≤ 32: nalgebra |
 //! | [`dgesdd_`] | SVD, one `jobz` flag | faer `svd` |
 //! | [`dgesvd_`] | SVD, `jobu`/`jobvt` flags | faer `svd` |
 //!
