@@ -67,28 +67,6 @@ pub struct DiscretePlant {
     pub d2: DMatrix<f64>,
 }
 
-/// K = [K_r K_ρ].
-pub fn full_gain(m: &LinearModel, g: DesignGains) -> DMatrix<f64> {
-    let (nr, n) = (m.n_r(), m.n());
-    let mut k = DMatrix::zeros(m.n_u(), n);
-    k.view_mut((0, 0), (m.n_u(), nr)).copy_from(g.k_r);
-    k.view_mut((0, nr), (m.n_u(), m.n_rho())).copy_from(g.k_rho);
-    k
-}
-
-/// A_obs = A_c + B̄ K − L C E (n × n), the continuous observer with u = K x̂ substituted.
-pub fn observer_matrix(m: &LinearModel, g: DesignGains) -> DMatrix<f64> {
-    let k = full_gain(m, g);
-    m.a_c() - g.l * &m.ce + input_matrix(m) * k
-}
-
-/// B̄ = [B; 0] (n × n_u).
-fn input_matrix(m: &LinearModel) -> DMatrix<f64> {
-    let mut bbar = DMatrix::zeros(m.n(), m.n_u());
-    bbar.view_mut((0, 0), (m.n_r(), m.n_u())).copy_from(&m.b);
-    bbar
-}
-
 /// The observer discretized at period `dt` (see the module) as a predictor on the exact
 /// sampled model of the plant: with (Φ_c, [Γ_u Γ_y]) = zoh(A_c, [B̄ L], T),
 ///
@@ -115,10 +93,10 @@ pub fn discretize_controller(
 ) -> Result<DiscreteController, AnalysisError> {
     let (n, nu, ny) = (m.n(), m.n_u(), m.n_y());
     let mut inputs = DMatrix::zeros(n, nu + ny);
-    inputs.view_mut((0, 0), (n, nu)).copy_from(&input_matrix(m));
+    inputs.view_mut((0, 0), (n, nu)).copy_from(&m.b_bar());
     inputs.view_mut((0, nu), (n, ny)).copy_from(g.l);
     let (phi_c, gam) = zoh(&m.a_c(), &inputs, dt)?;
-    let k = full_gain(m, g);
+    let k = g.k();
     let gamma_u = gam.view((0, 0), (n, nu)).into_owned();
     let gamma = gam.view((0, nu), (n, ny)).into_owned();
     let phi_e = phi_c - &gamma * &m.ce;

@@ -55,12 +55,21 @@ pub struct DesignGains<'a> {
     pub l: &'a DMatrix<f64>,
 }
 
+impl DesignGains<'_> {
+    /// K = [K_r K_ρ] (n_u × n), the gain on x̂ = (r̂, ρ̂).
+    pub fn k(&self) -> DMatrix<f64> {
+        let (nu, nr, nrho) = (self.k_r.nrows(), self.k_r.ncols(), self.k_rho.ncols());
+        let mut k = DMatrix::zeros(nu, nr + nrho);
+        k.view_mut((0, 0), (nu, nr)).copy_from(self.k_r);
+        k.view_mut((0, nr), (nu, nrho)).copy_from(self.k_rho);
+        k
+    }
+}
+
 /// The closed loop w → z of eq. 32.
 pub fn closed_loop(m: &LinearModel, g: DesignGains) -> Result<StateSpace, super::AnalysisError> {
     let (nr, n) = (m.n_r(), m.n());
-    let mut k = DMatrix::zeros(m.n_u(), n);
-    k.view_mut((0, 0), (m.n_u(), nr)).copy_from(g.k_r);
-    k.view_mut((0, nr), (m.n_u(), m.n_rho())).copy_from(g.k_rho);
+    let k = g.k();
     let mut a = DMatrix::zeros(nr + n, nr + n);
     a.view_mut((0, 0), (nr, nr))
         .copy_from(&(&m.a_r + &m.b * g.k_r));

@@ -66,6 +66,14 @@ impl LinearModel {
         a
     }
 
+    /// B̄ = [B; 0] (n × n_u): the input matrix of the decomposed state (r, ρ).
+    pub fn b_bar(&self) -> DMatrix<f64> {
+        let mut b = DMatrix::zeros(self.n(), self.n_u());
+        b.view_mut((0, 0), (self.n_r(), self.n_u()))
+            .copy_from(&self.b);
+        b
+    }
+
     /// K_ρ = −B⁺ A_ρ: the static-state feedback that cancels ρ where range(A_ρ) ⊆ range(B).
     pub fn k_rho(&self) -> DMatrix<f64> {
         -pinv(&self.b) * &self.a_rho
