@@ -267,43 +267,29 @@ fn the_reference_step_refuses_nothing_and_the_replay_decays() {
     assert!(peak > 0.0 && last < 0.5 * peak, "peak {peak}, last {last}");
 }
 
-/// Runs the reference controller against the sampled plant with w[k] = a·e^{−kT}, from
-/// rest; returns the estimation errors (r, 0) − x̂, the torques and the largest state entry.
+/// The sampled loop driven by w[k] = a·e^{−kT} from rest: the estimation errors
+/// (r, 0) − x̂, the torques and the largest state entry.
 fn closed_loop_errors(
     d: &StoredDesign,
     a: f64,
     steps: usize,
 ) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, f64) {
-    use hinfgen::codegen::reference::{dot, ReferenceController};
-    let dd = &d.discrete;
-    let nr = dd.plant_Phi.len();
-    let nw = d.disturbance_names.len();
-    let dt = 1.0 / d.sample_rate_hz;
-    let mut ctrl = ReferenceController::new(d);
-    let mut r = vec![0.0; nr];
-    let (mut errors, mut torques, mut size) = (Vec::new(), Vec::new(), 0.0f64);
-    for k in 0..steps {
-        let w = vec![a * (-(k as f64) * dt).exp(); nw];
-        let y: Vec<f64> = (0..d.y_op.len())
-            .map(|i| d.y_op[i] + dot(&dd.plant_C[i], &r) + dot(&dd.plant_D2[i], &w))
-            .collect();
-        let tau = ctrl.step(&y);
-        let u: Vec<f64> = tau.iter().zip(&d.u0).map(|(t, u0)| t - u0).collect();
-        r = (0..nr)
-            .map(|i| {
-                dot(&dd.plant_Phi[i], &r)
-                    + dot(&dd.plant_Gamma_u[i], &u)
-                    + dot(&dd.plant_Gamma_w[i], &w)
+    let s = hinfgen::codegen::reference::simulate(d, a, steps);
+    let errors: Vec<Vec<f64>> =
+        s.r.iter()
+            .zip(&s.x_hat)
+            .map(|(r, x)| {
+                (0..x.len())
+                    .map(|i| r.get(i).copied().unwrap_or(0.0) - x[i])
+                    .collect()
             })
             .collect();
-        let e: Vec<f64> = (0..ctrl.x.len())
-            .map(|i| r.get(i).copied().unwrap_or(0.0) - ctrl.x[i])
-            .collect();
-        size = ctrl.x.iter().chain(&r).fold(size, |m, x| m.max(x.abs()));
-        errors.push(e);
-        torques.push(tau);
-    }
-    (errors, torques, size)
+    let size =
+        s.r.iter()
+            .chain(&s.x_hat)
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+    (errors, s.tau, size)
 }
 
 /// The generated update feeds back the torque as applied, through the plant's own sampled

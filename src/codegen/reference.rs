@@ -73,18 +73,37 @@ pub struct Trajectory {
 /// the plant (ρ = 0) by zero-order hold is driven by the torque the controller returns
 /// minus u₀, and its measurement plus y_op is what the controller is fed.
 pub fn trajectory(d: &StoredDesign, steps: usize) -> Trajectory {
+    let s = simulate(d, 1.0, steps);
+    Trajectory { y: s.y, tau: s.tau }
+}
+
+/// Every signal of a simulated sampled loop, sample by sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// Physical measurements fed to the controller and torques it returned.
+    pub y: Vec<Vec<f64>>,
+    pub tau: Vec<Vec<f64>>,
+    /// The plant's r and the controller's x̂ after each sample.
+    pub r: Vec<Vec<f64>>,
+    pub x_hat: Vec<Vec<f64>>,
+}
+
+/// The loop of [`trajectory`] driven by w[k] = amplitude·e^{−kT}.
+pub fn simulate(d: &StoredDesign, amplitude: f64, steps: usize) -> Simulation {
     let dd = &d.discrete;
     let nr = dd.plant_Phi.len();
     let nw = d.disturbance_names.len();
     let dt = 1.0 / d.sample_rate_hz;
     let mut ctrl = ReferenceController::new(d);
     let mut r = vec![0.0; nr];
-    let mut out = Trajectory {
+    let mut out = Simulation {
         y: Vec::with_capacity(steps),
         tau: Vec::with_capacity(steps),
+        r: Vec::with_capacity(steps),
+        x_hat: Vec::with_capacity(steps),
     };
     for k in 0..steps {
-        let w = vec![(-(k as f64) * dt).exp(); nw];
+        let w = vec![amplitude * (-(k as f64) * dt).exp(); nw];
         let y: Vec<f64> = dd
             .plant_C
             .iter()
@@ -102,6 +121,8 @@ pub fn trajectory(d: &StoredDesign, steps: usize) -> Trajectory {
             .collect();
         out.y.push(y);
         out.tau.push(tau);
+        out.r.push(r.clone());
+        out.x_hat.push(ctrl.x.clone());
     }
     out
 }
