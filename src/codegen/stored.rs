@@ -314,12 +314,11 @@ pub fn default_crate_name(robot: &str) -> String {
 ///
 /// # Errors
 /// [`CodegenError::Sampled`] when the sample rate is too slow (naming the rate needed) or the
-/// analysis fails; [`CodegenError::Io`] when the spec cannot be re-read for hashing.
+/// analysis fails.
 pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenError> {
-    let spec_bytes = std::fs::read(&inputs.spec_path).map_err(|e| CodegenError::Io {
-        path: inputs.spec_path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    // The texts the design was made from, as read once by `inputs::load` (re-reading the
+    // spec here could hash a file edited since).
+    let spec_bytes = inputs.spec.spec.source.text().as_bytes();
     let file_name = |p: &str| -> String {
         std::path::Path::new(p)
             .file_name()
@@ -368,7 +367,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
         crate_name,
         spec_file: file_name(&inputs.spec_path.display().to_string()),
         urdf_file,
-        input_hash: input_hash(inputs.urdf.text().as_bytes(), &spec_bytes),
+        input_hash: input_hash(inputs.urdf.text().as_bytes(), spec_bytes),
         sample_rate_hz: cg.sample_rate_hz,
         saturate: cg.saturate,
         sensor_names: lin.sensor_names.clone(),
