@@ -241,6 +241,41 @@ fn check_report(robot: &str, d: &Design, inputs: &Inputs, dir: &Path) {
     for row in &table(&md, "## Checks")[1..] {
         assert!(row[1] != "FAIL", "{robot}: check failed: {row:?}");
     }
+    // The PBH rows state the tolerance the linearization decided with, and their margin
+    // is the printed value over it, recomputed here with nalgebra's SVD of the PBH matrix
+    // of (A_r, B) at each unstable eigenvalue.
+    let tol = hinfgen::linearize::pipeline::pbh_rank_tolerance(d.linearization.method);
+    let checks = table(&md, "## Checks");
+    let stab = checks
+        .iter()
+        .find(|r| r[0].contains("stabilizable"))
+        .expect("a stabilizability row");
+    assert_eq!(
+        stab[3],
+        format!("> {}", hinfgen::report::num::num(tol)),
+        "{robot}"
+    );
+    let m = &d.linearization.model;
+    let (nr, nu) = (m.n_r(), m.n_u());
+    let eig = m.a_r.clone().complex_eigenvalues();
+    let mut worst = f64::INFINITY;
+    for lam in eig.iter().filter(|l| l.re >= 0.0) {
+        let mut pbh = nalgebra::DMatrix::<nalgebra::Complex<f64>>::zeros(nr, nr + nu);
+        for i in 0..nr {
+            for j in 0..nr {
+                pbh[(i, j)] = nalgebra::Complex::new(m.a_r[(i, j)], 0.0);
+            }
+            pbh[(i, i)] -= lam;
+            for j in 0..nu {
+                pbh[(i, nr + j)] = nalgebra::Complex::new(m.b[(i, j)], 0.0);
+            }
+        }
+        let sv = pbh.singular_values();
+        worst = worst.min(sv.min() / sv.max());
+    }
+    if worst.is_finite() {
+        close(f(&stab[2]), worst, worst, "PBH σ_min/σ₁ of (A_r, B)");
+    }
 
     // Solver statistics and trials.
     let sol = kv(&md, "## Solver");

@@ -574,7 +574,11 @@ pub fn render(
             cell(&margin)
         );
     };
-    let pbh = PbhOptions::default();
+    // The tolerance the linearization stage decided with (it depends on the method).
+    let pbh = PbhOptions {
+        rank_tol: crate::linearize::pipeline::pbh_rank_tolerance(lin.method),
+        ..PbhOptions::default()
+    };
     let pbh_row =
         |ok: bool, rep: Result<crate::analysis::PbhReport, crate::analysis::AnalysisError>| {
             match rep.as_ref().ok().and_then(pbh_margin) {
