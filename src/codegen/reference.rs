@@ -19,6 +19,8 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 pub struct ReferenceController<'a> {
     d: &'a StoredDesign,
     bounds: Vec<(f64, f64)>,
+    /// Whether the torque is clamped (then the update is fed the torque as applied).
+    clamps: bool,
     /// x̂ (r̂, ρ̂).
     pub x: Vec<f64>,
 }
@@ -28,6 +30,7 @@ impl<'a> ReferenceController<'a> {
         ReferenceController {
             d,
             bounds: d.torque_bounds(),
+            clamps: d.saturates(),
             x: vec![0.0; d.discrete.Phi.len()],
         }
     }
@@ -42,7 +45,7 @@ impl<'a> ReferenceController<'a> {
                 .zip(&self.bounds)
                 .map(|((row, u0), (lo, hi))| (u0 + dot(row, &self.x)).clamp(*lo, *hi))
                 .collect();
-        let next: Vec<f64> = if self.d.saturates() {
+        let next: Vec<f64> = if self.clamps {
             // The update with the torque as applied: τ − u₀ through Γ_u.
             let du: Vec<f64> = tau.iter().zip(&self.d.u0).map(|(t, u0)| t - u0).collect();
             dd.Phi_e

@@ -244,7 +244,6 @@ impl Lmi {
         }
     }
 
-    /// Adds `c · I` to the whole matrix (a strictness margin: F + δI ⪯ 0 ⇔ F ⪯ −δI).
     /// Replaces F by D F D with D = blockdiag(d₀ I, d₁ I, …): an exact congruence
     /// (D ≻ 0), so F ⪯ 0 is unchanged; it only rescales the data the solver sees.
     pub fn congruence(&mut self, d: &[f64]) {
@@ -280,6 +279,7 @@ impl Lmi {
         self.offsets.len()
     }
 
+    /// Adds `c · I` to the whole matrix (a strictness margin: F + δI ⪯ 0 ⇔ F ⪯ −δI).
     pub fn shift(&mut self, c: f64) {
         for i in 0..self.size {
             self.constant[(i, i)] += c;

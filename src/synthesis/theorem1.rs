@@ -160,6 +160,8 @@ pub struct SolveOutcome {
 pub struct Program {
     /// The solver's variables are Q̃₂ = Q₂ / qscale and Ṽ = V / qscale (conditioning).
     pub qscale: f64,
+    /// K_ρ = −B⁺A_ρ (independent of ε; assembled into the LMI and part of the gains).
+    pub k_rho: DMatrix<f64>,
     pub lmis: Vec<Lmi>,
     pub nvars: usize,
     pub p1: Var,
@@ -278,6 +280,7 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
         .collect();
     Program {
         qscale,
+        k_rho,
         lmis,
         nvars: layout.len(),
         p1,
@@ -378,7 +381,7 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
                 outcome.gamma = Some(gamma);
                 outcome.gains = Some(Gains {
                     k_r,
-                    k_rho: model.k_rho(),
+                    k_rho: program.k_rho.clone(),
                     l,
                     p1,
                     q2,
