@@ -26,6 +26,88 @@ fn robot_spec(name: &str) -> String {
 
 /// Every accepted design: the closed loop is Hurwitz, its independently computed H∞
 /// norm is below γ, the e^{−t} response ratio is below the norm, and the gain bounds hold.
+/// The figures a design prints, recomputed by other means: nalgebra's SVD for the gain and
+/// residual norms (hinfgen uses its own Jacobi SVD), and the closed loop built here in
+/// (r, x̂) coordinates (hinfgen builds eq. 32 in (r, e)) for the poles and the H∞ peak.
+fn check_figures_independently(d: &hinfgen::design::Design) {
+    use nalgebra::{Complex, DMatrix};
+    let v = &d.verification;
+    let m = &d.linearization.model;
+    let g = &d.gains;
+    let smax = |a: &DMatrix<f64>| a.clone().svd(false, false).singular_values.max();
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+    assert!(rel(v.gain_norm_kr, smax(&g.k_r)) < 1e-10, "‖K_r‖");
+    assert!(rel(v.gain_norm_l, smax(&g.l)) < 1e-10, "‖L‖");
+    let resid = smax(&(&m.a_rho + &m.b * &g.k_rho));
+    assert!(
+        (v.rho_residual - resid).abs() <= 1e-10 * (1.0 + smax(&m.a_rho)),
+        "ρ residual"
+    );
+
+    // ṙ = A_r r + B K x̂ + D₁ w;  x̂̇ = (A_c + B̄K − L C E) x̂ + L C_r r + L D₂ w;
+    // z = (C₁ + C₂,r) r − C₂ x̂ + D₃ w.
+    let (nr, n) = (m.n_r(), m.n());
+    let mut k = DMatrix::zeros(m.n_u(), n);
+    k.view_mut((0, 0), (m.n_u(), nr)).copy_from(&g.k_r);
+    k.view_mut((0, nr), (m.n_u(), m.n_rho()))
+        .copy_from(&g.k_rho);
+    let mut bbar = DMatrix::zeros(n, m.n_u());
+    bbar.view_mut((0, 0), (nr, m.n_u())).copy_from(&m.b);
+    let cr = m.ce.columns(0, nr).into_owned();
+    let mut a = DMatrix::zeros(nr + n, nr + n);
+    a.view_mut((0, 0), (nr, nr)).copy_from(&m.a_r);
+    a.view_mut((0, nr), (nr, n)).copy_from(&(&m.b * &k));
+    a.view_mut((nr, 0), (n, nr)).copy_from(&(&g.l * &cr));
+    a.view_mut((nr, nr), (n, n))
+        .copy_from(&(m.a_c() + &bbar * &k - &g.l * &m.ce));
+    let mut b = DMatrix::zeros(nr + n, m.n_w());
+    b.view_mut((0, 0), (nr, m.n_w())).copy_from(&m.d1);
+    b.view_mut((nr, 0), (n, m.n_w())).copy_from(&(&g.l * &m.d2));
+    let mut c = DMatrix::zeros(m.n_z(), nr + n);
+    c.view_mut((0, 0), (m.n_z(), nr))
+        .copy_from(&(&m.c1 + m.c2.columns(0, nr)));
+    c.view_mut((0, nr), (m.n_z(), n)).copy_from(&(-&m.c2));
+    let eig = a.clone().complex_eigenvalues();
+    let fastest = eig.iter().map(|l| l.norm()).fold(0.0f64, f64::max);
+    let abscissa = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        rel(v.fastest_pole, fastest) < 1e-6,
+        "fastest pole {} vs {fastest}",
+        v.fastest_pole
+    );
+    assert!(
+        (v.spectral_abscissa - abscissa).abs() < 1e-6 * fastest,
+        "max Re λ {} vs {abscissa}",
+        v.spectral_abscissa
+    );
+    // σ_max(C (jωI − A)⁻¹ B + D) at the reported peak is the norm, and no grid point exceeds it.
+    let sigma = |w: f64| {
+        let ac = a.map(|x| Complex::new(-x, 0.0))
+            + DMatrix::from_diagonal_element(nr + n, nr + n, Complex::new(0.0, w));
+        let x = ac
+            .lu()
+            .solve(&b.map(|x| Complex::new(x, 0.0)))
+            .expect("jω is no pole");
+        let gjw = c.map(|x| Complex::new(x, 0.0)) * x + m.d3.map(|x| Complex::new(x, 0.0));
+        gjw.svd(false, false).singular_values.max()
+    };
+    let norm = v.hinf_norm.unwrap();
+    let peak = v.peak_frequency.unwrap();
+    assert!(
+        rel(sigma(peak), norm) < 1e-6,
+        "σ at the peak {} vs ‖T‖∞ {norm}",
+        sigma(peak)
+    );
+    for i in 0..200 {
+        let w = 10f64.powf(-3.0 + 6.0 * i as f64 / 199.0);
+        assert!(
+            sigma(w) <= norm * (1.0 + 1e-8),
+            "σ({w}) = {} > ‖T‖∞ {norm}",
+            sigma(w)
+        );
+    }
+}
+
 fn check_design(d: &hinfgen::design::Design, kr: Option<f64>, kl: Option<f64>) {
     let v = &d.verification;
     assert!(v.passed, "{:?}", v.failure);
@@ -41,6 +123,7 @@ fn check_design(d: &hinfgen::design::Design, kr: Option<f64>, kl: Option<f64>) {
         ratio <= norm * (1.0 + 1e-6),
         "L2 ratio {ratio} > ‖T‖∞ {norm}"
     );
+    check_figures_independently(d);
     if let Some(k) = kr {
         let g = spectral_norm(&d.gains.k_r);
         assert!(g <= k * (1.0 + 1e-6), "‖K_r‖ = {g} > {k}");
