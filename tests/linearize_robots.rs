@@ -261,6 +261,21 @@ fn off_manifold_operating_point_fails_then_projects() {
     .unwrap();
     let moved = lin.projected_by.unwrap();
     assert!(moved > 1e-3, "moved {moved}");
+    // The reported distance is the one between the spec's q₀ and the projected one (all
+    // revolute joints here, so a plain difference of angles).
+    let start = [
+        std::f64::consts::PI / 4.0,
+        -2.0 * std::f64::consts::PI / 3.0,
+        0.7 * std::f64::consts::PI,
+    ];
+    let dist = (0..3)
+        .map(|i| (lin.q0[i] - start[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(
+        (moved - dist).abs() < 1e-12,
+        "moved {moved} vs ‖q − q₀‖ {dist}"
+    );
     assert!(
         lin.manifold_residual.0 < 1e-12,
         "{:?}",

@@ -138,26 +138,28 @@ pub struct LinearizeOptions {
 /// Tolerance on ‖h(q₀)‖ and ‖J q̇₀‖ (m, or rad for joint rows).
 pub const MANIFOLD_TOLERANCE: f64 = 1e-8;
 
-/// Gauss–Newton on h with joint limits: q ← clamp(q ⊕ (−J⁺h)). Returns the new q and
-/// ‖δq‖ moved.
+/// Gauss–Newton on h with joint limits: q ← clamp(q ⊕ (−J⁺h)). Returns the new q and how
+/// far it is from q₀, ‖q ⊖ q₀‖ (the distance actually moved: steps undone by a joint limit
+/// or by a later step do not count).
 pub fn project_onto_manifold<P: ConstrainedPlant>(
     plant: &P,
     model: &Model,
     q0: &DVector<f64>,
 ) -> Result<(DVector<f64>, f64), LinearizeError> {
     let mut q = q0.clone();
-    let mut total = DVector::zeros(plant.nv());
     for it in 0..50 {
         let h = plant.constraint(&q);
         if h.norm() < 1e-13 {
-            return Ok((q, total.norm()));
+            let moved = crate::dynamics::difference(model, q0, &q)
+                .map(|d| d.norm())
+                .unwrap_or(f64::NAN);
+            return Ok((q, moved));
         }
         if it == 49 || !h.iter().all(|x| x.is_finite()) {
             return Err(LinearizeError::Projection(h.norm(), it));
         }
         let j = plant.constraint_jacobian(&q);
         let step = -(pinv(&j) * h);
-        total += &step;
         q = plant.integrate(&q, &step);
         for joint in &model.joints {
             if joint.kind.nq() == 1 {
