@@ -381,3 +381,23 @@ fn json_has_the_documented_keys() {
     assert_eq!(j["n_r"], 6);
     assert_eq!(j["rank"], 4);
 }
+
+/// rank G, measured on G's own SVD, is 2 rank J on every shipped robot (holonomic
+/// constraints: J_v null(J) ⊆ range(J)), and the bases have the dimensions it implies.
+#[test]
+fn rank_of_g_is_twice_rank_of_j() {
+    for name in ["three_link_paper", "three_link", "quadruped"] {
+        let lin = run(name, &robot_spec(name), &LinearizeOptions::default()).unwrap();
+        let d = &lin.decomposition;
+        let sv = d.g.clone().svd(false, false).singular_values;
+        let tol = 1e-9 * sv.max();
+        let rank = sv.iter().filter(|&&s| s > tol).count();
+        assert_eq!(d.rank_g, rank, "{name}: rank G");
+        assert_eq!(d.rank_g, 2 * d.rank_j, "{name}");
+        assert_eq!(
+            d.null_basis.ncols(),
+            d.g.ncols() - d.rank_g,
+            "{name}: dim null(G)"
+        );
+    }
+}

@@ -205,7 +205,13 @@ pub fn decompose(
             pivoted_basis(&proj, 2 * rank)
         }
     };
-    let rank_g = null_basis.nrows() - null_basis.ncols();
+    // rank G measured on its own SVD (the basis above assumes J_v null(J) ⊆ range(J), so
+    // that rank G = 2 rank J; a measured value shows when that does not hold).
+    let rank_g = crate::dynamics::linalg::jacobi_svd(&g).map_or(2 * rank, |svd| {
+        let gmax = svd.sigma.iter().fold(0.0f64, |m, s| m.max(*s));
+        let tol_g = tolerance.unwrap_or((2 * nc.max(nv)) as f64 * f64::EPSILON * gmax);
+        svd.sigma.iter().filter(|&&s| s > tol_g).count()
+    });
     Decomposition {
         g,
         null_basis,

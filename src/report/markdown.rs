@@ -293,10 +293,7 @@ pub fn render(
         StaticModel::Position => "position (offsets of h(q) = 0: n_ρ = rank J)",
         StaticModel::Full => "full (position and velocity offsets: n_ρ = rank G)",
     };
-    let n_rho_before = match lin.static_model {
-        StaticModel::Position => lin.decomposition.rank_j,
-        StaticModel::Full => lin.decomposition.rank_g,
-    };
+    let n_rho_before = lin.decomposition.static_basis.ncols();
     kv(
         &mut out,
         ("quantity", "value"),
