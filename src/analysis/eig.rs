@@ -43,9 +43,14 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     }
     // Fallback: nalgebra's Schur with a bounded number of iterations.
     let max_it = 100 * n;
-    match m.try_schur(f64::EPSILON, max_it) {
-        Some(s) => Ok(s.complex_eigenvalues().iter().copied().collect()),
-        None => Err(AnalysisError::NoConvergence {
+    // The fallback's output is checked like the QR iteration's: every caller folds the
+    // eigenvalues with f64::max, which would silently drop a NaN.
+    let ev: Option<Vec<Complex<f64>>> = m
+        .try_schur(f64::EPSILON, max_it)
+        .map(|s| s.complex_eigenvalues().iter().copied().collect());
+    match ev {
+        Some(ev) if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => Ok(ev),
+        _ => Err(AnalysisError::NoConvergence {
             algorithm: "nonsymmetric eigenvalue QR iteration".into(),
             iterations: max_it,
             detail: String::new(),

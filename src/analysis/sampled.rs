@@ -260,7 +260,7 @@ pub fn verify_sampled(
         .iter()
         .map(|p| p.norm())
         .fold(0.0, f64::max);
-    if radius.is_nan() || radius > 1.0 - SAMPLED_STABILITY_MARGIN {
+    if radius > 1.0 - SAMPLED_STABILITY_MARGIN {
         let needed_hz = stable_rate_by_doubling(m, g, rate_hz);
         let needed = match needed_hz {
             Some(f) => format!("{f} Hz (the first doubling of the rate that is)"),
