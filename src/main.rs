@@ -465,10 +465,7 @@ fn linearize_cmd(
             MethodArg::Central => Method::Central,
             MethodArg::Exact => Method::Exact,
         }),
-        static_model: static_states.map(|s| match s {
-            StaticArg::Position => StaticModel::Position,
-            StaticArg::Full => StaticModel::Full,
-        }),
+        static_model: static_states.map(static_model),
         project,
     };
     let lin = linearize::linearize(&inputs.urdf.model, &inputs.spec, &opts)?;
@@ -493,10 +490,7 @@ fn print_linearization(lin: &linearize::Linearization) {
     println!(
         "linearized with `{}` differences, `{}` static states",
         lin.method.name(),
-        match lin.static_model {
-            StaticModel::Position => "position",
-            StaticModel::Full => "full",
-        }
+        lin.static_model.name()
     );
     println!(
         "  constraint rank {} of {} rows; n_r = {} active, n_ρ = {} static",

@@ -34,6 +34,16 @@ pub enum StaticModel {
     Full,
 }
 
+impl StaticModel {
+    /// The spec's and the CLI's word for it (as serialized).
+    pub fn name(&self) -> &'static str {
+        match self {
+            StaticModel::Position => "position",
+            StaticModel::Full => "full",
+        }
+    }
+}
+
 /// N, R and what was found on the way.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decomposition {

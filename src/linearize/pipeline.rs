@@ -722,7 +722,7 @@ impl Linearization {
         });
         let mut out = serde_json::json!({
             "method": self.method.name(),
-            "static_states": match self.static_model { StaticModel::Position => "position", StaticModel::Full => "full" },
+            "static_states": self.static_model.name(),
             "n_r": m.n_r(),
             "n_rho": m.n_rho(),
             "state_names": self.state_names,
