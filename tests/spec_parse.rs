@@ -202,3 +202,29 @@ fn model_sized_checks() {
         "{e}"
     );
 }
+
+/// A missing `[[sensor]]` section is reported whatever the other errors say (it was once
+/// suppressed when any message mentioned "sensor"), and a present section whose entries
+/// all fail is not reported missing as well.
+#[test]
+fn missing_sections_are_decided_by_presence_not_by_message_text() {
+    let base = "gravity = [0, 0, -9.81]\nactuated = [\"j\"]\n";
+    let no_sensor = format!(
+        "{base}[[disturbance]]\nname = \"sensor_noise\"\nkind = \"force\"\nlink = \"a\"\ndirection = [1, 0, 0]\n\
+         [[disturbance]]\nname = \"sensor_noise\"\nkind = \"force\"\nlink = \"a\"\ndirection = [1, 0, 0]\n"
+    );
+    let errs = Spec::from_toml("s.toml", &no_sensor).expect_err("no sensors");
+    let text = errs.to_string();
+    assert!(
+        text.contains("two disturbances are named `sensor_noise`"),
+        "{text}"
+    );
+    assert!(text.contains("the spec has no `[[sensor]]`"), "{text}");
+
+    let bad_sensor = format!(
+        "{base}[[sensor]]\nname = \"s\"\nrow = 3\n\n[[disturbance]]\nname = \"d\"\nkind = \"force\"\nlink = \"a\"\ndirection = [1, 0, 0]\n"
+    );
+    let errs = Spec::from_toml("s.toml", &bad_sensor).expect_err("bad sensor");
+    let text = errs.to_string();
+    assert!(!text.contains("the spec has no `[[sensor]]`"), "{text}");
+}

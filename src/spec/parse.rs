@@ -65,6 +65,8 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
             codegen: Codegen::default(),
         },
         seen_actuated: false,
+        seen_sensor: false,
+        seen_disturbance: false,
     };
     let root_span = root.span();
     let end = root_span.end.min(text.len());
@@ -80,7 +82,8 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
             Some("list the joints whose torque the controller sets, in the order of u".into()),
         );
     }
-    if p.spec.sensors.is_empty() && !p.sink.errors.iter().any(|e| e.message().contains("sensor")) {
+    // A `[[sensor]]` section whose entries all had errors has been reported already.
+    if p.spec.sensors.is_empty() && !p.seen_sensor {
         p.sink.push(
             ErrorKind::MissingKey,
             &(end..end),
@@ -89,13 +92,7 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
             Some("add e.g. `[[sensor]]\nname = \"q1\"\nrow = { \"q.joint1\" = 1.0 }`".into()),
         );
     }
-    if p.spec.disturbances.is_empty()
-        && !p
-            .sink
-            .errors
-            .iter()
-            .any(|e| e.message().contains("disturbance"))
-    {
+    if p.spec.disturbances.is_empty() && !p.seen_disturbance {
         p.sink.push(
             ErrorKind::MissingKey,
             &(end..end),
@@ -205,6 +202,9 @@ struct Parser<'a> {
     sink: Sink<'a>,
     spec: Spec,
     seen_actuated: bool,
+    /// Whether a `[[sensor]]` / `[[disturbance]]` section was present (even with errors).
+    seen_sensor: bool,
+    seen_disturbance: bool,
 }
 
 impl Parser<'_> {
@@ -257,12 +257,14 @@ impl Parser<'_> {
                 }
             }
             "sensor" => {
+                self.seen_sensor = true;
                 let items = self.tables(value, "sensor", Self::sensor);
                 self.spec.sensors.extend(items);
                 let names: Vec<Name> = self.spec.sensors.iter().map(|c| c.name.clone()).collect();
                 self.unique(&names, "sensor");
             }
             "disturbance" => {
+                self.seen_disturbance = true;
                 let items = self.tables(value, "disturbance", Self::disturbance);
                 self.spec.disturbances.extend(items);
                 let names: Vec<Name> = self
