@@ -1,5 +1,6 @@
 //! Loading the two inputs of every command: the URDF and its constraint spec.
 
+use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 use crate::spec::{CheckedSpec, Spec, SpecErrors};
@@ -60,4 +61,23 @@ pub fn load(urdf_path: &Path, spec_path: Option<&Path>) -> Result<Inputs, InputE
         spec_path,
         spec,
     })
+}
+
+/// SHA-256 of one file's bytes, as lowercase hex.
+pub fn file_hash(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// SHA-256 over the URDF and spec bytes, each preceded by its length, as lowercase hex.
+pub fn input_hash(urdf: &[u8], spec: &[u8]) -> String {
+    let mut h = Sha256::new();
+    h.update(b"hinfgen-inputs-v1\0");
+    h.update((urdf.len() as u64).to_le_bytes());
+    h.update(urdf);
+    h.update((spec.len() as u64).to_le_bytes());
+    h.update(spec);
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }

@@ -307,11 +307,25 @@ fn check_report(robot: &str, d: &Design, inputs: &Inputs, dir: &Path) {
     // Inputs' hash.
     let urdf_text = std::fs::read_to_string(inputs.urdf.name()).unwrap();
     let spec_text = std::fs::read_to_string(&inputs.spec_path).unwrap();
-    let h = report::InputsHash::of(&urdf_text, &spec_text);
+    // SHA-256 computed here from the files on disk; "both" is the crate's inputs hash.
+    use sha2::{Digest, Sha256};
+    let hex = |d: &[u8]| d.iter().map(|b| format!("{b:02x}")).collect::<String>();
     let hashes = table(&md, "## Inputs");
-    assert_eq!(hashes[1][3], format!("`{}`", report::hash::hex(h.urdf)));
-    assert_eq!(hashes[2][3], format!("`{}`", report::hash::hex(h.spec)));
-    assert_eq!(hashes[3][3], format!("`{}`", report::hash::hex(h.combined)));
+    assert_eq!(
+        hashes[1][3],
+        format!("`{}`", hex(&Sha256::digest(urdf_text.as_bytes())))
+    );
+    assert_eq!(
+        hashes[2][3],
+        format!("`{}`", hex(&Sha256::digest(spec_text.as_bytes())))
+    );
+    let mut both = Sha256::new();
+    both.update(b"hinfgen-inputs-v1\0");
+    both.update((urdf_text.len() as u64).to_le_bytes());
+    both.update(urdf_text.as_bytes());
+    both.update((spec_text.len() as u64).to_le_bytes());
+    both.update(spec_text.as_bytes());
+    assert_eq!(hashes[3][3], format!("`{}`", hex(&both.finalize())));
 
     // SVGs: parse, count the data series.
     let n_z = j["closed_loop"]["C"].as_array().unwrap().len();

@@ -13,8 +13,9 @@ pub mod render;
 pub mod stored;
 pub mod write;
 
+pub use crate::inputs::{file_hash, input_hash};
 pub use render::{crate_files, f64_literal, module, REPLAY_STEPS};
-pub use stored::{input_hash, store, StoredDesign};
+pub use stored::{store, StoredDesign};
 pub use write::{write_crate, write_if_changed};
 
 use crate::analysis::sampled::SampledError;

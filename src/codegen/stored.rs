@@ -4,9 +4,9 @@
 //! Matrices are row-major `Vec<Vec<f64>>`; floats are written by serde_json with
 //! `float_roundtrip`, so reading the file back gives the very same bits.
 
+use crate::inputs::input_hash;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 
 use super::CodegenError;
 use crate::analysis::sampled::{self, DiscreteController, DiscretePlant, SampledVerification};
@@ -207,17 +207,6 @@ pub struct StoredDesign {
     pub discrete: StoredDiscrete,
     /// The nonlinear `model` module and its reference values.
     pub nonlinear: StoredNonlinear,
-}
-
-/// SHA-256 over the URDF and spec bytes, each preceded by its length, as lowercase hex.
-pub fn input_hash(urdf: &[u8], spec: &[u8]) -> String {
-    let mut h = Sha256::new();
-    h.update(b"hinfgen-inputs-v1\0");
-    h.update((urdf.len() as u64).to_le_bytes());
-    h.update(urdf);
-    h.update((spec.len() as u64).to_le_bytes());
-    h.update(spec);
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The measurement at the operating point, y_op, in physical units: the generated controller

@@ -6,7 +6,6 @@ use std::path::Path;
 use nalgebra::DMatrix;
 
 use super::data::{PlotData, RESPONSE_SAMPLES, ZOOM_FACTOR};
-use super::hash::{hex, InputsHash};
 use super::num::num;
 use super::plots::log_floor;
 use super::{ReportError, ReportOptions};
@@ -161,7 +160,7 @@ pub fn render(
     let spec_name = file_name(spec.file_name());
     let urdf_text = inputs.urdf.source.text();
     let spec_text = spec.source.text();
-    let h = InputsHash::of(urdf_text, spec_text);
+    let (urdf_bytes, spec_bytes) = (urdf_text.as_bytes(), spec_text.as_bytes());
     let _ = writeln!(
         out,
         "# H∞ design report: `{}`\n\nhinfgen {} designed this controller from `{urdf_name}` and `{spec_name}` \
@@ -171,27 +170,31 @@ pub fn render(
         model.name,
         env!("CARGO_PKG_VERSION")
     );
-    out.push_str("## Inputs\n\nHash: FNV-1a 64 of each file's text; *both* hashes `len ‖ URDF ‖ len ‖ spec` (lengths as 8 little-endian bytes).\n\n");
-    out.push_str("| input | file | bytes | FNV-1a 64 |\n| --- | --- | ---: | --- |\n");
+    out.push_str(
+        "## Inputs\n\nHash: SHA-256 of each file's bytes; *both* is the inputs' hash in the \
+         crate's `Cargo.toml`, README and `@generated` headers (SHA-256 of a tag, then each \
+         file preceded by its length as 8 little-endian bytes).\n\n",
+    );
+    out.push_str("| input | file | bytes | SHA-256 |\n| --- | --- | ---: | --- |\n");
     let _ = writeln!(
         out,
         "| URDF | `{}` | {} | `{}` |",
         cell(&urdf_name),
         urdf_text.len(),
-        hex(h.urdf)
+        crate::inputs::file_hash(urdf_bytes)
     );
     let _ = writeln!(
         out,
         "| spec | `{}` | {} | `{}` |",
         cell(&spec_name),
         spec_text.len(),
-        hex(h.spec)
+        crate::inputs::file_hash(spec_bytes)
     );
     let _ = writeln!(
         out,
         "| both | — | {} | `{}` |\n",
         urdf_text.len() + spec_text.len(),
-        hex(h.combined)
+        crate::inputs::input_hash(urdf_bytes, spec_bytes)
     );
 
     // ---- summary

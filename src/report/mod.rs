@@ -23,7 +23,6 @@
 //! is checked in and compared for staleness.
 
 mod data;
-pub mod hash;
 mod markdown;
 pub mod num;
 mod plots;
@@ -37,7 +36,6 @@ pub use data::{
     frequency_grid, horizon, PlotData, Response, Sigma, RESPONSE_SAMPLES, SIGMA_SAMPLES,
     ZOOM_FACTOR,
 };
-pub use hash::InputsHash;
 pub use plots::{
     ACCEPTED, DISCRETE_POLE, GAMMA, INPUT, NORM, POLE, REJECTED, SERIES, SIZE, SLOW_POLE,
 };
