@@ -328,7 +328,7 @@ fn read_state(model: &Model, path: &std::path::Path) -> Result<[DVector<f64>; 4]
         };
         for (name, value) in entries {
             let index = match slot {
-                None => q_index(model, name),
+                None => model.configuration_index(name),
                 Some(_) => names.iter().position(|n| n == name),
             };
             let Some(i) = index else {
@@ -347,29 +347,6 @@ fn read_state(model: &Model, path: &std::path::Path) -> Result<[DVector<f64>; 4]
     }
     let [v, tau, a] = out;
     Ok([q, v, tau, a])
-}
-
-/// The configuration index of a name: a 1-DoF joint, `<planar>.x|y|theta`, or
-/// `<floating>.x|y|z|qx|qy|qz|qw`.
-fn q_index(model: &Model, name: &str) -> Option<usize> {
-    for j in &model.joints {
-        let suffixes: &[&str] = match j.kind {
-            JointKind::Revolute { .. } | JointKind::Prismatic { .. } => &[""],
-            JointKind::Planar { .. } => &["x", "y", "theta"],
-            JointKind::Floating => &["x", "y", "z", "qx", "qy", "qz", "qw"],
-        };
-        for (k, s) in suffixes.iter().enumerate() {
-            let full = if s.is_empty() {
-                j.name.clone()
-            } else {
-                format!("{}.{}", j.name, s)
-            };
-            if full == name {
-                return Some(j.idx_q + k);
-            }
-        }
-    }
-    None
 }
 
 fn dynamics(

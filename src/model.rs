@@ -61,6 +61,24 @@ impl JointKind {
             JointKind::Floating => &["vx", "vy", "vz", "wx", "wy", "wz"],
         }
     }
+
+    /// Suffixes of the configuration coordinates q (`""` for a 1-DoF joint).
+    pub fn q_suffixes(&self) -> &'static [&'static str] {
+        match self {
+            JointKind::Revolute { .. } | JointKind::Prismatic { .. } => &[""],
+            JointKind::Planar { .. } => &["x", "y", "theta"],
+            JointKind::Floating => &["x", "y", "z", "qx", "qy", "qz", "qw"],
+        }
+    }
+}
+
+/// `joint` or `joint.suffix`.
+fn coordinate_name(joint: &str, suffix: &str) -> String {
+    if suffix.is_empty() {
+        joint.to_string()
+    } else {
+        format!("{joint}.{suffix}")
+    }
 }
 
 /// Position and effort limits as the URDF states them (`None` where absent).
@@ -453,14 +471,33 @@ impl Model {
         let mut names = Vec::with_capacity(self.nv);
         for j in &self.joints {
             for s in j.kind.dof_suffixes() {
-                if s.is_empty() {
-                    names.push(j.name.clone());
-                } else {
-                    names.push(format!("{}.{}", j.name, s));
-                }
+                names.push(coordinate_name(&j.name, s));
             }
         }
         names
+    }
+
+    /// Names of the configuration coordinates q, joint by joint: a 1-DoF joint's name,
+    /// `<planar>.x|y|theta`, `<floating>.x|y|z|qx|qy|qz|qw`.
+    pub fn configuration_names(&self) -> Vec<String> {
+        let mut names = Vec::with_capacity(self.nq);
+        for j in &self.joints {
+            for s in j.kind.q_suffixes() {
+                names.push(coordinate_name(&j.name, s));
+            }
+        }
+        names
+    }
+
+    /// The index in q of a configuration coordinate named as in [`Self::configuration_names`].
+    pub fn configuration_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().find_map(|j| {
+            j.kind
+                .q_suffixes()
+                .iter()
+                .position(|s| coordinate_name(&j.name, s) == name)
+                .map(|k| j.idx_q + k)
+        })
     }
 
     /// Total mass (kg).

@@ -49,3 +49,21 @@ fn coordinates_match_pinocchio_names() {
         }
     }
 }
+
+/// Configuration names cover q exactly once and map back to their index, on fixed and
+/// planar (flat quadruped) bases.
+#[test]
+fn configuration_names_round_trip_to_their_index() {
+    for name in ["three_link", "flat_quadruped", "solo12"] {
+        let model = load(name);
+        let names = model.configuration_names();
+        assert_eq!(names.len(), model.nq, "{name}");
+        let mut seen = vec![false; model.nq];
+        for n in &names {
+            let i = model.configuration_index(n).expect("known name");
+            assert!(!seen[i], "{name}: {n} maps to a used index {i}");
+            seen[i] = true;
+        }
+        assert!(model.configuration_index("no_such_joint").is_none());
+    }
+}

@@ -16,16 +16,12 @@ use crate::inputs::Inputs;
 use crate::linearize::linear_model::spectral_norm;
 use crate::linearize::pipeline::MANIFOLD_TOLERANCE;
 use crate::linearize::StaticModel;
-use crate::model::{JointKind, Model};
+use crate::present::numbered;
 use crate::spec::{InputPoint, Search};
 
 /// A table cell: `|` escaped, line breaks flattened.
 fn cell(s: &str) -> String {
     s.replace('|', "\\|").replace('\n', " ")
-}
-
-fn numbered(prefix: &str, n: usize) -> Vec<String> {
-    (1..=n).map(|i| format!("{prefix}{i}")).collect()
 }
 
 /// A Markdown table of `m` under a `#### title` heading. Entries below 1e-12 of the
@@ -78,26 +74,6 @@ fn kv(out: &mut String, head: (&str, &str), rows: &[(String, String)]) {
         let _ = writeln!(out, "| {} | {} |", cell(k), cell(v));
     }
     out.push('\n');
-}
-
-/// Names of the configuration coordinates q (n_q of them).
-fn q_names(model: &Model) -> Vec<String> {
-    let mut names = Vec::with_capacity(model.nq);
-    for j in &model.joints {
-        let suffixes: &[&str] = match j.kind {
-            JointKind::Revolute { .. } | JointKind::Prismatic { .. } => &[""],
-            JointKind::Planar { .. } => &["x", "y", "theta"],
-            JointKind::Floating => &["x", "y", "z", "qx", "qy", "qz", "qw"],
-        };
-        for s in suffixes {
-            names.push(if s.is_empty() {
-                j.name.clone()
-            } else {
-                format!("{}.{s}", j.name)
-            });
-        }
-    }
-    names
 }
 
 fn file_name(name: &str) -> String {
@@ -383,7 +359,7 @@ pub fn render(
 
     // ---- operating point
     out.push_str("## Operating point\n\n");
-    let qn = q_names(model);
+    let qn = model.configuration_names();
     let _ = writeln!(
         out,
         "‖h(q₀)‖ = {}, ‖J q̇₀‖ = {} (tolerance {}){}. u₀ = {}; the drift the linear model drops is ‖Nᵀφ(x₀, u₀, 0)‖ = {}.\n",
