@@ -126,7 +126,6 @@ fn main() {
         }
         black_box(acc);
     });
-    // dy: P subtractions; τ: U·(N mul + N add) + U (u₀) ; x̂⁺: N·(N + P)·2 + N.
     // dy, τ = u₀ + K x̂, τ − u₀, then Φ_e x̂ + Γ_u (τ − u₀) + Γ dy (multiply-adds as 2).
     let flops = P + U * 2 * N + U + U + N * 2 * (N + U + P) + 2 * N;
     println!("quadruped controller step: N = {N} states, P = {P} sensors, U = {U} actuators, {flops} flops per step");
