@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::analysis::verify::{verify, DesignGains, Verification};
+use crate::analysis::verify::{verify, DesignGains, Verification, VerificationFailure};
 use crate::linearize::{self, Linearization, LinearizeError, LinearizeOptions};
 use crate::model::Model;
 use crate::spec::{CheckedSpec, Search};
@@ -63,8 +63,37 @@ pub struct Design {
     /// Its gains.
     pub gains: crate::synthesis::Gains,
     pub verification: Verification,
-    /// Candidates with a smaller γ that failed verification (ε, reason).
-    pub rejected: Vec<(f64, String)>,
+    /// Candidates with a smaller γ that were not taken, in the order tried.
+    pub rejected: Vec<Rejected>,
+}
+
+/// A candidate with a smaller γ than the chosen one that was not taken.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Rejected {
+    /// Its ε.
+    pub epsilon: f64,
+    /// Why.
+    pub reason: Rejection,
+}
+
+/// Why a candidate was not taken.
+#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+pub enum Rejection {
+    /// Independent verification failed.
+    #[error(transparent)]
+    Verification(VerificationFailure),
+    /// Independent verification returned no reason (it always should).
+    #[error("verification failed without a reason")]
+    Unknown,
+    /// γ moved by more than [`REPRODUCIBILITY_TOLERANCE`] for a relative change of ε of
+    /// [`REPRODUCIBILITY_STEP`].
+    #[error("γ is not reproducible there: it moves by {:.3} % when ε moves by a relative {step:e}", drift * 100.0)]
+    NotReproducible {
+        /// |Δγ|/γ.
+        drift: f64,
+        /// The relative change of ε tried.
+        step: f64,
+    },
 }
 
 /// Why no design came out; every message carries the numbers and what to change.
@@ -96,8 +125,9 @@ pub enum DesignError {
     VerificationFailed { reason: String },
 }
 
-fn statuses_text(s: &BTreeMap<String, usize>) -> String {
-    s.iter()
+fn statuses_text(s: &SearchResult) -> String {
+    s.statuses_by_name()
+        .iter()
         .map(|(k, v)| format!("{v}× {k}"))
         .collect::<Vec<_>>()
         .join(", ")
@@ -118,14 +148,14 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         if !c.stabilizable {
             findings.push(format!(
                 "(A_r, B) is not stabilizable: {}",
-                c.uncontrollable_modes.join("; ")
+                crate::linearize::findings::texts(&c.uncontrollable_modes).join("; ")
             ));
             help.push("actuate more joints (`actuated` in the spec)".to_string());
         }
         if !c.detectable {
             findings.push(format!(
                 "(A_c, C E) is not detectable: {}",
-                c.undetectable_modes.join("; ")
+                crate::linearize::findings::texts(&c.undetectable_modes).join("; ")
             ));
             help.push(
                 "add a [[sensor]] that sees the named direction, or use static_states = \"position\""
@@ -159,7 +189,12 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         };
         let v = verify(m, design_gains(gains), g);
         if !v.passed {
-            rejected.push((cand.epsilon, v.failure.unwrap_or_else(|| "unknown".into())));
+            rejected.push(Rejected {
+                epsilon: cand.epsilon,
+                reason: v
+                    .failure
+                    .map_or(Rejection::Unknown, Rejection::Verification),
+            });
             continue;
         }
         // A γ that moves when ε moves by a relative 1e-8 is a point where the interior
@@ -168,13 +203,13 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         let again = solve(m, cand.epsilon * (1.0 + REPRODUCIBILITY_STEP), &opts.solve).gamma;
         let drift = again.map_or(f64::INFINITY, |a| (a - g).abs() / g);
         if drift > REPRODUCIBILITY_TOLERANCE {
-            rejected.push((
-                cand.epsilon,
-                format!(
-                    "γ is not reproducible there: it moves by {:.3} % when ε moves by a relative {REPRODUCIBILITY_STEP:e}",
-                    drift * 100.0
-                ),
-            ));
+            rejected.push(Rejected {
+                epsilon: cand.epsilon,
+                reason: Rejection::NotReproducible {
+                    drift,
+                    step: REPRODUCIBILITY_STEP,
+                },
+            });
             continue;
         }
         return Ok(Design {
@@ -186,16 +221,16 @@ pub fn design<P: Fn(usize, usize) + Sync>(
             rejected,
         });
     }
-    if let Some((eps, reason)) = rejected.first() {
+    if let Some(r) = rejected.first() {
         return Err(DesignError::VerificationFailed {
-            reason: format!("at ε = {eps:.4e}: {reason}"),
+            reason: format!("at ε = {:.4e}: {}", r.epsilon, r.reason),
         });
     }
     Err(DesignError::NoSolution {
         lo: opts.search.epsilon_range.0,
         hi: opts.search.epsilon_range.1,
         solves: result.solves(),
-        statuses: statuses_text(&result.statuses),
+        statuses: statuses_text(&result),
         help: "the structural checks passed, so widen [synthesis] epsilon, relax max_gain_kr / max_gain_l, \
                or try search = \"grid\" to see γ(ε)"
             .into(),
@@ -267,7 +302,7 @@ impl Design {
 
     /// The stable JSON form.
     pub fn to_json(&self) -> DesignJson {
-        use crate::present::rows;
+        use crate::linalg::rows;
         let gains = &self.gains;
         let cl =
             crate::analysis::verify::closed_loop(&self.linearization.model, design_gains(gains));
@@ -291,7 +326,12 @@ impl Design {
             k_rho: rows(&gains.k_rho),
             l: rows(&gains.l),
             solves: self.search.solves(),
-            statuses: self.search.statuses.clone(),
+            statuses: self
+                .search
+                .statuses_by_name()
+                .into_iter()
+                .map(|(k, n)| (k.to_string(), n))
+                .collect(),
             closed_loop: ClosedLoopJson { a, b, c, d },
             poles: v.poles.iter().map(|p| [p.0, p.1]).collect(),
             hinf_norm: v.hinf_norm.unwrap_or(f64::NAN),
@@ -300,7 +340,7 @@ impl Design {
             rho_residual: v.rho_residual,
             gain_norms,
             fastest_pole: v.fastest_pole,
-            removed: self.linearization.checks.removed.clone(),
+            removed: crate::linearize::findings::texts(&self.linearization.checks.removed),
             trials: self
                 .search
                 .trials

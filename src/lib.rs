@@ -10,6 +10,7 @@ pub mod config;
 pub mod design;
 pub mod dynamics;
 pub mod inputs;
+pub mod linalg;
 pub mod linearize;
 pub mod model;
 pub mod present;

@@ -262,8 +262,9 @@ fn check(urdf: &std::path::Path, spec: Option<&std::path::Path>) -> Result<(), F
     let spec = &inputs.spec;
     println!("spec {}", inputs.spec_path.display());
     let q0 = DVector::from_vec(spec.q0.clone());
-    let plant = linearize::robot::RobotPlant::new(model, spec, &q0).map_err(Failure::Message)?;
-    use linearize::ConstrainedPlant;
+    let plant = hinfgen::dynamics::RobotPlant::new(model, spec, &q0)
+        .map_err(|e| Failure::Message(e.to_string()))?;
+    use hinfgen::dynamics::ConstrainedPlant;
     let h = plant.constraint(&q0);
     let j = plant.constraint_jacobian(&q0);
     let rank = linearize::decompose(
@@ -647,7 +648,7 @@ fn print_design(d: &hinfgen::design::Design) {
     );
     let statuses: Vec<String> = d
         .search
-        .statuses
+        .statuses_by_name()
         .iter()
         .map(|(k, n)| format!("{n}× {k}"))
         .collect();
@@ -658,8 +659,11 @@ fn print_design(d: &hinfgen::design::Design) {
         d.search.per_solve_ms(),
         d.search.search_ms
     );
-    for (eps, why) in &d.rejected {
-        println!("  rejected a candidate at ε = {eps:.4e}: {why}");
+    for r in &d.rejected {
+        println!(
+            "  rejected a candidate at ε = {:.4e}: {}",
+            r.epsilon, r.reason
+        );
     }
     let r_names = numbered("r", m.n_r());
     let e_names: Vec<String> = numbered("e", m.n());

@@ -77,10 +77,7 @@ pub fn numbered(prefix: &str, n: usize) -> Vec<String> {
     (1..=n).map(|i| format!("{prefix}{i}")).collect()
 }
 
-/// Row-major `Vec<Vec<f64>>` of a matrix (the JSON form of every matrix).
-pub fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
-    m.row_iter().map(|r| r.iter().copied().collect()).collect()
-}
+pub use crate::linalg::rows;
 
 #[cfg(test)]
 mod tests {

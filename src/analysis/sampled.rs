@@ -22,8 +22,8 @@ use serde::{Deserialize, Serialize};
 
 use super::eig::{eigenvalues, spectral_radius};
 use super::verify::DesignGains;
+use super::LinearModel;
 use super::{hinf_norm_discrete, zoh, AnalysisError, DiscreteStateSpace, HinfOptions};
-use crate::linearize::LinearModel;
 
 /// Required distance of every sampled-loop eigenvalue from the unit circle: ρ(A) ≤ 1 − this.
 pub const SAMPLED_STABILITY_MARGIN: f64 = 1e-9;

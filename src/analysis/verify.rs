@@ -11,9 +11,9 @@
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 
+use super::LinearModel;
 use super::{eigenvalues, exp_input_l2, hinf_norm, HinfOptions, StateSpace};
-use crate::linearize::linear_model::spectral_norm;
-use crate::linearize::LinearModel;
+use crate::linalg::spectral_norm;
 
 /// Relative slack allowed between the computed H∞ norm and γ (the norm's own bisection
 /// tolerance is 1e-9 relative; the SDP is solved to about 1e-8).
@@ -44,7 +44,36 @@ pub struct Verification {
     /// Whether every check passed.
     pub passed: bool,
     /// What failed, with the numbers.
-    pub failure: Option<String>,
+    pub failure: Option<VerificationFailure>,
+}
+
+/// Why a design failed independent verification, with its numbers (the presenters turn
+/// it into text through `Display`).
+#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+pub enum VerificationFailure {
+    /// The closed-loop state space could not be assembled (dimensions, non-finite gains).
+    #[error("closed loop could not be formed: {0}")]
+    ClosedLoop(String),
+    /// The eigenvalue routine failed on the closed loop.
+    #[error("closed-loop eigenvalues failed: {0}")]
+    Eigenvalues(String),
+    /// A pole with Re λ ≥ 0.
+    #[error("the closed loop is not Hurwitz: max Re λ = {spectral_abscissa:.3e}")]
+    NotHurwitz {
+        /// max Re λ (rad/s).
+        spectral_abscissa: f64,
+    },
+    /// The H∞ norm computation failed.
+    #[error("H∞ norm computation failed: {0}")]
+    HinfNorm(String),
+    /// The independently computed H∞ norm exceeds the claimed γ.
+    #[error("the verified H∞ norm {norm:.6e} exceeds the claimed γ = {gamma:.6e} (relative excess {:.2e})", norm / gamma - 1.0)]
+    BoundExceeded {
+        /// ‖T_wz‖∞ as computed here.
+        norm: f64,
+        /// The γ the solver claimed.
+        gamma: f64,
+    },
 }
 
 /// The gains a design consists of: u = K_r r̂ + K_ρ ρ̂, observer gain L.
@@ -107,14 +136,14 @@ pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
     let sys = match closed_loop(m, g) {
         Ok(s) => s,
         Err(e) => {
-            v.failure = Some(format!("closed loop could not be formed: {e}"));
+            v.failure = Some(VerificationFailure::ClosedLoop(e.to_string()));
             return v;
         }
     };
     let poles: Vec<Complex<f64>> = match eigenvalues(sys.a()) {
         Ok(p) => p,
         Err(e) => {
-            v.failure = Some(format!("closed-loop eigenvalues failed: {e}"));
+            v.failure = Some(VerificationFailure::Eigenvalues(e.to_string()));
             return v;
         }
     };
@@ -122,10 +151,9 @@ pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
     v.spectral_abscissa = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
     v.fastest_pole = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
     if v.spectral_abscissa >= 0.0 {
-        v.failure = Some(format!(
-            "the closed loop is not Hurwitz: max Re λ = {:.3e}",
-            v.spectral_abscissa
-        ));
+        v.failure = Some(VerificationFailure::NotHurwitz {
+            spectral_abscissa: v.spectral_abscissa,
+        });
         return v;
     }
     match hinf_norm(&sys, &HinfOptions::default()) {
@@ -134,7 +162,7 @@ pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
             v.peak_frequency = Some(h.peak_frequency);
         }
         Err(e) => {
-            v.failure = Some(format!("H∞ norm computation failed: {e}"));
+            v.failure = Some(VerificationFailure::HinfNorm(e.to_string()));
             return v;
         }
     }
@@ -142,10 +170,7 @@ pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
     v.l2_ratio_exp = exp_input_l2(&sys, &dir, 1.0).ok().map(|r| r.ratio);
     let norm = v.hinf_norm.unwrap_or(f64::INFINITY);
     if norm > gamma * (1.0 + GAMMA_SLACK) {
-        v.failure = Some(format!(
-            "the verified H∞ norm {norm:.6e} exceeds the claimed γ = {gamma:.6e} (relative excess {:.2e})",
-            norm / gamma - 1.0
-        ));
+        v.failure = Some(VerificationFailure::BoundExceeded { norm, gamma });
         return v;
     }
     v.passed = true;

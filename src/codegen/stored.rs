@@ -12,8 +12,8 @@ use super::CodegenError;
 use crate::analysis::sampled::{self, DiscreteController, DiscretePlant, SampledVerification};
 use crate::design::{design_gains, Design};
 use crate::inputs::Inputs;
+use crate::linalg::rows;
 use crate::model::{JointKind, Model};
-use crate::present::rows;
 use crate::spec::ResolvedMeasurement;
 
 /// Version of the `design.json` layout.
@@ -127,9 +127,9 @@ pub fn nonlinear(
     spec: &crate::spec::CheckedSpec,
     q0: &DVector<f64>,
 ) -> Result<StoredNonlinear, CodegenError> {
-    use crate::linearize::plant::ConstrainedPlant;
-    let plant = crate::linearize::robot::RobotPlant::new(model, spec, q0)
-        .map_err(CodegenError::Kinematics)?;
+    use crate::dynamics::ConstrainedPlant;
+    let plant = crate::dynamics::RobotPlant::new(model, spec, q0)
+        .map_err(|e| CodegenError::Kinematics(e.to_string()))?;
     let source = crate::symbolic::emit::model_module(model, &plant.rows, &plant.gravity)
         .map_err(|e| CodegenError::Invalid(format!("emitting the model module: {e}")))?;
     let kin = |e: crate::dynamics::DynamicsError| CodegenError::Kinematics(e.to_string());

@@ -10,8 +10,8 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector};
 
-use super::linalg::jacobi_svd;
 use super::DynamicsError;
+use crate::linalg::jacobi_svd;
 
 /// Default relative rank tolerance: singular values of B = L⁻¹Jᵀ below
 /// `DEFAULT_RANK_TOLERANCE · σ_max(B)` count as zero (dependent constraints).

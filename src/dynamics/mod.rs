@@ -20,8 +20,10 @@ mod crba;
 pub mod forces;
 mod joint;
 mod kinematics;
-pub mod linalg;
+pub mod plant;
+
 mod rnea;
+pub mod robot;
 pub mod snapshot;
 pub mod spatial;
 mod workspace;
@@ -31,6 +33,8 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix3xX, Vector3};
 pub use configuration::{difference, integrate, normalize, qdot_from_v};
 pub use constrained::{constrained_forward_dynamics, ConstrainedSolution, DEFAULT_RANK_TOLERANCE};
 pub use forces::{coordinate_force, joint_damping_torque};
+pub use plant::ConstrainedPlant;
+pub use robot::{RobotPlant, Row};
 pub use snapshot::{snapshot, DynamicsSnapshot, FrameSnapshot};
 pub use workspace::{validate_model, Stage, Workspace};
 

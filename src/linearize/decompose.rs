@@ -85,7 +85,7 @@ fn right_singular(a: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     }
     // One-sided Jacobi: reliable on rank-deficient input (see dynamics::linalg) and
     // returns all n right singular vectors.
-    let Some(svd) = crate::dynamics::linalg::jacobi_svd(a) else {
+    let Some(svd) = crate::linalg::jacobi_svd(a) else {
         return (vec![f64::NAN; n], DMatrix::identity(n, n));
     };
     let mut order: Vec<usize> = (0..n).collect();
@@ -181,7 +181,7 @@ pub fn decompose(
     let jv_a = j_v * &n_j;
     let correction = if rank > 0 && jv_a.norm() > 0.0 {
         let jr = j * &row_space; // nc × rank, full column rank
-        -(&row_space * (super::linear_model::pinv(&jr) * jv_a))
+        -(&row_space * (crate::linalg::pinv(&jr) * jv_a))
     } else {
         DMatrix::zeros(nv, nv - rank)
     };
@@ -217,7 +217,7 @@ pub fn decompose(
     };
     // rank G measured on its own SVD (the basis above assumes J_v null(J) ⊆ range(J), so
     // that rank G = 2 rank J; a measured value shows when that does not hold).
-    let rank_g = crate::dynamics::linalg::jacobi_svd(&g).map_or(2 * rank, |svd| {
+    let rank_g = crate::linalg::jacobi_svd(&g).map_or(2 * rank, |svd| {
         let gmax = svd.sigma.iter().fold(0.0f64, |m, s| m.max(*s));
         let tol_g = tolerance.unwrap_or((2 * nc.max(nv)) as f64 * f64::EPSILON * gmax);
         svd.sigma.iter().filter(|&&s| s > tol_g).count()
@@ -237,7 +237,7 @@ pub fn decompose(
 /// Gram–Schmidt it treats every column alike, so a basis printed to few digits is
 /// restored without favouring its first column.
 pub fn nearest_orthonormal(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let svd = crate::dynamics::linalg::jacobi_svd(a)?;
+    let svd = crate::linalg::jacobi_svd(a)?;
     if svd.sigma.iter().any(|&s| s <= 1e-12) {
         return None;
     }

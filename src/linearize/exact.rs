@@ -26,10 +26,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::plant::ConstrainedPlant;
-use super::robot::RobotPlant;
+use super::error::LinearizeError;
 use super::scheme::{OperatingPoint, Projected};
-use crate::dynamics;
+use crate::dynamics::{self, ConstrainedPlant, RobotPlant};
 use crate::symbolic::{Expr, SymbolicModel, Tape};
 
 /// ∂ψ/∂(δq, v, u, w) at a point (each nv × ·).
@@ -59,16 +58,15 @@ pub struct ExactModel<'p, 'm> {
 
 impl<'p, 'm> ExactModel<'p, 'm> {
     /// Builds and compiles the graph for `plant`.
-    pub fn new(plant: &'p RobotPlant<'m>) -> Result<Self, String> {
+    pub fn new(plant: &'p RobotPlant<'m>) -> Result<Self, LinearizeError> {
         let model = plant.model;
         let (nq, nv, m) = (model.nq, model.nv, plant.rows.len());
-        let err = |e: crate::symbolic::SymbolicError| e.to_string();
-        let mut s = SymbolicModel::new(model).map_err(err)?;
+        let mut s = SymbolicModel::new(model)?;
         let a = s.symbols("a", nv);
         let lam = s.symbols("lambda", m);
-        let tau = s.rnea(Some(&a), &plant.gravity).map_err(err)?;
-        let jac = s.constraint_jacobian(&plant.rows).map_err(err)?;
-        let jdv = s.constraint_jdot_v(&plant.rows).map_err(err)?;
+        let tau = s.rnea(Some(&a), &plant.gravity)?;
+        let jac = s.constraint_jacobian(&plant.rows)?;
+        let jdv = s.constraint_jdot_v(&plant.rows)?;
         let g = s.graph_mut();
         let mut f: Vec<Expr> = tau;
         for k in 0..nv {
@@ -82,13 +80,13 @@ impl<'p, 'm> ExactModel<'p, 'm> {
         f.extend(jdv);
         let mut wrt = s.q().to_vec();
         wrt.extend_from_slice(s.v());
-        let d = s.graph_mut().jacobian(&f, &wrt).map_err(err)?;
+        let d = s.graph_mut().jacobian(&f, &wrt)?;
         let flat: Vec<Expr> = d.into_iter().flatten().collect();
         let mut inputs = wrt;
         inputs.extend(a);
         inputs.extend(lam);
         debug_assert_eq!(inputs.len(), nq + 2 * nv + m);
-        let tape = Tape::compile(s.graph(), &inputs, &flat).map_err(err)?;
+        let tape = Tape::compile(s.graph(), &inputs, &flat)?;
         Ok(ExactModel { plant, tape })
     }
 
@@ -104,30 +102,22 @@ impl<'p, 'm> ExactModel<'p, 'm> {
         v: &DVector<f64>,
         u: &DVector<f64>,
         w: &DVector<f64>,
-    ) -> Result<PsiJacobians, String> {
+    ) -> Result<PsiJacobians, LinearizeError> {
         let plant = self.plant;
         let model = plant.model;
         let (nq, nv, m) = (model.nq, model.nv, plant.rows.len());
         let (nu, nw) = (plant.nu(), plant.nw());
-        let err = |e: dynamics::DynamicsError| e.to_string();
         if u.len() != nu || w.len() != nw {
-            return Err(format!(
-                "exact linearization: u has {} entries (expected {nu}), w {} (expected {nw})",
-                u.len(),
-                w.len()
-            ));
+            return Err(LinearizeError::ExactDimensions);
         }
         if w.iter().any(|x| *x != 0.0) {
-            return Err(
-                "exact linearization is implemented at w = 0 (∂(J_dᵀw)/∂q is not in the graph)"
-                    .into(),
-            );
+            return Err(LinearizeError::ExactNeedsZeroDisturbance);
         }
-        let q = dynamics::normalize(model, q).map_err(err)?;
+        let q = dynamics::normalize(model, q)?;
         // The point: the same numbers ψ uses.
-        let h = dynamics::mass_matrix(model, &q).map_err(err)?;
-        let mut rhs = -dynamics::nonlinear_effects(model, &q, v, &plant.gravity).map_err(err)?;
-        rhs += dynamics::joint_damping_torque(model, v).map_err(err)?;
+        let h = dynamics::mass_matrix(model, &q)?;
+        let mut rhs = -dynamics::nonlinear_effects(model, &q, v, &plant.gravity)?;
+        rhs += dynamics::joint_damping_torque(model, v)?;
         for (k, &i) in plant.actuated.iter().enumerate() {
             rhs[i] += u[k];
         }
@@ -135,13 +125,13 @@ impl<'p, 'm> ExactModel<'p, 'm> {
         let jac = plant.constraint_jacobian(&q);
         let jdv = plant.constraint_jdot_v(&q, v);
         let tol = plant.rank_tolerance;
-        let sol = dynamics::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, tol).map_err(err)?;
+        let sol = dynamics::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, tol)?;
 
         let mut x: Vec<f64> = q.iter().copied().collect();
         x.extend(v.iter());
         x.extend(sol.qdd.iter());
         x.extend(sol.lambda.iter());
-        let d = self.tape.eval(&x).map_err(|e| e.to_string())?;
+        let d = self.tape.eval(&x)?;
         let cols = nq + nv;
         let rows = 2 * nv + 2 * m;
         let dmat = DMatrix::from_row_slice(rows, cols, &d);
@@ -150,15 +140,13 @@ impl<'p, 'm> ExactModel<'p, 'm> {
         for k in 0..nv {
             let mut e = DVector::zeros(nv);
             e[k] = 1.0;
-            tangent.set_column(k, &dynamics::qdot_from_v(model, &q, &e).map_err(err)?);
+            tangent.set_column(k, &dynamics::qdot_from_v(model, &q, &e)?);
         }
         let dq = dmat.columns(0, nq) * &tangent;
         let dv = dmat.columns(nq, nv).into_owned();
         let (tau, jtl, ja, jdv_r) = (0, nv, 2 * nv, 2 * nv + m);
-        let solve = |r: &DVector<f64>, c: &DVector<f64>| -> Result<DVector<f64>, String> {
-            Ok(dynamics::constrained_forward_dynamics(&h, r, &jac, c, tol)
-                .map_err(err)?
-                .qdd)
+        let solve = |r: &DVector<f64>, c: &DVector<f64>| -> Result<DVector<f64>, LinearizeError> {
+            Ok(dynamics::constrained_forward_dynamics(&h, r, &jac, c, tol)?.qdd)
         };
         let mut out_q = DMatrix::zeros(nv, nv);
         let mut out_v = DMatrix::zeros(nv, nv);
@@ -209,14 +197,14 @@ pub fn project_robot(
     op: &OperatingPoint,
     null_basis: &DMatrix<f64>,
     static_basis: &DMatrix<f64>,
-) -> Result<Projected, String> {
+) -> Result<Projected, LinearizeError> {
     let nv = plant.model.nv;
     let dims_ok = null_basis.nrows() == 2 * nv
         && static_basis.nrows() == 2 * nv
         && op.q.len() == plant.model.nq
         && op.v.len() == nv;
     if !dims_ok {
-        return Err("exact linearization: bases or operating point of the wrong size".into());
+        return Err(LinearizeError::ExactDimensions);
     }
     let exact = ExactModel::new(plant)?;
     let d = exact.psi_jacobians(&op.q, &op.v, &op.u, &DVector::zeros(plant.nw()))?;
@@ -238,21 +226,4 @@ pub fn project_robot(
         b: &nt * lift(&d.du),
         d1: &nt * lift(&d.dw),
     })
-}
-
-/// The `Method::Exact` branch of [`super::scheme::project`]: needs a robot plant.
-pub fn project<P: ConstrainedPlant + ?Sized>(
-    plant: &P,
-    op: &OperatingPoint,
-    null_basis: &DMatrix<f64>,
-    static_basis: &DMatrix<f64>,
-) -> Result<Projected, String> {
-    match plant.robot() {
-        Some(robot) => project_robot(robot, op, null_basis, static_basis),
-        None => Err(
-            "`exact` derivatives need a robot model (the symbolic dynamics); this plant has \
-             none — use `central`"
-                .into(),
-        ),
-    }
 }

@@ -2,18 +2,19 @@
 //! linear model on the tangent space of the constraint manifold (METHOD §2–§3).
 
 pub mod decompose;
+pub mod error;
 pub mod exact;
-pub mod linear_model;
+pub mod findings;
 pub mod pipeline;
-pub mod plant;
 pub mod reduce;
-pub mod robot;
 pub mod scheme;
 
+pub use crate::analysis::LinearModel;
+pub use crate::dynamics::ConstrainedPlant;
 pub use decompose::{decompose, Decomposition, StaticModel};
-pub use linear_model::LinearModel;
-pub use pipeline::{linearize, Checks, Linearization, LinearizeError, LinearizeOptions, Unreduced};
-pub use plant::ConstrainedPlant;
+pub use error::LinearizeError;
+pub use findings::Checks;
+pub use pipeline::{linearize, Linearization, LinearizeOptions, Unreduced};
 pub use scheme::{Method, OperatingPoint};
 
 #[cfg(test)]
@@ -60,7 +61,7 @@ mod toy_tests {
             v: &DVector<f64>,
             u: &DVector<f64>,
             w: &DVector<f64>,
-        ) -> Result<DVector<f64>, String> {
+        ) -> Result<DVector<f64>, crate::dynamics::DynamicsError> {
             let a = (u[0] + w[0] - self.d * (v[0] + v[1])) / (self.m1 + self.m2);
             Ok(DVector::from_element(2, a))
         }
@@ -128,7 +129,7 @@ mod toy_tests {
                 v: &DVector<f64>,
                 u: &DVector<f64>,
                 w: &DVector<f64>,
-            ) -> Result<DVector<f64>, String> {
+            ) -> Result<DVector<f64>, crate::dynamics::DynamicsError> {
                 // a constant 7 N load, as gravity would be
                 let mut a = self.0.acceleration(q, v, u, w)?;
                 a.add_scalar_mut(-7.0 / (self.0.m1 + self.0.m2));

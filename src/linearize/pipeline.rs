@@ -2,79 +2,23 @@
 //! decomposition, u₀, the projected matrices, sensors and outputs, structural checks.
 
 use nalgebra::{DMatrix, DVector};
-use serde::Serialize;
 
 use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
-use super::linear_model::{pinv, spectral_norm, LinearModel};
-use super::plant::ConstrainedPlant;
-use super::robot::RobotPlant;
+use super::error::LinearizeError;
+use super::findings::{
+    Checks, ContactShift, Direction, RemovedFamily, SensorFix, StaticDirection, UncontrollableMode,
+    UndetectableMode,
+};
 use super::scheme::{self, Method, OperatingPoint};
 use crate::analysis;
-use crate::dynamics::{self, Workspace};
+use crate::analysis::LinearModel;
+use crate::dynamics::{self, ConstrainedPlant, RobotPlant, Workspace};
+use crate::linalg::{pinv, spectral_norm};
 use crate::model::Model;
 use crate::spec::{
     ActiveOutput, Block, CheckedSpec, InputPoint, LinearizationMethod, ResolvedMeasurement,
     StaticStates,
 };
-
-/// What went wrong; each message says what to change.
-#[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
-#[non_exhaustive]
-pub enum LinearizeError {
-    #[error(
-        "the operating point is off the constraint manifold: ‖h(q₀)‖ = {h:.3e}, ‖J q̇₀‖ = {jv:.3e} \
-         (tolerance {tol:.1e}); worst row: {worst}"
-    )]
-    #[diagnostic(
-        code(hinfgen::linearize::off_manifold),
-        help("fix q₀ in [operating_point], or pass --project to move q₀ onto the manifold")
-    )]
-    OffManifold {
-        h: f64,
-        jv: f64,
-        tol: f64,
-        worst: String,
-    },
-    #[error(
-        "projection onto the constraint manifold did not converge: ‖h‖ = {0:.3e} after {1} steps"
-    )]
-    #[diagnostic(
-        code(hinfgen::linearize::projection),
-        help("start from a q₀ closer to the constraints, or check that they are compatible with the joint limits")
-    )]
-    Projection(f64, usize),
-    #[error("user-supplied basis N rejected: {0}")]
-    #[diagnostic(
-        code(hinfgen::linearize::basis),
-        help("[linearization] `basis` must be an orthonormal basis of null(G) (2·n_v rows, n_r columns) and `static_basis` one of its complement (2·n_v rows, n_ρ columns); `hinfgen linearize --json` prints the default N and R")
-    )]
-    Basis(String),
-    #[error("dynamics failed at the operating point: {0}")]
-    #[diagnostic(code(hinfgen::linearize::dynamics))]
-    Dynamics(String),
-    #[error("[output] {0}")]
-    #[diagnostic(code(hinfgen::linearize::output))]
-    Output(String),
-}
-
-/// Structural checks before synthesis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Checks {
-    /// (A_r, B) stabilizable (PBH).
-    pub stabilizable: bool,
-    /// (A_c, C E) detectable (PBH).
-    pub detectable: bool,
-    /// Static directions invisible to the sensors, in physical terms.
-    pub unobservable_static_directions: Vec<String>,
-    /// n_ρ after removing static directions that affect neither dynamics nor sensors.
-    pub reduced_n_rho: usize,
-    /// Uncontrollable modes (eigenvalues), as text.
-    pub uncontrollable_modes: Vec<String>,
-    /// Undetectable modes with their direction in physical coordinates.
-    pub undetectable_modes: Vec<String>,
-    /// Removed static directions and why.
-    pub removed: Vec<String>,
-}
 
 /// Result of linearizing a robot.
 #[derive(Debug, Clone)]
@@ -200,7 +144,6 @@ pub fn linearize(
     spec: &CheckedSpec,
     opts: &LinearizeOptions,
 ) -> Result<Linearization, LinearizeError> {
-    let dynerr = |e: dynamics::DynamicsError| LinearizeError::Dynamics(e.to_string());
     let lin = &spec.spec.linearization;
     let method = opts.method.unwrap_or(match lin.method {
         LinearizationMethod::Paper => Method::Paper,
@@ -216,7 +159,7 @@ pub fn linearize(
     let v0 = DVector::from_vec(spec.v0.clone());
     let mut warnings = Vec::new();
 
-    let plant = RobotPlant::new(model, spec, &q0).map_err(LinearizeError::Dynamics)?;
+    let plant = RobotPlant::new(model, spec, &q0)?;
     let mut projected_by = None;
     let residual = |q: &DVector<f64>| {
         let h = plant.constraint(q);
@@ -303,10 +246,9 @@ pub fn linearize(
         u: DVector::zeros(plant.nu()),
     };
     if spec.spec.operating_point.u0 == InputPoint::Equilibrium {
-        op.u = scheme::equilibrium_input(&plant, &op, &null_basis)
-            .map_err(LinearizeError::Dynamics)?;
+        op.u = scheme::equilibrium_input(&plant, &op, &null_basis)?;
     }
-    let drift = scheme::drift(&plant, &op, &null_basis).map_err(LinearizeError::Dynamics)?;
+    let drift = scheme::drift(&plant, &op, &null_basis)?;
     if drift.norm() > 1e-6 {
         warnings.push(format!(
             "the operating point is not an equilibrium: ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e} is dropped by the linear model{}",
@@ -318,13 +260,14 @@ pub fn linearize(
             }
         ));
     }
-    let projected = scheme::project(&plant, &op, &null_basis, &static_basis, method)
-        .map_err(LinearizeError::Dynamics)?;
+    let projected = match method {
+        Method::Exact => super::exact::project_robot(&plant, &op, &null_basis, &static_basis)?,
+        _ => scheme::project(&plant, &op, &null_basis, &static_basis, method)?,
+    };
 
     // Sensors C (n_y × 2nv) in physical coordinates.
-    let mut ws = Workspace::new(model).map_err(dynerr)?;
-    ws.forward_kinematics_velocity(model, &q0, &v0)
-        .map_err(dynerr)?;
+    let mut ws = Workspace::new(model)?;
+    ws.forward_kinematics_velocity(model, &q0, &v0)?;
     let ny = spec.sensors.len();
     let mut c_physical = DMatrix::zeros(ny, 2 * nv);
     let mut d2 = DMatrix::zeros(ny, plant.nw());
@@ -336,13 +279,13 @@ pub fn linearize(
                 }
             }
             ResolvedMeasurement::Orientation { frame, axis } => {
-                let ja = ws.frame_jacobian_angular(model, *frame).map_err(dynerr)?;
+                let ja = ws.frame_jacobian_angular(model, *frame)?;
                 for k in 0..nv {
                     c_physical[(i, k)] = ja[(axis.index(), k)];
                 }
             }
             ResolvedMeasurement::AngularRate { frame, axis } => {
-                let ja = ws.frame_jacobian_angular(model, *frame).map_err(dynerr)?;
+                let ja = ws.frame_jacobian_angular(model, *frame)?;
                 for k in 0..nv {
                     c_physical[(i, nv + k)] = ja[(axis.index(), k)];
                 }
@@ -353,8 +296,7 @@ pub fn linearize(
                         let mut d = DVector::zeros(nv);
                         d[k] = step;
                         let f = |q: &DVector<f64>| -> Result<f64, LinearizeError> {
-                            let ja = dynamics::frame_jacobian_angular(model, q, *frame)
-                                .map_err(dynerr)?;
+                            let ja = dynamics::frame_jacobian_angular(model, q, *frame)?;
                             Ok((ja * &v0)[axis.index()])
                         };
                         let plus = f(&plant.integrate(&q0, &d))?;
@@ -426,14 +368,11 @@ pub fn linearize(
             });
             let phys = &e_full * &red.family;
             for x in canonical_directions(&phys) {
-                removed.push(format!(
-                    "{} {} — an equilibrium the sensors cannot see (residuals: ‖A_c X‖ = {:.1e}, ‖C E X‖ = {:.1e} relative); \
-                     the controller regulates the state modulo it",
-                    describe_direction(&x, &state_names(model)),
-                    contact_shift(&j, &x, &plant.row_names),
-                    red.residuals.0,
-                    red.residuals.1
-                ));
+                removed.push(RemovedFamily {
+                    direction: Direction::new(&x, &state_names(model)),
+                    shift: ContactShift::new(&j, &x, &plant.row_names),
+                    residuals: red.residuals,
+                });
             }
             let r = &static_basis * &red.kept;
             (reduced, r)
@@ -505,37 +444,6 @@ pub fn state_names(model: &Model) -> Vec<String> {
         .collect()
 }
 
-/// A physical direction as text: "0.52·q.joint2 + 0.85·v.joint3" (terms ≥ 1 % of the
-/// largest, largest first).
-pub fn describe_direction(x: &DVector<f64>, names: &[String]) -> String {
-    let max = x.amax();
-    if max == 0.0 {
-        return "0".into();
-    }
-    let mut terms: Vec<(usize, f64)> = x
-        .iter()
-        .copied()
-        .enumerate()
-        .filter(|(_, v)| v.abs() >= 0.01 * max)
-        .collect();
-    terms.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()).then(a.0.cmp(&b.0)));
-    let mut s = String::new();
-    for (k, (i, v)) in terms.iter().enumerate() {
-        let v = v / max * if x[terms[0].0] < 0.0 { -1.0 } else { 1.0 };
-        if k == 0 {
-            s.push_str(&format!("{:.2}·{}", v, names[*i]));
-        } else {
-            s.push_str(&format!(
-                " {} {:.2}·{}",
-                if v < 0.0 { "−" } else { "+" },
-                v.abs(),
-                names[*i]
-            ));
-        }
-    }
-    s
-}
-
 /// An orthonormal basis of the column space of `d` (orthonormal columns), made canonical
 /// by pivoted Gram–Schmidt on its projector so that it depends only on the subspace: a
 /// 2-D family reads "q.base_x" and "q.base_z", not two arbitrary mixtures.
@@ -546,38 +454,6 @@ pub fn canonical_directions(d: &DMatrix<f64>) -> Vec<DVector<f64>> {
     (0..basis.ncols())
         .map(|c| basis.column(c).into_owned())
         .collect()
-}
-
-/// How a state change δx = (δq, δv) moves the constraints: "with the contacts moved by
-/// (back_foot.x +1.00, …)" from J δq, or "with the contacts moving at (…)" from J δv;
-/// "(the contacts do not move)" when neither changes.
-pub fn contact_shift(j: &DMatrix<f64>, dx: &DVector<f64>, rows: &[String]) -> String {
-    let nv = j.ncols();
-    if j.nrows() == 0 || dx.len() != 2 * nv {
-        return String::new();
-    }
-    let scale = dx.amax().max(1e-300);
-    let list = |d: DVector<f64>| -> Option<String> {
-        let max = d.amax();
-        if max < 1e-6 * scale {
-            return None;
-        }
-        let parts: Vec<String> = d
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| v.abs() >= 0.01 * max)
-            .map(|(i, v)| format!("{} {:+.2}", rows[i], v))
-            .collect();
-        Some(parts.join(", "))
-    };
-    let moved = list(j * dx.rows(0, nv));
-    let moving = list(j * dx.rows(nv, nv));
-    match (moved, moving) {
-        (None, None) => "(the contacts do not move)".into(),
-        (Some(p), None) => format!("with the contacts moved by ({p})"),
-        (None, Some(v)) => format!("with the contacts moving at ({v})"),
-        (Some(p), Some(v)) => format!("with the contacts moved by ({p}) and moving at ({v})"),
-    }
 }
 
 /// The relative rank tolerance of the PBH tests: the derivatives' own error level, so a
@@ -611,10 +487,9 @@ pub fn structural_checks(
     let mut uncontrollable = Vec::new();
     if let Ok(r) = &stab {
         for d in &r.defects {
-            uncontrollable.push(format!(
-                "λ = {:.4}{:+.4}i",
-                d.eigenvalue.re, d.eigenvalue.im
-            ));
+            uncontrollable.push(UncontrollableMode {
+                eigenvalue: d.eigenvalue,
+            });
         }
     }
     let mut undetectable = Vec::new();
@@ -624,18 +499,22 @@ pub fn structural_checks(
         for d in &r.defects {
             let phys = e * &d.directions;
             for x in canonical_directions(&phys) {
-                let text = describe_direction(&x, names);
+                let direction = Direction::new(&x, names);
                 let v = e.transpose() * &x;
                 let active_part = v.rows(0, n_r).norm();
-                let shift = contact_shift(j, &x, rows);
+                let shift = ContactShift::new(j, &x, rows);
                 if active_part < 1e-6 * v.norm() {
-                    static_dirs.push(format!("{text} normal to the constraints {shift}"));
+                    static_dirs.push(StaticDirection {
+                        direction: direction.clone(),
+                        shift: shift.clone(),
+                    });
                 }
-                let fix = fixing_sensors(m, e, names, &x, d.eigenvalue, &opts);
-                undetectable.push(format!(
-                    "λ = {:.4}{:+.4}i: {text} {shift} is invisible to the sensors; {fix}",
-                    d.eigenvalue.re, d.eigenvalue.im
-                ));
+                undetectable.push(UndetectableMode {
+                    eigenvalue: d.eigenvalue,
+                    direction,
+                    shift,
+                    fix: fixing_sensors(m, e, names, &x, d.eigenvalue, &opts),
+                });
             }
         }
     }
@@ -647,6 +526,9 @@ pub fn structural_checks(
         uncontrollable_modes: uncontrollable,
         undetectable_modes: undetectable,
         removed: Vec::new(),
+        stabilizability: stab.ok(),
+        detectability: det.ok(),
+        rank_tolerance: opts.rank_tol,
     }
 }
 
@@ -661,7 +543,7 @@ fn fixing_sensors(
     x: &nalgebra::DVector<f64>,
     lambda: nalgebra::Complex<f64>,
     opts: &analysis::PbhOptions,
-) -> String {
+) -> SensorFix {
     let a_c = m.a_c();
     let still_hidden = |ce: &DMatrix<f64>| match analysis::detectability(&a_c, ce, opts) {
         Ok(r) => r
@@ -672,7 +554,7 @@ fn fixing_sensors(
     };
     let mut order: Vec<usize> = (0..e.nrows()).collect();
     order.sort_by(|&i, &j| x[j].abs().total_cmp(&x[i].abs()).then(i.cmp(&j)));
-    let fixes: Vec<&str> = order
+    let fixes: Vec<String> = order
         .into_iter()
         .filter(|&i| x[i].abs() > 1e-9)
         .filter(|&i| {
@@ -681,21 +563,15 @@ fn fixing_sensors(
             ce.row_mut(last).copy_from(&e.row(i));
             !still_hidden(&ce)
         })
-        .filter_map(|i| names.get(i).map(String::as_str))
+        .filter_map(|i| names.get(i).cloned())
         .take(4)
         .collect();
-    match fixes.as_slice() {
-        [] => {
-            let big = names.get(x.iamax()).cloned().unwrap_or_default();
-            format!(
-                "no single-coordinate sensor makes it visible (its largest coordinate is {big})"
-            )
+    if fixes.is_empty() {
+        SensorFix::NoSingle {
+            largest: names.get(x.iamax()).cloned().unwrap_or_default(),
         }
-        [one] => format!("a sensor on {one} would see it (checked)"),
-        many => format!(
-            "a sensor on any one of {} would see it (checked)",
-            many.join(", ")
-        ),
+    } else {
+        SensorFix::AnyOf(fixes)
     }
 }
 
@@ -704,7 +580,8 @@ impl Linearization {
     /// Matrices are row-major arrays; `C` is in physical coordinates x = (δq, v), `CE` on
     /// the decomposed state (r, ρ).
     pub fn to_json(&self) -> serde_json::Value {
-        use crate::present::rows;
+        use super::findings::texts;
+        use crate::linalg::rows;
         let m = &self.model;
         let unreduced = self.unreduced.as_ref().map(|u| {
             serde_json::json!({
@@ -716,8 +593,8 @@ impl Linearization {
                 "K_rho": rows(&u.k_rho),
                 "stabilizable": u.checks.stabilizable,
                 "detectable": u.checks.detectable,
-                "unobservable_static_directions": u.checks.unobservable_static_directions,
-                "undetectable_modes": u.checks.undetectable_modes,
+                "unobservable_static_directions": texts(&u.checks.unobservable_static_directions),
+                "undetectable_modes": texts(&u.checks.undetectable_modes),
             })
         });
         let mut out = serde_json::json!({
@@ -757,11 +634,11 @@ impl Linearization {
             "checks": {
                 "stabilizable": self.checks.stabilizable,
                 "detectable": self.checks.detectable,
-                "unobservable_static_directions": self.checks.unobservable_static_directions,
+                "unobservable_static_directions": texts(&self.checks.unobservable_static_directions),
                 "reduced_n_rho": self.checks.reduced_n_rho,
-                "uncontrollable_modes": self.checks.uncontrollable_modes,
-                "undetectable_modes": self.checks.undetectable_modes,
-                "removed": self.checks.removed,
+                "uncontrollable_modes": texts(&self.checks.uncontrollable_modes),
+                "undetectable_modes": texts(&self.checks.undetectable_modes),
+                "removed": texts(&self.checks.removed),
             },
         });
         out["unreduced"] = unreduced.unwrap_or(serde_json::Value::Null);

@@ -17,8 +17,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::decompose::orthonormalize;
-use super::linear_model::LinearModel;
-use crate::dynamics::linalg::jacobi_svd;
+use crate::analysis::LinearModel;
+use crate::linalg::jacobi_svd;
 
 /// Relative tolerance deciding that a direction is invisible and inert: singular values
 /// of [A_c; C E] below this times the largest count as zero. Finite differences leave

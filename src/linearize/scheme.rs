@@ -6,7 +6,8 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::plant::ConstrainedPlant;
+use super::error::LinearizeError;
+use crate::dynamics::ConstrainedPlant;
 
 /// How derivatives are taken.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -47,7 +48,7 @@ pub fn phi<P: ConstrainedPlant + ?Sized>(
     delta: &DVector<f64>,
     u: &DVector<f64>,
     w: &DVector<f64>,
-) -> Result<DVector<f64>, String> {
+) -> Result<DVector<f64>, LinearizeError> {
     let nv = plant.nv();
     let dq = delta.rows(0, nv).into_owned();
     let q = plant.integrate(&op.q, &dq);
@@ -81,12 +82,12 @@ fn directional<P: ConstrainedPlant + ?Sized>(
     arg: Arg,
     dirs: &DMatrix<f64>,
     method: Method,
-) -> Result<DMatrix<f64>, String> {
+) -> Result<DMatrix<f64>, LinearizeError> {
     let nv = plant.nv();
     let (hs, hu, hw) = steps(method);
     let zero_x = DVector::zeros(2 * nv);
     let w0 = DVector::zeros(plant.nw());
-    let eval = |d: &DVector<f64>| -> Result<DVector<f64>, String> {
+    let eval = |d: &DVector<f64>| -> Result<DVector<f64>, LinearizeError> {
         match arg {
             Arg::State => phi(plant, op, d, &op.u, &w0),
             Arg::Input => phi(plant, op, &zero_x, &(&op.u + d), &w0),
@@ -130,9 +131,11 @@ pub fn project<P: ConstrainedPlant + ?Sized>(
     null_basis: &DMatrix<f64>,
     static_basis: &DMatrix<f64>,
     method: Method,
-) -> Result<Projected, String> {
+) -> Result<Projected, LinearizeError> {
     if method == Method::Exact {
-        return super::exact::project(plant, op, null_basis, static_basis);
+        // Exact derivatives rebuild the robot's dynamics symbolically: a robot plant goes
+        // through `exact::project_robot` (the pipeline does); a hand-made plant has none.
+        return Err(LinearizeError::ExactNeedsRobot);
     }
     let nt = null_basis.transpose();
     let a_r = &nt * directional(plant, op, Arg::State, null_basis, method)?;
@@ -161,7 +164,7 @@ pub fn drift<P: ConstrainedPlant + ?Sized>(
     plant: &P,
     op: &OperatingPoint,
     null_basis: &DMatrix<f64>,
-) -> Result<DVector<f64>, String> {
+) -> Result<DVector<f64>, LinearizeError> {
     let f = phi(
         plant,
         op,
@@ -179,7 +182,7 @@ pub fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
     plant: &P,
     op: &OperatingPoint,
     null_basis: &DMatrix<f64>,
-) -> Result<DVector<f64>, String> {
+) -> Result<DVector<f64>, LinearizeError> {
     let nu = plant.nu();
     let b = null_basis.transpose()
         * directional(
@@ -189,7 +192,7 @@ pub fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
             &DMatrix::identity(nu, nu),
             Method::Central,
         )?;
-    let b_pinv = super::linear_model::pinv(&b);
+    let b_pinv = crate::linalg::pinv(&b);
     // Two Newton steps: the first lands within rounding, the second removes it.
     let mut at = op.clone();
     for _ in 0..2 {

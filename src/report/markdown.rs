@@ -10,10 +10,9 @@ use super::num::num;
 use super::plots::log_floor;
 use super::{ReportError, ReportOptions};
 use crate::analysis::verify::GAMMA_SLACK;
-use crate::analysis::{detectability, stabilizability, PbhOptions};
 use crate::design::Design;
 use crate::inputs::Inputs;
-use crate::linearize::linear_model::spectral_norm;
+use crate::linalg::spectral_norm;
 use crate::linearize::pipeline::MANIFOLD_TOLERANCE;
 use crate::linearize::StaticModel;
 use crate::present::numbered;
@@ -550,36 +549,31 @@ pub fn render(
             cell(&margin)
         );
     };
-    // The tolerance the linearization stage decided with (it depends on the method).
-    let pbh = PbhOptions {
-        rank_tol: crate::linearize::pipeline::pbh_rank_tolerance(lin.method),
-        ..PbhOptions::default()
-    };
+    // The reports and the tolerance the linearization stage decided with.
+    let rank_tol = lin.checks.rank_tolerance;
     let pbh_row =
-        |ok: bool, rep: Result<crate::analysis::PbhReport, crate::analysis::AnalysisError>| {
-            match rep.as_ref().ok().and_then(pbh_margin) {
-                Some((s, at)) => (
-                    yes(ok),
-                    num(s),
-                    format!("> {}", num(pbh.rank_tol)),
-                    format!(
-                        "min σ_min/σ₁ of the PBH matrix at λ = {at}: {}× the tolerance",
-                        num(s / pbh.rank_tol)
-                    ),
+        |ok: bool, rep: Option<&crate::analysis::PbhReport>| match rep.and_then(pbh_margin) {
+            Some((s, at)) => (
+                yes(ok),
+                num(s),
+                format!("> {}", num(rank_tol)),
+                format!(
+                    "min σ_min/σ₁ of the PBH matrix at λ = {at}: {}× the tolerance",
+                    num(s / rank_tol)
                 ),
-                None => (
-                    yes(ok),
-                    "—".into(),
-                    format!("> {}", num(pbh.rank_tol)),
-                    "no eigenvalue with Re λ ≥ 0 to test".into(),
-                ),
-            }
+            ),
+            None => (
+                yes(ok),
+                "—".into(),
+                format!("> {}", num(rank_tol)),
+                "no eigenvalue with Re λ ≥ 0 to test".into(),
+            ),
         };
     let (ok, val, bound, margin) =
-        pbh_row(lin.checks.stabilizable, stabilizability(&m.a_r, &m.b, &pbh));
+        pbh_row(lin.checks.stabilizable, lin.checks.stabilizability.as_ref());
     check("(A_r, B) stabilizable (PBH)", ok, val, bound, margin);
     let (ok, val, bound, margin) =
-        pbh_row(lin.checks.detectable, detectability(&m.a_c(), &m.ce, &pbh));
+        pbh_row(lin.checks.detectable, lin.checks.detectability.as_ref());
     check("(A_c, C E) detectable (PBH)", ok, val, bound, margin);
     check(
         "closed loop Hurwitz: max Re λ < 0",
@@ -686,8 +680,8 @@ pub fn render(
     out.push('\n');
     if !design.rejected.is_empty() {
         out.push_str("Candidates with a smaller γ that failed verification:\n\n");
-        for (eps, why) in &design.rejected {
-            let _ = writeln!(out, "- ε = {}: {why}", num(*eps));
+        for r in &design.rejected {
+            let _ = writeln!(out, "- ε = {}: {}", num(r.epsilon), r.reason);
         }
         out.push('\n');
     }
@@ -696,7 +690,7 @@ pub fn render(
     out.push_str("## Solver\n\n");
     let st = &design.search;
     let statuses: Vec<String> = st
-        .statuses
+        .statuses_by_name()
         .iter()
         .map(|(k, n)| format!("{n}× {k}"))
         .collect();
@@ -736,7 +730,7 @@ pub fn render(
     }
     kv(&mut out, ("quantity", "value"), &rows);
     out.push_str("### Statuses\n\n| status | solves |\n| --- | ---: |\n");
-    for (k, n) in &st.statuses {
+    for (k, n) in st.statuses_by_name() {
         let _ = writeln!(out, "| {k} | {n} |");
     }
     out.push_str("\n### Trials\n\nIn the order tried; γ only where the solve was accepted.\n\n");

@@ -330,12 +330,12 @@ fn sqrt(x: f64) -> f64 {\n    \
 ///
 /// so that `H q̈ + bias = S u + J_dᵀ w + Jᵀλ`, `J q̈ + J̇v = 0` (METHOD §1, with c including
 /// joint friction). `rows` are the plant's constraint rows
-/// ([`crate::linearize::robot::RobotPlant::rows`]), `gravity` in world axes (m/s²).
+/// ([`crate::dynamics::RobotPlant::rows`]), `gravity` in world axes (m/s²).
 /// Deterministic: the same inputs give byte-identical text. The text is a module body
 /// (items only, no inner attributes), for `mod model;` or `include!`.
 pub fn model_module(
     model: &crate::model::Model,
-    rows: &[crate::linearize::robot::Row],
+    rows: &[crate::dynamics::Row],
     gravity: &nalgebra::Vector3<f64>,
 ) -> Result<String, SymbolicError> {
     let mut s = super::SymbolicModel::new(model)?;

@@ -15,7 +15,7 @@ use nalgebra::{Isometry3, Matrix3, Vector3};
 use super::graph::{Expr, Graph};
 use super::SymbolicError;
 use crate::dynamics;
-use crate::linearize::robot::Row;
+use crate::dynamics::Row;
 use crate::model::{JointKind, Model};
 
 /// A 3-vector of expressions.
@@ -613,7 +613,7 @@ impl<'m> SymbolicModel<'m> {
         }
     }
 
-    /// h(q), one entry per row (as [`crate::linearize::robot::RobotPlant`]).
+    /// h(q), one entry per row (as [`crate::dynamics::RobotPlant`]).
     pub fn constraint_residual(&mut self, rows: &[Row]) -> Result<Vec<Expr>, SymbolicError> {
         let mut out = Vec::with_capacity(rows.len());
         for row in rows {

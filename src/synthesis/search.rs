@@ -71,11 +71,20 @@ pub struct SearchResult {
     /// Every ε tried, in the order tried.
     pub trials: Vec<Trial>,
     /// Count of statuses over all solves.
-    pub statuses: BTreeMap<String, usize>,
+    pub statuses: BTreeMap<SolveStatus, usize>,
     pub search_ms: f64,
 }
 
 impl SearchResult {
+    /// (status name, count), in the alphabetical order of the names: the order every
+    /// presenter prints (CLI, report, JSON).
+    pub fn statuses_by_name(&self) -> Vec<(&'static str, usize)> {
+        let mut out: Vec<(&'static str, usize)> =
+            self.statuses.iter().map(|(k, n)| (k.name(), *n)).collect();
+        out.sort();
+        out
+    }
+
     pub fn solves(&self) -> usize {
         self.trials.len()
     }
@@ -205,7 +214,7 @@ where
     }
     let mut statuses = BTreeMap::new();
     for t in &rec.trials {
-        *statuses.entry(t.status.name().to_string()).or_insert(0) += 1;
+        *statuses.entry(t.status).or_insert(0) += 1;
     }
     rec.candidates.sort_by(|a, b| {
         a.gamma
@@ -326,6 +335,6 @@ mod tests {
             auto.solves(),
             grid.solves()
         );
-        assert!(grid.statuses["PrimalInfeasible"] > 0);
+        assert!(grid.statuses[&SolveStatus::PrimalInfeasible] > 0);
     }
 }

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use hinfgen::dynamics;
+use hinfgen::dynamics::RobotPlant;
 use hinfgen::linearize::exact::ExactModel;
-use hinfgen::linearize::robot::RobotPlant;
 use hinfgen::linearize::{linearize, ConstrainedPlant, LinearizeOptions, Method};
 use nalgebra::{DMatrix, DVector};
 
@@ -190,7 +190,7 @@ fn exact_refuses_a_plant_without_a_model() {
             _v: &DVector<f64>,
             u: &DVector<f64>,
             _w: &DVector<f64>,
-        ) -> Result<DVector<f64>, String> {
+        ) -> Result<DVector<f64>, hinfgen::dynamics::DynamicsError> {
             Ok(u.clone())
         }
     }
@@ -202,6 +202,6 @@ fn exact_refuses_a_plant_without_a_model() {
     let n = DMatrix::identity(2, 2);
     let r = DMatrix::zeros(2, 0);
     let e = hinfgen::linearize::scheme::project(&Toy, &op, &n, &r, Method::Exact);
-    assert!(e.unwrap_err().contains("central"));
+    assert!(e.unwrap_err().to_string().contains("central"));
     let _ = dynamics::DEFAULT_RANK_TOLERANCE;
 }

@@ -1,7 +1,10 @@
-//! What linearization needs from the constrained dynamics, as a trait, so the
-//! decomposition and the difference schemes are testable on small hand-made systems.
+//! The constrained dynamics as a trait: what linearization and simulation need, so the
+//! decomposition, the difference schemes and the integrators are testable on small
+//! hand-made systems.
 
 use nalgebra::{DMatrix, DVector};
+
+use super::DynamicsError;
 
 /// A constrained mechanical system H q̈ + c = S u + J_dᵀ w + Jᵀλ, h(q) = 0, with
 /// configuration q ∈ ℝ^{nq} and velocity v ∈ ℝ^{nv} (tangent coordinates).
@@ -22,18 +25,13 @@ pub trait ConstrainedPlant {
     fn constraint_jacobian(&self, q: &DVector<f64>) -> DMatrix<f64>;
     /// J̇(q, v)·v ∈ ℝ^{nc}.
     fn constraint_jdot_v(&self, q: &DVector<f64>, v: &DVector<f64>) -> DVector<f64>;
-    /// Constrained acceleration ψ(q, v, u, w) (the KKT solve), or a message when the
-    /// system is singular there.
+    /// Constrained acceleration ψ(q, v, u, w) (the KKT solve), or why it does not exist
+    /// there (a singular mass matrix, non-finite input).
     fn acceleration(
         &self,
         q: &DVector<f64>,
         v: &DVector<f64>,
         u: &DVector<f64>,
         w: &DVector<f64>,
-    ) -> Result<DVector<f64>, String>;
-    /// The robot behind this plant, if there is one: exact linearization rebuilds its
-    /// dynamics symbolically. Hand-made plants keep the default `None`.
-    fn robot(&self) -> Option<&super::robot::RobotPlant<'_>> {
-        None
-    }
+    ) -> Result<DVector<f64>, DynamicsError>;
 }

@@ -125,8 +125,7 @@ fn fixtures_agree_with_numeric_dynamics() {
     }
 }
 
-mod common;
-use common::{random_model, Draw};
+use crate::common::{random_model, Draw};
 
 fn random_state(
     model: &Model,

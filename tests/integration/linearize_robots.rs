@@ -160,7 +160,11 @@ fn three_link_paper_full_static_states_are_diagnosed_then_reduced() {
     assert_eq!(un.model.n_rho(), 4);
     assert!(!un.checks.detectable);
     assert_eq!(un.checks.undetectable_modes.len(), 1);
-    let text = &un.checks.undetectable_modes[0];
+    let mode = &un.checks.undetectable_modes[0];
+    // The data: the normal velocity of joint 3, with the contacts moving (not moved).
+    assert!(mode.direction.terms.iter().any(|(n, _)| n == "v.joint3"));
+    assert!(mode.shift.moving.is_some() && mode.shift.moved.is_none());
+    let text = mode.to_string();
     assert!(
         text.contains("v.joint3") && text.contains("contacts moving"),
         "{text}"
@@ -227,12 +231,16 @@ fn quadruped_dimensions_equilibrium_and_checks() {
     // The whole robot moved with its feet (x and z) is invisible and inert: removed.
     assert_eq!(lin.checks.removed.len(), 2);
     assert!(
-        lin.checks.removed[0].starts_with("1.00·q.base_x"),
+        lin.checks.removed[0]
+            .to_string()
+            .starts_with("1.00·q.base_x"),
         "{}",
         lin.checks.removed[0]
     );
     assert!(
-        lin.checks.removed[1].starts_with("1.00·q.base_z"),
+        lin.checks.removed[1]
+            .to_string()
+            .starts_with("1.00·q.base_z"),
         "{}",
         lin.checks.removed[1]
     );

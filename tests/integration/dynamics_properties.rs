@@ -7,8 +7,7 @@ use hinfgen::model::{JointKind, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 
-mod common;
-use common::{random_model, Draw};
+use crate::common::{random_model, Draw};
 
 /// A random configuration (unit quaternions for floating joints).
 fn random_q(model: &Model, d: &mut Draw) -> DVector<f64> {
@@ -187,7 +186,7 @@ proptest! {
         let newton = &h * &sol.qdd - &rhs - j.transpose() * &sol.lambda;
         prop_assert!(newton.norm() <= 1e-9 * (1.0 + rhs.norm() + (j.transpose() * &sol.lambda).norm() + h.norm() * sol.qdd.norm()));
         // The rank is J's rank, not its row count; the duplicate adds nothing.
-        let sv = dynamics::linalg::jacobi_svd(&j).unwrap().sigma;
+        let sv = hinfgen::linalg::jacobi_svd(&j).unwrap().sigma;
         let rank_j = sv.iter().filter(|&&s| s > 1e-10 * sv.max()).count();
         prop_assert_eq!(sol.rank, rank_j);
         let single = dynamics::constrained_forward_dynamics(&h, &rhs, &j.rows(0, k).into_owned(), &c.rows(0, k).into_owned(), DEFAULT_RANK_TOLERANCE).unwrap();

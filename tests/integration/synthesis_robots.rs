@@ -1,7 +1,8 @@
 //! Synthesis and verification on the shipped robots (issues 5 and 6).
 
 use hinfgen::design::{design, design_gains, DesignError, DesignOptions};
-use hinfgen::linearize::{linear_model::spectral_norm, StaticModel};
+use hinfgen::linalg::spectral_norm;
+use hinfgen::linearize::StaticModel;
 use hinfgen::model::Model;
 use hinfgen::spec::{CheckedSpec, Spec};
 use hinfgen::synthesis::search::{log_points, SearchKind};

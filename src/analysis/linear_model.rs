@@ -9,6 +9,8 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
+use crate::linalg::{pinv, spectral_norm};
+
 /// The matrices Theorem 1 works on. Dimensions: n_r active states, n_ρ static states,
 /// n = n_r + n_ρ, n_u inputs, n_w disturbances, n_y sensors, n_z performance outputs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -114,36 +116,4 @@ impl LinearModel {
         }
         Ok(())
     }
-}
-
-/// Moore–Penrose pseudoinverse with the rank tolerance max(m, n)·eps·σ_max, by the
-/// one-sided Jacobi SVD of the dynamics stage (nalgebra's SVD can return factors that do
-/// not reproduce rank-deficient input, and B, A_ρ, J are often rank deficient here).
-/// Non-finite input gives a NaN matrix.
-pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
-    let (m, n) = a.shape();
-    if m == 0 || n == 0 {
-        return DMatrix::zeros(n, m);
-    }
-    let Some(svd) = crate::dynamics::linalg::jacobi_svd(a) else {
-        return DMatrix::from_element(n, m, f64::NAN);
-    };
-    let smax = svd.sigma.max();
-    let tol = (m.max(n) as f64) * f64::EPSILON * smax;
-    let mut out = DMatrix::zeros(n, m);
-    for k in 0..n {
-        let s = svd.sigma[k];
-        if s > tol {
-            out += svd.v.column(k) * svd.u.column(k).transpose() / s;
-        }
-    }
-    out
-}
-
-/// Largest singular value (0 for an empty matrix, NaN for non-finite input).
-pub fn spectral_norm(a: &DMatrix<f64>) -> f64 {
-    if a.is_empty() {
-        return 0.0;
-    }
-    crate::dynamics::linalg::jacobi_svd(a).map_or(f64::NAN, |s| s.sigma.max())
 }

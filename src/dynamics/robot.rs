@@ -6,10 +6,10 @@
 
 use std::cell::RefCell;
 
-use nalgebra::{DMatrix, DVector, Matrix3xX, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 use super::plant::ConstrainedPlant;
-use crate::dynamics::{self, Workspace};
+use super::{DynamicsError, Workspace};
 use crate::model::Model;
 use crate::spec::{CheckedSpec, ForcePoint, ResolvedConstraint, ResolvedDisturbance};
 
@@ -18,33 +18,52 @@ use crate::spec::{CheckedSpec, ForcePoint, ResolvedConstraint, ResolvedDisturban
 pub enum Row {
     /// Component `axis` of the world position of `point` on `frame`, minus `target`.
     Point {
+        /// Frame index in the model.
         frame: usize,
+        /// The point in the frame's axes (m).
         point: Vector3<f64>,
+        /// World axis: 0 = x, 1 = y, 2 = z.
         axis: usize,
+        /// The held world coordinate (m).
         target: f64,
     },
     /// Component `axis` of p(frame, point) − p(other, other_point), minus `target`.
     Relative {
+        /// Frame index of the first point.
         frame: usize,
+        /// The first point in its frame's axes (m).
         point: Vector3<f64>,
+        /// Frame index of the second point.
         other: usize,
+        /// The second point in its frame's axes (m).
         other_point: Vector3<f64>,
+        /// World axis: 0 = x, 1 = y, 2 = z.
         axis: usize,
+        /// The held offset along that axis (m).
         target: f64,
     },
     /// A velocity coordinate (and its configuration coordinate) locked at `target`.
     Coordinate {
+        /// Index in v.
         v_index: usize,
+        /// Index in q.
         q_index: usize,
+        /// The held value of q[q_index] (rad or m).
         target: f64,
     },
     /// q_joint − multiplier·q_source − offset (a URDF mimic), as q indices / v indices.
     Mimic {
+        /// q index of the mimicking joint.
         q_joint: usize,
+        /// v index of the mimicking joint.
         v_joint: usize,
+        /// q index of the source joint.
         q_source: usize,
+        /// v index of the source joint.
         v_source: usize,
+        /// The URDF `multiplier`.
         multiplier: f64,
+        /// The URDF `offset` (rad or m).
         offset: f64,
     },
 }
@@ -62,10 +81,13 @@ enum Push {
 
 /// The robot as a constrained plant.
 pub struct RobotPlant<'m> {
+    /// The kinematic tree.
     pub model: &'m Model,
+    /// Gravity in world axes (m/s²).
     pub gravity: Vector3<f64>,
     /// v-indices of the actuated coordinates (columns of S).
     pub actuated: Vec<usize>,
+    /// h(q)'s rows, in the order of the module comment.
     pub rows: Vec<Row>,
     /// A name for each row, e.g. `back_foot.z` or `mimic gripper_b`.
     pub row_names: Vec<String>,
@@ -81,10 +103,13 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
 
 impl<'m> RobotPlant<'m> {
     /// Builds the plant; targets left open in the spec are taken at `q0`.
-    pub fn new(model: &'m Model, spec: &CheckedSpec, q0: &DVector<f64>) -> Result<Self, String> {
-        let mut ws = Workspace::new(model).map_err(|e| e.to_string())?;
-        ws.forward_kinematics(model, q0)
-            .map_err(|e| e.to_string())?;
+    pub fn new(
+        model: &'m Model,
+        spec: &CheckedSpec,
+        q0: &DVector<f64>,
+    ) -> Result<Self, DynamicsError> {
+        let mut ws = Workspace::new(model)?;
+        ws.forward_kinematics(model, q0)?;
         let axis_name = ["x", "y", "z"];
         let mut rows = Vec::new();
         let mut row_names = Vec::new();
@@ -97,9 +122,7 @@ impl<'m> RobotPlant<'m> {
                     axes,
                     target,
                 } => {
-                    let p = ws
-                        .frame_point(model, *frame, &v3(*point))
-                        .map_err(|e| e.to_string())?;
+                    let p = ws.frame_point(model, *frame, &v3(*point))?;
                     for a in axes {
                         let i = a.index();
                         rows.push(Row::Point {
@@ -119,11 +142,8 @@ impl<'m> RobotPlant<'m> {
                     axes,
                     target,
                 } => {
-                    let p = ws
-                        .frame_point(model, *frame, &v3(*point))
-                        .map_err(|e| e.to_string())?
-                        - ws.frame_point(model, *other_frame, &v3(*other_point))
-                            .map_err(|e| e.to_string())?;
+                    let p = ws.frame_point(model, *frame, &v3(*point))?
+                        - ws.frame_point(model, *other_frame, &v3(*other_point))?;
                     for a in axes {
                         let i = a.index();
                         rows.push(Row::Relative {
@@ -192,40 +212,37 @@ impl<'m> RobotPlant<'m> {
             rows,
             row_names,
             pushes,
-            rank_tolerance: dynamics::DEFAULT_RANK_TOLERANCE,
+            rank_tolerance: super::DEFAULT_RANK_TOLERANCE,
             ws: RefCell::new(ws),
         })
     }
 
-    fn kinematics(&self, q: &DVector<f64>, v: Option<&DVector<f64>>) -> Result<(), String> {
+    fn kinematics(&self, q: &DVector<f64>, v: Option<&DVector<f64>>) -> Result<(), DynamicsError> {
         let mut ws = self.ws.borrow_mut();
         match v {
             Some(v) => ws.forward_kinematics_velocity(self.model, q, v),
             None => ws.forward_kinematics(self.model, q),
         }
-        .map_err(|e| e.to_string())
     }
 
     /// J (nc × nv) and, with `v`, J̇v at the kinematics just computed.
     fn rows_jacobian(
         &self,
         want_jdot: Option<&DVector<f64>>,
-    ) -> Result<(DMatrix<f64>, DVector<f64>), String> {
+    ) -> Result<(DMatrix<f64>, DVector<f64>), DynamicsError> {
         let ws = self.ws.borrow();
         let (m, nv) = (self.rows.len(), self.model.nv);
         let mut jac = DMatrix::zeros(m, nv);
         let mut jdv = DVector::zeros(m);
-        let e = |r: Result<Matrix3xX<f64>, dynamics::DynamicsError>| r.map_err(|e| e.to_string());
-        let ev = |r: Result<Vector3<f64>, dynamics::DynamicsError>| r.map_err(|e| e.to_string());
         for (i, row) in self.rows.iter().enumerate() {
             match row {
                 Row::Point {
                     frame, point, axis, ..
                 } => {
-                    let jl = e(ws.frame_jacobian_linear(self.model, *frame, point))?;
+                    let jl = ws.frame_jacobian_linear(self.model, *frame, point)?;
                     jac.row_mut(i).copy_from(&jl.row(*axis));
                     if want_jdot.is_some() {
-                        jdv[i] = ev(ws.frame_jdot_v_linear(self.model, *frame, point))?[*axis];
+                        jdv[i] = ws.frame_jdot_v_linear(self.model, *frame, point)?[*axis];
                     }
                 }
                 Row::Relative {
@@ -236,12 +253,12 @@ impl<'m> RobotPlant<'m> {
                     axis,
                     ..
                 } => {
-                    let a = e(ws.frame_jacobian_linear(self.model, *frame, point))?;
-                    let b = e(ws.frame_jacobian_linear(self.model, *other, other_point))?;
+                    let a = ws.frame_jacobian_linear(self.model, *frame, point)?;
+                    let b = ws.frame_jacobian_linear(self.model, *other, other_point)?;
                     jac.row_mut(i).copy_from(&(a.row(*axis) - b.row(*axis)));
                     if want_jdot.is_some() {
-                        jdv[i] = ev(ws.frame_jdot_v_linear(self.model, *frame, point))?[*axis]
-                            - ev(ws.frame_jdot_v_linear(self.model, *other, other_point))?[*axis];
+                        jdv[i] = ws.frame_jdot_v_linear(self.model, *frame, point)?[*axis]
+                            - ws.frame_jdot_v_linear(self.model, *other, other_point)?[*axis];
                     }
                 }
                 Row::Coordinate { v_index, .. } => jac[(i, *v_index)] = 1.0,
@@ -260,7 +277,7 @@ impl<'m> RobotPlant<'m> {
     }
 
     /// Generalized force of each disturbance channel (nv × nw) at the last kinematics.
-    fn disturbance_matrix(&self) -> Result<DMatrix<f64>, String> {
+    fn disturbance_matrix(&self) -> Result<DMatrix<f64>, DynamicsError> {
         let ws = self.ws.borrow();
         let mut out = DMatrix::zeros(self.model.nv, self.pushes.len());
         for (k, p) in self.pushes.iter().enumerate() {
@@ -270,9 +287,7 @@ impl<'m> RobotPlant<'m> {
                     point,
                     direction,
                 } => {
-                    let f = ws
-                        .point_force_generalized(self.model, *frame, point, direction)
-                        .map_err(|e| e.to_string())?;
+                    let f = ws.point_force_generalized(self.model, *frame, point, direction)?;
                     out.set_column(k, &f);
                 }
                 Push::Coordinate(i) => out[(*i, k)] = 1.0,
@@ -282,7 +297,7 @@ impl<'m> RobotPlant<'m> {
     }
 
     /// J_dᵀ (nv × nw) at q: the generalized force per unit of each disturbance.
-    pub fn disturbance_jacobian_t(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, String> {
+    pub fn disturbance_jacobian_t(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, DynamicsError> {
         self.kinematics(q, None)?;
         self.disturbance_matrix()
     }
@@ -304,9 +319,6 @@ fn q_index_of(model: &Model, v_index: usize) -> usize {
 }
 
 impl ConstrainedPlant for RobotPlant<'_> {
-    fn robot(&self) -> Option<&RobotPlant<'_>> {
-        Some(self)
-    }
     fn nv(&self) -> usize {
         self.model.nv
     }
@@ -320,7 +332,7 @@ impl ConstrainedPlant for RobotPlant<'_> {
         self.rows.len()
     }
     fn integrate(&self, q: &DVector<f64>, dq: &DVector<f64>) -> DVector<f64> {
-        dynamics::integrate(self.model, q, dq, 1.0).unwrap_or_else(|_| q.clone())
+        super::integrate(self.model, q, dq, 1.0).unwrap_or_else(|_| q.clone())
     }
     fn constraint(&self, q: &DVector<f64>) -> DVector<f64> {
         let mut h = DVector::zeros(self.rows.len());
@@ -391,16 +403,13 @@ impl ConstrainedPlant for RobotPlant<'_> {
         v: &DVector<f64>,
         u: &DVector<f64>,
         w: &DVector<f64>,
-    ) -> Result<DVector<f64>, String> {
+    ) -> Result<DVector<f64>, DynamicsError> {
         let model = self.model;
-        let err = |e: dynamics::DynamicsError| e.to_string();
         let mut rhs = {
             let mut ws = self.ws.borrow_mut();
-            -ws.nonlinear_effects(model, q, v, &self.gravity)
-                .map_err(err)?
-                .clone()
+            -ws.nonlinear_effects(model, q, v, &self.gravity)?.clone()
         };
-        rhs += dynamics::joint_damping_torque(model, v).map_err(err)?;
+        rhs += super::joint_damping_torque(model, v)?;
         for (k, &i) in self.actuated.iter().enumerate() {
             rhs[i] += u[k];
         }
@@ -411,10 +420,9 @@ impl ConstrainedPlant for RobotPlant<'_> {
         let (jac, jdv) = self.rows_jacobian(Some(v))?;
         let h = {
             let mut ws = self.ws.borrow_mut();
-            ws.mass_matrix(model, q).map_err(err)?.clone()
+            ws.mass_matrix(model, q)?.clone()
         };
-        let sol = dynamics::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, self.rank_tolerance)
-            .map_err(err)?;
+        let sol = super::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, self.rank_tolerance)?;
         Ok(sol.qdd)
     }
 }

@@ -1,4 +1,6 @@
-//! A small, accurate SVD (one-sided Jacobi) for the rank-revealing solves of this stage.
+//! Dense linear algebra shared by every numeric stage: a small, accurate SVD (one-sided
+//! Jacobi) for the rank-revealing solves, the pseudoinverse and the spectral norm built on
+//! it. It imports nothing of the crate: dynamics, analysis and linearize all stand on it.
 //!
 //! Why not `nalgebra::SVD`: on rank-deficient input (exactly the redundant-constraint
 //! case) nalgebra 0.35's SVD occasionally returns factors that do not reproduce the
@@ -86,6 +88,43 @@ fn rotate(m: &mut DMatrix<f64>, p: usize, q: usize, c: f64, s: f64) {
         m[(i, p)] = c * x - s * y;
         m[(i, q)] = s * x + c * y;
     }
+}
+
+/// Moore–Penrose pseudoinverse with the rank tolerance max(m, n)·eps·σ_max, by the
+/// one-sided Jacobi SVD above (nalgebra's SVD can return factors that do
+/// not reproduce rank-deficient input, and B, A_ρ, J are often rank deficient here).
+/// Non-finite input gives a NaN matrix.
+pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let (m, n) = a.shape();
+    if m == 0 || n == 0 {
+        return DMatrix::zeros(n, m);
+    }
+    let Some(svd) = jacobi_svd(a) else {
+        return DMatrix::from_element(n, m, f64::NAN);
+    };
+    let smax = svd.sigma.max();
+    let tol = (m.max(n) as f64) * f64::EPSILON * smax;
+    let mut out = DMatrix::zeros(n, m);
+    for k in 0..n {
+        let s = svd.sigma[k];
+        if s > tol {
+            out += svd.v.column(k) * svd.u.column(k).transpose() / s;
+        }
+    }
+    out
+}
+
+/// Largest singular value (0 for an empty matrix, NaN for non-finite input).
+pub fn spectral_norm(a: &DMatrix<f64>) -> f64 {
+    if a.is_empty() {
+        return 0.0;
+    }
+    jacobi_svd(a).map_or(f64::NAN, |s| s.sigma.max())
+}
+
+/// Row-major `Vec<Vec<f64>>` of a matrix (the JSON form of every matrix).
+pub fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use hinfgen::dynamics;
-use hinfgen::linearize::robot::{RobotPlant, Row};
+use hinfgen::dynamics::{RobotPlant, Row};
 use hinfgen::model::Model;
 use hinfgen::symbolic::emit::model_module;
 use nalgebra::{DVector, Vector3};

@@ -1,7 +1,6 @@
 //! Random kinematic trees shared by the property tests of the dynamics and symbolic
 //! stages (random parents, revolute and prismatic joints with random axes and origins,
 //! sometimes a floating or planar base, random masses, physically valid inertias).
-#![allow(dead_code)]
 
 use hinfgen::model::{plane_basis, Body, Frame, Joint, JointKind, Limits, Model};
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};

@@ -1,0 +1,58 @@
+//! The errors of the linearize stage.
+
+use crate::dynamics::DynamicsError;
+use crate::symbolic::SymbolicError;
+
+/// What went wrong; each message says what to change.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum LinearizeError {
+    #[error(
+        "the operating point is off the constraint manifold: ‖h(q₀)‖ = {h:.3e}, ‖J q̇₀‖ = {jv:.3e} \
+         (tolerance {tol:.1e}); worst row: {worst}"
+    )]
+    #[diagnostic(
+        code(hinfgen::linearize::off_manifold),
+        help("fix q₀ in [operating_point], or pass --project to move q₀ onto the manifold")
+    )]
+    OffManifold {
+        h: f64,
+        jv: f64,
+        tol: f64,
+        worst: String,
+    },
+    #[error(
+        "projection onto the constraint manifold did not converge: ‖h‖ = {0:.3e} after {1} steps"
+    )]
+    #[diagnostic(
+        code(hinfgen::linearize::projection),
+        help("start from a q₀ closer to the constraints, or check that they are compatible with the joint limits")
+    )]
+    Projection(f64, usize),
+    #[error("user-supplied basis N rejected: {0}")]
+    #[diagnostic(
+        code(hinfgen::linearize::basis),
+        help("[linearization] `basis` must be an orthonormal basis of null(G) (2·n_v rows, n_r columns) and `static_basis` one of its complement (2·n_v rows, n_ρ columns); `hinfgen linearize --json` prints the default N and R")
+    )]
+    Basis(String),
+    #[error("dynamics failed at the operating point: {0}")]
+    #[diagnostic(code(hinfgen::linearize::dynamics))]
+    Dynamics(#[from] DynamicsError),
+    #[error("exact linearization: {0}")]
+    #[diagnostic(code(hinfgen::linearize::exact))]
+    Symbolic(#[from] SymbolicError),
+    #[error(
+        "`exact` derivatives need a robot model (the symbolic dynamics); this plant has none — use `central`"
+    )]
+    #[diagnostic(code(hinfgen::linearize::exact_needs_robot))]
+    ExactNeedsRobot,
+    #[error("exact linearization is implemented at w = 0 (∂(J_dᵀw)/∂q is not in the graph)")]
+    #[diagnostic(code(hinfgen::linearize::exact_at_w0))]
+    ExactNeedsZeroDisturbance,
+    #[error("exact linearization: bases, operating point, u or w of the wrong size")]
+    #[diagnostic(code(hinfgen::linearize::exact_dimensions))]
+    ExactDimensions,
+    #[error("[output] {0}")]
+    #[diagnostic(code(hinfgen::linearize::output))]
+    Output(String),
+}

@@ -1,0 +1,28 @@
+//! The integration tests, one crate: each file is a module (one link of the library
+//! and its dependencies instead of one per file).
+
+mod analysis_hinf;
+mod analysis_linalg;
+mod analysis_pbh;
+mod analysis_response;
+mod architecture;
+mod cli;
+mod codegen_generated;
+mod codegen_pipeline;
+
+mod common;
+mod dynamics_pinocchio;
+mod dynamics_properties;
+mod linearize_robots;
+mod model_build;
+mod report_robots;
+mod spec_errors;
+mod spec_parse;
+mod spec_robots;
+mod symbolic_dynamics;
+mod symbolic_emit;
+mod symbolic_linearize;
+mod synthesis_reference;
+mod synthesis_robots;
+mod urdf_errors;
+mod urdf_load;
