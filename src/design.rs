@@ -8,8 +8,8 @@ use serde::Serialize;
 use crate::analysis::verify::{verify, DesignGains, Verification, VerificationFailure};
 use crate::linearize::{self, Linearization, LinearizeError, LinearizeOptions};
 use crate::model::Model;
-use crate::spec::{CheckedSpec, Search};
-use crate::synthesis::search::{search, SearchKind, SearchOptions, SearchResult};
+use crate::spec::CheckedSpec;
+use crate::synthesis::search::{search, SearchOptions, SearchResult};
 use crate::synthesis::{solve, SolveOptions, SolveOutcome, SolveStatus};
 
 /// Relative change of ε used to check that a candidate's γ is reproducible.
@@ -41,10 +41,7 @@ impl DesignOptions {
             linearize: LinearizeOptions::default(),
             solve,
             search: SearchOptions {
-                kind: match s.search {
-                    Search::Auto => SearchKind::Auto,
-                    Search::Grid => SearchKind::Grid,
-                },
+                kind: s.search,
                 kappa_step: s.kappa_step,
                 epsilon_range: (s.epsilon[0], s.epsilon[1]),
                 ..Default::default()
@@ -318,7 +315,7 @@ impl Design {
         DesignJson {
             gamma: self.gamma(),
             epsilon: eps,
-            kappa: eps / (1.0 + eps),
+            kappa: crate::synthesis::search::kappa_of(eps),
             status: self.chosen.status.name().into(),
             n_r: self.linearization.model.n_r(),
             n_rho: self.linearization.model.n_rho(),

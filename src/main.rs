@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 use miette::{Diagnostic, Report};
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -65,10 +65,10 @@ enum Command {
         #[arg(long)]
         spec: Option<PathBuf>,
         #[arg(long, value_enum)]
-        method: Option<MethodArg>,
+        method: Option<Method>,
         /// Static-state model (default: the spec's, else position).
         #[arg(long, value_enum)]
-        static_states: Option<StaticArg>,
+        static_states: Option<StaticModel>,
         /// Move q₀ onto the constraint manifold first (Gauss–Newton, joint limits respected).
         #[arg(long)]
         project: bool,
@@ -82,9 +82,9 @@ enum Command {
         spec: Option<PathBuf>,
         /// ε search: `auto` (bracket + golden section, default) or `grid` (the paper's κ grid).
         #[arg(long, value_enum)]
-        search: Option<SearchArg>,
+        search: Option<hinfgen::spec::Search>,
         #[arg(long, value_enum)]
-        static_states: Option<StaticArg>,
+        static_states: Option<StaticModel>,
         #[arg(long)]
         json: bool,
     },
@@ -100,25 +100,6 @@ enum Command {
         #[arg(long)]
         no_timings: bool,
     },
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum SearchArg {
-    Auto,
-    Grid,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum MethodArg {
-    Paper,
-    Central,
-    Exact,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum StaticArg {
-    Position,
-    Full,
 }
 
 fn parse_vec3(s: &str) -> Result<Vector3<f64>, String> {
@@ -431,19 +412,15 @@ fn dynamics(
 fn linearize_cmd(
     urdf: &std::path::Path,
     spec: Option<&std::path::Path>,
-    method: Option<MethodArg>,
-    static_states: Option<StaticArg>,
+    method: Option<Method>,
+    static_states: Option<StaticModel>,
     project: bool,
     json: bool,
 ) -> Result<(), Failure> {
     let inputs = inputs::load(urdf, spec)?;
     let opts = LinearizeOptions {
-        method: method.map(|m| match m {
-            MethodArg::Paper => Method::Paper,
-            MethodArg::Central => Method::Central,
-            MethodArg::Exact => Method::Exact,
-        }),
-        static_model: static_states.map(static_model),
+        method: method,
+        static_model: static_states,
         project,
     };
     let lin = linearize::linearize(&inputs.urdf.model, &inputs.spec, &opts)?;
@@ -572,28 +549,18 @@ fn design_with_progress(
     design
 }
 
-fn static_model(s: StaticArg) -> StaticModel {
-    match s {
-        StaticArg::Position => StaticModel::Position,
-        StaticArg::Full => StaticModel::Full,
-    }
-}
-
 fn synthesize_cmd(
     urdf: &std::path::Path,
     spec: Option<&std::path::Path>,
-    search: Option<SearchArg>,
-    static_states: Option<StaticArg>,
+    search: Option<hinfgen::spec::Search>,
+    static_states: Option<StaticModel>,
     json: bool,
 ) -> Result<hinfgen::design::Design, Failure> {
     let inputs = inputs::load(urdf, spec)?;
     let mut opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
-    opts.linearize.static_model = static_states.map(static_model);
+    opts.linearize.static_model = static_states;
     if let Some(s) = search {
-        opts.search.kind = match s {
-            SearchArg::Auto => hinfgen::synthesis::search::SearchKind::Auto,
-            SearchArg::Grid => hinfgen::synthesis::search::SearchKind::Grid,
-        };
+        opts.search.kind = s;
     }
     let design = design_with_progress(&inputs, &opts, !json)?;
     if json {
@@ -624,7 +591,7 @@ fn print_design(d: &hinfgen::design::Design) {
         "  γ = {:.6}  at ε = {:.4e} (κ = {:.5}), status {}",
         d.gamma(),
         d.chosen.epsilon,
-        d.chosen.epsilon / (1.0 + d.chosen.epsilon),
+        hinfgen::synthesis::search::kappa_of(d.chosen.epsilon),
         d.chosen.status.name()
     );
     println!(

@@ -35,7 +35,17 @@ pub struct LinearModel {
     pub d3: DMatrix<f64>,
 }
 
+/// Relative size of ‖(I − BB⁺)A_ρ‖ below which K_ρ = −B⁺A_ρ is taken to cancel the
+/// static states (relative to max(1, ‖A_ρ‖)).
+pub const RHO_CANCELLATION_TOLERANCE: f64 = 1e-6;
+
 impl LinearModel {
+    /// The bound ‖(I − BB⁺)A_ρ‖ and ‖A_ρ + B K_ρ‖ are held to:
+    /// [`RHO_CANCELLATION_TOLERANCE`]·max(1, ‖A_ρ‖).
+    pub fn rho_cancellation_bound(&self) -> f64 {
+        RHO_CANCELLATION_TOLERANCE * spectral_norm(&self.a_rho).max(1.0)
+    }
+
     pub fn n_r(&self) -> usize {
         self.a_r.nrows()
     }

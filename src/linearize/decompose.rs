@@ -21,28 +21,11 @@
 //!   J_v = 0, otherwise an orthonormal basis of N's complement by pivoted Gram–Schmidt.
 
 use nalgebra::{DMatrix, DVector};
-use serde::{Deserialize, Serialize};
 
-/// Which perturbations of the constraints are static states (issue 6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum StaticModel {
-    /// Offsets of h(q) = 0 only (a static but uncertain environment): n_ρ = rank J.
-    #[default]
-    Position,
-    /// The paper's: position and velocity offsets, n_ρ = rank G.
-    Full,
-}
-
-impl StaticModel {
-    /// The spec's and the CLI's word for it (as serialized).
-    pub fn name(&self) -> &'static str {
-        match self {
-            StaticModel::Position => "position",
-            StaticModel::Full => "full",
-        }
-    }
-}
+/// Which perturbations of the constraints are static states: the spec's option itself
+/// (`position`: offsets of h(q) = 0 only, n_ρ = rank J; `full`: the paper's position and
+/// velocity offsets, n_ρ = rank G).
+pub use crate::spec::StaticStates as StaticModel;
 
 /// N, R and what was found on the way.
 #[derive(Debug, Clone, PartialEq)]

@@ -13,12 +13,9 @@ use super::scheme::{self, Method, OperatingPoint};
 use crate::analysis;
 use crate::analysis::LinearModel;
 use crate::dynamics::{self, ConstrainedPlant, RobotPlant, Workspace};
-use crate::linalg::{pinv, spectral_norm};
+use crate::linalg::pinv;
 use crate::model::Model;
-use crate::spec::{
-    ActiveOutput, Block, CheckedSpec, InputPoint, LinearizationMethod, ResolvedMeasurement,
-    StaticStates,
-};
+use crate::spec::{ActiveOutput, Block, CheckedSpec, InputPoint, ResolvedMeasurement};
 
 /// Result of linearizing a robot.
 #[derive(Debug, Clone)]
@@ -145,15 +142,8 @@ pub fn linearize(
     opts: &LinearizeOptions,
 ) -> Result<Linearization, LinearizeError> {
     let lin = &spec.spec.linearization;
-    let method = opts.method.unwrap_or(match lin.method {
-        LinearizationMethod::Paper => Method::Paper,
-        LinearizationMethod::Central => Method::Central,
-        LinearizationMethod::Exact => Method::Exact,
-    });
-    let static_model = opts.static_model.unwrap_or(match lin.static_states {
-        StaticStates::Position => StaticModel::Position,
-        StaticStates::Full => StaticModel::Full,
-    });
+    let method = opts.method.unwrap_or(lin.method);
+    let static_model = opts.static_model.unwrap_or(lin.static_states);
     let nv = model.nv;
     let mut q0 = DVector::from_vec(spec.q0.clone());
     let v0 = DVector::from_vec(spec.v0.clone());
@@ -386,7 +376,7 @@ pub fn linearize(
         .copy_from(&static_basis);
     let k_rho = linear.k_rho();
     let k_rho_residual = linear.k_rho_residual();
-    if k_rho_residual > 1e-6 * spectral_norm(&linear.a_rho).max(1.0) {
+    if k_rho_residual > linear.rho_cancellation_bound() {
         warnings.push(format!(
             "K_ρ cannot cancel the static states: ‖(I − BB⁺)A_ρ‖ = {k_rho_residual:.3e}"
         ));

@@ -4,34 +4,12 @@
 //! States are moved in tangent coordinates: x₀ ⊕ δ = (q₀ ⊕ δq, v₀ + δv).
 
 use nalgebra::{DMatrix, DVector};
-use serde::{Deserialize, Serialize};
 
 use super::error::LinearizeError;
 use crate::dynamics::ConstrainedPlant;
 
-/// How derivatives are taken.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// The authors' one-sided differences: steps 1e-4 (states), 1e-5 (u), 1e-4 (w).
-    Paper,
-    /// Central differences, step 6e-6 along unit directions (error O(h²) ≈ 1e-10 relative
-    /// for smooth dynamics, truncation and rounding balanced).
-    #[default]
-    Central,
-    /// Exact derivatives (needs the symbolic stage).
-    Exact,
-}
-
-impl Method {
-    pub fn name(&self) -> &'static str {
-        match self {
-            Method::Paper => "paper",
-            Method::Central => "central",
-            Method::Exact => "exact",
-        }
-    }
-}
+/// How derivatives are taken: the spec's option itself (`paper`, `central`, `exact`).
+pub use crate::spec::LinearizationMethod as Method;
 
 /// The point the system is linearized about.
 #[derive(Debug, Clone, PartialEq)]

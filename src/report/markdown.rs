@@ -12,11 +12,11 @@ use super::{ReportError, ReportOptions};
 use crate::analysis::verify::GAMMA_SLACK;
 use crate::design::Design;
 use crate::inputs::Inputs;
-use crate::linalg::spectral_norm;
 use crate::linearize::pipeline::MANIFOLD_TOLERANCE;
 use crate::linearize::StaticModel;
 use crate::present::numbered;
 use crate::spec::{InputPoint, Search};
+use crate::synthesis::search::kappa_of;
 
 /// A table cell: `|` escaped, line breaks flattened.
 fn cell(s: &str) -> String {
@@ -184,10 +184,7 @@ pub fn render(
                 num(design.gamma()),
             ),
             ("ε".into(), num(design.chosen.epsilon)),
-            (
-                "κ = ε/(1+ε)".into(),
-                num(design.chosen.epsilon / (1.0 + design.chosen.epsilon)),
-            ),
+            ("κ = ε/(1+ε)".into(), num(kappa_of(design.chosen.epsilon))),
             ("solver status".into(), design.chosen.status.name().into()),
             ("‖T_wz‖∞ (verified)".into(), num(hinf)),
             (
@@ -598,7 +595,7 @@ pub fn render(
             format!("ratio {}", num(l2 / hinf)),
         );
     }
-    let rho_bound = 1e-6 * spectral_norm(&m.a_rho).max(1.0);
+    let rho_bound = m.rho_cancellation_bound();
     check(
         "ρ cancelled: ‖A_ρ + B K_ρ‖₂",
         if v.rho_residual <= rho_bound {
@@ -748,7 +745,7 @@ pub fn render(
             "| {} | {} | {} | {} | {g} |",
             i + 1,
             num(t.epsilon),
-            num(t.epsilon / (1.0 + t.epsilon)),
+            num(kappa_of(t.epsilon)),
             t.status.name()
         );
         if opts.timings {

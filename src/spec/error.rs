@@ -5,7 +5,8 @@ use std::sync::Arc;
 
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
-use super::types::Span;
+/// A byte range in the spec text.
+pub type Span = std::ops::Range<usize>;
 
 /// The spec file being read: its name (as given by the caller) and its text, shared by
 /// every diagnostic that points into it.

@@ -1267,17 +1267,10 @@ impl Parser<'_> {
     fn linearization(&mut self, raw: RawLinearization) {
         let l = &mut self.spec.linearization;
         if let Some(m) = raw.method {
-            l.method = match m.get_ref() {
-                RawMethod::Paper => LinearizationMethod::Paper,
-                RawMethod::Central => LinearizationMethod::Central,
-                RawMethod::Exact => LinearizationMethod::Exact,
-            };
+            l.method = *m.get_ref();
         }
         if let Some(s) = raw.static_states {
-            l.static_states = match s.get_ref() {
-                RawStaticStates::Position => StaticStates::Position,
-                RawStaticStates::Full => StaticStates::Full,
-            };
+            l.static_states = *s.get_ref();
         }
         if let Some(b) = &raw.basis {
             let m = self.matrix(b.get_ref(), &b.span(), "[linearization] `basis`");
@@ -1300,10 +1293,7 @@ impl Parser<'_> {
 
     fn synthesis(&mut self, raw: RawSynthesis) {
         if let Some(s) = raw.search {
-            self.spec.synthesis.search = match s.get_ref() {
-                RawSearch::Auto => Search::Auto,
-                RawSearch::Grid => Search::Grid,
-            };
+            self.spec.synthesis.search = *s.get_ref();
         }
         if let Some(Some(k)) = self.positive(&raw.kappa_step, "[synthesis] `kappa_step`", false) {
             self.spec.synthesis.kappa_step = k;

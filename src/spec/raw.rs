@@ -9,6 +9,8 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::types::{LinearizationMethod, Search, StaticStates};
+
 /// A number, or a string holding an arithmetic expression (evaluated by `parse`).
 #[derive(Debug, Clone)]
 pub enum Expr {
@@ -297,47 +299,22 @@ pub struct RawOutput {
     pub weights: Option<Spanned<RawWeights>>,
 }
 
-/// `method`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RawMethod {
-    Paper,
-    Central,
-    Exact,
-}
-
-/// `static_states`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RawStaticStates {
-    Position,
-    Full,
-}
-
 /// `[linearization]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawLinearization {
-    pub method: Option<Spanned<RawMethod>>,
+    pub method: Option<Spanned<LinearizationMethod>>,
     pub basis: Option<Spanned<Vec<Vec<f64>>>>,
     pub static_basis: Option<Spanned<Vec<Vec<f64>>>>,
-    pub static_states: Option<Spanned<RawStaticStates>>,
+    pub static_states: Option<Spanned<StaticStates>>,
     pub rank_tolerance: Option<Spanned<f64>>,
-}
-
-/// `search`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RawSearch {
-    Auto,
-    Grid,
 }
 
 /// `[synthesis]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSynthesis {
-    pub search: Option<Spanned<RawSearch>>,
+    pub search: Option<Spanned<Search>>,
     pub kappa_step: Option<Spanned<f64>>,
     pub epsilon: Option<Spanned<Vec<f64>>>,
     pub max_gain_kr: Option<Spanned<f64>>,

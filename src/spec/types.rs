@@ -5,8 +5,7 @@
 
 use super::error::Source;
 
-/// A byte range in the spec text (`start..end`).
-pub type Span = std::ops::Range<usize>;
+pub use super::error::Span;
 
 /// A name written in the spec (a link, joint, coordinate or entry name) and where.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -408,8 +407,20 @@ impl Output {
     }
 }
 
-/// Which linearization the next stage computes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which linearization the next stage computes: the one enum of this option, from the
+/// spec (`method = "central"`) through the CLI (`--method`) to the JSON (`"method"`).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum LinearizationMethod {
     /// One-sided differences with the paper's steps (1e-4 for states and w, 1e-5 for u),
     /// drift dropped: reproduces the paper's printed matrices.
@@ -421,14 +432,47 @@ pub enum LinearizationMethod {
     Exact,
 }
 
-/// Which static states ρ the reduction keeps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+impl LinearizationMethod {
+    /// The word the spec, the CLI and the JSON use.
+    pub fn name(&self) -> &'static str {
+        match self {
+            LinearizationMethod::Paper => "paper",
+            LinearizationMethod::Central => "central",
+            LinearizationMethod::Exact => "exact",
+        }
+    }
+}
+
+/// Which perturbations of the constraints are static states ρ: the one enum of this
+/// option (spec `static_states`, CLI `--static-states`, JSON `"static_states"`).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum StaticStates {
     /// Only the position components (default; avoids undetectable velocity statics).
     #[default]
     Position,
     /// All of R's columns, as the paper does.
     Full,
+}
+
+impl StaticStates {
+    /// The word the spec, the CLI and the JSON use.
+    pub fn name(&self) -> &'static str {
+        match self {
+            StaticStates::Position => "position",
+            StaticStates::Full => "full",
+        }
+    }
 }
 
 /// `[linearization]`.
@@ -452,14 +496,35 @@ pub struct Linearization {
     pub rank_tolerance: Option<f64>,
 }
 
-/// How ε is searched.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How ε is searched: the one enum of this option (spec `search`, CLI `--search`).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum Search {
     /// The stage picks (default).
     #[default]
     Auto,
     /// A plain grid over the range.
     Grid,
+}
+
+impl Search {
+    /// The word the spec, the CLI and the JSON use.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Search::Auto => "auto",
+            Search::Grid => "grid",
+        }
+    }
 }
 
 /// `[synthesis]`.

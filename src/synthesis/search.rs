@@ -15,18 +15,12 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::theorem1::{SolveOutcome, SolveStatus};
 
-/// Which search.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum SearchKind {
-    #[default]
-    Auto,
-    Grid,
-}
+/// Which search: the spec's option itself (`auto`, `grid`).
+pub use crate::spec::Search as SearchKind;
 
 /// Search settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -98,6 +92,16 @@ impl SearchResult {
 }
 
 /// The ε values of the paper's κ grid inside the range.
+/// κ = ε/(1 + ε), the paper's grid variable (Remark 2) for a given ε.
+pub fn kappa_of(epsilon: f64) -> f64 {
+    epsilon / (1.0 + epsilon)
+}
+
+/// ε = κ/(1 − κ), the inverse of [`kappa_of`].
+pub fn epsilon_of(kappa: f64) -> f64 {
+    kappa / (1.0 - kappa)
+}
+
 pub fn kappa_grid(step: f64, range: (f64, f64)) -> Vec<f64> {
     let mut out = Vec::new();
     if !(step > 0.0 && step < 1.0) {
@@ -109,7 +113,7 @@ pub fn kappa_grid(step: f64, range: (f64, f64)) -> Vec<f64> {
         if kappa >= 1.0 {
             break;
         }
-        let eps = kappa / (1.0 - kappa);
+        let eps = epsilon_of(kappa);
         if eps > range.1 {
             break;
         }
