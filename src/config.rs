@@ -16,6 +16,7 @@
 //! Inside a build script (`OUT_DIR` set) every input is announced with
 //! `cargo:rerun-if-changed=` and every warning and error is printed as `cargo:warning=`.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::codegen::{self, CodegenError, StoredDesign};
@@ -35,6 +36,9 @@ pub enum ConfigError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Codegen(#[from] CodegenError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Report(#[from] crate::report::ReportError),
     #[error(
         "no output folder: OUT_DIR is not set (not in a build script) and no out_dir was given"
     )]
@@ -73,19 +77,45 @@ pub struct Config {
     cargo_metadata: Option<bool>,
 }
 
-/// Runs linearize → synthesize → verify → sampled re-verification for loaded inputs;
-/// `progress(done, total)` reports SDP solves. Shared by [`Config::compile`] and the CLI.
+/// Runs linearize → synthesize → verify → sampled re-verification for loaded inputs, and
+/// stores the result (`design.json`'s content); `progress(done, total)` reports SDP
+/// solves. The one entry point of [`Config::compile`] and the CLI's main job.
 ///
 /// # Errors
 /// A failed design, or a sample rate too slow for it (naming the rate needed).
 pub fn design_and_store<P: Fn(usize, usize) + Sync>(
     inputs: &Inputs,
+    opts: &DesignOptions,
     progress: P,
 ) -> Result<(Design, StoredDesign), ConfigError> {
-    let opts = DesignOptions::from_spec(&inputs.spec);
-    let d = design::design(&inputs.urdf.model, &inputs.spec, &opts, progress)?;
+    let d = design::design(&inputs.urdf.model, &inputs.spec, opts, progress)?;
     let stored = codegen::store(inputs, &d)?;
     Ok((d, stored))
+}
+
+/// The main job's output folder: the controller crate and, beside it, `REPORT.md` with
+/// its plots, rendered without timings so that the same inputs give the same bytes.
+///
+/// # Errors
+/// A template or report that cannot be rendered.
+pub fn crate_with_report(
+    inputs: &Inputs,
+    design: &Design,
+    stored: &StoredDesign,
+) -> Result<BTreeMap<String, String>, ConfigError> {
+    let mut files = codegen::crate_files(stored)?;
+    let sampled = &stored.figures.sampled;
+    let report = crate::report::render(
+        design,
+        inputs,
+        &crate::report::ReportOptions {
+            discrete_poles: Some(&sampled.poles),
+            sample_period: Some(sampled.dt),
+            timings: false,
+        },
+    )?;
+    files.extend(report.files);
+    Ok(files)
 }
 
 impl Config {
@@ -208,7 +238,8 @@ impl Config {
             let mut warnings: Vec<String> =
                 inputs.urdf.warnings.iter().map(|w| w.to_string()).collect();
             warnings.extend(inputs.spec.notes.iter().cloned());
-            let (d, stored) = design_and_store(&inputs, |_, _| {})?;
+            let opts = DesignOptions::from_spec(&inputs.spec);
+            let (d, stored) = design_and_store(&inputs, &opts, |_, _| {})?;
             warnings.extend(d.linearization.warnings.iter().cloned());
             self.emit(stored, warnings)
         })();

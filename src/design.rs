@@ -5,7 +5,13 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::analysis::verify::{verify, DesignGains, Verification, VerificationFailure};
+use crate::analysis::sampled::{
+    rate_meeting_bound, verify_sampled, DiscreteController, DiscretePlant, SampledError,
+    SampledVerification,
+};
+use crate::analysis::verify::{
+    verify, DesignGains, Verification, VerificationFailure, GAMMA_SLACK,
+};
 use crate::linearize::{self, Linearization, LinearizeError, LinearizeOptions};
 use crate::model::Model;
 use crate::spec::CheckedSpec;
@@ -17,12 +23,31 @@ pub const REPRODUCIBILITY_STEP: f64 = 1e-8;
 /// Largest relative change of γ accepted for that change of ε (0.1 %).
 pub const REPRODUCIBILITY_TOLERANCE: f64 = 1e-3;
 
-/// Everything that steers a design; defaults come from the spec's `[synthesis]`.
-#[derive(Debug, Clone, Default)]
+/// Everything that steers a design; defaults come from the spec's `[synthesis]` and
+/// `[codegen]`.
+#[derive(Debug, Clone)]
 pub struct DesignOptions {
     pub linearize: LinearizeOptions,
     pub solve: SolveOptions,
     pub search: SearchOptions,
+    /// The rate the controller runs at (Hz): the design is re-verified sampled at it.
+    pub sample_rate_hz: f64,
+    /// Accept a design whose sampled loop exceeds the certified γ (still stable): the
+    /// CLI's `--allow-sampled-excess`. Off by default: the bound the crate states must hold
+    /// for the crate as it runs.
+    pub allow_sampled_excess: bool,
+}
+
+impl Default for DesignOptions {
+    fn default() -> Self {
+        DesignOptions {
+            linearize: LinearizeOptions::default(),
+            solve: SolveOptions::default(),
+            search: SearchOptions::default(),
+            sample_rate_hz: crate::spec::DEFAULT_SAMPLE_RATE_HZ,
+            allow_sampled_excess: false,
+        }
+    }
 }
 
 impl DesignOptions {
@@ -46,6 +71,8 @@ impl DesignOptions {
                 epsilon_range: (s.epsilon[0], s.epsilon[1]),
                 ..Default::default()
             },
+            sample_rate_hz: spec.spec.codegen.sample_rate_hz,
+            allow_sampled_excess: false,
         }
     }
 }
@@ -60,8 +87,22 @@ pub struct Design {
     /// Its gains.
     pub gains: crate::synthesis::Gains,
     pub verification: Verification,
+    /// The controller as the crate runs it (sampled, zero-order hold) and its
+    /// re-verification at the crate's rate.
+    pub sampled: SampledDesign,
     /// Candidates with a smaller γ that were not taken, in the order tried.
     pub rejected: Vec<Rejected>,
+}
+
+/// The design sampled at the crate's rate.
+#[derive(Debug, Clone)]
+pub struct SampledDesign {
+    /// Spectral radius, discrete H∞ norm and poles of the sampled loop.
+    pub verification: SampledVerification,
+    /// The discrete observer and gain the crate runs.
+    pub controller: DiscreteController,
+    /// The plant's exact sampled model (for the replayed trajectory).
+    pub plant: DiscretePlant,
 }
 
 /// A candidate with a smaller γ than the chosen one that was not taken.
@@ -120,6 +161,24 @@ pub enum DesignError {
         help("tighten the solver (smaller [synthesis] margin is not it: raise it, e.g. margin = 1e-6) or bound the gains")
     )]
     VerificationFailed { reason: String },
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Sampled(#[from] SampledError),
+    #[error(
+        "the controller as it runs, sampled at {rate_hz} Hz, breaks the certified bound: its H∞ norm \
+         {norm:.4e} is {:.2} % above γ = {gamma:.4e} (fastest closed-loop pole |λ| = {fastest_pole:.4e} rad/s)",
+        100.0 * (norm / gamma - 1.0)
+    )]
+    #[diagnostic(code(hinfgen::design::sampled_bound), help("{help}"))]
+    SampledBoundExceeded {
+        rate_hz: f64,
+        norm: f64,
+        gamma: f64,
+        fastest_pole: f64,
+        /// The first doubling of the rate at which the sampled norm is within γ, if any.
+        rate_needed_hz: Option<f64>,
+        help: String,
+    },
 }
 
 fn statuses_text(s: &SearchResult) -> String {
@@ -209,10 +268,12 @@ pub fn design<P: Fn(usize, usize) + Sync>(
             });
             continue;
         }
+        let sampled = sampled_design(m, design_gains(gains), g, opts)?;
         return Ok(Design {
             gains: gains.clone(),
             chosen: cand.clone(),
             verification: v,
+            sampled,
             search: result.clone(),
             linearization: lin,
             rejected,
@@ -231,6 +292,43 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         help: "the structural checks passed, so widen [synthesis] epsilon, relax max_gain_kr / max_gain_l, \
                or try search = \"grid\" to see γ(ε)"
             .into(),
+    })
+}
+
+/// Re-verifies the chosen gains sampled at the crate's rate: an unstable sampled loop is
+/// an error naming the rate needed; a sampled norm above γ is one too, unless
+/// `allow_sampled_excess` (then the finding stays in the verification's warnings).
+fn sampled_design(
+    m: &crate::analysis::LinearModel,
+    g: DesignGains,
+    gamma: f64,
+    opts: &DesignOptions,
+) -> Result<SampledDesign, DesignError> {
+    let (verification, controller, plant) = verify_sampled(m, g, gamma, opts.sample_rate_hz)?;
+    if verification.hinf_norm > gamma * (1.0 + GAMMA_SLACK) && !opts.allow_sampled_excess {
+        let rate_needed_hz = rate_meeting_bound(m, g, gamma, opts.sample_rate_hz);
+        let faster = match rate_needed_hz {
+            Some(f) => format!(
+                "raise [codegen] sample_rate_hz to {f} Hz (the first doubling that holds γ)"
+            ),
+            None => "raise [codegen] sample_rate_hz".to_string(),
+        };
+        return Err(DesignError::SampledBoundExceeded {
+            rate_hz: opts.sample_rate_hz,
+            norm: verification.hinf_norm,
+            gamma,
+            fastest_pole: verification.continuous_fastest_pole,
+            rate_needed_hz,
+            help: format!(
+                "{faster}, or slow the closed loop by bounding the gains ([synthesis] max_gain_kr / max_gain_l); \
+                 --allow-sampled-excess ships it anyway, with the sampled norm stated"
+            ),
+        });
+    }
+    Ok(SampledDesign {
+        verification,
+        controller,
+        plant,
     })
 }
 

@@ -37,6 +37,12 @@ struct MainArgs {
     /// Where to write the generated crate (default generated/<robot>/).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Move q₀ onto the constraint manifold first (Gauss–Newton, joint limits kept).
+    #[arg(long)]
+    project: bool,
+    /// Ship a design whose sampled loop (at the crate's rate) exceeds the certified γ.
+    #[arg(long)]
+    allow_sampled_excess: bool,
 }
 
 #[derive(Subcommand)]
@@ -160,8 +166,8 @@ fn main() -> ExitCode {
             out,
             no_timings,
         }) => report_cmd(&urdf, spec.as_deref(), out.as_deref(), !no_timings),
-        None => match cli.main.urdf {
-            Some(urdf) => main_job(&urdf, cli.main.spec.as_deref(), cli.main.out.as_deref()),
+        None => match &cli.main.urdf {
+            Some(urdf) => main_job(&cli.main, urdf),
             None => Err(Failure::Message(
                 "no URDF given: run `hinfgen robots/quadruped.urdf`, or `hinfgen --help`".into(),
             )),
@@ -522,13 +528,8 @@ fn print_linearization(lin: &linearize::Linearization) {
     }
 }
 
-/// Runs the design with a progress bar of the ε search (hidden when `show` is false,
-/// e.g. for `--json`).
-fn design_with_progress(
-    inputs: &inputs::Inputs,
-    opts: &hinfgen::design::DesignOptions,
-    show: bool,
-) -> Result<hinfgen::design::Design, hinfgen::design::DesignError> {
+/// The ε search's progress bar on stderr (hidden when `show` is false, e.g. for `--json`).
+fn progress_bar(show: bool) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(0);
     if show {
         bar.set_style(
@@ -538,6 +539,17 @@ fn design_with_progress(
     } else {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
+    bar
+}
+
+/// Runs the design with a progress bar of the ε search (hidden when `show` is false,
+/// e.g. for `--json`).
+fn design_with_progress(
+    inputs: &inputs::Inputs,
+    opts: &hinfgen::design::DesignOptions,
+    show: bool,
+) -> Result<hinfgen::design::Design, hinfgen::design::DesignError> {
+    let bar = progress_bar(show);
     let progress = |done: usize, total: usize| {
         if total > 0 {
             bar.set_length(total as u64);
@@ -663,14 +675,10 @@ fn print_design(d: &hinfgen::design::Design) {
     println!("closed-loop poles: {}", text.join(", "));
 }
 
-fn main_job(
-    urdf: &std::path::Path,
-    spec: Option<&std::path::Path>,
-    out: Option<&std::path::Path>,
-) -> Result<(), Failure> {
+fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     use std::time::Instant;
     let t0 = Instant::now();
-    let inputs = inputs::load(urdf, spec)?;
+    let inputs = inputs::load(urdf, args.spec.as_deref())?;
     print_warnings(&inputs.urdf);
     let t_load = t0.elapsed();
     let model = &inputs.urdf.model;
@@ -685,35 +693,27 @@ fn main_job(
         println!("  note: {n}");
     }
     let t1 = Instant::now();
-    let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
-    let design = design_with_progress(&inputs, &opts, true)?;
+    let mut opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
+    opts.linearize.project = args.project;
+    opts.allow_sampled_excess = args.allow_sampled_excess;
+    let bar = progress_bar(true);
+    let result = hinfgen::config::design_and_store(&inputs, &opts, |done, total| {
+        if total > 0 {
+            bar.set_length(total as u64);
+        }
+        bar.set_position(done as u64);
+    });
+    bar.finish_and_clear();
+    let (design, stored) = result?;
     let t_design = t1.elapsed();
     print_design(&design);
     for w in &design.linearization.warnings {
         println!("warning: {w}");
     }
-    let t2 = Instant::now();
-    let stored = hinfgen::codegen::store(&inputs, &design)?;
-    let t_sampled = t2.elapsed();
     print_sampled(&stored);
     let t3 = Instant::now();
-    let mut files = hinfgen::codegen::crate_files(&stored)?;
-    // The design report goes beside the crate, written in the same atomic step; without
-    // timings, so that regenerating the same inputs gives the same bytes.
-    let sampled = &stored.figures.sampled;
-    let report = hinfgen::report::render(
-        &design,
-        &inputs,
-        &hinfgen::report::ReportOptions {
-            discrete_poles: Some(&sampled.poles),
-            sample_period: Some(sampled.dt),
-            timings: false,
-        },
-    )?;
-    for (name, text) in report.files {
-        files.insert(name, text);
-    }
-    let dir = match out {
+    let files = hinfgen::config::crate_with_report(&inputs, &design, &stored)?;
+    let dir = match &args.out {
         Some(d) => d.to_path_buf(),
         None => std::path::Path::new("generated").join(&stored.robot),
     };
@@ -732,10 +732,9 @@ fn main_job(
     );
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     println!(
-        "timings: load {:.0} ms, linearize + synthesis + verification {:.0} ms, sampled-data analysis {:.0} ms, codegen {:.0} ms",
+        "timings: load {:.0} ms, linearize + synthesis + verification (continuous and sampled) {:.0} ms, codegen {:.0} ms",
         ms(t_load),
         ms(t_design),
-        ms(t_sampled),
         ms(t_codegen)
     );
     Ok(())

@@ -1,4 +1,4 @@
-//! The linear model on the tangent space of the constraint manifold (METHOD §3):
+//! The linear model on the tangent space of the constraint manifold (docs/method.md §3):
 //!
 //! ```text
 //! ṙ = A_r r + A_ρ ρ + B u + D₁ w,   ρ̇ = 0

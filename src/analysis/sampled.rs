@@ -1,6 +1,6 @@
 //! Sampled-data re-verification: the continuous design implemented at a sample rate.
 //!
-//! The controller (METHOD §4) is the observer x̂̇ = A_c x̂ + B̄ u + L (y − C E x̂), B̄ = [B; 0],
+//! The controller (docs/method.md §4) is the observer x̂̇ = A_c x̂ + B̄ u + L (y − C E x̂), B̄ = [B; 0],
 //! with u = K x̂, K = [K_r K_ρ]. Substituting u it is autonomous in y,
 //! x̂̇ = A_obs x̂ + L y with A_obs = A_c + B̄ K − L C E. It is implemented at the sample period
 //! T as a predictor on the plant's exact sampled model, u and y held over the sample (see
@@ -229,6 +229,29 @@ pub fn stable_rate_by_doubling(m: &LinearModel, g: DesignGains, rate_hz: f64) ->
     (1..=30)
         .map(|k| rate_hz * f64::powi(2.0, k))
         .find(|&f| loop_radius(m, g, 1.0 / f).is_ok_and(|r| r <= 1.0 - SAMPLED_STABILITY_MARGIN))
+}
+
+/// The lowest rate `rate_hz · 2^k` (k = 1..=12) at which the sampled loop is stable and
+/// its H∞ norm is within `gamma` (relative slack [`super::verify::GAMMA_SLACK`]).
+pub fn rate_meeting_bound(
+    m: &LinearModel,
+    g: DesignGains,
+    gamma: f64,
+    rate_hz: f64,
+) -> Option<f64> {
+    (1..=12).map(|k| rate_hz * f64::powi(2.0, k)).find(|&f| {
+        let dt = 1.0 / f;
+        let norm = (|| -> Result<f64, AnalysisError> {
+            let ctrl = discretize_controller(m, g, dt)?;
+            let plant = discretize_plant(m, dt)?;
+            let cl = sampled_closed_loop(m, &plant, &ctrl)?;
+            if spectral_radius(cl.a())? > 1.0 - SAMPLED_STABILITY_MARGIN {
+                return Ok(f64::INFINITY);
+            }
+            Ok(hinf_norm_discrete(&cl, &HinfOptions::default())?.norm)
+        })();
+        norm.is_ok_and(|n| n <= gamma * (1.0 + super::verify::GAMMA_SLACK))
+    })
 }
 
 /// Re-verifies the design `g` (continuous bound `gamma`) sampled at `rate_hz`.

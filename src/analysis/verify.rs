@@ -1,4 +1,4 @@
-//! Independent verification of a synthesized design: the closed loop of METHOD §4
+//! Independent verification of a synthesized design: the closed loop of docs/method.md §4
 //! (eq. 32) built from the gains alone, never from the SDP's certificate.
 //!
 //! State (r, e), e = x̃ − x̂ ∈ ℝⁿ, with ρ = 0 (its effect is the cancellation residual):

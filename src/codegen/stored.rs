@@ -9,8 +9,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use super::CodegenError;
-use crate::analysis::sampled::{self, DiscreteController, DiscretePlant, SampledVerification};
-use crate::design::{design_gains, Design};
+use crate::analysis::sampled::SampledVerification;
+use crate::design::Design;
 use crate::inputs::Inputs;
 use crate::linalg::rows;
 use crate::model::{JointKind, Model};
@@ -19,7 +19,7 @@ use crate::spec::ResolvedMeasurement;
 /// Version of the `design.json` layout.
 pub const FORMAT: u32 = 3;
 
-/// The continuous linear model (METHOD §3), as stored.
+/// The continuous linear model (docs/method.md §3), as stored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[allow(non_snake_case)]
 pub struct StoredModel {
@@ -299,11 +299,12 @@ pub fn default_crate_name(robot: &str) -> String {
     s
 }
 
-/// Runs the sampled-data re-verification of a design and assembles `design.json`.
+/// Assembles `design.json` from a verified design (sampled at the crate's rate by the
+/// design stage).
 ///
 /// # Errors
-/// [`CodegenError::Sampled`] when the sample rate is too slow (naming the rate needed) or the
-/// analysis fails.
+/// When the model's operating-point checks cannot be computed, or the spec's sample rate
+/// is not the one the design was verified at.
 pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenError> {
     // The texts the design was made from, as read once by `inputs::load` (re-reading the
     // spec here could hash a file edited since).
@@ -326,10 +327,16 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
         .unwrap_or_else(|| default_crate_name(&robot));
     let lin = &design.linearization;
     let m = &lin.model;
-    let g = design_gains(&design.gains);
     let gamma = design.gamma();
-    let (sampled_v, ctrl, plant): (SampledVerification, DiscreteController, DiscretePlant) =
-        sampled::verify_sampled(m, g, gamma, cg.sample_rate_hz)?;
+    if design.sampled.verification.sample_rate_hz != cg.sample_rate_hz {
+        return Err(CodegenError::Invalid(format!(
+            "the design was verified sampled at {} Hz, the spec asks for {} Hz: re-run the design",
+            design.sampled.verification.sample_rate_hz, cg.sample_rate_hz
+        )));
+    }
+    // Sampled at the crate's rate and re-verified by the design stage.
+    let sampled_v = design.sampled.verification.clone();
+    let (ctrl, plant) = (&design.sampled.controller, &design.sampled.plant);
     let model = &inputs.urdf.model;
     let y_op = measurement_at_operating_point(model, &inputs.spec, &lin.q0, &lin.v0)?;
     let effort_limits = inputs

@@ -1,7 +1,7 @@
 //! Constrained forward dynamics through the KKT system, with a rank-revealing solve so
 //! redundant (linearly dependent) constraints are handled.
 //!
-//! Solves `H q̈ = rhs + Jᵀ λ`, `J q̈ + J̇v = 0` (METHOD.md §1: `[H −Jᵀ; J 0][q̈; λ] =
+//! Solves `H q̈ = rhs + Jᵀ λ`, `J q̈ + J̇v = 0` (docs/method.md §1: `[H −Jᵀ; J 0][q̈; λ] =
 //! [rhs; −J̇v]`). With H = L Lᵀ (Cholesky) and B = L⁻¹Jᵀ (nv × m) the constraint reads
 //! Bᵀ B λ = −J̇v − Bᵀ L⁻¹ rhs; an SVD B = U Σ Vᵀ (one-sided Jacobi, see [`super::linalg`]) gives the minimum-norm solution
 //! λ = −V Σ⁻² Vᵀ J̇v − V Σ⁻¹ Uᵀ L⁻¹ rhs over the singular values kept, and then

@@ -1,4 +1,4 @@
-//! The orthogonal decomposition x − x₀ = N r + R ρ (METHOD §2) with a documented,
+//! The orthogonal decomposition x − x₀ = N r + R ρ (docs/method.md §2) with a documented,
 //! deterministic basis.
 //!
 //! G = [J 0; J_v J] with J_v = ∂(J v)/∂q at (q₀, v₀) (= J̇ for holonomic constraints),

@@ -1,5 +1,5 @@
 //! Stage `linearize`: the orthogonal decomposition into active and static states and the
-//! linear model on the tangent space of the constraint manifold (METHOD §2–§3).
+//! linear model on the tangent space of the constraint manifold (docs/method.md §2–§3).
 
 pub mod decompose;
 pub mod error;

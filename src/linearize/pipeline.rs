@@ -50,7 +50,7 @@ pub struct Linearization {
     pub projected_by: Option<f64>,
     pub checks: Checks,
     /// The model before the invisible equilibrium families were removed (when any were):
-    /// what the paper's method works on, with its own checks (METHOD §7's diagnosis).
+    /// what the paper's method works on, with its own checks (docs/method.md §7's diagnosis).
     pub unreduced: Option<Unreduced>,
     pub warnings: Vec<String>,
 }

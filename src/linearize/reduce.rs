@@ -1,4 +1,4 @@
-//! Removal of the equilibrium families the sensors cannot see (issue 6, METHOD §7).
+//! Removal of the equilibrium families the sensors cannot see (issue 6, docs/method.md §7).
 //!
 //! Let X (n × k) span {v : A_c v = 0, C E v = 0}: directions of the decomposed state
 //! (r, ρ) that are equilibria of the open loop and invisible to every sensor (e.g. the
@@ -11,7 +11,7 @@
 //! then r − X_r a: the state modulo the invisible family. Projecting (r, ρ) as a whole
 //! onto X^⊥ instead would mix r and ρ and break Theorem 1's block structure.
 //!
-//! A purely static invisible and inert direction (A_ρ v = 0, C R v = 0: METHOD §7's
+//! A purely static invisible and inert direction (A_ρ v = 0, C R v = 0: docs/method.md §7's
 //! case) is the special case X_r = 0.
 
 use nalgebra::{DMatrix, DVector};

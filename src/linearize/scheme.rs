@@ -1,5 +1,5 @@
 //! Finite-difference linearization of φ(x, u, w) = (v, ψ) projected on the active states
-//! (METHOD §3): A_r = Nᵀ ∂φ/∂x N, A_ρ = Nᵀ ∂φ/∂x R, B = Nᵀ ∂φ/∂u, D₁ = Nᵀ ∂φ/∂w.
+//! (docs/method.md §3): A_r = Nᵀ ∂φ/∂x N, A_ρ = Nᵀ ∂φ/∂x R, B = Nᵀ ∂φ/∂u, D₁ = Nᵀ ∂φ/∂w.
 //!
 //! States are moved in tangent coordinates: x₀ ⊕ δ = (q₀ ⊕ δq, v₀ + δv).
 

@@ -401,7 +401,7 @@ pub fn render(
     );
 
     // ---- matrices
-    out.push_str("## Linear model\n\nṙ = A_r r + A_ρ ρ + B u + D₁ w, y = C E (r, ρ) + D₂ w, z = C₁ r + C₂ e + D₃ w (METHOD.md).\n\n");
+    out.push_str("## Linear model\n\nṙ = A_r r + A_ρ ρ + B u + D₁ w, y = C E (r, ρ) + D₂ w, z = C₁ r + C₂ e + D₃ w (hinfgen docs/method.md §3).\n\n");
     matrix(
         &mut out,
         "A_r",
@@ -496,7 +496,7 @@ pub fn render(
     );
 
     // ---- poles
-    out.push_str("## Closed-loop poles\n\nEigenvalues of the closed loop (r, e) of METHOD §4, in the order the verification lists them.\n\n");
+    out.push_str("## Closed-loop poles\n\nEigenvalues of the closed loop (r, e) of hinfgen docs/method.md §4, in the order the verification lists them.\n\n");
     out.push_str("| # | Re λ | Im λ | abs λ | damping ζ |\n| ---: | ---: | ---: | ---: | ---: |\n");
     for (i, (re, im)) in v.poles.iter().enumerate() {
         let a = re.hypot(*im);

@@ -557,6 +557,9 @@ impl Default for Synthesis {
     }
 }
 
+/// The controller's default sample rate (Hz).
+pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 1000.0;
+
 /// `[codegen]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Codegen {
@@ -571,7 +574,7 @@ pub struct Codegen {
 impl Default for Codegen {
     fn default() -> Codegen {
         Codegen {
-            sample_rate_hz: 1000.0,
+            sample_rate_hz: DEFAULT_SAMPLE_RATE_HZ,
             saturate: true,
             crate_name: None,
         }

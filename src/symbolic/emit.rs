@@ -328,7 +328,7 @@ fn sqrt(x: f64) -> f64 {\n    \
 /// pub fn bias(q: &[f64; NQ], v: &[f64; NV]) -> [f64; NV]          // C v + g + d·v
 /// ```
 ///
-/// so that `H q̈ + bias = S u + J_dᵀ w + Jᵀλ`, `J q̈ + J̇v = 0` (METHOD §1, with c including
+/// so that `H q̈ + bias = S u + J_dᵀ w + Jᵀλ`, `J q̈ + J̇v = 0` (docs/method.md §1, with c including
 /// joint friction). `rows` are the plant's constraint rows
 /// ([`crate::dynamics::RobotPlant::rows`]), `gravity` in world axes (m/s²).
 /// Deterministic: the same inputs give byte-identical text. The text is a module body

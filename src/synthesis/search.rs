@@ -1,4 +1,4 @@
-//! The ε search (METHOD §6): Theorem 1 fixes ε, so γ*(ε) is minimized over ε.
+//! The ε search (docs/method.md §6): Theorem 1 fixes ε, so γ*(ε) is minimized over ε.
 //!
 //! - `grid`: the paper's Remark 2, κ ∈ (0, 1) in steps (default 0.001), ε = κ/(1 − κ),
 //!   restricted to the ε range; solved in parallel (rayon).

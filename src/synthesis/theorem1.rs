@@ -1,4 +1,4 @@
-//! Theorem 1 (METHOD §5, in the smaller exact form of §5b) as one Clarabel SDP at fixed ε.
+//! Theorem 1 (docs/method.md §5, in the smaller exact form of §5b) as one Clarabel SDP at fixed ε.
 //!
 //! Decision variables: P₁ ≻ 0 (n_r), Q₂ ≻ 0 (n), U (n_u × n_r), V (n × n_y), γ. Blocks of
 //! the main LMI, in order: r (n_r), e (n), w (n_w), z (n_z), a (n_r), b (n_r):
@@ -44,7 +44,7 @@ pub struct SolveOptions {
     /// Bound on ‖L‖₂, if any.
     pub max_gain_l: Option<f64>,
     /// Clarabel's equilibration. Off by default: with it on, γ(ε) jumps by percents for
-    /// relative changes of ε of 1e-8 on the shipped robots (METHOD §7).
+    /// relative changes of ε of 1e-8 on the shipped robots (docs/design-notes.md §4; docs/method.md §7).
     pub equilibrate: bool,
     /// Clarabel iteration limit.
     pub max_iter: u32,

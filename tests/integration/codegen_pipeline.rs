@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use hinfgen::analysis::sampled::{verify_sampled, SampledError};
-use hinfgen::codegen::{self, CodegenError, StoredDesign};
+use hinfgen::codegen::{self, StoredDesign};
 use hinfgen::config::{self, Config, ConfigError};
-use hinfgen::design::design_gains;
+use hinfgen::design::{design_gains, DesignError};
 use hinfgen::inputs;
 
 fn root() -> &'static Path {
@@ -26,7 +26,8 @@ fn fixture(name: &str) -> PathBuf {
 
 fn solve(spec: &str) -> Result<(hinfgen::design::Design, StoredDesign), ConfigError> {
     let inputs = inputs::load(&urdf(), Some(&fixture(spec))).expect("fixture inputs load");
-    config::design_and_store(&inputs, |_, _| {})
+    let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
+    config::design_and_store(&inputs, &opts, |_, _| {})
 }
 
 /// One solve shared by the tests of this file.
@@ -115,7 +116,7 @@ fn a_failed_run_leaves_the_previous_output_intact() {
         .expect_err("2 Hz is too slow");
     assert!(matches!(
         err,
-        ConfigError::Codegen(CodegenError::Sampled(SampledError::TooSlow { .. }))
+        ConfigError::Design(DesignError::Sampled(SampledError::TooSlow { .. }))
     ));
     assert_eq!(read_tree(&dir), before);
 
@@ -135,7 +136,7 @@ fn a_failed_run_leaves_the_previous_output_intact() {
 #[test]
 fn too_slow_a_sample_rate_names_the_rate_needed() {
     let err = solve("three_link_paper_slow.toml").expect_err("2 Hz is too slow");
-    let ConfigError::Codegen(CodegenError::Sampled(SampledError::TooSlow {
+    let ConfigError::Design(DesignError::Sampled(SampledError::TooSlow {
         rate_hz,
         needed_hz,
         rule_hz,

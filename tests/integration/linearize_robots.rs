@@ -49,7 +49,7 @@ fn two_decimals_of(x: f64, printed: f64) -> bool {
     (rounded - printed).abs() < 1e-9 || (truncated - printed).abs() < 1e-9
 }
 
-/// The digits the paper itself prints (its text lost the minus signs; METHOD §8 restores
+/// The digits the paper itself prints (its text lost the minus signs; docs/method.md §8 restores
 /// them): every entry of Nᵀ, A_r, A_ρ, B, D₁ and K_ρ is reproduced, with the paper's
 /// one-sided scheme and its N.
 #[test]
@@ -92,12 +92,12 @@ fn three_link_paper_reproduces_the_papers_two_decimal_matrices() {
     }
 }
 
-/// METHOD §8's printed matrices with the paper's N (printed, restored onto null(G)) and
+/// docs/method.md §8's printed matrices with the paper's N (printed, restored onto null(G)) and
 /// its R (LAPACK's order and signs). Observed agreement: N exact to its printed digits,
 /// A_r within 3.1e-4, B and D₁ within 5e-5, A_ρ within 5e-4 (1.6e-4 relative), K_ρ to
 /// its printed digits. The last digit of A_r differs by up to 3 units; central and
 /// one-sided differences agree with each other to 3e-5 there. These four-digit values
-/// are METHOD's, not the paper's (which prints two decimals, matched exactly by the test
+/// are docs/method.md's, not the paper's (which prints two decimals, matched exactly by the test
 /// above); the authors' published code (SRD) was read and computes the model used here
 /// (same inertia, damping, gravity, q₀, pseudoinverse KKT, steps), and an independent
 /// Python implementation of it gives our digits, so the source of the 4th digit is
@@ -143,7 +143,7 @@ fn three_link_paper_reproduces_the_printed_matrices() {
 }
 
 /// The paper's sensors (q₁, q₂, q₃, q̇₁ + q̇₂) with its velocity-level static states:
-/// METHOD §7's diagnosis on the model as the paper writes it, and a detectable model
+/// docs/method.md §7's diagnosis on the model as the paper writes it, and a detectable model
 /// once the invisible direction is removed.
 #[test]
 fn three_link_paper_full_static_states_are_diagnosed_then_reduced() {
@@ -211,7 +211,7 @@ fn quadruped_dimensions_equilibrium_and_checks() {
     .unwrap();
     assert_eq!(lin.model.n_r(), 6);
     assert_eq!(lin.unreduced.as_ref().unwrap().model.n_rho(), 4);
-    // METHOD §8: minimum-norm equilibrium torques and the eigenvalues of A_r.
+    // docs/method.md §8: minimum-norm equilibrium torques and the eigenvalues of A_r.
     let u0 = [-3.649, -10.359, -2.237, -13.185];
     for (g, w) in lin.u0.iter().zip(u0) {
         assert!((g - w).abs() < 5e-4, "u0 {g} vs {w}");

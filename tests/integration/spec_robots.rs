@@ -94,7 +94,7 @@ fn three_link_common(name: &str) -> (Model, CheckedSpec) {
     assert_eq!(s.output.d3, Block::Zero);
     assert_eq!(s.output.rows(), 1);
     assert!(c.notes.is_empty(), "{:?}", c.notes);
-    // The pinned tip at q₀ is where METHOD §8 says: (y, z) ≈ (−0.2592, 0.7976).
+    // The pinned tip at q₀ is where docs/method.md §8 says: (y, z) ≈ (−0.2592, 0.7976).
     let p = frame_pose(&model, &c.q0, "tip").translation.vector;
     assert!(
         (p.y + 0.2592).abs() < 1e-4 && (p.z - 0.7976).abs() < 1e-4,
