@@ -117,6 +117,21 @@ fn complex(re: f64, im: f64) -> String {
     }
 }
 
+/// Everything a section reads.
+#[derive(Clone, Copy)]
+struct Ctx<'a> {
+    design: &'a Design,
+    inputs: &'a Inputs,
+    data: &'a PlotData,
+    opts: &'a ReportOptions<'a>,
+    lin: &'a crate::linearize::Linearization,
+    m: &'a crate::analysis::LinearModel,
+    v: &'a crate::analysis::verify::Verification,
+    model: &'a crate::model::Model,
+    spec: &'a crate::spec::Spec,
+}
+
+/// REPORT.md of a design: one section after the other, each a function below.
 pub fn render(
     design: &Design,
     inputs: &Inputs,
@@ -124,13 +139,36 @@ pub fn render(
     opts: &ReportOptions,
 ) -> Result<String, ReportError> {
     let lin = &design.linearization;
-    let m = &lin.model;
-    let v = &design.verification;
-    let model = &inputs.urdf.model;
-    let spec = &inputs.spec.spec;
+    let c = Ctx {
+        design,
+        inputs,
+        data,
+        opts,
+        lin,
+        m: &lin.model,
+        v: &design.verification,
+        model: &inputs.urdf.model,
+        spec: &inputs.spec.spec,
+    };
     let mut out = String::new();
+    section_header_and_inputs(&mut out, &c)?;
+    section_summary(&mut out, &c)?;
+    section_plots(&mut out, &c)?;
+    section_model(&mut out, &c)?;
+    section_operating_point(&mut out, &c)?;
+    section_matrices(&mut out, &c)?;
+    section_poles(&mut out, &c)?;
+    section_checks(&mut out, &c)?;
+    section_solver(&mut out, &c)?;
+    section_warnings(&mut out, &c)?;
+    Ok(out)
+}
 
-    // ---- header and inputs
+/// The report's "header and inputs" section.
+fn section_header_and_inputs(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let inputs = c.inputs;
+    let model = c.model;
+    let spec = c.spec;
     let urdf_name = file_name(inputs.urdf.name());
     let spec_name = file_name(spec.file_name());
     let urdf_text = inputs.urdf.source.text();
@@ -171,12 +209,17 @@ pub fn render(
         urdf_text.len() + spec_text.len(),
         crate::inputs::input_hash(urdf_bytes, spec_bytes)
     );
+    Ok(())
+}
 
-    // ---- summary
+/// The report's "summary" section.
+fn section_summary(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let design = c.design;
+    let v = c.v;
     out.push_str("## Summary\n\n");
     let hinf = v.hinf_norm.unwrap_or(f64::NAN);
     kv(
-        &mut out,
+        out,
         ("quantity", "value"),
         &[
             (
@@ -202,8 +245,12 @@ pub fn render(
             ("‖A_ρ + B K_ρ‖₂".into(), num(v.rho_residual)),
         ],
     );
+    Ok(())
+}
 
-    // ---- plots
+/// The report's "plots" section.
+fn section_plots(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let data = c.data;
     let r = &data.response;
     let t_end = r.times.last().copied().unwrap_or(0.0);
     out.push_str("## Plots\n\n");
@@ -259,8 +306,14 @@ pub fn render(
         num(s.omegas.first().copied().unwrap_or(f64::NAN)),
         num(s.omegas.last().copied().unwrap_or(f64::NAN))
     );
+    Ok(())
+}
 
-    // ---- model
+/// The report's "model" section.
+fn section_model(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let lin = c.lin;
+    let m = c.m;
+    let model = c.model;
     out.push_str("## Model\n\n");
     let act = lin.input_names.join(", ");
     let rows = lin.constraint_rows.join(", ");
@@ -270,7 +323,7 @@ pub fn render(
     };
     let n_rho_before = lin.decomposition.static_basis.ncols();
     kv(
-        &mut out,
+        out,
         ("quantity", "value"),
         &[
             ("robot".into(), model.name.clone()),
@@ -334,10 +387,8 @@ pub fn render(
     }
     let r_names = numbered("r", m.n_r());
     let rho_names = numbered("ρ", m.n_rho());
-    let e_names: Vec<String> = r_names.iter().chain(&rho_names).cloned().collect();
-    let z_names = numbered("z", m.n_z());
     matrix(
-        &mut out,
+        out,
         "Nᵀ",
         "active directions r in physical coordinates x = (δq, v)",
         &lin.null_basis.transpose(),
@@ -345,15 +396,21 @@ pub fn render(
         &lin.state_names,
     );
     matrix(
-        &mut out,
+        out,
         "Rᵀ",
         "static directions ρ in physical coordinates",
         &lin.static_basis.transpose(),
         &rho_names,
         &lin.state_names,
     );
+    Ok(())
+}
 
-    // ---- operating point
+/// The report's "operating point" section.
+fn section_operating_point(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let lin = c.lin;
+    let model = c.model;
+    let spec = c.spec;
     out.push_str("## Operating point\n\n");
     let qn = model.configuration_names();
     let _ = writeln!(
@@ -372,7 +429,7 @@ pub fn render(
     );
     let q0 = DMatrix::from_column_slice(lin.q0.len(), 1, lin.q0.as_slice());
     matrix(
-        &mut out,
+        out,
         "q₀",
         "configuration (rad or m)",
         &q0,
@@ -382,7 +439,7 @@ pub fn render(
     if lin.v0.iter().any(|x| *x != 0.0) {
         let v0 = DMatrix::from_column_slice(lin.v0.len(), 1, lin.v0.as_slice());
         matrix(
-            &mut out,
+            out,
             "v₀",
             "velocity",
             &v0,
@@ -392,35 +449,38 @@ pub fn render(
     }
     let u0 = DMatrix::from_column_slice(lin.u0.len(), 1, lin.u0.as_slice());
     matrix(
-        &mut out,
+        out,
         "u₀",
         "input at the operating point (N·m or N)",
         &u0,
         &lin.input_names,
         &["value".into()],
     );
+    Ok(())
+}
 
-    // ---- matrices
+/// The report's "matrices" section.
+fn section_matrices(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let design = c.design;
+    let lin = c.lin;
+    let m = c.m;
+    let r_names = numbered("r", m.n_r());
+    let rho_names = numbered("ρ", m.n_rho());
+    let e_names: Vec<String> = r_names.iter().chain(&rho_names).cloned().collect();
+    let z_names = numbered("z", m.n_z());
     out.push_str("## Linear model\n\nṙ = A_r r + A_ρ ρ + B u + D₁ w, y = C E (r, ρ) + D₂ w, z = C₁ r + C₂ e + D₃ w (hinfgen docs/method.md §3).\n\n");
+    matrix(out, "A_r", "active dynamics", &m.a_r, &r_names, &r_names);
     matrix(
-        &mut out,
-        "A_r",
-        "active dynamics",
-        &m.a_r,
-        &r_names,
-        &r_names,
-    );
-    matrix(
-        &mut out,
+        out,
         "A_ρ",
         "static-state coupling",
         &m.a_rho,
         &r_names,
         &rho_names,
     );
-    matrix(&mut out, "B", "input", &m.b, &r_names, &lin.input_names);
+    matrix(out, "B", "input", &m.b, &r_names, &lin.input_names);
     matrix(
-        &mut out,
+        out,
         "D₁",
         "disturbance",
         &m.d1,
@@ -428,7 +488,7 @@ pub fn render(
         &lin.disturbance_names,
     );
     matrix(
-        &mut out,
+        out,
         "C E",
         "sensors over (r, ρ)",
         &m.ce,
@@ -436,7 +496,7 @@ pub fn render(
         &e_names,
     );
     matrix(
-        &mut out,
+        out,
         "D₂",
         "sensor noise",
         &m.d2,
@@ -444,7 +504,7 @@ pub fn render(
         &lin.disturbance_names,
     );
     matrix(
-        &mut out,
+        out,
         "C₁",
         "performance output over r",
         &m.c1,
@@ -452,7 +512,7 @@ pub fn render(
         &r_names,
     );
     matrix(
-        &mut out,
+        out,
         "C₂",
         "performance output over the estimation error e",
         &m.c2,
@@ -460,7 +520,7 @@ pub fn render(
         &e_names,
     );
     matrix(
-        &mut out,
+        out,
         "D₃",
         "feed-through",
         &m.d3,
@@ -471,7 +531,7 @@ pub fn render(
     out.push_str("## Gains\n\nu = u₀ + K_r r̂ + K_ρ ρ̂; the observer's gain is L.\n\n");
     let g = &design.gains;
     matrix(
-        &mut out,
+        out,
         "K_r",
         "state feedback",
         &g.k_r,
@@ -479,23 +539,22 @@ pub fn render(
         &r_names,
     );
     matrix(
-        &mut out,
+        out,
         "K_ρ",
         "static-state cancellation",
         &g.k_rho,
         &lin.input_names,
         &rho_names,
     );
-    matrix(
-        &mut out,
-        "L",
-        "observer gain",
-        &g.l,
-        &e_names,
-        &lin.sensor_names,
-    );
+    matrix(out, "L", "observer gain", &g.l, &e_names, &lin.sensor_names);
+    Ok(())
+}
 
-    // ---- poles
+/// The report's "poles" section.
+fn section_poles(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let data = c.data;
+    let opts = c.opts;
+    let v = c.v;
     out.push_str("## Closed-loop poles\n\nEigenvalues of the closed loop (r, e) of hinfgen docs/method.md §4, in the order the verification lists them.\n\n");
     out.push_str("| # | Re λ | Im λ | abs λ | damping ζ |\n| ---: | ---: | ---: | ---: | ---: |\n");
     for (i, (re, im)) in v.poles.iter().enumerate() {
@@ -530,8 +589,18 @@ pub fn render(
         }
         out.push('\n');
     }
+    Ok(())
+}
 
-    // ---- checks
+/// The report's "checks" section.
+fn section_checks(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let design = c.design;
+    let data = c.data;
+    let lin = c.lin;
+    let m = c.m;
+    let v = c.v;
+    let spec = c.spec;
+    let hinf = v.hinf_norm.unwrap_or(f64::NAN);
     out.push_str("## Checks\n\nEvery check the pipeline makes, with the number it found and the bound it compares with.\n\n");
     out.push_str(
         "| check | result | value | bound | margin |\n| --- | --- | ---: | ---: | --- |\n",
@@ -682,8 +751,15 @@ pub fn render(
         }
         out.push('\n');
     }
+    Ok(())
+}
 
-    // ---- solver
+/// The report's "solver" section.
+fn section_solver(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let design = c.design;
+    let opts = c.opts;
+    let spec = c.spec;
+    let syn = &spec.synthesis;
     out.push_str("## Solver\n\n");
     let st = &design.search;
     let statuses: Vec<String> = st
@@ -725,7 +801,7 @@ pub fn render(
     } else {
         rows.push(("timings".into(), "left out (deterministic report)".into()));
     }
-    kv(&mut out, ("quantity", "value"), &rows);
+    kv(out, ("quantity", "value"), &rows);
     out.push_str("### Statuses\n\n| status | solves |\n| --- | ---: |\n");
     for (k, n) in st.statuses_by_name() {
         let _ = writeln!(out, "| {k} | {n} |");
@@ -754,8 +830,14 @@ pub fn render(
         out.push('\n');
     }
     out.push('\n');
+    Ok(())
+}
 
-    // ---- warnings
+/// The report's "warnings" section.
+fn section_warnings(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
+    let inputs = c.inputs;
+    let lin = c.lin;
+    let model = c.model;
     let notes: Vec<&String> = lin
         .warnings
         .iter()
@@ -769,5 +851,5 @@ pub fn render(
         }
         out.push('\n');
     }
-    Ok(out)
+    Ok(())
 }
