@@ -1,8 +1,9 @@
 //! hinfgen: a model compiler from a constrained robot (URDF + constraint spec) to a
 //! verified H∞ observer-based controller.
 //!
-//! Stages, each a module, data flowing one way:
-//! `urdf` → `model` → `dynamics` → `linearize` → `synthesis` → `analysis` → `codegen`.
+//! Stages, each a module importing only the stages before it (ARCHITECTURE.md):
+//! `urdf` / `spec` → `model` → `dynamics` → `symbolic` → `analysis` → `linearize` →
+//! `synthesis` → `design` → `codegen` / `report` → [`Config`] and the CLI.
 
 pub mod analysis;
 pub mod codegen;
@@ -13,6 +14,7 @@ pub mod inputs;
 pub mod linalg;
 pub mod linearize;
 pub mod model;
+pub mod output;
 pub mod present;
 pub mod report;
 pub mod spec;

@@ -425,7 +425,7 @@ fn linearize_cmd(
 ) -> Result<(), Failure> {
     let inputs = inputs::load(urdf, spec)?;
     let opts = LinearizeOptions {
-        method: method,
+        method,
         static_model: static_states,
         project,
     };
@@ -692,6 +692,17 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     for n in &inputs.spec.notes {
         println!("  note: {n}");
     }
+    // Where the crate goes, checked before any solve: a file or a folder hinfgen did not
+    // generate is refused now, not after the design.
+    let robot_dir = std::path::Path::new(&inputs.urdf.name())
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| model.name.clone());
+    let dir = match &args.out {
+        Some(d) => d.to_path_buf(),
+        None => std::path::Path::new("generated").join(&robot_dir),
+    };
+    hinfgen::output::preflight(&dir, hinfgen::output::Mode::Replace)?;
     let t1 = Instant::now();
     let mut opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
     opts.linearize.project = args.project;
@@ -713,10 +724,6 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     print_sampled(&stored);
     let t3 = Instant::now();
     let files = hinfgen::config::crate_with_report(&inputs, &design, &stored)?;
-    let dir = match &args.out {
-        Some(d) => d.to_path_buf(),
-        None => std::path::Path::new("generated").join(&stored.robot),
-    };
     let changed = hinfgen::codegen::write_crate(&dir, &files)?;
     let t_codegen = t3.elapsed();
     println!(

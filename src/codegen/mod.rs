@@ -27,6 +27,9 @@ pub enum CodegenError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Sampled(#[from] SampledError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Output(#[from] crate::output::OutputError),
     #[error("{0}")]
     #[diagnostic(code(hinfgen::codegen::invalid))]
     Invalid(String),

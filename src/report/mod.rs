@@ -60,6 +60,9 @@ pub enum ReportError {
         help("check that the output folder is writable (pass --out to choose another)")
     )]
     Io { path: String, message: String },
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Output(#[from] crate::output::OutputError),
     #[error("the report's {what} could not be computed: {message}")]
     #[diagnostic(code(hinfgen::report::analysis))]
     Analysis { what: String, message: String },
@@ -175,37 +178,10 @@ pub fn write_report_with(
     })
 }
 
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> ReportError + '_ {
-    move |e| ReportError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
-/// Writes every file to a temporary name in `dir`, then renames them into place.
+/// Adds the report's files to `dir` (created if missing) through [`crate::output`]:
+/// other files there stay, a file hinfgen did not write is never overwritten.
 fn write_files(dir: &Path, files: &[(String, String)]) -> Result<(), ReportError> {
-    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    let mut temps: Vec<(PathBuf, PathBuf)> = Vec::new();
-    let cleanup = |temps: &[(PathBuf, PathBuf)]| {
-        for (t, _) in temps {
-            let _ = std::fs::remove_file(t);
-        }
-    };
-    for (name, content) in files {
-        let target = dir.join(name);
-        let temp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        if let Err(e) = std::fs::write(&temp, content) {
-            let _ = std::fs::remove_file(&temp);
-            cleanup(&temps);
-            return Err(io_err(&temp)(e));
-        }
-        temps.push((temp, target));
-    }
-    for (i, (temp, target)) in temps.iter().enumerate() {
-        if let Err(e) = std::fs::rename(temp, target) {
-            cleanup(&temps[i..]);
-            return Err(io_err(target)(e));
-        }
-    }
+    let set = files.iter().cloned().collect();
+    crate::output::write_folder(dir, &set, crate::output::Mode::Update)?;
     Ok(())
 }

@@ -7,7 +7,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Modules every stage may import: dense linear algebra that knows nothing of the crate.
-const FOUNDATION: &[&str] = &["linalg"];
+const FOUNDATION: &[&str] = &["linalg", "output"];
 
 /// Each top-level module and the modules it may import (the stages before it).
 const ALLOWED: &[(&str, &[&str])] = &[
@@ -24,7 +24,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         "linearize",
         &["model", "spec", "dynamics", "symbolic", "analysis"],
     ),
-    ("synthesis", &["analysis", "linearize"]),
+    ("synthesis", &["spec", "analysis", "linearize"]),
     (
         "design",
         &[
@@ -360,6 +360,9 @@ fn every_module_imports_only_the_stages_before_it() {
 #[test]
 fn no_module_cycle() {
     let imports = imports();
+    // The parse sees the real graph (a checker that finds nothing proves nothing).
+    assert!(imports.modules["linearize"].contains("dynamics"));
+    assert!(imports.modules["codegen"].contains("design"));
     assert_eq!(find_cycle(&imports.modules), None);
 }
 

@@ -153,3 +153,66 @@ fn synthesize_json_keys_and_bound() {
     let eps = j["epsilon"].as_f64().unwrap();
     assert!((j["kappa"].as_f64().unwrap() - eps / (1.0 + eps)).abs() < 1e-15);
 }
+
+/// Issue 13: `--out` on a folder holding the very inputs being read, and on a plain file,
+/// is refused before any solve, non-zero, naming the path; nothing there changes.
+#[test]
+fn the_main_job_never_writes_over_a_folder_or_file_it_did_not_generate() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path();
+    for f in ["three_link.urdf", "three_link.toml"] {
+        std::fs::copy(format!("{ROOT}/robots/{f}"), dir.join(f)).expect("copy");
+    }
+    let snapshot = |d: &std::path::Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+            .expect("readable")
+            .map(|e| {
+                let p = e.expect("entry").path();
+                let bytes = std::fs::read(&p).unwrap_or_default();
+                (p.file_name().unwrap().to_string_lossy().into_owned(), bytes)
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let before = snapshot(dir);
+    let urdf = dir.join("three_link.urdf");
+    let d = dir.display().to_string();
+    let (code, _, err) = hinfgen(&[urdf.to_str().unwrap(), "--out", &d]);
+    assert_ne!(code, 0, "{err}");
+    assert!(
+        err.contains("not a folder hinfgen generated") && err.contains(&d),
+        "{err}"
+    );
+    assert!(
+        err.contains("three_link.urdf"),
+        "names what it found: {err}"
+    );
+    assert_eq!(snapshot(dir), before);
+
+    let file = dir.join("three_link.toml");
+    let (code, _, err) = hinfgen(&[urdf.to_str().unwrap(), "--out", file.to_str().unwrap()]);
+    assert_ne!(code, 0, "{err}");
+    assert!(err.contains("is not a folder"), "{err}");
+    assert_eq!(
+        snapshot(dir),
+        before,
+        "the file is neither moved nor changed"
+    );
+
+    // Into a new folder it works, and the folder can be regenerated in place; a file the
+    // user put there survives.
+    let out = dir.join("crate");
+    let o = out.display().to_string();
+    let (code, _, err) = hinfgen(&[urdf.to_str().unwrap(), "--out", &o]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.join(hinfgen::output::MANIFEST).is_file());
+    std::fs::write(out.join("NOTES.md"), "mine").expect("write");
+    let (code, stdout, err) = hinfgen(&[urdf.to_str().unwrap(), "--out", &o]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("unchanged"), "{stdout}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("NOTES.md")).unwrap(),
+        "mine"
+    );
+}

@@ -558,12 +558,21 @@ fn an_unwritable_folder_is_an_error_and_the_old_report_stays() {
     let file = base.join("not_a_dir");
     std::fs::write(&file, "x").unwrap();
     let e = report::write_report(&d, &inputs, &file.join("sub")).unwrap_err();
-    assert!(matches!(e, report::ReportError::Io { .. }), "{e}");
-    // An existing report is replaced whole; a stale extra file is left alone.
+    assert!(matches!(e, report::ReportError::Output(_)), "{e}");
+    // A REPORT.md hinfgen did not write is never overwritten (issue 13)…
     let dir = base.join("out");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("REPORT.md"), "old").unwrap();
     std::fs::write(dir.join("keep.txt"), "mine").unwrap();
+    let e = report::write_report(&d, &inputs, &dir).unwrap_err();
+    assert!(e.to_string().contains("REPORT.md"), "{e}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("REPORT.md")).unwrap(),
+        "old"
+    );
+    // …one it wrote (its title, from before manifests existed) is replaced whole; a file
+    // of someone else's beside it is left alone.
+    std::fs::write(dir.join("REPORT.md"), "# H∞ design report: `old`\n").unwrap();
     report::write_report(&d, &inputs, &dir).unwrap();
     assert!(std::fs::read_to_string(dir.join("REPORT.md"))
         .unwrap()
