@@ -600,23 +600,23 @@ fn print_design(d: &hinfgen::design::Design) {
         println!("  removed: {r}");
     }
     println!(
-        "  γ = {:.6}  at ε = {:.4e} (κ = {:.5}), status {}",
-        d.gamma(),
+        "  γ = {}  at ε = {:.4e} (κ = {:.5}), status {}",
+        num(d.gamma()),
         d.chosen.epsilon,
         hinfgen::synthesis::search::kappa_of(d.chosen.epsilon),
         d.chosen.status.name()
     );
     println!(
-        "  verified: closed loop Hurwitz (max Re λ = {:.4}), ‖T_wz‖∞ = {:.6} ≤ γ{}",
-        v.spectral_abscissa,
-        v.hinf_norm.unwrap_or(f64::NAN),
+        "  verified: closed loop Hurwitz (max Re λ = {}), ‖T_wz‖∞ = {} ≤ γ{}",
+        num(v.spectral_abscissa),
+        num(v.hinf_norm.unwrap_or(f64::NAN)),
         match v.peak_frequency {
             Some(f) if f.is_finite() => format!(" (peak at {f:.3} rad/s)"),
             _ => String::new(),
         }
     );
     if let Some(r) = v.l2_ratio_exp {
-        println!("  response to w = e^(−t) from rest: ‖z‖₂/‖w‖₂ = {r:.6}");
+        println!("  response to w = e^(−t) from rest: ‖z‖₂/‖w‖₂ = {}", num(r));
     }
     println!(
         "  gains: ‖K_r‖ = {}, ‖L‖ = {}, fastest pole |λ| = {} rad/s, ρ residual ‖A_ρ + B K_ρ‖ = {:.2e}",

@@ -1,21 +1,72 @@
-//! Plain-text rendering of stage results for the CLI: matrices with labelled rows and
-//! columns, fixed-width numbers, nothing that depends on the terminal.
+//! Plain-text rendering for every presenter (the CLI, the report, the generated crate's
+//! README): the one number formatter (six significant digits, the same text on every
+//! machine, parseable back with `str::parse::<f64>`), axis ticks, matrices with labelled
+//! rows and columns, numbered names. Nothing here depends on the terminal.
 
 use nalgebra::DMatrix;
 
-/// Formats a number in 10 characters: fixed point for moderate magnitudes, scientific
-/// otherwise; exact zeros print as `0`.
+/// Six significant digits: fixed point for 1e-3 ≤ |x| < 1e6, otherwise scientific
+/// (`1.23457e-5`); trailing zeros are dropped, zero prints as `0`, and non-finite values as
+/// `inf`, `-inf`, `NaN`.
 pub fn num(x: f64) -> String {
     if x == 0.0 {
         return "0".into();
     }
+    if x.is_nan() {
+        return "NaN".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
     let a = x.abs();
-    if (1e-3..1e5).contains(&a) {
-        format!("{x:.4}")
+    if (1e-3..1e6).contains(&a) {
+        // Digits before the point: 1 for [1, 10), 0 for [0.1, 1), −1 for [0.01, 0.1), …
+        let mag = a.log10().floor() as i32;
+        let decimals = (5 - mag).clamp(0, 8) as usize;
+        trim_fixed(format!("{x:.decimals$}"))
     } else {
-        format!("{x:.3e}")
+        let s = format!("{x:.5e}");
+        match s.split_once('e') {
+            Some((mantissa, exp)) => format!("{}e{exp}", trim_fixed(mantissa.to_string())),
+            None => s,
+        }
     }
 }
+
+/// Drops trailing zeros after a decimal point (and the point itself when nothing is left).
+fn trim_fixed(s: String) -> String {
+    if !s.contains('.') {
+        return s;
+    }
+    let t = s.trim_end_matches('0').trim_end_matches('.');
+    if t == "-0" {
+        "0".into()
+    } else {
+        t.to_string()
+    }
+}
+
+/// A short axis tick: at most 4 significant digits.
+pub fn tick(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return num(x);
+    }
+    // Key points of log axes arrive as 0.009999999…: round to 4 digits first.
+    let x: f64 = format!("{x:.3e}").parse().unwrap_or(x);
+    let a = x.abs();
+    if (1e-2..1e4).contains(&a) {
+        let mag = a.log10().floor() as i32;
+        let decimals = (3 - mag).clamp(0, 5) as usize;
+        trim_fixed(format!("{x:.decimals$}"))
+    } else {
+        let s = format!("{x:.2e}");
+        match s.split_once('e') {
+            Some((mantissa, exp)) => format!("{}e{exp}", trim_fixed(mantissa.to_string())),
+            None => s,
+        }
+    }
+}
+
 
 /// A matrix with a title, column labels on top and row labels on the left.
 pub fn matrix(title: &str, m: &DMatrix<f64>, rows: &[String], cols: &[String]) -> String {
@@ -82,6 +133,41 @@ pub use crate::linalg::rows;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn six_significant_digits() {
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(-0.0), "0");
+        assert_eq!(num(1.0), "1");
+        assert_eq!(num(-79.30922226579865), "-79.3092");
+        assert_eq!(num(152348.50002577412), "152349");
+        assert_eq!(num(0.5), "0.5");
+        assert_eq!(num(3.552713678800501e-15), "3.55271e-15");
+        assert_eq!(num(1e-5), "1e-5");
+        assert_eq!(num(2.154e6), "2.154e6");
+        assert_eq!(num(f64::INFINITY), "inf");
+        assert_eq!(num(f64::NAN), "NaN");
+        for x in [
+            1.234567e-7,
+            -9.87654321,
+            123456.7,
+            0.00123456,
+            1e300,
+            -5e-300,
+        ] {
+            let back: f64 = num(x).parse().unwrap();
+            assert!((back - x).abs() <= 5e-6 * x.abs(), "{x} → {}", num(x));
+        }
+    }
+
+    #[test]
+    fn ticks_are_short() {
+        assert_eq!(tick(0.25), "0.25");
+        assert_eq!(tick(1e-5), "1e-5");
+        assert_eq!(tick(2.0), "2");
+        assert_eq!(tick(-1500.0), "-1500");
+        assert_eq!(tick(0.009999999999), "0.01");
+    }
 
     #[test]
     fn matrix_is_labelled_and_aligned() {

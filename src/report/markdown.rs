@@ -6,7 +6,7 @@ use std::path::Path;
 use nalgebra::DMatrix;
 
 use super::data::{PlotData, RESPONSE_SAMPLES, ZOOM_FACTOR};
-use super::num::num;
+use crate::present::num;
 use super::plots::log_floor;
 use super::{ReportError, ReportOptions};
 use crate::analysis::verify::GAMMA_SLACK;

@@ -24,7 +24,6 @@
 
 mod data;
 mod markdown;
-pub mod num;
 mod plots;
 
 use std::path::{Path, PathBuf};

@@ -11,7 +11,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::data::PlotData;
-use super::num::tick;
+use crate::present::tick;
 use super::ReportError;
 
 /// Size of every plot (pixels).

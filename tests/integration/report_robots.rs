@@ -252,7 +252,7 @@ fn check_report(robot: &str, d: &Design, inputs: &Inputs, dir: &Path) {
         .expect("a stabilizability row");
     assert_eq!(
         stab[3],
-        format!("> {}", hinfgen::report::num::num(tol)),
+        format!("> {}", hinfgen::present::num(tol)),
         "{robot}"
     );
     let m = &d.linearization.model;
