@@ -161,6 +161,22 @@ pub enum DesignError {
         help("tighten the solver (smaller [synthesis] margin is not it: raise it, e.g. margin = 1e-6) or bound the gains")
     )]
     VerificationFailed { reason: String },
+    #[error(
+        "the ε grid would take {solves} solves (κ step {step:e} over ε in [{lo:.1e}, {hi:.1e}]); \
+         more than the {max} a design may run"
+    )]
+    #[diagnostic(
+        code(hinfgen::synthesis::grid_too_large),
+        help("raise [synthesis] kappa_step (0.001 is the paper's: {paper} solves here), narrow `epsilon`, or use search = \"auto\" (about 11 solves, same best γ on the shipped robots)")
+    )]
+    GridTooLarge {
+        solves: usize,
+        step: f64,
+        lo: f64,
+        hi: f64,
+        max: usize,
+        paper: usize,
+    },
     #[error(transparent)]
     #[diagnostic(transparent)]
     Sampled(#[from] SampledError),
@@ -222,6 +238,20 @@ pub fn design<P: Fn(usize, usize) + Sync>(
             findings: findings.join("; "),
             help: help.join("; "),
         });
+    }
+    if opts.search.kind == crate::spec::Search::Grid {
+        let (step, range) = (opts.search.kappa_step, opts.search.epsilon_range);
+        let solves = crate::synthesis::search::kappa_grid_len(step, range);
+        if solves > crate::synthesis::search::MAX_GRID_SOLVES {
+            return Err(DesignError::GridTooLarge {
+                solves,
+                step,
+                lo: range.0,
+                hi: range.1,
+                max: crate::synthesis::search::MAX_GRID_SOLVES,
+                paper: crate::synthesis::search::kappa_grid_len(0.001, range),
+            });
+        }
     }
     let m = &lin.model;
     let evaluate = |eps: f64| -> (SolveOutcome, Option<f64>) {

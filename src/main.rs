@@ -528,18 +528,86 @@ fn print_linearization(lin: &linearize::Linearization) {
     }
 }
 
-/// The ε search's progress bar on stderr (hidden when `show` is false, e.g. for `--json`).
-fn progress_bar(show: bool) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(0);
-    if show {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("  ε search {bar:30} {pos} solves {msg}")
+/// The ε search's progress on stderr: a bar on a terminal, and otherwise (piped, CI) a
+/// line "ε search: done/total solves, elapsed" at most once a second and at the end, so
+/// a long search is never silent. Hidden when `show` is false (e.g. for `--json`).
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    /// (start, last line printed, solves done, total) when not on a terminal.
+    plain: Option<std::sync::Mutex<(std::time::Instant, std::time::Instant, usize, usize)>>,
+}
+
+impl Progress {
+    fn new(show: bool) -> Progress {
+        use std::io::IsTerminal;
+        if !show {
+            return Progress {
+                bar: None,
+                plain: None,
+            };
+        }
+        if std::io::stderr().is_terminal() {
+            let bar = indicatif::ProgressBar::new(0);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "  ε search {bar:30} {pos}/{len} solves {elapsed}",
+                )
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+            );
+            Progress {
+                bar: Some(bar),
+                plain: None,
+            }
+        } else {
+            let now = std::time::Instant::now();
+            Progress {
+                bar: None,
+                plain: Some(std::sync::Mutex::new((now, now, 0, 0))),
+            }
+        }
     }
-    bar
+
+    fn update(&self, done: usize, total: usize) {
+        if let Some(bar) = &self.bar {
+            if total > 0 {
+                bar.set_length(total as u64);
+            }
+            bar.set_position(done as u64);
+        }
+        if let Some(m) = &self.plain {
+            if let Ok(mut t) = m.lock() {
+                let now = std::time::Instant::now();
+                (t.2, t.3) = (done, total);
+                if now.duration_since(t.1).as_secs_f64() >= 1.0 {
+                    t.1 = now;
+                    Self::line(done, total, now.duration_since(t.0));
+                }
+            }
+        }
+    }
+
+    fn line(done: usize, total: usize, elapsed: std::time::Duration) {
+        let of = if total > 0 {
+            format!("/{total}")
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "  ε search: {done}{of} solves, {:.1} s",
+            elapsed.as_secs_f64()
+        );
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+        if let Some(Ok(t)) = self.plain.as_ref().map(|m| m.lock()) {
+            if t.2 > 0 {
+                Self::line(t.2, t.3, t.0.elapsed());
+            }
+        }
+    }
 }
 
 /// Runs the design with a progress bar of the ε search (hidden when `show` is false,
@@ -549,15 +617,11 @@ fn design_with_progress(
     opts: &hinfgen::design::DesignOptions,
     show: bool,
 ) -> Result<hinfgen::design::Design, hinfgen::design::DesignError> {
-    let bar = progress_bar(show);
-    let progress = |done: usize, total: usize| {
-        if total > 0 {
-            bar.set_length(total as u64);
-        }
-        bar.set_position(done as u64);
-    };
-    let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, opts, progress);
-    bar.finish_and_clear();
+    let bar = Progress::new(show);
+    let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, opts, |d, t| {
+        bar.update(d, t)
+    });
+    bar.finish();
     design
 }
 
@@ -707,14 +771,9 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     let mut opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
     opts.linearize.project = args.project;
     opts.allow_sampled_excess = args.allow_sampled_excess;
-    let bar = progress_bar(true);
-    let result = hinfgen::config::design_and_store(&inputs, &opts, |done, total| {
-        if total > 0 {
-            bar.set_length(total as u64);
-        }
-        bar.set_position(done as u64);
-    });
-    bar.finish_and_clear();
+    let bar = Progress::new(true);
+    let result = hinfgen::config::design_and_store(&inputs, &opts, |d, t| bar.update(d, t));
+    bar.finish();
     let (design, stored) = result?;
     let t_design = t1.elapsed();
     print_design(&design);

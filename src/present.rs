@@ -67,7 +67,6 @@ pub fn tick(x: f64) -> String {
     }
 }
 
-
 /// A matrix with a title, column labels on top and row labels on the left.
 pub fn matrix(title: &str, m: &DMatrix<f64>, rows: &[String], cols: &[String]) -> String {
     let mut out = format!("{title} ({}×{})\n", m.nrows(), m.ncols());

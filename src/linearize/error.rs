@@ -52,6 +52,18 @@ pub enum LinearizeError {
     #[error("exact linearization: bases, operating point, u or w of the wrong size")]
     #[diagnostic(code(hinfgen::linearize::exact_dimensions))]
     ExactDimensions,
+    #[error(
+        "nothing left to control: the {rows} constraint rows (rank {rank}) hold all {nv} degrees of \
+         freedom of `{robot}`, so no active state remains (n_r = 0)"
+    )]
+    #[diagnostic(code(hinfgen::linearize::nothing_to_control), help("{help}"))]
+    NothingToControl {
+        robot: String,
+        nv: usize,
+        rows: usize,
+        rank: usize,
+        help: String,
+    },
     #[error("[output] {0}")]
     #[diagnostic(code(hinfgen::linearize::output))]
     Output(String),

@@ -201,6 +201,37 @@ pub fn linearize(
         }
     }
     let decomposition = decompose(&j, &j_v, static_model, lin.rank_tolerance);
+    if decomposition.null_basis.ncols() == 0 {
+        let floating = model.joints.iter().any(|jt| {
+            matches!(
+                jt.kind,
+                crate::model::JointKind::Floating | crate::model::JointKind::Planar { .. }
+            )
+        });
+        let help = if floating {
+            "hold fewer axes (`axes` of the [[constraint]] entries) or lock fewer joints, so that some motion remains"
+                .to_string()
+        } else {
+            format!(
+                "the URDF has no floating joint, so its root link `{}` is welded to the world, as written; a legged \
+                 robot needs a floating base (a `world` link and a `floating` joint to the root in the URDF), \
+                 otherwise hold fewer axes or lock fewer joints",
+                model
+                    .bodies
+                    .iter()
+                    .find(|b| b.parent_joint.is_none())
+                    .map_or("?", |b| b.name.as_str())
+            )
+        };
+        return Err(LinearizeError::NothingToControl {
+            robot: model.name.clone(),
+            nv,
+            rows: j.nrows(),
+            rank: decomposition.rank_j,
+            help,
+        });
+    }
+    degenerate_constraint_warnings(&j, &plant.row_names, decomposition.rank_j, &mut warnings);
     let user = |rows: &Vec<Vec<f64>>| -> Result<DMatrix<f64>, LinearizeError> {
         let c = rows.first().map_or(0, Vec::len);
         if rows.iter().any(|x| x.len() != c) {
@@ -337,6 +368,7 @@ pub fn linearize(
         c2,
         d3,
     };
+    degenerate_signal_warnings(&linear, &c_physical, spec, &mut warnings);
     // Remove the equilibrium families the sensors cannot see (see `reduce`).
     let mut removed = Vec::new();
     let mut unreduced = None;
@@ -423,6 +455,84 @@ pub fn linearize(
         unreduced,
         warnings,
     })
+}
+
+/// Constraint rows that hold nothing (a link already fixed to the world) and rows that
+/// repeat others (rank J below the row count), named.
+fn degenerate_constraint_warnings(
+    j: &DMatrix<f64>,
+    rows: &[String],
+    rank: usize,
+    warnings: &mut Vec<String>,
+) {
+    let scale = j.amax().max(1.0);
+    let empty: Vec<&str> = (0..j.nrows())
+        .filter(|&i| j.row(i).amax() <= 1e-12 * scale)
+        .filter_map(|i| rows.get(i).map(String::as_str))
+        .collect();
+    if !empty.is_empty() {
+        warnings.push(format!(
+            "constraint row(s) {} hold nothing: their Jacobian is zero at q₀ (a link fixed to the world \
+             already, e.g. a pin on the root link); remove them from the spec",
+            empty.join(", ")
+        ));
+    }
+    if rank + empty.len() < j.nrows() {
+        warnings.push(format!(
+            "the {} constraint rows ({}) have rank {rank}: {} of them repeat others (redundant constraints; \
+             the KKT solve tolerates them, but the spec says more than the mechanism does)",
+            j.nrows(),
+            rows.join(", "),
+            j.nrows() - rank - empty.len()
+        ));
+    }
+}
+
+/// Disturbances the constraints absorb (their column of D₁ vanishes), sensors that
+/// measure nothing, and sensors that repeat another, named.
+fn degenerate_signal_warnings(
+    m: &LinearModel,
+    c_physical: &DMatrix<f64>,
+    spec: &CheckedSpec,
+    warnings: &mut Vec<String>,
+) {
+    let scale = m.a_r.amax().max(m.b.amax()).max(1.0);
+    for (k, d) in spec.spec.disturbances.iter().enumerate() {
+        if k < m.d1.ncols() && m.d1.column(k).amax() <= 1e-9 * scale {
+            warnings.push(format!(
+                "disturbance `{}` does not reach the active states (‖D₁ e_{}‖ = {:.1e}): the constraints \
+                 absorb it (a force on a held link?), so the bound says nothing about it",
+                d.name.as_str(),
+                k + 1,
+                m.d1.column(k).norm()
+            ));
+        }
+    }
+    let names: Vec<&str> = spec.spec.sensors.iter().map(|s| s.name.as_str()).collect();
+    for i in 0..c_physical.nrows() {
+        let ri = c_physical.row(i);
+        let ni = ri.norm();
+        if ni <= 1e-12 {
+            warnings.push(format!(
+                "sensor `{}` measures nothing at the operating point (its row of C is zero)",
+                names.get(i).copied().unwrap_or("?")
+            ));
+            continue;
+        }
+        for k in 0..i {
+            let rk = c_physical.row(k);
+            let nk = rk.norm();
+            if nk > 1e-12 && (ri.dot(&rk).abs() - ni * nk).abs() <= 1e-12 * ni * nk {
+                warnings.push(format!(
+                    "sensor `{}` measures the same direction as sensor `{}` (parallel rows of C): it adds \
+                     no information beyond its noise",
+                    names.get(i).copied().unwrap_or("?"),
+                    names.get(k).copied().unwrap_or("?")
+                ));
+                break;
+            }
+        }
+    }
 }
 
 /// `q.<coord>` for every velocity coordinate, then `v.<coord>`.

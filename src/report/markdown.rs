@@ -6,7 +6,6 @@ use std::path::Path;
 use nalgebra::DMatrix;
 
 use super::data::{PlotData, RESPONSE_SAMPLES, ZOOM_FACTOR};
-use crate::present::num;
 use super::plots::log_floor;
 use super::{ReportError, ReportOptions};
 use crate::analysis::verify::GAMMA_SLACK;
@@ -14,6 +13,7 @@ use crate::design::Design;
 use crate::inputs::Inputs;
 use crate::linearize::pipeline::MANIFOLD_TOLERANCE;
 use crate::linearize::StaticModel;
+use crate::present::num;
 use crate::present::numbered;
 use crate::spec::{InputPoint, Search};
 use crate::synthesis::search::kappa_of;

@@ -11,8 +11,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::data::PlotData;
-use crate::present::tick;
 use super::ReportError;
+use crate::present::tick;
 
 /// Size of every plot (pixels).
 pub const SIZE: (u32, u32) = (900, 540);

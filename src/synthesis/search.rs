@@ -102,6 +102,33 @@ pub fn epsilon_of(kappa: f64) -> f64 {
     kappa / (1.0 - kappa)
 }
 
+/// The largest grid a design may run (solves): a grid beyond it is refused up front,
+/// with its size, instead of running for hours or exhausting memory.
+pub const MAX_GRID_SOLVES: usize = 20_000;
+
+/// How many solves [`kappa_grid`] would give, counted without building it.
+pub fn kappa_grid_len(step: f64, range: (f64, f64)) -> usize {
+    if !(step > 0.0 && step < 1.0) || !(range.0 <= range.1) {
+        return 0;
+    }
+    // κ = k·step covers [κ(ε_lo), κ(ε_hi)] (κ < 1).
+    let k_lo = (kappa_of(range.0.max(0.0)) / step).ceil().max(1.0);
+    let k_hi = (kappa_of(range.1) / step)
+        .floor()
+        .min((1.0 / step).ceil() - 1.0);
+    if k_hi < k_lo {
+        0
+    } else {
+        let n = k_hi - k_lo + 1.0;
+        if n >= usize::MAX as f64 {
+            usize::MAX
+        } else {
+            n as usize
+        }
+    }
+}
+
+/// The paper's grid: κ = step, 2·step, … < 1, as ε = κ/(1 − κ) within `range`.
 pub fn kappa_grid(step: f64, range: (f64, f64)) -> Vec<f64> {
     let mut out = Vec::new();
     if !(step > 0.0 && step < 1.0) {
@@ -307,6 +334,24 @@ mod tests {
             lmi_size: 4,
         };
         (o, feasible.then_some(g))
+    }
+
+    #[test]
+    fn the_grid_size_is_known_without_building_the_grid() {
+        for (step, range) in [
+            (0.001, (0.0, 0.5)),
+            (0.001, (1e-5, 1.0)),
+            (0.01, (0.02, 0.3)),
+            (0.003, (0.1, 1e9)),
+            (0.25, (0.0, 1e9)),
+        ] {
+            let n = kappa_grid(step, range).len();
+            let m = kappa_grid_len(step, range);
+            // Rounding of k·step at the ends may move one point.
+            assert!(n.abs_diff(m) <= 1, "{step} {range:?}: {n} vs {m}");
+        }
+        assert!(kappa_grid_len(1e-9, (1e-5, 1.0)) > 400_000_000);
+        assert_eq!(kappa_grid_len(0.0, (0.0, 1.0)), 0);
     }
 
     #[test]

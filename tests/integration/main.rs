@@ -9,6 +9,7 @@ mod architecture;
 mod cli;
 mod codegen_generated;
 mod codegen_pipeline;
+mod degenerate;
 
 mod common;
 mod dynamics_pinocchio;

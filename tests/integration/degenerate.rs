@@ -1,0 +1,133 @@
+//! Issue 13: degenerate problems are named, not passed silently. Each fixture in
+//! tests/fixtures/degenerate/ is the three-link arm's spec with one thing wrong.
+
+use std::path::{Path, PathBuf};
+
+use hinfgen::inputs;
+use hinfgen::linearize::{linearize, LinearizeError, LinearizeOptions};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fixture(name: &str) -> PathBuf {
+    root().join(format!("tests/fixtures/degenerate/{name}.toml"))
+}
+
+fn lin(name: &str) -> Result<hinfgen::linearize::Linearization, LinearizeError> {
+    let inp = inputs::load(&root().join("robots/three_link.urdf"), Some(&fixture(name)))
+        .expect("the fixture loads");
+    linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default())
+}
+
+fn warned(name: &str, needles: &[&str]) {
+    let l = lin(name).expect("linearizes");
+    assert!(
+        l.warnings
+            .iter()
+            .any(|w| needles.iter().all(|n| w.contains(n))),
+        "{name}: no warning with {needles:?} in {:#?}",
+        l.warnings
+    );
+}
+
+#[test]
+fn nothing_left_to_control_is_an_error_that_says_why() {
+    let err = lin("nothing_to_control").expect_err("n_r = 0");
+    let LinearizeError::NothingToControl { nv, rows, rank, .. } = &err else {
+        panic!("{err:?}");
+    };
+    assert_eq!((*nv, *rows, *rank), (3, 3, 3));
+    let help = miette::Diagnostic::help(&err).expect("a help").to_string();
+    assert!(
+        help.contains("welded to the world") && help.contains("base_link"),
+        "{help}"
+    );
+}
+
+#[test]
+fn degenerate_items_are_named_in_warnings() {
+    warned("absorbed_disturbance", &["`tip_push`", "absorb"]);
+    warned("duplicate_sensor", &["`q1_again`", "`q1`"]);
+    warned("zero_sensor", &["`base_roll`", "measures nothing"]);
+    warned("pin_on_root", &["base.y", "hold nothing"]);
+    warned("redundant_constraint", &["rank 2", "tip_again.z"]);
+}
+
+#[test]
+fn the_shipped_robots_raise_none_of_these_warnings() {
+    for r in ["three_link", "quadruped"] {
+        let inp = inputs::load(&root().join(format!("robots/{r}.urdf")), None).expect("loads");
+        let l = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect("ok");
+        for w in &l.warnings {
+            for bad in [
+                "absorb",
+                "measures nothing",
+                "same direction",
+                "hold nothing",
+                "repeat others",
+            ] {
+                assert!(!w.contains(bad), "{r}: {w}");
+            }
+        }
+    }
+}
+
+/// The main job on n_r = 0: non-zero, the reason, no crate.
+#[test]
+fn the_main_job_refuses_a_design_with_nothing_to_control() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let out = tmp.path().join("crate");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+        .current_dir(root())
+        .args(["robots/three_link.urdf", "--spec"])
+        .arg(fixture("nothing_to_control"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert_ne!(o.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("nothing left to control"), "{err}");
+    assert!(!out.exists());
+}
+
+/// A grid of 4·10⁸ solves is refused before it starts, with its size.
+#[test]
+fn a_grid_too_large_is_refused_with_its_size() {
+    let text = std::fs::read_to_string(root().join("robots/three_link.toml")).expect("reads");
+    let text = text.replace(
+        "[synthesis]\n",
+        "[synthesis]\nsearch = \"grid\"\nkappa_step = 1e-9\n",
+    );
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let spec = tmp.path().join("grid.toml");
+    std::fs::write(&spec, text).expect("writes");
+    let inp = inputs::load(&root().join("robots/three_link.urdf"), Some(&spec)).expect("loads");
+    let opts = hinfgen::design::DesignOptions::from_spec(&inp.spec);
+    let err = hinfgen::design::design(&inp.urdf.model, &inp.spec, &opts, |_, _| {})
+        .expect_err("too large");
+    let hinfgen::design::DesignError::GridTooLarge { solves, .. } = &err else {
+        panic!("{err:?}");
+    };
+    assert!(*solves > 400_000_000, "{solves}");
+    assert!(err.to_string().contains(&solves.to_string()));
+}
+
+/// Piped (not a terminal), the main job still says how the search goes, on stderr.
+#[test]
+fn the_search_reports_progress_when_piped() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+        .current_dir(root())
+        .args(["robots/three_link.urdf", "--out"])
+        .arg(tmp.path().join("c"))
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("ε search: ") && err.contains(" solves, "),
+        "{err}"
+    );
+}
