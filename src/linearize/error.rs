@@ -4,22 +4,26 @@ use crate::dynamics::DynamicsError;
 use crate::symbolic::SymbolicError;
 
 /// What went wrong; each message says what to change.
-#[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum LinearizeError {
     #[error(
         "the operating point is off the constraint manifold: ‖h(q₀)‖ = {h:.3e}, ‖J q̇₀‖ = {jv:.3e} \
          (tolerance {tol:.1e}); worst row: {worst}"
     )]
-    #[diagnostic(
-        code(hinfgen::linearize::off_manifold),
-        help("fix q₀ in [operating_point], or pass --project to move q₀ onto the manifold")
-    )]
+    #[diagnostic(code(hinfgen::linearize::off_manifold), help("{help}"))]
     OffManifold {
         h: f64,
         jv: f64,
         tol: f64,
         worst: String,
+        help: String,
+        /// The spec, so the diagnostic points at the constraint responsible.
+        #[source_code]
+        src: miette::NamedSource<std::sync::Arc<str>>,
+        /// The `[[constraint]]` table of the worst row (empty for a URDF mimic row).
+        #[label("{worst}")]
+        at: Option<miette::SourceSpan>,
     },
     #[error(
         "projection onto the constraint manifold did not converge: ‖h‖ = {0:.3e} after {1} steps"

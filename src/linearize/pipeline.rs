@@ -172,16 +172,44 @@ pub fn linearize(
                     |b, (i, x)| if x.abs() > b.1 { (i, x.abs()) } else { b },
                 );
             let m = plant.row_names.len();
-            let worst = if i < m {
-                format!("h[{}] = {:.3e}", plant.row_names[i], h[i])
+            let (row, worst) = if i < m {
+                (i, format!("h[{}] = {:.3e}", plant.row_names[i], h[i]))
             } else {
-                format!("(J q̇)[{}] = {:.3e}", plant.row_names[i - m], jv[i - m])
+                (
+                    i - m,
+                    format!("(J q̇)[{}] = {:.3e}", plant.row_names[i - m], jv[i - m]),
+                )
             };
+            let help = if i >= m {
+                "the operating velocity v₀ moves the held points: give [operating_point] a `v` with J v₀ = 0 \
+                 (none, for a robot at rest); --project moves q₀ only"
+                    .to_string()
+            } else if opts.project {
+                "the projection could not be used (J q̇₀ ≠ 0)".to_string()
+            } else {
+                "fix q₀ in [operating_point] so the constraint holds there, or pass --project to move q₀ onto \
+                 the manifold (Gauss–Newton, joint limits kept; the projected q₀ is printed)"
+                    .to_string()
+            };
+            // The constraint a row belongs to: rows are `<constraint>.<axis>` or `<constraint>`.
+            let row_name = &plant.row_names[row];
+            let at = spec
+                .spec
+                .constraints
+                .iter()
+                .find(|c| {
+                    let n = c.name.as_str();
+                    row_name == n || row_name.strip_prefix(n).is_some_and(|r| r.starts_with('.'))
+                })
+                .map(|c| miette::SourceSpan::from(c.span.clone()));
             return Err(LinearizeError::OffManifold {
                 h: h.norm(),
                 jv: jv.norm(),
                 tol: MANIFOLD_TOLERANCE,
                 worst,
+                help,
+                src: spec.spec.source.named_source(),
+                at,
             });
         }
     }
