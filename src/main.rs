@@ -266,13 +266,7 @@ fn check(urdf: &std::path::Path, spec: Option<&std::path::Path>) -> Result<(), F
     use linearize::ConstrainedPlant;
     let h = plant.constraint(&q0);
     let j = plant.constraint_jacobian(&q0);
-    let rank = linearize::decompose(
-        &j,
-        &DMatrix::zeros(j.nrows(), j.ncols()),
-        StaticModel::Position,
-        spec.spec.linearization.rank_tolerance,
-    )
-    .rank_j;
+    let rank = linearize::decompose::constraint_rank(&j, spec.spec.linearization.rank_tolerance);
     println!(
         "  {} constraint rows ({}), rank {}",
         plant.row_names.len(),

@@ -38,6 +38,9 @@ impl Workspace {
             let child = self.composite[i + 1];
             self.composite[j.parent] += child;
         }
+        if self.mass_matrix.shape() != (self.nv, self.nv) {
+            self.mass_matrix = DMatrix::zeros(self.nv, self.nv);
+        }
         self.mass_matrix.fill(0.0);
         for (i, j) in model.joints.iter().enumerate() {
             for k in j.idx_v..j.idx_v + j.kind.nv() {

@@ -27,20 +27,54 @@ pub struct JacobiSvd {
 /// One-sided Jacobi SVD of `a`. Returns `None` when the input is not finite or the
 /// sweeps do not converge (not observed for finite input).
 pub fn jacobi_svd(a: &DMatrix<f64>) -> Option<JacobiSvd> {
+    let (w, v) = jacobi_sweeps(a, true)?;
+    let v = v.unwrap_or_else(|| DMatrix::identity(a.ncols(), a.ncols()));
+    let (r, c) = a.shape();
+    let mut sigma = DVector::zeros(c);
+    let mut u = DMatrix::zeros(r, c);
+    for k in 0..c {
+        let s = w.column(k).norm();
+        sigma[k] = s;
+        if s > 0.0 {
+            u.set_column(k, &(w.column(k) / s));
+        }
+    }
+    Some(JacobiSvd { u, sigma, v })
+}
+
+/// The singular values of `a` exactly as [`jacobi_svd`] computes them (the same
+/// rotations, bit for bit), without the c × c matrix V: memory O(r·c), and a rank of a
+/// wide matrix with few non-zero columns costs no c² work.
+pub fn jacobi_singular_values(a: &DMatrix<f64>) -> Option<DVector<f64>> {
+    let (w, _) = jacobi_sweeps(a, false)?;
+    Some(DVector::from_fn(a.ncols(), |k, _| w.column(k).norm()))
+}
+
+/// The Jacobi rotations of `a`'s columns until they are orthogonal: the rotated columns
+/// W = A V and, if `with_v`, V.
+///
+/// A column that is negligible at the start is never rotated (every rotation needs both
+/// columns above the threshold, and a column that is never rotated does not change), so
+/// the sweeps visit only the pairs of initially non-negligible columns: the same
+/// rotations in the same order as over all pairs.
+fn jacobi_sweeps(a: &DMatrix<f64>, with_v: bool) -> Option<(DMatrix<f64>, Option<DMatrix<f64>>)> {
     if a.iter().any(|x| !x.is_finite()) {
         return None;
     }
     let (r, c) = a.shape();
     let mut w = a.clone();
-    let mut v = DMatrix::<f64>::identity(c, c);
+    let mut v = with_v.then(|| DMatrix::<f64>::identity(c, c));
     let tol = f64::EPSILON * (r.max(1) as f64);
     // Columns shorter than this are numerically zero: rotating them only stirs round-off.
     let negligible = (f64::EPSILON * a.norm()).powi(2);
+    let live: Vec<usize> = (0..c)
+        .filter(|&k| w.column(k).norm_squared() > negligible)
+        .collect();
     let mut converged = false;
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
-        for p in 0..c {
-            for q in p + 1..c {
+        for (i, &p) in live.iter().enumerate() {
+            for &q in &live[i + 1..] {
                 let alpha = w.column(p).norm_squared();
                 let beta = w.column(q).norm_squared();
                 let gamma = w.column(p).dot(&w.column(q));
@@ -56,7 +90,9 @@ pub fn jacobi_svd(a: &DMatrix<f64>) -> Option<JacobiSvd> {
                 let cs = 1.0 / (1.0 + t * t).sqrt();
                 let sn = cs * t;
                 rotate(&mut w, p, q, cs, sn);
-                rotate(&mut v, p, q, cs, sn);
+                if let Some(v) = v.as_mut() {
+                    rotate(v, p, q, cs, sn);
+                }
             }
         }
         if !rotated {
@@ -67,16 +103,7 @@ pub fn jacobi_svd(a: &DMatrix<f64>) -> Option<JacobiSvd> {
     if !converged {
         return None;
     }
-    let mut sigma = DVector::zeros(c);
-    let mut u = DMatrix::zeros(r, c);
-    for k in 0..c {
-        let s = w.column(k).norm();
-        sigma[k] = s;
-        if s > 0.0 {
-            u.set_column(k, &(w.column(k) / s));
-        }
-    }
-    Some(JacobiSvd { u, sigma, v })
+    Some((w, v))
 }
 
 /// Columns (p, q) ← (c·p − s·q, s·p + c·q).
@@ -113,6 +140,58 @@ mod tests {
         let mut sv: Vec<f64> = s.sigma.iter().copied().collect();
         sv.sort_by(f64::total_cmp);
         assert!(sv[0] < 1e-15 && sv[1] > 0.1);
+    }
+
+    /// The values-only sweeps are bit-identical to the SVD's, also with zero columns
+    /// (skipped from the start) and a column that becomes zero on the way.
+    #[test]
+    fn singular_values_alone_are_the_svds() {
+        let cases = [
+            DMatrix::from_row_slice(2, 4, &[0.0, 1.0, 0.0, 2.0, 0.0, 2.0, 0.0, 4.0]),
+            DMatrix::from_row_slice(3, 3, &[0.3, -1.0, 0.2, 0.0, 0.5, 0.7, 0.0, 0.0, 0.0]),
+            DMatrix::from_fn(4, 7, |i, j| ((i * 7 + j) as f64 * 0.37).sin()),
+            DMatrix::zeros(0, 3),
+        ];
+        for a in &cases {
+            let full = jacobi_svd(a).unwrap().sigma;
+            let alone = jacobi_singular_values(a).unwrap();
+            let bits = |v: &DVector<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&full), bits(&alone), "{a}");
+            assert_eq!(bits(&all_pairs_sigma(a)), bits(&full), "{a}");
+        }
+    }
+
+    /// The sweeps over every column pair (before the negligible columns were left out).
+    fn all_pairs_sigma(a: &DMatrix<f64>) -> DVector<f64> {
+        let (r, c) = a.shape();
+        let mut w = a.clone();
+        let tol = f64::EPSILON * (r.max(1) as f64);
+        let negligible = (f64::EPSILON * a.norm()).powi(2);
+        for _ in 0..MAX_SWEEPS {
+            let mut rotated = false;
+            for p in 0..c {
+                for q in p + 1..c {
+                    let alpha = w.column(p).norm_squared();
+                    let beta = w.column(q).norm_squared();
+                    let gamma = w.column(p).dot(&w.column(q));
+                    if alpha <= negligible
+                        || beta <= negligible
+                        || gamma.abs() <= tol * (alpha * beta).sqrt()
+                    {
+                        continue;
+                    }
+                    rotated = true;
+                    let zeta = (beta - alpha) / (2.0 * gamma);
+                    let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                    let cs = 1.0 / (1.0 + t * t).sqrt();
+                    rotate(&mut w, p, q, cs, cs * t);
+                }
+            }
+            if !rotated {
+                break;
+            }
+        }
+        DVector::from_fn(c, |k, _| w.column(k).norm())
     }
 
     #[test]

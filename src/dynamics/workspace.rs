@@ -45,7 +45,8 @@ pub struct Workspace {
     pub(crate) composite: Vec<Matrix6<f64>>,
     /// Net force transmitted by each body's joint, world frame.
     pub(crate) force: Vec<Force>,
-    /// Output of the last mass-matrix evaluation.
+    /// Output of the last mass-matrix evaluation (0 × 0 until the first: the nv² buffer
+    /// is allocated by the first call, not by kinematics-only users).
     pub(crate) mass_matrix: DMatrix<f64>,
     /// Output of the last RNEA evaluation.
     pub(crate) tau: DVector<f64>,
@@ -70,7 +71,7 @@ impl Workspace {
             inertia: vec![Matrix6::zeros(); nb],
             composite: vec![Matrix6::zeros(); nb],
             force: vec![Force::zero(); nb],
-            mass_matrix: DMatrix::zeros(model.nv, model.nv),
+            mass_matrix: DMatrix::zeros(0, 0),
             tau: DVector::zeros(model.nv),
             stage: Stage::Empty,
         })
@@ -81,7 +82,8 @@ impl Workspace {
         self.stage
     }
 
-    /// The mass matrix of the last [`Workspace::mass_matrix`] call (nv × nv).
+    /// The mass matrix of the last [`Workspace::mass_matrix`] call (nv × nv; 0 × 0 before
+    /// the first call).
     pub fn last_mass_matrix(&self) -> &DMatrix<f64> {
         &self.mass_matrix
     }

@@ -155,6 +155,23 @@ pub fn orthonormalize(a: &DMatrix<f64>) -> DMatrix<f64> {
     q
 }
 
+/// The rank of J as [`decompose`] counts it (its `rank_j`: the same singular values, the
+/// same tolerance), without building G, N or R: O(nc·nv) memory, and no nv² work for
+/// the columns of J that are zero (`hinfgen check` on a long chain).
+pub fn constraint_rank(j: &DMatrix<f64>, tolerance: Option<f64>) -> usize {
+    let (nc, nv) = j.shape();
+    if nv == 0 {
+        return 0;
+    }
+    // NaN singular values (a non-finite J) count as rank 0, as in `decompose`.
+    let Some(sv) = crate::dynamics::linalg::jacobi_singular_values(j) else {
+        return 0;
+    };
+    let smax = sv.iter().copied().max_by(f64::total_cmp).unwrap_or(0.0);
+    let tol = tolerance.unwrap_or((nc.max(nv) as f64) * f64::EPSILON * smax);
+    sv.iter().filter(|&&s| s > tol).count()
+}
+
 /// Builds G, N and R at the operating point. `j` is J (nc × nv), `j_v` is ∂(J v)/∂q.
 pub fn decompose(
     j: &DMatrix<f64>,
@@ -312,6 +329,32 @@ mod tests {
         assert_eq!(d.rank_j, 2);
         assert_eq!(d.null_basis.ncols(), 2);
         assert_eq!(d.static_basis.ncols(), 2);
+    }
+
+    /// `constraint_rank` is `decompose(…).rank_j`, on full, redundant, zero-column, empty
+    /// and non-finite J, with and without a given tolerance.
+    #[test]
+    fn constraint_rank_is_the_rank_decompose_counts() {
+        let cases = [
+            DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 0.5, -0.3, 0.7, 1.1]),
+            DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 0.5, -0.3, 0.7, 1.1, 2.0, 4.0, 1.0]),
+            DMatrix::from_row_slice(2, 5, &[0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 2.0, 0.0, 2.0, 0.0]),
+            DMatrix::from_row_slice(1, 3, &[1e-300, 0.0, 1.0]),
+            DMatrix::zeros(0, 4),
+            DMatrix::zeros(2, 0),
+            DMatrix::from_element(2, 2, f64::NAN),
+        ];
+        for j in &cases {
+            for tol in [None, Some(1e-9)] {
+                let d = decompose(
+                    j,
+                    &DMatrix::zeros(j.nrows(), j.ncols()),
+                    StaticModel::Position,
+                    tol,
+                );
+                assert_eq!(constraint_rank(j, tol), d.rank_j, "{j} {tol:?}");
+            }
+        }
     }
 
     #[test]
