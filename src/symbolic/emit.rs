@@ -39,6 +39,46 @@ pub struct Function<'a> {
     pub shape: Shape,
 }
 
+/// Most operations (`let` statements) in one emitted function; a function with more is
+/// split into parts of at most this many (see [`Emitter::function`]). rustc nests one
+/// scope per `let`, and its debug info recurses through that nesting: a debug build of a
+/// single function of about 2 900 `let`s overflowed rustc's stack (SIGSEGV; rustc 1.95,
+/// an 18-DoF robot's mass matrix, issue 13), while release builds were fine.
+pub const MAX_STATEMENTS: usize = 400;
+
+/// An argument of an emitted function.
+struct Param<'a> {
+    name: &'a str,
+    len: usize,
+    /// Whether any output depends on it.
+    used: bool,
+}
+
+/// A constant as its literal, any other node by `name` (of its index).
+fn atom(g: &Graph, e: Expr, name: &dyn Fn(usize) -> String) -> String {
+    match g.node(e) {
+        Node::Const(b) => literal(f64::from_bits(b)),
+        _ => name(e.index()),
+    }
+}
+
+/// The result expression of `f`, its entries named by `atom`.
+fn result_expr(f: &Function, atom: &dyn Fn(Expr) -> String) -> String {
+    let list = |es: &[Expr]| es.iter().map(|e| atom(*e)).collect::<Vec<_>>().join(", ");
+    match f.shape {
+        Shape::Vector => format!("[{}]", list(f.outputs)),
+        Shape::Matrix { cols, .. } if cols > 0 => {
+            let rows: Vec<String> = f
+                .outputs
+                .chunks(cols)
+                .map(|r| format!("[{}]", list(r)))
+                .collect();
+            format!("[{}]", rows.join(", "))
+        }
+        Shape::Matrix { rows, .. } => format!("[[]; {rows}]"),
+    }
+}
+
 /// Collects functions into one Rust source text.
 #[derive(Debug)]
 pub struct Emitter<'g> {
@@ -81,7 +121,11 @@ impl<'g> Emitter<'g> {
         self.out.push_str(text);
     }
 
-    /// Emits one function.
+    /// Emits one function. Up to [`MAX_STATEMENTS`] operations it is one function of
+    /// `let`s; beyond, the statements are split in order into private functions
+    /// `<name>_part<k>` of at most that many, which pass the values a later part (or the
+    /// result) needs through one array `s` of reused slots. Either way every operation is
+    /// the same f64 operation on the same operands, so the results are bit-identical.
     pub fn function(&mut self, f: &Function) -> Result<(), SymbolicError> {
         let g = self.graph;
         if !is_ident(f.name) {
@@ -103,41 +147,44 @@ impl<'g> Emitter<'g> {
                 format!("[[f64; {cols}]; {rows}]")
             }
         };
-        let mut name_of: Vec<Option<String>> = vec![None; g.len()];
+        // One reachability pass for the whole function (not one per argument); its
+        // error, if any, comes after the arguments' own errors.
+        let reach = g.reachable(f.outputs);
+        // input[node] = `arg[i]` for a bound symbol; arg_of[node] = its argument.
+        let mut input: Vec<Option<String>> = vec![None; g.len()];
+        let mut arg_of: Vec<Option<usize>> = vec![None; g.len()];
         let mut params = Vec::new();
-        for (arg, syms) in &f.args {
+        for (a, (arg, syms)) in f.args.iter().enumerate() {
             if !is_ident(arg) {
                 return Err(SymbolicError::Emit(format!("`{arg}` is not an identifier")));
             }
-            let used = syms
-                .iter()
-                .any(|s| s.index() < g.len() && self.is_used(f.outputs, *s));
-            let prefix = if used { "" } else { "_" };
-            params.push(format!("{prefix}{arg}: &[f64; {}]", syms.len()));
+            let used = reach
+                .as_ref()
+                .is_ok_and(|seen| syms.iter().any(|s| s.index() < g.len() && seen[s.index()]));
+            params.push(Param {
+                name: arg,
+                len: syms.len(),
+                used,
+            });
             for (i, s) in syms.iter().enumerate() {
                 if s.index() >= g.len() || !matches!(g.node(*s), Node::Sym(_)) {
                     return Err(SymbolicError::NotASymbol(s.index()));
                 }
-                name_of[s.index()] = Some(format!("{arg}[{i}]"));
+                input[s.index()] = Some(format!("{arg}[{i}]"));
+                arg_of[s.index()] = Some(a);
             }
         }
-        let seen = g.reachable(f.outputs)?;
-        let mut body = String::new();
+        let seen = reach?;
+        // The operations, in graph (topological) order.
+        let mut stmts = Vec::new();
         for (i, &s) in seen.iter().enumerate() {
             if !s {
                 continue;
             }
-            let n = g.node(Expr(i as u32));
-            let atom = |e: Expr, names: &[Option<String>]| -> String {
-                match g.node(e) {
-                    Node::Const(b) => literal(f64::from_bits(b)),
-                    _ => names[e.index()].clone().unwrap_or_default(),
-                }
-            };
-            let rhs = match n {
-                Node::Const(_) => continue,
+            match g.node(Expr(i as u32)) {
+                Node::Const(_) => {}
                 Node::Sym(_) => {
-                    if name_of[i].is_none() {
+                    if input[i].is_none() {
                         let name = g
                             .symbols()
                             .iter()
@@ -145,67 +192,227 @@ impl<'g> Emitter<'g> {
                             .map_or_else(String::new, |(n, _)| n.clone());
                         return Err(SymbolicError::UnboundSymbol(name));
                     }
-                    continue;
                 }
-                Node::Add(a, b) => format!("{} + {}", atom(a, &name_of), atom(b, &name_of)),
-                Node::Sub(a, b) => format!("{} - {}", atom(a, &name_of), atom(b, &name_of)),
-                Node::Mul(a, b) => format!("{} * {}", atom(a, &name_of), atom(b, &name_of)),
-                Node::Div(a, b) => format!("{} / {}", atom(a, &name_of), atom(b, &name_of)),
-                Node::Neg(a) => format!("-{}", atom(a, &name_of)),
-                Node::Sin(a) => {
-                    self.used.insert("sin");
-                    format!("sin({})", atom(a, &name_of))
-                }
-                Node::Cos(a) => {
-                    self.used.insert("cos");
-                    format!("cos({})", atom(a, &name_of))
-                }
-                Node::Sqrt(a) => {
-                    self.used.insert("sqrt");
-                    format!("sqrt({})", atom(a, &name_of))
-                }
+                _ => stmts.push(i),
+            }
+        }
+        for line in f.doc.lines() {
+            let _ = writeln!(self.out, "/// {line}");
+        }
+        let _ = writeln!(self.out, "#[allow(clippy::all, clippy::pedantic)]");
+        if stmts.len() <= MAX_STATEMENTS {
+            self.whole(f, &ret, &params, &input, &stmts);
+        } else {
+            self.split(f, &ret, &params, &input, &arg_of, &stmts);
+        }
+        Ok(())
+    }
+
+    /// The right-hand side of operation `i`, its operands named by `atom`.
+    fn rhs(&mut self, i: usize, atom: &dyn Fn(Expr) -> String) -> String {
+        match self.graph.node(Expr(i as u32)) {
+            Node::Add(a, b) => format!("{} + {}", atom(a), atom(b)),
+            Node::Sub(a, b) => format!("{} - {}", atom(a), atom(b)),
+            Node::Mul(a, b) => format!("{} * {}", atom(a), atom(b)),
+            Node::Div(a, b) => format!("{} / {}", atom(a), atom(b)),
+            Node::Neg(a) => format!("-{}", atom(a)),
+            Node::Sin(a) => {
+                self.used.insert("sin");
+                format!("sin({})", atom(a))
+            }
+            Node::Cos(a) => {
+                self.used.insert("cos");
+                format!("cos({})", atom(a))
+            }
+            Node::Sqrt(a) => {
+                self.used.insert("sqrt");
+                format!("sqrt({})", atom(a))
+            }
+            Node::Const(_) | Node::Sym(_) => atom(Expr(i as u32)),
+        }
+    }
+
+    /// One function: a `let t<i>` per operation, then the result.
+    fn whole(
+        &mut self,
+        f: &Function,
+        ret: &str,
+        params: &[Param],
+        input: &[Option<String>],
+        stmts: &[usize],
+    ) {
+        let g = self.graph;
+        let mut name_of: Vec<Option<String>> = input.to_vec();
+        let mut body = String::new();
+        for &i in stmts {
+            let rhs = {
+                let names = &name_of;
+                self.rhs(i, &|e| {
+                    atom(g, e, &|j| names[j].clone().unwrap_or_default())
+                })
             };
             let t = format!("t{i}");
             let _ = writeln!(body, "    let {t} = {rhs};");
             name_of[i] = Some(t);
         }
-        let atom = |e: &Expr| match g.node(*e) {
-            Node::Const(b) => literal(f64::from_bits(b)),
-            _ => name_of[e.index()].clone().unwrap_or_default(),
-        };
-        let result = match f.shape {
-            Shape::Vector => format!(
-                "[{}]",
-                f.outputs.iter().map(atom).collect::<Vec<_>>().join(", ")
-            ),
-            Shape::Matrix { cols, .. } if cols > 0 => {
-                let rows: Vec<String> = f
-                    .outputs
-                    .chunks(cols)
-                    .map(|r| format!("[{}]", r.iter().map(atom).collect::<Vec<_>>().join(", ")))
-                    .collect();
-                format!("[{}]", rows.join(", "))
-            }
-            Shape::Matrix { rows, .. } => format!("[[]; {rows}]"),
-        };
-        for line in f.doc.lines() {
-            let _ = writeln!(self.out, "/// {line}");
-        }
-        let _ = writeln!(self.out, "#[allow(clippy::all, clippy::pedantic)]");
+        let result = result_expr(f, &|e| {
+            atom(g, e, &|j| name_of[j].clone().unwrap_or_default())
+        });
+        let params: Vec<String> = params
+            .iter()
+            .map(|p| {
+                let prefix = if p.used { "" } else { "_" };
+                format!("{prefix}{}: &[f64; {}]", p.name, p.len)
+            })
+            .collect();
         let _ = writeln!(
             self.out,
             "pub fn {}({}) -> {ret} {{\n{body}    {result}\n}}\n",
             f.name,
             params.join(", ")
         );
-        Ok(())
     }
 
-    fn is_used(&self, outputs: &[Expr], s: Expr) -> bool {
-        self.graph
-            .reachable(outputs)
-            .map(|seen| seen[s.index()])
-            .unwrap_or(false)
+    /// The function as a sequence of parts of at most [`MAX_STATEMENTS`] operations.
+    /// A value read by a later part or by the result is stored into a slot `s[k]` at the
+    /// end of the part that computes it; a slot is reused once its value has been read
+    /// for the last time (also by the part that stores into it next: its reads come
+    /// before its stores).
+    fn split(
+        &mut self,
+        f: &Function,
+        ret: &str,
+        params: &[Param],
+        input: &[Option<String>],
+        arg_of: &[Option<usize>],
+        stmts: &[usize],
+    ) {
+        /// Not computed by any part / read only by its own part.
+        const NONE: usize = usize::MAX;
+        /// Read by the result.
+        const RESULT: usize = usize::MAX - 1;
+        let g = self.graph;
+        let operands = |i: usize| {
+            let (a, b) = g.node(Expr(i as u32)).operands();
+            [a, b].into_iter().flatten()
+        };
+        let parts: Vec<&[usize]> = stmts.chunks(MAX_STATEMENTS).collect();
+        let mut part_of = vec![NONE; g.len()];
+        for (p, part) in parts.iter().enumerate() {
+            for &i in *part {
+                part_of[i] = p;
+            }
+        }
+        // The last part reading each operation's value from an earlier part.
+        let mut last_read = vec![NONE; g.len()];
+        for (p, part) in parts.iter().enumerate() {
+            for &i in *part {
+                for a in operands(i) {
+                    let j = a.index();
+                    if part_of[j] < p {
+                        last_read[j] = if last_read[j] == NONE {
+                            p
+                        } else {
+                            last_read[j].max(p)
+                        };
+                    }
+                }
+            }
+        }
+        for e in f.outputs {
+            if part_of[e.index()] != NONE {
+                last_read[e.index()] = RESULT;
+            }
+        }
+        // Slots: the lowest free one for each stored value, in statement order.
+        let mut slot = vec![NONE; g.len()];
+        let mut free: BTreeSet<usize> = BTreeSet::new();
+        let mut expiring: Vec<Vec<usize>> = vec![Vec::new(); parts.len()];
+        let mut stores: Vec<Vec<usize>> = vec![Vec::new(); parts.len()];
+        let mut nslots = 0;
+        for (p, part) in parts.iter().enumerate() {
+            free.extend(std::mem::take(&mut expiring[p]));
+            for &i in *part {
+                if last_read[i] == NONE {
+                    continue;
+                }
+                let k = free.pop_first().unwrap_or_else(|| {
+                    nslots += 1;
+                    nslots - 1
+                });
+                slot[i] = k;
+                if last_read[i] != RESULT {
+                    expiring[last_read[i]].push(k);
+                }
+                stores[p].push(i);
+            }
+        }
+        // The public function: the slots, one call per part, the result.
+        let args: Vec<&str> = params.iter().map(|p| p.name).collect();
+        let mut body = format!("    let mut s = [0.0f64; {nslots}];\n");
+        for p in 0..parts.len() {
+            let _ = writeln!(body, "    {}_part{p}({}, &mut s);", f.name, args.join(", "));
+        }
+        let result = result_expr(f, &|e| {
+            atom(g, e, &|j| match &input[j] {
+                Some(n) => n.clone(),
+                None => format!("s[{}]", slot[j]),
+            })
+        });
+        let sig: Vec<String> = params
+            .iter()
+            .map(|p| format!("{}: &[f64; {}]", p.name, p.len))
+            .collect();
+        let _ = writeln!(
+            self.out,
+            "pub fn {}({}) -> {ret} {{\n{body}    {result}\n}}\n",
+            f.name,
+            sig.join(", ")
+        );
+        // The parts.
+        for (p, part) in parts.iter().enumerate() {
+            let mut reads = vec![false; params.len()];
+            for &i in *part {
+                for a in operands(i) {
+                    if let Some(k) = arg_of[a.index()] {
+                        reads[k] = true;
+                    }
+                }
+            }
+            let mut body = String::new();
+            for &i in *part {
+                let rhs = self.rhs(i, &|e| {
+                    atom(g, e, &|j| match &input[j] {
+                        Some(n) => n.clone(),
+                        None if part_of[j] == p => format!("t{j}"),
+                        None => format!("s[{}]", slot[j]),
+                    })
+                });
+                let _ = writeln!(body, "    let t{i} = {rhs};");
+            }
+            for &i in &stores[p] {
+                let _ = writeln!(body, "    s[{}] = t{i};", slot[i]);
+            }
+            let mut sig: Vec<String> = params
+                .iter()
+                .zip(&reads)
+                .map(|(q, &r)| {
+                    let prefix = if r { "" } else { "_" };
+                    format!("{prefix}{}: &[f64; {}]", q.name, q.len)
+                })
+                .collect();
+            sig.push(format!("s: &mut [f64; {nslots}]"));
+            let _ = writeln!(
+                self.out,
+                "/// `{}`, part {} of {}.\n#[allow(clippy::all, clippy::pedantic)]\n\
+                 fn {}_part{p}({}) {{\n{body}}}\n",
+                f.name,
+                p + 1,
+                parts.len(),
+                f.name,
+                sig.join(", ")
+            );
+        }
     }
 
     /// The source: every function, then the math helpers they need.
