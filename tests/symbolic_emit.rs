@@ -1,7 +1,10 @@
 //! The emitted `model` module really compiles in a `#![no_std]` crate without
 //! dependencies and its values match the numeric dynamics to 1e-10 at random states, for
-//! every robot in `robots/` (with its spec's constraint rows) and solo12 (with
-//! hand-made rows of every kind). Also keeps the checked-in benchmark module fresh.
+//! every robot in `robots/` (with its spec's constraint rows), solo12 (with hand-made
+//! rows of every kind) and solo12 on a floating base (18 DoF, four feet held), built in
+//! the debug profile (full debug info: a function of thousands of `let`s crashed rustc
+//! there, issue 13), with at most `MAX_STATEMENTS` `let`s in any emitted function. Also
+//! keeps the checked-in benchmark module fresh.
 
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -10,7 +13,7 @@ use std::process::Command;
 use hinfgen::dynamics;
 use hinfgen::linearize::robot::{RobotPlant, Row};
 use hinfgen::model::Model;
-use hinfgen::symbolic::emit::model_module;
+use hinfgen::symbolic::emit::{model_module, MAX_STATEMENTS};
 use nalgebra::{DVector, Vector3};
 
 const TOL: f64 = 1e-10;
@@ -77,6 +80,61 @@ fn cases() -> Vec<Case> {
         rows,
         gravity: Vector3::new(0.0, 0.0, -9.81),
     });
+    // 18 DoF: solo12 on a floating base with its four feet held (12 rows). Its mass
+    // matrix alone was one function of 3 572 `let`s, which crashed rustc in a debug build
+    // (issue 13); emitted in parts it builds in the debug profile this test uses.
+    let model = solo12_floating();
+    let mut rows = Vec::new();
+    for foot in ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"] {
+        let frame = model.frame_index(foot).unwrap();
+        for axis in 0..3 {
+            rows.push(Row::Point {
+                frame,
+                point: Vector3::new(0.0, 0.0, -0.01),
+                axis,
+                target: 0.0,
+            });
+        }
+    }
+    out.push(Case {
+        name: "solo12_floating".into(),
+        model,
+        rows,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+    });
+    out
+}
+
+/// solo12 with a `world` link and a floating joint to its base (nq 19, nv 18).
+fn solo12_floating() -> Model {
+    let text = std::fs::read_to_string(root().join("tests/fixtures/urdf/solo12.urdf")).unwrap();
+    let at = text.find("<link name=\"base_link\"").unwrap();
+    let text = format!(
+        "{}<link name=\"world\"/>\n<joint name=\"base\" type=\"floating\">\
+         <parent link=\"world\"/><child link=\"base_link\"/></joint>\n{}",
+        &text[..at],
+        &text[at..]
+    );
+    let model = Model::from_urdf(&urdf_rs::read_from_string(&text).unwrap()).unwrap();
+    assert_eq!((model.nq, model.nv), (19, 18));
+    model
+}
+
+/// The number of `let`s in each function of an emitted module, by name.
+fn lets_per_function(src: &str) -> Vec<(String, usize)> {
+    let mut out: Vec<(String, usize)> = Vec::new();
+    for line in src.lines() {
+        let head = line
+            .strip_prefix("pub fn ")
+            .or_else(|| line.strip_prefix("fn "));
+        if let Some(rest) = head {
+            out.push((rest.split('(').next().unwrap().to_string(), 0));
+        } else if line.trim_start().starts_with("let ") {
+            if let Some(last) = out.last_mut() {
+                last.1 += 1;
+            }
+        }
+    }
     out
 }
 
@@ -87,10 +145,16 @@ fn solo12() -> Model {
 
 fn state(model: &Model, k: usize) -> (Vec<f64>, Vec<f64>) {
     let f = |i: usize, s: f64| (((i * 5 + k * 11 + 1) as f64) * 0.61).sin() * s;
-    (
-        (0..model.nq).map(|i| f(i, 2.5)).collect(),
-        (0..model.nv).map(|i| f(i + 9, 2.0)).collect(),
-    )
+    let mut q: Vec<f64> = (0..model.nq).map(|i| f(i, 2.5)).collect();
+    // a floating joint's quaternion is a unit one
+    for j in &model.joints {
+        if matches!(j.kind, hinfgen::model::JointKind::Floating) {
+            let quat = &mut q[j.idx_q + 3..j.idx_q + 7];
+            let n = quat.iter().map(|x| x * x).sum::<f64>().sqrt();
+            quat.iter_mut().for_each(|x| *x /= n);
+        }
+    }
+    (q, (0..model.nv).map(|i| f(i + 9, 2.0)).collect())
 }
 
 /// What the emitted functions must return, flattened in emission order.
@@ -210,6 +274,9 @@ fn emitted_model_compiles_no_std_and_matches() {
     let mut main = String::from("fn main() {\n");
     for c in &cases {
         let src = model_module(&c.model, &c.rows, &c.gravity).unwrap();
+        for (f, lets) in lets_per_function(&src) {
+            assert!(lets <= MAX_STATEMENTS, "{}: `{f}` has {lets} lets", c.name);
+        }
         std::fs::write(dir.join(format!("src/{}.rs", c.name)), &src).unwrap();
         writeln!(lib, "pub mod {};", c.name).unwrap();
         for k in 0..STATES {
@@ -301,6 +368,34 @@ fn benchmark_module_is_fresh() {
             panic!(
                 "{} is stale; regenerate with HINFGEN_BLESS=1 cargo test --test symbolic_emit",
                 Path::new("benches/generated/solo12_model.rs").display()
+            );
+        }
+    }
+}
+
+/// Functions up to MAX_STATEMENTS operations are emitted whole, larger ones in parts of at
+/// most that many: the robots' shipped modules (at most 284 operations a function) stay
+/// one function each, solo12's floating mass matrix is split.
+#[test]
+fn large_functions_are_split_small_ones_are_not() {
+    let cases = cases();
+    for c in &cases {
+        let src = model_module(&c.model, &c.rows, &c.gravity).unwrap();
+        let fns = lets_per_function(&src);
+        let parts = fns.iter().filter(|(n, _)| n.contains("_part")).count();
+        match c.name.as_str() {
+            "three_link" | "three_link_paper" | "quadruped" => assert_eq!(parts, 0, "{}", c.name),
+            _ => assert!(parts > 0, "{}", c.name),
+        }
+        let mm = fns.iter().find(|(n, _)| n == "mass_matrix").unwrap();
+        if c.name == "solo12_floating" {
+            // the public function only calls its parts
+            assert_eq!(mm.1, 1, "{fns:?}"); // `let mut s`
+            assert!(
+                fns.iter()
+                    .filter(|(n, _)| n.starts_with("mass_matrix_part"))
+                    .count()
+                    >= 8
             );
         }
     }
