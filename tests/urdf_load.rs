@@ -93,3 +93,60 @@ fn xacro_namespace_declaration_alone_is_fine() {
     let loaded = load_str("ns.urdf", text).unwrap();
     assert_eq!(loaded.model.nv, 1);
 }
+
+/// The robot read in chunks (issue 13: urdf-rs over a whole 50 MB file took 2.9 GB) is the
+/// robot urdf-rs reads from the whole text: every good fixture, and a 700-link chain
+/// (three chunks) with visuals, top-level materials between the links, a `<gazebo>`
+/// element, comments and a namespace declaration on `<robot>`; and a URDF with a
+/// namespaced child is read whole.
+#[test]
+fn chunked_read_is_urdf_rs_reading_the_whole_text() {
+    #[path = "common/scale_urdf.rs"]
+    #[allow(dead_code)]
+    mod scale_urdf;
+    let dir = format!("{}/tests/fixtures/urdf", env!("CARGO_MANIFEST_DIR"));
+    let mut texts: Vec<(String, String)> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "urdf"))
+        .map(|p| {
+            (
+                p.display().to_string(),
+                std::fs::read_to_string(&p).unwrap(),
+            )
+        })
+        .collect();
+    texts.sort();
+    let chain = scale_urdf::chain_urdf(700, 1)
+        .replacen(
+            "<robot name=\"chain\">",
+            "<robot name=\"chain\" version=\"1.0\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n\
+             <!-- a comment -->\n<material name=\"grey\"><color rgba=\"0.5 0.5 0.5 1\"/></material>",
+            1,
+        )
+        .replacen(
+            "<link name=\"l300\">",
+            "<gazebo reference=\"l3\"><material>Gazebo/Grey</material></gazebo>\n\
+             <material name=\"red\"><color rgba=\"1 0 0 1\"/></material>\n<link name=\"l300\">",
+            1,
+        );
+    texts.push(("chain".into(), chain.clone()));
+    let namespaced = chain.replacen(
+        "<!-- a comment -->",
+        "<ext:note xmlns:ext=\"urn:example\" text=\"read whole\"/>",
+        1,
+    );
+    texts.push(("namespaced".into(), namespaced));
+    for (name, text) in &texts {
+        let loaded = load_str(name, text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let whole = urdf_rs::read_from_string(text).unwrap();
+        assert_eq!(
+            format!("{:?}", loaded.robot),
+            format!("{whole:?}"),
+            "{name}"
+        );
+    }
+    let chain = load_str("chain", &chain).unwrap().robot;
+    assert_eq!((chain.links.len(), chain.joints.len()), (701, 700));
+    assert_eq!(chain.materials.len(), 2);
+}

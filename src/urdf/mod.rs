@@ -30,6 +30,7 @@
 
 mod error;
 pub mod inertia;
+mod read;
 mod source;
 mod validate;
 mod xacro;
@@ -151,13 +152,16 @@ fn load_source(file: SourceFile) -> Result<LoadedUrdf, UrdfErrors> {
             warnings: checked.warnings,
         });
     }
+    // The document is not needed past this point: free it before urdf-rs reads the text.
+    let pieces = read::pieces(&doc);
+    drop(doc);
     let robot_span = span(checked.robot.clone());
     let fail = |e: UrdfError| UrdfErrors {
         file: file.name().to_string(),
         errors: vec![e],
         warnings: Vec::new(),
     };
-    let robot = urdf_rs::read_from_string(file.text()).map_err(|e| {
+    let robot = read::robot(file.text(), &checked.robot, pieces.as_deref()).map_err(|e| {
         fail(UrdfError::Parser {
             at: file.location(robot_span.offset()),
             message: e.to_string(),
