@@ -97,7 +97,7 @@ fn peak_of(urdf: &std::path::Path, spec: &std::path::Path) -> (usize, usize) {
 
 /// Four times the links, at most about four times the peak heap (it was n²: the 2nv × 2nv
 /// bases of the full decomposition and the nv × nv mass-matrix buffer), with and without
-/// a constraint on the last link. Also: memory a small multiple of the file size.
+/// a constraint on the last link; and a small multiple of the file size.
 #[test]
 fn peak_heap_of_load_and_check_is_linear_in_links() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
@@ -110,10 +110,9 @@ fn peak_heap_of_load_and_check_is_linear_in_links() {
             let (u, s) = write(dir.path(), &urdf, &spec_toml(pin.then_some(last.as_str())));
             let (peak, rank) = peak_of(&u, &s);
             assert_eq!(rank, if pin { 3 } else { 0 });
-            // urdf-rs's own parse (an element tree, re-serialized and parsed again with
-            // serde) is most of it: about 55 bytes per byte of URDF
+            // about 13 bytes per byte of URDF (urdf-rs over the whole text made it 55)
             assert!(
-                peak < 100 * urdf.len(),
+                peak < 30 * urdf.len(),
                 "{n} links, pin {pin}: peak {peak} B for {} B of URDF",
                 urdf.len()
             );

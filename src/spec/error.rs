@@ -13,6 +13,9 @@ use super::types::Span;
 pub struct Source {
     name: String,
     text: Arc<str>,
+    /// Byte offset of the start of each line (a line:column is a binary search, not a
+    /// scan of the text before it).
+    line_starts: Arc<[usize]>,
 }
 
 impl fmt::Debug for Source {
@@ -27,9 +30,18 @@ impl fmt::Debug for Source {
 impl Source {
     /// Wraps a file name and its text.
     pub fn new(name: &str, text: &str) -> Source {
+        let line_starts: Vec<usize> = std::iter::once(0)
+            .chain(
+                text.bytes()
+                    .enumerate()
+                    .filter(|&(_, b)| b == b'\n')
+                    .map(|(i, _)| i + 1),
+            )
+            .collect();
         Source {
             name: name.to_string(),
             text: Arc::from(text),
+            line_starts: line_starts.into(),
         }
     }
 
@@ -55,10 +67,10 @@ impl Source {
         while !self.text.is_char_boundary(offset) {
             offset -= 1;
         }
-        let before = &self.text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let column = before[line_start..].chars().count() + 1;
+        // line_starts[0] = 0 ≤ offset, so the line is at least 1
+        let line = self.line_starts.partition_point(|&s| s <= offset);
+        let line_start = self.line_starts[line - 1];
+        let column = self.text[line_start..offset].chars().count() + 1;
         (line, column)
     }
 

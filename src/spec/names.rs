@@ -178,6 +178,8 @@ struct Checker<'a, 'm> {
     coordinates: BTreeMap<String, Coordinate>,
     coordinate_names: Vec<String>,
     frame_names: Vec<String>,
+    /// Frame index by name (the first frame of a name, as `Model::frame_index`).
+    frames: BTreeMap<&'m str, usize>,
 }
 
 /// Resolves `spec` against `model`; see [`Spec::check`].
@@ -199,7 +201,11 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         coordinates,
         coordinate_names: names,
         frame_names: model.frames.iter().map(|f| f.name.clone()).collect(),
+        frames: BTreeMap::new(),
     };
+    for (i, f) in model.frames.iter().enumerate() {
+        c.frames.entry(f.name.as_str()).or_insert(i);
+    }
 
     let constraints: Vec<_> = spec
         .constraints
@@ -246,7 +252,7 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
 
 impl Checker<'_, '_> {
     fn frame(&mut self, name: &Name, role: &str) -> Option<usize> {
-        if let Some(i) = self.model.frame_index(&name.name) {
+        if let Some(&i) = self.frames.get(name.name.as_str()) {
             return Some(i);
         }
         let help = suggest::help(
