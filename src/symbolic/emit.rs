@@ -2,7 +2,9 @@
 //! fixed-size array arguments and results, no allocation, no `unsafe`, and no `std`:
 //! sin, cos and sqrt are emitted as private helper functions when used (`core` has no
 //! float math on stable Rust), so the code builds in a `#![no_std]` crate with no
-//! dependencies.
+//! dependencies. A function of more than [`MAX_STATEMENTS`] operations is emitted as
+//! private parts of at most that many, so that every rustc profile compiles it (a debug
+//! build of one huge function overflows rustc's stack); its results are bit-identical.
 //!
 //! The helpers: sin/cos reduce the argument by the nearest multiple k of π/2 with a
 //! three-part Cody–Waite constant (exact products for |x| < 2²⁰·π/2 ≈ 1.6·10⁶; beyond
