@@ -3,7 +3,7 @@
 //!
 //! Solves `H q̈ = rhs + Jᵀ λ`, `J q̈ + J̇v = 0` (docs/method.md §1: `[H −Jᵀ; J 0][q̈; λ] =
 //! [rhs; −J̇v]`). With H = L Lᵀ (Cholesky) and B = L⁻¹Jᵀ (nv × m) the constraint reads
-//! Bᵀ B λ = −J̇v − Bᵀ L⁻¹ rhs; an SVD B = U Σ Vᵀ (one-sided Jacobi, see [`super::linalg`]) gives the minimum-norm solution
+//! Bᵀ B λ = −J̇v − Bᵀ L⁻¹ rhs; an SVD B = U Σ Vᵀ (one-sided Jacobi, see [`crate::linalg`]) gives the minimum-norm solution
 //! λ = −V Σ⁻² Vᵀ J̇v − V Σ⁻¹ Uᵀ L⁻¹ rhs over the singular values kept, and then
 //! q̈ = L⁻ᵀ (L⁻¹ rhs + B λ). Working on B instead of J H⁻¹ Jᵀ squares nothing, so rank
 //! decisions are made at the precision of J itself.
