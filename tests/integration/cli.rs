@@ -50,7 +50,7 @@ fn check_prints_the_model_summary() {
     let (code, out, err) = hinfgen(&["check", "robots/quadruped.urdf"]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        out.contains("7 degrees of freedom, total mass 18.0000 kg"),
+        out.contains("7 degrees of freedom, total mass 18 kg"),
         "{out}"
     );
     assert!(out.contains("4 constraint rows"), "{out}");
