@@ -14,6 +14,7 @@ pub mod linearize;
 pub mod model;
 pub mod present;
 pub mod report;
+pub mod simulate;
 pub mod spec;
 pub mod symbolic;
 pub mod synthesis;

@@ -100,6 +100,23 @@ enum Command {
         #[arg(long)]
         no_timings: bool,
     },
+    /// Run the controller in closed loop with the nonlinear constrained plant.
+    Simulate {
+        urdf: PathBuf,
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        /// A design.json or a folder holding one (default: generated/<robot>/design.json
+        /// when present, else the design pipeline).
+        #[arg(long)]
+        design: Option<PathBuf>,
+        #[arg(long, value_enum, default_value = "all")]
+        experiment: hinfgen::simulate::Experiment,
+        /// RK4 steps per controller sample.
+        #[arg(long, default_value_t = 1)]
+        substeps: usize,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -179,6 +196,23 @@ fn main() -> ExitCode {
             out,
             no_timings,
         }) => report_cmd(&urdf, spec.as_deref(), out.as_deref(), !no_timings),
+        Some(Command::Simulate {
+            urdf,
+            spec,
+            design,
+            experiment,
+            substeps,
+            json,
+        }) => hinfgen::simulate::command(
+            &urdf,
+            spec.as_deref(),
+            design.as_deref(),
+            experiment,
+            substeps,
+            json,
+        )
+        .map(|s| print!("{s}"))
+        .map_err(Failure::from),
         None => match cli.main.urdf {
             Some(urdf) => main_job(&urdf, cli.main.spec.as_deref(), cli.main.out.as_deref()),
             None => Err(Failure::Message(

@@ -286,6 +286,18 @@ impl<'m> RobotPlant<'m> {
         self.kinematics(q, None)?;
         self.disturbance_matrix()
     }
+
+    /// J (nc × nv), J̇v (nc) and J_dᵀ (nv × nw) at (q, v) from one velocity-kinematics
+    /// pass: what a simulator's hot loop needs besides h(q), H and the bias.
+    pub fn jacobians_at(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+    ) -> Result<(DMatrix<f64>, DVector<f64>, DMatrix<f64>), String> {
+        self.kinematics(q, Some(v))?;
+        let (jac, jdv) = self.rows_jacobian(Some(v))?;
+        Ok((jac, jdv, self.disturbance_matrix()?))
+    }
 }
 
 fn c_name(c: &crate::spec::Constraint) -> String {

@@ -1,0 +1,235 @@
+//! The gate of the main job: does the plant stay at x₀ under the controller?
+//!
+//! Two runs of the nonlinear closed loop: from rest at x₀ with w = 0 for 5 s, and one small
+//! push (w = A·e^(−t) on every channel, a force only). When the plant does not stay, the
+//! result names the physical reason: the drift Nᵀφ(x₀, u₀, 0) of the constrained dynamics
+//! at the operating point (nonzero exactly when u₀ is not a holding torque, e.g. the
+//! paper's u0 = "zero") and the torque that is missing, u_eq − u₀, with u_eq the
+//! least-squares equilibrium input of [`crate::linearize::scheme::equilibrium_input`].
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::experiments::{Context, ExperimentOptions};
+use super::SimError;
+use crate::codegen::StoredDesign;
+use crate::linearize::robot::RobotPlant;
+use crate::linearize::scheme::{self, OperatingPoint};
+use crate::model::Model;
+use crate::spec::CheckedSpec;
+
+/// Options of the gate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GateOptions {
+    /// Time at rest (s; default 5).
+    pub rest_duration: f64,
+    /// ‖q ⊖ q₀‖∞ (rad or m) the plant may reach at rest and still "stay" (default 1e-3).
+    pub tolerance: f64,
+    /// Push amplitude (the spec's units, every channel; default 1) and time (s; 10).
+    pub push_amplitude: f64,
+    pub push_duration: f64,
+}
+
+impl Default for GateOptions {
+    fn default() -> Self {
+        GateOptions {
+            rest_duration: 5.0,
+            tolerance: 1e-3,
+            push_amplitude: 1.0,
+            push_duration: 10.0,
+        }
+    }
+}
+
+/// Why the plant left x₀.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum FallReason {
+    /// x₀ is not an equilibrium with u₀: the constrained dynamics accelerate there.
+    Drift {
+        /// ‖Nᵀφ(x₀, u₀, 0)‖ and its entries (the active-state accelerations).
+        drift_norm: f64,
+        drift: Vec<f64>,
+        /// (actuator, u_eq − u₀ in N·m or N): the holding torque never supplied.
+        missing_torque: Vec<(String, f64)>,
+        /// Whether u₀ is zero (the spec's u0 = "zero").
+        u0_zero: bool,
+    },
+    /// x₀ is an equilibrium, but the nonlinear loop leaves it (unstable in the large, or
+    /// the linear model misses something).
+    Unstable,
+}
+
+/// The verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "verdict", rename_all = "snake_case")]
+pub enum GateVerdict {
+    /// Stays at x₀ at rest and recovers from the push.
+    Holds,
+    /// Leaves x₀ at rest: when it passed the tolerance (s; or fell, with the fall's time).
+    LeavesRest { at_s: f64, reason: FallReason },
+    /// Stays at rest but does not recover from the small push.
+    PushNotRecovered { reason: FallReason },
+}
+
+/// The gate's figures and verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GateResult {
+    pub verdict: GateVerdict,
+    /// Peak ‖q ⊖ q₀‖∞ at rest (rad or m) and the run's failure, if any.
+    pub rest_peak: f64,
+    pub rest_failure: Option<String>,
+    /// Peak and final ‖q ⊖ q₀‖∞ of the push run (rad or m).
+    pub push_peak: f64,
+    pub push_final: f64,
+    /// ‖Nᵀφ(x₀, u₀, 0)‖ (always computed).
+    pub drift_norm: f64,
+    /// max ‖h‖ over both runs (m or rad).
+    pub constraint_residual_max: f64,
+}
+
+impl GateResult {
+    /// Whether the plant stays at x₀ and recovers from the push.
+    pub fn holds(&self) -> bool {
+        matches!(self.verdict, GateVerdict::Holds)
+    }
+
+    /// One line for the main job's output.
+    pub fn describe(&self) -> String {
+        match &self.verdict {
+            GateVerdict::Holds => format!(
+                "holds: at rest ‖q − q₀‖∞ ≤ {:.1e}, push peak {:.2e} back to {:.1e}",
+                self.rest_peak, self.push_peak, self.push_final
+            ),
+            GateVerdict::LeavesRest { at_s, reason } => {
+                format!(
+                    "leaves x₀ at rest after {at_s:.3} s: {}",
+                    describe_reason(reason)
+                )
+            }
+            GateVerdict::PushNotRecovered { reason } => format!(
+                "does not recover from a small push (peak {:.2e}, final {:.2e}): {}",
+                self.push_peak,
+                self.push_final,
+                describe_reason(reason)
+            ),
+        }
+    }
+}
+
+fn describe_reason(r: &FallReason) -> String {
+    match r {
+        FallReason::Drift {
+            drift_norm,
+            missing_torque,
+            u0_zero,
+            ..
+        } => {
+            let t: Vec<String> = missing_torque
+                .iter()
+                .map(|(n, t)| format!("{n} {t:+.4}"))
+                .collect();
+            format!(
+                "x₀ is not an equilibrium with u₀{} (drift ‖Nᵀφ(x₀, u₀, 0)‖ = {drift_norm:.3e}); the holding torque missing is {}",
+                if *u0_zero { " = 0 (u0 = \"zero\")" } else { "" },
+                t.join(", ")
+            )
+        }
+        FallReason::Unstable => {
+            "x₀ is an equilibrium but the nonlinear closed loop leaves it".to_string()
+        }
+    }
+}
+
+/// The drift Nᵀφ(x₀, u₀, 0) and the missing holding torque u_eq − u₀.
+///
+/// # Errors
+/// [`SimError::Plant`] when the dynamics fail at x₀.
+pub fn drift_at_operating_point(
+    model: &Model,
+    spec: &CheckedSpec,
+    design: &StoredDesign,
+) -> Result<(DVector<f64>, DVector<f64>), SimError> {
+    let q0 = DVector::from_column_slice(&design.q0);
+    let robot = RobotPlant::new(model, spec, &q0).map_err(SimError::Plant)?;
+    let n = &design.model.N;
+    let cols = n.first().map_or(0, Vec::len);
+    if n.len() != 2 * model.nv {
+        return Err(SimError::Mismatch(format!(
+            "N has {} rows, expected 2n_v = {}",
+            n.len(),
+            2 * model.nv
+        )));
+    }
+    let nb = DMatrix::from_fn(n.len(), cols, |i, j| n[i][j]);
+    let op = OperatingPoint {
+        q: q0,
+        v: DVector::from_column_slice(&design.v0),
+        u: DVector::from_column_slice(&design.u0),
+    };
+    let drift = scheme::drift(&robot, &op, &nb).map_err(SimError::Plant)?;
+    let ueq = scheme::equilibrium_input(&robot, &op, &nb).map_err(SimError::Plant)?;
+    Ok((drift, ueq - &op.u))
+}
+
+/// The gate: see the module.
+///
+/// # Errors
+/// [`SimError`] when the plant cannot be built or the design does not fit it (a fall is a
+/// verdict, not an error).
+pub fn gate(
+    model: &Model,
+    spec: &CheckedSpec,
+    design: &StoredDesign,
+    opts: &GateOptions,
+) -> Result<GateResult, SimError> {
+    let eo = ExperimentOptions::default();
+    let ctx = Context::new(model, spec, design, &eo);
+    let mut plant = ctx.plant(model)?;
+    let q0 = DVector::from_column_slice(&design.q0);
+    let nw = design.disturbance_names.len();
+    let mut s = super::Scenario::at_rest(q0.clone(), model.nv, nw, opts.rest_duration);
+    let rest = ctx.run(&mut plant, &s)?;
+    s.duration = opts.push_duration;
+    s.push = vec![opts.push_amplitude; nw];
+    s.feedthrough = false;
+    let push = ctx.run(&mut plant, &s)?;
+    let (drift, missing) = drift_at_operating_point(model, spec, design)?;
+    let drift_norm = drift.norm();
+    let reason = if drift_norm > 1e-6 {
+        FallReason::Drift {
+            drift_norm,
+            drift: drift.as_slice().to_vec(),
+            missing_torque: design
+                .input_names
+                .iter()
+                .cloned()
+                .zip(missing.iter().copied())
+                .collect(),
+            u0_zero: design.u0.iter().all(|u| *u == 0.0),
+        }
+    } else {
+        FallReason::Unstable
+    };
+    let left = rest
+        .deviation
+        .iter()
+        .position(|&d| d > opts.tolerance)
+        .map(|k| k as f64 * rest.dt)
+        .or(rest.failure.as_ref().map(|f| f.0));
+    let push_ok = push.failure.is_none() && push.final_deviation() <= 0.02 * push.peak_deviation;
+    let verdict = match left {
+        Some(at_s) => GateVerdict::LeavesRest { at_s, reason },
+        None if !push_ok => GateVerdict::PushNotRecovered { reason },
+        None => GateVerdict::Holds,
+    };
+    Ok(GateResult {
+        verdict,
+        rest_peak: rest.peak_deviation,
+        rest_failure: rest.failure.map(|f| f.1),
+        push_peak: push.peak_deviation,
+        push_final: push.final_deviation(),
+        drift_norm,
+        constraint_residual_max: ctx.residual_max(),
+    })
+}

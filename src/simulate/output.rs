@@ -1,0 +1,256 @@
+//! The report of `hinfgen simulate`: JSON with stable keys and a readable text table.
+//!
+//! Top-level keys: `roa`, `push`, `offset`, `noise`, `model_error`,
+//! `linear_agreement`, `constraint_residual_max`, `timings` (an experiment not run is
+//! `null`).
+
+use serde::Serialize;
+
+use super::experiments::{
+    LinearAgreement, ModelErrorReport, NoiseReport, OffsetEntry, PushReport, RoaEntry,
+};
+use crate::codegen::StoredDesign;
+
+/// Wall-clock time per experiment (s, summed over its parallel tasks, so the parts may
+/// add up to more than `wall_s`), the number of closed-loop runs and the total.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Timings {
+    pub roa_s: f64,
+    pub push_s: f64,
+    pub offset_s: f64,
+    pub noise_s: f64,
+    pub model_s: f64,
+    pub agreement_s: f64,
+    pub runs: usize,
+    pub wall_s: f64,
+}
+
+/// Everything `hinfgen simulate` found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimulationReport {
+    /// The robot (URDF stem) and where the design came from (text output only: the JSON
+    /// keys are exactly those of the module doc).
+    #[serde(skip)]
+    pub robot: String,
+    #[serde(skip)]
+    pub design: String,
+    pub roa: Option<Vec<RoaEntry>>,
+    pub push: Option<PushReport>,
+    pub offset: Option<Vec<OffsetEntry>>,
+    pub noise: Option<NoiseReport>,
+    pub model_error: Option<ModelErrorReport>,
+    pub linear_agreement: Option<LinearAgreement>,
+    /// max ‖h(q)‖₂ (m or rad) over every sample of every run that did not fail.
+    pub constraint_residual_max: f64,
+    pub timings: Timings,
+}
+
+impl SimulationReport {
+    /// A report with nothing run yet.
+    pub fn empty(design: &StoredDesign) -> SimulationReport {
+        SimulationReport {
+            robot: design.robot.clone(),
+            design: String::new(),
+            roa: None,
+            push: None,
+            offset: None,
+            noise: None,
+            model_error: None,
+            linear_agreement: None,
+            constraint_residual_max: 0.0,
+            timings: Timings::default(),
+        }
+    }
+
+    /// Pretty JSON.
+    pub fn to_json(&self) -> String {
+        // Non-finite numbers become null (serde_json's behaviour for f64).
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// The readable tables.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        let push_line = |s: &mut String, line: String| {
+            s.push_str(&line);
+            s.push('\n');
+        };
+        push_line(
+            &mut s,
+            format!("simulate `{}` (design {})", self.robot, self.design),
+        );
+        if let Some(roa) = &self.roa {
+            push_line(
+                &mut s,
+                "region of attraction (offset from q₀, converges to 2 % of it; bracket converges … fails):".into(),
+            );
+            push_line(
+                &mut s,
+                format!(
+                    "  {:<20} {:>4} {:>12} {:>12}",
+                    "coordinate", "sign", "converges", "fails"
+                ),
+            );
+            for e in roa {
+                push_line(
+                    &mut s,
+                    format!(
+                        "  {:<20} {:>4} {:>12.4} {:>12}",
+                        e.coordinate,
+                        if e.sign > 0 { "+" } else { "−" },
+                        e.converges,
+                        e.fails.map_or("—".to_string(), |f| format!("{f:.4}"))
+                    ),
+                );
+            }
+        }
+        if let Some(p) = &self.push {
+            push_line(
+                &mut s,
+                format!(
+                    "push w = A·e^(−t): recovers up to A = {:.4} (fails at {})",
+                    p.limit,
+                    p.fails.map_or("—".to_string(), |f| format!("{f:.4}"))
+                ),
+            );
+            push_line(
+                &mut s,
+                format!(
+                    "  {:<12} {:>12} {:>9} {:>12} {:>12} {:>9} {:>6}",
+                    "disturbance", "A", "recovered", "peak", "peak |τ|", "settle s", "limit"
+                ),
+            );
+            for r in &p.runs {
+                push_line(
+                    &mut s,
+                    format!(
+                        "  {:<12} {:>12.4} {:>9} {:>12.4e} {:>12.4} {:>9.3} {:>6}",
+                        r.disturbance,
+                        r.amplitude,
+                        yes(r.recovered),
+                        r.peak,
+                        r.peak_torque,
+                        r.settle_s,
+                        yes(r.limit_hit)
+                    ),
+                );
+            }
+        }
+        if let Some(off) = &self.offset {
+            push_line(
+                &mut s,
+                "contact offsets (target moved; steady state):".into(),
+            );
+            for e in off {
+                let dt: Vec<String> = e.torque_change.iter().map(|t| format!("{t:+.3}")).collect();
+                push_line(
+                    &mut s,
+                    format!(
+                        "  {:<16} {:+.4}: settled {}, ‖Δq‖∞ = {:.4e}, Δτ = ({}){}",
+                        e.row,
+                        e.offset,
+                        yes(e.settled),
+                        e.steady_deviation,
+                        dt.join(", "),
+                        if e.limit_hit {
+                            ", effort limit hit"
+                        } else {
+                            ""
+                        }
+                    ),
+                );
+            }
+        }
+        if let Some(n) = &self.noise {
+            let r: Vec<String> = n.torque_ripple.iter().map(|t| format!("{t:.3e}")).collect();
+            push_line(
+                &mut s,
+                format!(
+                    "sensor noise σ = {} (seed {}): rms ‖δq‖ max {:.3e}, torque ripple ({}){}{}",
+                    n.sigma,
+                    n.seed,
+                    n.rms_deviation_max,
+                    r.join(", "),
+                    if n.limit_hit {
+                        ", effort limit hit"
+                    } else {
+                        ""
+                    },
+                    if n.fell { ", FELL" } else { "" }
+                ),
+            );
+        }
+        if let Some(m) = &self.model_error {
+            push_line(
+                &mut s,
+                format!(
+                    "model error (masses and inertias of {} scaled): held from −{:.1} % to +{:.1} %",
+                    if m.links.is_empty() {
+                        "all links".to_string()
+                    } else {
+                        m.links.join(", ")
+                    },
+                    100.0 * m.limit_down,
+                    100.0 * m.limit_up
+                ),
+            );
+            for r in &m.runs {
+                push_line(
+                    &mut s,
+                    format!(
+                        "  scale {:>7.4}: held {:<3} steady offset {:.4e}, peak |τ| {:.3}{}",
+                        r.scale,
+                        yes(r.held),
+                        r.offset,
+                        r.peak_torque,
+                        if r.limit_hit {
+                            ", effort limit hit"
+                        } else {
+                            ""
+                        }
+                    ),
+                );
+            }
+        }
+        if let Some(a) = &self.linear_agreement {
+            push_line(
+                &mut s,
+                format!(
+                    "linear agreement (A = {}): peak {:.4e} vs linear {:.4e}: peak diff {:.3} %, L2 diff {:.3} %; torque peak {:.3} %, L2 {:.3} % — {}",
+                    a.amplitude,
+                    a.peak_nonlinear,
+                    a.peak_linear,
+                    100.0 * a.peak_difference,
+                    100.0 * a.l2_difference,
+                    100.0 * a.torque_peak_difference,
+                    100.0 * a.torque_l2_difference,
+                    if a.within_2_percent { "within 2 %" } else { "NOT within 2 %" }
+                ),
+            );
+        }
+        push_line(
+            &mut s,
+            format!(
+                "constraint residual max ‖h‖ = {:.3e}",
+                self.constraint_residual_max
+            ),
+        );
+        let t = &self.timings;
+        push_line(
+            &mut s,
+            format!(
+                "timings: {} runs in {:.2} s (roa {:.2} s, push {:.2} s, offset {:.2} s, noise {:.2} s, model {:.2} s, agreement {:.2} s of task time)",
+                t.runs, t.wall_s, t.roa_s, t.push_s, t.offset_s, t.noise_s, t.model_s, t.agreement_s
+            ),
+        );
+        s
+    }
+}
+
+fn yes(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "no"
+    }
+}

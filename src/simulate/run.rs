@@ -1,0 +1,312 @@
+//! One closed-loop run: the sampled controller on the nonlinear plant.
+//!
+//! At each sample instant t_k = k·T (T = 1/sample rate): the sensors are read at the state
+//! x(t_k) (with w(t_k)), the controller returns τ_k, the actuators clamp it at the URDF
+//! effort limits, and τ_k is held over [t_k, t_k + T] (zero-order hold) while RK4 integrates
+//! the plant in `substeps` equal steps.
+
+use nalgebra::DVector;
+use serde::Serialize;
+
+use super::controller::{LoopController, Sensors};
+use super::integrator::{rk4_step, CLASSICAL_STAGES};
+use super::plant::{Baumgarte, Plant};
+use super::SimError;
+use crate::codegen::StoredDesign;
+use crate::dynamics;
+
+/// How the plant is integrated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimOptions {
+    /// RK4 steps per controller sample (≥ 1; default 1).
+    pub substeps: usize,
+    /// Constraint stabilization gains (default α = β = 50 /s).
+    pub baumgarte: Baumgarte,
+    /// Put (q, v) back on the constraint manifold after every sample (Gauss–Newton and a
+    /// velocity projection) besides Baumgarte stabilization (default off).
+    pub project: bool,
+    /// When w(t) is evaluated inside a sample (default: at every RK4 stage time).
+    pub disturbance_timing: DisturbanceTiming,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            substeps: 1,
+            baumgarte: Baumgarte::default(),
+            project: false,
+            disturbance_timing: DisturbanceTiming::Stages,
+        }
+    }
+}
+
+/// When the disturbance w(t) is evaluated during a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DisturbanceTiming {
+    /// At each RK4 stage time t, t + h/2, t + h/2, t + h (the classical method: the impulse
+    /// of w is integrated to O(h⁴)).
+    Stages,
+    /// Held at w(t_k) over the whole sample, as the sampled linear model has it.
+    Held,
+    /// At t, t, t, t + h for the four stages: the convention of the Pinocchio reference
+    /// trajectories (`tests/fixtures/nonlinear/`), kept only to reproduce them. It
+    /// integrates the impulse of a varying w with an O(h) error (for w = A·e^(−t) the
+    /// force of each step is A·e^(−t)(1 − h/6) instead of (1 − h/2)).
+    ReferenceStages,
+}
+
+/// What one run does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Initial configuration (n_q) and velocity (n_v).
+    pub q: DVector<f64>,
+    pub v: DVector<f64>,
+    /// Simulated time (s), rounded to whole samples.
+    pub duration: f64,
+    /// Push amplitude per disturbance channel (n_w, the spec's units): w(t) = A·e^(−t).
+    pub push: Vec<f64>,
+    /// Whether D₂ w enters the sensors (the design's measurement model; off for a push
+    /// that is a force only).
+    pub feedthrough: bool,
+    /// White sensor noise σ per sample (sensor units) and its seed.
+    pub noise_sigma: f64,
+    pub seed: u64,
+    /// Record (t, q, v, τ) every this many samples (0: never).
+    pub record_every: usize,
+    /// The run stops as fallen when ‖q ⊖ q₀‖∞ exceeds this (rad or m).
+    pub abort_deviation: f64,
+}
+
+impl Scenario {
+    /// From rest at `q` for `duration` s: no push, no noise, nothing recorded, aborting
+    /// beyond 1 rad (or m) from q₀.
+    pub fn at_rest(q: DVector<f64>, nv: usize, nw: usize, duration: f64) -> Scenario {
+        Scenario {
+            q,
+            v: DVector::zeros(nv),
+            duration,
+            push: vec![0.0; nw],
+            feedthrough: true,
+            noise_sigma: 0.0,
+            seed: 0,
+            record_every: 0,
+            abort_deviation: 1.0,
+        }
+    }
+}
+
+/// A recorded closed-loop run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Run {
+    /// Sample period T (s) and number of samples simulated.
+    pub dt: f64,
+    pub samples: usize,
+    /// Recorded instants (s) and the state and applied torque there.
+    pub t: Vec<f64>,
+    pub q: Vec<Vec<f64>>,
+    pub v: Vec<Vec<f64>>,
+    pub u: Vec<Vec<f64>>,
+    /// ‖q ⊖ q₀‖∞ (rad or m) at every sample instant t_k, k = 0..=samples.
+    pub deviation: Vec<f64>,
+    /// The last state and torque.
+    pub final_q: Vec<f64>,
+    pub final_v: Vec<f64>,
+    pub final_u: Vec<f64>,
+    /// max_k ‖q ⊖ q₀‖∞ (rad or m) and max_k |τ_k,i| (N·m or N, the torque applied).
+    pub peak_deviation: f64,
+    pub peak_torque: f64,
+    /// max_k |τ_k,i − u₀,i|: the peak of the feedback part.
+    pub peak_feedback: f64,
+    /// max_k ‖h(q_k)‖₂ (m or rad): the constraint drift.
+    pub residual_max: f64,
+    /// Whether the commanded torque reached an effort limit at some sample.
+    pub limit_hit: bool,
+    /// Why the run stopped early (dynamics failure, non-finite state, or a fall beyond
+    /// the abort deviation), with the time (s).
+    pub failure: Option<(f64, String)>,
+}
+
+impl Run {
+    /// The 2 % settling time (s): the last instant where the deviation exceeds 2 % of its
+    /// peak (0 when it never does; the whole run when it failed).
+    pub fn settling_time(&self) -> f64 {
+        if self.failure.is_some() {
+            return self.samples as f64 * self.dt;
+        }
+        let band = 0.02 * self.peak_deviation;
+        match self.deviation.iter().rposition(|&d| d > band) {
+            Some(k) => ((k + 1).min(self.samples)) as f64 * self.dt,
+            None => 0.0,
+        }
+    }
+
+    /// ‖q ⊖ q₀‖∞ at the end (rad or m).
+    pub fn final_deviation(&self) -> f64 {
+        self.deviation.last().copied().unwrap_or(f64::NAN)
+    }
+}
+
+/// Runs `scenario` on `plant` with a fresh controller of `design`.
+///
+/// # Errors
+/// [`SimError::Mismatch`] when the design does not fit the plant. A failure of the
+/// dynamics during the run is not an error: it ends the run and is in
+/// [`Run::failure`].
+pub fn simulate(
+    design: &StoredDesign,
+    plant: &mut Plant<'_>,
+    scenario: &Scenario,
+    opts: &SimOptions,
+) -> Result<Run, SimError> {
+    let model = plant.model();
+    let (nu, nw) = (design.input_names.len(), design.disturbance_names.len());
+    if nu != plant.effort_limits.len() || nw != plant.nw() || scenario.push.len() != nw {
+        return Err(SimError::Mismatch(format!(
+            "the design has {nu} inputs and {nw} disturbances, the plant {} and {} (push: {})",
+            plant.effort_limits.len(),
+            plant.nw(),
+            scenario.push.len()
+        )));
+    }
+    if scenario.q.len() != model.nq || scenario.v.len() != model.nv {
+        return Err(SimError::Mismatch("initial state of the wrong size".into()));
+    }
+    let substeps = opts.substeps.max(1);
+    let dt = 1.0 / design.sample_rate_hz;
+    let samples = (scenario.duration / dt).round().max(0.0) as usize;
+    let mut sensors = Sensors::new(design, model)?.with_noise(scenario.noise_sigma, scenario.seed);
+    sensors.feedthrough = scenario.feedthrough;
+    let mut ctrl = LoopController::new(design);
+    let q0 = DVector::from_column_slice(&design.q0);
+    let push = scenario.push.clone();
+    let wfun = move |t: f64, out: &mut [f64]| {
+        let e = (-t).exp();
+        for (o, a) in out.iter_mut().zip(&push) {
+            *o = a * e;
+        }
+    };
+    let timing = opts.disturbance_timing;
+    let (mut q, mut v) = (scenario.q.clone(), scenario.v.clone());
+    let mut y = vec![0.0; design.sensor_names.len()];
+    let mut w = vec![0.0; nw];
+    let mut wk = vec![0.0; nw];
+    let mut run = Run {
+        dt,
+        samples,
+        t: Vec::new(),
+        q: Vec::new(),
+        v: Vec::new(),
+        u: Vec::new(),
+        deviation: Vec::with_capacity(samples + 1),
+        final_q: Vec::new(),
+        final_v: Vec::new(),
+        final_u: Vec::new(),
+        peak_deviation: 0.0,
+        peak_torque: 0.0,
+        peak_feedback: 0.0,
+        residual_max: 0.0,
+        limit_hit: false,
+        failure: None,
+    };
+    let mut tau = design.u0.clone();
+    for k in 0..=samples {
+        let t = k as f64 * dt;
+        let dev = match dynamics::difference(model, &q0, &q) {
+            Ok(d) if d.iter().all(|x| x.is_finite()) && v.iter().all(|x| x.is_finite()) => d.amax(),
+            _ => {
+                run.failure = Some((t, "the state is not finite".into()));
+                break;
+            }
+        };
+        run.deviation.push(dev);
+        run.peak_deviation = run.peak_deviation.max(dev);
+        run.residual_max = run.residual_max.max(plant.residual(&q));
+        if dev > scenario.abort_deviation {
+            run.failure = Some((
+                t,
+                format!(
+                    "fell: ‖q ⊖ q₀‖∞ = {dev:.3} beyond {}",
+                    scenario.abort_deviation
+                ),
+            ));
+            break;
+        }
+        wfun(t, &mut wk);
+        if let Err(e) = sensors.measure(model, &q, &v, &wk, &mut y) {
+            run.failure = Some((t, e.to_string()));
+            break;
+        }
+        tau = ctrl.step(&y);
+        run.limit_hit |= plant.clamp(&mut tau);
+        for (i, t) in tau.iter().enumerate() {
+            run.peak_torque = run.peak_torque.max(t.abs());
+            run.peak_feedback = run.peak_feedback.max((t - design.u0[i]).abs());
+        }
+        if scenario.record_every > 0 && k % scenario.record_every == 0 {
+            run.t.push(t);
+            run.q.push(q.as_slice().to_vec());
+            run.v.push(v.as_slice().to_vec());
+            run.u.push(tau.clone());
+        }
+        if k == samples {
+            break;
+        }
+        let h = dt / substeps as f64;
+        let mut failed = None;
+        for s in 0..substeps {
+            let ts = t + s as f64 * h;
+            let step = match timing {
+                DisturbanceTiming::Held => {
+                    // w(t_k) at every stage.
+                    let f = |_t: f64, out: &mut [f64]| wfun(t, out);
+                    rk4_step(plant, &q, &v, &tau, &f, &mut w, ts, h, CLASSICAL_STAGES)
+                }
+                DisturbanceTiming::Stages => {
+                    rk4_step(plant, &q, &v, &tau, &wfun, &mut w, ts, h, CLASSICAL_STAGES)
+                }
+                DisturbanceTiming::ReferenceStages => rk4_step(
+                    plant,
+                    &q,
+                    &v,
+                    &tau,
+                    &wfun,
+                    &mut w,
+                    ts,
+                    h,
+                    [0.0, 0.0, 0.0, 1.0],
+                ),
+            };
+            match step {
+                Ok((qn, vn)) => {
+                    q = qn;
+                    v = vn;
+                }
+                Err(e) => {
+                    failed = Some(e.to_string());
+                    break;
+                }
+            }
+        }
+        if let Some(e) = failed {
+            run.failure = Some((t, e));
+            break;
+        }
+        if opts.project {
+            match plant.project(&q, &v) {
+                Some((qp, vp)) => {
+                    q = qp;
+                    v = vp;
+                }
+                None => {
+                    run.failure = Some((t + dt, "projection onto the manifold failed".into()));
+                    break;
+                }
+            }
+        }
+    }
+    run.final_q = q.as_slice().to_vec();
+    run.final_v = v.as_slice().to_vec();
+    run.final_u = tau;
+    Ok(run)
+}
