@@ -90,25 +90,25 @@ impl Default for ExperimentOptions {
     fn default() -> Self {
         ExperimentOptions {
             sim: SimOptions::default(),
-            roa_duration: 5.0,
+            roa_duration: 8.0,
             roa_initial: 0.05,
             roa_max: 1.0,
-            roa_bisections: 6,
+            roa_bisections: 5,
             push_duration: 10.0,
             push_initial: 10.0,
             push_max: 1e5,
-            push_bisections: 6,
+            push_bisections: 5,
             offset: 0.005,
             offset_duration: 5.0,
             noise_sigma: 1e-3,
             noise_seed: 1,
             noise_duration: 5.0,
-            model_duration: 5.0,
+            model_duration: 8.0,
             model_max_up: 4.0,
             model_max_down: 0.95,
-            model_bisections: 6,
+            model_bisections: 5,
             model_links: Vec::new(),
-            model_max_offset: 0.1,
+            model_max_offset: 0.25,
             agreement_amplitude: 0.1,
             agreement_duration: 5.0,
             abort_deviation: 1.0,
@@ -367,7 +367,10 @@ pub fn roa_coordinates(model: &Model, spec: &CheckedSpec) -> Vec<usize> {
     out
 }
 
-/// Region of attraction along coordinate `c` (velocity index) with sign `sign`.
+/// Region of attraction along coordinate `c` (velocity index) with sign `sign`: the
+/// posture q₀ ⊕ (±a·e_c) put back on the manifold by Gauss–Newton with coordinate c held,
+/// from rest; it converges when ‖q ⊖ q₀‖∞ ends within 2 % of its start (a run that comes
+/// halfway inside that band, nearly at rest, stops early as converged).
 pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimError> {
     let o = ctx.opts;
     let model = ctx.model;
@@ -386,6 +389,9 @@ pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimEr
             .unwrap_or(f64::NAN);
         let mut s = ctx.scenario(q, o.roa_duration);
         s.abort_deviation = o.abort_deviation.max(4.0 * start);
+        // Halfway inside the 2 % band and nearly at rest: the loop is in its (stable) linear
+        // regime there and its slowest mode only decays further.
+        s.converged_below = 0.01 * start;
         let r = ctx.run(&mut plant, &s)?;
         Ok(r.failure.is_none() && r.final_deviation() <= 0.02 * start)
     })?;

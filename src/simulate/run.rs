@@ -76,6 +76,9 @@ pub struct Scenario {
     pub record_every: usize,
     /// The run stops as fallen when ‖q ⊖ q₀‖∞ exceeds this (rad or m).
     pub abort_deviation: f64,
+    /// The run stops early as converged once ‖q ⊖ q₀‖∞ and ‖v‖∞ are both at most this
+    /// (rad or m, and per s; 0: never).
+    pub converged_below: f64,
 }
 
 impl Scenario {
@@ -92,6 +95,7 @@ impl Scenario {
             seed: 0,
             record_every: 0,
             abort_deviation: 1.0,
+            converged_below: 0.0,
         }
     }
 }
@@ -122,6 +126,8 @@ pub struct Run {
     pub residual_max: f64,
     /// Whether the commanded torque reached an effort limit at some sample.
     pub limit_hit: bool,
+    /// Whether the run stopped early as converged (see [`Scenario::converged_below`]).
+    pub converged_early: bool,
     /// Why the run stopped early (dynamics failure, non-finite state, or a fall beyond
     /// the abort deviation), with the time (s).
     pub failure: Option<(f64, String)>,
@@ -207,6 +213,7 @@ pub fn simulate(
         peak_feedback: 0.0,
         residual_max: 0.0,
         limit_hit: false,
+        converged_early: false,
         failure: None,
     };
     let mut tau = design.u0.clone();
@@ -230,6 +237,13 @@ pub fn simulate(
                     scenario.abort_deviation
                 ),
             ));
+            break;
+        }
+        if scenario.converged_below > 0.0
+            && dev <= scenario.converged_below
+            && v.amax() <= scenario.converged_below
+        {
+            run.converged_early = true;
             break;
         }
         wfun(t, &mut wk);
