@@ -289,6 +289,7 @@ impl<'m> RobotPlant<'m> {
 
     /// J (nc × nv), J̇v (nc) and J_dᵀ (nv × nw) at (q, v) from one velocity-kinematics
     /// pass: what a simulator's hot loop needs besides h(q), H and the bias.
+    #[allow(clippy::type_complexity)]
     pub fn jacobians_at(
         &self,
         q: &DVector<f64>,

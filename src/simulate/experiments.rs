@@ -242,6 +242,8 @@ pub struct Context<'a> {
     pub opts: &'a ExperimentOptions,
     q0: DVector<f64>,
     done: AtomicUsize,
+    /// Simulated samples over all runs.
+    samples: AtomicUsize,
     residual: std::sync::Mutex<f64>,
     bar: indicatif::ProgressBar,
 }
@@ -271,6 +273,7 @@ impl<'a> Context<'a> {
             opts,
             q0: DVector::from_column_slice(&design.q0),
             done: AtomicUsize::new(0),
+            samples: AtomicUsize::new(0),
             residual: std::sync::Mutex::new(0.0),
             bar,
         }
@@ -301,6 +304,7 @@ impl<'a> Context<'a> {
             }
         }
         self.done.fetch_add(1, Ordering::Relaxed);
+        self.samples.fetch_add(r.deviation.len(), Ordering::Relaxed);
         self.bar.inc(1);
         Ok(r)
     }
@@ -592,6 +596,7 @@ pub fn linear_agreement(ctx: &Context<'_>) -> Result<LinearAgreement, SimError> 
     sim.disturbance_timing = super::run::DisturbanceTiming::Held;
     let r = simulate(d, &mut plant, &s, &sim)?;
     ctx.done.fetch_add(1, Ordering::Relaxed);
+    ctx.samples.fetch_add(r.deviation.len(), Ordering::Relaxed);
     ctx.bar.inc(1);
     let steps = r.samples;
     let lin = crate::codegen::reference::simulate(d, o.agreement_amplitude, steps);
@@ -780,6 +785,7 @@ pub fn run_experiments(
     report.model_error = model_err;
     report.constraint_residual_max = ctx.residual_max();
     timings.runs = ctx.done.load(Ordering::Relaxed);
+    timings.robot_s = ctx.samples.load(Ordering::Relaxed) as f64 / design.sample_rate_hz;
     timings.wall_s = t0.elapsed().as_secs_f64();
     report.timings = timings;
     Ok(report)

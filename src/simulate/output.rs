@@ -22,6 +22,8 @@ pub struct Timings {
     pub model_s: f64,
     pub agreement_s: f64,
     pub runs: usize,
+    /// Robot time simulated over all runs (s).
+    pub robot_s: f64,
     pub wall_s: f64,
 }
 
@@ -239,8 +241,8 @@ impl SimulationReport {
         push_line(
             &mut s,
             format!(
-                "timings: {} runs in {:.2} s (roa {:.2} s, push {:.2} s, offset {:.2} s, noise {:.2} s, model {:.2} s, agreement {:.2} s of task time)",
-                t.runs, t.wall_s, t.roa_s, t.push_s, t.offset_s, t.noise_s, t.model_s, t.agreement_s
+                "timings: {} runs, {:.0} s of robot time, in {:.2} s (roa {:.2} s, push {:.2} s, offset {:.2} s, noise {:.2} s, model {:.2} s, agreement {:.2} s of task time)",
+                t.runs, t.robot_s, t.wall_s, t.roa_s, t.push_s, t.offset_s, t.noise_s, t.model_s, t.agreement_s
             ),
         );
         s

@@ -1,0 +1,87 @@
+//! Timing of the nonlinear closed-loop simulator (not a test), on the shipped quadruped
+//! (`generated/quadruped/design.json` with `robots/quadruped.urdf`):
+//!
+//! * one plant acceleration (KKT solve with Baumgarte terms), µs;
+//! * 20 s of robot time (20 000 samples at 1 kHz, one RK4 step each, the controller in
+//!   the loop) — the aim is under 1 s of one core; reported as samples per second;
+//! * the whole default experiment set (rayon, all cores), s.
+//!
+//! `cargo bench --bench simulate` (best of several rounds; the machine may be shared).
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Instant;
+
+use hinfgen::simulate::{
+    run_experiments, simulate, Baumgarte, Experiment, ExperimentOptions, Plant, Scenario,
+    SimOptions,
+};
+use nalgebra::DVector;
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let inputs = hinfgen::inputs::load(&root.join("robots/quadruped.urdf"), None)
+        .expect("robots/quadruped.urdf loads");
+    let design = hinfgen::config::load_design(&root.join("generated/quadruped/design.json"))
+        .expect("generated/quadruped/design.json");
+    let model = &inputs.urdf.model;
+    let q0 = DVector::from_column_slice(&design.q0);
+    let mut plant =
+        Plant::new(model, &inputs.spec, &q0, Baumgarte::default()).expect("plant builds");
+
+    // One acceleration.
+    let v = DVector::from_fn(model.nv, |i, _| 0.1 * (i as f64 + 1.0).sin());
+    let tau = design.u0.clone();
+    let w = vec![1.0];
+    let n = 20_000;
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let t = Instant::now();
+        for _ in 0..n {
+            black_box(
+                plant
+                    .acceleration(black_box(&q0), &v, &tau, &w)
+                    .expect("evaluates"),
+            );
+        }
+        best = best.min(t.elapsed().as_secs_f64() * 1e6 / n as f64);
+    }
+    println!("plant acceleration (KKT + Baumgarte), quadruped: {best:.2} µs");
+
+    // 20 s of robot time with a push.
+    let mut s = Scenario::at_rest(q0.clone(), model.nv, 1, 20.0);
+    s.push = vec![10.0];
+    s.feedthrough = false;
+    let opts = SimOptions::default();
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t = Instant::now();
+        let r = simulate(&design, &mut plant, &s, &opts).expect("runs");
+        best = best.min(t.elapsed().as_secs_f64());
+        assert!(r.failure.is_none());
+    }
+    println!(
+        "closed loop, 20 s of robot time (20 000 samples, 1 RK4 step each): {best:.3} s on one core = {:.0} samples/s ({:.1}× real time)",
+        20_000.0 / best,
+        20.0 / best
+    );
+
+    // The whole default set.
+    let t = Instant::now();
+    let report = run_experiments(
+        model,
+        &inputs.spec,
+        &design,
+        Experiment::All,
+        &ExperimentOptions::default(),
+    )
+    .expect("experiments run");
+    println!(
+        "default experiment set: {} runs in {:.2} s wall on {} threads (push limit {:.2} N, residual {:.1e})",
+        report.timings.runs,
+        t.elapsed().as_secs_f64(),
+        rayon::current_num_threads(),
+        report.push.as_ref().map_or(f64::NAN, |p| p.limit),
+        report.constraint_residual_max
+    );
+}
