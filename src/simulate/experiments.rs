@@ -244,7 +244,8 @@ pub struct Context<'a> {
     done: AtomicUsize,
     /// Simulated samples over all runs.
     samples: AtomicUsize,
-    residual: std::sync::Mutex<f64>,
+    /// max ‖h‖ over runs that did not fail, and over those that did.
+    residual: std::sync::Mutex<(f64, f64)>,
     bar: indicatif::ProgressBar,
 }
 
@@ -274,7 +275,7 @@ impl<'a> Context<'a> {
             q0: DVector::from_column_slice(&design.q0),
             done: AtomicUsize::new(0),
             samples: AtomicUsize::new(0),
-            residual: std::sync::Mutex::new(0.0),
+            residual: std::sync::Mutex::new((f64::NAN, f64::NAN)),
             bar,
         }
     }
@@ -298,10 +299,13 @@ impl<'a> Context<'a> {
     /// Runs one scenario and books its residual and the progress.
     pub fn run(&self, plant: &mut Plant<'_>, s: &Scenario) -> Result<Run, SimError> {
         let r = simulate(self.design, plant, s, &self.opts.sim)?;
-        if r.failure.is_none() {
-            if let Ok(mut m) = self.residual.lock() {
-                *m = m.max(r.residual_max);
-            }
+        if let Ok(mut m) = self.residual.lock() {
+            let slot = if r.failure.is_none() {
+                &mut m.0
+            } else {
+                &mut m.1
+            };
+            *slot = slot.max(r.residual_max);
         }
         self.done.fetch_add(1, Ordering::Relaxed);
         self.samples.fetch_add(r.deviation.len(), Ordering::Relaxed);
@@ -309,9 +313,13 @@ impl<'a> Context<'a> {
         Ok(r)
     }
 
-    /// The largest ‖h‖ over every run that did not fail.
+    /// The largest ‖h‖ (m or rad) over every run that did not fail; when every run failed,
+    /// over those (up to the failure); NaN before any run.
     pub fn residual_max(&self) -> f64 {
-        self.residual.lock().map(|m| *m).unwrap_or(f64::NAN)
+        self.residual
+            .lock()
+            .map(|m| if m.0.is_nan() { m.1 } else { m.0 })
+            .unwrap_or(f64::NAN)
     }
 }
 

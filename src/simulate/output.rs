@@ -42,7 +42,8 @@ pub struct SimulationReport {
     pub noise: Option<NoiseReport>,
     pub model_error: Option<ModelErrorReport>,
     pub linear_agreement: Option<LinearAgreement>,
-    /// max ‖h(q)‖₂ (m or rad) over every sample of every run that did not fail.
+    /// max ‖h(q)‖₂ (m or rad) over every sample of every run that did not fail (when all
+    /// failed: of those, up to the failure; null when nothing ran).
     pub constraint_residual_max: f64,
     pub timings: Timings,
 }

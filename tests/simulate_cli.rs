@@ -1,0 +1,96 @@
+//! `hinfgen simulate` on the command line: the JSON keys, `--design` with the reference
+//! design (tests/fixtures/nonlinear/quadruped.design.json, format 3 as shipped), and errors
+//! as diagnostics, never a panic.
+
+use std::path::Path;
+use std::process::Command;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn hinfgen(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn json_has_exactly_the_stable_keys() {
+    let out = hinfgen(&[
+        "simulate",
+        "robots/quadruped.urdf",
+        "--design",
+        "tests/fixtures/nonlinear/quadruped.design.json",
+        "--experiment",
+        "offset",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let mut keys: Vec<&str> = v
+        .as_object()
+        .expect("object")
+        .keys()
+        .map(|k| k.as_str())
+        .collect();
+    keys.sort_unstable();
+    assert_eq!(
+        keys,
+        [
+            "constraint_residual_max",
+            "linear_agreement",
+            "model_error",
+            "noise",
+            "offset",
+            "push",
+            "roa",
+            "timings"
+        ]
+    );
+    assert!(v["roa"].is_null() && v["push"].is_null() && v["model_error"].is_null());
+    let offsets = v["offset"].as_array().expect("offset runs");
+    assert_eq!(offsets.len(), 4, "back_foot.x/z, front_foot.x/z");
+    for o in offsets {
+        assert_eq!(o["settled"], true, "{o}");
+        assert!(o["steady_deviation"].as_f64().expect("number") < 0.02);
+    }
+    assert!(v["constraint_residual_max"].as_f64().expect("number") <= 1e-8);
+}
+
+#[test]
+fn bad_options_and_files_are_diagnostics() {
+    for args in [
+        &[
+            "simulate",
+            "robots/quadruped.urdf",
+            "--design",
+            "no/such/design.json",
+        ][..],
+        &["simulate", "robots/quadruped.urdf", "--substeps", "0"][..],
+        &[
+            "simulate",
+            "robots/quadruped.urdf",
+            "--design",
+            "generated/three_link/design.json",
+        ][..],
+        &[
+            "simulate",
+            "robots/quadruped.urdf",
+            "--experiment",
+            "nonsense",
+        ][..],
+    ] {
+        let out = hinfgen(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!err.trim().is_empty(), "{args:?}: no message");
+    }
+}
