@@ -275,6 +275,5 @@ fn io(path: &Path, e: std::io::Error) -> ConfigError {
 /// # Errors
 /// I/O and format errors naming the file.
 pub fn load_design(path: &Path) -> Result<StoredDesign, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
-    Ok(StoredDesign::from_json(&path.display().to_string(), &text)?)
+    Ok(StoredDesign::read(path)?)
 }

@@ -17,6 +17,7 @@ pub mod model;
 pub mod output;
 pub mod present;
 pub mod report;
+pub mod simulate;
 pub mod spec;
 pub mod symbolic;
 pub mod synthesis;

@@ -435,6 +435,18 @@ impl StoredDesign {
     ///
     /// # Errors
     /// Parse errors (with line and column), a wrong format version, inconsistent dimensions.
+    /// Reads and checks a `design.json` file.
+    ///
+    /// # Errors
+    /// I/O and format errors naming the file.
+    pub fn read(path: &std::path::Path) -> Result<StoredDesign, CodegenError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CodegenError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        StoredDesign::from_json(&path.display().to_string(), &text)
+    }
+
     pub fn from_json(name: &str, text: &str) -> Result<StoredDesign, CodegenError> {
         let d: StoredDesign = serde_json::from_str(text).map_err(|e| {
             CodegenError::Invalid(format!("{name}:{}:{}: {e}", e.line(), e.column()))
