@@ -43,6 +43,10 @@ struct MainArgs {
     /// Ship a design whose sampled loop (at the crate's rate) exceeds the certified γ.
     #[arg(long)]
     allow_sampled_excess: bool,
+    /// Ship a controller that does not hold the nonlinear robot at rest or after a small
+    /// push (the check `hinfgen simulate` makes before every crate is written).
+    #[arg(long)]
+    allow_falling: bool,
 }
 
 #[derive(Subcommand)]
@@ -809,6 +813,39 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
         println!("warning: {w}");
     }
     print_sampled(&stored);
+    // The crate's own controller on the nonlinear constrained plant: at rest at x₀ (5 s)
+    // and after a small push. A certificate on the linear model is not enough to ship.
+    let t2 = Instant::now();
+    let gate = hinfgen::simulate::gate(
+        model,
+        &inputs.spec,
+        &stored,
+        &hinfgen::simulate::GateOptions::default(),
+    )?;
+    let t_gate = t2.elapsed();
+    if !gate.holds() && !args.allow_falling {
+        let fix = if inputs.spec.spec.operating_point.u0 == hinfgen::spec::InputPoint::Zero {
+            "set [operating_point] u0 = \"equilibrium\" so the controller supplies the holding torque; "
+        } else {
+            ""
+        };
+        let spec_arg = args
+            .spec
+            .as_ref()
+            .map(|s| format!(" --spec {}", s.display()))
+            .unwrap_or_default();
+        return Err(Failure::Message(format!(
+            "the controller does not hold the nonlinear robot, so no crate was written ({} left as it was): {}\n  \
+             help: {fix}`hinfgen simulate {}{spec_arg}` shows the runs; --allow-falling writes the crate anyway",
+            dir.display(),
+            gate.describe(),
+            urdf.display()
+        )));
+    }
+    println!(
+        "nonlinear plant, the crate's controller in the loop: {}",
+        gate.describe()
+    );
     let t3 = Instant::now();
     let files = hinfgen::config::crate_with_report(&inputs, &design, &stored)?;
     let changed = hinfgen::codegen::write_crate(&dir, &files)?;
@@ -826,9 +863,10 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     );
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     println!(
-        "timings: load {:.0} ms, linearize + synthesis + verification (continuous and sampled) {:.0} ms, codegen {:.0} ms",
+        "timings: load {:.0} ms, linearize + synthesis + verification (continuous and sampled) {:.0} ms, nonlinear check {:.0} ms, codegen {:.0} ms",
         ms(t_load),
         ms(t_design),
+        ms(t_gate),
         ms(t_codegen)
     );
     Ok(())

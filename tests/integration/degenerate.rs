@@ -131,3 +131,25 @@ fn the_search_reports_progress_when_piped() {
         "{err}"
     );
 }
+
+/// Issue 14: a controller that lets the robot fall is not shipped. The paper's u0 = "zero"
+/// never supplies the gravity torque: the main job names the missing torque, exits
+/// non-zero and writes nothing.
+#[test]
+fn the_main_job_refuses_a_controller_that_lets_the_robot_fall() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let out = tmp.path().join("crate");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+        .current_dir(root())
+        .args(["robots/three_link_paper.urdf", "--spec"])
+        .arg(root().join("tests/fixtures/specs/three_link_paper_u0_zero.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("does not hold the nonlinear robot"), "{err}");
+    assert!(err.contains("75.4"), "names the missing torque: {err}");
+    assert!(!out.exists());
+}
