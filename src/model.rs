@@ -500,6 +500,16 @@ impl Model {
         })
     }
 
+    /// The URDF effort limit (N or N·m) of the 1-DoF joint moving velocity coordinate
+    /// `v`, when it has a finite positive one.
+    pub fn effort_limit(&self, v: usize) -> Option<f64> {
+        self.joints
+            .iter()
+            .find(|j| v >= j.idx_v && v < j.idx_v + j.kind.nv() && j.kind.nv() == 1)
+            .and_then(|j| j.limits.effort)
+            .filter(|e| e.is_finite() && *e > 0.0)
+    }
+
     /// Total mass (kg).
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.mass).sum()

@@ -343,14 +343,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
         .spec
         .actuated
         .iter()
-        .map(|&v| {
-            model
-                .joints
-                .iter()
-                .find(|j| v >= j.idx_v && v < j.idx_v + j.kind.nv() && j.kind.nv() == 1)
-                .and_then(|j| j.limits.effort)
-                .filter(|e| e.is_finite() && *e > 0.0)
-        })
+        .map(|&v| model.effort_limit(v))
         .collect();
     let mut state_names = crate::present::numbered("r", m.n_r());
     state_names.extend(crate::present::numbered("rho", m.n_rho()));

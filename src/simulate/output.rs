@@ -2,69 +2,12 @@
 //!
 //! Top-level keys: `roa`, `push`, `offset`, `noise`, `model_error`,
 //! `linear_agreement`, `constraint_residual_max`, `timings` (an experiment not run is
-//! `null`).
+//! `null`). The report's types live with the experiments that fill them; this file
+//! renders them.
 
-use serde::Serialize;
-
-use super::experiments::{
-    LinearAgreement, ModelErrorReport, NoiseReport, OffsetEntry, PushReport, RoaEntry,
-};
-use crate::codegen::StoredDesign;
-
-/// Wall-clock time per experiment (s, summed over its parallel tasks, so the parts may
-/// add up to more than `wall_s`), the number of closed-loop runs and the total.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct Timings {
-    pub roa_s: f64,
-    pub push_s: f64,
-    pub offset_s: f64,
-    pub noise_s: f64,
-    pub model_s: f64,
-    pub agreement_s: f64,
-    pub runs: usize,
-    /// Robot time simulated over all runs (s).
-    pub robot_s: f64,
-    pub wall_s: f64,
-}
-
-/// Everything `hinfgen simulate` found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SimulationReport {
-    /// The robot (URDF stem) and where the design came from (text output only: the JSON
-    /// keys are exactly those of the module doc).
-    #[serde(skip)]
-    pub robot: String,
-    #[serde(skip)]
-    pub design: String,
-    pub roa: Option<Vec<RoaEntry>>,
-    pub push: Option<PushReport>,
-    pub offset: Option<Vec<OffsetEntry>>,
-    pub noise: Option<NoiseReport>,
-    pub model_error: Option<ModelErrorReport>,
-    pub linear_agreement: Option<LinearAgreement>,
-    /// max ‖h(q)‖₂ (m or rad) over every sample of every run that did not fail (when all
-    /// failed: of those, up to the failure; null when nothing ran).
-    pub constraint_residual_max: f64,
-    pub timings: Timings,
-}
+pub use super::experiments::{SimulationReport, Timings};
 
 impl SimulationReport {
-    /// A report with nothing run yet.
-    pub fn empty(design: &StoredDesign) -> SimulationReport {
-        SimulationReport {
-            robot: design.robot.clone(),
-            design: String::new(),
-            roa: None,
-            push: None,
-            offset: None,
-            noise: None,
-            model_error: None,
-            linear_agreement: None,
-            constraint_residual_max: 0.0,
-            timings: Timings::default(),
-        }
-    }
-
     /// Pretty JSON.
     pub fn to_json(&self) -> String {
         // Non-finite numbers become null (serde_json's behaviour for f64).

@@ -74,15 +74,7 @@ impl<'m> Plant<'m> {
         let effort_limits = robot
             .actuated
             .iter()
-            .map(|&v| {
-                model
-                    .joints
-                    .iter()
-                    .find(|j| v >= j.idx_v && v < j.idx_v + j.kind.nv() && j.kind.nv() == 1)
-                    .and_then(|j| j.limits.effort)
-                    .filter(|e| e.is_finite() && *e > 0.0)
-                    .unwrap_or(f64::INFINITY)
-            })
+            .map(|&v| model.effort_limit(v).unwrap_or(f64::INFINITY))
             .collect();
         Ok(Plant {
             model,

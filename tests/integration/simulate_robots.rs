@@ -72,8 +72,23 @@ fn three_link_agrees_with_the_linear_model_and_holds() {
 }
 
 #[test]
+fn three_link_paper_agrees_with_the_linear_model_and_holds() {
+    agreement("three_link_paper");
+    holds("three_link_paper");
+}
+
+/// The paper's own choice, u0 = "zero", designed and stored as the main job would.
+#[test]
 fn three_link_paper_falls_for_want_of_the_gravity_torque() {
-    let (inputs, d) = load("three_link_paper");
+    let inputs = hinfgen::inputs::load(
+        &root().join("robots/three_link_paper.urdf"),
+        Some(&root().join("tests/fixtures/specs/three_link_paper_u0_zero.toml")),
+    )
+    .expect("robot loads");
+    let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
+    let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})
+        .expect("a design on the linear model");
+    let d = hinfgen::codegen::store(&inputs, &design).expect("stored");
     let g = gate(
         &inputs.urdf.model,
         &inputs.spec,

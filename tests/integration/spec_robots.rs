@@ -106,7 +106,9 @@ fn three_link_common(name: &str) -> (Model, CheckedSpec) {
 #[test]
 fn three_link_paper_spec() {
     let (_, c) = three_link_common("three_link_paper");
-    assert_eq!(c.spec.operating_point.u0, InputPoint::Zero);
+    // The shipped crate holds the arm at its equilibrium torque (the paper's u0 = "zero"
+    // lets it fall: tests/fixtures/specs/three_link_paper_u0_zero.toml).
+    assert_eq!(c.spec.operating_point.u0, InputPoint::Equilibrium);
     assert_eq!(c.spec.linearization.method, LinearizationMethod::Paper);
 }
 
