@@ -7,24 +7,9 @@ use crate::symbolic::SymbolicError;
 #[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum LinearizeError {
-    #[error(
-        "the operating point is off the constraint manifold: ‖h(q₀)‖ = {h:.3e}, ‖J q̇₀‖ = {jv:.3e} \
-         (tolerance {tol:.1e}); worst row: {worst}"
-    )]
-    #[diagnostic(code(hinfgen::linearize::off_manifold), help("{help}"))]
-    OffManifold {
-        h: f64,
-        jv: f64,
-        tol: f64,
-        worst: String,
-        help: String,
-        /// The spec, so the diagnostic points at the constraint responsible.
-        #[source_code]
-        src: miette::NamedSource<std::sync::Arc<str>>,
-        /// The `[[constraint]]` table of the worst row (empty for a URDF mimic row).
-        #[label("{worst}")]
-        at: Option<miette::SourceSpan>,
-    },
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    OffManifold(Box<OffManifold>),
     #[error(
         "projection onto the constraint manifold did not converge: ‖h‖ = {0:.3e} after {1} steps"
     )]
@@ -71,4 +56,31 @@ pub enum LinearizeError {
     #[error("[output] {0}")]
     #[diagnostic(code(hinfgen::linearize::output))]
     Output(String),
+}
+
+/// The operating point is off the constraint manifold (boxed in [`LinearizeError`]: it
+/// carries the spec's text for its label).
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error(
+    "the operating point is off the constraint manifold: ‖h(q₀)‖ = {h:.3e}, ‖J q̇₀‖ = {jv:.3e} \
+     (tolerance {tol:.1e}); worst row: {worst}"
+)]
+#[diagnostic(code(hinfgen::linearize::off_manifold), help("{help}"))]
+pub struct OffManifold {
+    /// ‖h(q₀)‖ (m, or rad for joint rows).
+    pub h: f64,
+    /// ‖J q̇₀‖.
+    pub jv: f64,
+    /// The tolerance on both.
+    pub tol: f64,
+    /// The worst row, named, with its value.
+    pub worst: String,
+    /// What to change.
+    pub help: String,
+    /// The spec, so the diagnostic points at the constraint responsible.
+    #[source_code]
+    pub src: miette::NamedSource<std::sync::Arc<str>>,
+    /// The `[[constraint]]` table of the worst row (none for a URDF mimic row).
+    #[label("{worst}")]
+    pub at: Option<miette::SourceSpan>,
 }

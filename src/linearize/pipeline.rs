@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
-use super::error::LinearizeError;
+use super::error::{LinearizeError, OffManifold};
 use super::findings::{
     Checks, ContactShift, Direction, RemovedFamily, SensorFix, StaticDirection, UncontrollableMode,
     UndetectableMode,
@@ -202,7 +202,7 @@ pub fn linearize(
                     row_name == n || row_name.strip_prefix(n).is_some_and(|r| r.starts_with('.'))
                 })
                 .map(|c| miette::SourceSpan::from(c.span.clone()));
-            return Err(LinearizeError::OffManifold {
+            return Err(LinearizeError::OffManifold(Box::new(OffManifold {
                 h: h.norm(),
                 jv: jv.norm(),
                 tol: MANIFOLD_TOLERANCE,
@@ -210,7 +210,7 @@ pub fn linearize(
                 help,
                 src: spec.spec.source.named_source(),
                 at,
-            });
+            })));
         }
     }
     let (h, jv) = residual(&q0);

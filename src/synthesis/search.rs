@@ -108,7 +108,8 @@ pub const MAX_GRID_SOLVES: usize = 20_000;
 
 /// How many solves [`kappa_grid`] would give, counted without building it.
 pub fn kappa_grid_len(step: f64, range: (f64, f64)) -> usize {
-    if !(step > 0.0 && step < 1.0) || !(range.0 <= range.1) {
+    let valid = step > 0.0 && step < 1.0 && range.0 <= range.1;
+    if !valid {
         return 0;
     }
     // κ = k·step covers [κ(ε_lo), κ(ε_hi)] (κ < 1).

@@ -153,3 +153,40 @@ fn the_main_job_refuses_a_controller_that_lets_the_robot_fall() {
     assert!(err.contains("75.4"), "names the missing torque: {err}");
     assert!(!out.exists());
 }
+
+/// Off the manifold: the error points at the `[[constraint]]` responsible (its line in the
+/// spec), and `--project` (offered by the help) is accepted by the main job and moves q₀.
+#[test]
+fn off_the_manifold_points_at_the_constraint_and_project_works_in_the_main_job() {
+    let err = lin("off_manifold").expect_err("off the manifold");
+    assert!(matches!(err, LinearizeError::OffManifold(_)), "{err:?}");
+    let labels: Vec<_> = miette::Diagnostic::labels(&err).expect("a label").collect();
+    let text = std::fs::read_to_string(fixture("off_manifold")).expect("reads");
+    let at = labels[0].offset();
+    assert!(
+        text[at..].starts_with("[[constraint]]\nname = \"tip\""),
+        "{}",
+        &text[at..at + 40]
+    );
+    assert!(miette::Diagnostic::source_code(&err).is_some());
+    let help = miette::Diagnostic::help(&err).expect("help").to_string();
+    assert!(help.contains("--project"), "{help}");
+
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+        .current_dir(root())
+        .args([
+            "robots/three_link.urdf",
+            "--project",
+            "--allow-falling",
+            "--spec",
+        ])
+        .arg(fixture("off_manifold"))
+        .arg("--out")
+        .arg(tmp.path().join("c"))
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("unexpected argument"), "{err}");
+    assert!(!err.contains("off the constraint manifold"), "{err}");
+}

@@ -256,7 +256,7 @@ fn off_manifold_operating_point_fails_then_projects() {
     );
     let err = run("three_link_paper", &spec, &LinearizeOptions::default()).unwrap_err();
     let text = err.to_string();
-    assert!(matches!(err, LinearizeError::OffManifold { .. }), "{text}");
+    assert!(matches!(err, LinearizeError::OffManifold(_)), "{text}");
     assert!(text.contains("tip.y") || text.contains("tip.z"), "{text}");
     let lin = run(
         "three_link_paper",
