@@ -1,7 +1,7 @@
 //! Every malformed fixture in `tests/fixtures/bad_urdf/` fails with the expected code,
 //! message and position; all problems of a file are reported in file order; no input
 //! makes the loader panic; and one rendered report is pinned as a snapshot.
-use hinfgen::urdf::{load_file, load_str, UrdfErrors};
+use hinfgen::urdf::{load_file, load_str, UrdfErrors, MAX_NESTING};
 use miette::{Diagnostic, GraphicalReportHandler, GraphicalTheme};
 
 fn bad(name: &str) -> String {
@@ -46,6 +46,7 @@ const CASES: &[(&str, &str, &str, usize, usize)] = &[
     ("limit_order.urdf", "limit_order", "joint `shoulder` has lower limit 1.5 > upper limit -1.5", 8, 19),
     ("mimic_unknown_joint.urdf", "mimic_unknown_joint", "joint `right_finger` mimics joint `left_fingr`, which is not defined", 16, 19),
     ("mimic_fixed_source.urdf", "mimic_fixed_source", "joint `finger_joint` mimics joint `weld`, which is fixed", 14, 19),
+    ("too_deep.urdf", "too_deep", "`<g>` is nested more than 256 elements deep", 258, 1),
 ];
 
 #[test]
@@ -160,6 +161,48 @@ fn rendered_report_snapshot() {
         .render_report(&mut out, &errors.errors[0])
         .unwrap();
     insta::assert_snapshot!(out);
+}
+
+/// Issue 13: XML nested 20 000 deep overflowed the stack in urdf-rs's recursive readers.
+/// Nesting past [`MAX_NESTING`] is refused where it first exceeds the limit, before
+/// urdf-rs sees the text, however deep it goes; unclosed deep nesting is a syntax error.
+#[test]
+fn deep_nesting_is_refused_at_the_element_past_the_limit() {
+    assert_eq!(MAX_NESTING, 256);
+    for depth in [MAX_NESTING + 1, 20_000, 200_000] {
+        // `<robot>` is level 1, so the `<a>` at level 257 is the 256th `<a>`
+        let inner = depth - 1;
+        let text = format!(
+            "<robot name=\"r\">\n{}{}\n</robot>\n",
+            "<a>".repeat(inner),
+            "</a>".repeat(inner)
+        );
+        let errors = load_str("deep.urdf", &text).unwrap_err();
+        assert_eq!(errors.errors.len(), 1, "{depth}: {errors}");
+        let e = &errors.errors[0];
+        assert_eq!(e.code().unwrap().to_string(), "hinfgen::urdf::too_deep");
+        let at = e.location().unwrap();
+        assert_eq!((at.line, at.column), (2, 255 * 3 + 1), "{depth}: {e}");
+        assert!(e.to_string().starts_with("deep.urdf:2:766: "), "{e}");
+        assert!(e.help().is_some());
+        let label = e.labels().unwrap().next().unwrap();
+        assert_eq!(&text[label.offset()..label.offset() + label.len()], "<a>");
+        // never closed: roxmltree (iterative) reports the truncation, no overflow
+        let open = format!("<robot name=\"r\">{}", "<a>".repeat(inner));
+        let errors = load_str("open.urdf", &open).unwrap_err();
+        assert_eq!(
+            errors.errors[0].code().unwrap().to_string(),
+            "hinfgen::urdf::xml"
+        );
+    }
+    // exactly at the limit is not refused for its depth (urdf-rs copes with 256 levels)
+    let inner = MAX_NESTING - 2;
+    let text = format!(
+        "<robot name=\"r\"><link name=\"a\">{}{}</link></robot>",
+        "<g>".repeat(inner),
+        "</g>".repeat(inner)
+    );
+    assert!(load_str("limit.urdf", &text).is_ok());
 }
 
 /// A deterministic generator (splitmix64) so the mutations are the same on every run.

@@ -47,6 +47,30 @@ pub enum UrdfError {
         span: SourceSpan,
     },
 
+    /// Elements are nested deeper than hinfgen reads (a hostile or broken file: a real
+    /// URDF nests about five levels).
+    #[error(
+        "{at}: `<{element}>` is nested more than {limit} elements deep, deeper than hinfgen reads"
+    )]
+    #[diagnostic(
+        code(hinfgen::urdf::too_deep),
+        help("a URDF nests only a few levels (`robot` / `link` / `visual` / `geometry` / `mesh`): look for elements that are opened but never closed, e.g. `<link>` written for `<link/>`")
+    )]
+    TooDeep {
+        /// The start of the first element past the limit.
+        at: Location,
+        /// That element's name.
+        element: String,
+        /// The deepest nesting accepted.
+        limit: usize,
+        /// The URDF text.
+        #[source_code]
+        src: Src,
+        /// That element's start tag.
+        #[label("more than {limit} levels deep")]
+        span: SourceSpan,
+    },
+
     /// The root element is not `<robot>`.
     #[error("{at}: the root element is `<{found}>`, but a URDF's root element must be `<robot>`")]
     #[diagnostic(
@@ -574,6 +598,7 @@ impl UrdfError {
         match self {
             Io { .. } => None,
             Xml { at, .. }
+            | TooDeep { at, .. }
             | NotRobot { at, .. }
             | Xacro { at, .. }
             | MissingAttribute { at, .. }

@@ -9,7 +9,8 @@
 //! [`UrdfError`] per problem in file order, each naming `file:line:column` in its message
 //! and carrying a labelled span, a code (`hinfgen::urdf::…`) and a help text.
 //!
-//! Checked: well-formed XML; no xacro left (`<xacro:…>`, `${…}`, `$(…)`); a `<robot>`
+//! Checked: well-formed XML, nested at most [`MAX_NESTING`] elements deep (checked on
+//! roxmltree's tree before urdf-rs, whose readers recurse, sees the text); no xacro left (`<xacro:…>`, `${…}`, `$(…)`); a `<robot>`
 //! root; required names and elements; unique link and joint names; parent and child
 //! links exist; one parent per link, one root link, no cycle; finite numbers in
 //! `<inertial>`, `<origin>`, `<axis>`, `<limit>`, `<dynamics>` and `<mimic>`; mass ≥ 0;
@@ -41,6 +42,7 @@ use miette::{NamedSource, SourceSpan};
 
 pub use error::{Src, UrdfError, UrdfErrors, UrdfWarning};
 pub use source::{ElementSpans, Location, SourceFile, SourceMap};
+pub use xml::MAX_NESTING;
 
 use crate::model::{Model, ModelError};
 use source::span;
