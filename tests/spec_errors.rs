@@ -442,3 +442,77 @@ fn no_panic_on_hostile_values() {
         assert!(!run(&model, &text), "accepted: {c}");
     }
 }
+
+/// Issue 13: input nested 20 000 deep must not overflow the stack. The TOML reader
+/// refuses arrays, inline tables and dotted keys nested deeper than toml's recursion
+/// guard allows, where the guard is first exceeded; an expression string is refused at
+/// its 65th nested parenthesis or sign, inside the string. Each is one positioned error.
+#[test]
+fn deep_nesting_is_one_positioned_error() {
+    let model = model();
+    let head = "actuated = [\"joint1\"]\n";
+    let deep = 20_000;
+    let cases: Vec<(&str, String)> = vec![
+        (
+            "array",
+            format!("{head}a = {}1{}\n", "[".repeat(deep), "]".repeat(deep)),
+        ),
+        ("unclosed array", format!("{head}a = {}", "[".repeat(deep))),
+        (
+            "inline table",
+            format!("{head}a = {}1{}\n", "{b = ".repeat(deep), "}".repeat(deep)),
+        ),
+        (
+            "dotted key",
+            format!("{head}{} = 1\n", vec!["k"; deep].join(".")),
+        ),
+        (
+            "table header",
+            format!("{head}[{}]\n", vec!["k"; deep].join(".")),
+        ),
+    ];
+    for (what, text) in &cases {
+        let start = std::time::Instant::now();
+        let all = Spec::from_toml("deep.toml", text).unwrap_err();
+        assert!(start.elapsed().as_secs_f64() < 1.0, "{what}: slow");
+        // unclosed, the end of the file is also reported (once, not once per level)
+        let n = if what.starts_with("unclosed") { 2 } else { 1 };
+        assert_eq!(all.len(), n, "{what}: {all}");
+        let e = all.iter().next().unwrap();
+        assert_eq!(code(e), "hinfgen::spec::too_deep", "{what}: {e}");
+        assert_eq!(e.line(), 2, "{what}: {e}");
+        assert!(e.message().contains("nested more than"), "{what}: {e}");
+        assert!(e.help_text().is_some(), "{what}");
+        assert!(!run(&model, text));
+    }
+    // The limit is the toml crate's guard, 80 levels: 80 nested arrays read (and fail
+    // only as an unknown key), the 81st `[` is refused.
+    for (levels, refused) in [(80, false), (81, true)] {
+        let text = format!("{head}a = {}1{}\n", "[".repeat(levels), "]".repeat(levels));
+        let all = Spec::from_toml("deep.toml", &text).unwrap_err();
+        let deep = all.iter().find(|e| code(e) == "hinfgen::spec::too_deep");
+        assert_eq!(deep.is_some(), refused, "{levels}: {all}");
+        if let Some(e) = deep {
+            assert!(e.message().contains("more than 80 levels"), "{e}");
+            // `a = ` is 4 characters: the 81st `[` is at column 5 + 80
+            assert_eq!(e.line_column(), (2, 85), "{e}");
+        }
+    }
+    // an expression: the error points at the 65th `(` of the string
+    let parens = "(".repeat(deep);
+    let text = format!("{head}[operating_point]\nq = {{ joint1 = \"{parens}\" }}\n");
+    let all = Spec::from_toml("deep.toml", &text).unwrap_err();
+    let expr: Vec<&SpecError> = all
+        .iter()
+        .filter(|e| code(e) == "hinfgen::spec::expression")
+        .collect();
+    assert_eq!(expr.len(), 1, "{all}");
+    let e = expr[0];
+    assert!(e.message().contains("nested more than 64 levels"), "{e}");
+    // the message quotes the start of the string only
+    assert!(e.message().len() < 200, "{e}");
+    let content = text.find("= \"(").unwrap() + 3;
+    assert_eq!(e.span(), content + 64..content + 65, "{e}");
+    // `q = { joint1 = "` is 16 characters: the string starts at column 17
+    assert_eq!(e.line_column(), (3, 17 + 64), "{e}");
+}

@@ -83,6 +83,8 @@ impl Source {
 pub enum ErrorKind {
     /// The text is not valid TOML.
     Syntax,
+    /// Arrays, inline tables or dotted keys nested deeper than the TOML reader goes.
+    TooDeep,
     /// A key the spec format does not know.
     UnknownKey,
     /// A value that is not one of the allowed words (an enum variant).
@@ -108,6 +110,7 @@ impl ErrorKind {
     pub fn code(&self) -> &'static str {
         match self {
             ErrorKind::Syntax => "syntax",
+            ErrorKind::TooDeep => "too_deep",
             ErrorKind::UnknownKey => "unknown_key",
             ErrorKind::UnknownValue => "unknown_value",
             ErrorKind::InvalidValue => "invalid_value",

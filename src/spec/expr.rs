@@ -9,6 +9,9 @@
 //! atom   = number | "pi" | "(" expr ")"
 //! number = digits ["." digits] [("e" | "E") ["+" | "-"] digits]   (also ".5", "5.")
 //! ```
+//!
+//! At most [`MAX_DEPTH`] parentheses and signs may nest; the next one is an error that
+//! points at it (the parser recurses once per level, so this bounds its stack).
 
 use std::ops::Range;
 
@@ -21,8 +24,9 @@ pub struct ExprError {
     pub span: Range<usize>,
 }
 
-/// Deepest nesting of parentheses and unary signs accepted (keeps recursion bounded).
-const MAX_DEPTH: usize = 64;
+/// Deepest nesting of parentheses and unary signs accepted (keeps the recursion of this
+/// descent parser bounded: four calls per level, so a few kilobytes of stack at most).
+pub const MAX_DEPTH: usize = 64;
 
 /// Evaluates an expression. The result is finite or an error.
 pub fn eval(text: &str) -> Result<f64, ExprError> {
@@ -104,26 +108,28 @@ impl Parser<'_> {
         }
     }
 
+    /// One level deeper, for the `(` or sign at the current position (which the error
+    /// points at when it is one level too many).
     fn enter(&mut self) -> Result<(), ExprError> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
             return Err(self.error(
-                format!("expression nested deeper than {MAX_DEPTH} levels"),
-                self.token_span(),
+                format!(
+                    "the expression is nested more than {MAX_DEPTH} levels deep (parentheses and signs)"
+                ),
+                self.pos..self.pos + 1,
             ));
         }
         Ok(())
     }
 
     fn expr(&mut self) -> Result<f64, ExprError> {
-        self.enter()?;
         let mut v = self.term()?;
         while let Some(op @ (b'+' | b'-')) = self.peek() {
             self.pos += 1;
             let rhs = self.term()?;
             v = if op == b'+' { v + rhs } else { v - rhs };
         }
-        self.depth -= 1;
         Ok(v)
     }
 
@@ -150,15 +156,15 @@ impl Parser<'_> {
     fn unary(&mut self) -> Result<f64, ExprError> {
         match self.peek() {
             Some(b'-') => {
-                self.pos += 1;
                 self.enter()?;
+                self.pos += 1;
                 let v = -self.unary()?;
                 self.depth -= 1;
                 Ok(v)
             }
             Some(b'+') => {
-                self.pos += 1;
                 self.enter()?;
+                self.pos += 1;
                 let v = self.unary()?;
                 self.depth -= 1;
                 Ok(v)
@@ -178,8 +184,10 @@ impl Parser<'_> {
         match c {
             b'(' => {
                 let open = self.pos;
+                self.enter()?;
                 self.pos += 1;
                 let v = self.expr()?;
+                self.depth -= 1;
                 if self.peek() == Some(b')') {
                     self.pos += 1;
                     Ok(v)
@@ -294,6 +302,15 @@ mod tests {
         assert!(eval("").is_err());
         assert!(eval(&"(".repeat(10_000)).is_err());
         assert!(eval(&"-".repeat(10_000)).is_err());
+        // the 65th level is refused, and the error points at its `(` or sign
+        for deep in ["(".repeat(20_000), "-(".repeat(10_000), "+".repeat(100_000)] {
+            let e = eval(&deep).unwrap_err();
+            assert_eq!(e.span, MAX_DEPTH..MAX_DEPTH + 1, "{}", e.message);
+            assert!(e.message.contains("more than 64 levels"), "{}", e.message);
+        }
+        let at_limit = format!("{}1{}", "(".repeat(MAX_DEPTH), ")".repeat(MAX_DEPTH));
+        assert_eq!(eval(&at_limit), Ok(1.0));
+        assert_eq!(eval(&format!("{}1", "-".repeat(MAX_DEPTH))), Ok(1.0));
         assert!(eval("1e999").is_err());
         assert!(eval("é").is_err());
     }

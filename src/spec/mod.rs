@@ -18,7 +18,7 @@ mod suggest;
 mod types;
 
 pub use error::{ErrorKind, Source, SpecError, SpecErrors};
-pub use expr::{eval as eval_expression, ExprError};
+pub use expr::{eval as eval_expression, ExprError, MAX_DEPTH as MAX_EXPRESSION_DEPTH};
 pub use names::{
     CheckedSpec, ResolvedConstraint, ResolvedDisturbance, ResolvedMeasurement, ResolvedSensor,
     StateTerm,

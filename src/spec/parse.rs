@@ -30,15 +30,52 @@ pub const TOP_LEVEL_KEYS: &[&str] = &[
 
 const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
+/// The deepest nesting of arrays, inline tables and dotted keys the TOML reader accepts:
+/// the `toml` crate's recursion guard (its parser is event-based and builds no deeper
+/// value than this, so nesting cannot overflow the stack here). A unit test pins it.
+pub(crate) const TOML_MAX_NESTING: usize = 80;
+
+/// Whether a `toml` error is its recursion guard's (worded "cannot recurse further; max
+/// recursion depth met" for values, "recursion limit" for key paths).
+fn is_depth_error(message: &str) -> bool {
+    message.starts_with("cannot recurse further") || message == "recursion limit"
+}
+
 /// Parses a spec; see [`Spec::from_toml`].
 pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
     let source = Source::new(file_name, text);
     let mut sink = Sink::new(&source);
     let (root, syntax) = DeTable::parse_recoverable(text);
     if !syntax.is_empty() {
-        for e in syntax {
+        // toml's recursion guard fires at the first key, array or inline table too deep
+        // (with a span) and again for a too long key path (without one): one error, at
+        // the first place that has a span.
+        let too_deep = syntax
+            .iter()
+            .filter(|e| is_depth_error(e.message()))
+            .min_by_key(|e| e.span().map_or(usize::MAX, |s| s.start));
+        if let Some(e) = too_deep {
+            sink.push(
+                ErrorKind::TooDeep,
+                &e.span().unwrap_or(0..0),
+                format!(
+                    "invalid TOML: nested more than {TOML_MAX_NESTING} levels deep, deeper than the TOML reader goes"
+                ),
+                format!("more than {TOML_MAX_NESTING} levels deep"),
+                Some(
+                    "a spec nests arrays, inline tables and dotted keys only a few levels: look for brackets or braces that are opened but never closed"
+                        .into(),
+                ),
+            );
+        }
+        // toml reports an unclosed array once per level, all at the same place: once here
+        let mut seen = std::collections::BTreeSet::new();
+        for e in syntax.iter().filter(|e| !is_depth_error(e.message())) {
             let span = e.span().unwrap_or(0..0);
             let message = first_line(e.message());
+            if !seen.insert((span.start, span.end, message.clone())) {
+                continue;
+            }
             sink.push(
                 ErrorKind::Syntax,
                 &span,
@@ -107,6 +144,15 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
     p.output_dimensions();
     let Parser { sink, spec, .. } = p;
     sink.into_result(spec)
+}
+
+/// `s`, or its first 40 characters and `…` when longer (a message quotes the text it is
+/// about; the label shows the place).
+fn abbreviate(s: &str) -> String {
+    match s.char_indices().nth(40) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
 }
 
 fn first_line(s: &str) -> String {
@@ -396,7 +442,11 @@ impl Parser<'_> {
                     self.sink.push(
                         ErrorKind::Expression,
                         &inner,
-                        format!("{context}: bad expression \"{s}\": {}", err.message),
+                        format!(
+                            "{context}: bad expression \"{}\": {}",
+                            abbreviate(s),
+                            err.message
+                        ),
                         err.message.clone(),
                         Some(
                             "write a number, `pi`, + - * /, and parentheses, e.g. \"-2*pi/3\""
