@@ -1,0 +1,28 @@
+//! The URDF reader: `hinfgen::urdf::load_str` on arbitrary text. It must return Ok or a
+//! positioned error, never panic, overflow the stack or hang; its errors must render.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+mod common;
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    match hinfgen::urdf::load_str("fuzz.urdf", text) {
+        Ok(loaded) => {
+            for w in &loaded.warnings {
+                assert!(w.to_string().starts_with("fuzz.urdf:"), "{w}");
+                common::render(w);
+            }
+        }
+        Err(errors) => {
+            assert!(!errors.errors.is_empty());
+            for e in &errors.errors {
+                assert!(e.to_string().starts_with("fuzz.urdf:"), "{e}");
+            }
+            common::render(&errors);
+        }
+    }
+});
