@@ -498,6 +498,17 @@ fn deep_nesting_is_one_positioned_error() {
             assert_eq!(e.line_column(), (2, 85), "{e}");
         }
     }
+    // A key path of 81 parts trips only toml's spanless "recursion limit": the error
+    // points at the start of that key.
+    for (text, column) in [
+        (format!("{head}  {} = 1\n", vec!["k"; 81].join(".")), 3),
+        (format!("{head}[{}]\n", vec!["k"; 81].join(".")), 1),
+    ] {
+        let all = Spec::from_toml("deep.toml", &text).unwrap_err();
+        let e = all.iter().find(|e| code(e) == "hinfgen::spec::too_deep");
+        let e = e.unwrap_or_else(|| panic!("{all}"));
+        assert_eq!(e.line_column(), (2, column), "{e}");
+    }
     // an expression: the error points at the 65th `(` of the string
     let parens = "(".repeat(deep);
     let text = format!("{head}[operating_point]\nq = {{ joint1 = \"{parens}\" }}\n");

@@ -41,6 +41,33 @@ fn is_depth_error(message: &str) -> bool {
     message.starts_with("cannot recurse further") || message == "recursion limit"
 }
 
+/// Where a key path of about [`TOML_MAX_NESTING`] parts starts, for toml's "recursion
+/// limit", which has no span: the first line with that many dots outside quotes before
+/// its `=` (or in its `[table]` header), else the start of the file.
+fn long_key(text: &str) -> Span {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let mut dots = 0;
+        let mut quote = None;
+        for c in line.chars() {
+            match (quote, c) {
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), _) => {}
+                (None, '"' | '\'') => quote = Some(c),
+                (None, '.') => dots += 1,
+                (None, '=' | '#') => break,
+                _ => {}
+            }
+        }
+        if dots + 1 >= TOML_MAX_NESTING {
+            let indent = line.len() - line.trim_start().len();
+            return offset + indent..offset + indent + 1;
+        }
+        offset += line.len();
+    }
+    0..0
+}
+
 /// Parses a spec; see [`Spec::from_toml`].
 pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
     let source = Source::new(file_name, text);
@@ -55,9 +82,10 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
             .filter(|e| is_depth_error(e.message()))
             .min_by_key(|e| e.span().map_or(usize::MAX, |s| s.start));
         if let Some(e) = too_deep {
+            let span = e.span().unwrap_or_else(|| long_key(text));
             sink.push(
                 ErrorKind::TooDeep,
-                &e.span().unwrap_or(0..0),
+                &span,
                 format!(
                     "invalid TOML: nested more than {TOML_MAX_NESTING} levels deep, deeper than the TOML reader goes"
                 ),
