@@ -13,7 +13,8 @@
 #
 # Environment: FUZZ_TARGET_DIR (build directory, default /work/target-fuzz or
 # fuzz/target), FUZZ_NICE (niceness, default 10), FUZZ_MAX_LEN (libFuzzer -max_len,
-# default 65536), FUZZ_ARGS (more libFuzzer flags).
+# default 65536), FUZZ_ARGS (more libFuzzer flags). Each target gets its dictionary of
+# tags, keys and tokens, fuzz/dict/TARGET.dict.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -69,7 +70,7 @@ for t in "${targets[@]}"; do
   nice -n "$nice_level" cargo fuzz run --sanitizer none --debug-assertions \
     --target-dir "$target_dir" "$t" "fuzz/corpus/$t" -- \
     -runs="$runs" -timeout=1 -rss_limit_mb=4096 -max_len="$max_len" \
-    -print_final_stats=1 ${FUZZ_ARGS:-} >"$log" 2>&1
+    -print_final_stats=1 -dict="fuzz/dict/$t.dict" ${FUZZ_ARGS:-} >"$log" 2>&1
   rc=$?
   t1=$(date +%s.%N)
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)

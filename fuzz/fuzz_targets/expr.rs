@@ -5,7 +5,11 @@
 
 use libfuzzer_sys::fuzz_target;
 
+#[allow(dead_code)] // only the stack-overflow part is used here
+mod common;
+
 fuzz_target!(|data: &[u8]| {
+    common::report_stack_overflow();
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };

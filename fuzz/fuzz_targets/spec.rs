@@ -1,6 +1,7 @@
 //! The spec reader: `Spec::from_toml` then `Spec::check` against a fixed small robot
 //! (`robots/three_link.urdf`, read once). Ok or positioned errors whose spans lie inside
-//! the text; never a panic, a stack overflow or a hang; the errors render.
+//! the text on character boundaries; never a panic, a stack overflow or a hang; the
+//! first error renders.
 #![no_main]
 
 use std::sync::OnceLock;
@@ -22,6 +23,7 @@ fn model() -> &'static Model {
 }
 
 fuzz_target!(|data: &[u8]| {
+    common::report_stack_overflow();
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
@@ -31,9 +33,18 @@ fuzz_target!(|data: &[u8]| {
         assert!(!errors.is_empty());
         for e in errors.iter() {
             let span = e.span();
-            assert!(span.start <= span.end && span.end <= text.len(), "{e}: {span:?}");
+            assert!(
+                span.start <= span.end && span.end <= text.len(),
+                "{e}: {span:?}"
+            );
+            assert!(
+                text.is_char_boundary(span.start) && text.is_char_boundary(span.end),
+                "{e}: {span:?} splits a character"
+            );
             assert!(e.to_string().starts_with("fuzz.toml:"), "{e}");
         }
-        common::render(&errors);
+        // Rendering every error took 90 % of the time (miette wraps text); the first
+        // exercises the same code, and the others' spans are checked above.
+        common::render(errors.iter().next().expect("an error"));
     }
 });
