@@ -38,6 +38,28 @@ fn bad_urdf_exits_non_zero_with_file_and_line() {
     );
 }
 
+/// Issue 13: `check` on XML nested 20 000 deep overflowed the stack (exit 134); it is
+/// now an ordinary error (exit 1) at the element past the nesting limit.
+#[test]
+fn deeply_nested_urdf_is_an_error_not_a_crash() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("deep.urdf");
+    let depth = 20_000;
+    let text = format!(
+        "<robot name=\"r\">\n<link name=\"a\">{}{}</link>\n</robot>\n",
+        "<g>".repeat(depth),
+        "</g>".repeat(depth)
+    );
+    std::fs::write(&path, text).unwrap();
+    let (code, _, err) = hinfgen(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    // `<link name="a">` (15 characters) is level 2: the 255th `<g>` is level 257
+    let at = format!("deep.urdf:2:{}", 15 + 254 * 3 + 1);
+    let head: String = err.chars().take(2000).collect();
+    assert!(err.contains(&at), "{head}");
+    assert!(err.contains("hinfgen::urdf::too_deep"), "{head}");
+}
+
 #[test]
 fn missing_spec_is_an_error_naming_the_path() {
     let (code, _, err) = hinfgen(&["check", "tests/fixtures/urdf/solo12.urdf"]);
