@@ -527,3 +527,27 @@ fn deep_nesting_is_one_positioned_error() {
     // `q = { joint1 = "` is 16 characters: the string starts at column 17
     assert_eq!(e.line_column(), (3, 17 + 64), "{e}");
 }
+
+/// Found by hand next to the fuzzer: miette panicked rendering a label past column
+/// 65 535 of one line. The TOML here has an expression error at column 70 000-odd.
+#[test]
+fn an_error_far_along_one_long_line_renders() {
+    let pad = " ".repeat(70_000);
+    let text = format!("actuated = [\"joint1\"]\ngravity = [\"{pad}pi/\", 0, 0]\n");
+    let all = Spec::from_toml("long.toml", &text).unwrap_err();
+    let e = all
+        .iter()
+        .find(|e| code(e) == "hinfgen::spec::expression")
+        .unwrap_or_else(|| panic!("{all}"));
+    assert!(e.line_column().1 > 70_000, "{e}");
+    let mut out = String::new();
+    miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
+        .render_report(&mut out, &all)
+        .unwrap();
+    assert!(out.contains(e.location()), "{out}");
+    assert!(
+        out.len() < 10_000,
+        "the snippet is a window: {} bytes",
+        out.len()
+    );
+}

@@ -205,6 +205,50 @@ fn deep_nesting_is_refused_at_the_element_past_the_limit() {
     assert!(load_str("limit.urdf", &text).is_ok());
 }
 
+/// Found by hand next to the fuzzer (whose inputs stay shorter): miette panicked
+/// ("Formatting argument out of range") rendering a label past column 65 535 of one
+/// line, so `hinfgen check` on a minified URDF with a late error panicked. Snippets of
+/// long lines are now cut to a window around the label. The file is made here (70 kB).
+#[test]
+fn errors_far_along_one_long_line_render() {
+    let render = |e: &dyn Diagnostic| {
+        let mut out = String::new();
+        GraphicalReportHandler::new_themed(GraphicalTheme::unicode_nocolor())
+            .render_report(&mut out, e)
+            .unwrap();
+        out
+    };
+    // one error at column 70 000-odd
+    let pad = "x".repeat(70_000);
+    let text = format!(
+        "<robot name=\"r\"><!-- {pad} --><link name=\"arm\"><inertial><mass value=\"-2.5\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link></robot>"
+    );
+    let errors = load_str("long.urdf", &text).unwrap_err();
+    let e = &errors.errors[0];
+    let column = text.find("-2.5").unwrap() + 1;
+    assert_eq!(e.location().unwrap().column, column, "{e}");
+    let out = render(e);
+    assert!(out.contains(&format!("long.urdf:1:{column}")), "{out}");
+    assert!(out.contains("negative"), "{out}");
+    assert!(
+        out.len() < 5_000,
+        "the snippet is a window: {} bytes",
+        out.len()
+    );
+    // past that column, 20 joints naming missing links and 21 roots labelled at once
+    let links: String = (0..20)
+        .map(|i| format!("<link name=\"link_{i}\"/>"))
+        .collect();
+    let joints: String = (0..20)
+        .map(|i| format!("<joint name=\"j{i}\" type=\"fixed\"><parent link=\"lnk_{i}\"/><child link=\"link_{i}\"/></joint>"))
+        .collect();
+    let text =
+        format!("<robot name=\"r\"><!-- {pad} --><link name=\"base\"/>{links}{joints}</robot>");
+    let errors = load_str("many.urdf", &text).unwrap_err();
+    assert_eq!(errors.errors.len(), 20, "{errors}");
+    render(&errors);
+}
+
 /// A deterministic generator (splitmix64) so the mutations are the same on every run.
 struct Rng(u64);
 impl Rng {

@@ -6,6 +6,7 @@ use std::sync::Arc;
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
 use super::types::Span;
+use crate::urdf::SourceText;
 
 /// The spec file being read: its name (as given by the caller) and its text, shared by
 /// every diagnostic that points into it.
@@ -44,8 +45,9 @@ impl Source {
     }
 
     /// A miette source for diagnostics of later stages that point into the spec.
-    pub fn named_source(&self) -> NamedSource<Arc<str>> {
-        NamedSource::new(self.name.clone(), self.text.clone()).with_language("toml")
+    pub fn named_source(&self) -> NamedSource<SourceText> {
+        NamedSource::new(self.name.clone(), SourceText::new(self.text.clone()))
+            .with_language("toml")
     }
 
     /// 1-based (line, column) of a byte offset; columns count characters. Offsets past
@@ -137,7 +139,7 @@ pub struct SpecError {
     /// `file:line:column` of the span start.
     location: String,
     /// The spec text.
-    src: NamedSource<Arc<str>>,
+    src: NamedSource<SourceText>,
     /// The labelled span and its label.
     span: SourceSpan,
     label: String,

@@ -2,14 +2,13 @@
 //! message, carries the source text and a labelled span, a stable code and a help text.
 
 use std::fmt;
-use std::sync::Arc;
 
 use miette::{Diagnostic, LabeledSpan, NamedSource, SourceSpan};
 
-use super::source::Location;
+use super::source::{Location, SourceText};
 
 /// The source text of a diagnostic (the URDF file, with its name).
-pub type Src = NamedSource<Arc<str>>;
+pub type Src = NamedSource<SourceText>;
 
 /// One problem in a URDF file that prevents loading it.
 #[derive(Debug, Clone, thiserror::Error, Diagnostic)]

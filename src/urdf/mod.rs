@@ -41,7 +41,7 @@ use std::path::Path;
 use miette::{NamedSource, SourceSpan};
 
 pub use error::{Src, UrdfError, UrdfErrors, UrdfWarning};
-pub use source::{ElementSpans, Location, SourceFile, SourceMap};
+pub use source::{ElementSpans, Location, SourceFile, SourceMap, SourceText};
 pub use xml::MAX_NESTING;
 
 use crate::model::{Model, ModelError};
@@ -74,7 +74,7 @@ impl LoadedUrdf {
     }
 
     /// The text as a miette source, for diagnostics of later stages that point here.
-    pub fn named_source(&self) -> NamedSource<std::sync::Arc<str>> {
+    pub fn named_source(&self) -> NamedSource<SourceText> {
         self.source.named_source()
     }
 

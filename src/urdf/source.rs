@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::sync::Arc;
 
-use miette::{NamedSource, SourceSpan};
+use miette::{MietteError, MietteSpanContents, NamedSource, SourceCode, SourceSpan, SpanContents};
 
 /// A position in a URDF file, for messages: `file:line:column`, 1-based, the column
 /// counted in characters.
@@ -69,8 +69,8 @@ impl SourceFile {
     }
 
     /// The text as a miette source carrying the file name.
-    pub fn named_source(&self) -> NamedSource<Arc<str>> {
-        NamedSource::new(&self.name, Arc::clone(&self.text))
+    pub fn named_source(&self) -> NamedSource<SourceText> {
+        NamedSource::new(&self.name, SourceText::new(Arc::clone(&self.text)))
     }
 
     /// The `file:line:column` of a byte offset (clamped to the text; an offset inside a
@@ -105,6 +105,79 @@ impl SourceFile {
         rest.char_indices()
             .nth(column.saturating_sub(1))
             .map_or(self.text.len(), |(i, _)| start + i)
+    }
+}
+
+/// The source text of a diagnostic, as miette reads it: the text itself, except that a
+/// snippet from a very long line (a minified file) is cut to a window around the label.
+///
+/// miette pads a label's underline with `{:width$}`, and a width over 65 535 panics
+/// ("Formatting argument out of range"): an error past column 65 535 of one line made
+/// rendering the error (every CLI command) panic. Found by fuzzing (`fuzz/README.md`).
+#[derive(Clone)]
+pub struct SourceText(Arc<str>);
+
+/// A snippet whose lines are all shorter than this (in bytes) is shown as it is.
+const LONG_LINE: usize = 4096;
+/// Bytes shown on each side of a label on a long line.
+const WINDOW: usize = 200;
+
+impl SourceText {
+    /// Wraps a shared text.
+    pub fn new(text: Arc<str>) -> SourceText {
+        SourceText(text)
+    }
+
+    /// The whole text.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl fmt::Debug for SourceText {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "SourceText({} bytes)", self.0.len())
+    }
+}
+
+impl SourceCode for SourceText {
+    fn read_span<'a>(
+        &'a self,
+        span: &SourceSpan,
+        context_lines_before: usize,
+        context_lines_after: usize,
+    ) -> Result<Box<dyn SpanContents<'a> + 'a>, MietteError> {
+        let text: &'a str = &self.0;
+        let contents = text.read_span(span, context_lines_before, context_lines_after)?;
+        let data = contents.data();
+        let long = data.len() > LONG_LINE
+            && data
+                .split(|&b| b == b'\n')
+                .any(|line| line.len() > LONG_LINE);
+        if !long {
+            return Ok(contents);
+        }
+        // one window of the line holding the span's start, around that start
+        let at = span.offset().min(text.len());
+        let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[at..].find('\n').map_or(text.len(), |i| at + i);
+        let mut lo = at.saturating_sub(WINDOW).max(line_start);
+        let mut hi = (at + span.len().min(WINDOW) + WINDOW).min(line_end);
+        while !text.is_char_boundary(lo) {
+            lo -= 1;
+        }
+        while !text.is_char_boundary(hi) {
+            hi += 1;
+        }
+        let line = text[..lo].bytes().filter(|&b| b == b'\n').count();
+        let column = text[line_start..lo].chars().count();
+        Ok(Box::new(MietteSpanContents::new(
+            &text.as_bytes()[lo..hi],
+            SourceSpan::from(lo..hi),
+            line,
+            column,
+            1,
+        )))
     }
 }
 
