@@ -551,3 +551,29 @@ fn an_error_far_along_one_long_line_renders() {
         out.len()
     );
 }
+
+/// Found by hand next to the fuzzer: every error's `file:line:column` was found by
+/// scanning the text before it, so 5 000 unknown keys (50 kB) took over a second to
+/// report. Lines are now located by binary search.
+#[test]
+fn thousands_of_errors_are_reported_quickly() {
+    let mut text = String::from("actuated = [\"joint1\"]\n");
+    for i in 0..20_000 {
+        text.push_str(&format!("x{i} = 1\n"));
+    }
+    let start = std::time::Instant::now();
+    let all = Spec::from_toml("many.toml", &text).unwrap_err();
+    let took = start.elapsed().as_secs_f64();
+    let unknown = all
+        .iter()
+        .filter(|e| code(e) == "hinfgen::spec::unknown_key")
+        .count();
+    assert_eq!(unknown, 20_000);
+    let last = all
+        .iter()
+        .filter(|e| code(e) == "hinfgen::spec::unknown_key")
+        .last()
+        .unwrap();
+    assert_eq!(last.line_column(), (20_001, 1), "{last}");
+    assert!(took < 1.0, "{took:.2} s");
+}

@@ -14,6 +14,9 @@ use crate::urdf::SourceText;
 pub struct Source {
     name: String,
     text: Arc<str>,
+    /// Byte offset of the start of each line (so that locating an error does not scan
+    /// the text before it: 5 000 errors in a 50 kB file took a second).
+    line_starts: Arc<[usize]>,
 }
 
 impl fmt::Debug for Source {
@@ -28,9 +31,18 @@ impl fmt::Debug for Source {
 impl Source {
     /// Wraps a file name and its text.
     pub fn new(name: &str, text: &str) -> Source {
+        let line_starts = std::iter::once(0)
+            .chain(
+                text.bytes()
+                    .enumerate()
+                    .filter(|&(_, b)| b == b'\n')
+                    .map(|(i, _)| i + 1),
+            )
+            .collect();
         Source {
             name: name.to_string(),
             text: Arc::from(text),
+            line_starts,
         }
     }
 
@@ -57,10 +69,9 @@ impl Source {
         while !self.text.is_char_boundary(offset) {
             offset -= 1;
         }
-        let before = &self.text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let column = before[line_start..].chars().count() + 1;
+        let line = self.line_starts.partition_point(|&s| s <= offset).max(1);
+        let line_start = self.line_starts[line - 1];
+        let column = self.text[line_start..offset].chars().count() + 1;
         (line, column)
     }
 
