@@ -79,7 +79,7 @@ pub struct OffManifold {
     pub help: String,
     /// The spec, so the diagnostic points at the constraint responsible.
     #[source_code]
-    pub src: miette::NamedSource<std::sync::Arc<str>>,
+    pub src: crate::spec::SpecSource,
     /// The `[[constraint]]` table of the worst row (none for a URDF mimic row).
     #[label("{worst}")]
     pub at: Option<miette::SourceSpan>,

@@ -17,7 +17,7 @@ mod raw;
 mod suggest;
 mod types;
 
-pub use error::{ErrorKind, Source, SpecError, SpecErrors};
+pub use error::{ErrorKind, Source, SpecError, SpecErrors, SpecSource};
 pub use expr::{eval as eval_expression, ExprError, MAX_DEPTH as MAX_EXPRESSION_DEPTH};
 pub use names::{
     CheckedSpec, ResolvedConstraint, ResolvedDisturbance, ResolvedMeasurement, ResolvedSensor,

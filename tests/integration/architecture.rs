@@ -15,7 +15,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("present", &[]),
     ("urdf", &["model"]),
     ("model", &[]),
-    ("spec", &["model"]),
+    ("spec", &["model", "urdf"]),
     ("inputs", &["urdf", "model", "spec"]),
     ("dynamics", &["model", "spec"]),
     ("symbolic", &["model", "dynamics"]),

@@ -527,3 +527,53 @@ fn deep_nesting_is_one_positioned_error() {
     // `q = { joint1 = "` is 16 characters: the string starts at column 17
     assert_eq!(e.line_column(), (3, 17 + 64), "{e}");
 }
+
+/// Found by hand next to the fuzzer: miette panicked rendering a label past column
+/// 65 535 of one line. The TOML here has an expression error at column 70 000-odd.
+#[test]
+fn an_error_far_along_one_long_line_renders() {
+    let pad = " ".repeat(70_000);
+    let text = format!("actuated = [\"joint1\"]\ngravity = [\"{pad}pi/\", 0, 0]\n");
+    let all = Spec::from_toml("long.toml", &text).unwrap_err();
+    let e = all
+        .iter()
+        .find(|e| code(e) == "hinfgen::spec::expression")
+        .unwrap_or_else(|| panic!("{all}"));
+    assert!(e.line_column().1 > 70_000, "{e}");
+    let mut out = String::new();
+    miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
+        .render_report(&mut out, &all)
+        .unwrap();
+    assert!(out.contains(e.location()), "{out}");
+    assert!(
+        out.len() < 10_000,
+        "the snippet is a window: {} bytes",
+        out.len()
+    );
+}
+
+/// Found by hand next to the fuzzer: every error's `file:line:column` was found by
+/// scanning the text before it, so 5 000 unknown keys (50 kB) took over a second to
+/// report. Lines are now located by binary search.
+#[test]
+fn thousands_of_errors_are_reported_quickly() {
+    let mut text = String::from("actuated = [\"joint1\"]\n");
+    for i in 0..20_000 {
+        text.push_str(&format!("x{i} = 1\n"));
+    }
+    let start = std::time::Instant::now();
+    let all = Spec::from_toml("many.toml", &text).unwrap_err();
+    let took = start.elapsed().as_secs_f64();
+    let unknown = all
+        .iter()
+        .filter(|e| code(e) == "hinfgen::spec::unknown_key")
+        .count();
+    assert_eq!(unknown, 20_000);
+    let last = all
+        .iter()
+        .filter(|e| code(e) == "hinfgen::spec::unknown_key")
+        .last()
+        .unwrap();
+    assert_eq!(last.line_column(), (20_001, 1), "{last}");
+    assert!(took < 1.0, "{took:.2} s");
+}
