@@ -247,6 +247,19 @@ fn errors_far_along_one_long_line_render() {
     let errors = load_str("many.urdf", &text).unwrap_err();
     assert_eq!(errors.errors.len(), 20, "{errors}");
     render(&errors);
+    // two labels of one error, near (in one window), apart, and far apart
+    for gap in [10, 150, 300, 1_000, 100_000] {
+        let between = "y".repeat(gap);
+        let text = format!(
+            "<robot name=\"r\"><!-- {pad} --><link name=\"a\"/><!-- {between} --><link name=\"a\"/></robot>"
+        );
+        let errors = load_str("dup.urdf", &text).unwrap_err();
+        assert_eq!(
+            errors.errors[0].code().unwrap().to_string(),
+            "hinfgen::urdf::duplicate_link"
+        );
+        render(&errors);
+    }
 }
 
 /// A deterministic generator (splitmix64) so the mutations are the same on every run.
