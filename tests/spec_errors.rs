@@ -571,8 +571,7 @@ fn thousands_of_errors_are_reported_quickly() {
     assert_eq!(unknown, 20_000);
     let last = all
         .iter()
-        .filter(|e| code(e) == "hinfgen::spec::unknown_key")
-        .last()
+        .rfind(|e| code(e) == "hinfgen::spec::unknown_key")
         .unwrap();
     assert_eq!(last.line_column(), (20_001, 1), "{last}");
     assert!(took < 1.0, "{took:.2} s");
