@@ -14,6 +14,18 @@ pub fn render(d: &dyn Diagnostic) -> String {
     out
 }
 
+/// Every label of `d` lies inside `text` on character boundaries.
+pub fn check_labels(d: &dyn Diagnostic, text: &str) {
+    for label in d.labels().into_iter().flatten() {
+        let (start, end) = (label.offset(), label.offset() + label.len());
+        assert!(end <= text.len(), "{d}: label {start}..{end} past the end");
+        assert!(
+            text.is_char_boundary(start) && text.is_char_boundary(end),
+            "{d}: label {start}..{end} splits a character"
+        );
+    }
+}
+
 /// Lets libFuzzer report a stack overflow like any crash (with the input saved).
 ///
 /// libFuzzer's `main` is C++, so Rust's runtime never installs its stack-overflow

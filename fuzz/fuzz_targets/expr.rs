@@ -5,7 +5,7 @@
 
 use libfuzzer_sys::fuzz_target;
 
-#[allow(dead_code)] // only the stack-overflow part is used here
+#[allow(dead_code)] // only report_stack_overflow is used here
 mod common;
 
 fuzz_target!(|data: &[u8]| {

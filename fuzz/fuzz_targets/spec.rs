@@ -42,6 +42,7 @@ fuzz_target!(|data: &[u8]| {
                 "{e}: {span:?} splits a character"
             );
             assert!(e.to_string().starts_with("fuzz.toml:"), "{e}");
+            common::check_labels(e, text);
         }
         // Rendering every error took 90 % of the time (miette wraps text); the first
         // exercises the same code, and the others' spans are checked above.
