@@ -6,10 +6,11 @@
 #
 # RUNS defaults to 1000000 per target; TARGET to all three (urdf, spec, expr). The corpus
 # of each target (fuzz/corpus/TARGET, not committed) is seeded from tests/fixtures/ and
-# robots/ (and fuzz/seeds/expr/ for expressions) and grows from run to run. A crash, a
-# stack overflow or an input over 1 s stops that target and leaves the input in
-# fuzz/artifacts/TARGET/; the log is fuzz/logs/TARGET.log. Exits non-zero if any target
-# found something.
+# robots/, and from fuzz/seeds/TARGET/ (expressions; inputs of earlier findings), and
+# grows from run to run. A crash, a stack overflow or an input over 1 s (wall clock)
+# stops that target and leaves the input in fuzz/artifacts/TARGET/; the log is
+# fuzz/logs/TARGET.log. Exits non-zero if any target found something. Do not edit this
+# script while it runs (bash reads it as it goes).
 #
 # Environment: FUZZ_TARGET_DIR (build directory, default /work/target-fuzz or
 # fuzz/target), FUZZ_NICE (niceness, default 10), FUZZ_MAX_LEN (libFuzzer -max_len,
