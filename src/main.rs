@@ -790,10 +790,7 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     }
     // Where the crate goes, checked before any solve: a file or a folder hinfgen did not
     // generate is refused now, not after the design.
-    let robot_dir = std::path::Path::new(&inputs.urdf.name())
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| model.name.clone());
+    let robot_dir = hinfgen::codegen::stored::robot_name(&inputs);
     let dir = match &args.out {
         Some(d) => d.to_path_buf(),
         None => std::path::Path::new("generated").join(&robot_dir),

@@ -299,6 +299,15 @@ pub fn default_crate_name(robot: &str) -> String {
     s
 }
 
+/// The robot's name for output folders: the URDF's file stem (`generated/<robot>/`), or
+/// the model's name when the path has none.
+pub fn robot_name(inputs: &Inputs) -> String {
+    std::path::Path::new(inputs.urdf.name())
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| inputs.urdf.model.name.clone())
+}
+
 /// Assembles `design.json` from a verified design (sampled at the crate's rate by the
 /// design stage).
 ///
@@ -316,10 +325,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
             .unwrap_or_else(|| p.to_string())
     };
     let urdf_file = file_name(inputs.urdf.name());
-    let robot = std::path::Path::new(&urdf_file)
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| inputs.urdf.model.name.clone());
+    let robot = robot_name(inputs);
     let cg = &inputs.spec.spec.codegen;
     let crate_name = cg
         .crate_name
