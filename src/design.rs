@@ -141,20 +141,12 @@ pub enum DesignError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Linearize(#[from] LinearizeError),
-    #[error("the design problem is ill posed before any SDP: {findings}")]
-    #[diagnostic(code(hinfgen::synthesis::ill_posed), help("{help}"))]
-    IllPosed { findings: String, help: String },
-    #[error(
-        "no ε in [{lo:.1e}, {hi:.1e}] gave a solution Theorem 1 accepts ({solves} solves: {statuses})"
-    )]
-    #[diagnostic(code(hinfgen::synthesis::no_solution), help("{help}"))]
-    NoSolution {
-        lo: f64,
-        hi: f64,
-        solves: usize,
-        statuses: String,
-        help: String,
-    },
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    IllPosed(Box<IllPosed>),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    NoSolution(Box<NoSolution>),
     #[error("every candidate failed independent verification; best: {reason}")]
     #[diagnostic(
         code(hinfgen::synthesis::verification_failed),
@@ -197,6 +189,41 @@ pub enum DesignError {
     },
 }
 
+/// The structural checks failed: nothing an SDP could fix (boxed in [`DesignError`]: it
+/// carries the spec's text for its label).
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[error("the design problem is ill posed before any SDP: {findings}")]
+#[diagnostic(code(hinfgen::synthesis::ill_posed), help("{help}"))]
+pub struct IllPosed {
+    pub findings: String,
+    pub help: String,
+    /// The spec, so the diagnostic points at the part to change.
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// `actuated` (not stabilizable), the last `[[sensor]]` (not detectable) or `gravity`
+    /// (a scale that swamps the checks).
+    #[label("{label}")]
+    pub at: Option<miette::SourceSpan>,
+    pub label: String,
+}
+
+/// No ε gave an accepted solve.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[error("no ε in [{lo:.1e}, {hi:.1e}] gave a solution Theorem 1 accepts ({solves} solves: {statuses})")]
+#[diagnostic(code(hinfgen::synthesis::no_solution), help("{help}"))]
+pub struct NoSolution {
+    pub lo: f64,
+    pub hi: f64,
+    pub solves: usize,
+    pub statuses: String,
+    pub help: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// The `[synthesis]` table, when the spec has one.
+    #[label("these bounds and this range")]
+    pub at: Option<miette::SourceSpan>,
+}
+
 fn statuses_text(s: &SearchResult) -> String {
     s.statuses_by_name()
         .iter()
@@ -215,29 +242,7 @@ pub fn design<P: Fn(usize, usize) + Sync>(
     let lin = linearize::linearize(model, spec, &opts.linearize)?;
     let c = &lin.checks;
     if !c.stabilizable || !c.detectable {
-        let mut findings = Vec::new();
-        let mut help = Vec::new();
-        if !c.stabilizable {
-            findings.push(format!(
-                "(A_r, B) is not stabilizable: {}",
-                crate::linearize::findings::texts(&c.uncontrollable_modes).join("; ")
-            ));
-            help.push("actuate more joints (`actuated` in the spec)".to_string());
-        }
-        if !c.detectable {
-            findings.push(format!(
-                "(A_c, C E) is not detectable: {}",
-                crate::linearize::findings::texts(&c.undetectable_modes).join("; ")
-            ));
-            help.push(
-                "add a [[sensor]] that sees the named direction, or use static_states = \"position\""
-                    .to_string(),
-            );
-        }
-        return Err(DesignError::IllPosed {
-            findings: findings.join("; "),
-            help: help.join("; "),
-        });
+        return Err(ill_posed(spec, &lin));
     }
     if opts.search.kind == crate::spec::Search::Grid {
         let (step, range) = (opts.search.kappa_step, opts.search.epsilon_range);
@@ -314,7 +319,7 @@ pub fn design<P: Fn(usize, usize) + Sync>(
             reason: format!("at ε = {:.4e}: {}", r.epsilon, r.reason),
         });
     }
-    Err(DesignError::NoSolution {
+    Err(DesignError::NoSolution(Box::new(NoSolution {
         lo: opts.search.epsilon_range.0,
         hi: opts.search.epsilon_range.1,
         solves: result.solves(),
@@ -322,7 +327,78 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         help: "the structural checks passed, so widen [synthesis] epsilon, relax max_gain_kr / max_gain_l, \
                or try search = \"grid\" to see γ(ε)"
             .into(),
-    })
+        src: spec.spec.source.named_source(),
+        at: spec
+            .spec
+            .key_span("synthesis")
+            .map(miette::SourceSpan::from),
+    })))
+}
+
+/// The ill-posed error: what the checks found, pointed at the spec's part to change.
+fn ill_posed(spec: &CheckedSpec, lin: &Linearization) -> DesignError {
+    let c = &lin.checks;
+    let s = &spec.spec;
+    let g = nalgebra::Vector3::from(s.gravity).norm();
+    let mut findings = Vec::new();
+    let mut help = Vec::new();
+    let mut at = None;
+    let mut label = String::new();
+    if g > crate::spec::IMPLAUSIBLE_GRAVITY {
+        // The checks' rank tolerance is relative to ‖A‖, which gravity then dominates:
+        // the inputs and sensors look negligible, so "more actuators" would not help.
+        help.push(format!(
+            "gravity has magnitude {g:.3e} m/s² (Earth's is 9.81, and spec units are SI): it swamps \
+             the inputs and sensors in the checks; fix `gravity`"
+        ));
+        at = s.key_span("gravity");
+        label = "implausible gravity".into();
+    }
+    if !c.stabilizable {
+        findings.push(format!(
+            "(A_r, B) is not stabilizable: {}",
+            crate::linearize::findings::texts(&c.uncontrollable_modes).join("; ")
+        ));
+        if g <= crate::spec::IMPLAUSIBLE_GRAVITY {
+            help.push("actuate more joints (`actuated` in the spec)".to_string());
+            if at.is_none() {
+                at = span_of(s.actuated.iter().map(|n| n.span.clone()));
+                label = "add the joint that moves the named direction".into();
+            }
+        }
+    }
+    if !c.detectable {
+        findings.push(format!(
+            "(A_c, C E) is not detectable: {}",
+            crate::linearize::findings::texts(&c.undetectable_modes).join("; ")
+        ));
+        if g <= crate::spec::IMPLAUSIBLE_GRAVITY {
+            help.push(match lin.static_model {
+                linearize::StaticModel::Position => {
+                    "add a [[sensor]] that sees the named direction".to_string()
+                }
+                _ => "add a [[sensor]] that sees the named direction, or use static_states = \"position\" \
+                      (velocity static states are often invisible)"
+                    .to_string(),
+            });
+            if at.is_none() {
+                at = s.sensors.last().map(|x| x.span.clone());
+                label = "add a sensor after this one".into();
+            }
+        }
+    }
+    DesignError::IllPosed(Box::new(IllPosed {
+        findings: findings.join("; "),
+        help: help.join("; "),
+        src: s.source.named_source(),
+        at: at.map(miette::SourceSpan::from),
+        label,
+    }))
+}
+
+/// The span from the first to the last of `spans`.
+fn span_of(spans: impl Iterator<Item = std::ops::Range<usize>>) -> Option<std::ops::Range<usize>> {
+    spans.reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
 }
 
 /// Re-verifies the chosen gains sampled at the crate's rate: an unstable sampled loop is

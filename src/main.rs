@@ -492,9 +492,7 @@ fn print_linearization(lin: &linearize::Linearization) {
         m.n_r(),
         m.n_rho()
     );
-    if let Some(d) = lin.projected_by {
-        println!("  q₀ projected onto the manifold: moved by ‖δq‖ = {d:.3e}");
-    }
+    print_projection(lin);
     println!(
         "  manifold residual ‖h(q₀)‖ = {:.3e}, ‖J q̇₀‖ = {:.3e}",
         lin.manifold_residual.0, lin.manifold_residual.1
@@ -683,6 +681,38 @@ fn synthesize_cmd(
     Ok(design)
 }
 
+/// How far `--project` moved q₀ and where to, as a line to paste into the spec.
+fn print_projection(lin: &linearize::Linearization) {
+    let Some(d) = lin.projected_by else {
+        return;
+    };
+    println!("  q₀ projected onto the manifold: moved by ‖δq‖ = {d:.3e}; in the spec:");
+    println!("    [operating_point] q = {{ {} }}", projected_q0(lin));
+}
+
+/// q₀ as `[operating_point] q` entries, one per coordinate (zeros left out, as the spec
+/// defaults them), each the shortest text that reads back to the same f64.
+fn projected_q0(lin: &linearize::Linearization) -> String {
+    let names: Vec<&str> = lin
+        .state_names
+        .iter()
+        .filter_map(|n| n.strip_prefix("q."))
+        .collect();
+    if names.len() != lin.q0.len() {
+        // A joint with more configuration than velocity coordinates (a quaternion):
+        // no one-to-one names, so the vector as it is.
+        let all: Vec<String> = lin.q0.iter().map(|x| format!("{x:e}")).collect();
+        return format!("(q = [{}])", all.join(", "));
+    }
+    names
+        .iter()
+        .zip(lin.q0.iter())
+        .filter(|(_, x)| **x != 0.0)
+        .map(|(n, x)| format!("{n} = {x:?}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn print_design(d: &hinfgen::design::Design) {
     let v = &d.verification;
     let lin = &d.linearization;
@@ -695,6 +725,7 @@ fn print_design(d: &hinfgen::design::Design) {
     for r in &lin.checks.removed {
         println!("  removed: {r}");
     }
+    print_projection(lin);
     println!(
         "  γ = {}  at ε = {:.4e} (κ = {:.5}), status {}",
         num(d.gamma()),

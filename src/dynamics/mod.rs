@@ -72,6 +72,23 @@ pub enum DynamicsError {
     #[error("the mass matrix is not positive definite (a degree of freedom moves no mass?)")]
     #[diagnostic(code(hinfgen::dynamics::singular_mass_matrix))]
     SingularMassMatrix,
+    /// H is singular because one coordinate moves no mass (its diagonal entry is zero).
+    #[error(
+        "the mass matrix is singular: joint `{joint}`{coordinate} moves no mass — link \
+         `{link}` and everything below it have zero mass and zero inertia along its motion"
+    )]
+    #[diagnostic(
+        code(hinfgen::dynamics::massless_joint),
+        help("give link `{link}` an <inertial> in the URDF, or make joint `{joint}` fixed if it only places a frame")
+    )]
+    MasslessJoint {
+        /// The joint whose coordinate has a zero diagonal entry of H.
+        joint: String,
+        /// Empty for a one-coordinate joint, else " (coordinate k)".
+        coordinate: String,
+        /// The link that joint moves.
+        link: String,
+    },
     /// A decomposition failed.
     #[error("numerical decomposition failed: {0}")]
     #[diagnostic(code(hinfgen::dynamics::decomposition))]
@@ -174,6 +191,46 @@ pub fn forward_dynamics(
     gravity: &Vector3<f64>,
 ) -> Result<DVector<f64>, DynamicsError> {
     Workspace::new(model)?.forward_dynamics(model, q, v, tau, gravity)
+}
+
+/// The error for a mass matrix `h` of `model` that is not positive definite: the joint
+/// responsible when a coordinate's diagonal entry vanishes (relative to the largest),
+/// else the plain [`DynamicsError::SingularMassMatrix`].
+pub fn singular_mass_matrix(model: &Model, h: &nalgebra::DMatrix<f64>) -> DynamicsError {
+    let n = h.nrows().min(h.ncols());
+    let scale = (0..n).map(|k| h[(k, k)].abs()).fold(0.0, f64::max);
+    let Some(k) = (0..n).find(|&k| h[(k, k)] <= 1e-12 * scale.max(f64::MIN_POSITIVE)) else {
+        return DynamicsError::SingularMassMatrix;
+    };
+    let Some(joint) = model
+        .joints
+        .iter()
+        .find(|j| k >= j.idx_v && k < j.idx_v + j.kind.nv())
+    else {
+        return DynamicsError::SingularMassMatrix;
+    };
+    let coordinate = if joint.kind.nv() == 1 {
+        String::new()
+    } else {
+        format!(" (its coordinate {})", k - joint.idx_v)
+    };
+    DynamicsError::MasslessJoint {
+        joint: joint.name.clone(),
+        coordinate,
+        link: model
+            .bodies
+            .get(joint.body)
+            .map_or_else(String::new, |b| b.name.clone()),
+    }
+}
+
+/// Replaces a bare [`DynamicsError::SingularMassMatrix`] from a solve with `h` by one
+/// naming the joint responsible; other errors pass through.
+pub fn name_massless(e: DynamicsError, model: &Model, h: &nalgebra::DMatrix<f64>) -> DynamicsError {
+    match e {
+        DynamicsError::SingularMassMatrix => singular_mass_matrix(model, h),
+        e => e,
+    }
 }
 
 /// World placement of frame `frame` at q, see [`Workspace::frame_placement`].

@@ -115,8 +115,8 @@ impl Workspace {
         check_len("tau", tau, model.nv)?;
         let mut rhs = tau - self.nonlinear_effects(model, q, v, gravity)?;
         self.mass_matrix(model, q)?;
-        let chol =
-            Cholesky::new(self.mass_matrix.clone()).ok_or(DynamicsError::SingularMassMatrix)?;
+        let chol = Cholesky::new(self.mass_matrix.clone())
+            .ok_or_else(|| super::singular_mass_matrix(model, &self.mass_matrix))?;
         chol.solve_mut(&mut rhs);
         Ok(rhs)
     }

@@ -435,7 +435,8 @@ impl ConstrainedPlant for RobotPlant<'_> {
             let mut ws = self.ws.borrow_mut();
             ws.mass_matrix(model, q)?.clone()
         };
-        let sol = super::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, self.rank_tolerance)?;
+        let sol = super::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, self.rank_tolerance)
+            .map_err(|e| super::name_massless(e, model, &h))?;
         Ok(sol.qdd)
     }
 }

@@ -98,7 +98,7 @@ pub fn snapshot(
         .to_vec();
     let forward_dynamics = match ws.forward_dynamics(model, q, v, tau, gravity) {
         Ok(x) => Some(x.as_slice().to_vec()),
-        Err(DynamicsError::SingularMassMatrix) => None,
+        Err(DynamicsError::SingularMassMatrix | DynamicsError::MasslessJoint { .. }) => None,
         Err(e) => return Err(e),
     };
     let joint_damping_torque = joint_damping_torque(model, v)?.as_slice().to_vec();

@@ -24,8 +24,9 @@ pub enum LinearizeError {
         help("[linearization] `basis` must be an orthonormal basis of null(G) (2·n_v rows, n_r columns) and `static_basis` one of its complement (2·n_v rows, n_ρ columns); `hinfgen linearize --json` prints the default N and R")
     )]
     Basis(String),
-    #[error("dynamics failed at the operating point: {0}")]
-    #[diagnostic(code(hinfgen::linearize::dynamics))]
+    /// Carries the dynamics' own code and help (it names the joint or input at fault).
+    #[error(transparent)]
+    #[diagnostic(transparent)]
     Dynamics(#[from] DynamicsError),
     #[error("exact linearization: {0}")]
     #[diagnostic(code(hinfgen::linearize::exact))]

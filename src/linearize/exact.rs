@@ -125,7 +125,8 @@ impl<'p, 'm> ExactModel<'p, 'm> {
         let jac = plant.constraint_jacobian(&q);
         let jdv = plant.constraint_jdot_v(&q, v);
         let tol = plant.rank_tolerance;
-        let sol = dynamics::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, tol)?;
+        let sol = dynamics::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, tol)
+            .map_err(|e| dynamics::name_massless(e, model, &h))?;
 
         let mut x: Vec<f64> = q.iter().copied().collect();
         x.extend(v.iter());

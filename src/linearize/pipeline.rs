@@ -148,6 +148,12 @@ pub fn linearize(
     let mut q0 = DVector::from_vec(spec.q0.clone());
     let v0 = DVector::from_vec(spec.v0.clone());
     let mut warnings = Vec::new();
+    let g = nalgebra::Vector3::from(spec.spec.gravity).norm();
+    if g > crate::spec::IMPLAUSIBLE_GRAVITY {
+        warnings.push(format!(
+            "gravity has magnitude {g:.3e} m/s² (Earth's is 9.81; spec units are SI): check `gravity`"
+        ));
+    }
 
     let plant = RobotPlant::new(model, spec, &q0)?;
     let mut projected_by = None;

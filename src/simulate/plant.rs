@@ -199,7 +199,7 @@ impl<'m> Plant<'m> {
             &jdv,
             self.robot.rank_tolerance,
         )
-        .map_err(derr)?;
+        .map_err(|e| derr(dynamics::name_massless(e, model, mass)))?;
         Ok(sol.qdd)
     }
 

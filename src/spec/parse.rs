@@ -119,6 +119,7 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
         spec: Spec {
             source: source.clone(),
             gravity: DEFAULT_GRAVITY,
+            key_spans: Default::default(),
             constraints: Vec::new(),
             actuated: Vec::new(),
             operating_point: OperatingPoint::default(),
@@ -300,6 +301,10 @@ impl Parser<'_> {
 
     fn top_level(&mut self, key: Spanned<std::borrow::Cow<'_, str>>, value: Spanned<DeValue<'_>>) {
         let key_span = key.span();
+        self.spec
+            .key_spans
+            .entry(key.get_ref().to_string())
+            .or_insert_with(|| key_span.clone());
         match key.get_ref().as_ref() {
             "gravity" => {
                 if let Some(g) = self.de::<Numbers>(value, "`gravity`") {

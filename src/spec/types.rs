@@ -63,6 +63,9 @@ impl Axis {
     }
 }
 
+/// Gravity above this (m/s²) is no planet's (Jupiter's is 24.8): a units slip.
+pub const IMPLAUSIBLE_GRAVITY: f64 = 100.0;
+
 /// The whole spec file.
 #[derive(Debug, Clone)]
 pub struct Spec {
@@ -70,6 +73,9 @@ pub struct Spec {
     pub source: Source,
     /// Gravity acceleration in world axes (m/s²); default `[0, 0, -9.81]`.
     pub gravity: [f64; 3],
+    /// The span of each top-level key as written (`gravity`, the `synthesis` of
+    /// `[synthesis]`, …), for diagnostics of later stages; absent keys are absent.
+    pub key_spans: std::collections::BTreeMap<String, Span>,
     /// The holonomic constraints h(q) = 0, in file order (their rows of G/J in that order).
     pub constraints: Vec<Constraint>,
     /// Coordinates whose generalized force is an input, in the order of u (the selection
@@ -105,6 +111,11 @@ impl Spec {
     /// A constraint by name.
     pub fn constraint(&self, name: &str) -> Option<&Constraint> {
         self.constraints.iter().find(|c| c.name.name == name)
+    }
+
+    /// Where a top-level key is written, if it is.
+    pub fn key_span(&self, key: &str) -> Option<Span> {
+        self.key_spans.get(key).cloned()
     }
 
     /// A sensor by name.

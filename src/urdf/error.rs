@@ -673,13 +673,38 @@ pub enum UrdfWarning {
         #[label("ignored")]
         span: SourceSpan,
     },
+
+    /// A movable joint whose child subtree has neither mass nor inertia: its coordinate
+    /// moves nothing, so the mass matrix is singular and no forward dynamics exists.
+    #[error("{at}: joint `{joint}` moves no mass: link `{link}` and every link below it have no mass and no inertia")]
+    #[diagnostic(
+        code(hinfgen::urdf::massless_joint),
+        severity(Warning),
+        help("kinematics work, but dynamics, `linearize` and designs fail: give `{link}` an <inertial>, or make `{joint}` fixed if it only places a frame")
+    )]
+    MasslessJoint {
+        /// The `<joint>` start tag.
+        at: Location,
+        /// The joint.
+        joint: String,
+        /// Its child link.
+        link: String,
+        /// The URDF text.
+        #[source_code]
+        src: Src,
+        /// The `<joint>` start tag.
+        #[label("moves no mass")]
+        span: SourceSpan,
+    },
 }
 
 impl UrdfWarning {
     /// Where the finding is.
     pub fn location(&self) -> &Location {
         match self {
-            UrdfWarning::NegativeDamping { at, .. } | UrdfWarning::MimicOnFixed { at, .. } => at,
+            UrdfWarning::NegativeDamping { at, .. }
+            | UrdfWarning::MimicOnFixed { at, .. }
+            | UrdfWarning::MasslessJoint { at, .. } => at,
         }
     }
 }

@@ -180,13 +180,46 @@ fn load_source(file: SourceFile) -> Result<LoadedUrdf, UrdfErrors> {
             span: at,
         })
     })?;
+    let mut warnings = checked.warnings;
+    warnings.extend(massless_joints(&model).into_iter().map(|(joint, link)| {
+        let at = checked.map.joint_span(&joint).unwrap_or(robot_span);
+        UrdfWarning::MasslessJoint {
+            at: file.location(at.offset()),
+            joint,
+            link,
+            src: file.named_source(),
+            span: at,
+        }
+    }));
     Ok(LoadedUrdf {
         source: file.clone(),
         robot,
         model,
-        warnings: checked.warnings,
+        warnings,
         source_map: checked.map,
     })
+}
+
+/// (joint, child link) of every movable joint whose subtree carries no mass and no
+/// inertia. One pass from the leaves up: the model numbers every body after its parent.
+fn massless_joints(model: &Model) -> Vec<(String, String)> {
+    let n = model.bodies.len();
+    let mut heavy: Vec<bool> = model
+        .bodies
+        .iter()
+        .map(|b| b.mass > 0.0 || b.inertia.iter().any(|&x| x != 0.0))
+        .collect();
+    for j in model.joints.iter().rev() {
+        if j.body < n && j.parent < n && heavy[j.body] {
+            heavy[j.parent] = true;
+        }
+    }
+    model
+        .joints
+        .iter()
+        .filter(|j| j.body < n && !heavy[j.body])
+        .map(|j| (j.name.clone(), model.bodies[j.body].name.clone()))
+        .collect()
 }
 
 /// The element a model error is about, where it names one.

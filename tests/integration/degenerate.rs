@@ -190,3 +190,125 @@ fn off_the_manifold_points_at_the_constraint_and_project_works_in_the_main_job()
     assert!(!err.contains("unexpected argument"), "{err}");
     assert!(!err.contains("off the constraint manifold"), "{err}");
 }
+
+/// A joint that moves no mass: a positioned URDF warning at load, and the dynamics error
+/// names the joint and its link instead of "not positive definite".
+#[test]
+fn a_massless_joint_is_named_at_load_and_in_the_dynamics_error() {
+    let urdf = root().join("tests/fixtures/degenerate/massless_tip.urdf");
+    let inp = inputs::load(&urdf, Some(&root().join("robots/three_link.toml"))).expect("loads");
+    let w: Vec<_> = inp
+        .urdf
+        .warnings
+        .iter()
+        .filter(|w| matches!(w, hinfgen::urdf::UrdfWarning::MasslessJoint { .. }))
+        .collect();
+    assert_eq!(w.len(), 1, "{:?}", inp.urdf.warnings);
+    let text = w[0].to_string();
+    assert!(text.contains("massless_tip.urdf:47:3"), "{text}");
+    assert!(
+        text.contains("`tip_joint`") && text.contains("`tip`"),
+        "{text}"
+    );
+    let err = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default())
+        .expect_err("H is singular");
+    let LinearizeError::Dynamics(hinfgen::dynamics::DynamicsError::MasslessJoint {
+        joint,
+        link,
+        ..
+    }) = &err
+    else {
+        panic!("{err:?}");
+    };
+    assert_eq!((joint.as_str(), link.as_str()), ("tip_joint", "tip"));
+    let help = miette::Diagnostic::help(&err).expect("help").to_string();
+    assert!(help.contains("<inertial>"), "{help}");
+    // The shipped robots raise no such warning.
+    for r in ["three_link", "quadruped", "three_link_paper"] {
+        let u = inputs::load_urdf(&root().join(format!("robots/{r}.urdf"))).expect("loads");
+        assert!(
+            !u.warnings
+                .iter()
+                .any(|w| matches!(w, hinfgen::urdf::UrdfWarning::MasslessJoint { .. })),
+            "{r}: {:?}",
+            u.warnings
+        );
+    }
+}
+
+/// Gravity in the wrong units: the help names gravity (not "actuate more joints"), and the
+/// label points at the `gravity` line.
+#[test]
+fn implausible_gravity_is_named_as_the_cause() {
+    let inp = inputs::load(
+        &root().join("robots/three_link.urdf"),
+        Some(&fixture("huge_gravity")),
+    )
+    .expect("loads");
+    let l = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect("ok");
+    assert!(
+        l.warnings
+            .iter()
+            .any(|w| w.contains("gravity has magnitude 9.800e12")),
+        "{:?}",
+        l.warnings
+    );
+    let opts = hinfgen::design::DesignOptions::from_spec(&inp.spec);
+    let err = hinfgen::design::design(&inp.urdf.model, &inp.spec, &opts, |_, _| {})
+        .expect_err("ill posed");
+    assert!(
+        matches!(err, hinfgen::design::DesignError::IllPosed { .. }),
+        "{err:?}"
+    );
+    let help = miette::Diagnostic::help(&err).expect("help").to_string();
+    assert!(help.contains("fix `gravity`"), "{help}");
+    assert!(!help.contains("actuate more"), "{help}");
+    let label = miette::Diagnostic::labels(&err)
+        .and_then(|mut l| l.next())
+        .expect("a label");
+    let text = std::fs::read_to_string(fixture("huge_gravity")).expect("reads");
+    assert!(text[label.offset()..].starts_with("gravity = [0, 0, -9.8e12]"));
+}
+
+/// `--project` prints the projected q₀ as a spec line; pasted back, the point is on the
+/// manifold without `--project` (an independent check of the printed digits).
+#[test]
+fn the_projected_operating_point_is_printed_and_reads_back_onto_the_manifold() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+        .current_dir(root())
+        .args(["linearize", "robots/three_link.urdf", "--project", "--spec"])
+        .arg(fixture("off_manifold"))
+        .output()
+        .expect("runs");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let line = out
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("[operating_point] q = "))
+        .expect("the projected q₀ line");
+    let text = std::fs::read_to_string(fixture("off_manifold")).expect("reads");
+    let fixed: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("q = ") {
+                format!("q = {line}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert_ne!(fixed, text, "the fixture has a `q = ` line");
+    let spec = tmp.path().join("fixed.toml");
+    std::fs::write(&spec, fixed).expect("writes");
+    let inp = inputs::load(&root().join("robots/three_link.urdf"), Some(&spec)).expect("loads");
+    let l = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default())
+        .expect("on the manifold without --project");
+    assert!(l.manifold_residual.0 <= 1e-12, "{:?}", l.manifold_residual);
+}

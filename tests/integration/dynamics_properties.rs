@@ -302,10 +302,13 @@ fn bad_input_is_an_error_not_a_panic() {
         b.inertia = Matrix3::zeros();
     }
     let z = DVector::zeros(model.nv);
-    assert!(matches!(
-        dynamics::forward_dynamics(&massless, &model.neutral(), &z, &z, &G),
-        Err(dynamics::DynamicsError::SingularMassMatrix)
-    ));
+    // The error names the first coordinate that moves no mass.
+    match dynamics::forward_dynamics(&massless, &model.neutral(), &z, &z, &G) {
+        Err(dynamics::DynamicsError::MasslessJoint { joint, .. }) => {
+            assert_eq!(joint, model.joints[0].name)
+        }
+        other => panic!("{other:?}"),
+    }
     let snap = dynamics::snapshot(&massless, &model.neutral(), &z, &z, &z, &G).unwrap();
     assert!(snap.forward_dynamics.is_none());
     // constrained solve: non-finite input and wrong sizes

@@ -211,7 +211,21 @@ fn an_undetectable_design_is_a_diagnosis_never_a_gamma() {
     let (m, s) = load("three_link_paper", &spec);
     assert_eq!(s.sensors.len(), 1);
     match design(&m, &s, &DesignOptions::from_spec(&s), |_, _| {}) {
-        Err(DesignError::IllPosed { findings, help }) => {
+        Err(DesignError::IllPosed(e)) => {
+            let (findings, help) = (&e.findings, &e.help);
+            let e = &*e;
+            // The label points at the (only) sensor, after which one must be added.
+            let at = miette::Diagnostic::labels(e)
+                .and_then(|mut l| l.next())
+                .expect("a label")
+                .offset();
+            assert!(
+                spec[at..].starts_with("[[sensor]]\nname = \"normal\""),
+                "{}",
+                &spec[at..]
+            );
+            // static_states is "position" already: the help must not suggest it.
+            assert!(!help.contains("static_states"), "{help}");
             assert!(findings.contains("not detectable"), "{findings}");
             assert!(findings.contains("a sensor on"), "{findings}");
             assert!(help.contains("[[sensor]]"), "{help}");
@@ -258,9 +272,15 @@ fn no_accepted_solve_is_reported_with_the_statuses() {
     let (m, s) = load("quadruped", &kept);
     assert_eq!(s.sensors.len(), 1);
     match design(&m, &s, &DesignOptions::from_spec(&s), |_, _| {}) {
-        Err(DesignError::NoSolution {
-            solves, statuses, ..
-        }) => {
+        Err(DesignError::NoSolution(e)) => {
+            let (solves, statuses) = (e.solves, &e.statuses);
+            let e = &*e;
+            // The label points at the [synthesis] table whose bounds to relax.
+            let at = miette::Diagnostic::labels(e)
+                .and_then(|mut l| l.next())
+                .expect("a label")
+                .offset();
+            assert!(kept[at..].starts_with("synthesis]"), "{}", &kept[at..]);
             assert!(solves >= 9);
             assert!(statuses.contains("Infeasible"), "{statuses}");
         }
