@@ -209,7 +209,9 @@ pub struct IllPosed {
 
 /// No ε gave an accepted solve.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
-#[error("no ε in [{lo:.1e}, {hi:.1e}] gave a solution Theorem 1 accepts ({solves} solves: {statuses})")]
+#[error(
+    "no ε in [{lo:.1e}, {hi:.1e}] gave a solution Theorem 1 accepts ({solves} solves: {statuses})"
+)]
 #[diagnostic(code(hinfgen::synthesis::no_solution), help("{help}"))]
 pub struct NoSolution {
     pub lo: f64,

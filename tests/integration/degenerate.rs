@@ -312,3 +312,25 @@ fn the_projected_operating_point_is_printed_and_reads_back_onto_the_manifold() {
         .expect("on the manifold without --project");
     assert!(l.manifold_residual.0 <= 1e-12, "{:?}", l.manifold_residual);
 }
+
+/// solo12 as published (no floating joint) on four pinned feet: its base is welded to the
+/// world, so nothing is left to control; the error says so and how to free the base.
+#[test]
+fn a_published_legged_robot_with_a_welded_base_is_refused_with_the_reason() {
+    let inp = inputs::load(
+        &root().join("tests/fixtures/urdf/solo12.urdf"),
+        Some(&fixture("solo12_fixed")),
+    )
+    .expect("loads");
+    let err =
+        linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect_err("n_r = 0");
+    let LinearizeError::NothingToControl { nv, rows, rank, .. } = &err else {
+        panic!("{err:?}");
+    };
+    assert_eq!((*nv, *rows, *rank), (12, 12, 12));
+    let help = miette::Diagnostic::help(&err).expect("a help").to_string();
+    assert!(
+        help.contains("base_link") && help.contains("floating"),
+        "{help}"
+    );
+}
