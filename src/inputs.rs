@@ -3,6 +3,7 @@
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
+use crate::model::Base;
 use crate::spec::{CheckedSpec, Spec, SpecErrors};
 use crate::urdf::{self, LoadedUrdf, UrdfErrors};
 
@@ -41,20 +42,22 @@ pub fn default_spec_path(urdf: &Path, spec: Option<&Path>) -> PathBuf {
     }
 }
 
-/// Loads and validates the URDF only.
-pub fn load_urdf(path: &Path) -> Result<LoadedUrdf, InputError> {
-    Ok(urdf::load_file(path)?)
+/// Loads and validates the URDF only, its root attached as `base` says.
+pub fn load_urdf(path: &Path, base: Base) -> Result<LoadedUrdf, InputError> {
+    Ok(urdf::load_file(path)?.with_base(base)?)
 }
 
 /// Loads the URDF and its spec and checks every name of the spec against the robot.
 pub fn load(urdf_path: &Path, spec_path: Option<&Path>) -> Result<Inputs, InputError> {
-    let urdf = load_urdf(urdf_path)?;
+    let urdf = urdf::load_file(urdf_path)?;
     let spec_path = default_spec_path(urdf_path, spec_path);
     let text = std::fs::read_to_string(&spec_path).map_err(|e| InputError::SpecIo {
         path: spec_path.display().to_string(),
         message: e.to_string(),
     })?;
     let spec = Spec::from_toml(&spec_path.display().to_string(), &text)?;
+    // The spec says how the root is attached, so the model it names is only known now.
+    let urdf = urdf.with_base(spec.base)?;
     let spec = spec.check(&urdf.model)?;
     Ok(Inputs {
         urdf,

@@ -19,6 +19,7 @@ pub mod present;
 pub mod report;
 pub mod simulate;
 pub mod spec;
+pub mod starter;
 pub mod symbolic;
 pub mod synthesis;
 pub mod urdf;

@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 use hinfgen::inputs;
 use hinfgen::linearize::{self, LinearizeOptions, Method, StaticModel};
-use hinfgen::model::{JointKind, Model};
+use hinfgen::model::{Base, JointKind, Model};
 use hinfgen::present::{matrix, num, numbered};
 
 #[derive(Parser)]
@@ -56,6 +56,20 @@ enum Command {
         urdf: PathBuf,
         #[arg(long)]
         spec: Option<PathBuf>,
+        /// How the root link is attached: `fixed` (as the URDF is written) or `floating`
+        /// (a free-flyer root joint `root_joint`). Default: the spec's `base`, else fixed.
+        #[arg(long, value_enum)]
+        base: Option<Base>,
+    },
+    /// Write a commented starting spec for a URDF (stdout, or --out).
+    Init {
+        urdf: PathBuf,
+        /// `fixed` (as the URDF is written) or `floating` (a free-flyer root joint).
+        #[arg(long, value_enum, default_value = "fixed")]
+        base: Base,
+        /// Write the spec here instead of stdout (an existing file is not overwritten).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Evaluate the rigid-body dynamics at a state (Pinocchio's quantities).
     Dynamics {
@@ -66,6 +80,10 @@ enum Command {
         /// Gravity in world axes, m/s² (default 0,0,-9.81).
         #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
         gravity: Option<Vector3<f64>>,
+        /// How the root link is attached: `fixed` (default, as the URDF is written) or
+        /// `floating` (a free-flyer root joint `root_joint`, as Pinocchio's).
+        #[arg(long, value_enum, default_value = "fixed")]
+        base: Base,
         #[arg(long)]
         json: bool,
     },
@@ -159,13 +177,15 @@ impl<E: Diagnostic + Send + Sync + 'static> From<E> for Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Some(Command::Check { urdf, spec }) => check(&urdf, spec.as_deref()),
+        Some(Command::Check { urdf, spec, base }) => check(&urdf, spec.as_deref(), base),
+        Some(Command::Init { urdf, base, out }) => init(&urdf, base, out.as_deref()),
         Some(Command::Dynamics {
             urdf,
             at,
             gravity,
+            base,
             json,
-        }) => dynamics(&urdf, &at, gravity, json),
+        }) => dynamics(&urdf, &at, gravity, base, json),
         Some(Command::Linearize {
             urdf,
             spec,
@@ -239,8 +259,51 @@ fn joint_kind_name(k: &JointKind) -> &'static str {
     }
 }
 
-fn check(urdf: &std::path::Path, spec: Option<&std::path::Path>) -> Result<(), Failure> {
+fn init(urdf: &std::path::Path, base: Base, out: Option<&std::path::Path>) -> Result<(), Failure> {
+    let loaded = inputs::load_urdf(urdf, base)?;
+    print_warnings(&loaded);
+    let text = hinfgen::starter::starter_spec(&loaded, base)?;
+    match out {
+        None => print!("{text}"),
+        Some(path) => {
+            if path.exists() {
+                return Err(Failure::Message(format!(
+                    "{} exists; hinfgen init does not overwrite a spec: remove it or choose another --out",
+                    path.display()
+                )));
+            }
+            std::fs::write(path, text)
+                .map_err(|e| Failure::Message(format!("cannot write {}: {e}", path.display())))?;
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+fn check(
+    urdf: &std::path::Path,
+    spec: Option<&std::path::Path>,
+    base: Option<Base>,
+) -> Result<(), Failure> {
+    // Without a spec (none given, none beside the URDF): the model and the names a spec
+    // can use, so that a new user can write one.
+    if spec.is_none() && !inputs::default_spec_path(urdf, None).exists() {
+        let base = base.unwrap_or_default();
+        let loaded = inputs::load_urdf(urdf, base)?;
+        print_warnings(&loaded);
+        print!("{}", hinfgen::starter::summary(&loaded, base));
+        return Ok(());
+    }
     let inputs = inputs::load(urdf, spec)?;
+    if let Some(b) = base.filter(|b| *b != inputs.spec.spec.base) {
+        return Err(Failure::Message(format!(
+            "--base {} contradicts the spec {}, whose base is `{}`: write `base = \"{}\"` in the spec or drop --base",
+            b.name(),
+            inputs.spec_path.display(),
+            inputs.spec.spec.base.name(),
+            b.name()
+        )));
+    }
     print_warnings(&inputs.urdf);
     let model = &inputs.urdf.model;
     let fixed = inputs
@@ -352,11 +415,15 @@ fn read_state(model: &Model, path: &std::path::Path) -> Result<[DVector<f64>; 4]
                 Some(_) => names.iter().position(|n| n == name),
             };
             let Some(i) = index else {
+                let valid = match slot {
+                    None => model.configuration_names(),
+                    Some(_) => names.clone(),
+                };
                 return Err(Failure::Message(format!(
-                    "{}: `{key}.{name}` is not a coordinate of `{}` (coordinates: {})",
+                    "{}: `{key}.{name}` is not a coordinate of `{}` ({key} takes: {}; a legged robot's base is `root_joint.*` with --base floating)",
                     path.display(),
                     model.name,
-                    names.join(", ")
+                    valid.join(", ")
                 )));
             };
             match slot {
@@ -373,9 +440,10 @@ fn dynamics(
     urdf: &std::path::Path,
     at: &std::path::Path,
     gravity: Option<Vector3<f64>>,
+    base: Base,
     json: bool,
 ) -> Result<(), Failure> {
-    let loaded = inputs::load_urdf(urdf)?;
+    let loaded = inputs::load_urdf(urdf, base)?;
     let model = &loaded.model;
     let [q, v, tau, a] = read_state(model, at)?;
     let g = gravity.unwrap_or(hinfgen::dynamics::STANDARD_GRAVITY);

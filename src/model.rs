@@ -186,7 +186,50 @@ pub enum ModelError {
     Unsupported(String, &'static str),
     #[error("mimic joint `{joint}` follows `{source_joint}`, which is not a movable joint")]
     MimicSource { joint: String, source_joint: String },
+    #[error(
+        "the URDF already has a floating joint `{0}`; a free-flyer root cannot be added on top of it"
+    )]
+    AlreadyFloating(String),
 }
+
+/// How the URDF's root link is attached to the world (spec key `base`, CLI `--base`).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Base {
+    /// As written in the URDF: a root link without a joint is welded to the world.
+    #[default]
+    Fixed,
+    /// A free-flyer joint [`ROOT_JOINT`] between the world and the root link, as
+    /// Pinocchio's `buildModelFromUrdf(urdf, JointModelFreeFlyer())`.
+    Floating,
+}
+
+impl Base {
+    /// The word the spec and the CLI use.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Base::Fixed => "fixed",
+            Base::Floating => "floating",
+        }
+    }
+}
+
+/// The name of the free-flyer root joint hinfgen adds for `base = "floating"`: Pinocchio's
+/// (`buildModelFromUrdf(urdf, JointModelFreeFlyer())`), so that coordinate names agree.
+pub const ROOT_JOINT: &str = "root_joint";
+
+/// The name of the world body a free-flyer root joint hangs from (it has no URDF frame).
+pub const WORLD_BODY: &str = "universe";
 
 fn vec3(v: &urdf_rs::Vec3) -> Vector3<f64> {
     Vector3::new(v.0[0], v.0[1], v.0[2])
@@ -453,6 +496,92 @@ impl Model {
                 return Err(ModelError::Unsupported(joint.name.clone(), "spherical"))
             }
         })
+    }
+
+    /// The same robot with a free-flyer joint [`ROOT_JOINT`] between the world and the
+    /// URDF's root link (Pinocchio's `JointModelFreeFlyer` root): q gains
+    /// (x, y, z, qx, qy, qz, qw) of the root link in the world in front, v gains
+    /// (vx, vy, vz, wx, wy, wz) in the root link's own axes. Body 0 becomes a massless
+    /// world body without a frame; every other index shifts by one joint / body.
+    /// A model that already has a floating joint is refused (two free flyers in series
+    /// would make the base's motion ambiguous).
+    pub fn with_free_flyer(&self) -> Result<Model, ModelError> {
+        if let Some(j) = self
+            .joints
+            .iter()
+            .find(|j| matches!(j.kind, JointKind::Floating))
+        {
+            return Err(ModelError::AlreadyFloating(j.name.clone()));
+        }
+        let root = JointKind::Floating;
+        let (dq, dv) = (root.nq(), root.nv());
+        let mut bodies = Vec::with_capacity(self.bodies.len() + 1);
+        bodies.push(Body {
+            name: WORLD_BODY.to_string(),
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+            parent_joint: None,
+        });
+        for b in &self.bodies {
+            bodies.push(Body {
+                parent_joint: Some(b.parent_joint.map_or(0, |j| j + 1)),
+                ..b.clone()
+            });
+        }
+        let mut joints = Vec::with_capacity(self.joints.len() + 1);
+        joints.push(Joint {
+            name: ROOT_JOINT.to_string(),
+            kind: root,
+            parent: 0,
+            body: 1,
+            origin: Isometry3::identity(),
+            idx_q: 0,
+            idx_v: 0,
+            damping: 0.0,
+            limits: Limits::default(),
+        });
+        for j in &self.joints {
+            joints.push(Joint {
+                parent: j.parent + 1,
+                body: j.body + 1,
+                idx_q: j.idx_q + dq,
+                idx_v: j.idx_v + dv,
+                ..j.clone()
+            });
+        }
+        Ok(Model {
+            name: self.name.clone(),
+            bodies,
+            joints,
+            frames: self
+                .frames
+                .iter()
+                .map(|f| Frame {
+                    body: f.body + 1,
+                    ..f.clone()
+                })
+                .collect(),
+            mimics: self
+                .mimics
+                .iter()
+                .map(|m| Mimic {
+                    joint: m.joint + 1,
+                    source: m.source + 1,
+                    ..m.clone()
+                })
+                .collect(),
+            nq: self.nq + dq,
+            nv: self.nv + dv,
+            notes: self.notes.clone(),
+        })
+    }
+
+    /// Whether the model has a free-flyer root added by [`Self::with_free_flyer`].
+    pub fn has_free_flyer_root(&self) -> bool {
+        self.joints.first().is_some_and(|j| {
+            j.name == ROOT_JOINT && j.parent == 0 && matches!(j.kind, JointKind::Floating)
+        }) && self.bodies[0].name == WORLD_BODY
     }
 
     /// Index of a movable joint by name.

@@ -241,9 +241,10 @@ pub fn linearize(
                 .to_string()
         } else {
             format!(
-                "the URDF has no floating joint, so its root link `{}` is welded to the world, as written; a legged \
-                 robot needs a floating base (a `world` link and a `floating` joint to the root in the URDF), \
-                 otherwise hold fewer axes or lock fewer joints",
+                "the URDF has no floating joint, so its root link `{0}` is welded to the world, as written; a legged \
+                 robot needs a floating base: write `base = \"floating\"` in the spec (a free-flyer root joint \
+                 `root_joint` between the world and `{0}`, as Pinocchio adds), otherwise hold fewer axes or lock \
+                 fewer joints",
                 model
                     .bodies
                     .iter()

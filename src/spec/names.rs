@@ -20,6 +20,60 @@ struct Coordinate {
     v: usize,
 }
 
+/// What one `[operating_point] q` entry sets.
+#[derive(Debug, Clone, Copy)]
+enum QEntry {
+    /// The joint's q coordinate `k` directly.
+    Slot(usize),
+    /// Quaternion component k of (qx, qy, qz, qw).
+    Quaternion(usize),
+    /// Roll, pitch or yaw (URDF's fixed-axis convention).
+    Rpy(usize),
+    /// Component k of a rotation vector (axis · angle).
+    RotationVector(usize),
+}
+
+/// The orientation of a floating joint as the spec writes it; the second field is the
+/// component the first entry set (used only while building).
+#[derive(Debug, Clone)]
+enum Orientation {
+    Quaternion([Option<f64>; 4], usize),
+    Rpy(Vector3<f64>, usize),
+    RotationVector(Vector3<f64>, usize),
+}
+
+impl Orientation {
+    /// Adds the value of entry `form` (of the same form); `false` when the forms differ.
+    fn add(&mut self, form: &Orientation, value: f64) -> bool {
+        match (self, form) {
+            (Orientation::Quaternion(c, _), Orientation::Quaternion(_, k)) => c[*k] = Some(value),
+            (Orientation::Rpy(c, _), Orientation::Rpy(_, k)) => c[*k] = value,
+            (Orientation::RotationVector(c, _), Orientation::RotationVector(_, k)) => c[*k] = value,
+            _ => return false,
+        }
+        true
+    }
+
+    /// The unit quaternion and, for the quaternion form, the norm it was written with
+    /// (1 for the others); `Err` for a zero quaternion. Unwritten quaternion components
+    /// are 0.
+    fn rotation(&self) -> Result<(UnitQuaternion<f64>, f64), ()> {
+        match self {
+            Orientation::Quaternion(c, _) => {
+                let [x, y, z, w] = c.map(|x| x.unwrap_or(0.0));
+                let raw = nalgebra::Quaternion::new(w, x, y, z);
+                let norm = raw.norm();
+                if !(norm.is_finite() && norm > 1e-12) {
+                    return Err(());
+                }
+                Ok((UnitQuaternion::new_normalize(raw), norm))
+            }
+            Orientation::Rpy(r, _) => Ok((UnitQuaternion::from_euler_angles(r.x, r.y, r.z), 1.0)),
+            Orientation::RotationVector(r, _) => Ok((UnitQuaternion::from_scaled_axis(*r), 1.0)),
+        }
+    }
+}
+
 /// A constraint with its names resolved to model indices.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ResolvedConstraint {
@@ -217,7 +271,8 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         .iter()
         .filter_map(|a| c.coordinate(a, "actuated joint").map(|x| x.v))
         .collect();
-    let (q0, v0) = c.operating_point(&spec.operating_point);
+    let mut notes = Vec::new();
+    let (q0, v0) = c.operating_point(&spec.operating_point, &mut notes);
     let nw = spec.disturbances.len();
     let sensors: Vec<_> = spec
         .sensors
@@ -234,7 +289,6 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         ActiveOutput::Block(_) => None,
     };
     c.dimensions(spec);
-    let mut notes = Vec::new();
     c.limits(&spec.operating_point, &mut notes);
     let Checker { sink, .. } = c;
     sink.into_result(CheckedSpec {
@@ -434,36 +488,91 @@ impl Checker<'_, '_> {
         }
     }
 
-    fn operating_point(&mut self, op: &OperatingPoint) -> (Vec<f64>, Vec<f64>) {
+    fn operating_point(
+        &mut self,
+        op: &OperatingPoint,
+        notes: &mut Vec<String>,
+    ) -> (Vec<f64>, Vec<f64>) {
         let mut q: Vec<f64> = self.model.neutral().iter().copied().collect();
         let mut v = vec![0.0; self.model.nv];
-        // Rotation vectors of floating joints, applied after all entries are read.
-        let mut rotations: BTreeMap<usize, Vector3<f64>> = BTreeMap::new();
+        // The orientation of each floating joint, by the one form it is written in,
+        // applied after all entries are read.
+        let mut orientations: BTreeMap<usize, Orientation> = BTreeMap::new();
+        let mut set_by_user = vec![false; self.model.joints.len()];
         for (name, value) in &op.q {
-            let Some(c) = self.coordinate(name, "operating-point coordinate") else {
+            let Some((joint, entry)) = self.q_entry(name) else {
                 continue;
             };
-            let joint = &self.model.joints[c.joint];
-            match joint.kind {
-                JointKind::Floating if c.k >= 3 => {
-                    rotations.entry(c.joint).or_insert_with(Vector3::zeros)[c.k - 3] = value.value;
-                }
-                _ => {
-                    if let Some(x) = q.get_mut(joint.idx_q + c.k) {
+            set_by_user[joint] = true;
+            let idx = self.model.joints[joint].idx_q;
+            let form = match entry {
+                QEntry::Slot(k) => {
+                    if let Some(x) = q.get_mut(idx + k) {
                         *x = value.value;
                     }
+                    continue;
                 }
+                QEntry::Quaternion(k) => Orientation::Quaternion([None; 4], k),
+                QEntry::Rpy(k) => Orientation::Rpy(Vector3::zeros(), k),
+                QEntry::RotationVector(k) => Orientation::RotationVector(Vector3::zeros(), k),
+            };
+            let slot = orientations.entry(joint).or_insert(form.clone());
+            if !slot.add(&form, value.value) {
+                self.sink.push(
+                    ErrorKind::InvalidValue,
+                    &name.span,
+                    format!(
+                        "`{}` mixes two ways of writing the orientation of floating joint `{}`",
+                        name.name, self.model.joints[joint].name
+                    ),
+                    "second orientation form",
+                    Some(format!(
+                        "write it one way: `{j}.roll`/`.pitch`/`.yaw` (fixed-axis, rad), or `{j}.qx`/`.qy`/`.qz`/`.qw` (a quaternion), or the rotation vector `{j}.wx`/`.wy`/`.wz` (rad)",
+                        j = self.model.joints[joint].name
+                    )),
+                );
             }
         }
-        for (j, r) in rotations {
-            let quat = UnitQuaternion::from_scaled_axis(r);
-            let idx = self.model.joints[j].idx_q + 3;
+        for (j, o) in orientations {
+            let joint = &self.model.joints[j];
+            let quat = match o.rotation() {
+                Ok((quat, norm)) => {
+                    if (norm - 1.0).abs() > 1e-9 {
+                        notes.push(format!(
+                            "operating point: the quaternion of `{}` has norm {norm} and is used normalized",
+                            joint.name
+                        ));
+                    }
+                    quat
+                }
+                Err(()) => {
+                    let at =
+                        op.q.iter()
+                            .find(|(n, _)| n.name.starts_with(&format!("{}.q", joint.name)))
+                            .map_or(0..0, |(n, _)| n.span.clone());
+                    self.sink.push(
+                        ErrorKind::InvalidValue,
+                        &at,
+                        format!(
+                            "the quaternion of floating joint `{}` in [operating_point] q is zero",
+                            joint.name
+                        ),
+                        "here",
+                        Some(
+                            "give a unit quaternion (qx, qy, qz, qw), e.g. qw = 1 for the identity"
+                                .into(),
+                        ),
+                    );
+                    continue;
+                }
+            };
             for (i, x) in quat.coords.iter().enumerate() {
-                if let Some(slot) = q.get_mut(idx + i) {
+                if let Some(slot) = q.get_mut(joint.idx_q + 3 + i) {
                     *slot = *x;
                 }
             }
         }
+        self.apply_mimics(&mut q, &set_by_user, notes);
         for (name, value) in &op.v {
             if let Some(c) = self.coordinate(name, "operating-point velocity") {
                 if let Some(x) = v.get_mut(c.v) {
@@ -472,6 +581,95 @@ impl Checker<'_, '_> {
             }
         }
         (q, v)
+    }
+
+    /// A name of `[operating_point] q`: a 1-DoF joint's name, a planar joint's `.x .y
+    /// .theta`, a floating joint's `.x .y .z`, `.qx .qy .qz .qw`, `.roll .pitch .yaw`, or
+    /// the older `.vx .vy .vz` (position) and `.wx .wy .wz` (rotation vector). An unknown
+    /// name is reported and gives `None`.
+    fn q_entry(&mut self, name: &Name) -> Option<(usize, QEntry)> {
+        if let Some((joint, suffix)) = name.name.rsplit_once('.') {
+            if let Some(j) = self.model.joint_index(joint) {
+                if matches!(self.model.joints[j].kind, JointKind::Floating) {
+                    let entry = match suffix {
+                        "x" | "vx" => Some(QEntry::Slot(0)),
+                        "y" | "vy" => Some(QEntry::Slot(1)),
+                        "z" | "vz" => Some(QEntry::Slot(2)),
+                        "qx" => Some(QEntry::Quaternion(0)),
+                        "qy" => Some(QEntry::Quaternion(1)),
+                        "qz" => Some(QEntry::Quaternion(2)),
+                        "qw" => Some(QEntry::Quaternion(3)),
+                        "roll" => Some(QEntry::Rpy(0)),
+                        "pitch" => Some(QEntry::Rpy(1)),
+                        "yaw" => Some(QEntry::Rpy(2)),
+                        "wx" => Some(QEntry::RotationVector(0)),
+                        "wy" => Some(QEntry::RotationVector(1)),
+                        "wz" => Some(QEntry::RotationVector(2)),
+                        _ => None,
+                    };
+                    if let Some(e) = entry {
+                        return Some((j, e));
+                    }
+                    let joint = &self.model.joints[j].name;
+                    self.sink.push(
+                        ErrorKind::UnknownName,
+                        &name.span,
+                        format!(
+                            "operating-point coordinate `{}` is not a coordinate of floating joint `{joint}`",
+                            name.name
+                        ),
+                        "unknown coordinate",
+                        Some(format!(
+                            "name the position `{joint}.x`, `.y`, `.z` and the orientation `{joint}.roll`, `.pitch`, `.yaw` (rad) or `{joint}.qx`, `.qy`, `.qz`, `.qw`"
+                        )),
+                    );
+                    return None;
+                }
+            }
+        }
+        let c = self.coordinate(name, "operating-point coordinate")?;
+        Some((c.joint, QEntry::Slot(c.k)))
+    }
+
+    /// Sets every mimicking coordinate the spec leaves unset to its relation
+    /// q = multiplier·q_source + offset, so that q₀ is on the mimic constraints by
+    /// construction; notes each one that moves.
+    fn apply_mimics(&self, q: &mut [f64], set_by_user: &[bool], notes: &mut Vec<String>) {
+        // A mimic may follow a mimic: repeat until the chain has propagated.
+        for _ in 0..self.model.mimics.len() {
+            for m in &self.model.mimics {
+                if set_by_user.get(m.joint).copied().unwrap_or(true) {
+                    continue;
+                }
+                let (Some(target), Some(source)) = (
+                    self.model.joints.get(m.joint),
+                    self.model.joints.get(m.source),
+                ) else {
+                    continue;
+                };
+                if target.kind.nq() != 1 || source.kind.nq() != 1 {
+                    continue;
+                }
+                if let Some(&s) = q.get(source.idx_q) {
+                    if let Some(t) = q.get_mut(target.idx_q) {
+                        *t = m.multiplier * s + m.offset;
+                    }
+                }
+            }
+        }
+        for m in &self.model.mimics {
+            if set_by_user.get(m.joint).copied().unwrap_or(true) {
+                continue;
+            }
+            let target = &self.model.joints[m.joint];
+            let value = q.get(target.idx_q).copied().unwrap_or(0.0);
+            if value != 0.0 {
+                notes.push(format!(
+                    "operating point: {} = {}·{} + {} = {value} (its URDF <mimic>; set `{}` in [operating_point] q to override)",
+                    target.name, m.multiplier, self.model.joints[m.source].name, m.offset, target.name
+                ));
+            }
+        }
     }
 
     fn limits(&self, op: &OperatingPoint, notes: &mut Vec<String>) {

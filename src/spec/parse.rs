@@ -16,6 +16,7 @@ use super::types::*;
 
 /// Top-level keys, in the order the reference documents them.
 pub const TOP_LEVEL_KEYS: &[&str] = &[
+    "base",
     "gravity",
     "actuated",
     "constraint",
@@ -118,6 +119,8 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
         sink,
         spec: Spec {
             source: source.clone(),
+            base: Base::default(),
+            base_span: None,
             gravity: DEFAULT_GRAVITY,
             constraints: Vec::new(),
             actuated: Vec::new(),
@@ -301,6 +304,12 @@ impl Parser<'_> {
     fn top_level(&mut self, key: Spanned<std::borrow::Cow<'_, str>>, value: Spanned<DeValue<'_>>) {
         let key_span = key.span();
         match key.get_ref().as_ref() {
+            "base" => {
+                if let Some(b) = self.de::<Spanned<Base>>(value, "`base`") {
+                    self.spec.base_span = Some(b.span());
+                    self.spec.base = *b.get_ref();
+                }
+            }
             "gravity" => {
                 if let Some(g) = self.de::<Numbers>(value, "`gravity`") {
                     if let Some(g) = self.vec3(&g, "`gravity`") {

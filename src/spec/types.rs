@@ -6,6 +6,7 @@
 use super::error::Source;
 
 pub use super::error::Span;
+pub use crate::model::Base;
 
 /// A name written in the spec (a link, joint, coordinate or entry name) and where.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -68,6 +69,11 @@ impl Axis {
 pub struct Spec {
     /// The file name and text (for diagnostics of later stages).
     pub source: Source,
+    /// How the URDF's root link is attached to the world; default [`Base::Fixed`] (as the
+    /// URDF is written). [`Base::Floating`] adds a free-flyer root joint `root_joint`.
+    pub base: Base,
+    /// Where `base` is written, if it is.
+    pub base_span: Option<Span>,
     /// Gravity acceleration in world axes (m/s²); default `[0, 0, -9.81]`.
     pub gravity: [f64; 3],
     /// The holonomic constraints h(q) = 0, in file order (their rows of G/J in that order).

@@ -568,6 +568,28 @@ pub enum UrdfError {
         span: SourceSpan,
     },
 
+    /// `base = "floating"` asked for a free-flyer root, but the URDF already has a
+    /// floating joint (hand-added `world` link and `floating` joint).
+    #[error("{at}: the URDF already has a floating joint `{joint}`, so `base = \"floating\"` would add a second free flyer")]
+    #[diagnostic(
+        code(hinfgen::urdf::already_floating),
+        help(
+            "use one of the two: remove `base = \"floating\"` from the spec (or `--base floating`) and keep this joint, or remove the `world` link and this joint from the URDF"
+        )
+    )]
+    AlreadyFloating {
+        /// The floating joint.
+        at: Location,
+        /// Its name.
+        joint: String,
+        /// The URDF text.
+        #[source_code]
+        src: Src,
+        /// The floating joint.
+        #[label("already a floating base")]
+        span: SourceSpan,
+    },
+
     /// The kinematic tree could not be built (a problem the checks above missed).
     #[error("{at}: {message}")]
     #[diagnostic(
@@ -621,6 +643,7 @@ impl UrdfError {
             | MimicUnknownJoint { at, .. }
             | MimicFixedSource { at, .. }
             | Parser { at, .. }
+            | AlreadyFloating { at, .. }
             | Model { at, .. } => Some(at),
         }
     }
@@ -652,6 +675,37 @@ pub enum UrdfWarning {
         span: SourceSpan,
     },
 
+    /// A link of negligible mass whose inertia is not physical: loaded, as Pinocchio
+    /// does, with what hinfgen does about it.
+    #[error("{at}: link `{link}` has a placeholder inertia: mass {mass} kg ({fraction} of the robot's), and its inertia {problem} (principal moments {moments}); {action}")]
+    #[diagnostic(
+        code(hinfgen::urdf::placeholder_inertia),
+        severity(Warning),
+        help("links below 1e-4 of the robot's mass are taken as placeholders (a frame with a token inertia); give the link a physical inertia, or none, to silence this")
+    )]
+    PlaceholderInertia {
+        /// The `<inertia>` element.
+        at: Location,
+        /// The link.
+        link: String,
+        /// Its mass, formatted.
+        mass: String,
+        /// Its mass as a fraction of the total, formatted.
+        fraction: String,
+        /// The principal moments, formatted.
+        moments: String,
+        /// What is wrong.
+        problem: &'static str,
+        /// What hinfgen does with it.
+        action: &'static str,
+        /// The URDF text.
+        #[source_code]
+        src: Src,
+        /// The `<inertia>` element.
+        #[label("placeholder inertia")]
+        span: SourceSpan,
+    },
+
     /// A `<mimic>` on a fixed joint, which has no coordinate to drive.
     #[error("{at}: joint `{joint}` is fixed, so its `<mimic>` has no effect")]
     #[diagnostic(
@@ -679,7 +733,9 @@ impl UrdfWarning {
     /// Where the finding is.
     pub fn location(&self) -> &Location {
         match self {
-            UrdfWarning::NegativeDamping { at, .. } | UrdfWarning::MimicOnFixed { at, .. } => at,
+            UrdfWarning::NegativeDamping { at, .. }
+            | UrdfWarning::MimicOnFixed { at, .. }
+            | UrdfWarning::PlaceholderInertia { at, .. } => at,
         }
     }
 }

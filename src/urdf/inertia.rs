@@ -39,6 +39,17 @@ pub(crate) fn check(
     None
 }
 
+/// The nearest positive semi-definite matrix (Frobenius norm) to the symmetric `m`: its
+/// negative eigenvalues set to zero. `m` itself when the decomposition fails.
+pub(crate) fn clip_to_semidefinite(m: Matrix3<f64>) -> Matrix3<f64> {
+    let Some(eig) = SymmetricEigen::try_new(m, f64::EPSILON, 10_000) else {
+        return m;
+    };
+    let d = Matrix3::from_diagonal(&eig.eigenvalues.map(|x| x.max(0.0)));
+    let out = eig.eigenvectors * d * eig.eigenvectors.transpose();
+    (out + out.transpose()) * 0.5
+}
+
 /// Eigenvalues in ascending order; `None` if the iteration does not converge (it does for
 /// every finite symmetric matrix in practice).
 fn principal_moments(m: Matrix3<f64>) -> Option<[f64; 3]> {
@@ -94,6 +105,17 @@ mod tests {
             check(0.1, 0.0, 0.0, 0.1, 0.0, 0.5),
             Some(InertiaProblem::Triangle { .. })
         ));
+    }
+
+    #[test]
+    fn clipping_keeps_a_semidefinite_inertia_and_removes_negative_moments() {
+        let ok = Matrix3::new(2.0, 0.1, 0.0, 0.1, 1.0, 0.0, 0.0, 0.0, 1.5);
+        assert!((clip_to_semidefinite(ok) - ok).norm() < 1e-14);
+        let bad = Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        let c = clip_to_semidefinite(bad);
+        let m = principal_moments(c).unwrap();
+        // eigenvalues of `bad` are −1, 1, 3: the −1 becomes 0, the others stay
+        assert!(m[0].abs() < 1e-14 && (m[1] - 1.0).abs() < 1e-14 && (m[2] - 3.0).abs() < 1e-14);
     }
 
     #[test]

@@ -15,10 +15,15 @@
 //! links exist; one parent per link, one root link, no cycle; finite numbers in
 //! `<inertial>`, `<origin>`, `<axis>`, `<limit>`, `<dynamics>` and `<mimic>`; mass ≥ 0;
 //! inertia positive semi-definite with principal moments satisfying the triangle
-//! inequality (relative tolerance [`inertia::RELATIVE_TOLERANCE`]); a non-zero axis for
+//! inequality (relative tolerance [`inertia::RELATIVE_TOLERANCE`]), except on a link of
+//! negligible mass (below [`PLACEHOLDER_MASS_FRACTION`] of the robot's), whose
+//! non-physical inertia is a placeholder: a warning, the inertia kept as written when it is
+//! positive semi-definite (as Pinocchio loads it) and its negative moments set to zero
+//! otherwise; a non-zero axis for
 //! revolute, continuous, prismatic and planar joints; known, supported joint types
 //! (`spherical` is refused); lower ≤ upper limits; mimics naming an existing movable
-//! joint. Warnings: negative damping (anti-damping), a `<mimic>` on a fixed joint.
+//! joint. Warnings: negative damping (anti-damping), a `<mimic>` on a fixed joint, a
+//! placeholder inertia.
 //!
 //! # Limitations
 //!
@@ -43,9 +48,10 @@ use miette::{NamedSource, SourceSpan};
 
 pub use error::{Src, UrdfError, UrdfErrors, UrdfWarning};
 pub use source::{ElementSpans, Location, SourceFile, SourceMap, SourceText};
+pub use validate::PLACEHOLDER_MASS_FRACTION;
 pub use xml::MAX_NESTING;
 
-use crate::model::{Model, ModelError};
+use crate::model::{Base, Model, ModelError};
 use source::span;
 
 /// A URDF that passed every check, with its text, parsed forms and source map.
@@ -97,6 +103,42 @@ impl LoadedUrdf {
     /// An attribute value of a joint or of an element inside it, e.g. `"limit/lower"`.
     pub fn joint_attr_span(&self, name: &str, path: &str) -> Option<SourceSpan> {
         self.source_map.joint_attr_span(name, path)
+    }
+
+    /// This URDF with the root attached as `base` says: unchanged for [`Base::Fixed`], a
+    /// free-flyer root joint for [`Base::Floating`] (an error naming the URDF's own
+    /// floating joint when it already has one).
+    pub fn with_base(mut self, base: Base) -> Result<LoadedUrdf, UrdfErrors> {
+        if base == Base::Fixed {
+            return Ok(self);
+        }
+        match self.model.with_free_flyer() {
+            Ok(model) => {
+                self.model = model;
+                Ok(self)
+            }
+            Err(ModelError::AlreadyFloating(joint)) => {
+                let at = self.joint_span(&joint).unwrap_or_else(|| span(0..0));
+                Err(UrdfErrors::one(
+                    self.name(),
+                    UrdfError::AlreadyFloating {
+                        at: self.location(at),
+                        joint,
+                        src: self.named_source(),
+                        span: at,
+                    },
+                ))
+            }
+            Err(e) => Err(UrdfErrors::one(
+                self.name(),
+                UrdfError::Model {
+                    at: self.location(span(0..0)),
+                    message: e.to_string(),
+                    src: self.named_source(),
+                    span: span(0..0),
+                },
+            )),
+        }
     }
 
     /// The `file:line:column` where a span starts.
@@ -171,6 +213,8 @@ fn load_source(file: SourceFile) -> Result<LoadedUrdf, UrdfErrors> {
             span: robot_span,
         })
     })?;
+    let mut robot = robot;
+    clip_placeholder_inertias(&mut robot, &checked.clip_inertia);
     let model = Model::from_urdf(&robot).map_err(|e| {
         let at = model_error_span(&checked.map, &e).unwrap_or(robot_span);
         fail(UrdfError::Model {
@@ -187,6 +231,20 @@ fn load_source(file: SourceFile) -> Result<LoadedUrdf, UrdfErrors> {
         warnings: checked.warnings,
         source_map: checked.map,
     })
+}
+
+/// Makes the placeholder inertias validation accepted with a negative principal moment
+/// positive semi-definite (their warning says so).
+fn clip_placeholder_inertias(robot: &mut urdf_rs::Robot, links: &[String]) {
+    for link in robot.links.iter_mut().filter(|l| links.contains(&l.name)) {
+        let i = &mut link.inertial.inertia;
+        let m = nalgebra::Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        );
+        let c = inertia::clip_to_semidefinite(m);
+        (i.ixx, i.ixy, i.ixz) = (c[(0, 0)], c[(0, 1)], c[(0, 2)]);
+        (i.iyy, i.iyz, i.izz) = (c[(1, 1)], c[(1, 2)], c[(2, 2)]);
+    }
 }
 
 /// The element a model error is about, where it names one.

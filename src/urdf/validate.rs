@@ -22,6 +22,25 @@ pub(crate) struct Checked {
     pub map: SourceMap,
     /// The `<robot>` start tag.
     pub robot: Range<usize>,
+    /// Links whose non-physical inertia is accepted as a placeholder and must be made
+    /// positive semi-definite before the model is built (negative moments set to zero),
+    /// by link name.
+    pub clip_inertia: Vec<String>,
+}
+
+/// A link's mass below this fraction of the robot's total makes its non-physical
+/// inertia a placeholder (a warning) rather than an error: such links (ANYmal's and
+/// HyQ's `base`, 1e-6 kg) exist to name a frame, and their inertia changes the dynamics
+/// by about as little as their mass.
+pub const PLACEHOLDER_MASS_FRACTION: f64 = 1e-4;
+
+/// A link inertia that failed [`inertia::check`], decided once the total mass is known.
+struct InertiaFinding {
+    link: String,
+    mass: f64,
+    problem: InertiaProblem,
+    /// The `<inertia>` start tag.
+    tag: Range<usize>,
 }
 
 /// URDF joint types.
@@ -102,6 +121,9 @@ struct Cx<'f> {
     file: &'f SourceFile,
     errors: Vec<(usize, UrdfError)>,
     warnings: Vec<(usize, UrdfWarning)>,
+    /// The sum of every valid link mass (kg).
+    total_mass: f64,
+    inertia_findings: Vec<InertiaFinding>,
 }
 
 impl<'f> Cx<'f> {
@@ -294,6 +316,8 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
         file,
         errors: Vec::new(),
         warnings: Vec::new(),
+        total_mass: 0.0,
+        inertia_findings: Vec::new(),
     };
     let robot = doc.root_element();
     let robot_tag = cx.tag(robot);
@@ -307,7 +331,7 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
                 span: span(robot_tag.clone()),
             },
         );
-        return finish(cx, SourceMap::default(), robot_tag);
+        return finish(cx, SourceMap::default(), robot_tag, Vec::new());
     }
     let version = version(robot);
 
@@ -372,6 +396,7 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
 
     check_tree(&mut cx, &robot_tag, &links, &link_index, &joints);
     check_mimics(&mut cx, &joints, &joint_index);
+    let clip_inertia = decide_inertias(&mut cx);
 
     let mut map = SourceMap::default();
     for (named, node) in links.iter().zip(&link_nodes) {
@@ -383,10 +408,79 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
             .entry(info.named.name.to_string())
             .or_insert_with(|| element_spans(&info.named, *node));
     }
-    finish(cx, map, robot_tag)
+    finish(cx, map, robot_tag, clip_inertia)
 }
 
-fn finish(cx: Cx<'_>, map: SourceMap, robot: Range<usize>) -> Checked {
+/// Turns each non-physical inertia into an error, or, on a link of negligible mass
+/// (below [`PLACEHOLDER_MASS_FRACTION`] of the total), into a warning; returns the
+/// placeholder links whose inertia must be clipped to positive semi-definite.
+fn decide_inertias(cx: &mut Cx<'_>) -> Vec<String> {
+    let total = cx.total_mass;
+    let mut clip = Vec::new();
+    for f in std::mem::take(&mut cx.inertia_findings) {
+        let at = cx.at(f.tag.start);
+        let moments = match &f.problem {
+            InertiaProblem::Indefinite { moments } | InertiaProblem::Triangle { moments } => {
+                *moments
+            }
+        };
+        let shown = inertia::format_moments(&moments);
+        if f.mass < PLACEHOLDER_MASS_FRACTION * total {
+            let indefinite = matches!(f.problem, InertiaProblem::Indefinite { .. });
+            let action = if indefinite {
+                clip.push(f.link.clone());
+                "hinfgen sets its negative principal moments to zero (the nearest positive semi-definite inertia), since a negative moment could make the mass matrix indefinite"
+            } else {
+                "hinfgen keeps it as written, as Pinocchio does (it is positive semi-definite, so the mass matrix stays positive definite)"
+            };
+            cx.warn(
+                f.tag.start,
+                UrdfWarning::PlaceholderInertia {
+                    at,
+                    link: f.link,
+                    mass: inertia::short(f.mass),
+                    fraction: inertia::short(f.mass / total),
+                    moments: shown,
+                    problem: if indefinite {
+                        "has a negative principal moment"
+                    } else {
+                        "violates the triangle inequality"
+                    },
+                    action,
+                    src: cx.src(),
+                    span: span(f.tag),
+                },
+            );
+            continue;
+        }
+        let e = match f.problem {
+            InertiaProblem::Indefinite { .. } => UrdfError::InertiaIndefinite {
+                at,
+                link: f.link,
+                moments: shown,
+                src: cx.src(),
+                span: span(f.tag.clone()),
+            },
+            InertiaProblem::Triangle { moments } => UrdfError::InertiaTriangle {
+                at,
+                link: f.link,
+                moments: shown,
+                violation: format!(
+                    "{} + {} < {}",
+                    inertia::short(moments[0]),
+                    inertia::short(moments[1]),
+                    inertia::short(moments[2])
+                ),
+                src: cx.src(),
+                span: span(f.tag.clone()),
+            },
+        };
+        cx.error(f.tag.start, e);
+    }
+    clip
+}
+
+fn finish(cx: Cx<'_>, map: SourceMap, robot: Range<usize>, clip_inertia: Vec<String>) -> Checked {
     let mut errors = cx.errors;
     let mut warnings = cx.warnings;
     errors.sort_by_key(|(o, _)| *o);
@@ -396,6 +490,7 @@ fn finish(cx: Cx<'_>, map: SourceMap, robot: Range<usize>) -> Checked {
         warnings: warnings.into_iter().map(|(_, w)| w).collect(),
         map,
         robot,
+        clip_inertia,
     }
 }
 
@@ -428,6 +523,8 @@ fn check_link<'a>(cx: &mut Cx<'_>, node: Node<'a, '_>) -> Option<Named<'a>> {
     let tag = cx.tag(node);
     let name = cx.required(node, "name");
     let link_name = name.as_ref().map_or("(unnamed)", |n| n.name);
+    // The link's mass when valid (`None`: missing or invalid, already reported).
+    let mut link_mass = None;
     if let Some(inertial) = child(node, "inertial") {
         cx.origin(inertial);
         if let Some(mass) = cx.required_child(inertial, "mass") {
@@ -444,6 +541,9 @@ fn check_link<'a>(cx: &mut Cx<'_>, node: Node<'a, '_>) -> Option<Named<'a>> {
                                 span: span(range),
                             },
                         );
+                    } else {
+                        link_mass = Some(m);
+                        cx.total_mass += m;
                     }
                 }
             }
@@ -467,34 +567,13 @@ fn check_link<'a>(cx: &mut Cx<'_>, node: Node<'a, '_>) -> Option<Named<'a>> {
             if complete {
                 let [ixx, ixy, ixz, iyy, iyz, izz] = values;
                 let itag = cx.tag(i);
-                match inertia::check(ixx, ixy, ixz, iyy, iyz, izz) {
-                    None => {}
-                    Some(InertiaProblem::Indefinite { moments }) => cx.error(
-                        itag.start,
-                        UrdfError::InertiaIndefinite {
-                            at: cx.at(itag.start),
-                            link: link_name.to_string(),
-                            moments: inertia::format_moments(&moments),
-                            src: cx.src(),
-                            span: span(itag),
-                        },
-                    ),
-                    Some(InertiaProblem::Triangle { moments }) => cx.error(
-                        itag.start,
-                        UrdfError::InertiaTriangle {
-                            at: cx.at(itag.start),
-                            link: link_name.to_string(),
-                            moments: inertia::format_moments(&moments),
-                            violation: format!(
-                                "{} + {} < {}",
-                                inertia::short(moments[0]),
-                                inertia::short(moments[1]),
-                                inertia::short(moments[2])
-                            ),
-                            src: cx.src(),
-                            span: span(itag),
-                        },
-                    ),
+                if let Some(problem) = inertia::check(ixx, ixy, ixz, iyy, iyz, izz) {
+                    cx.inertia_findings.push(InertiaFinding {
+                        link: link_name.to_string(),
+                        mass: link_mass.unwrap_or(f64::INFINITY),
+                        problem,
+                        tag: itag,
+                    });
                 }
             }
         }

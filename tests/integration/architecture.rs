@@ -17,6 +17,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("model", &[]),
     ("spec", &["model", "urdf"]),
     ("inputs", &["urdf", "model", "spec"]),
+    ("starter", &["present", "urdf", "model", "dynamics"]),
     ("dynamics", &["model", "spec"]),
     ("symbolic", &["model", "dynamics"]),
     ("analysis", &[]),

@@ -62,7 +62,16 @@ fn deeply_nested_urdf_is_an_error_not_a_crash() {
 
 #[test]
 fn missing_spec_is_an_error_naming_the_path() {
-    let (code, _, err) = hinfgen(&["check", "tests/fixtures/urdf/solo12.urdf"]);
+    let (code, _, err) = hinfgen(&[
+        "check",
+        "tests/fixtures/urdf/solo12.urdf",
+        "--spec",
+        "tests/fixtures/urdf/no_such_spec.toml",
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("no_such_spec.toml"), "{err}");
+    // The main job needs a spec: without one it says where it looked.
+    let (code, _, err) = hinfgen(&["linearize", "tests/fixtures/urdf/solo12.urdf"]);
     assert_ne!(code, 0);
     assert!(err.contains("solo12.toml"), "{err}");
 }

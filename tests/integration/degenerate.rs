@@ -40,7 +40,9 @@ fn nothing_left_to_control_is_an_error_that_says_why() {
     assert_eq!((*nv, *rows, *rank), (3, 3, 3));
     let help = miette::Diagnostic::help(&err).expect("a help").to_string();
     assert!(
-        help.contains("welded to the world") && help.contains("base_link"),
+        help.contains("welded to the world")
+            && help.contains("base_link")
+            && help.contains("base = \"floating\""),
         "{help}"
     );
 }

@@ -12,10 +12,12 @@ mod codegen_pipeline;
 mod degenerate;
 
 mod common;
+mod dynamics_floating;
 mod dynamics_pinocchio;
 mod dynamics_properties;
 mod linearize_robots;
 mod model_build;
+mod published_robots;
 mod report_robots;
 mod simulate_cli;
 mod simulate_reference;
