@@ -416,7 +416,11 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
     for (n, x) in &op {
         entries.push(format!("{} = {}", toml_str(n), toml_num(*x)));
     }
-    let _ = writeln!(s, "q = {{ {} }}", entries.join(", "));
+    if entries.is_empty() {
+        let _ = writeln!(s, "q = {{}}");
+    } else {
+        let _ = writeln!(s, "q = {{ {} }}", entries.join(", "));
+    }
     let _ = writeln!(s, "u0 = \"equilibrium\"");
     let _ = writeln!(s);
 

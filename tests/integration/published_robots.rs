@@ -73,12 +73,14 @@ fn every_fixture_urdf_loads_fixed_and_floating_with_its_warnings() {
         if !has_floating {
             let floating = loaded.with_base(Base::Floating).unwrap();
             assert_eq!(floating.model.nv, fixed_nv + 6, "{name}");
-            // The mass matrix is positive definite at the neutral configuration.
+            // The mass matrix is positive definite at the neutral configuration when the
+            // root link carries mass (the legged robots). A massless root (an arm's
+            // `world`, the flat quadruped's planar chain) lets its first joint duplicate
+            // a free-flyer motion, so H is singular there, as it is in Pinocchio.
             let m = dynamics::mass_matrix(&floating.model, &floating.model.neutral()).unwrap();
-            assert!(
-                m.cholesky().is_some(),
-                "{name}: mass matrix not positive definite"
-            );
+            if floating.model.bodies[1].mass > 0.0 {
+                assert!(m.cholesky().is_some(), "{name}: not positive definite");
+            }
         }
     }
     insta::assert_snapshot!(shown);
@@ -101,7 +103,7 @@ fn a_placeholder_is_negligible_and_a_real_mass_stays_an_error() {
     );
     // file:line of each <inertia>
     let text = std::fs::read_to_string(fixture("urdf/placeholder_base.urdf")).unwrap();
-    let line_of = |needle: &str| text[..text.find(needle).unwrap()].lines().count() + 1;
+    let line_of = |needle: &str| text[..text.find(needle).unwrap()].matches('\n').count() + 1;
     assert!(
         texts[0].contains(&format!(
             "placeholder_base.urdf:{}:",
@@ -262,7 +264,8 @@ fn a_mimic_joint_follows_its_source_at_the_operating_point() {
         "{:?}",
         lin.manifold_residual
     );
-    assert_eq!(lin.decomposition.null_basis.ncols(), 1);
+    // one free coordinate: (δq₁, v₁)
+    assert_eq!(lin.decomposition.null_basis.ncols(), 2);
 }
 
 #[test]
