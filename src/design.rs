@@ -6,17 +6,19 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::analysis::sampled::{
-    rate_meeting_bound, verify_sampled, DiscreteController, DiscretePlant, SampledError,
+    check_sampled_decay, rate_meeting_bound, verify_sampled, DiscreteController, DiscretePlant, SampledError,
     SampledVerification,
 };
 use crate::analysis::verify::{
-    verify, DesignGains, Verification, VerificationFailure, GAMMA_SLACK,
+    verify_with_decay, DesignGains, Verification, VerificationFailure, GAMMA_SLACK,
 };
 use crate::linearize::{self, Linearization, LinearizeError, LinearizeOptions};
 use crate::model::Model;
 use crate::spec::CheckedSpec;
 use crate::synthesis::search::{search, SearchOptions, SearchResult};
 use crate::synthesis::{solve, SolveOptions, SolveOutcome, SolveStatus};
+
+mod decay_limit;
 
 /// Relative change of ε used to check that a candidate's γ is reproducible.
 pub const REPRODUCIBILITY_STEP: f64 = 1e-8;
@@ -62,6 +64,7 @@ impl DesignOptions {
         if let Some(m) = s.margin {
             solve.margin = m;
         }
+        solve.decay_rate = s.min_decay_rate;
         DesignOptions {
             linearize: LinearizeOptions::default(),
             solve,
@@ -153,6 +156,23 @@ pub enum DesignError {
         hi: f64,
         solves: usize,
         statuses: String,
+        help: String,
+    },
+    #[error(
+        "no ε in [{lo:.1e}, {hi:.1e}] gave a design with every closed-loop pole at Re λ ≤ −{alpha} \
+         ([synthesis] min_decay_rate; {solves} solves: {statuses}); {limit}"
+    )]
+    #[diagnostic(code(hinfgen::synthesis::decay_rate), help("{help}"))]
+    DecayRateInfeasible {
+        alpha: f64,
+        lo: f64,
+        hi: f64,
+        solves: usize,
+        statuses: String,
+        /// The largest α found feasible, if any (bisection to α/64).
+        largest_feasible: Option<f64>,
+        /// What the probe found, as text.
+        limit: String,
         help: String,
     },
     #[error("every candidate failed independent verification; best: {reason}")]
@@ -260,7 +280,7 @@ pub fn design<P: Fn(usize, usize) + Sync>(
             (SolveStatus::Solved, Some(_), Some(g)) => Some(g),
             // An inaccurate solve counts only when the closed loop confirms its bound.
             (SolveStatus::AlmostSolved, Some(gains), Some(g)) => {
-                let v = verify(m, design_gains(gains), g);
+                let v = verify_with_decay(m, design_gains(gains), g, opts.solve.decay_rate);
                 v.passed.then_some(g)
             }
             _ => None,
@@ -273,7 +293,7 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         let (Some(gains), Some(g)) = (&cand.gains, cand.gamma) else {
             continue;
         };
-        let v = verify(m, design_gains(gains), g);
+        let v = verify_with_decay(m, design_gains(gains), g, opts.solve.decay_rate);
         if !v.passed {
             rejected.push(Rejected {
                 epsilon: cand.epsilon,
@@ -314,6 +334,9 @@ pub fn design<P: Fn(usize, usize) + Sync>(
             reason: format!("at ε = {:.4e}: {}", r.epsilon, r.reason),
         });
     }
+    if opts.solve.decay_rate > 0.0 {
+        return Err(decay_rate_infeasible(m, opts, &result));
+    }
     Err(DesignError::NoSolution {
         lo: opts.search.epsilon_range.0,
         hi: opts.search.epsilon_range.1,
@@ -323,6 +346,63 @@ pub fn design<P: Fn(usize, usize) + Sync>(
                or try search = \"grid\" to see γ(ε)"
             .into(),
     })
+}
+
+/// The error for an infeasible `min_decay_rate`, with the largest α that is feasible and
+/// whether the gain bounds limit it.
+fn decay_rate_infeasible(
+    m: &crate::analysis::LinearModel,
+    opts: &DesignOptions,
+    result: &SearchResult,
+) -> DesignError {
+    let alpha = opts.solve.decay_rate;
+    let (lo, hi) = opts.search.epsilon_range;
+    let probe = decay_limit::decay_limit(
+        m,
+        &opts.solve,
+        alpha,
+        (lo, hi),
+        opts.search.bracket_points,
+    );
+    let bounds = match (opts.solve.max_gain_kr, opts.solve.max_gain_l) {
+        (Some(k), Some(l)) => format!("max_gain_kr = {k}, max_gain_l = {l}"),
+        (Some(k), None) => format!("max_gain_kr = {k}"),
+        (None, Some(l)) => format!("max_gain_l = {l}"),
+        (None, None) => String::new(),
+    };
+    let mut limit = match probe.largest {
+        Some((a, eps)) => format!(
+            "the largest decay rate found feasible is α = {a:.4} rad/s (at ε = {eps:.3e}; bisection to α/64)"
+        ),
+        None => "not even α = 0 is feasible on the probed ε".to_string(),
+    };
+    let help = match probe.feasible_without_bounds {
+        Some(true) => {
+            limit.push_str(&format!(
+                "; without the gain bounds ({bounds}) α = {alpha} is feasible, so the bounds limit it"
+            ));
+            format!(
+                "lower min_decay_rate to the α named, or raise the gain bounds ({bounds}): faster poles need larger gains"
+            )
+        }
+        Some(false) => {
+            limit.push_str(&format!(
+                "; α = {alpha} is infeasible even without the gain bounds ({bounds})"
+            ));
+            "lower min_decay_rate to the α named, or widen [synthesis] epsilon".to_string()
+        }
+        None => "lower min_decay_rate to the α named, or widen [synthesis] epsilon".to_string(),
+    };
+    DesignError::DecayRateInfeasible {
+        alpha,
+        lo,
+        hi,
+        solves: result.solves(),
+        statuses: statuses_text(result),
+        largest_feasible: probe.largest.map(|p| p.0),
+        limit,
+        help,
+    }
 }
 
 /// Re-verifies the chosen gains sampled at the crate's rate: an unstable sampled loop is
@@ -335,6 +415,7 @@ fn sampled_design(
     opts: &DesignOptions,
 ) -> Result<SampledDesign, DesignError> {
     let (verification, controller, plant) = verify_sampled(m, g, gamma, opts.sample_rate_hz)?;
+    check_sampled_decay(&verification, opts.solve.decay_rate)?;
     if verification.hinf_norm > gamma * (1.0 + GAMMA_SLACK) && !opts.allow_sampled_excess {
         let rate_needed_hz = rate_meeting_bound(m, g, gamma, opts.sample_rate_hz);
         let faster = match rate_needed_hz {

@@ -531,6 +531,10 @@ fn print_linearization(lin: &linearize::Linearization) {
     );
     println!("{}", matrix("C₁", &m.c1, &numbered("z", m.n_z()), &r_names));
     println!("{}", matrix("C₂", &m.c2, &numbered("z", m.n_z()), &e_names));
+    if m.has_effort() {
+        let z = numbered("z", m.n_z());
+        println!("{}", matrix("D₁₂", &m.d12, &z, &lin.input_names));
+    }
     println!(
         "{}",
         matrix("K_ρ = −B⁺A_ρ", &lin.k_rho, &lin.input_names, &rho_names)
@@ -713,6 +717,14 @@ fn print_design(d: &hinfgen::design::Design) {
     );
     if let Some(r) = v.l2_ratio_exp {
         println!("  response to w = e^(−t) from rest: ‖z‖₂/‖w‖₂ = {}", num(r));
+    }
+    if v.min_decay_rate > 0.0 {
+        println!(
+            "  decay rate: slowest pole Re λ = {} ≤ −α = −{}; α-shifted loop ‖T‖∞ = {} ≤ γ",
+            num(v.spectral_abscissa),
+            num(v.min_decay_rate),
+            num(v.shifted_hinf_norm.unwrap_or(f64::NAN))
+        );
     }
     println!(
         "  gains: ‖K_r‖ = {}, ‖L‖ = {}, fastest pole |λ| = {} rad/s, ρ residual ‖A_ρ + B K_ρ‖ = {:.2e}",

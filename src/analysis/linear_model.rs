@@ -3,7 +3,7 @@
 //! ```text
 //! ṙ = A_r r + A_ρ ρ + B u + D₁ w,   ρ̇ = 0
 //! y = C E x̃ + D₂ w,                 x̃ = (r, ρ),  E = [N R]
-//! z = C₁ r + C₂ e + D₃ w
+//! z = C₁ r + C₂ e + D₃ w + D₁₂ u
 //! ```
 
 use nalgebra::DMatrix;
@@ -33,6 +33,14 @@ pub struct LinearModel {
     pub c2: DMatrix<f64>,
     /// D₃ (n_z × n_w).
     pub d3: DMatrix<f64>,
+    /// D₁₂ (n_z × n_u): the effort term of z (docs/method.md §5c); zero without
+    /// `[output] effort`, and then left out of the serialized form.
+    #[serde(skip_serializing_if = "all_zero")]
+    pub d12: DMatrix<f64>,
+}
+
+fn all_zero(m: &DMatrix<f64>) -> bool {
+    m.iter().all(|&x| x == 0.0)
 }
 
 /// Relative size of ‖(I − BB⁺)A_ρ‖ below which K_ρ = −B⁺A_ρ is taken to cancel the
@@ -66,6 +74,11 @@ impl LinearModel {
     }
     pub fn n_z(&self) -> usize {
         self.c1.nrows()
+    }
+
+    /// Whether z has an effort term (D₁₂ ≠ 0).
+    pub fn has_effort(&self) -> bool {
+        !all_zero(&self.d12)
     }
 
     /// A_c = [A_r A_ρ; 0 0] (n × n).
@@ -118,6 +131,7 @@ impl LinearModel {
             ("C1", self.c1.shape(), (nz, nr)),
             ("C2", self.c2.shape(), (nz, n)),
             ("D3", self.d3.shape(), (nz, nw)),
+            ("D12", self.d12.shape(), (nz, nu)),
         ];
         for (name, got, want) in checks {
             if got != want {

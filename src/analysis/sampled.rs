@@ -135,7 +135,7 @@ pub fn discretize_plant(m: &LinearModel, dt: f64) -> Result<DiscretePlant, Analy
 ///
 /// ```text
 /// r⁺ = Φ_p r + Γ_u K x̂ + Γ_w w        x̂⁺ = Γ C_r r + Φ x̂ + Γ D₂ w
-/// z  = (C₁ + C₂[:, :n_r]) r − C₂ x̂ + D₃ w
+/// z  = (C₁ + C₂[:, :n_r]) r + (D₁₂ K − C₂) x̂ + D₃ w
 /// ```
 ///
 /// # Errors
@@ -161,6 +161,12 @@ pub fn sampled_closed_loop(
     let c2r = m.c2.view((0, 0), (m.n_z(), nr));
     c.view_mut((0, 0), (m.n_z(), nr)).copy_from(&(&m.c1 + c2r));
     c.view_mut((0, nr), (m.n_z(), n)).copy_from(&(-&m.c2));
+    // The effort term reads the held u[k] = K x̂[k] (only with one: see verify::closed_loop).
+    if m.has_effort() {
+        let d12k = &m.d12 * &ctrl.k;
+        let mut c_x = c.view_mut((0, nr), (m.n_z(), n));
+        c_x += &d12k;
+    }
     DiscreteStateSpace::new(a, b, c, m.d3.clone(), ctrl.dt)
 }
 
@@ -212,9 +218,53 @@ pub enum SampledError {
         fastest_pole: f64,
         rule_hz: f64,
     },
+    #[error(
+        "the sampled loop at {rate_hz} Hz decays too slowly: spectral radius {radius:.9} > \
+         e^(−αT) = {bound:.9} for [synthesis] min_decay_rate α = {alpha} (its decay rate \
+         −ln(radius)/T is {rate:.6} rad/s)"
+    )]
+    #[diagnostic(
+        code(hinfgen::analysis::sampled_decay),
+        help(
+            "raise [codegen] sample_rate_hz (the continuous loop meets α; sampling slows it), \
+             or lower min_decay_rate"
+        )
+    )]
+    DecayTooSlow {
+        rate_hz: f64,
+        radius: f64,
+        /// e^(−αT).
+        bound: f64,
+        alpha: f64,
+        /// −ln(radius)/T (rad/s).
+        rate: f64,
+    },
     #[error("sampled-data analysis failed: {0}")]
     #[diagnostic(code(hinfgen::analysis::sampled))]
     Analysis(#[from] AnalysisError),
+}
+
+/// Checks the sampled loop's spectral radius against e^(−αT) (slack
+/// [`super::verify::DECAY_SLACK`]·max(1, α) on the rate −ln(radius)/T): the discrete image
+/// of max Re λ ≤ −α.
+///
+/// # Errors
+/// [`SampledError::DecayTooSlow`] with the numbers.
+pub fn check_sampled_decay(v: &SampledVerification, alpha: f64) -> Result<(), SampledError> {
+    if alpha <= 0.0 {
+        return Ok(());
+    }
+    let rate = -v.spectral_radius.ln() / v.dt;
+    if rate >= alpha - super::verify::DECAY_SLACK * alpha.max(1.0) {
+        return Ok(());
+    }
+    Err(SampledError::DecayTooSlow {
+        rate_hz: v.sample_rate_hz,
+        radius: v.spectral_radius,
+        bound: (-alpha * v.dt).exp(),
+        alpha,
+        rate,
+    })
 }
 
 fn loop_radius(m: &LinearModel, g: DesignGains, dt: f64) -> Result<f64, AnalysisError> {
@@ -338,6 +388,7 @@ mod tests {
             c1: DMatrix::from_element(1, 1, 1.0),
             c2: DMatrix::from_element(1, 1, 1.0),
             d3: DMatrix::zeros(1, 1),
+            d12: DMatrix::zeros(1, 1),
         };
         let k_r = DMatrix::from_element(1, 1, kr);
         let k_rho = DMatrix::zeros(1, 0);

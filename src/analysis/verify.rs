@@ -5,8 +5,10 @@
 //!
 //! ```text
 //! A_cl = [A_r + B K_r, −B K; 0, A_c − L C E]     B_cl = [D₁; S D₁ − L D₂]
-//! C_cl = [C₁, C₂]                                D_cl = D₃
+//! C_cl = [C₁ + D₁₂ K_r, C₂ − D₁₂ K]              D_cl = D₃
 //! ```
+//!
+//! (D₁₂ is the effort term of z, docs/method.md §5c; zero by default.)
 
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
@@ -18,6 +20,11 @@ use crate::linalg::spectral_norm;
 /// Relative slack allowed between the computed H∞ norm and γ (the norm's own bisection
 /// tolerance is 1e-9 relative; the SDP is solved to about 1e-8).
 pub const GAMMA_SLACK: f64 = 1e-6;
+
+/// Slack of the decay-rate check, relative to max(1, α): max Re λ ≤ −α + slack. The
+/// eigenvalue routine is accurate to about 1e-12 relative on these loops; the LMI imposes
+/// the bound strictly (margin δ), so a pole this close to −α is the solver's tolerance.
+pub const DECAY_SLACK: f64 = 1e-6;
 
 /// The numbers verification found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -32,6 +39,11 @@ pub struct Verification {
     pub fastest_pole: f64,
     /// ‖T_wz‖∞ computed by the Hamiltonian iteration (None when unstable).
     pub hinf_norm: Option<f64>,
+    /// The decay rate α the design must reach (max Re λ ≤ −α); 0 when none is asked.
+    pub min_decay_rate: f64,
+    /// With α > 0: ‖T_wz‖∞ of the α-shifted loop (A_cl + αI), the quantity the shifted
+    /// LMI certifies below γ (docs/method.md §5c); it bounds ‖T_wz‖∞ from above.
+    pub shifted_hinf_norm: Option<f64>,
     /// Frequency of the peak (rad/s; infinite when the peak is the feed-through).
     pub peak_frequency: Option<f64>,
     /// ‖z‖₂/‖w‖₂ for w(t) = e^{−t} from rest, exact (Lyapunov of the augmented system).
@@ -62,6 +74,30 @@ pub enum VerificationFailure {
     NotHurwitz {
         /// max Re λ (rad/s).
         spectral_abscissa: f64,
+    },
+    /// A pole slower than the asked decay rate: max Re λ > −α.
+    #[error(
+        "the closed loop decays too slowly: max Re λ = {spectral_abscissa:.6e} rad/s, but \
+         [synthesis] min_decay_rate = {alpha} asks for Re λ ≤ −{alpha} on every pole"
+    )]
+    DecayTooSlow {
+        /// max Re λ (rad/s).
+        spectral_abscissa: f64,
+        /// The asked α (rad/s).
+        alpha: f64,
+    },
+    /// The α-shifted loop's H∞ norm exceeds γ: the shifted LMI's certificate does not hold.
+    #[error(
+        "the α-shifted closed loop (α = {alpha}) has H∞ norm {norm:.6e} above the claimed \
+         γ = {gamma:.6e}: the decay-rate certificate does not hold"
+    )]
+    ShiftedBoundExceeded {
+        /// ‖T_wz‖∞ of (A_cl + αI, B_cl, C_cl, D_cl).
+        norm: f64,
+        /// The γ the solver claimed.
+        gamma: f64,
+        /// α (rad/s).
+        alpha: f64,
     },
     /// The H∞ norm computation failed.
     #[error("H∞ norm computation failed: {0}")]
@@ -95,7 +131,8 @@ impl DesignGains<'_> {
     }
 }
 
-/// The closed loop w → z of eq. 32.
+/// The closed loop w → z of eq. 32, with z = C₁ r + C₂ e + D₃ w + D₁₂ u and
+/// u = K x̂ = K_r r − K e (ρ = 0): C_cl = [C₁ + D₁₂ K_r, C₂ − D₁₂ K].
 pub fn closed_loop(m: &LinearModel, g: DesignGains) -> Result<StateSpace, super::AnalysisError> {
     let (nr, n) = (m.n_r(), m.n());
     let k = g.k();
@@ -114,17 +151,38 @@ pub fn closed_loop(m: &LinearModel, g: DesignGains) -> Result<StateSpace, super:
     let mut c = DMatrix::zeros(m.n_z(), nr + n);
     c.view_mut((0, 0), (m.n_z(), nr)).copy_from(&m.c1);
     c.view_mut((0, nr), (m.n_z(), n)).copy_from(&m.c2);
+    // Only with an effort term: adding a zero D₁₂ K would turn −0.0 entries into +0.0.
+    if m.has_effort() {
+        let (d12kr, d12k) = (&m.d12 * g.k_r, &m.d12 * &k);
+        let mut c_r = c.view_mut((0, 0), (m.n_z(), nr));
+        c_r += &d12kr;
+        let mut c_e = c.view_mut((0, nr), (m.n_z(), n));
+        c_e -= &d12k;
+    }
     StateSpace::new(a, b, c, m.d3.clone())
 }
 
 /// Verifies a design claiming ‖T_wz‖∞ < γ.
 pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
+    verify_with_decay(m, g, gamma, 0.0)
+}
+
+/// Verifies a design claiming ‖T_wz‖∞ < γ and, with `alpha` > 0, max Re λ ≤ −α (up to
+/// [`DECAY_SLACK`]) and ‖T_wz‖∞ of the α-shifted loop < γ.
+pub fn verify_with_decay(
+    m: &LinearModel,
+    g: DesignGains,
+    gamma: f64,
+    alpha: f64,
+) -> Verification {
     let mut v = Verification {
         gamma,
         poles: Vec::new(),
         spectral_abscissa: f64::NAN,
         fastest_pole: f64::NAN,
         hinf_norm: None,
+        min_decay_rate: alpha,
+        shifted_hinf_norm: None,
         peak_frequency: None,
         l2_ratio_exp: None,
         rho_residual: spectral_norm(&(&m.a_rho + &m.b * g.k_rho)),
@@ -156,6 +214,13 @@ pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
         });
         return v;
     }
+    if alpha > 0.0 && v.spectral_abscissa > -alpha + DECAY_SLACK * alpha.max(1.0) {
+        v.failure = Some(VerificationFailure::DecayTooSlow {
+            spectral_abscissa: v.spectral_abscissa,
+            alpha,
+        });
+        return v;
+    }
     match hinf_norm(&sys, &HinfOptions::default()) {
         Ok(h) => {
             v.hinf_norm = Some(h.norm);
@@ -172,6 +237,33 @@ pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
     if norm > gamma * (1.0 + GAMMA_SLACK) {
         v.failure = Some(VerificationFailure::BoundExceeded { norm, gamma });
         return v;
+    }
+    if alpha > 0.0 {
+        let n = sys.a().nrows();
+        let shifted = StateSpace::new(
+            sys.a() + DMatrix::<f64>::identity(n, n) * alpha,
+            sys.b().clone(),
+            sys.c().clone(),
+            sys.d().clone(),
+        )
+        .and_then(|s| hinf_norm(&s, &HinfOptions::default()));
+        match shifted {
+            Ok(h) => {
+                v.shifted_hinf_norm = Some(h.norm);
+                if h.norm > gamma * (1.0 + GAMMA_SLACK) {
+                    v.failure = Some(VerificationFailure::ShiftedBoundExceeded {
+                        norm: h.norm,
+                        gamma,
+                        alpha,
+                    });
+                    return v;
+                }
+            }
+            Err(e) => {
+                v.failure = Some(VerificationFailure::HinfNorm(e.to_string()));
+                return v;
+            }
+        }
     }
     v.passed = true;
     v

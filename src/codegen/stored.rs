@@ -32,6 +32,9 @@ pub struct StoredModel {
     pub C1: Vec<Vec<f64>>,
     pub C2: Vec<Vec<f64>>,
     pub D3: Vec<Vec<f64>>,
+    /// D₁₂ (n_z × n_u), the effort term of z; stored only when there is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub D12: Option<Vec<Vec<f64>>>,
     /// N (2n_v × n_r) and R (2n_v × n_ρ): x ≈ N r + R ρ.
     pub N: Vec<Vec<f64>>,
     pub R: Vec<Vec<f64>>,
@@ -398,6 +401,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
             C1: mat(&m.c1),
             C2: mat(&m.c2),
             D3: mat(&m.d3),
+            D12: m.has_effort().then(|| mat(&m.d12)),
             N: mat(&lin.null_basis),
             R: mat(&lin.static_basis),
             C_physical: mat(&lin.c_physical),

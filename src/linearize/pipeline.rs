@@ -385,6 +385,7 @@ pub fn linearize(
     };
     let c2 = block(&out.c2, nz, n, "C2")?;
     let d3 = block(&out.d3, nz, plant.nw(), "D3")?;
+    let (c1, c2, d3, d12) = effort_rows(c1, c2, d3, &spec.output_effort);
     let linear = LinearModel {
         a_r: projected.a_r,
         a_rho: projected.a_rho,
@@ -395,6 +396,7 @@ pub fn linearize(
         c1,
         c2,
         d3,
+        d12,
     };
     degenerate_signal_warnings(&linear, &c_physical, spec, &mut warnings);
     // Remove the equilibrium families the sensors cannot see (see `reduce`).
@@ -770,6 +772,30 @@ impl Linearization {
             },
         });
         out["unreduced"] = unreduced.unwrap_or(serde_json::Value::Null);
+        // Only with an effort term, so that the default JSON is unchanged.
+        if m.has_effort() {
+            out["D12"] = serde_json::json!(rows(&m.d12));
+        }
         out
     }
+}
+
+/// Appends one row ρ_k·u_k to z per actuator with a non-zero `[output] effort` weight
+/// (docs/method.md §5c): zero in C₁, C₂, D₃; D₁₂ is zero on the state rows. Without
+/// weights, D₁₂ is the n_z × n_u zero matrix and the other blocks are returned unchanged.
+fn effort_rows(
+    c1: DMatrix<f64>,
+    c2: DMatrix<f64>,
+    d3: DMatrix<f64>,
+    effort: &[f64],
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let nu = effort.len();
+    let weighted: Vec<usize> = (0..nu).filter(|&k| effort[k] != 0.0).collect();
+    let (nz, ne) = (c1.nrows(), weighted.len());
+    let grow = |m: DMatrix<f64>| m.resize_vertically(nz + ne, 0.0);
+    let mut d12 = DMatrix::zeros(nz + ne, nu);
+    for (i, &k) in weighted.iter().enumerate() {
+        d12[(nz + i, k)] = effort[k];
+    }
+    (grow(c1), grow(c2), grow(d3), d12)
 }

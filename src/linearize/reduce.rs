@@ -106,6 +106,7 @@ pub fn reduce(m: &LinearModel) -> Option<(LinearModel, Reduction)> {
         c1: m.c1.clone(),
         c2,
         d3: m.d3.clone(),
+        d12: m.d12.clone(),
     };
     Some((
         reduced,

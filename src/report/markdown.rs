@@ -527,6 +527,16 @@ fn section_matrices(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
         &z_names,
         &lin.disturbance_names,
     );
+    if m.has_effort() {
+        matrix(
+            out,
+            "D₁₂",
+            "effort term of z ([output] effort)",
+            &m.d12,
+            &z_names,
+            &lin.input_names,
+        );
+    }
 
     out.push_str("## Gains\n\nu = u₀ + K_r r̂ + K_ρ ρ̂; the observer's gain is L.\n\n");
     let g = &design.gains;
@@ -648,6 +658,25 @@ fn section_checks(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
         "< 0".into(),
         format!("decay rate {} 1/s", num(-v.spectral_abscissa)),
     );
+    if v.min_decay_rate > 0.0 {
+        let alpha = v.min_decay_rate;
+        check(
+            "decay rate: max Re λ ≤ −α ([synthesis] min_decay_rate)",
+            yes(v.spectral_abscissa <= -alpha * (1.0 - 1e-6)),
+            num(v.spectral_abscissa),
+            format!("≤ −{}", num(alpha)),
+            format!("margin {} 1/s", num(-alpha - v.spectral_abscissa)),
+        );
+        if let Some(h) = v.shifted_hinf_norm {
+            check(
+                "α-shifted loop: ‖T_wz(s − α)‖∞ ≤ γ",
+                yes(h <= design.gamma() * (1.0 + GAMMA_SLACK)),
+                num(h),
+                format!("γ = {}", num(design.gamma())),
+                format!("ratio {}", num(h / design.gamma())),
+            );
+        }
+    }
     check(
         "‖T_wz‖∞ ≤ γ (Hamiltonian iteration)",
         yes(hinf <= design.gamma() * (1.0 + GAMMA_SLACK)),

@@ -161,6 +161,8 @@ pub struct CheckedSpec {
     pub disturbances: Vec<ResolvedDisturbance>,
     /// C₁ as physical weights (rows over x = (δq, v)) when `[output] weights` is used.
     pub output_weights: Option<Vec<Vec<StateTerm>>>,
+    /// `[output] effort`: the weight on each input u_k, in the order of u (all 0: no term).
+    pub output_effort: Vec<f64>,
     /// Non-fatal findings (e.g. an operating point outside the URDF limits).
     pub notes: Vec<String>,
 }
@@ -233,6 +235,7 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         ActiveOutput::Weights(rows) => Some(rows.iter().filter_map(|r| c.terms(r)).collect()),
         ActiveOutput::Block(_) => None,
     };
+    let output_effort = c.effort(spec);
     c.dimensions(spec);
     let mut notes = Vec::new();
     c.limits(&spec.operating_point, &mut notes);
@@ -246,6 +249,7 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         sensors,
         disturbances,
         output_weights,
+        output_effort,
         notes,
     })
 }
@@ -316,6 +320,42 @@ impl Checker<'_, '_> {
             "unknown coordinate",
             help,
         );
+    }
+
+    /// The effort weights in the order of u; a table's names must be actuated coordinates.
+    fn effort(&mut self, spec: &Spec) -> Vec<f64> {
+        let mut w = vec![0.0; spec.actuated.len()];
+        match &spec.output.effort {
+            Effort::None => {}
+            Effort::All(x) => w.iter_mut().for_each(|v| *v = *x),
+            Effort::Each(each) => {
+                for (name, x) in each {
+                    match spec.actuated.iter().position(|a| a.name == name.name) {
+                        Some(k) => w[k] = *x,
+                        None => {
+                            let help = suggest::help(
+                                &name.name,
+                                spec.actuated.iter().map(|a| a.name.as_str()),
+                                "the actuated coordinates",
+                            );
+                            let what = if self.coordinates.contains_key(&name.name) {
+                                "is a coordinate but not actuated (not in `actuated`)"
+                            } else {
+                                "is not an actuated coordinate"
+                            };
+                            self.sink.push(
+                                ErrorKind::UnknownName,
+                                &name.span,
+                                format!("[output] `effort`: `{}` {what}", name.name),
+                                "not actuated",
+                                help,
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        w
     }
 
     fn constraint(&mut self, c: &Constraint) -> Option<ResolvedConstraint> {

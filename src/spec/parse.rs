@@ -1247,6 +1247,9 @@ impl Parser<'_> {
                 out.d3 = b;
             }
         }
+        if let Some(e) = &raw.effort {
+            out.effort = self.effort(e);
+        }
         // Row counts of explicit blocks must agree.
         let mut rows: Vec<(&str, usize, Span)> = Vec::new();
         match (&out.c1, &raw.c1, &raw.weights) {
@@ -1278,6 +1281,52 @@ impl Parser<'_> {
             }
         }
         self.spec.output = out;
+    }
+
+    /// `[output] effort`: weights must be finite and ≥ 0; `0` (or all zeros) is no term.
+    fn effort(&mut self, e: &Spanned<RawEffort>) -> Effort {
+        match e.get_ref() {
+            RawEffort::All(x) => {
+                if !(x.is_finite() && *x >= 0.0) {
+                    self.effort_invalid(&e.span(), *x, "");
+                    Effort::None
+                } else if *x == 0.0 {
+                    Effort::None
+                } else {
+                    Effort::All(*x)
+                }
+            }
+            RawEffort::Each(m) => {
+                let mut each = Vec::new();
+                for (k, v) in m {
+                    let x = *v.get_ref();
+                    if !(x.is_finite() && x >= 0.0) {
+                        self.effort_invalid(&v.span(), x, &format!(" for `{}`", k.get_ref()));
+                        continue;
+                    }
+                    let name = Name {
+                        name: k.get_ref().clone(),
+                        span: k.span(),
+                    };
+                    each.push((name, x));
+                }
+                if each.iter().all(|(_, x)| *x == 0.0) {
+                    Effort::None
+                } else {
+                    Effort::Each(each)
+                }
+            }
+        }
+    }
+
+    fn effort_invalid(&mut self, span: &Span, x: f64, what: &str) {
+        self.sink.push(
+            ErrorKind::InvalidValue,
+            span,
+            format!("[output] `effort`{what} must be a finite number ≥ 0, found {x}"),
+            "must be ≥ 0",
+            Some("a weight ρ ≥ 0 on the actuator torque in z, e.g. `effort = 0.01`".into()),
+        );
     }
 
     /// Column counts that are known without the model (D₃: one per disturbance).
@@ -1399,6 +1448,13 @@ impl Parser<'_> {
         }
         if let Some(x) = self.positive(&raw.margin, "[synthesis] `margin`", true) {
             self.spec.synthesis.margin = x;
+        }
+        if let Some(Some(x)) = self.positive(
+            &raw.min_decay_rate,
+            "[synthesis] `min_decay_rate`",
+            true,
+        ) {
+            self.spec.synthesis.min_decay_rate = x;
         }
     }
 

@@ -165,6 +165,42 @@ impl<'de> Deserialize<'de> for RawWeights {
     }
 }
 
+/// `[output] effort`: one weight for every actuator, or a table actuated coordinate → weight.
+#[derive(Debug, Clone)]
+pub enum RawEffort {
+    All(f64),
+    Each(BTreeMap<Spanned<String>, Spanned<f64>>),
+}
+
+impl<'de> Deserialize<'de> for RawEffort {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<RawEffort, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawEffort;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number, or a table { actuated_joint = weight, … }")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawEffort, E> {
+                Ok(RawEffort::All(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawEffort, E> {
+                Ok(RawEffort::All(v as f64))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<RawEffort, E> {
+                Ok(RawEffort::All(v))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawEffort, A::Error> {
+                let mut each = BTreeMap::new();
+                while let Some((k, v)) = map.next_entry::<Spanned<String>, Spanned<f64>>()? {
+                    each.insert(k, v);
+                }
+                Ok(RawEffort::Each(each))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// A world axis as written.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -297,6 +333,7 @@ pub struct RawOutput {
     #[serde(rename = "D3", alias = "d3")]
     pub d3: Option<Spanned<RawBlock>>,
     pub weights: Option<Spanned<RawWeights>>,
+    pub effort: Option<Spanned<RawEffort>>,
 }
 
 /// `[linearization]`.
@@ -320,6 +357,7 @@ pub struct RawSynthesis {
     pub max_gain_kr: Option<Spanned<f64>>,
     pub max_gain_l: Option<Spanned<f64>>,
     pub margin: Option<Spanned<f64>>,
+    pub min_decay_rate: Option<Spanned<f64>>,
 }
 
 /// `[codegen]`.

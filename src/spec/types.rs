@@ -371,6 +371,18 @@ pub enum ActiveOutput {
     Weights(Vec<Vec<Term>>),
 }
 
+/// `[output] effort`: the control-effort weight (rows D₁₂ u appended to z).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Effort {
+    /// No effort term (the default; also `effort = 0`).
+    #[default]
+    None,
+    /// The same weight ρ > 0 on every actuator.
+    All(f64),
+    /// Weights ≥ 0 on named actuated coordinates (the others 0).
+    Each(Vec<(Name, f64)>),
+}
+
 /// The performance output z = C₁ r + C₂ e + D₃ w (`[output]`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Output {
@@ -380,6 +392,8 @@ pub struct Output {
     pub c2: Block,
     /// D₃ (n_z × n_w); default `"zero"`.
     pub d3: Block,
+    /// The effort weight; default none.
+    pub effort: Effort,
     /// Span of the `[output]` table (or of the file start when absent).
     pub span: Span,
 }
@@ -390,6 +404,7 @@ impl Default for Output {
             c1: ActiveOutput::Block(Block::Ones),
             c2: Block::Ones,
             d3: Block::Zero,
+            effort: Effort::None,
             span: 0..0,
         }
     }
@@ -542,6 +557,8 @@ pub struct Synthesis {
     pub max_gain_l: Option<f64>,
     /// Strictness margin of the LMIs (≥ 0; `None`: the stage's default).
     pub margin: Option<f64>,
+    /// α (rad/s, ≥ 0): every closed-loop pole must have Re λ ≤ −α; default 0 (none).
+    pub min_decay_rate: f64,
 }
 
 impl Default for Synthesis {
@@ -553,6 +570,7 @@ impl Default for Synthesis {
             max_gain_kr: None,
             max_gain_l: None,
             margin: None,
+            min_decay_rate: 0.0,
         }
     }
 }

@@ -196,8 +196,36 @@ impl Lmi {
         r: &DMatrix<f64>,
         symmetrize: bool,
     ) {
+        self.add_term(bi, bj, l, x, r, symmetrize, false);
+    }
+
+    /// Adds `L Xᵀ R` to block (bi, bj) (e.g. Uᵀ D₁₂ᵀ, where only U is a variable).
+    pub fn term_transposed(
+        &mut self,
+        bi: usize,
+        bj: usize,
+        l: &DMatrix<f64>,
+        x: Var,
+        r: &DMatrix<f64>,
+    ) {
+        self.add_term(bi, bj, l, x, r, false, true);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn add_term(
+        &mut self,
+        bi: usize,
+        bj: usize,
+        l: &DMatrix<f64>,
+        x: Var,
+        r: &DMatrix<f64>,
+        symmetrize: bool,
+        transpose: bool,
+    ) {
         let (rows, cols) = (l.nrows(), r.ncols());
         for (k, a, b, both) in x.elements() {
+            // Xᵀ's unit direction for this scalar is (b, a).
+            let (a, b) = if transpose { (b, a) } else { (a, b) };
             let mut add = |a: usize, b: usize| {
                 // contribution L[:, a] R[b, :]
                 for j in 0..cols {
@@ -433,6 +461,25 @@ mod tests {
         // X = 1e3·X̃: the scaled LMI at X̃ = X/1e3 is the original at X; g is untouched.
         let xt = [0.3e-3, -0.2e-3, 1.7e-3, 2.0];
         assert!((scaled.evaluate(&xt) - lmi.evaluate(&x)).abs().max() < 1e-13);
+    }
+
+    #[test]
+    fn transposed_term_is_l_xt_r() {
+        // [0, L Uᵀ R; ·, 0] for a 2×3 full U.
+        let mut layout = Layout::default();
+        let u = layout.full(2, 3);
+        let l = DMatrix::from_row_slice(3, 3, &[1.0, 0.5, 0.0, -2.0, 1.0, 3.0, 0.0, 0.25, 1.0]);
+        let r = DMatrix::from_row_slice(2, 1, &[0.7, -1.3]);
+        let mut lmi = Lmi::new(&[3, 1]);
+        lmi.term_transposed(0, 1, &l, u, &r);
+        let x = [0.3, -0.2, 1.7, 2.0, -0.9, 0.4];
+        let um = DMatrix::from_column_slice(2, 3, &x);
+        let want = &l * um.transpose() * &r;
+        let f = lmi.evaluate(&x);
+        for i in 0..3 {
+            assert!((f[(i, 3)] - want[(i, 0)]).abs() < 1e-14);
+            assert!((f[(3, i)] - want[(i, 0)]).abs() < 1e-14);
+        }
     }
 
     #[test]

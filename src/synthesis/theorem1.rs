@@ -11,6 +11,10 @@
 //! (w,w) −γ I    (w,z) D₃ᵀ     (z,z) −γ I    (a,a) −P₁/ε    (b,b) −ε P₁
 //! ```
 //!
+//! With `min_decay_rate` α > 0, A_r and A_c are shifted by αI; with an effort term D₁₂,
+//! (r,z) gains Uᵀ D₁₂ᵀ + ε (B K_ρ)(D₁₂ K_ρ)ᵀ, (z,z) gains ε (D₁₂ K_ρ)(D₁₂ K_ρ)ᵀ and
+//! (z,a) = D₁₂ U (docs/method.md §5c).
+//!
 //! The ρ-parts of the last two blocks of eq. 34 are constants (H = diag(P₁, I)), removed
 //! by exact Schur complements into the (r,r) and (e,e) blocks. The solver sees each LMI
 //! after an exact congruence and with Q₂, V rescaled by 1/ε (see [`assemble`]), which
@@ -58,6 +62,9 @@ pub struct SolveOptions {
     /// (108 → 89 ms at the chosen ε), with the same iteration counts and the same
     /// reproducibility of γ (worst 1.8e-4 vs 1.9e-4 over 16 ε in [1e-5, 1e-3]).
     pub refinement_steps: u32,
+    /// α ≥ 0 (rad/s): the α-shift A → A + αI of both Lyapunov terms, which places every
+    /// closed-loop pole at Re λ < −α (docs/method.md §5c). 0: the unshifted LMI, exactly.
+    pub decay_rate: f64,
 }
 
 impl Default for SolveOptions {
@@ -70,6 +77,7 @@ impl Default for SolveOptions {
             max_iter: 200,
             tol: 1e-9,
             refinement_steps: 1,
+            decay_rate: 0.0,
         }
     }
 }
@@ -187,14 +195,25 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     let id = |k: usize| DMatrix::<f64>::identity(k, k);
     let k_rho = model.k_rho();
     let bk = &model.b * &k_rho;
-    let a_c = model.a_c();
+    // α-shift (docs/method.md §5c): A_r + αI in Ψ₁ and A_c + αI in Ψ₂. Skipped at α = 0
+    // so that the default LMI's data is the unshifted one bit for bit.
+    let shift = |a: DMatrix<f64>| {
+        if opts.decay_rate > 0.0 {
+            let k = a.nrows();
+            a + id(k) * opts.decay_rate
+        } else {
+            a
+        }
+    };
+    let a_r = shift(model.a_r.clone());
+    let a_c = shift(model.a_c());
     let mut s = DMatrix::zeros(n, nr);
     s.view_mut((0, 0), (nr, nr)).copy_from(&id(nr));
 
     let (r, e, w, z, a, b) = (0, 1, 2, 3, 4, 5);
     let mut m = Lmi::new(&[nr, n, nw, nz, nr, nr]);
     // (r,r)
-    m.term(r, r, &model.a_r, p1, &id(nr), true);
+    m.term(r, r, &a_r, p1, &id(nr), true);
     m.term(r, r, &model.b, u, &id(nr), true);
     m.constant(r, r, &(&bk * bk.transpose() * epsilon));
     // (e,e)
@@ -218,6 +237,17 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     m.scalar_identity(z, gamma, -1.0);
     m.term(a, a, &(id(nr) * (-1.0 / epsilon)), p1, &id(nr), false);
     m.term(b, b, &id(nr), p1, &(id(nr) * -epsilon), false);
+    // Effort term z ∋ D₁₂ u (docs/method.md §5c): the z-column's r-rows gain Uᵀ D₁₂ᵀ, the
+    // coupling −D₁₂ K e joins −B K e in the Young step, so the a-column gains D₁₂ U in the
+    // z-rows and the eliminated K_ρ part adds ε (B K_ρ)(D₁₂ K_ρ)ᵀ and ε (D₁₂ K_ρ)(D₁₂ K_ρ)ᵀ.
+    // Nothing is added without an effort term, so the default LMI is unchanged.
+    if model.has_effort() {
+        let dk = &model.d12 * &k_rho;
+        m.term_transposed(r, z, &id(nr), u, &model.d12.transpose());
+        m.term(z, a, &model.d12, u, &id(nr), false);
+        m.constant(r, z, &(&bk * dk.transpose() * epsilon));
+        m.constant(z, z, &(&dk * dk.transpose() * epsilon));
+    }
     // Conditioning (docs/design-notes.md §4): the main LMI is solved in the scaled
     // frame D F D, D = blockdiag(I, √ε I, I, I, I, I/√ε), with Q₂ = Q̃₂/ε and V = Ṽ/ε
     // below. At the small ε where γ is best, Q₂ and V grow like 1/ε, so the e-block is

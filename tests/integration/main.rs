@@ -29,5 +29,6 @@ mod symbolic_emit;
 mod symbolic_linearize;
 mod synthesis_reference;
 mod synthesis_robots;
+mod synthesis_robust;
 mod urdf_errors;
 mod urdf_load;

@@ -10,7 +10,7 @@ use hinfgen::synthesis::solve;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-fn load(urdf: &str, spec_text: &str) -> (Model, CheckedSpec) {
+pub(crate) fn load(urdf: &str, spec_text: &str) -> (Model, CheckedSpec) {
     let model = hinfgen::urdf::load_file(format!("{ROOT}/robots/{urdf}.urdf"))
         .unwrap()
         .model;
@@ -21,7 +21,7 @@ fn load(urdf: &str, spec_text: &str) -> (Model, CheckedSpec) {
     (model, spec)
 }
 
-fn robot_spec(name: &str) -> String {
+pub(crate) fn robot_spec(name: &str) -> String {
     std::fs::read_to_string(format!("{ROOT}/robots/{name}.toml")).unwrap()
 }
 
@@ -30,7 +30,7 @@ fn robot_spec(name: &str) -> String {
 /// The figures a design prints, recomputed by other means: nalgebra's SVD for the gain and
 /// residual norms (hinfgen uses its own Jacobi SVD), and the closed loop built here in
 /// (r, x̂) coordinates (hinfgen builds eq. 32 in (r, e)) for the poles and the H∞ peak.
-fn check_figures_independently(d: &hinfgen::design::Design) {
+pub(crate) fn check_figures_independently(d: &hinfgen::design::Design) {
     use nalgebra::{Complex, DMatrix};
     let v = &d.verification;
     let m = &d.linearization.model;
@@ -46,7 +46,7 @@ fn check_figures_independently(d: &hinfgen::design::Design) {
     );
 
     // ṙ = A_r r + B K x̂ + D₁ w;  x̂̇ = (A_c + B̄K − L C E) x̂ + L C_r r + L D₂ w;
-    // z = (C₁ + C₂,r) r − C₂ x̂ + D₃ w.
+    // z = (C₁ + C₂,r) r + (D₁₂ K − C₂) x̂ + D₃ w.
     let (nr, n) = (m.n_r(), m.n());
     let mut k = DMatrix::zeros(m.n_u(), n);
     k.view_mut((0, 0), (m.n_u(), nr)).copy_from(&g.k_r);
@@ -67,7 +67,8 @@ fn check_figures_independently(d: &hinfgen::design::Design) {
     let mut c = DMatrix::zeros(m.n_z(), nr + n);
     c.view_mut((0, 0), (m.n_z(), nr))
         .copy_from(&(&m.c1 + m.c2.columns(0, nr)));
-    c.view_mut((0, nr), (m.n_z(), n)).copy_from(&(-&m.c2));
+    c.view_mut((0, nr), (m.n_z(), n))
+        .copy_from(&(&m.d12 * &k - &m.c2));
     let eig = a.clone().complex_eigenvalues();
     let fastest = eig.iter().map(|l| l.norm()).fold(0.0f64, f64::max);
     let abscissa = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
@@ -109,7 +110,7 @@ fn check_figures_independently(d: &hinfgen::design::Design) {
     }
 }
 
-fn check_design(d: &hinfgen::design::Design, kr: Option<f64>, kl: Option<f64>) {
+pub(crate) fn check_design(d: &hinfgen::design::Design, kr: Option<f64>, kl: Option<f64>) {
     let v = &d.verification;
     assert!(v.passed, "{:?}", v.failure);
     assert!(v.spectral_abscissa < 0.0);
