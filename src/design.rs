@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::analysis::sampled::{
-    check_sampled_decay, rate_meeting_bound, verify_sampled, DiscreteController, DiscretePlant, SampledError,
-    SampledVerification,
+    check_sampled_decay, rate_meeting_bound, verify_sampled, DiscreteController, DiscretePlant,
+    SampledError, SampledVerification,
 };
 use crate::analysis::verify::{
     verify_with_decay, DesignGains, Verification, VerificationFailure, GAMMA_SLACK,
@@ -169,7 +169,7 @@ pub enum DesignError {
         hi: f64,
         solves: usize,
         statuses: String,
-        /// The largest α found feasible, if any (bisection to α/64).
+        /// The largest α found feasible, if any (see `design/decay_limit.rs`).
         largest_feasible: Option<f64>,
         /// What the probe found, as text.
         limit: String,
@@ -357,13 +357,8 @@ fn decay_rate_infeasible(
 ) -> DesignError {
     let alpha = opts.solve.decay_rate;
     let (lo, hi) = opts.search.epsilon_range;
-    let probe = decay_limit::decay_limit(
-        m,
-        &opts.solve,
-        alpha,
-        (lo, hi),
-        opts.search.bracket_points,
-    );
+    let probe =
+        decay_limit::decay_limit(m, &opts.solve, alpha, (lo, hi), opts.search.bracket_points);
     let bounds = match (opts.solve.max_gain_kr, opts.solve.max_gain_l) {
         (Some(k), Some(l)) => format!("max_gain_kr = {k}, max_gain_l = {l}"),
         (Some(k), None) => format!("max_gain_kr = {k}"),
@@ -372,7 +367,7 @@ fn decay_rate_infeasible(
     };
     let mut limit = match probe.largest {
         Some((a, eps)) => format!(
-            "the largest decay rate found feasible is α = {a:.4} rad/s (at ε = {eps:.3e}; bisection to α/64)"
+            "the largest decay rate found feasible is α = {a:.4} rad/s (at ε = {eps:.3e}; halving α, then bisection to 1/32 of the step)"
         ),
         None => "not even α = 0 is feasible on the probed ε".to_string(),
     };

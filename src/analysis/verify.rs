@@ -169,12 +169,7 @@ pub fn verify(m: &LinearModel, g: DesignGains, gamma: f64) -> Verification {
 
 /// Verifies a design claiming ‖T_wz‖∞ < γ and, with `alpha` > 0, max Re λ ≤ −α (up to
 /// [`DECAY_SLACK`]) and ‖T_wz‖∞ of the α-shifted loop < γ.
-pub fn verify_with_decay(
-    m: &LinearModel,
-    g: DesignGains,
-    gamma: f64,
-    alpha: f64,
-) -> Verification {
+pub fn verify_with_decay(m: &LinearModel, g: DesignGains, gamma: f64, alpha: f64) -> Verification {
     let mut v = Verification {
         gamma,
         poles: Vec::new(),

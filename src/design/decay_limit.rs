@@ -1,5 +1,5 @@
 //! When `[synthesis] min_decay_rate = α` leaves Theorem 1 infeasible: the largest α that
-//! is feasible (bisection on α, each step probing the coarse ε bracket), and whether the
+//! is feasible (halvings of α, then bisection, each step probing the coarse ε bracket), and whether the
 //! gain bounds are what limits it (the asked α re-probed without them).
 
 use crate::analysis::verify::verify_with_decay;
@@ -7,8 +7,11 @@ use crate::analysis::LinearModel;
 use crate::synthesis::search::log_points;
 use crate::synthesis::{solve, SolveOptions, SolveStatus};
 
-/// Bisection steps on α: the largest feasible α is found to α_asked / 2⁶.
-const BISECTION_STEPS: usize = 6;
+/// Halvings of the asked α tried before giving up (α/2 … α/2¹²).
+const HALVINGS: usize = 12;
+/// Bisection steps after the first feasible halving: the largest feasible α is found to
+/// 1/2⁵ of that halving's value.
+const BISECTION_STEPS: usize = 5;
 
 /// What the probe found.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,22 +57,34 @@ pub fn decay_limit(
 ) -> DecayLimit {
     let mut eps = log_points(epsilon_range, points.max(1));
     let largest = if feasible(m, opts, 0.0, &mut eps) {
-        let (mut lo, mut hi, mut lo_eps) = (0.0, alpha, eps[0]);
-        for _ in 0..BISECTION_STEPS {
-            let mid = 0.5 * (lo + hi);
-            if feasible(m, opts, mid, &mut eps) {
-                lo = mid;
-                lo_eps = eps[0];
-            } else {
-                hi = mid;
+        // Halve α until feasible (the limit may be orders of magnitude below the asked α),
+        // then bisect between that and its double.
+        let (mut lo, mut hi) = (0.0, alpha);
+        let mut lo_eps = eps[0];
+        for _ in 0..HALVINGS {
+            let a = 0.5 * hi;
+            if feasible(m, opts, a, &mut eps) {
+                (lo, lo_eps) = (a, eps[0]);
+                break;
+            }
+            hi = a;
+        }
+        if lo > 0.0 {
+            for _ in 0..BISECTION_STEPS {
+                let mid = 0.5 * (lo + hi);
+                if feasible(m, opts, mid, &mut eps) {
+                    (lo, lo_eps) = (mid, eps[0]);
+                } else {
+                    hi = mid;
+                }
             }
         }
         Some((lo, lo_eps))
     } else {
         None
     };
-    let feasible_without_bounds = (opts.max_gain_kr.is_some() || opts.max_gain_l.is_some())
-        .then(|| {
+    let feasible_without_bounds =
+        (opts.max_gain_kr.is_some() || opts.max_gain_l.is_some()).then(|| {
             let unbounded = SolveOptions {
                 max_gain_kr: None,
                 max_gain_l: None,

@@ -1449,11 +1449,9 @@ impl Parser<'_> {
         if let Some(x) = self.positive(&raw.margin, "[synthesis] `margin`", true) {
             self.spec.synthesis.margin = x;
         }
-        if let Some(Some(x)) = self.positive(
-            &raw.min_decay_rate,
-            "[synthesis] `min_decay_rate`",
-            true,
-        ) {
+        if let Some(Some(x)) =
+            self.positive(&raw.min_decay_rate, "[synthesis] `min_decay_rate`", true)
+        {
             self.spec.synthesis.min_decay_rate = x;
         }
     }

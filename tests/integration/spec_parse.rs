@@ -105,6 +105,7 @@ fn every_key() {
             max_gain_kr: Some(100.0),
             max_gain_l: Some(1000.0),
             margin: Some(0.0),
+            min_decay_rate: 0.0,
         }
     );
     assert_eq!(

@@ -27,7 +27,12 @@ fn fixture(name: &str) -> String {
 
 /// max Re λ of the closed loop assembled here in (r, x̂) coordinates from the gains
 /// (hinfgen's verification works in (r, e)), by nalgebra's eigenvalues.
-fn abscissa_r_xhat(m: &LinearModel, k_r: &DMatrix<f64>, k_rho: &DMatrix<f64>, l: &DMatrix<f64>) -> f64 {
+fn abscissa_r_xhat(
+    m: &LinearModel,
+    k_r: &DMatrix<f64>,
+    k_rho: &DMatrix<f64>,
+    l: &DMatrix<f64>,
+) -> f64 {
     let (nr, n, nu) = (m.n_r(), m.n(), m.n_u());
     let mut k = DMatrix::zeros(nu, n);
     k.view_mut((0, 0), (nu, nr)).copy_from(k_r);
@@ -53,7 +58,11 @@ fn check_decay(robot: &str, alpha: f64) {
     let opts = DesignOptions::from_spec(&spec);
     assert_eq!(opts.solve.decay_rate, alpha);
     let d = design(&model, &spec, &opts, |_, _| {}).unwrap();
-    check_design(&d, spec.spec.synthesis.max_gain_kr, spec.spec.synthesis.max_gain_l);
+    check_design(
+        &d,
+        spec.spec.synthesis.max_gain_kr,
+        spec.spec.synthesis.max_gain_l,
+    );
     let g = &d.gains;
     let abscissa = abscissa_r_xhat(&d.linearization.model, &g.k_r, &g.k_rho, &g.l);
     assert!(
@@ -99,7 +108,10 @@ fn zero_decay_rate_is_the_unshifted_lmi_exactly() {
     for eps in [1e-4, 3e-2] {
         let p0 = assemble(&lin.model, eps, &o0.solve);
         let p1 = assemble(&lin.model, eps, &o1.solve);
-        let (c0, c1) = (conic_data(&p0.lmis, p0.nvars), conic_data(&p1.lmis, p1.nvars));
+        let (c0, c1) = (
+            conic_data(&p0.lmis, p0.nvars),
+            conic_data(&p1.lmis, p1.nvars),
+        );
         assert_eq!(c0.b, c1.b);
         assert_eq!(c0.a.nzval, c1.a.nzval);
         assert_eq!(c0.a.rowval, c1.a.rowval);
@@ -135,7 +147,10 @@ fn infeasible_decay_rate_names_the_largest_feasible_one() {
     let a = largest_feasible.expect("α = 0 is feasible");
     assert!(a > 0.0 && a < 400.0, "{a}");
     assert!(msg.contains("largest decay rate found feasible"), "{msg}");
-    assert!(help.contains("gain bounds") || msg.contains("gain bounds"), "{msg} / {help}");
+    assert!(
+        help.contains("gain bounds") || msg.contains("gain bounds"),
+        "{msg} / {help}"
+    );
     // The α named is reachable.
     let text = with_synthesis(&robot_spec("three_link"), &format!("min_decay_rate = {a}"));
     let (model, spec) = load("three_link", &text);
@@ -183,10 +198,10 @@ fn effort_term_norm_matches_a_frequency_sweep() {
             0.0, 1.0, 0.0, 0.0, //
             2.0, -0.3, -6.0, -3.0, //
             5.0, 0.0, -5.0, 1.0, //
-            9.0, 0.0, -7.0, -3.3,
+            9.0, 0.0, -13.0, -3.3,
         ],
     );
-    // x̂-rows: A − L C + B K = [[−5, 1], [2 − 9 − 6, −0.3 − 3]]; r-columns L C.
+    // x̂-rows: A + B K − L C = [[−5, 1], [2 − 6 − 9, −0.3 − 3]]; r-columns L C.
     let b = DMatrix::from_row_slice(4, 1, &[0.2, 1.0, 0.5, 0.9]);
     let c = DMatrix::from_row_slice(2, 4, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -3.0, -1.5]);
     let sigma = |w: f64| {
@@ -247,17 +262,28 @@ fn quadruped_physical_output_with_effort_verifies_and_gamma_is_monotone() {
     let m = &lin.model;
     assert!(m.has_effort());
     let (nz, nu) = (m.n_z(), m.n_u());
-    assert_eq!(nz, 6 + nu, "three state rows, three joint rows, one effort row per motor");
+    assert_eq!(
+        nz,
+        6 + nu,
+        "three state rows, three joint rows, one effort row per motor"
+    );
     let mut last = 0.0;
     for scale in [0.0, 0.5, 1.0, 4.0] {
         let mut mm = m.clone();
         mm.d12 *= scale;
         let gamma = solve(&mm, 1e-3, &opts.solve).gamma.expect("solved");
-        assert!(gamma >= last * (1.0 - 1e-6), "γ(×{scale}) = {gamma} < {last}");
+        assert!(
+            gamma >= last * (1.0 - 1e-6),
+            "γ(×{scale}) = {gamma} < {last}"
+        );
         last = gamma;
     }
     let d = design(&model, &spec, &opts, |_, _| {}).unwrap();
-    check_design(&d, spec.spec.synthesis.max_gain_kr, spec.spec.synthesis.max_gain_l);
+    check_design(
+        &d,
+        spec.spec.synthesis.max_gain_kr,
+        spec.spec.synthesis.max_gain_l,
+    );
     let s = &d.sampled.verification;
     assert!(
         (s.hinf_norm / d.verification.hinf_norm.unwrap() - 1.0).abs() < 0.01,
@@ -275,18 +301,25 @@ fn weight_on_one_coordinate_reads_only_that_coordinate() {
         "[output]\nweights = [{ \"q.joint2\" = 3.0 }]\nC2 = \"zero\"",
     );
     let (model, spec) = load("three_link", &text);
-    let lin =
-        hinfgen::linearize::linearize(&model, &spec, &Default::default()).unwrap();
+    let lin = hinfgen::linearize::linearize(&model, &spec, &Default::default()).unwrap();
     let m = &lin.model;
     assert_eq!(m.n_z(), 1);
     assert!(!m.has_effort());
     assert!(m.c2.iter().all(|&x| x == 0.0));
-    let j = lin.state_names.iter().position(|s| s == "q.joint2").unwrap();
+    let j = lin
+        .state_names
+        .iter()
+        .position(|s| s == "q.joint2")
+        .unwrap();
     for (i, r) in [[1.0, 0.0], [0.0, 1.0], [0.3, -0.7]].iter().enumerate() {
         let r = DMatrix::from_column_slice(2, 1, r);
         let x = &lin.null_basis * &r;
         let z = (&m.c1 * &r)[(0, 0)];
-        assert!((z - 3.0 * x[(j, 0)]).abs() < 1e-12, "case {i}: {z} vs {}", x[(j, 0)]);
+        assert!(
+            (z - 3.0 * x[(j, 0)]).abs() < 1e-12,
+            "case {i}: {z} vs {}",
+            x[(j, 0)]
+        );
     }
 }
 
@@ -304,9 +337,15 @@ fn effort_names_must_be_actuated_coordinates() {
         .check(&model)
         .unwrap_err();
     let msg = format!("{err:?}");
-    assert!(msg.contains("`frnt_knee` is not an actuated coordinate"), "{msg}");
+    assert!(
+        msg.contains("`frnt_knee` is not an actuated coordinate"),
+        "{msg}"
+    );
     assert!(msg.contains("did you mean `front_knee`?"), "{msg}");
-    assert!(msg.contains("`base_pitch` is a coordinate but not actuated"), "{msg}");
+    assert!(
+        msg.contains("`base_pitch` is a coordinate but not actuated"),
+        "{msg}"
+    );
     let neg = robot_spec("quadruped").replace("C2 = \"ones\"\n", "C2 = \"ones\"\neffort = -1\n");
     let err = Spec::from_toml("q.toml", &neg).unwrap_err();
     assert!(format!("{err:?}").contains("must be a finite number ≥ 0"));
