@@ -428,6 +428,26 @@ mod tests {
     }
 
     #[test]
+    fn sampled_decay_is_the_discrete_image_of_alpha() {
+        // ṙ = r + u + w with K_r = −3, L = 4: both continuous poles at −2 and −3.
+        let (m, k_r, k_rho, l) = toy(-3.0, 4.0);
+        let g = DesignGains {
+            k_r: &k_r,
+            k_rho: &k_rho,
+            l: &l,
+        };
+        let (v, _, _) = verify_sampled(&m, g, 10.0, 1000.0).expect("stable");
+        // Sampled poles e^(−2T) and (with the predictor) 1 − 4(e^T − 1) + … ≈ e^(−3T).
+        let rate = -v.spectral_radius.ln() / v.dt;
+        assert!((rate - 2.0).abs() < 1e-2, "{rate}");
+        assert!(check_sampled_decay(&v, 1.9).is_ok());
+        assert!(check_sampled_decay(&v, 0.0).is_ok());
+        let err = check_sampled_decay(&v, 2.5).expect_err("slower than 2.5");
+        assert!(matches!(err, SampledError::DecayTooSlow { .. }));
+        assert!(err.to_string().contains("decays too slowly"), "{err}");
+    }
+
+    #[test]
     fn fast_design_at_slow_rate_names_the_rate_needed() {
         let (m, k_r, k_rho, l) = toy(-3000.0, 4000.0);
         let g = DesignGains {
