@@ -382,7 +382,7 @@ fn decay_rate_infeasible(
         }
         Some(false) => {
             limit.push_str(&format!(
-                "; α = {alpha} is infeasible even without the gain bounds ({bounds})"
+                "; without the gain bounds ({bounds}) no probed ε solves α = {alpha} either, so they are not the only limit"
             ));
             "lower min_decay_rate to the α named, or widen [synthesis] epsilon".to_string()
         }
