@@ -4,4 +4,4 @@ pub mod lmi;
 pub mod search;
 pub mod theorem1;
 
-pub use theorem1::{solve, Gains, SolveOptions, SolveOutcome, SolveStatus};
+pub use theorem1::{solve, DirectSolver, Gains, SolveOptions, SolveOutcome, SolveStatus};

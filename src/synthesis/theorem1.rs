@@ -65,6 +65,38 @@ pub struct SolveOptions {
     /// α ≥ 0 (rad/s): the α-shift A → A + αI of both Lyapunov terms, which places every
     /// closed-loop pole at Re λ < −α (docs/method.md §5c). 0: the unshifted LMI, exactly.
     pub decay_rate: f64,
+    /// The sparse LDLᵀ factorization of Clarabel's KKT systems.
+    pub direct_solver: DirectSolver,
+}
+
+/// Which factorization solves Clarabel's KKT systems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DirectSolver {
+    /// QDLDL below [`FAER_FROM_LMI_SIZE`], faer's supernodal LDLᵀ from there on.
+    Auto,
+    /// Clarabel's default (QDLDL, simplicial).
+    Qdldl,
+    /// faer's supernodal LDLᵀ.
+    Faer,
+}
+
+/// LMI size from which [`DirectSolver::Auto`] takes faer. Measured single-threaded, same
+/// iteration counts: solo12 on four feet (LMI 59, 46 iterations) 31.1 s with QDLDL, 7.8 s
+/// with faer; the quadruped (LMI 28) 179–214 vs 179–196 ms and the three-link arm (12)
+/// even: the shipped robots keep QDLDL and their γ to the last digit.
+pub const FAER_FROM_LMI_SIZE: usize = 40;
+
+impl DirectSolver {
+    /// Clarabel's name of the method for an LMI of `lmi_size`.
+    pub fn method(self, lmi_size: usize) -> &'static str {
+        match self {
+            DirectSolver::Qdldl => "qdldl",
+            DirectSolver::Faer => "faer",
+            DirectSolver::Auto if lmi_size >= FAER_FROM_LMI_SIZE => "faer",
+            DirectSolver::Auto => "qdldl",
+        }
+    }
 }
 
 impl Default for SolveOptions {
@@ -78,6 +110,7 @@ impl Default for SolveOptions {
             tol: 1e-9,
             refinement_steps: 1,
             decay_rate: 0.0,
+            direct_solver: DirectSolver::Auto,
         }
     }
 }
@@ -373,6 +406,7 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
         .tol_ktratio(opts.tol * 10.0)
         .iterative_refinement_max_iter(opts.refinement_steps)
         .max_threads(1)
+        .direct_solve_method(opts.direct_solver.method(lmi_size).to_string())
         .build()
     {
         Ok(s) => s,
