@@ -213,9 +213,15 @@ fn load_source(file: SourceFile) -> Result<LoadedUrdf, UrdfErrors> {
             span: robot_span,
         })
     })?;
-    let mut robot = robot;
-    clip_placeholder_inertias(&mut robot, &checked.clip_inertia);
-    let model = Model::from_urdf(&robot).map_err(|e| {
+    // `robot` stays as urdf-rs reads the text; only the model sees clipped placeholders.
+    let built = if checked.clip_inertia.is_empty() {
+        Model::from_urdf(&robot)
+    } else {
+        let mut clipped = robot.clone();
+        clip_placeholder_inertias(&mut clipped, &checked.clip_inertia);
+        Model::from_urdf(&clipped)
+    };
+    let model = built.map_err(|e| {
         let at = model_error_span(&checked.map, &e).unwrap_or(robot_span);
         fail(UrdfError::Model {
             at: file.location(at.offset()),

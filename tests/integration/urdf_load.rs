@@ -49,6 +49,17 @@ fn all_good_fixtures_load() {
                     "{warnings:#?}"
                 );
             }
+            "placeholder_base.urdf" => {
+                // ANYmal-style placeholder `base` and a near-massless `imu` (issue 16)
+                assert_eq!(loaded.warnings.len(), 2, "{warnings:#?}");
+                assert!(
+                    loaded
+                        .warnings
+                        .iter()
+                        .all(|w| matches!(w, UrdfWarning::PlaceholderInertia { .. })),
+                    "{warnings:#?}"
+                );
+            }
             _ => assert!(loaded.warnings.is_empty(), "{name}: {warnings:#?}"),
         }
     }
