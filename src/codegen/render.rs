@@ -145,6 +145,8 @@ struct Readme<'a> {
     radius_d_text: String,
     saturation_text: String,
     model_states: usize,
+    /// The constant loads (empty: the row is left out).
+    loads_text: String,
 }
 
 #[derive(Template)]
@@ -255,6 +257,19 @@ pub fn module(d: &StoredDesign) -> Result<String, CodegenError> {
 ///
 /// # Errors
 /// As [`module`].
+/// "`back_hip`, `back_knee` (in the static states as d ≈ Λ ρ, `design.json` `model.Lambda`)",
+/// or empty without loads.
+fn loads_text(d: &StoredDesign) -> String {
+    if d.model.loads.is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = d.model.loads.iter().map(|s| format!("`{s}`")).collect();
+    format!(
+        "{} (N·m or N; part of the static states, d ≈ Λ ρ̂ with Λ = `model.Lambda` of `design.json`)",
+        names.join(", ")
+    )
+}
+
 pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, CodegenError> {
     d.check().map_err(CodegenError::Invalid)?;
     let (n, p, u) = d.dims();
@@ -336,6 +351,7 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                     .map(|s| format!("`{s}`"))
                     .collect::<Vec<_>>()
                     .join(", "),
+                loads_text: loads_text(d),
                 gamma_text: fig(f.gamma),
                 hinf_c_text: fig(f.hinf_norm),
                 hinf_d_text: fig(f.sampled.hinf_norm),

@@ -37,6 +37,12 @@ pub struct StoredModel {
     pub R: Vec<Vec<f64>>,
     /// C in physical coordinates x = (δq, v) (n_y × 2n_v).
     pub C_physical: Vec<Vec<f64>>,
+    /// Names of the constant loads estimated as static states (`[loads]`, `[[load]]`) and
+    /// Λ (n_d × n_ρ), the load part of each static state: d ≈ Λ ρ. Absent without loads.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub Lambda: Vec<Vec<f64>>,
 }
 
 /// The gains of Theorem 1.
@@ -401,6 +407,12 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
             N: mat(&lin.null_basis),
             R: mat(&lin.static_basis),
             C_physical: mat(&lin.c_physical),
+            loads: lin.load_names.clone(),
+            Lambda: if lin.load_names.is_empty() {
+                Vec::new()
+            } else {
+                mat(&lin.load_basis)
+            },
         },
         discrete: StoredDiscrete {
             Phi: mat(&ctrl.phi),

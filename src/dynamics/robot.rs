@@ -180,31 +180,7 @@ impl<'m> RobotPlant<'m> {
             });
             row_names.push(format!("mimic {}", j.name));
         }
-        let mut pushes = Vec::new();
-        for d in &spec.disturbances {
-            pushes.push(match d {
-                ResolvedDisturbance::Force {
-                    frame,
-                    point,
-                    direction,
-                } => {
-                    let local = match point {
-                        ForcePoint::Local(p) => v3(*p),
-                        ForcePoint::CenterOfMass => {
-                            let f = &model.frames[*frame];
-                            let com = model.bodies[f.body].com;
-                            (f.placement.inverse() * Point3::from(com)).coords
-                        }
-                    };
-                    Push::Force {
-                        frame: *frame,
-                        point: local,
-                        direction: v3(*direction),
-                    }
-                }
-                ResolvedDisturbance::Joint { v_index } => Push::Coordinate(*v_index),
-            });
-        }
+        let pushes = spec.disturbances.iter().map(|d| push(model, d)).collect();
         Ok(RobotPlant {
             model,
             gravity: v3(spec.spec.gravity),
@@ -215,6 +191,22 @@ impl<'m> RobotPlant<'m> {
             rank_tolerance: super::DEFAULT_RANK_TOLERANCE,
             ws: RefCell::new(ws),
         })
+    }
+
+    /// The plant whose disturbance channels are the spec's constant loads (in the order of
+    /// [`CheckedSpec::loads`]) instead of its disturbances: the linearization's ∂φ/∂w of
+    /// this plant is the loads' response, taken exactly as D₁ is.
+    ///
+    /// # Errors
+    /// As [`RobotPlant::new`].
+    pub fn for_loads(
+        model: &'m Model,
+        spec: &CheckedSpec,
+        q0: &DVector<f64>,
+    ) -> Result<Self, DynamicsError> {
+        let mut p = Self::new(model, spec, q0)?;
+        p.pushes = spec.loads.iter().map(|l| push(model, &l.map)).collect();
+        Ok(p)
     }
 
     fn kinematics(&self, q: &DVector<f64>, v: Option<&DVector<f64>>) -> Result<(), DynamicsError> {
@@ -313,6 +305,32 @@ impl<'m> RobotPlant<'m> {
         self.kinematics(q, Some(v))?;
         let (jac, jdv) = self.rows_jacobian(Some(v))?;
         Ok((jac, jdv, self.disturbance_matrix()?))
+    }
+}
+
+/// Where a disturbance (or a load, mapped alike) acts.
+fn push(model: &Model, d: &ResolvedDisturbance) -> Push {
+    match d {
+        ResolvedDisturbance::Force {
+            frame,
+            point,
+            direction,
+        } => {
+            let local = match point {
+                ForcePoint::Local(p) => v3(*p),
+                ForcePoint::CenterOfMass => {
+                    let f = &model.frames[*frame];
+                    let com = model.bodies[f.body].com;
+                    (f.placement.inverse() * Point3::from(com)).coords
+                }
+            };
+            Push::Force {
+                frame: *frame,
+                point: local,
+                direction: v3(*direction),
+            }
+        }
+        ResolvedDisturbance::Joint { v_index } => Push::Coordinate(*v_index),
     }
 }
 

@@ -5,6 +5,7 @@ pub mod decompose;
 pub mod error;
 pub mod exact;
 pub mod findings;
+pub mod loads;
 pub mod pipeline;
 pub mod reduce;
 pub mod scheme;

@@ -36,8 +36,15 @@ pub struct Linearization {
     pub decomposition: Decomposition,
     /// N actually used (the default or the user's, re-orthonormalized).
     pub null_basis: DMatrix<f64>,
-    /// R actually used, after reduction.
+    /// R actually used, after reduction: the physical part of each static state (zero
+    /// columns for a static state that is purely a load).
     pub static_basis: DMatrix<f64>,
+    /// Names of the constant loads the spec declares (`[loads]`, `[[load]]`), in order;
+    /// empty by default.
+    pub load_names: Vec<String>,
+    /// Λ (n_d × n_ρ): the load part of each static state, in the units of the loads
+    /// (N·m or N per unit of ρ); 0 × n_ρ without loads.
+    pub load_basis: DMatrix<f64>,
     /// C in physical coordinates (n_y × 2n_v).
     pub c_physical: DMatrix<f64>,
     pub model: LinearModel,
@@ -314,6 +321,20 @@ pub fn linearize(
         _ => scheme::project(&plant, &op, &null_basis, &static_basis, method)?,
     };
 
+    // The loads' response Nᵀ∂φ/∂d, taken exactly as D₁ is (same scheme, same steps).
+    let n_d = spec.loads.len();
+    let a_d = if n_d == 0 {
+        DMatrix::zeros(null_basis.ncols(), 0)
+    } else {
+        let loads = RobotPlant::for_loads(model, spec, &q0)?;
+        match method {
+            Method::Exact => {
+                super::exact::project_robot(&loads, &op, &null_basis, &static_basis)?.d1
+            }
+            _ => scheme::project(&loads, &op, &null_basis, &static_basis, method)?.d1,
+        }
+    };
+
     // Sensors C (n_y × 2nv) in physical coordinates.
     let mut ws = Workspace::new(model)?;
     ws.forward_kinematics_velocity(model, &q0, &v0)?;
@@ -361,12 +382,11 @@ pub fn linearize(
     }
 
     let n_r = null_basis.ncols();
-    let n_rho = static_basis.ncols();
+    // The static states are the constraint offsets R followed by the loads: ρ = (ρ_R, d).
+    let static_ext = super::loads::extend_static(&static_basis, n_d);
+    let n_rho = static_ext.ncols();
     let n = n_r + n_rho;
-    let mut e = DMatrix::zeros(2 * nv, n);
-    e.view_mut((0, 0), (2 * nv, n_r)).copy_from(&null_basis);
-    e.view_mut((0, n_r), (2 * nv, n_rho))
-        .copy_from(&static_basis);
+    let e = super::loads::extended_e(&null_basis, &static_ext);
 
     let out = &spec.spec.output;
     let nz = out.rows();
@@ -387,10 +407,10 @@ pub fn linearize(
     let d3 = block(&out.d3, nz, plant.nw(), "D3")?;
     let linear = LinearModel {
         a_r: projected.a_r,
-        a_rho: projected.a_rho,
+        a_rho: super::loads::append_columns(&projected.a_rho, &a_d),
         b: projected.b,
         d1: projected.d1,
-        ce: &c_physical * &e,
+        ce: &c_physical * e.rows(0, 2 * nv),
         d2,
         c1,
         c2,
@@ -400,40 +420,50 @@ pub fn linearize(
     // Remove the equilibrium families the sensors cannot see (see `reduce`).
     let mut removed = Vec::new();
     let mut unreduced = None;
-    let (linear, static_basis) = match super::reduce::reduce(&linear) {
+    let load_names: Vec<String> = spec.loads.iter().map(|l| l.name.clone()).collect();
+    let names_ext = super::loads::extended_names(&state_names(model), &load_names);
+    let (linear, static_ext) = match super::reduce::reduce(&linear) {
         Some((reduced, red)) => {
             let e_full = e.clone();
             unreduced = Some(Unreduced {
                 checks: structural_checks(
                     &linear,
                     &e_full,
-                    &state_names(model),
+                    &names_ext,
                     &j,
                     &plant.row_names,
                     method,
                 ),
                 model: linear.clone(),
-                static_basis: static_basis.clone(),
+                static_basis: static_ext.rows(0, 2 * nv).into_owned(),
                 k_rho: linear.k_rho(),
             });
             let phys = &e_full * &red.family;
             for x in canonical_directions(&phys) {
+                if n_d > 0 {
+                    super::loads::unestimated_warning(
+                        &linear,
+                        &e_full,
+                        &names_ext,
+                        &x,
+                        &c_physical,
+                        &mut warnings,
+                    );
+                }
                 removed.push(RemovedFamily {
-                    direction: Direction::new(&x, &state_names(model)),
-                    shift: ContactShift::new(&j, &x, &plant.row_names),
+                    direction: Direction::new(&x, &names_ext),
+                    shift: ContactShift::new(&j, &x.rows(0, 2 * nv).into_owned(), &plant.row_names),
                     residuals: red.residuals,
                 });
             }
-            let r = &static_basis * &red.kept;
+            let r = &static_ext * &red.kept;
             (reduced, r)
         }
-        None => (linear, static_basis),
+        None => (linear, static_ext),
     };
-    let n_rho = static_basis.ncols();
-    let mut e = DMatrix::zeros(2 * nv, n_r + n_rho);
-    e.view_mut((0, 0), (2 * nv, n_r)).copy_from(&null_basis);
-    e.view_mut((0, n_r), (2 * nv, n_rho))
-        .copy_from(&static_basis);
+    let e = super::loads::extended_e(&null_basis, &static_ext);
+    let static_basis = static_ext.rows(0, 2 * nv).into_owned();
+    let load_basis = static_ext.rows(2 * nv, n_d).into_owned();
     let k_rho = linear.k_rho();
     let k_rho_residual = linear.k_rho_residual();
     if k_rho_residual > linear.rho_cancellation_bound() {
@@ -442,7 +472,7 @@ pub fn linearize(
         ));
     }
     let state_names = state_names(model);
-    let mut checks = structural_checks(&linear, &e, &state_names, &j, &plant.row_names, method);
+    let mut checks = structural_checks(&linear, &e, &names_ext, &j, &plant.row_names, method);
     checks.removed = removed;
     Ok(Linearization {
         method,
@@ -473,6 +503,8 @@ pub fn linearize(
         decomposition,
         null_basis,
         static_basis,
+        load_names,
+        load_basis,
         c_physical,
         model: linear,
         k_rho,
@@ -630,7 +662,7 @@ pub fn structural_checks(
                 let direction = Direction::new(&x, names);
                 let v = e.transpose() * &x;
                 let active_part = v.rows(0, n_r).norm();
-                let shift = ContactShift::new(j, &x, rows);
+                let shift = ContactShift::new(j, &x.rows(0, 2 * j.ncols()).into_owned(), rows);
                 if active_part < 1e-6 * v.norm() {
                     static_dirs.push(StaticDirection {
                         direction: direction.clone(),
@@ -641,7 +673,7 @@ pub fn structural_checks(
                     eigenvalue: d.eigenvalue,
                     direction,
                     shift,
-                    fix: fixing_sensors(m, e, names, &x, d.eigenvalue, &opts),
+                    fix: fixing_sensors(m, e, names, &x, d.eigenvalue, &opts, 2 * j.ncols()),
                 });
             }
         }
@@ -671,6 +703,7 @@ fn fixing_sensors(
     x: &nalgebra::DVector<f64>,
     lambda: nalgebra::Complex<f64>,
     opts: &analysis::PbhOptions,
+    n_phys: usize,
 ) -> SensorFix {
     let a_c = m.a_c();
     let still_hidden = |ce: &DMatrix<f64>| match analysis::detectability(&a_c, ce, opts) {
@@ -680,7 +713,8 @@ fn fixing_sensors(
             .any(|d| (d.eigenvalue - lambda).norm() <= 1e-6 * (1.0 + lambda.norm())),
         Err(_) => true,
     };
-    let mut order: Vec<usize> = (0..e.nrows()).collect();
+    // Only physical coordinates can carry a sensor (rows past `n_phys` = 2n_v are loads).
+    let mut order: Vec<usize> = (0..n_phys.min(e.nrows())).collect();
     order.sort_by(|&i, &j| x[j].abs().total_cmp(&x[i].abs()).then(i.cmp(&j)));
     let fixes: Vec<String> = order
         .into_iter()
@@ -770,6 +804,12 @@ impl Linearization {
             },
         });
         out["unreduced"] = unreduced.unwrap_or(serde_json::Value::Null);
+        if !self.load_names.is_empty() {
+            out["loads"] = serde_json::json!({
+                "names": self.load_names,
+                "Lambda": rows(&self.load_basis),
+            });
+        }
         out
     }
 }

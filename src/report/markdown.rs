@@ -321,11 +321,8 @@ fn section_model(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
         StaticModel::Position => "position (offsets of h(q) = 0: n_ρ = rank J)",
         StaticModel::Full => "full (position and velocity offsets: n_ρ = rank G)",
     };
-    let n_rho_before = lin.decomposition.static_basis.ncols();
-    kv(
-        out,
-        ("quantity", "value"),
-        &[
+    let n_rho_before = lin.decomposition.static_basis.ncols() + lin.load_names.len();
+    let mut rows_kv = vec![
             ("robot".into(), model.name.clone()),
             (
                 "bodies, joints".into(),
@@ -361,8 +358,18 @@ fn section_model(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
             ),
             ("performance outputs n_z".into(), m.n_z().to_string()),
             ("linearization".into(), lin.method.name().into()),
-        ],
-    );
+        ];
+    if !lin.load_names.is_empty() {
+        // Loads are static states too (docs/method.md §3b): listed by name.
+        rows_kv.insert(
+            10,
+            (
+                "constant loads n_d (static states)".into(),
+                format!("{} ({})", lin.load_names.len(), lin.load_names.join(", ")),
+            ),
+        );
+    }
+    kv(out, ("quantity", "value"), &rows_kv);
     out.push_str("### Reduced directions\n\n");
     if lin.checks.removed.is_empty() {
         out.push_str("None: the linearization removed no static direction.\n\n");
@@ -403,6 +410,16 @@ fn section_model(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
         &rho_names,
         &lin.state_names,
     );
+    if !lin.load_names.is_empty() {
+        matrix(
+            out,
+            "Λᵀ",
+            "the load part of each static state (d = Λ ρ, N·m or N)",
+            &lin.load_basis.transpose(),
+            &rho_names,
+            &lin.load_names,
+        );
+    }
     Ok(())
 }
 

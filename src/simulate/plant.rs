@@ -7,7 +7,7 @@
 //! coordinates, see [`crate::dynamics`]):
 //!
 //! ```text
-//! H(q) q̈ = S τ − c(q, v) − d·v + J_d(q)ᵀ w + J(q)ᵀ λ
+//! H(q) q̈ = S τ − c(q, v) − d·v + J_d(q)ᵀ w + f_load + J(q)ᵀ λ
 //! J(q) q̈ + J̇v = −2α J(q) v − β² h(q)
 //! ```
 //!
@@ -54,6 +54,9 @@ pub struct Plant<'m> {
     pub baumgarte: Baumgarte,
     /// URDF effort limit of each actuated coordinate (N·m or N), +∞ when absent.
     pub effort_limits: Vec<f64>,
+    /// A constant generalized force (n_v, N·m or N) the model does not know: an actuator
+    /// bias or a payload (zero unless an experiment sets it).
+    pub load: DVector<f64>,
     rhs: DVector<f64>,
 }
 
@@ -82,6 +85,7 @@ impl<'m> Plant<'m> {
             ws,
             baumgarte,
             effort_limits,
+            load: DVector::zeros(model.nv),
             rhs: DVector::zeros(model.nv),
         })
     }
@@ -181,6 +185,9 @@ impl<'m> Plant<'m> {
         }
         for (k, &i) in self.robot.actuated.iter().enumerate() {
             self.rhs[i] += tau[k];
+        }
+        if self.load.iter().any(|&f| f != 0.0) {
+            self.rhs += &self.load;
         }
         let h = self.robot.constraint(q);
         let (jac, mut jdv, jd) = self.robot.jacobians_at(q, v).map_err(derr)?;

@@ -141,6 +141,15 @@ pub enum ResolvedDisturbance {
     },
 }
 
+/// A constant load with its map resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResolvedLoad {
+    /// Its name (an actuated coordinate's for `[loads] estimate = "actuated"`).
+    pub name: String,
+    /// Where it acts, resolved like a disturbance.
+    pub map: ResolvedDisturbance,
+}
+
 /// A spec whose every name exists in the model, with indices resolved. Produced by
 /// [`Spec::check`]; the vectors are in the orders documented on [`Spec`].
 #[derive(Debug, Clone)]
@@ -159,6 +168,9 @@ pub struct CheckedSpec {
     pub sensors: Vec<ResolvedSensor>,
     /// Disturbances in the order of w.
     pub disturbances: Vec<ResolvedDisturbance>,
+    /// Constant loads estimated as static states: those of `[loads] estimate` (in the
+    /// order of u), then the `[[load]]` entries. Empty by default.
+    pub loads: Vec<ResolvedLoad>,
     /// C₁ as physical weights (rows over x = (δq, v)) when `[output] weights` is used.
     pub output_weights: Option<Vec<Vec<StateTerm>>>,
     /// Non-fatal findings (e.g. an operating point outside the URDF limits).
@@ -229,6 +241,7 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         .iter()
         .filter_map(|d| c.disturbance(d))
         .collect();
+    let loads = c.loads(spec, &actuated);
     let output_weights = match &spec.output.c1 {
         ActiveOutput::Weights(rows) => Some(rows.iter().filter_map(|r| c.terms(r)).collect()),
         ActiveOutput::Block(_) => None,
@@ -245,6 +258,7 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         constraints,
         sensors,
         disturbances,
+        loads,
         output_weights,
         notes,
     })
@@ -432,6 +446,45 @@ impl Checker<'_, '_> {
                 v_index: self.coordinate(joint, "disturbance joint")?.v,
             }),
         }
+    }
+
+    fn loads(&mut self, spec: &Spec, actuated: &[usize]) -> Vec<ResolvedLoad> {
+        let mut out = Vec::new();
+        if spec.loads.estimate == LoadEstimate::Actuated {
+            for &v in actuated {
+                out.push(ResolvedLoad {
+                    name: self.coordinate_names[v].clone(),
+                    map: ResolvedDisturbance::Joint { v_index: v },
+                });
+            }
+        }
+        for l in &spec.loads.entries {
+            if out.iter().any(|o| o.name == l.name.name) {
+                self.sink.push(
+                    ErrorKind::Duplicate,
+                    &l.name.span,
+                    format!(
+                        "load `{}` is already estimated by `[loads] estimate = \"actuated\"`",
+                        l.name.name
+                    ),
+                    "a second load of this name",
+                    Some("give this `[[load]]` another `name`, or remove it".into()),
+                );
+                continue;
+            }
+            let d = Disturbance {
+                name: l.name.clone(),
+                kind: l.kind.clone(),
+                span: l.span.clone(),
+            };
+            if let Some(map) = self.disturbance(&d) {
+                out.push(ResolvedLoad {
+                    name: l.name.name.clone(),
+                    map,
+                });
+            }
+        }
+        out
     }
 
     fn operating_point(&mut self, op: &OperatingPoint) -> (Vec<f64>, Vec<f64>) {

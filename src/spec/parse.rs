@@ -22,6 +22,8 @@ pub const TOP_LEVEL_KEYS: &[&str] = &[
     "operating_point",
     "sensor",
     "disturbance",
+    "loads",
+    "load",
     "output",
     "linearization",
     "synthesis",
@@ -124,6 +126,7 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
             operating_point: OperatingPoint::default(),
             sensors: Vec::new(),
             disturbances: Vec::new(),
+            loads: Loads::default(),
             output: Output::default(),
             linearization: Linearization::default(),
             synthesis: Synthesis::default(),
@@ -348,6 +351,25 @@ impl Parser<'_> {
                     .map(|c| c.name.clone())
                     .collect();
                 self.unique(&names, "disturbance");
+            }
+            "loads" => {
+                if let Some(raw) = self.de::<RawLoads>(value, "[loads]") {
+                    if let Some(e) = raw.estimate {
+                        self.spec.loads.estimate = *e.get_ref();
+                    }
+                }
+            }
+            "load" => {
+                let items = self.tables(value, "load", Self::load);
+                self.spec.loads.entries.extend(items);
+                let names: Vec<Name> = self
+                    .spec
+                    .loads
+                    .entries
+                    .iter()
+                    .map(|c| c.name.clone())
+                    .collect();
+                self.unique(&names, "load");
             }
             "output" => {
                 let span = value.span();
@@ -1101,6 +1123,57 @@ impl Parser<'_> {
             name: name?,
             kind,
             span,
+        })
+    }
+
+    /// A `[[load]]`: `coordinate = …` (a generalized force on it) or `link`, `point`,
+    /// `direction` (a force at a point, mapped as a force disturbance's). The name defaults
+    /// to the coordinate's or the link's.
+    fn load(&mut self, raw: RawLoad, span: Span, ctx: &str) -> Option<Load> {
+        let kind = if raw.coordinate.is_some() {
+            let what = "a load on a `coordinate`";
+            self.not_allowed(&raw.link, "link", what);
+            self.not_allowed(&raw.point, "point", what);
+            self.not_allowed(&raw.direction, "direction", what);
+            RawDisturbanceKind::Joint
+        } else if raw.link.is_some() {
+            RawDisturbanceKind::Force
+        } else {
+            let head = self.header_span(&span);
+            self.sink.push(
+                ErrorKind::MissingKey,
+                &head,
+                format!("{ctx} needs a `coordinate` or a `link`"),
+                "no `coordinate` or `link` in this table",
+                Some(
+                    "`coordinate = \"<joint or base coordinate>\"` for a generalized force, or `link`, \
+                     `point` and `direction` for a force at a point"
+                        .into(),
+                ),
+            );
+            return None;
+        };
+        let name = raw
+            .name
+            .clone()
+            .or_else(|| raw.coordinate.clone())
+            .or_else(|| raw.link.clone());
+        let d = self.disturbance(
+            RawDisturbance {
+                name,
+                kind: Some(Spanned::new(span.clone(), kind)),
+                link: raw.link,
+                point: raw.point,
+                direction: raw.direction,
+                joint: raw.coordinate,
+            },
+            span,
+            ctx,
+        )?;
+        Some(Load {
+            name: d.name,
+            kind: d.kind,
+            span: d.span,
         })
     }
 

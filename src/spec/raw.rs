@@ -9,7 +9,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::types::{LinearizationMethod, Search, StaticStates};
+use super::types::{LinearizationMethod, LoadEstimate, Search, StaticStates};
 
 /// A number, or a string holding an arithmetic expression (evaluated by `parse`).
 #[derive(Debug, Clone)]
@@ -284,6 +284,24 @@ pub struct RawDisturbance {
     pub point: Option<Spanned<RawPoint>>,
     pub direction: Option<Numbers>,
     pub joint: Option<Spanned<String>>,
+}
+
+/// `[loads]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLoads {
+    pub estimate: Option<Spanned<LoadEstimate>>,
+}
+
+/// `[[load]]`: a coordinate, or a force at a point of a link.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLoad {
+    pub name: Option<Spanned<String>>,
+    pub coordinate: Option<Spanned<String>>,
+    pub link: Option<Spanned<String>>,
+    pub point: Option<Spanned<RawPoint>>,
+    pub direction: Option<Numbers>,
 }
 
 /// `[output]`.

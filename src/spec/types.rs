@@ -81,6 +81,9 @@ pub struct Spec {
     pub sensors: Vec<Sensor>,
     /// Disturbance inputs w, in the order of w (columns of D₁, D₂, D₃).
     pub disturbances: Vec<Disturbance>,
+    /// Constant unknown loads estimated as static states (`[loads]`, `[[load]]`; default
+    /// none).
+    pub loads: Loads,
     /// The performance output z = C₁ r + C₂ e + D₃ w.
     pub output: Output,
     /// Options of the linearization stage.
@@ -330,6 +333,57 @@ pub struct Disturbance {
     pub kind: DisturbanceKind,
     /// The whole `[[disturbance]]` table.
     pub span: Span,
+}
+
+/// Which loads `[loads] estimate` adds: the one enum of this option.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoadEstimate {
+    /// No loads besides the `[[load]]` entries (default).
+    #[default]
+    None,
+    /// One constant generalized force per actuated coordinate (actuator bias, payload,
+    /// gravity error as the motors see it), named after the coordinate.
+    Actuated,
+}
+
+impl LoadEstimate {
+    /// The word the spec uses.
+    pub fn name(&self) -> &'static str {
+        match self {
+            LoadEstimate::None => "none",
+            LoadEstimate::Actuated => "actuated",
+        }
+    }
+}
+
+/// One constant unknown load (`[[load]]`): a generalized force d with ḋ = 0, estimated as a
+/// static state. Its map is a disturbance's (a coordinate's unit vector, or a force at a
+/// point of a link through the point's Jacobian).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Load {
+    /// Its name (unique among loads; default: the coordinate or the link).
+    pub name: Name,
+    /// Where it acts (a `joint` kind carries the coordinate).
+    pub kind: DisturbanceKind,
+    /// The whole `[[load]]` table.
+    pub span: Span,
+}
+
+/// `[loads]` and `[[load]]`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Loads {
+    /// `[loads] estimate`; default `"none"`.
+    pub estimate: LoadEstimate,
+    /// The `[[load]]` entries, in file order (after the `estimate` ones).
+    pub entries: Vec<Load>,
+}
+
+impl Loads {
+    /// Whether the spec declares no load at all (today's model, unchanged).
+    pub fn is_empty(&self) -> bool {
+        self.estimate == LoadEstimate::None && self.entries.is_empty()
+    }
 }
 
 /// A block of the performance output, written as a word or as a matrix.

@@ -15,6 +15,7 @@ mod common;
 mod dynamics_pinocchio;
 mod dynamics_properties;
 mod linearize_robots;
+mod loads;
 mod model_build;
 mod report_robots;
 mod simulate_cli;
