@@ -18,8 +18,9 @@ use nalgebra::{DMatrix, DVector};
 use super::findings::{Direction, SensorFix};
 use crate::analysis::LinearModel;
 
-/// The static basis extended by the loads: [R 0; 0 I_d] ((2n_v + n_d) × (n_ρ + n_d)).
-pub fn extend_static(r: &DMatrix<f64>, n_d: usize) -> DMatrix<f64> {
+/// The static basis extended by the loads: [R 0; 0 u·I_d] ((2n_v + n_d) × (n_ρ + n_d)),
+/// with u the load per unit of a load state (`[loads] unit`).
+pub fn extend_static(r: &DMatrix<f64>, n_d: usize, unit: f64) -> DMatrix<f64> {
     if n_d == 0 {
         return r.clone();
     }
@@ -27,7 +28,7 @@ pub fn extend_static(r: &DMatrix<f64>, n_d: usize) -> DMatrix<f64> {
     let mut out = DMatrix::zeros(rows + n_d, cols + n_d);
     out.view_mut((0, 0), (rows, cols)).copy_from(r);
     out.view_mut((rows, cols), (n_d, n_d))
-        .copy_from(&DMatrix::identity(n_d, n_d));
+        .copy_from(&(DMatrix::identity(n_d, n_d) * unit));
     out
 }
 
@@ -49,6 +50,17 @@ pub fn append_columns(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     out.view_mut((0, 0), a.shape()).copy_from(a);
     out.view_mut((0, a.ncols()), b.shape()).copy_from(b);
     out
+}
+
+/// The physical part (first `n_phys` entries) of an extended direction, with a part that
+/// is only rounding next to its load part (below 1e-6 of the whole) set to zero.
+pub fn physical_part(x: &DVector<f64>, n_phys: usize) -> DVector<f64> {
+    let p = x.rows(0, n_phys.min(x.len())).into_owned();
+    if p.amax() <= 1e-6 * x.amax() {
+        DVector::zeros(p.len())
+    } else {
+        p
+    }
 }
 
 /// The state names followed by `load.<name>` for each load.
@@ -90,7 +102,8 @@ pub fn classify(
         return None;
     }
     let load = x.rows(n_phys, x.len() - n_phys).into_owned();
-    if load.amax() <= 1e-9 * x.amax() {
+    // Parts below 1e-6 of the direction are the null space's rounding, not a load.
+    if load.amax() <= 1e-6 * x.amax() {
         return None;
     }
     let load_dir = Direction::new(&load, &names[n_phys..]);
@@ -108,7 +121,10 @@ pub fn classify(
             let rows = r.family.rows(mm.n() - n_d, n_d).into_owned();
             crate::linalg::jacobi_svd(&rows).map_or(0, |svd| {
                 let smax = svd.sigma.max();
-                svd.sigma.iter().filter(|&&s| s > 1e-6 * smax.max(1e-300)).count()
+                svd.sigma
+                    .iter()
+                    .filter(|&&s| s > 1e-6 * smax.max(1e-300))
+                    .count()
             })
         })
     };
@@ -173,7 +189,7 @@ mod tests {
     #[test]
     fn extension_is_the_identity_without_loads() {
         let r = DMatrix::from_fn(4, 2, |i, j| (i + 2 * j) as f64);
-        assert_eq!(extend_static(&r, 0), r);
+        assert_eq!(extend_static(&r, 0, 1.0), r);
         let n = DMatrix::from_fn(4, 1, |i, _| i as f64);
         let e = extended_e(&n, &r);
         assert_eq!(e.columns(0, 1), n.columns(0, 1));
@@ -185,7 +201,7 @@ mod tests {
     #[test]
     fn loads_extend_with_an_identity_block() {
         let r = DMatrix::from_element(4, 1, 0.5);
-        let x = extend_static(&r, 2);
+        let x = extend_static(&r, 2, 1.0);
         assert_eq!(x.shape(), (6, 3));
         assert_eq!(x[(4, 1)], 1.0);
         assert_eq!(x[(5, 2)], 1.0);

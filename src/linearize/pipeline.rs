@@ -323,6 +323,7 @@ pub fn linearize(
 
     // The loads' response Nᵀ∂φ/∂d, taken exactly as D₁ is (same scheme, same steps).
     let n_d = spec.loads.len();
+    let unit = spec.spec.loads.unit;
     let a_d = if n_d == 0 {
         DMatrix::zeros(null_basis.ncols(), 0)
     } else {
@@ -333,7 +334,7 @@ pub fn linearize(
             }
             _ => scheme::project(&loads, &op, &null_basis, &static_basis, method)?.d1,
         }
-    };
+    } * unit;
 
     // Sensors C (n_y × 2nv) in physical coordinates.
     let mut ws = Workspace::new(model)?;
@@ -383,7 +384,7 @@ pub fn linearize(
 
     let n_r = null_basis.ncols();
     // The static states are the constraint offsets R followed by the loads: ρ = (ρ_R, d).
-    let static_ext = super::loads::extend_static(&static_basis, n_d);
+    let static_ext = super::loads::extend_static(&static_basis, n_d, unit);
     let n_rho = static_ext.ncols();
     let n = n_r + n_rho;
     let e = super::loads::extended_e(&null_basis, &static_ext);
@@ -452,7 +453,11 @@ pub fn linearize(
                 }
                 removed.push(RemovedFamily {
                     direction: Direction::new(&x, &names_ext),
-                    shift: ContactShift::new(&j, &x.rows(0, 2 * nv).into_owned(), &plant.row_names),
+                    shift: ContactShift::new(
+                        &j,
+                        &super::loads::physical_part(&x, 2 * nv),
+                        &plant.row_names,
+                    ),
                     residuals: red.residuals,
                 });
             }
@@ -662,7 +667,8 @@ pub fn structural_checks(
                 let direction = Direction::new(&x, names);
                 let v = e.transpose() * &x;
                 let active_part = v.rows(0, n_r).norm();
-                let shift = ContactShift::new(j, &x.rows(0, 2 * j.ncols()).into_owned(), rows);
+                let shift =
+                    ContactShift::new(j, &super::loads::physical_part(&x, 2 * j.ncols()), rows);
                 if active_part < 1e-6 * v.norm() {
                     static_dirs.push(StaticDirection {
                         direction: direction.clone(),

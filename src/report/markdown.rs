@@ -323,42 +323,42 @@ fn section_model(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
     };
     let n_rho_before = lin.decomposition.static_basis.ncols() + lin.load_names.len();
     let mut rows_kv = vec![
-            ("robot".into(), model.name.clone()),
-            (
-                "bodies, joints".into(),
-                format!("{}, {}", model.bodies.len(), model.joints.len()),
-            ),
-            (
-                "DoF n_v (configuration size n_q)".into(),
-                format!("{} ({})", model.nv, model.nq),
-            ),
-            ("actuated inputs n_u".into(), format!("{} ({act})", m.n_u())),
-            (
-                "constraint rows".into(),
-                format!("{} ({rows})", lin.constraint_rows.len()),
-            ),
-            ("rank J".into(), lin.decomposition.rank_j.to_string()),
-            ("rank G".into(), lin.decomposition.rank_g.to_string()),
-            (
-                "active states n_r = dim null(G)".into(),
-                m.n_r().to_string(),
-            ),
-            ("static-state model".into(), static_model.into()),
-            (
-                "static states n_ρ".into(),
-                format!("{} ({} before reduction)", m.n_rho(), n_rho_before),
-            ),
-            (
-                "sensors n_y".into(),
-                format!("{} ({})", m.n_y(), lin.sensor_names.join(", ")),
-            ),
-            (
-                "disturbances n_w".into(),
-                format!("{} ({})", m.n_w(), lin.disturbance_names.join(", ")),
-            ),
-            ("performance outputs n_z".into(), m.n_z().to_string()),
-            ("linearization".into(), lin.method.name().into()),
-        ];
+        ("robot".into(), model.name.clone()),
+        (
+            "bodies, joints".into(),
+            format!("{}, {}", model.bodies.len(), model.joints.len()),
+        ),
+        (
+            "DoF n_v (configuration size n_q)".into(),
+            format!("{} ({})", model.nv, model.nq),
+        ),
+        ("actuated inputs n_u".into(), format!("{} ({act})", m.n_u())),
+        (
+            "constraint rows".into(),
+            format!("{} ({rows})", lin.constraint_rows.len()),
+        ),
+        ("rank J".into(), lin.decomposition.rank_j.to_string()),
+        ("rank G".into(), lin.decomposition.rank_g.to_string()),
+        (
+            "active states n_r = dim null(G)".into(),
+            m.n_r().to_string(),
+        ),
+        ("static-state model".into(), static_model.into()),
+        (
+            "static states n_ρ".into(),
+            format!("{} ({} before reduction)", m.n_rho(), n_rho_before),
+        ),
+        (
+            "sensors n_y".into(),
+            format!("{} ({})", m.n_y(), lin.sensor_names.join(", ")),
+        ),
+        (
+            "disturbances n_w".into(),
+            format!("{} ({})", m.n_w(), lin.disturbance_names.join(", ")),
+        ),
+        ("performance outputs n_z".into(), m.n_z().to_string()),
+        ("linearization".into(), lin.method.name().into()),
+    ];
     if !lin.load_names.is_empty() {
         // Loads are static states too (docs/method.md §3b): listed by name.
         rows_kv.insert(

@@ -357,6 +357,23 @@ impl Parser<'_> {
                     if let Some(e) = raw.estimate {
                         self.spec.loads.estimate = *e.get_ref();
                     }
+                    if let Some(u) = raw.unit {
+                        let v = *u.get_ref();
+                        if v.is_finite() && v > 0.0 {
+                            self.spec.loads.unit = v;
+                        } else {
+                            self.sink.push(
+                                ErrorKind::InvalidValue,
+                                &u.span(),
+                                format!("[loads] `unit` = {v} is not a positive number"),
+                                "not > 0",
+                                Some(
+                                    "the load per unit of its static state, e.g. `unit = 10.0`"
+                                        .into(),
+                                ),
+                            );
+                        }
+                    }
                 }
             }
             "load" => {

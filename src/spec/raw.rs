@@ -291,6 +291,7 @@ pub struct RawDisturbance {
 #[serde(deny_unknown_fields)]
 pub struct RawLoads {
     pub estimate: Option<Spanned<LoadEstimate>>,
+    pub unit: Option<Spanned<f64>>,
 }
 
 /// `[[load]]`: a coordinate, or a force at a point of a link.

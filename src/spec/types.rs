@@ -371,12 +371,25 @@ pub struct Load {
 }
 
 /// `[loads]` and `[[load]]`.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Loads {
     /// `[loads] estimate`; default `"none"`.
     pub estimate: LoadEstimate,
+    /// `[loads] unit`: how much load (N·m or N per unit of the load's map) one unit of a
+    /// load's static state is; default 1. It changes only the scaling the synthesis sees.
+    pub unit: f64,
     /// The `[[load]]` entries, in file order (after the `estimate` ones).
     pub entries: Vec<Load>,
+}
+
+impl Default for Loads {
+    fn default() -> Self {
+        Loads {
+            estimate: LoadEstimate::None,
+            unit: 1.0,
+            entries: Vec::new(),
+        }
+    }
 }
 
 impl Loads {

@@ -41,7 +41,14 @@ fn design_of(which: &str) -> &'static (Inputs, StoredDesign) {
     static ARM_LOADS: OnceLock<(Inputs, StoredDesign)> = OnceLock::new();
     static QUAD: OnceLock<(Inputs, StoredDesign)> = OnceLock::new();
     static QUAD_LOADS: OnceLock<(Inputs, StoredDesign)> = OnceLock::new();
+    static ARM_FORCE: OnceLock<(Inputs, StoredDesign)> = OnceLock::new();
     match which {
+        "arm_force" => ARM_FORCE.get_or_init(|| {
+            designed(
+                "robots/three_link.urdf",
+                Some("tests/fixtures/specs/three_link_load_force.toml"),
+            )
+        }),
         "arm" => ARM.get_or_init(|| designed("robots/three_link.urdf", None)),
         "arm_loads" => ARM_LOADS.get_or_init(|| {
             designed(
@@ -78,7 +85,14 @@ fn the_loads_section_parses_and_resolves() {
     let names: Vec<&str> = s.loads.iter().map(|l| l.name.as_str()).collect();
     assert_eq!(
         names,
-        ["back_hip", "back_knee", "front_hip", "front_knee", "base_z", "payload"]
+        [
+            "back_hip",
+            "back_knee",
+            "front_hip",
+            "front_knee",
+            "base_z",
+            "payload"
+        ]
     );
     // The default is no load at all.
     let plain = spec_text("robots/quadruped.urdf", &base).unwrap();
@@ -87,12 +101,17 @@ fn the_loads_section_parses_and_resolves() {
     // coordinate: each an error naming it.
     let e = spec_text(
         "robots/quadruped.urdf",
-        &format!("{base}\n[loads]\nestimate = \"actuated\"\n\n[[load]]\ncoordinate = \"back_hip\"\n"),
+        &format!(
+            "{base}\n[loads]\nestimate = \"actuated\"\n\n[[load]]\ncoordinate = \"back_hip\"\n"
+        ),
     )
     .unwrap_err();
     assert!(e.contains("already estimated"), "{e}");
-    let e = spec_text("robots/quadruped.urdf", &format!("{base}\n[[load]]\nname = \"x\"\n"))
-        .unwrap_err();
+    let e = spec_text(
+        "robots/quadruped.urdf",
+        &format!("{base}\n[[load]]\nname = \"x\"\n"),
+    )
+    .unwrap_err();
     assert!(e.contains("needs a `coordinate` or a `link`"), "{e}");
     let e = spec_text(
         "robots/quadruped.urdf",
@@ -121,7 +140,9 @@ fn quadruped_loads_are_static_states_without_the_squeeze() {
     // ground between the feet, the one load combination that moves nothing.
     let svd = base.model.b.clone().svd(false, true);
     let v_t = svd.v_t.unwrap();
-    let k = (0..4).min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b])).unwrap();
+    let k = (0..4)
+        .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
+        .unwrap();
     assert!(svd.singular_values[k] < 1e-8 * svd.singular_values.max());
     let squeeze = v_t.row(k).transpose();
     // Three of the four loads are estimated, all orthogonal to the squeeze.
@@ -138,11 +159,19 @@ fn quadruped_loads_are_static_states_without_the_squeeze() {
     let r_plain = &base.static_basis;
     let inside = r_plain * (r_plain.transpose() * &lin.static_basis);
     assert!((&inside - &lin.static_basis).amax() < 1e-9);
-    let expected =
-        &base.model.a_rho * (r_plain.transpose() * &lin.static_basis) + &base.model.b * &lin.load_basis;
+    let expected = &base.model.a_rho * (r_plain.transpose() * &lin.static_basis)
+        + &base.model.b * &lin.load_basis;
     let scale = lin.model.a_rho.amax();
-    assert!((&lin.model.a_rho - &expected).amax() < 1e-7 * scale, "{}", (&lin.model.a_rho - &expected).amax());
-    assert!(lin.k_rho_residual < 1e-6 * scale.max(1.0), "{}", lin.k_rho_residual);
+    assert!(
+        (&lin.model.a_rho - &expected).amax() < 1e-7 * scale,
+        "{}",
+        (&lin.model.a_rho - &expected).amax()
+    );
+    assert!(
+        lin.k_rho_residual < 1e-6 * scale.max(1.0),
+        "{}",
+        lin.k_rho_residual
+    );
     assert!(lin.checks.detectable && lin.checks.stabilizable);
     // The loads appear in the JSON only with loads.
     assert!(lin.to_json().get("loads").is_some());
@@ -155,7 +184,10 @@ fn a_load_no_sensor_sees_is_named_with_the_sensor_that_would() {
     // then give the same measurements, so the load cannot be estimated.
     let text = std::fs::read_to_string(root().join("tests/fixtures/specs/three_link_loads.toml"))
         .unwrap()
-        .replace("name = \"q1\"\nrow = { \"q.joint1\" = 1.0 }\nnoise = 0.01\n", "")
+        .replace(
+            "name = \"q1\"\nrow = { \"q.joint1\" = 1.0 }\nnoise = 0.01\n",
+            "",
+        )
         .replacen("[[sensor]]\n\n", "", 1);
     let s = spec_text("robots/three_link.urdf", &text).expect("valid");
     assert_eq!(s.sensors.len(), 3, "{text}");
@@ -170,7 +202,11 @@ fn a_load_no_sensor_sees_is_named_with_the_sensor_that_would() {
         Some("tests/fixtures/specs/three_link_loads.toml"),
     );
     let lin = linearize(&full.urdf.model, &full.spec, &LinearizeOptions::default()).unwrap();
-    assert!(!lin.warnings.join("\n").contains("load."), "{:?}", lin.warnings);
+    assert!(
+        !lin.warnings.join("\n").contains("load."),
+        "{:?}",
+        lin.warnings
+    );
     assert_eq!(lin.load_basis.shape(), (1, lin.model.n_rho()));
 }
 
@@ -178,7 +214,12 @@ fn a_load_no_sensor_sees_is_named_with_the_sensor_that_would() {
 /// actuated coordinate (the plant gains B d, the observer knows nothing of it), from the
 /// design's matrices alone: the deviation of the actuated coordinates, −[N_q 0] A⁻¹ [B; 0] d.
 fn dc_offset(robot: &str, d: &StoredDesign) -> f64 {
-    let (a_r, a_rho, b, ce) = (m(&d.model.A_r), m(&d.model.A_rho), m(&d.model.B), m(&d.model.CE));
+    let (a_r, a_rho, b, ce) = (
+        m(&d.model.A_r),
+        m(&d.model.A_rho),
+        m(&d.model.B),
+        m(&d.model.CE),
+    );
     let (k, l) = (
         hinfgen::linearize::loads::append_columns(&m(&d.gains.K_r), &m(&d.gains.K_rho)),
         m(&d.gains.L),
@@ -192,11 +233,16 @@ fn dc_offset(robot: &str, d: &StoredDesign) -> f64 {
     let mut a = DMatrix::zeros(nr + n, nr + n);
     a.view_mut((0, 0), (nr, nr)).copy_from(&a_r);
     a.view_mut((0, nr), (nr, n)).copy_from(&(&b * &k));
-    a.view_mut((nr, 0), (n, nr)).copy_from(&(&l * ce.columns(0, nr)));
-    a.view_mut((nr, nr), (n, n)).copy_from(&(&a_c + &b_bar * &k - &l * &ce));
+    a.view_mut((nr, 0), (n, nr))
+        .copy_from(&(&l * ce.columns(0, nr)));
+    a.view_mut((nr, nr), (n, n))
+        .copy_from(&(&a_c + &b_bar * &k - &l * &ce));
     let mut input = DMatrix::zeros(nr + n, b.ncols());
     input.view_mut((0, 0), b.shape()).copy_from(&b);
-    let x = a.lu().solve(&(-input)).expect("closed loop is invertible (Hurwitz)");
+    let x = a
+        .lu()
+        .solve(&(-input))
+        .expect("closed loop is invertible (Hurwitz)");
     let nmat = m(&d.model.N);
     let nv = nmat.nrows() / 2;
     let model = &design_inputs(robot).urdf.model;
@@ -239,15 +285,28 @@ fn nonlinear_offset(which: &str, load: f64, t: f64) -> f64 {
     let s = Scenario::at_rest(q0.clone(), model.nv, d.disturbance_names.len(), t);
     let r = simulate(d, &mut plant, &s, &SimOptions::default()).unwrap();
     assert!(r.failure.is_none(), "{which}: {:?}", r.failure);
-    let dq = hinfgen::dynamics::difference(model, &q0, &DVector::from_column_slice(&r.final_q))
-        .unwrap();
-    i.spec.actuated.iter().map(|&v| dq[v].abs()).fold(0.0, f64::max)
+    let dq =
+        hinfgen::dynamics::difference(model, &q0, &DVector::from_column_slice(&r.final_q)).unwrap();
+    i.spec
+        .actuated
+        .iter()
+        .map(|&v| dq[v].abs())
+        .fold(0.0, f64::max)
 }
 
 #[test]
-fn arm_is_offset_free_under_a_constant_motor_load() {
-    let (with, without) = (nonlinear_offset("arm_loads", 2.0, 20.0), nonlinear_offset("arm", 2.0, 20.0));
-    eprintln!("arm, 2 N·m on joint1 for 20 s: |δq| with loads {with:.3e}, without {without:.3e}");
+fn arm_returns_to_its_set_point_under_a_constant_motor_load() {
+    // The nonlinear plant gets 2 N·m on joint 1, the design estimates a force at link 2
+    // (any load is matched on this one-dimensional manifold). The load pole is at about
+    // −0.1 rad/s (the γ-optimal observer has no reason to be faster; docs/method.md §3b),
+    // so after 60 s the offset is a few e-folds below the one without the load state.
+    let (with, without) = (
+        nonlinear_offset("arm_force", 2.0, 60.0),
+        nonlinear_offset("arm", 2.0, 60.0),
+    );
+    eprintln!(
+        "arm, 2 N·m on joint1 for 60 s: |δq| with the load state {with:.3e}, without {without:.3e}"
+    );
     assert!(without > 1e-3, "{without}");
-    assert!(with < 1e-4, "{with}");
+    assert!(with < 0.02 * without, "{with} vs {without}");
 }
