@@ -520,6 +520,17 @@ fn print_linearization(lin: &linearize::Linearization) {
             &lin.state_names
         )
     );
+    if !lin.load_names.is_empty() {
+        println!(
+            "{}",
+            matrix(
+                "Λᵀ (the constant loads in each static state, d = Λ ρ)",
+                &lin.load_basis.transpose(),
+                &rho_names,
+                &lin.load_names
+            )
+        );
+    }
     println!("{}", matrix("A_r", &m.a_r, &r_names, &r_names));
     println!("{}", matrix("A_ρ", &m.a_rho, &r_names, &rho_names));
     println!("{}", matrix("B", &m.b, &r_names, &lin.input_names));
