@@ -321,48 +321,55 @@ fn section_model(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
         StaticModel::Position => "position (offsets of h(q) = 0: n_ρ = rank J)",
         StaticModel::Full => "full (position and velocity offsets: n_ρ = rank G)",
     };
-    let n_rho_before = lin.decomposition.static_basis.ncols();
-    kv(
-        out,
-        ("quantity", "value"),
-        &[
-            ("robot".into(), model.name.clone()),
+    let n_rho_before = lin.decomposition.static_basis.ncols() + lin.load_names.len();
+    let mut rows_kv = vec![
+        ("robot".into(), model.name.clone()),
+        (
+            "bodies, joints".into(),
+            format!("{}, {}", model.bodies.len(), model.joints.len()),
+        ),
+        (
+            "DoF n_v (configuration size n_q)".into(),
+            format!("{} ({})", model.nv, model.nq),
+        ),
+        ("actuated inputs n_u".into(), format!("{} ({act})", m.n_u())),
+        (
+            "constraint rows".into(),
+            format!("{} ({rows})", lin.constraint_rows.len()),
+        ),
+        ("rank J".into(), lin.decomposition.rank_j.to_string()),
+        ("rank G".into(), lin.decomposition.rank_g.to_string()),
+        (
+            "active states n_r = dim null(G)".into(),
+            m.n_r().to_string(),
+        ),
+        ("static-state model".into(), static_model.into()),
+        (
+            "static states n_ρ".into(),
+            format!("{} ({} before reduction)", m.n_rho(), n_rho_before),
+        ),
+        (
+            "sensors n_y".into(),
+            format!("{} ({})", m.n_y(), lin.sensor_names.join(", ")),
+        ),
+        (
+            "disturbances n_w".into(),
+            format!("{} ({})", m.n_w(), lin.disturbance_names.join(", ")),
+        ),
+        ("performance outputs n_z".into(), m.n_z().to_string()),
+        ("linearization".into(), lin.method.name().into()),
+    ];
+    if !lin.load_names.is_empty() {
+        // Loads are static states too (docs/method.md §3b): listed by name.
+        rows_kv.insert(
+            10,
             (
-                "bodies, joints".into(),
-                format!("{}, {}", model.bodies.len(), model.joints.len()),
+                "constant loads n_d (static states)".into(),
+                format!("{} ({})", lin.load_names.len(), lin.load_names.join(", ")),
             ),
-            (
-                "DoF n_v (configuration size n_q)".into(),
-                format!("{} ({})", model.nv, model.nq),
-            ),
-            ("actuated inputs n_u".into(), format!("{} ({act})", m.n_u())),
-            (
-                "constraint rows".into(),
-                format!("{} ({rows})", lin.constraint_rows.len()),
-            ),
-            ("rank J".into(), lin.decomposition.rank_j.to_string()),
-            ("rank G".into(), lin.decomposition.rank_g.to_string()),
-            (
-                "active states n_r = dim null(G)".into(),
-                m.n_r().to_string(),
-            ),
-            ("static-state model".into(), static_model.into()),
-            (
-                "static states n_ρ".into(),
-                format!("{} ({} before reduction)", m.n_rho(), n_rho_before),
-            ),
-            (
-                "sensors n_y".into(),
-                format!("{} ({})", m.n_y(), lin.sensor_names.join(", ")),
-            ),
-            (
-                "disturbances n_w".into(),
-                format!("{} ({})", m.n_w(), lin.disturbance_names.join(", ")),
-            ),
-            ("performance outputs n_z".into(), m.n_z().to_string()),
-            ("linearization".into(), lin.method.name().into()),
-        ],
-    );
+        );
+    }
+    kv(out, ("quantity", "value"), &rows_kv);
     out.push_str("### Reduced directions\n\n");
     if lin.checks.removed.is_empty() {
         out.push_str("None: the linearization removed no static direction.\n\n");
@@ -403,6 +410,16 @@ fn section_model(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
         &rho_names,
         &lin.state_names,
     );
+    if !lin.load_names.is_empty() {
+        matrix(
+            out,
+            "Λᵀ",
+            "the load part of each static state (d = Λ ρ, N·m or N)",
+            &lin.load_basis.transpose(),
+            &rho_names,
+            &lin.load_names,
+        );
+    }
     Ok(())
 }
 

@@ -16,6 +16,7 @@ mod dynamics_floating;
 mod dynamics_pinocchio;
 mod dynamics_properties;
 mod linearize_robots;
+mod loads;
 mod model_build;
 mod published_robots;
 mod report_robots;
