@@ -74,6 +74,7 @@ fn main() {
         &design,
         Experiment::All,
         &ExperimentOptions::default(),
+        &|_, _| {},
     )
     .expect("experiments run");
     println!(
@@ -81,7 +82,7 @@ fn main() {
         report.timings.runs,
         t.elapsed().as_secs_f64(),
         rayon::current_num_threads(),
-        report.push.as_ref().map_or(f64::NAN, |p| p.limit),
+        report.figures.push.as_ref().map_or(f64::NAN, |p| p.limit),
         report.constraint_residual_max
     );
 }

@@ -19,7 +19,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::codegen::{self, CodegenError, StoredDesign};
+use crate::codegen::{self, CodegenError, SimulationFigures, StoredDesign};
 use crate::design::{self, Design, DesignError, DesignOptions};
 use crate::inputs::{self, InputError, Inputs};
 
@@ -39,6 +39,9 @@ pub enum ConfigError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Report(#[from] crate::report::ReportError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Simulate(#[from] crate::simulate::SimError),
     #[error(
         "no output folder: OUT_DIR is not set (not in a build script) and no out_dir was given"
     )]
@@ -75,6 +78,8 @@ pub struct Config {
     out_dir: Option<PathBuf>,
     design: Option<PathBuf>,
     cargo_metadata: Option<bool>,
+    /// `Some(false)`: skip the nonlinear experiments (default: run them).
+    simulate: Option<bool>,
 }
 
 /// Runs linearize → synthesize → verify → sampled re-verification for loaded inputs, and
@@ -93,8 +98,112 @@ pub fn design_and_store<P: Fn(usize, usize) + Sync>(
     Ok((d, stored))
 }
 
+/// The nonlinear closed loop of a finished design: `hinfgen simulate`'s default
+/// experiment set, whose figures go into `stored.simulation` (and so into `design.json`
+/// and the crate's README), and the push trajectories of the report's plot.
+/// `progress(done, total)` reports the experiments' tasks.
+///
+/// # Errors
+/// A plant that cannot be built, or a design that does not fit the inputs.
+pub fn simulate_into(
+    inputs: &Inputs,
+    stored: &mut StoredDesign,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Simulated, ConfigError> {
+    use crate::simulate::{self as sim, Experiment, ExperimentOptions};
+    sim::check_design(inputs, stored)?;
+    let model = &inputs.urdf.model;
+    let opts = ExperimentOptions::default();
+    let report = sim::run_experiments(
+        model,
+        &inputs.spec,
+        stored,
+        Experiment::All,
+        &opts,
+        progress,
+    )?;
+    let amplitudes = report
+        .figures
+        .push
+        .as_ref()
+        .map(sim::trace_amplitudes)
+        .unwrap_or_default();
+    let traces = sim::push_traces(model, &inputs.spec, stored, &opts, &amplitudes)?;
+    stored.simulation = Some(report.figures.clone());
+    Ok(Simulated { report, traces })
+}
+
+/// What [`simulate_into`] ran: the report (with its timings) and the push trajectories.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    pub report: crate::simulate::SimulationReport,
+    pub traces: Vec<crate::simulate::PushTrace>,
+}
+
+/// The report's view of a simulation: plain data (the report stage knows no simulator).
+fn report_data(
+    inputs: &Inputs,
+    stored: &StoredDesign,
+    figures: &SimulationFigures,
+    sim: &Simulated,
+) -> crate::report::SimulationData {
+    let model = &inputs.urdf.model;
+    let names = model.coordinate_names();
+    let disturbance_units = stored
+        .disturbance_names
+        .iter()
+        .zip(&inputs.spec.spec.disturbances)
+        .map(|(n, d)| {
+            let unit = match d.kind {
+                crate::spec::DisturbanceKind::Force { .. } => "N",
+                crate::spec::DisturbanceKind::Joint { .. } => "N·m or N",
+            };
+            (n.clone(), unit.to_string())
+        })
+        .collect();
+    crate::report::SimulationData {
+        figures: figures.clone(),
+        coordinate_units: (0..model.nv)
+            .map(|v| (names[v].clone(), coordinate_unit(model, v).to_string()))
+            .collect(),
+        disturbance_units,
+        traces: sim
+            .traces
+            .iter()
+            .map(|t| crate::report::PushTrace {
+                disturbance: t.disturbance.clone(),
+                amplitude: t.amplitude,
+                t: t.t.clone(),
+                nonlinear: t.nonlinear.clone(),
+                linear: t.linear.clone(),
+                completed: t.completed,
+            })
+            .collect(),
+    }
+}
+
+/// "m" for a translation coordinate (prismatic, a planar or floating joint's first
+/// ones), else "rad".
+fn coordinate_unit(model: &crate::model::Model, v: usize) -> &'static str {
+    use crate::model::JointKind;
+    for j in &model.joints {
+        if v >= j.idx_v && v < j.idx_v + j.kind.nv() {
+            let k = v - j.idx_v;
+            return match j.kind {
+                JointKind::Prismatic { .. } => "m",
+                JointKind::Planar { .. } if k < 2 => "m",
+                JointKind::Floating if k < 3 => "m",
+                _ => "rad",
+            };
+        }
+    }
+    "rad"
+}
+
 /// The main job's output folder: the controller crate and, beside it, `REPORT.md` with
 /// its plots, rendered without timings so that the same inputs give the same bytes.
+/// `simulated`: the nonlinear experiments [`simulate_into`] ran on `stored` (`None`:
+/// skipped, and the report says so).
 ///
 /// # Errors
 /// A template or report that cannot be rendered.
@@ -102,9 +211,14 @@ pub fn crate_with_report(
     inputs: &Inputs,
     design: &Design,
     stored: &StoredDesign,
+    simulated: Option<&Simulated>,
 ) -> Result<BTreeMap<String, String>, ConfigError> {
     let mut files = codegen::crate_files(stored)?;
     let sampled = &stored.figures.sampled;
+    let data = match (simulated, &stored.simulation) {
+        (Some(sim), Some(figures)) => Some(report_data(inputs, stored, figures, sim)),
+        _ => None,
+    };
     let report = crate::report::render(
         design,
         inputs,
@@ -112,6 +226,7 @@ pub fn crate_with_report(
             discrete_poles: Some(&sampled.poles),
             sample_period: Some(sampled.dt),
             timings: false,
+            simulation: data.as_ref(),
         },
     )?;
     files.extend(report.files);
@@ -148,6 +263,15 @@ impl Config {
     /// Whether to print `cargo:` lines (default: when `OUT_DIR` is set, i.e. in a build script).
     pub fn cargo_metadata(&mut self, on: bool) -> &mut Config {
         self.cargo_metadata = Some(on);
+        self
+    }
+
+    /// Whether [`Config::compile`] runs the nonlinear experiments of `hinfgen simulate` on
+    /// the design (default: yes; seconds to tens of seconds). Their figures are in
+    /// [`Generated::design`]`.simulation`; a run whose small-push response departs from
+    /// the linear model by more than 2 % is a warning.
+    pub fn simulate(&mut self, on: bool) -> &mut Config {
+        self.simulate = Some(on);
         self
     }
 
@@ -239,8 +363,24 @@ impl Config {
                 inputs.urdf.warnings.iter().map(|w| w.to_string()).collect();
             warnings.extend(inputs.spec.notes.iter().cloned());
             let opts = DesignOptions::from_spec(&inputs.spec);
-            let (d, stored) = design_and_store(&inputs, &opts, |_, _| {})?;
+            let (d, mut stored) = design_and_store(&inputs, &opts, |_, _| {})?;
             warnings.extend(d.linearization.warnings.iter().cloned());
+            if self.simulate.unwrap_or(true) {
+                simulate_into(&inputs, &mut stored, &|_, _| {})?;
+                if let Some(a) = stored
+                    .simulation
+                    .as_ref()
+                    .and_then(|s| s.linear_agreement.as_ref())
+                {
+                    if !a.within_2_percent {
+                        warnings.push(format!(
+                            "the nonlinear robot's response to a small push departs from the linear model's by {:.2} % (peak), {:.2} % (L2): `hinfgen simulate` shows the runs",
+                            100.0 * a.peak_difference,
+                            100.0 * a.l2_difference
+                        ));
+                    }
+                }
+            }
             self.emit(stored, warnings)
         })();
         self.finish(r)

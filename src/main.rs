@@ -47,6 +47,11 @@ struct MainArgs {
     /// push (the check `hinfgen simulate` makes before every crate is written).
     #[arg(long)]
     allow_falling: bool,
+    /// Skip the nonlinear experiments after the gate (region of attraction, pushes,
+    /// offsets, noise, model error): the crate, REPORT.md and design.json then say they
+    /// were not run and how to run them (`hinfgen simulate`).
+    #[arg(long)]
+    no_simulate: bool,
 }
 
 #[derive(Subcommand)]
@@ -124,6 +129,14 @@ enum Command {
         /// RK4 steps per controller sample.
         #[arg(long, default_value_t = 1)]
         substeps: usize,
+        /// The links whose masses and inertias the model-error experiment scales
+        /// (comma-separated URDF link names; default: all links).
+        #[arg(long, value_delimiter = ',', num_args = 1..)]
+        model_links: Option<Vec<String>>,
+        /// White sensor noise σ per sample (sensor units) of the noise experiment
+        /// (default 0.001).
+        #[arg(long, value_name = "SIGMA")]
+        noise: Option<f64>,
         #[arg(long)]
         json: bool,
     },
@@ -193,17 +206,28 @@ fn main() -> ExitCode {
             design,
             experiment,
             substeps,
+            model_links,
+            noise,
             json,
-        }) => hinfgen::simulate::command(
-            &urdf,
-            spec.as_deref(),
-            design.as_deref(),
-            experiment,
-            substeps,
-            json,
-        )
-        .map(|s| print!("{s}"))
-        .map_err(Failure::from),
+        }) => {
+            let opts = hinfgen::simulate::CommandOptions {
+                experiment,
+                substeps,
+                model_links,
+                noise,
+                json,
+            };
+            let bar = Progress::new(!json, "simulate", "tasks");
+            let out = hinfgen::simulate::command(
+                &urdf,
+                spec.as_deref(),
+                design.as_deref(),
+                &opts,
+                &|d, t| bar.update(d, t),
+            );
+            bar.finish();
+            out.map(|s| print!("{s}")).map_err(Failure::from)
+        }
         None => match &cli.main.urdf {
             Some(urdf) => main_job(&cli.main, urdf),
             None => Err(Failure::Message(
@@ -560,42 +584,41 @@ fn print_linearization(lin: &linearize::Linearization) {
     }
 }
 
-/// The ε search's progress on stderr: a bar on a terminal, and otherwise (piped, CI) a
-/// line "ε search: done/total solves, elapsed" at most once a second and at the end, so
-/// a long search is never silent. Hidden when `show` is false (e.g. for `--json`).
+/// A long step's progress on stderr (the ε search's solves, the simulation's tasks): a
+/// bar on a terminal, and otherwise (piped, CI) a line "<what>: done/total <unit>,
+/// elapsed" at most once a second and at the end, so a long step is never silent.
+/// Hidden when `show` is false (e.g. for `--json`).
 struct Progress {
     bar: Option<indicatif::ProgressBar>,
-    /// (start, last line printed, solves done, total) when not on a terminal.
+    /// (start, last line printed, done, total) when not on a terminal.
     plain: Option<std::sync::Mutex<(std::time::Instant, std::time::Instant, usize, usize)>>,
+    what: &'static str,
+    unit: &'static str,
 }
 
 impl Progress {
-    fn new(show: bool) -> Progress {
+    fn new(show: bool, what: &'static str, unit: &'static str) -> Progress {
         use std::io::IsTerminal;
-        if !show {
-            return Progress {
-                bar: None,
-                plain: None,
-            };
-        }
-        if std::io::stderr().is_terminal() {
+        let (bar, plain) = if !show {
+            (None, None)
+        } else if std::io::stderr().is_terminal() {
             let bar = indicatif::ProgressBar::new(0);
             bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "  ε search {bar:30} {pos}/{len} solves {elapsed}",
-                )
+                indicatif::ProgressStyle::with_template(&format!(
+                    "  {what} {{bar:30}} {{pos}}/{{len}} {unit} {{elapsed}}"
+                ))
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
-            Progress {
-                bar: Some(bar),
-                plain: None,
-            }
+            (Some(bar), None)
         } else {
             let now = std::time::Instant::now();
-            Progress {
-                bar: None,
-                plain: Some(std::sync::Mutex::new((now, now, 0, 0))),
-            }
+            (None, Some(std::sync::Mutex::new((now, now, 0, 0))))
+        };
+        Progress {
+            bar,
+            plain,
+            what,
+            unit,
         }
     }
 
@@ -612,20 +635,22 @@ impl Progress {
                 (t.2, t.3) = (done, total);
                 if now.duration_since(t.1).as_secs_f64() >= 1.0 {
                     t.1 = now;
-                    Self::line(done, total, now.duration_since(t.0));
+                    self.line(done, total, now.duration_since(t.0));
                 }
             }
         }
     }
 
-    fn line(done: usize, total: usize, elapsed: std::time::Duration) {
+    fn line(&self, done: usize, total: usize, elapsed: std::time::Duration) {
         let of = if total > 0 {
             format!("/{total}")
         } else {
             String::new()
         };
         eprintln!(
-            "  ε search: {done}{of} solves, {:.1} s",
+            "  {}: {done}{of} {}, {:.1} s",
+            self.what,
+            self.unit,
             elapsed.as_secs_f64()
         );
     }
@@ -636,7 +661,7 @@ impl Progress {
         }
         if let Some(Ok(t)) = self.plain.as_ref().map(|m| m.lock()) {
             if t.2 > 0 {
-                Self::line(t.2, t.3, t.0.elapsed());
+                self.line(t.2, t.3, t.0.elapsed());
             }
         }
     }
@@ -649,7 +674,7 @@ fn design_with_progress(
     opts: &hinfgen::design::DesignOptions,
     show: bool,
 ) -> Result<hinfgen::design::Design, hinfgen::design::DesignError> {
-    let bar = Progress::new(show);
+    let bar = Progress::new(show, "ε search", "solves");
     let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, opts, |d, t| {
         bar.update(d, t)
     });
@@ -800,10 +825,10 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     let mut opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
     opts.linearize.project = args.project;
     opts.allow_sampled_excess = args.allow_sampled_excess;
-    let bar = Progress::new(true);
+    let bar = Progress::new(true, "ε search", "solves");
     let result = hinfgen::config::design_and_store(&inputs, &opts, |d, t| bar.update(d, t));
     bar.finish();
-    let (design, stored) = result?;
+    let (design, mut stored) = result?;
     let t_design = t1.elapsed();
     print_design(&design);
     for w in &design.linearization.warnings {
@@ -843,8 +868,25 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
         "nonlinear plant, the crate's controller in the loop: {}",
         gate.describe()
     );
+    // The default experiment set: its figures go into design.json, the README and REPORT.md.
+    let t_sim = Instant::now();
+    let simulated = if args.no_simulate {
+        println!(
+            "nonlinear experiments: not run (--no-simulate); `hinfgen simulate {}` runs them",
+            urdf.display()
+        );
+        None
+    } else {
+        let bar = Progress::new(true, "simulate", "tasks");
+        let r = hinfgen::config::simulate_into(&inputs, &mut stored, &|d, t| bar.update(d, t));
+        bar.finish();
+        let sim = r?;
+        print_simulation(&sim.report);
+        Some(sim)
+    };
+    let t_sim = t_sim.elapsed();
     let t3 = Instant::now();
-    let files = hinfgen::config::crate_with_report(&inputs, &design, &stored)?;
+    let files = hinfgen::config::crate_with_report(&inputs, &design, &stored, simulated.as_ref())?;
     let changed = hinfgen::codegen::write_crate(&dir, &files)?;
     let t_codegen = t3.elapsed();
     println!(
@@ -860,13 +902,60 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     );
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     println!(
-        "timings: load {:.0} ms, linearize + synthesis + verification (continuous and sampled) {:.0} ms, nonlinear check {:.0} ms, codegen {:.0} ms",
+        "timings: load {:.0} ms, linearize + synthesis + verification (continuous and sampled) {:.0} ms, nonlinear check {:.0} ms, nonlinear experiments {:.0} ms, codegen {:.0} ms",
         ms(t_load),
         ms(t_design),
         ms(t_gate),
+        ms(t_sim),
         ms(t_codegen)
     );
     Ok(())
+}
+
+/// The nonlinear experiments' headline figures (the tables are in REPORT.md).
+fn print_simulation(r: &hinfgen::simulate::SimulationReport) {
+    let f = &r.figures;
+    let mut parts = Vec::new();
+    if let Some(p) = &f.push {
+        parts.push(format!(
+            "pushes recovered up to A = {} (fails at {})",
+            num(p.limit),
+            p.fails.map_or_else(|| "—".to_string(), num)
+        ));
+    }
+    if let Some(m) = &f.model_error {
+        parts.push(format!(
+            "mass error held −{} % to +{} %",
+            num(100.0 * m.limit_down),
+            num(100.0 * m.limit_up)
+        ));
+    }
+    if let Some(roa) = &f.roa {
+        if let Some(e) = roa
+            .iter()
+            .min_by(|a, b| a.converges.total_cmp(&b.converges))
+        {
+            parts.push(format!(
+                "smallest region of attraction {} {}{}",
+                e.coordinate,
+                if e.sign > 0 { "+" } else { "−" },
+                num(e.converges)
+            ));
+        }
+    }
+    if let Some(a) = &f.linear_agreement {
+        parts.push(format!(
+            "small push vs linear {} % (peak)",
+            num(100.0 * a.peak_difference)
+        ));
+    }
+    parts.push(format!("max ‖h‖ {:.1e}", f.constraint_residual_max));
+    println!("nonlinear experiments: {}", parts.join(", "));
+    let t = &r.timings;
+    println!(
+        "  {} runs, {:.0} s of robot time in {:.1} s",
+        t.runs, t.robot_s, t.wall_s
+    );
 }
 
 /// The sampled-data re-verification beside the continuous figures.

@@ -10,11 +10,13 @@
 
 pub mod reference;
 pub mod render;
+pub mod simulation;
 pub mod stored;
 pub mod write;
 
 pub use crate::inputs::{file_hash, input_hash};
 pub use render::{crate_files, f64_literal, module, REPLAY_STEPS};
+pub use simulation::SimulationFigures;
 pub use stored::{store, StoredDesign};
 pub use write::{write_crate, write_if_changed};
 

@@ -93,9 +93,21 @@ pub struct Simulation {
 
 /// The loop of [`trajectory`] driven by w[k] = amplitude·e^{−kT}.
 pub fn simulate(d: &StoredDesign, amplitude: f64, steps: usize) -> Simulation {
+    let nw = d.disturbance_names.len();
+    simulate_with(d, &vec![amplitude; nw], steps, true)
+}
+
+/// The loop of [`trajectory`] driven by w[k] = amplitudes·e^{−kT} (one amplitude per
+/// channel); without `feedthrough` the sensors leave out D₂ w (a push that is a force
+/// only, as `hinfgen simulate`'s push experiment has it).
+pub fn simulate_with(
+    d: &StoredDesign,
+    amplitudes: &[f64],
+    steps: usize,
+    feedthrough: bool,
+) -> Simulation {
     let dd = &d.discrete;
     let nr = dd.plant_Phi.len();
-    let nw = d.disturbance_names.len();
     let dt = 1.0 / d.sample_rate_hz;
     let mut ctrl = ReferenceController::new(d);
     let mut r = vec![0.0; nr];
@@ -106,13 +118,20 @@ pub fn simulate(d: &StoredDesign, amplitude: f64, steps: usize) -> Simulation {
         x_hat: Vec::with_capacity(steps),
     };
     for k in 0..steps {
-        let w = vec![amplitude * (-(k as f64) * dt).exp(); nw];
+        let e = (-(k as f64) * dt).exp();
+        let w: Vec<f64> = amplitudes.iter().map(|a| a * e).collect();
         let y: Vec<f64> = dd
             .plant_C
             .iter()
             .zip(&dd.plant_D2)
             .zip(&d.y_op)
-            .map(|((c, d2), yo)| yo + (dot(c, &r) + dot(d2, &w)))
+            .map(|((c, d2), yo)| {
+                if feedthrough {
+                    yo + (dot(c, &r) + dot(d2, &w))
+                } else {
+                    yo + dot(c, &r)
+                }
+            })
             .collect();
         let tau = ctrl.step(&y);
         let u: Vec<f64> = tau.iter().zip(&d.u0).map(|(t, u0)| t - u0).collect();

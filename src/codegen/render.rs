@@ -145,6 +145,7 @@ struct Readme<'a> {
     radius_d_text: String,
     saturation_text: String,
     model_states: usize,
+    simulation_text: String,
 }
 
 #[derive(Template)]
@@ -342,6 +343,11 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                 radius_d_text: format!("{:.9}", f.sampled.spectral_radius),
                 saturation_text,
                 model_states: d.nonlinear.checks.len(),
+                simulation_text: super::simulation::readme_section(
+                    d.simulation.as_ref(),
+                    &d.urdf_file,
+                    &d.spec_file,
+                ),
             },
             "README.md",
         )?,

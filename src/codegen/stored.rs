@@ -207,6 +207,11 @@ pub struct StoredDesign {
     pub discrete: StoredDiscrete,
     /// The nonlinear `model` module and its reference values.
     pub nonlinear: StoredNonlinear,
+    /// The figures of the nonlinear closed loop (`hinfgen simulate`'s default set), when
+    /// the main job ran it; absent in files written without it (`--no-simulate`, or
+    /// format 3 files written before simulation was stored), which read as `None`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simulation: Option<super::SimulationFigures>,
 }
 
 /// The measurement at the operating point, y_op, in physical units: the generated controller
@@ -415,6 +420,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
             plant_D2: mat(&plant.d2),
         },
         nonlinear,
+        simulation: None,
     })
 }
 

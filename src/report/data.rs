@@ -186,3 +186,48 @@ pub fn plot_data(
         n_z: sys.n_outputs(),
     })
 }
+
+/// One push of the nonlinear loop and the sampled linear loop's prediction for it:
+/// ‖q ⊖ q₀‖∞ (rad or m) at the times `t` (s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushTrace {
+    /// The disturbance channel pushed and A of w = A·e^(−t).
+    pub disturbance: String,
+    pub amplitude: f64,
+    pub t: Vec<f64>,
+    pub nonlinear: Vec<f64>,
+    pub linear: Vec<f64>,
+    /// Whether the nonlinear run ended without a fall (it stops where it fell).
+    pub completed: bool,
+}
+
+/// What the section "Nonlinear closed loop" and its plots show, as plain data: the
+/// figures stored in `design.json`, the unit of each coordinate and disturbance, and
+/// the push trajectories.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationData {
+    pub figures: crate::codegen::SimulationFigures,
+    /// (coordinate name, "rad" or "m"), in the model's order.
+    pub coordinate_units: Vec<(String, String)>,
+    /// (disturbance name, unit of w), in w's order.
+    pub disturbance_units: Vec<(String, String)>,
+    pub traces: Vec<PushTrace>,
+}
+
+impl SimulationData {
+    /// The unit of a coordinate ("rad" when unknown).
+    pub fn coordinate_unit(&self, name: &str) -> &str {
+        self.coordinate_units
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or("rad", |(_, u)| u.as_str())
+    }
+
+    /// The unit of a disturbance's w ("" when unknown).
+    pub fn disturbance_unit(&self, name: &str) -> &str {
+        self.disturbance_units
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or("", |(_, u)| u.as_str())
+    }
+}

@@ -159,6 +159,12 @@ pub fn render(
     section_matrices(&mut out, &c)?;
     section_poles(&mut out, &c)?;
     section_checks(&mut out, &c)?;
+    super::simulation::section(
+        &mut out,
+        opts.simulation,
+        &file_name(inputs.urdf.name()),
+        &file_name(c.spec.file_name()),
+    );
     section_solver(&mut out, &c)?;
     section_warnings(&mut out, &c)?;
     Ok(out)

@@ -9,6 +9,8 @@
 //! | `gamma_epsilon.svg` | γ(ε) of every ε-search trial, log-log, chosen point and trials without an accepted γ marked |
 //! | `poles.svg` | closed-loop poles: all, the slow ones, and the discrete ones when given |
 //! | `sigma.svg` | singular values of the closed loop w → z over log ω, γ and the verified ‖T_wz‖∞ |
+//! | `push.svg` | the nonlinear loop's ‖q ⊖ q₀‖∞ after pushes at three amplitudes, the sampled linear prediction overlaid (when simulated) |
+//! | `roa.svg` | the region of attraction per coordinate and sign, with its bracket (when simulated) |
 //!
 //! Every number comes from the [`Design`] and the analysis stage; nothing is re-solved.
 //! Output is deterministic: the same design and inputs give the same bytes, except the
@@ -25,6 +27,7 @@
 mod data;
 mod markdown;
 mod plots;
+mod simulation;
 
 use std::path::{Path, PathBuf};
 
@@ -32,12 +35,14 @@ use crate::design::Design;
 use crate::inputs::Inputs;
 
 pub use data::{
-    frequency_grid, horizon, PlotData, Response, Sigma, RESPONSE_SAMPLES, SIGMA_SAMPLES,
-    ZOOM_FACTOR,
+    frequency_grid, horizon, PlotData, PushTrace, Response, Sigma, SimulationData,
+    RESPONSE_SAMPLES, SIGMA_SAMPLES, ZOOM_FACTOR,
 };
 pub use plots::{
-    ACCEPTED, DISCRETE_POLE, GAMMA, INPUT, NORM, POLE, REJECTED, SERIES, SIZE, SLOW_POLE,
+    ACCEPTED, DISCRETE_POLE, GAMMA, INPUT, LINEAR, NONLINEAR, NORM, POLE, REJECTED, ROA_BRACKET,
+    ROA_CONVERGES, SERIES, SIZE, SLOW_POLE,
 };
+pub use simulation::HEADING as SIMULATION_HEADING;
 
 /// The report's file names, in the order they are written.
 pub const FILES: [&str; 6] = [
@@ -48,6 +53,10 @@ pub const FILES: [&str; 6] = [
     "poles.svg",
     "sigma.svg",
 ];
+
+/// The plots of the section "Nonlinear closed loop", written after [`FILES`] when the
+/// simulation ran ([`ReportOptions::simulation`]).
+pub const SIMULATION_FILES: [&str; 2] = ["push.svg", "roa.svg"];
 
 /// Why a report could not be produced.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -85,6 +94,9 @@ pub struct ReportOptions<'a> {
     /// that differs between two designs of the same inputs; leave them out for a report
     /// that is checked in and compared byte for byte.
     pub timings: bool,
+    /// The nonlinear closed loop's figures and trajectories (`None`: not simulated, and
+    /// the section "Nonlinear closed loop" says so and how to run it).
+    pub simulation: Option<&'a SimulationData>,
 }
 
 impl Default for ReportOptions<'_> {
@@ -93,6 +105,7 @@ impl Default for ReportOptions<'_> {
             discrete_poles: None,
             sample_period: None,
             timings: true,
+            simulation: None,
         }
     }
 }
@@ -146,6 +159,11 @@ pub fn render(
         (FILES[4].to_string(), plots::poles(&data)?),
         (FILES[5].to_string(), plots::sigma(&data)?),
     ];
+    let mut files = files;
+    if let Some(sim) = opts.simulation {
+        files.push((SIMULATION_FILES[0].to_string(), plots::push(sim)?));
+        files.push((SIMULATION_FILES[1].to_string(), plots::roa(sim)?));
+    }
     Ok(Report { files, data })
 }
 

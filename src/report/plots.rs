@@ -593,3 +593,196 @@ pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
     }
     Ok(svg)
 }
+
+/// The nonlinear run in push.svg (solid) and the sampled linear prediction (thin).
+pub const NONLINEAR: (u8, u8, u8) = (31, 119, 180);
+pub const LINEAR: (u8, u8, u8) = (255, 127, 14);
+/// Region-of-attraction bars: what converged, and the bracket up to the first failure.
+pub const ROA_CONVERGES: (u8, u8, u8) = (44, 160, 44);
+pub const ROA_BRACKET: (u8, u8, u8) = (214, 39, 40);
+
+/// push.svg: one panel per push amplitude, ‖q ⊖ q₀‖∞ of the nonlinear loop and of the
+/// sampled linear loop for the same push.
+pub fn push(s: &super::data::SimulationData) -> Result<String, ReportError> {
+    let e = perr("push.svg");
+    let panels = s.traces.len().max(1);
+    let height = 40 + 250 * panels as u32;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (SIZE.0, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let root = root
+            .titled(
+                "Pushes w = A exp(-t): nonlinear plant vs sampled linear loop",
+                (FONT, 20),
+            )
+            .map_err(&e)?;
+        if s.traces.is_empty() {
+            root.draw(&Text::new(
+                "no push trajectories (no disturbance channel, or no amplitude recovered)",
+                (20, 40),
+                (FONT, 16),
+            ))
+            .map_err(&e)?;
+        }
+        let areas = root.split_evenly((panels, 1));
+        for (tr, area) in s.traces.iter().zip(areas.iter()) {
+            let t_end = tr.t.last().copied().filter(|t| *t > 0.0).unwrap_or(1.0);
+            let (_, hi) = min_max(tr.nonlinear.iter().chain(&tr.linear).copied());
+            let hi = if hi.is_finite() && hi > 0.0 { hi } else { 1.0 };
+            let unit = s.disturbance_unit(&tr.disturbance);
+            let caption = format!(
+                "A = {} {unit} on {}{}",
+                crate::present::num(tr.amplitude),
+                tr.disturbance,
+                if tr.completed {
+                    ""
+                } else {
+                    " (the robot fell)"
+                }
+            );
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, (FONT, 16))
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(80)
+                .build_cartesian_2d(0.0..t_end, 0.0..1.08 * hi)
+                .map_err(&e)?;
+            chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc("max |q - q0| (rad or m)")
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
+                .draw()
+                .map_err(&e)?;
+            chart
+                .draw_series(LineSeries::new(
+                    tr.t.iter().copied().zip(tr.nonlinear.iter().copied()),
+                    rgb(NONLINEAR).stroke_width(2),
+                ))
+                .map_err(&e)?
+                .label("nonlinear plant")
+                .legend(legend_box(rgb(NONLINEAR)));
+            chart
+                .draw_series(LineSeries::new(
+                    tr.t.iter().copied().zip(tr.linear.iter().copied()),
+                    rgb(LINEAR).stroke_width(1),
+                ))
+                .map_err(&e)?
+                .label("sampled linear loop")
+                .legend(legend_box(rgb(LINEAR)));
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .label_font((FONT, 14))
+                .draw()
+                .map_err(&e)?;
+        }
+        root.present().map_err(&e)?;
+    }
+    Ok(svg)
+}
+
+/// roa.svg: per coordinate, a bar from −(largest negative offset that converged) to
+/// +(largest positive one), and beyond each end the bracket up to the smallest offset
+/// that failed (none drawn when nothing failed up to the largest tried).
+pub fn roa(s: &super::data::SimulationData) -> Result<String, ReportError> {
+    let e = perr("roa.svg");
+    let entries = s.figures.roa.as_deref().unwrap_or(&[]);
+    let mut names: Vec<&str> = Vec::new();
+    for r in entries {
+        if !names.contains(&r.coordinate.as_str()) {
+            names.push(&r.coordinate);
+        }
+    }
+    let n = names.len().max(1);
+    let reach = entries
+        .iter()
+        .map(|r| r.fails.unwrap_or(r.converges))
+        .filter(|x| x.is_finite())
+        .fold(0.0_f64, f64::max);
+    let reach = if reach > 0.0 { 1.1 * reach } else { 1.0 };
+    let height = (120 + 48 * n as u32).max(260);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (SIZE.0, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "Region of attraction per coordinate (offset from q0 that converges)",
+                (FONT, 20),
+            )
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(140)
+            .build_cartesian_2d(-reach..reach, -0.5..(n as f64 - 0.5))
+            .map_err(&e)?;
+        let label = |v: &f64| -> String {
+            let i = v.round();
+            if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+                names[i as usize].to_string()
+            } else {
+                String::new()
+            }
+        };
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .x_desc("offset (rad or m)")
+            .y_labels(2 * n + 1)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&label)
+            .draw()
+            .map_err(&e)?;
+        let bar = |lo: f64, hi: f64, y: f64, c: RGBColor, filled: bool| {
+            let style = if filled {
+                c.filled()
+            } else {
+                light(c).filled()
+            };
+            Rectangle::new([(lo, y - 0.3), (hi, y + 0.3)], style)
+        };
+        let mut conv = Vec::new();
+        let mut brackets = Vec::new();
+        for r in entries {
+            let Some(i) = names.iter().position(|n| *n == r.coordinate) else {
+                continue;
+            };
+            let y = i as f64;
+            let sgn = if r.sign > 0 { 1.0 } else { -1.0 };
+            conv.push(bar(0.0, sgn * r.converges, y, rgb(ROA_CONVERGES), true));
+            if let Some(f) = r.fails {
+                brackets.push(bar(sgn * r.converges, sgn * f, y, rgb(ROA_BRACKET), false));
+            }
+        }
+        chart
+            .draw_series(conv)
+            .map_err(&e)?
+            .label("converges")
+            .legend(legend_box(rgb(ROA_CONVERGES)));
+        chart
+            .draw_series(brackets)
+            .map_err(&e)?
+            .label("bracket: converges ... fails")
+            .legend(legend_box(light(rgb(ROA_BRACKET))));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(&e)?;
+        root.present().map_err(&e)?;
+    }
+    Ok(svg)
+}
+
+/// `c` blended with white (35 % of `c`): the bracket of a bar.
+fn light(c: RGBColor) -> RGBColor {
+    let f = |x: u8| (0.35 * f64::from(x) + 0.65 * 255.0).round() as u8;
+    RGBColor(f(c.0), f(c.1), f(c.2))
+}

@@ -22,6 +22,10 @@ use serde::Serialize;
 use super::plant::{scaled_model, Plant};
 use super::run::{simulate, Run, Scenario, SimOptions};
 use super::SimError;
+pub use crate::codegen::simulation::{
+    LinearAgreement, ModelErrorReport, ModelRun, NoiseReport, OffsetEntry, PushReport, PushRun,
+    RoaEntry, SimulationFigures,
+};
 use crate::codegen::StoredDesign;
 use crate::dynamics;
 use crate::model::Model;
@@ -81,8 +85,6 @@ pub struct ExperimentOptions {
     pub agreement_duration: f64,
     /// A run stops as fallen beyond this ‖q ⊖ q₀‖∞ (rad or m).
     pub abort_deviation: f64,
-    /// Show a progress bar on stderr.
-    pub progress: bool,
 }
 
 impl Default for ExperimentOptions {
@@ -111,126 +113,8 @@ impl Default for ExperimentOptions {
             agreement_amplitude: 0.1,
             agreement_duration: 5.0,
             abort_deviation: 1.0,
-            progress: false,
         }
     }
-}
-
-/// Region of attraction along one coordinate and sign: the largest offset that converged
-/// and the smallest that failed (`None`: none failed up to the largest tried).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RoaEntry {
-    /// The coordinate's name (`back_hip`, `base_pitch`, …).
-    pub coordinate: String,
-    /// +1 or −1.
-    pub sign: i32,
-    /// Largest offset (rad or m) that converged to within 2 % of its start.
-    pub converges: f64,
-    /// Smallest offset that did not (or had no posture on the constraint manifold).
-    pub fails: Option<f64>,
-}
-
-/// One push.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PushRun {
-    /// The disturbance channel's name.
-    pub disturbance: String,
-    /// A of w = A·e^(−t) (the spec's units: N for a force).
-    pub amplitude: f64,
-    /// Whether ‖q ⊖ q₀‖∞ ended within 2 % of its peak, without a fall.
-    pub recovered: bool,
-    /// Peak ‖q ⊖ q₀‖∞ (rad or m).
-    pub peak: f64,
-    /// Peak |τ| applied (N·m or N).
-    pub peak_torque: f64,
-    /// 2 % settling time (s).
-    pub settle_s: f64,
-    /// Whether an effort limit was reached.
-    pub limit_hit: bool,
-}
-
-/// Push recovery: the largest amplitude that recovered (the smallest over the channels)
-/// and every amplitude tried.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PushReport {
-    pub limit: f64,
-    /// The smallest amplitude that failed (`None`: none up to the largest tried).
-    pub fails: Option<f64>,
-    pub runs: Vec<PushRun>,
-}
-
-/// The steady state with one constraint row's target moved.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct OffsetEntry {
-    /// The row (`back_foot.x`, …) and the offset (m, or rad for a joint row).
-    pub row: String,
-    pub offset: f64,
-    /// Whether the run ended at rest (‖v‖∞ ≤ 1e-3) without a fall.
-    pub settled: bool,
-    /// q ⊖ q₀ at the end (n_v, rad or m) and its ∞-norm.
-    pub steady_posture: Vec<f64>,
-    pub steady_deviation: f64,
-    /// The torque at the end (n_u) and its change from u₀ (N·m or N).
-    pub steady_torque: Vec<f64>,
-    pub torque_change: Vec<f64>,
-    pub limit_hit: bool,
-}
-
-/// Response to white sensor noise.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct NoiseReport {
-    pub sigma: f64,
-    pub seed: u64,
-    /// RMS of q ⊖ q₀ per coordinate (rad or m) and their maximum.
-    pub rms_deviation: Vec<f64>,
-    pub rms_deviation_max: f64,
-    /// Standard deviation of τ per actuator (N·m or N): the torque ripple.
-    pub torque_ripple: Vec<f64>,
-    pub limit_hit: bool,
-    pub fell: bool,
-}
-
-/// One model-error run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ModelRun {
-    /// The mass and inertia scale 1 + error.
-    pub scale: f64,
-    /// Whether the robot ended at rest within the allowed steady offset.
-    pub held: bool,
-    /// ‖q ⊖ q₀‖∞ at the end (rad or m).
-    pub offset: f64,
-    pub peak_torque: f64,
-    pub limit_hit: bool,
-}
-
-/// Model error: the largest relative mass/inertia error held up (scale 1 + e) and down
-/// (scale 1 − e), and every run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ModelErrorReport {
-    pub limit_up: f64,
-    pub limit_down: f64,
-    pub links: Vec<String>,
-    pub runs: Vec<ModelRun>,
-}
-
-/// The nonlinear loop against the sampled linear loop for a small push.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LinearAgreement {
-    pub amplitude: f64,
-    /// Peak ‖δq‖∞ of each (rad or m).
-    pub peak_nonlinear: f64,
-    pub peak_linear: f64,
-    /// |peak_nl − peak_lin| / peak_lin.
-    pub peak_difference: f64,
-    /// ‖δq_nl − δq_lin‖₂ / ‖δq_lin‖₂ over the run (all coordinates and samples).
-    pub l2_difference: f64,
-    /// The same two for τ − u₀.
-    pub torque_peak_difference: f64,
-    pub torque_l2_difference: f64,
-    /// Whether all four are within 2 %.
-    pub within_2_percent: bool,
-    /// Whether the nonlinear run fell or failed.
-    pub failed: bool,
 }
 
 /// What every experiment needs.
@@ -245,7 +129,6 @@ pub struct Context<'a> {
     samples: AtomicUsize,
     /// max ‖h‖ over runs that did not fail, and over those that did.
     residual: std::sync::Mutex<(f64, f64)>,
-    bar: indicatif::ProgressBar,
 }
 
 impl<'a> Context<'a> {
@@ -256,16 +139,6 @@ impl<'a> Context<'a> {
         design: &'a StoredDesign,
         opts: &'a ExperimentOptions,
     ) -> Context<'a> {
-        let bar = indicatif::ProgressBar::new_spinner();
-        if opts.progress {
-            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-            bar.set_style(
-                indicatif::ProgressStyle::with_template("  simulate {spinner} {pos} runs {msg}")
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
-            );
-        } else {
-            bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-        }
         Context {
             model,
             spec,
@@ -275,7 +148,6 @@ impl<'a> Context<'a> {
             done: AtomicUsize::new(0),
             samples: AtomicUsize::new(0),
             residual: std::sync::Mutex::new((f64::NAN, f64::NAN)),
-            bar,
         }
     }
 
@@ -308,7 +180,6 @@ impl<'a> Context<'a> {
         }
         self.done.fetch_add(1, Ordering::Relaxed);
         self.samples.fetch_add(r.deviation.len(), Ordering::Relaxed);
-        self.bar.inc(1);
         Ok(r)
     }
 
@@ -601,7 +472,6 @@ pub fn linear_agreement(ctx: &Context<'_>) -> Result<LinearAgreement, SimError> 
     let r = simulate(d, &mut plant, &s, &sim)?;
     ctx.done.fetch_add(1, Ordering::Relaxed);
     ctx.samples.fetch_add(r.deviation.len(), Ordering::Relaxed);
-    ctx.bar.inc(1);
     let steps = r.samples;
     let lin = crate::codegen::reference::simulate(d, o.agreement_amplitude, steps);
     let n = &d.model.N;
@@ -665,7 +535,9 @@ enum Outcome {
 }
 
 /// Runs the chosen experiments (with [`Experiment::All`] also the linear agreement) in
-/// parallel on rayon's pool.
+/// parallel on rayon's pool; `progress(done, total)` is called as each independent task
+/// (a bisection, a run) ends, from rayon's threads. The report is the same whatever the
+/// order the tasks end in: results are gathered in task order.
 ///
 /// # Errors
 /// [`SimError`] when the plant cannot be built or the design does not fit it.
@@ -675,6 +547,7 @@ pub fn run_experiments(
     design: &StoredDesign,
     which: Experiment,
     opts: &ExperimentOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<SimulationReport, SimError> {
     let t0 = Instant::now();
     let ctx = Context::new(model, spec, design, opts);
@@ -703,6 +576,8 @@ pub fn run_experiments(
     if which == Experiment::All {
         tasks.push(Task::Agreement);
     }
+    let finished = AtomicUsize::new(0);
+    progress(0, tasks.len());
     let outcomes: Vec<(Outcome, f64)> = tasks
         .par_iter()
         .map(|t| {
@@ -720,10 +595,10 @@ pub fn run_experiments(
                 Task::Noise => noise(&ctx).map(Outcome::Noise),
                 Task::Agreement => linear_agreement(&ctx).map(Outcome::Agreement),
             }?;
+            progress(finished.fetch_add(1, Ordering::Relaxed) + 1, tasks.len());
             Ok((o, start.elapsed().as_secs_f64()))
         })
         .collect::<Result<_, SimError>>()?;
-    ctx.bar.finish_and_clear();
     let mut report = SimulationReport::empty(design);
     let mut timings = Timings::default();
     let mut push: Option<PushReport> = None;
@@ -761,20 +636,20 @@ pub fn run_experiments(
             }
             Outcome::Roa(e) => {
                 timings.roa_s += secs;
-                report.roa.get_or_insert_with(Vec::new).push(e);
+                report.figures.roa.get_or_insert_with(Vec::new).push(e);
             }
             Outcome::Offset(e) => {
                 timings.offset_s += secs;
-                let v = report.offset.get_or_insert_with(Vec::new);
+                let v = report.figures.offset.get_or_insert_with(Vec::new);
                 v.extend(e);
             }
             Outcome::Noise(n) => {
                 timings.noise_s += secs;
-                report.noise = Some(n);
+                report.figures.noise = Some(n);
             }
             Outcome::Agreement(a) => {
                 timings.agreement_s += secs;
-                report.linear_agreement = Some(a);
+                report.figures.linear_agreement = Some(a);
             }
         }
     }
@@ -785,9 +660,9 @@ pub fn run_experiments(
                 .unwrap_or(std::cmp::Ordering::Equal)
         });
     }
-    report.push = push;
-    report.model_error = model_err;
-    report.constraint_residual_max = ctx.residual_max();
+    report.figures.push = push;
+    report.figures.model_error = model_err;
+    report.figures.constraint_residual_max = ctx.residual_max();
     timings.runs = ctx.done.load(Ordering::Relaxed);
     timings.robot_s = ctx.samples.load(Ordering::Relaxed) as f64 / design.sample_rate_hz;
     timings.wall_s = t0.elapsed().as_secs_f64();
@@ -811,7 +686,8 @@ pub struct Timings {
     pub wall_s: f64,
 }
 
-/// Everything `hinfgen simulate` found.
+/// Everything `hinfgen simulate` found: the figures (`design.json`'s `simulation`) and
+/// the timings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SimulationReport {
     /// The robot (URDF stem) and where the design came from (text output only: the JSON
@@ -820,15 +696,8 @@ pub struct SimulationReport {
     pub robot: String,
     #[serde(skip)]
     pub design: String,
-    pub roa: Option<Vec<RoaEntry>>,
-    pub push: Option<PushReport>,
-    pub offset: Option<Vec<OffsetEntry>>,
-    pub noise: Option<NoiseReport>,
-    pub model_error: Option<ModelErrorReport>,
-    pub linear_agreement: Option<LinearAgreement>,
-    /// max ‖h(q)‖₂ (m or rad) over every sample of every run that did not fail (when all
-    /// failed: of those, up to the failure; null when nothing ran).
-    pub constraint_residual_max: f64,
+    #[serde(flatten)]
+    pub figures: SimulationFigures,
     pub timings: Timings,
 }
 
@@ -838,13 +707,7 @@ impl SimulationReport {
         SimulationReport {
             robot: design.robot.clone(),
             design: String::new(),
-            roa: None,
-            push: None,
-            offset: None,
-            noise: None,
-            model_error: None,
-            linear_agreement: None,
-            constraint_residual_max: 0.0,
+            figures: SimulationFigures::empty(),
             timings: Timings::default(),
         }
     }

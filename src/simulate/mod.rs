@@ -10,6 +10,7 @@
 //! * [`experiments`]: region of attraction, push recovery, contact offsets, sensor noise,
 //!   model error, agreement with the linear sampled model;
 //! * [`gate`]: does the plant stay at x₀ (and if not, why);
+//! * [`traces`]: push trajectories with the linear prediction, for the report's plot;
 //! * [`output`]: the serializable report and its text table.
 //!
 //! Units: SI (m, kg, s, rad, N, N·m); q and v in the model's coordinates
@@ -23,12 +24,14 @@ pub mod integrator;
 pub mod output;
 pub mod plant;
 pub mod run;
+pub mod traces;
 
 pub use experiments::{run_experiments, Experiment, ExperimentOptions};
 pub use gate::{gate, GateOptions, GateResult, GateVerdict};
 pub use output::SimulationReport;
 pub use plant::{scaled_model, Baumgarte, Plant};
 pub use run::{simulate, DisturbanceTiming, Run, Scenario, SimOptions};
+pub use traces::{push_traces, trace_amplitudes, PushTrace};
 
 use std::path::{Path, PathBuf};
 
@@ -69,6 +72,15 @@ pub enum SimError {
         help("pass the design made from this URDF and spec (generated/<robot>/design.json), or leave out --design")
     )]
     Mismatch(String),
+    /// A link named in `--model-links` that the URDF does not have.
+    #[error("--model-links: `{name}` is not a link of {urdf}")]
+    #[diagnostic(code(hinfgen::simulate::unknown_link))]
+    UnknownLink {
+        name: String,
+        urdf: String,
+        #[help]
+        help: String,
+    },
     /// An option out of range.
     #[error("invalid simulation option: {0}")]
     #[diagnostic(code(hinfgen::simulate::options))]
@@ -168,9 +180,102 @@ pub fn check_design(inputs: &Inputs, design: &StoredDesign) -> Result<(), SimErr
     design.check().map_err(SimError::Mismatch)
 }
 
+/// What `hinfgen simulate` was asked for (its flags).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CommandOptions {
+    pub experiment: Experiment,
+    /// RK4 steps per controller sample (1 to 1000).
+    pub substeps: usize,
+    /// The links whose masses and inertias the model-error experiment scales (`None`:
+    /// all links).
+    pub model_links: Option<Vec<String>>,
+    /// Sensor noise σ (sensor units, per sample; `None`: the default of
+    /// [`ExperimentOptions`]).
+    pub noise: Option<f64>,
+    pub json: bool,
+}
+
+impl Default for CommandOptions {
+    fn default() -> Self {
+        CommandOptions {
+            experiment: Experiment::All,
+            substeps: 1,
+            model_links: None,
+            noise: None,
+            json: false,
+        }
+    }
+}
+
+/// The experiment options of `opts` for `model`: the links checked against the URDF's
+/// (an unknown name gets a "did you mean"), σ finite and ≥ 0, substeps in range.
+///
+/// # Errors
+/// [`SimError::UnknownLink`] or [`SimError::Options`] naming the flag and the fix.
+pub fn experiment_options(
+    inputs: &Inputs,
+    opts: &CommandOptions,
+) -> Result<ExperimentOptions, SimError> {
+    if opts.substeps == 0 || opts.substeps > 1000 {
+        return Err(SimError::Options(format!(
+            "--substeps {}: give 1 to 1000 RK4 steps per controller sample",
+            opts.substeps
+        )));
+    }
+    let mut out = ExperimentOptions::default();
+    out.sim.substeps = opts.substeps;
+    if let Some(sigma) = opts.noise {
+        if !(sigma.is_finite() && sigma >= 0.0) {
+            return Err(SimError::Options(format!(
+                "--noise {sigma}: give the sensor noise σ as a finite number ≥ 0 (sensor units)"
+            )));
+        }
+        out.noise_sigma = sigma;
+    }
+    if let Some(links) = &opts.model_links {
+        out.model_links = model_links(inputs, links)?;
+    }
+    Ok(out)
+}
+
+/// The links of `--model-links`, checked against the URDF's links (duplicates dropped,
+/// the order kept).
+///
+/// # Errors
+/// [`SimError::UnknownLink`] for a name that is no link of the URDF, or an empty list.
+pub fn model_links(inputs: &Inputs, links: &[String]) -> Result<Vec<String>, SimError> {
+    let model = &inputs.urdf.model;
+    // Every URDF link is a frame of the model (links welded by fixed joints included).
+    let names: Vec<&str> = model.frames.iter().map(|f| f.name.as_str()).collect();
+    let mut out: Vec<String> = Vec::new();
+    for l in links {
+        let l = l.trim();
+        if l.is_empty() {
+            continue;
+        }
+        if model.frame_index(l).is_none() {
+            return Err(SimError::UnknownLink {
+                name: l.to_string(),
+                urdf: inputs.urdf.name().to_string(),
+                help: crate::spec::suggest::help(l, names.iter().copied(), "its links")
+                    .unwrap_or_else(|| "the URDF has no links".into()),
+            });
+        }
+        if !out.iter().any(|o| o == l) {
+            out.push(l.to_string());
+        }
+    }
+    if out.is_empty() {
+        return Err(SimError::Options(
+            "--model-links names no link: give a comma-separated list (a,b,c), or leave the flag out to scale all links".into(),
+        ));
+    }
+    Ok(out)
+}
+
 /// The `hinfgen simulate` command: loads the inputs and the design, runs the experiments
 /// (with `all`, also the gate, in the text output) and returns what to print (JSON or
-/// text). A progress bar goes to stderr unless `json`.
+/// text); `progress(done, total)` is called as the experiments' tasks end.
 ///
 /// # Errors
 /// Unloadable inputs, no design, a design that does not fit the robot, or bad options.
@@ -178,30 +283,21 @@ pub fn command(
     urdf: &Path,
     spec: Option<&Path>,
     design: Option<&Path>,
-    which: Experiment,
-    substeps: usize,
-    json: bool,
+    opts: &CommandOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<String, SimError> {
-    if substeps == 0 || substeps > 1000 {
-        return Err(SimError::Options(format!(
-            "--substeps {substeps}: give 1 to 1000 RK4 steps per controller sample"
-        )));
-    }
     let inputs = crate::inputs::load(urdf, spec)?;
+    let exp = experiment_options(&inputs, opts)?;
     let (stored, source) = resolve_design(&inputs, urdf, design)?;
     check_design(&inputs, &stored)?;
-    let mut opts = ExperimentOptions {
-        progress: !json,
-        ..ExperimentOptions::default()
-    };
-    opts.sim.substeps = substeps;
+    let which = opts.experiment;
     let model = &inputs.urdf.model;
-    let mut report = run_experiments(model, &inputs.spec, &stored, which, &opts)?;
+    let mut report = run_experiments(model, &inputs.spec, &stored, which, &exp, progress)?;
     report.design = match &source {
         DesignSource::File(p) | DesignSource::Committed(p) => p.display().to_string(),
         DesignSource::Designed => "designed now (no generated/<robot>/design.json)".into(),
     };
-    if json {
+    if opts.json {
         let mut s = report.to_json();
         s.push('\n');
         return Ok(s);

@@ -25,7 +25,7 @@ impl SimulationReport {
             &mut s,
             format!("simulate `{}` (design {})", self.robot, self.design),
         );
-        if let Some(roa) = &self.roa {
+        if let Some(roa) = &self.figures.roa {
             push_line(
                 &mut s,
                 "region of attraction (offset from q₀, converges to 2 % of it; bracket converges … fails):".into(),
@@ -50,7 +50,7 @@ impl SimulationReport {
                 );
             }
         }
-        if let Some(p) = &self.push {
+        if let Some(p) = &self.figures.push {
             push_line(
                 &mut s,
                 format!(
@@ -82,7 +82,7 @@ impl SimulationReport {
                 );
             }
         }
-        if let Some(off) = &self.offset {
+        if let Some(off) = &self.figures.offset {
             push_line(
                 &mut s,
                 "contact offsets (target moved; steady state):".into(),
@@ -107,7 +107,7 @@ impl SimulationReport {
                 );
             }
         }
-        if let Some(n) = &self.noise {
+        if let Some(n) = &self.figures.noise {
             let r: Vec<String> = n.torque_ripple.iter().map(|t| format!("{t:.3e}")).collect();
             push_line(
                 &mut s,
@@ -126,7 +126,7 @@ impl SimulationReport {
                 ),
             );
         }
-        if let Some(m) = &self.model_error {
+        if let Some(m) = &self.figures.model_error {
             push_line(
                 &mut s,
                 format!(
@@ -158,7 +158,7 @@ impl SimulationReport {
                 );
             }
         }
-        if let Some(a) = &self.linear_agreement {
+        if let Some(a) = &self.figures.linear_agreement {
             push_line(
                 &mut s,
                 format!(
@@ -178,7 +178,7 @@ impl SimulationReport {
             &mut s,
             format!(
                 "constraint residual max ‖h‖ = {:.3e}",
-                self.constraint_residual_max
+                self.figures.constraint_residual_max
             ),
         );
         let t = &self.timings;

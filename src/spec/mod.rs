@@ -14,7 +14,7 @@ mod expr;
 mod names;
 mod parse;
 mod raw;
-mod suggest;
+pub mod suggest;
 mod types;
 
 pub use error::{ErrorKind, Source, SpecError, SpecErrors, SpecSource};

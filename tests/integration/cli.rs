@@ -226,11 +226,12 @@ fn the_main_job_never_writes_over_a_folder_or_file_it_did_not_generate() {
     // user put there survives.
     let out = dir.join("crate");
     let o = out.display().to_string();
-    let (code, _, err) = hinfgen(&[urdf.to_str().unwrap(), "--out", &o]);
+    // (--no-simulate: the experiments are not what this tests; simulate_report.rs runs them.)
+    let (code, _, err) = hinfgen(&[urdf.to_str().unwrap(), "--out", &o, "--no-simulate"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.join(hinfgen::output::MANIFEST).is_file());
     std::fs::write(out.join("NOTES.md"), "mine").expect("write");
-    let (code, stdout, err) = hinfgen(&[urdf.to_str().unwrap(), "--out", &o]);
+    let (code, stdout, err) = hinfgen(&[urdf.to_str().unwrap(), "--out", &o, "--no-simulate"]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("unchanged"), "{stdout}");
     assert_eq!(

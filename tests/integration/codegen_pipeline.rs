@@ -241,6 +241,7 @@ fn config_compile_runs_the_whole_pipeline() {
         .spec(fixture("three_link_paper.toml"))
         .out_dir(tmp.path())
         .cargo_metadata(false)
+        .simulate(false)
         .compile(urdf())
         .expect("compiles");
     assert_eq!(&g.design, d);
@@ -248,6 +249,19 @@ fn config_compile_runs_the_whole_pipeline() {
         std::fs::read_to_string(&g.path).expect("written"),
         codegen::module(d).expect("renders")
     );
+    // By default the nonlinear experiments run too: the same design and module, with the
+    // figures beside them.
+    let g = Config::new()
+        .spec(fixture("three_link_paper.toml"))
+        .out_dir(tmp.path())
+        .cargo_metadata(false)
+        .compile(urdf())
+        .expect("compiles");
+    let mut without = g.design.clone();
+    let figures = without.simulation.take().expect("simulated by default");
+    assert_eq!(&without, d);
+    assert!(figures.push.is_some() && figures.roa.is_some() && figures.model_error.is_some());
+    assert!(!g.changed, "the module does not depend on the simulation");
 }
 
 #[test]

@@ -120,7 +120,7 @@ fn the_search_reports_progress_when_piped() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
         .current_dir(root())
-        .args(["robots/three_link.urdf", "--out"])
+        .args(["robots/three_link.urdf", "--no-simulate", "--out"])
         .arg(tmp.path().join("c"))
         .output()
         .expect("runs");
@@ -179,6 +179,7 @@ fn off_the_manifold_points_at_the_constraint_and_project_works_in_the_main_job()
             "robots/three_link.urdf",
             "--project",
             "--allow-falling",
+            "--no-simulate",
             "--spec",
         ])
         .arg(fixture("off_manifold"))

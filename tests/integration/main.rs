@@ -20,6 +20,7 @@ mod report_robots;
 mod simulate_cli;
 mod simulate_reference;
 mod simulate_replica;
+mod simulate_report;
 mod simulate_robots;
 mod spec_errors;
 mod spec_parse;

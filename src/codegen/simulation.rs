@@ -1,0 +1,289 @@
+//! The figures of the nonlinear closed loop (`hinfgen simulate`) as `design.json` stores
+//! them under `simulation`, with the keys of `simulate --json`. The simulate stage fills
+//! them; they live here because `design.json` is this stage's file (simulate imports
+//! codegen, not the other way round).
+//!
+//! JSON has no NaN or infinity: serde_json writes them as `null`, so every number here
+//! reads `null` back as NaN.
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+/// The `simulation` object of `design.json`: every key of `simulate --json` except
+/// `timings` (wall-clock times would make the file differ between runs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimulationFigures {
+    pub roa: Option<Vec<RoaEntry>>,
+    pub push: Option<PushReport>,
+    pub offset: Option<Vec<OffsetEntry>>,
+    pub noise: Option<NoiseReport>,
+    pub model_error: Option<ModelErrorReport>,
+    pub linear_agreement: Option<LinearAgreement>,
+    /// max ‖h(q)‖₂ (m or rad) over every sample of every run that did not fail (when all
+    /// failed: of those, up to the failure; null when nothing ran).
+    #[serde(deserialize_with = "number")]
+    pub constraint_residual_max: f64,
+}
+
+impl SimulationFigures {
+    /// Nothing run yet.
+    pub fn empty() -> SimulationFigures {
+        SimulationFigures {
+            roa: None,
+            push: None,
+            offset: None,
+            noise: None,
+            model_error: None,
+            linear_agreement: None,
+            constraint_residual_max: 0.0,
+        }
+    }
+
+    /// Whether some run reached an effort limit, and how many runs were recorded with
+    /// the flag (push, offset, noise and model-error runs; the region of attraction and
+    /// the agreement keep no per-run flag).
+    pub fn limit_hits(&self) -> (usize, usize) {
+        let mut flags = Vec::new();
+        if let Some(p) = &self.push {
+            flags.extend(p.runs.iter().map(|r| r.limit_hit));
+        }
+        if let Some(o) = &self.offset {
+            flags.extend(o.iter().map(|r| r.limit_hit));
+        }
+        if let Some(n) = &self.noise {
+            flags.push(n.limit_hit);
+        }
+        if let Some(m) = &self.model_error {
+            flags.extend(m.runs.iter().map(|r| r.limit_hit));
+        }
+        (flags.iter().filter(|f| **f).count(), flags.len())
+    }
+}
+
+/// A number, `null` read as NaN.
+fn number<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// A list of numbers, each `null` read as NaN.
+fn numbers<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v = Vec::<Option<f64>>::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+}
+
+/// Region of attraction along one coordinate and sign: the largest offset that converged
+/// and the smallest that failed (`None`: none failed up to the largest tried).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoaEntry {
+    /// The coordinate's name (`back_hip`, `base_pitch`, …).
+    pub coordinate: String,
+    /// +1 or −1.
+    pub sign: i32,
+    /// Largest offset (rad or m) that converged to within 2 % of its start.
+    #[serde(deserialize_with = "number")]
+    pub converges: f64,
+    /// Smallest offset that did not (or had no posture on the constraint manifold).
+    pub fails: Option<f64>,
+}
+
+/// One push.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PushRun {
+    /// The disturbance channel's name.
+    pub disturbance: String,
+    /// A of w = A·e^(−t) (the spec's units: N for a force).
+    #[serde(deserialize_with = "number")]
+    pub amplitude: f64,
+    /// Whether ‖q ⊖ q₀‖∞ ended within 2 % of its peak, without a fall.
+    pub recovered: bool,
+    /// Peak ‖q ⊖ q₀‖∞ (rad or m).
+    #[serde(deserialize_with = "number")]
+    pub peak: f64,
+    /// Peak |τ| applied (N·m or N).
+    #[serde(deserialize_with = "number")]
+    pub peak_torque: f64,
+    /// 2 % settling time (s).
+    #[serde(deserialize_with = "number")]
+    pub settle_s: f64,
+    /// Whether an effort limit was reached.
+    pub limit_hit: bool,
+}
+
+/// Push recovery: the largest amplitude that recovered (the smallest over the channels)
+/// and every amplitude tried.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PushReport {
+    #[serde(deserialize_with = "number")]
+    pub limit: f64,
+    /// The smallest amplitude that failed (`None`: none up to the largest tried).
+    pub fails: Option<f64>,
+    pub runs: Vec<PushRun>,
+}
+
+/// The steady state with one constraint row's target moved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OffsetEntry {
+    /// The row (`back_foot.x`, …) and the offset (m, or rad for a joint row).
+    pub row: String,
+    #[serde(deserialize_with = "number")]
+    pub offset: f64,
+    /// Whether the run ended at rest (‖v‖∞ ≤ 1e-3) without a fall.
+    pub settled: bool,
+    /// q ⊖ q₀ at the end (n_v, rad or m) and its ∞-norm.
+    #[serde(deserialize_with = "numbers")]
+    pub steady_posture: Vec<f64>,
+    #[serde(deserialize_with = "number")]
+    pub steady_deviation: f64,
+    /// The torque at the end (n_u) and its change from u₀ (N·m or N).
+    #[serde(deserialize_with = "numbers")]
+    pub steady_torque: Vec<f64>,
+    #[serde(deserialize_with = "numbers")]
+    pub torque_change: Vec<f64>,
+    pub limit_hit: bool,
+}
+
+/// Response to white sensor noise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NoiseReport {
+    #[serde(deserialize_with = "number")]
+    pub sigma: f64,
+    pub seed: u64,
+    /// RMS of q ⊖ q₀ per coordinate (rad or m) and their maximum.
+    #[serde(deserialize_with = "numbers")]
+    pub rms_deviation: Vec<f64>,
+    #[serde(deserialize_with = "number")]
+    pub rms_deviation_max: f64,
+    /// Standard deviation of τ per actuator (N·m or N): the torque ripple.
+    #[serde(deserialize_with = "numbers")]
+    pub torque_ripple: Vec<f64>,
+    pub limit_hit: bool,
+    pub fell: bool,
+}
+
+/// One model-error run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelRun {
+    /// The mass and inertia scale 1 + error.
+    #[serde(deserialize_with = "number")]
+    pub scale: f64,
+    /// Whether the robot ended at rest within the allowed steady offset.
+    pub held: bool,
+    /// ‖q ⊖ q₀‖∞ at the end (rad or m).
+    #[serde(deserialize_with = "number")]
+    pub offset: f64,
+    #[serde(deserialize_with = "number")]
+    pub peak_torque: f64,
+    pub limit_hit: bool,
+}
+
+/// Model error: the largest relative mass/inertia error held up (scale 1 + e) and down
+/// (scale 1 − e), and every run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelErrorReport {
+    #[serde(deserialize_with = "number")]
+    pub limit_up: f64,
+    #[serde(deserialize_with = "number")]
+    pub limit_down: f64,
+    pub links: Vec<String>,
+    pub runs: Vec<ModelRun>,
+}
+
+/// The nonlinear loop against the sampled linear loop for a small push.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinearAgreement {
+    #[serde(deserialize_with = "number")]
+    pub amplitude: f64,
+    /// Peak ‖δq‖∞ of each (rad or m).
+    #[serde(deserialize_with = "number")]
+    pub peak_nonlinear: f64,
+    #[serde(deserialize_with = "number")]
+    pub peak_linear: f64,
+    /// |peak_nl − peak_lin| / peak_lin.
+    #[serde(deserialize_with = "number")]
+    pub peak_difference: f64,
+    /// ‖δq_nl − δq_lin‖₂ / ‖δq_lin‖₂ over the run (all coordinates and samples).
+    #[serde(deserialize_with = "number")]
+    pub l2_difference: f64,
+    /// The same two for τ − u₀.
+    #[serde(deserialize_with = "number")]
+    pub torque_peak_difference: f64,
+    #[serde(deserialize_with = "number")]
+    pub torque_l2_difference: f64,
+    /// Whether all four are within 2 %.
+    pub within_2_percent: bool,
+    /// Whether the nonlinear run fell or failed.
+    pub failed: bool,
+}
+
+/// The README's section on the nonlinear robot: a short table of the stored figures, or
+/// the statement that they were not computed and the command (for `urdf_file` and
+/// `spec_file`) that computes them.
+pub fn readme_section(
+    figures: Option<&SimulationFigures>,
+    urdf_file: &str,
+    spec_file: &str,
+) -> String {
+    use crate::present::num;
+    let mut s = String::from("## On the nonlinear robot\n\n");
+    let Some(f) = figures else {
+        s.push_str(&format!(
+            "Not simulated: this crate was generated with `--no-simulate`, so its controller was \
+             only checked on the nonlinear plant at rest and after one small push. `hinfgen \
+             simulate {} --spec {} --design design.json` (with their paths) runs the experiments \
+             (region of attraction, pushes, contact offsets, sensor noise, model error).",
+            urdf_file, spec_file
+        ));
+        return s;
+    };
+    s.push_str(
+        "This controller's own step in closed loop with hinfgen's nonlinear constrained plant \
+         (`hinfgen simulate`, the default experiments; deviations in rad, or m for \
+         translations). `REPORT.md` tables every run.\n\n| figure | value |\n| --- | --- |\n",
+    );
+    let opt = |x: Option<f64>| x.map_or_else(|| "—".to_string(), num);
+    if let Some(p) = &f.push {
+        let name = p.runs.first().map_or("", |r| r.disturbance.as_str());
+        s.push_str(&format!(
+            "| push w = A·e^(−t) on `{name}` recovered up to | A = {} (fails at {}) |\n",
+            num(p.limit),
+            opt(p.fails)
+        ));
+    }
+    if let Some(m) = &f.model_error {
+        s.push_str(&format!(
+            "| mass and inertia error held ({}) | −{} % to +{} % |\n",
+            if m.links.is_empty() {
+                "all links".to_string()
+            } else {
+                m.links.join(", ")
+            },
+            num(100.0 * m.limit_down),
+            num(100.0 * m.limit_up)
+        ));
+    }
+    if let Some(r) = f.roa.as_ref().and_then(|roa| {
+        roa.iter()
+            .filter(|r| r.converges.is_finite())
+            .min_by(|a, b| a.converges.total_cmp(&b.converges))
+    }) {
+        s.push_str(&format!(
+            "| smallest region of attraction | {} {}{} (fails at {}) |\n",
+            r.coordinate,
+            if r.sign > 0 { "+" } else { "−" },
+            num(r.converges),
+            opt(r.fails)
+        ));
+    }
+    if let Some(a) = &f.linear_agreement {
+        s.push_str(&format!(
+            "| small push vs the sampled linear loop | peak {} %, L2 {} % |\n",
+            num(100.0 * a.peak_difference),
+            num(100.0 * a.l2_difference)
+        ));
+    }
+    let (hits, runs) = f.limit_hits();
+    s.push_str(&format!(
+        "| effort limit reached | in {hits} of {runs} runs |\n| max constraint residual ‖h‖ | {} |",
+        num(f.constraint_residual_max)
+    ));
+    s
+}

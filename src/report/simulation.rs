@@ -1,0 +1,242 @@
+//! REPORT.md's section "Nonlinear closed loop": the figures of `hinfgen simulate`'s
+//! default set as tables (every number by [`num`], as `design.json`'s `simulation` holds
+//! it), and the plots push.svg and roa.svg; or, when the main job skipped it, a plain
+//! statement that it was not run and how to run it.
+
+use std::fmt::Write as _;
+
+use super::data::SimulationData;
+use crate::present::num;
+
+/// The heading the section starts with (the tests find it by this).
+pub const HEADING: &str = "## Nonlinear closed loop";
+
+fn yes(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "—".to_string(), num)
+}
+
+/// Appends the section. `urdf` and `spec` are the file names for the command that runs
+/// the simulation when it was not run.
+pub fn section(out: &mut String, sim: Option<&SimulationData>, urdf: &str, spec: &str) {
+    let _ = writeln!(out, "{HEADING}\n");
+    let Some(s) = sim else {
+        let _ = writeln!(
+            out,
+            "Not run: the main job was run with `--no-simulate` (or this report was written by \
+             `hinfgen report`), so the crate's controller was only checked on the nonlinear plant \
+             at rest and after one small push (the gate). `hinfgen simulate {urdf} --spec {spec}` (with \
+             their paths) runs the experiments (region of attraction, pushes, contact offsets, sensor noise, \
+             model error) on the stored design; the main job runs them unless `--no-simulate` is \
+             given.\n"
+        );
+        return;
+    };
+    let f = &s.figures;
+    out.push_str(
+        "The crate's controller (its own step, bit for bit) in closed loop with the nonlinear \
+         constrained plant: `hinfgen simulate`'s default experiment set, one RK4 step per \
+         sample, the torque clamped at the effort limits and held over each sample. \
+         Deviations are max |q − q₀| over all coordinates (rad, or m for translations).\n\n",
+    );
+    summary(out, s);
+    push(out, s);
+    roa(out, s);
+    model_error(out, s);
+    offsets(out, s);
+    noise(out, s);
+    if !s.traces.is_empty() {
+        out.push_str("![pushes: nonlinear plant and sampled linear loop](push.svg)\n\n");
+    }
+    if f.roa.is_some() {
+        out.push_str("![region of attraction per coordinate](roa.svg)\n\n");
+    }
+}
+
+fn summary(out: &mut String, s: &SimulationData) {
+    let f = &s.figures;
+    out.push_str("| figure | value |\n| --- | --- |\n");
+    if let Some(p) = &f.push {
+        let unit = p
+            .runs
+            .first()
+            .map_or("", |r| s.disturbance_unit(&r.disturbance));
+        let _ = writeln!(
+            out,
+            "| push limit, w = A·e^(−t) | {} {unit} (fails at {}) |",
+            num(p.limit),
+            opt(p.fails)
+        );
+    }
+    if let Some(m) = &f.model_error {
+        let _ = writeln!(
+            out,
+            "| mass and inertia error held ({}) | −{} % to +{} % |",
+            if m.links.is_empty() {
+                "all links".to_string()
+            } else {
+                m.links.join(", ")
+            },
+            num(100.0 * m.limit_down),
+            num(100.0 * m.limit_up)
+        );
+    }
+    if let Some(roa) = &f.roa {
+        if let Some(r) = roa
+            .iter()
+            .filter(|r| r.converges.is_finite())
+            .min_by(|a, b| a.converges.total_cmp(&b.converges))
+        {
+            let _ = writeln!(
+                out,
+                "| smallest region of attraction | {} {}{} (fails at {}) |",
+                r.coordinate,
+                if r.sign > 0 { "+" } else { "−" },
+                num(r.converges),
+                opt(r.fails)
+            );
+        }
+    }
+    if let Some(a) = &f.linear_agreement {
+        let _ = writeln!(
+            out,
+            "| small push (A = {}) vs the sampled linear loop | peak {} %, L2 {} %; torque peak {} %, L2 {} % ({}) |",
+            num(a.amplitude),
+            num(100.0 * a.peak_difference),
+            num(100.0 * a.l2_difference),
+            num(100.0 * a.torque_peak_difference),
+            num(100.0 * a.torque_l2_difference),
+            if a.within_2_percent { "within 2 %" } else { "NOT within 2 %" }
+        );
+    }
+    let (hits, runs) = f.limit_hits();
+    let _ = writeln!(
+        out,
+        "| effort limit reached | in {hits} of {runs} runs (push, offset, noise, model error) |"
+    );
+    let _ = writeln!(
+        out,
+        "| max constraint residual ‖h‖ | {} |\n",
+        num(f.constraint_residual_max)
+    );
+}
+
+fn push(out: &mut String, s: &SimulationData) {
+    let Some(p) = &s.figures.push else { return };
+    out.push_str(
+        "### Pushes\n\nw = A·e^(−t) through the disturbance's physical map only (D₂ w left out of the \
+         sensors), from rest at q₀; recovered: the deviation ends within 2 % of its peak without a \
+         fall. Every amplitude tried, in the order tried.\n\n\
+         | disturbance | A | recovered | peak deviation | peak abs τ | 2 % settling (s) | effort limit |\n\
+         | --- | ---: | --- | ---: | ---: | ---: | --- |\n",
+    );
+    for r in &p.runs {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            r.disturbance,
+            num(r.amplitude),
+            yes(r.recovered),
+            num(r.peak),
+            num(r.peak_torque),
+            num(r.settle_s),
+            yes(r.limit_hit)
+        );
+    }
+    out.push('\n');
+}
+
+fn roa(out: &mut String, s: &SimulationData) {
+    let Some(roa) = &s.figures.roa else { return };
+    out.push_str(
+        "### Region of attraction\n\nThe posture offset along one coordinate (put back on the \
+         constraint manifold with that coordinate kept), from rest; converges: the deviation ends \
+         within 2 % of its start. Bisection bracket: the largest offset that converged and the \
+         smallest that failed (— when none failed up to the largest tried).\n\n\
+         | coordinate | sign | converges | fails | unit |\n| --- | --- | ---: | ---: | --- |\n",
+    );
+    for r in roa {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} |",
+            r.coordinate,
+            if r.sign > 0 { "+" } else { "−" },
+            num(r.converges),
+            opt(r.fails),
+            s.coordinate_unit(&r.coordinate)
+        );
+    }
+    out.push('\n');
+}
+
+fn model_error(out: &mut String, s: &SimulationData) {
+    let Some(m) = &s.figures.model_error else {
+        return;
+    };
+    out.push_str(
+        "### Model error\n\nThe plant's masses and inertias scaled, the controller unchanged, from \
+         rest at q₀; held: at rest at the end within the allowed steady offset.\n\n\
+         | scale | held | steady offset | peak abs τ | effort limit |\n| ---: | --- | ---: | ---: | --- |\n",
+    );
+    for r in &m.runs {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} |",
+            num(r.scale),
+            yes(r.held),
+            num(r.offset),
+            num(r.peak_torque),
+            yes(r.limit_hit)
+        );
+    }
+    out.push('\n');
+}
+
+fn offsets(out: &mut String, s: &SimulationData) {
+    let Some(off) = &s.figures.offset else { return };
+    out.push_str(
+        "### Contact offsets\n\nEach constraint row's target moved (m, or rad for a joint row), from \
+         rest on the moved manifold: the steady state.\n\n\
+         | row | offset | settled | steady deviation | Δτ from u₀ | effort limit |\n\
+         | --- | ---: | --- | ---: | --- | --- |\n",
+    );
+    for e in off {
+        let dt: Vec<String> = e.torque_change.iter().map(|t| num(*t)).collect();
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} |",
+            e.row,
+            num(e.offset),
+            yes(e.settled),
+            num(e.steady_deviation),
+            dt.join(", "),
+            yes(e.limit_hit)
+        );
+    }
+    out.push('\n');
+}
+
+fn noise(out: &mut String, s: &SimulationData) {
+    let Some(n) = &s.figures.noise else { return };
+    let ripple: Vec<String> = n.torque_ripple.iter().map(|t| num(*t)).collect();
+    let _ = writeln!(
+        out,
+        "### Sensor noise\n\nWhite noise of σ per sample on every sensor, from rest at q₀.\n\n\
+         | σ | seed | max rms deviation | torque ripple (std of τ per actuator) | effort limit | fell |\n\
+         | ---: | ---: | ---: | --- | --- | --- |\n\
+         | {} | {} | {} | {} | {} | {} |\n",
+        num(n.sigma),
+        n.seed,
+        num(n.rms_deviation_max),
+        ripple.join(", "),
+        yes(n.limit_hit),
+        yes(n.fell)
+    );
+}
