@@ -513,6 +513,7 @@ fn discrete_poles_are_drawn_and_tabled() {
         discrete_poles: Some(&z),
         sample_period: Some(t),
         timings: true,
+        simulation: None,
     };
     let r = report::render(&d, &inputs, &opts).unwrap();
     let md = &r.files[0].1;

@@ -196,11 +196,14 @@ fn the_main_job_stores_the_figures_and_the_report_prints_them() {
 
     // The plots: three pushes, each with the nonlinear run and the linear prediction.
     let svg = read(&out.join("push.svg"));
-    assert_eq!(
-        svg.matches("<polyline").count(),
-        6,
-        "3 × (nonlinear, linear)"
-    );
+    let hex = |c: (u8, u8, u8)| format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2);
+    for c in [hinfgen::report::NONLINEAR, hinfgen::report::LINEAR] {
+        let stroke = format!(
+            "<polyline fill=\"none\" opacity=\"1\" stroke=\"{}\"",
+            hex(c)
+        );
+        assert_eq!(svg.matches(&stroke).count(), 3, "one {stroke} per push");
+    }
     for a in hinfgen::simulate::trace_amplitudes(push) {
         assert!(
             svg.contains(&format!("A = {} ", hinfgen::present::num(a))),
@@ -208,11 +211,11 @@ fn the_main_job_stores_the_figures_and_the_report_prints_them() {
         );
     }
     let roa_svg = read(&out.join("roa.svg"));
-    let (r, g, b) = hinfgen::report::ROA_CONVERGES;
-    let fill = format!("fill=\"#{r:02X}{g:02X}{b:02X}\"");
-    assert!(
-        roa_svg.matches(&fill).count() >= roa.len(),
-        "a bar per direction: {fill}"
+    let fill = format!("fill=\"{}\"", hex(hinfgen::report::ROA_CONVERGES));
+    assert_eq!(
+        roa_svg.matches(&fill).count(),
+        roa.len() + 1,
+        "a bar per direction and the legend's: {fill}"
     );
     assert!(report.contains("(push.svg)") && report.contains("(roa.svg)"));
 
