@@ -83,6 +83,6 @@ fn main() {
         t.elapsed().as_secs_f64(),
         rayon::current_num_threads(),
         report.figures.push.as_ref().map_or(f64::NAN, |p| p.limit),
-        report.constraint_residual_max
+        report.figures.constraint_residual_max
     );
 }
