@@ -147,6 +147,7 @@ struct Readme<'a> {
     model_states: usize,
     /// The constant loads (empty: the row is left out).
     loads_text: String,
+    simulation_text: String,
 }
 
 #[derive(Template)]
@@ -358,6 +359,11 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                 radius_d_text: format!("{:.9}", f.sampled.spectral_radius),
                 saturation_text,
                 model_states: d.nonlinear.checks.len(),
+                simulation_text: super::simulation::readme_section(
+                    d.simulation.as_ref(),
+                    &d.urdf_file,
+                    &d.spec_file,
+                ),
             },
             "README.md",
         )?,
