@@ -150,23 +150,9 @@ pub enum DesignError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     NoSolution(Box<NoSolution>),
-    #[error(
-        "no ε in [{lo:.1e}, {hi:.1e}] gave a design with every closed-loop pole at Re λ ≤ −{alpha} \
-         ([synthesis] min_decay_rate; {solves} solves: {statuses}); {limit}"
-    )]
-    #[diagnostic(code(hinfgen::synthesis::decay_rate), help("{help}"))]
-    DecayRateInfeasible {
-        alpha: f64,
-        lo: f64,
-        hi: f64,
-        solves: usize,
-        statuses: String,
-        /// The largest α found feasible, if any (see `design/decay_limit.rs`).
-        largest_feasible: Option<f64>,
-        /// What the probe found, as text.
-        limit: String,
-        help: String,
-    },
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    DecayRateInfeasible(Box<DecayRateInfeasible>),
     #[error("every candidate failed independent verification; best: {reason}")]
     #[diagnostic(
         code(hinfgen::synthesis::verification_failed),
@@ -225,6 +211,26 @@ pub struct IllPosed {
     #[label("{label}")]
     pub at: Option<miette::SourceSpan>,
     pub label: String,
+}
+
+/// No ε gave a design with every pole at Re λ ≤ −α.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[error(
+    "no ε in [{lo:.1e}, {hi:.1e}] gave a design with every closed-loop pole at Re λ ≤ −{alpha} \
+     ([synthesis] min_decay_rate; {solves} solves: {statuses}); {limit}"
+)]
+#[diagnostic(code(hinfgen::synthesis::decay_rate), help("{help}"))]
+pub struct DecayRateInfeasible {
+    pub alpha: f64,
+    pub lo: f64,
+    pub hi: f64,
+    pub solves: usize,
+    pub statuses: String,
+    /// The largest α found feasible, if any (see `design/decay_limit.rs`).
+    pub largest_feasible: Option<f64>,
+    /// What the probe found, as text.
+    pub limit: String,
+    pub help: String,
 }
 
 /// No ε gave an accepted solve.
@@ -466,7 +472,7 @@ fn decay_rate_infeasible(
         }
         None => "lower min_decay_rate to the α named, or widen [synthesis] epsilon".to_string(),
     };
-    DesignError::DecayRateInfeasible {
+    DesignError::DecayRateInfeasible(Box::new(DecayRateInfeasible {
         alpha,
         lo,
         hi,
@@ -475,7 +481,7 @@ fn decay_rate_infeasible(
         largest_feasible: probe.largest.map(|p| p.0),
         limit,
         help,
-    }
+    }))
 }
 
 /// Re-verifies the chosen gains sampled at the crate's rate: an unstable sampled loop is

@@ -228,7 +228,7 @@ fn a_massless_joint_is_named_at_load_and_in_the_dynamics_error() {
     assert!(help.contains("<inertial>"), "{help}");
     // The shipped robots raise no such warning.
     for r in ["three_link", "quadruped", "three_link_paper"] {
-        let u = inputs::load_urdf(&root().join(format!("robots/{r}.urdf"))).expect("loads");
+        let u = hinfgen::urdf::load_file(root().join(format!("robots/{r}.urdf"))).expect("loads");
         assert!(
             !u.warnings
                 .iter()

@@ -134,15 +134,10 @@ fn infeasible_decay_rate_names_the_largest_feasible_one() {
     let (model, spec) = load("three_link", &text);
     let err = design(&model, &spec, &DesignOptions::from_spec(&spec), |_, _| {}).unwrap_err();
     let msg = err.to_string();
-    let DesignError::DecayRateInfeasible {
-        alpha,
-        largest_feasible,
-        help,
-        ..
-    } = &err
-    else {
+    let DesignError::DecayRateInfeasible(d) = &err else {
         panic!("unexpected error: {msg}");
     };
+    let (alpha, largest_feasible, help) = (&d.alpha, &d.largest_feasible, &d.help);
     assert_eq!(*alpha, 400.0);
     let a = largest_feasible.expect("α = 0 is feasible");
     assert!(a > 0.0 && a < 400.0, "{a}");
