@@ -99,7 +99,9 @@ pub enum DesignSource {
 }
 
 /// The design to simulate: `design` (a `design.json` or a folder holding one) when given,
-/// else `generated/<URDF stem>/design.json` when it exists, else the design pipeline.
+/// else `generated/<URDF stem>/design.json` when it was made from these very inputs (its
+/// input hash), else the design pipeline: a committed design of another spec would be
+/// simulated silently in place of the one asked for.
 ///
 /// # Errors
 /// An unreadable or invalid design file, or a failed design.
@@ -124,7 +126,13 @@ pub fn resolve_design(
     let committed = Path::new("generated").join(&stem).join("design.json");
     if committed.is_file() {
         let d = StoredDesign::read(&committed)?;
-        return Ok((d, DesignSource::Committed(committed)));
+        let here = crate::inputs::input_hash(
+            inputs.urdf.text().as_bytes(),
+            inputs.spec.spec.source.text().as_bytes(),
+        );
+        if d.input_hash == here {
+            return Ok((d, DesignSource::Committed(committed)));
+        }
     }
     let opts = DesignOptions::from_spec(&inputs.spec);
     let d = crate::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})?;
@@ -295,7 +303,9 @@ pub fn command(
     let mut report = run_experiments(model, &inputs.spec, &stored, which, &exp, progress)?;
     report.design = match &source {
         DesignSource::File(p) | DesignSource::Committed(p) => p.display().to_string(),
-        DesignSource::Designed => "designed now (no generated/<robot>/design.json)".into(),
+        DesignSource::Designed => {
+            "designed now (no generated/<robot>/design.json made from this URDF and spec)".into()
+        }
     };
     if opts.json {
         let mut s = report.to_json();

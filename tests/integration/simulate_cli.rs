@@ -94,3 +94,36 @@ fn bad_options_and_files_are_diagnostics() {
         assert!(!err.trim().is_empty(), "{args:?}: no message");
     }
 }
+
+/// Without `--design`, the committed generated/<robot>/design.json is used only when it
+/// was made from the same URDF and spec (its input hash); for another spec the design is
+/// made now instead of simulating the committed one silently.
+#[test]
+fn the_committed_design_is_used_only_for_its_own_inputs() {
+    let own = hinfgen(&[
+        "simulate",
+        "robots/three_link.urdf",
+        "--experiment",
+        "offset",
+    ]);
+    let text = String::from_utf8_lossy(&own.stdout);
+    assert_eq!(own.status.code(), Some(0), "{text}");
+    assert!(text.contains("generated/three_link/design.json"), "{text}");
+    let other = hinfgen(&[
+        "simulate",
+        "robots/three_link.urdf",
+        "--spec",
+        "tests/fixtures/specs/three_link_load_force.toml",
+        "--experiment",
+        "offset",
+    ]);
+    let text = String::from_utf8_lossy(&other.stdout);
+    assert_eq!(
+        other.status.code(),
+        Some(0),
+        "{text}{}",
+        String::from_utf8_lossy(&other.stderr)
+    );
+    assert!(text.contains("designed now"), "{text}");
+    assert!(!text.contains("generated/three_link/design.json"), "{text}");
+}
