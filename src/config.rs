@@ -167,18 +167,7 @@ fn report_data(
             .map(|v| (names[v].clone(), coordinate_unit(model, v).to_string()))
             .collect(),
         disturbance_units,
-        traces: sim
-            .traces
-            .iter()
-            .map(|t| crate::report::PushTrace {
-                disturbance: t.disturbance.clone(),
-                amplitude: t.amplitude,
-                t: t.t.clone(),
-                nonlinear: t.nonlinear.clone(),
-                linear: t.linear.clone(),
-                completed: t.completed,
-            })
-            .collect(),
+        traces: sim.traces.clone(),
     }
 }
 

@@ -187,6 +187,23 @@ pub struct ModelErrorReport {
     pub runs: Vec<ModelRun>,
 }
 
+impl ModelErrorReport {
+    /// The table row "| mass and inertia error held (links) | −a % to +b % |" that the
+    /// crate README and REPORT.md both print.
+    pub fn held_row(&self) -> String {
+        format!(
+            "| mass and inertia error held ({}) | −{} % to +{} % |",
+            if self.links.is_empty() {
+                "all links".to_string()
+            } else {
+                self.links.join(", ")
+            },
+            crate::present::num(100.0 * self.limit_down),
+            crate::present::num(100.0 * self.limit_up)
+        )
+    }
+}
+
 /// The nonlinear loop against the sampled linear loop for a small push.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinearAgreement {
@@ -249,16 +266,8 @@ pub fn readme_section(
         ));
     }
     if let Some(m) = &f.model_error {
-        s.push_str(&format!(
-            "| mass and inertia error held ({}) | −{} % to +{} % |\n",
-            if m.links.is_empty() {
-                "all links".to_string()
-            } else {
-                m.links.join(", ")
-            },
-            num(100.0 * m.limit_down),
-            num(100.0 * m.limit_up)
-        ));
+        s.push_str(&m.held_row());
+        s.push('\n');
     }
     if let Some(r) = f.roa.as_ref().and_then(|roa| {
         roa.iter()

@@ -187,19 +187,9 @@ pub fn plot_data(
     })
 }
 
-/// One push of the nonlinear loop and the sampled linear loop's prediction for it:
-/// ‖q ⊖ q₀‖∞ (rad or m) at the times `t` (s).
-#[derive(Debug, Clone, PartialEq)]
-pub struct PushTrace {
-    /// The disturbance channel pushed and A of w = A·e^(−t).
-    pub disturbance: String,
-    pub amplitude: f64,
-    pub t: Vec<f64>,
-    pub nonlinear: Vec<f64>,
-    pub linear: Vec<f64>,
-    /// Whether the nonlinear run ended without a fall (it stops where it fell).
-    pub completed: bool,
-}
+/// One push of the nonlinear loop with the sampled linear prediction (the simulate
+/// stage's own type: the report only draws it).
+pub use crate::simulate::PushTrace;
 
 /// What the section "Nonlinear closed loop" and its plots show, as plain data: the
 /// figures stored in `design.json`, the unit of each coordinate and disturbance, and

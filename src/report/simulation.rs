@@ -76,17 +76,7 @@ fn summary(out: &mut String, s: &SimulationData) {
         );
     }
     if let Some(m) = &f.model_error {
-        let _ = writeln!(
-            out,
-            "| mass and inertia error held ({}) | −{} % to +{} % |",
-            if m.links.is_empty() {
-                "all links".to_string()
-            } else {
-                m.links.join(", ")
-            },
-            num(100.0 * m.limit_down),
-            num(100.0 * m.limit_up)
-        );
+        let _ = writeln!(out, "{}", m.held_row());
     }
     if let Some(roa) = &f.roa {
         if let Some(r) = roa
