@@ -133,6 +133,69 @@ pub fn simulate_into(
     Ok(Simulated { report, traces })
 }
 
+/// The options [`baseline_into`] leaves out that `spec` uses, by spec key.
+pub fn robustness_options(spec: &crate::spec::CheckedSpec) -> Vec<String> {
+    let mut out = Vec::new();
+    if !spec.loads.is_empty() {
+        out.push("loads".to_string());
+    }
+    if spec.spec.synthesis.min_decay_rate > 0.0 {
+        out.push("min_decay_rate".to_string());
+    }
+    out
+}
+
+/// "Before" of the report's before/after table: the same inputs designed without constant
+/// loads and without `min_decay_rate`, then pushed and given a mass error (the two
+/// experiments these options are for), into `stored.baseline`. Nothing when the spec uses
+/// neither. A spec that cannot be designed without them is recorded with the reason, not
+/// an error: the design that was asked for exists.
+///
+/// # Errors
+/// A plant that cannot be built for the design without the options.
+pub fn baseline_into(
+    inputs: &Inputs,
+    opts: &DesignOptions,
+    stored: &mut StoredDesign,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(), ConfigError> {
+    use crate::simulate::{self as sim, Experiment, ExperimentOptions};
+    let without = robustness_options(&inputs.spec);
+    if without.is_empty() {
+        stored.baseline = None;
+        return Ok(());
+    }
+    let mut plain = inputs.clone();
+    plain.spec.loads.clear();
+    plain.spec.spec.synthesis.min_decay_rate = 0.0;
+    let mut plain_opts = opts.clone();
+    plain_opts.solve.decay_rate = 0.0;
+    let mut baseline = crate::codegen::Baseline {
+        without,
+        gamma: None,
+        spectral_abscissa: None,
+        error: None,
+        push: None,
+        model_error: None,
+    };
+    match design_and_store(&plain, &plain_opts, |_, _| {}) {
+        Err(e) => baseline.error = Some(e.to_string()),
+        Ok((d, plain_stored)) => {
+            baseline.gamma = Some(d.gamma());
+            baseline.spectral_abscissa = Some(plain_stored.figures.spectral_abscissa);
+            let xo = ExperimentOptions::default();
+            let model = &plain.urdf.model;
+            let run = |which| {
+                sim::run_experiments(model, &plain.spec, &plain_stored, which, &xo, progress)
+            };
+            baseline.push = run(Experiment::Push)?.figures.push;
+            baseline.model_error = run(Experiment::Model)?.figures.model_error;
+        }
+    }
+    stored.baseline = Some(baseline);
+    Ok(())
+}
+
 /// What [`simulate_into`] ran: the report (with its timings) and the push trajectories.
 #[derive(Debug, Clone)]
 pub struct Simulated {
@@ -168,6 +231,7 @@ fn report_data(
             .collect(),
         disturbance_units,
         traces: sim.traces.clone(),
+        baseline: stored.baseline.clone(),
     }
 }
 
@@ -356,6 +420,7 @@ impl Config {
             warnings.extend(d.linearization.warnings.iter().cloned());
             if self.simulate.unwrap_or(true) {
                 simulate_into(&inputs, &mut stored, &|_, _| {})?;
+                baseline_into(&inputs, &opts, &mut stored, &|_, _| {})?;
                 if let Some(a) = stored
                     .simulation
                     .as_ref()

@@ -1004,6 +1004,16 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
         bar.finish();
         let sim = r?;
         print_simulation(&sim.report);
+        let options = hinfgen::config::robustness_options(&inputs.spec);
+        if !options.is_empty() {
+            let bar = Progress::new(true, "the same spec without its options", "tasks");
+            let r = hinfgen::config::baseline_into(&inputs, &opts, &mut stored, &|d, t| {
+                bar.update(d, t)
+            });
+            bar.finish();
+            r?;
+            print_baseline(&stored, &options);
+        }
         Some(sim)
     };
     let t_sim = t_sim.elapsed();
@@ -1035,6 +1045,46 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
 }
 
 /// The nonlinear experiments' headline figures (the tables are in REPORT.md).
+/// One line comparing the design with the same spec designed without its options.
+fn print_baseline(stored: &hinfgen::codegen::StoredDesign, options: &[String]) {
+    let Some(b) = &stored.baseline else { return };
+    let without = options.join(" and ");
+    if let Some(e) = &b.error {
+        println!("without {without}: no design ({e})");
+        return;
+    }
+    let mut parts = Vec::new();
+    if let (Some(p), Some(q)) = (
+        &b.push,
+        stored.simulation.as_ref().and_then(|s| s.push.as_ref()),
+    ) {
+        parts.push(format!("push limit {} → {}", num(p.limit), num(q.limit)));
+    }
+    if let (Some(m), Some(n)) = (
+        &b.model_error,
+        stored
+            .simulation
+            .as_ref()
+            .and_then(|s| s.model_error.as_ref()),
+    ) {
+        parts.push(format!(
+            "mass error held −{} … +{} % → −{} … +{} %",
+            num(100.0 * m.limit_down),
+            num(100.0 * m.limit_up),
+            num(100.0 * n.limit_down),
+            num(100.0 * n.limit_up)
+        ));
+    }
+    if let Some(a) = b.spectral_abscissa {
+        parts.push(format!(
+            "slowest pole {} → {} rad/s",
+            num(a),
+            num(stored.figures.spectral_abscissa)
+        ));
+    }
+    println!("without {without} → with: {}", parts.join(", "));
+}
+
 fn print_simulation(r: &hinfgen::simulate::SimulationReport) {
     let f = &r.figures;
     let mut parts = Vec::new();

@@ -42,5 +42,5 @@ pub use hinf_discrete::{bilinear_to_continuous, hinf_norm_discrete, DiscreteHinf
 pub use linear_model::LinearModel;
 pub use lyapunov::{lyap_continuous, lyap_discrete};
 pub use pbh::{detectability, stabilizability, PbhDefect, PbhOptions, PbhRegion, PbhReport};
-pub use response::{exp_input_l2, exp_input_trajectory, ExpInputL2};
+pub use response::{exp_input_l2, exp_input_trajectory, settling_time_2pct, ExpInputL2};
 pub use system::{DiscreteStateSpace, StateSpace};

@@ -128,3 +128,61 @@ pub fn exp_input_trajectory(
     }
     Ok(out)
 }
+
+/// 2 % settling time of an autonomous linear error, ė = A e from e(0) = e₀, measured on a
+/// projection P e: the first sample t_k = k·dt from which ‖P e(t)‖₂ stays at or below
+/// 2 % of ‖P e₀‖₂ up to `horizon` (`None`: still above at the horizon, or P e₀ = 0). The
+/// observer's estimate of a constant load converges like this: A = A_c − L C E, e₀ a unit
+/// load error, P the load part of the static states. Exact up to rounding (one
+/// e^{A dt} by [`expm`], then repeated products).
+///
+/// # Errors
+/// Shape mismatches, non-finite data, or `dt`/`horizon` not positive.
+pub fn settling_time_2pct(
+    a: &DMatrix<f64>,
+    e0: &DVector<f64>,
+    p: &DMatrix<f64>,
+    dt: f64,
+    horizon: f64,
+) -> Result<Option<f64>> {
+    let n = a.nrows();
+    if a.ncols() != n || e0.len() != n || p.ncols() != n {
+        return Err(dim_err(
+            "settling_time_2pct",
+            format!("A square, e₀ of {n} entries, P with {n} columns"),
+            format!(
+                "A {}×{}, e₀ {}, P {}×{}",
+                a.nrows(),
+                a.ncols(),
+                e0.len(),
+                p.nrows(),
+                p.ncols()
+            ),
+        ));
+    }
+    if !(dt > 0.0 && horizon > 0.0 && dt.is_finite() && horizon.is_finite()) {
+        return Err(AnalysisError::InvalidParameter {
+            name: "settling_time_2pct dt, horizon".into(),
+            reason: format!("both must be positive and finite (dt = {dt}, horizon = {horizon})"),
+        });
+    }
+    let start = (p * e0).norm();
+    if start == 0.0 || !start.is_finite() {
+        return Ok(None);
+    }
+    let step = expm(&(a * dt))?;
+    let steps = (horizon / dt).ceil() as usize;
+    let mut e = e0.clone();
+    let mut last_above = 0usize;
+    for k in 1..=steps {
+        e = &step * &e;
+        if (p * &e).norm() > 0.02 * start {
+            last_above = k;
+        }
+    }
+    Ok(if last_above == steps {
+        None
+    } else {
+        Some((last_above + 1) as f64 * dt)
+    })
+}

@@ -16,7 +16,7 @@ pub mod write;
 
 pub use crate::inputs::{file_hash, input_hash};
 pub use render::{crate_files, f64_literal, module, REPLAY_STEPS};
-pub use simulation::SimulationFigures;
+pub use simulation::{Baseline, SimulationFigures};
 pub use stored::{store, StoredDesign};
 pub use write::{write_crate, write_if_changed};
 

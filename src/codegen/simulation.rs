@@ -296,3 +296,26 @@ pub fn readme_section(
     ));
     s
 }
+
+/// The same spec designed without the options that shape the loop's robustness (constant
+/// loads and `min_decay_rate`), and the two experiments they are for: what the report's
+/// "before/after" table compares this design with. `design.json` stores it under
+/// `baseline` when the spec uses one of the options and the experiments ran.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Baseline {
+    /// The options left out, by spec key (`loads`, `min_decay_rate`).
+    pub without: Vec<String>,
+    /// γ of the design without them (`None`: no design; `error` says why).
+    #[serde(default)]
+    pub gamma: Option<f64>,
+    /// Its slowest continuous closed-loop pole, max Re λ (rad/s).
+    #[serde(default)]
+    pub spectral_abscissa: Option<f64>,
+    /// Why there is no design without them, in one line.
+    #[serde(default)]
+    pub error: Option<String>,
+    #[serde(default)]
+    pub push: Option<PushReport>,
+    #[serde(default)]
+    pub model_error: Option<ModelErrorReport>,
+}

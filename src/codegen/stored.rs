@@ -221,6 +221,10 @@ pub struct StoredDesign {
     /// format 3 files written before simulation was stored), which read as `None`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub simulation: Option<super::SimulationFigures>,
+    /// The spec without its robustness options, designed and pushed for comparison
+    /// (absent when the spec uses none of them, or the experiments did not run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<super::Baseline>,
 }
 
 /// The measurement at the operating point, y_op, in physical units: the generated controller
@@ -437,6 +441,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
         },
         nonlinear,
         simulation: None,
+        baseline: None,
     })
 }
 

@@ -202,6 +202,8 @@ pub struct SimulationData {
     /// (disturbance name, unit of w), in w's order.
     pub disturbance_units: Vec<(String, String)>,
     pub traces: Vec<PushTrace>,
+    /// The same spec designed without its robustness options (`design.json`'s `baseline`).
+    pub baseline: Option<crate::codegen::Baseline>,
 }
 
 impl SimulationData {

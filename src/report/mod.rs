@@ -26,6 +26,7 @@
 
 mod data;
 mod markdown;
+pub mod options;
 mod plots;
 mod simulation;
 

@@ -62,6 +62,11 @@ fn the_shipped_robots_raise_none_of_these_warnings() {
         let inp = inputs::load(&root().join(format!("robots/{r}.urdf")), None).expect("loads");
         let l = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect("ok");
         for w in &l.warnings {
+            // `estimate = "actuated"` on the quadruped drops the feet's squeeze of the ground,
+            // which the constraints absorb: expected, and said once (tests/integration/loads.rs).
+            if r == "quadruped" && w.starts_with("the load combination") {
+                continue;
+            }
             for bad in [
                 "absorb",
                 "measures nothing",

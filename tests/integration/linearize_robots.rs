@@ -30,6 +30,12 @@ fn robot_spec(name: &str) -> String {
     std::fs::read_to_string(format!("{ROOT}/robots/{name}.toml")).unwrap()
 }
 
+/// The shipped spec as it was before issue 15 (the paper's output z = 1ᵀr + 1ᵀe, no loads,
+/// no decay-rate bound): the numbers of docs/method.md §8 are for it.
+pub(crate) fn ones_spec(name: &str) -> String {
+    std::fs::read_to_string(format!("{ROOT}/tests/fixtures/specs/{name}_ones.toml")).unwrap()
+}
+
 fn assert_close(what: &str, got: &DMatrix<f64>, printed: &[f64], cols: usize, tol: f64) {
     let want = DMatrix::from_row_slice(printed.len() / cols, cols, printed);
     assert_eq!(got.shape(), want.shape(), "{what}");
@@ -192,7 +198,7 @@ fn three_link_paper_position_static_states_are_detectable_as_is() {
 fn quadruped_dimensions_equilibrium_and_checks() {
     let full = run(
         "quadruped",
-        &robot_spec("quadruped"),
+        &ones_spec("quadruped"),
         &LinearizeOptions {
             static_model: Some(StaticModel::Full),
             ..Default::default()
@@ -205,7 +211,7 @@ fn quadruped_dimensions_equilibrium_and_checks() {
 
     let lin = run(
         "quadruped",
-        &robot_spec("quadruped"),
+        &ones_spec("quadruped"),
         &LinearizeOptions::default(),
     )
     .unwrap();
@@ -293,7 +299,7 @@ fn off_manifold_operating_point_fails_then_projects() {
 
 #[test]
 fn redundant_constraint_rows_are_handled_by_rank() {
-    let spec = robot_spec("quadruped").replace(
+    let spec = ones_spec("quadruped").replace(
         "[[constraint]]\nname = \"front_foot\"",
         "[[constraint]]\nname = \"back_foot_again\"\nkind = \"pin\"\nlink = \"back_foot\"\naxes = [\"x\"]\n\n[[constraint]]\nname = \"front_foot\"",
     );
@@ -303,7 +309,7 @@ fn redundant_constraint_rows_are_handled_by_rank() {
     assert_eq!(lin.model.n_r(), 6);
     let plain = run(
         "quadruped",
-        &robot_spec("quadruped"),
+        &ones_spec("quadruped"),
         &LinearizeOptions::default(),
     )
     .unwrap();
@@ -313,7 +319,7 @@ fn redundant_constraint_rows_are_handled_by_rank() {
 /// Eigenvalues of A_r do not depend on the basis chosen inside null(G).
 #[test]
 fn eigenvalues_of_a_r_are_basis_invariant() {
-    let spec = robot_spec("three_link");
+    let spec = ones_spec("three_link");
     let a = run("three_link", &spec, &LinearizeOptions::default()).unwrap();
     // Rotate N by 0.7 rad inside its span and hand it back as a user basis.
     let (c, s) = (0.7f64.cos(), 0.7f64.sin());
@@ -354,7 +360,7 @@ fn eigenvalues_of_a_r_are_basis_invariant() {
 
 #[test]
 fn a_wrong_user_basis_is_rejected_with_the_reason() {
-    let spec = robot_spec("three_link").replace(
+    let spec = ones_spec("three_link").replace(
         "[linearization]",
         "[linearization]\nbasis = [[1, 0], [0, 1], [0, 0], [0, 0], [0, 0], [0, 0]]",
     );
@@ -367,7 +373,7 @@ fn a_wrong_user_basis_is_rejected_with_the_reason() {
 fn json_has_the_documented_keys() {
     let lin = run(
         "quadruped",
-        &robot_spec("quadruped"),
+        &ones_spec("quadruped"),
         &LinearizeOptions::default(),
     )
     .unwrap();

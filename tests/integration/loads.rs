@@ -49,14 +49,24 @@ fn design_of(which: &str) -> &'static (Inputs, StoredDesign) {
                 Some("tests/fixtures/specs/three_link_load_force.toml"),
             )
         }),
-        "arm" => ARM.get_or_init(|| designed("robots/three_link.urdf", None)),
+        "arm" => ARM.get_or_init(|| {
+            designed(
+                "robots/three_link.urdf",
+                Some("tests/fixtures/specs/three_link_ones.toml"),
+            )
+        }),
         "arm_loads" => ARM_LOADS.get_or_init(|| {
             designed(
                 "robots/three_link.urdf",
                 Some("tests/fixtures/specs/three_link_loads.toml"),
             )
         }),
-        "quad" => QUAD.get_or_init(|| designed("robots/quadruped.urdf", None)),
+        "quad" => QUAD.get_or_init(|| {
+            designed(
+                "robots/quadruped.urdf",
+                Some("tests/fixtures/specs/quadruped_ones.toml"),
+            )
+        }),
         _ => QUAD_LOADS.get_or_init(|| {
             designed(
                 "robots/quadruped.urdf",
@@ -73,7 +83,8 @@ fn m(rows: &[Vec<f64>]) -> DMatrix<f64> {
 
 #[test]
 fn the_loads_section_parses_and_resolves() {
-    let base = std::fs::read_to_string(root().join("robots/quadruped.toml")).unwrap();
+    let base =
+        std::fs::read_to_string(root().join("tests/fixtures/specs/quadruped_ones.toml")).unwrap();
     let s = spec_text(
         "robots/quadruped.urdf",
         &format!(
@@ -134,7 +145,10 @@ fn quadruped_loads_are_static_states_without_the_squeeze() {
         Some("tests/fixtures/specs/quadruped_loads.toml"),
     );
     let lin = linearize(&i.urdf.model, &i.spec, &LinearizeOptions::default()).unwrap();
-    let plain = inputs("robots/quadruped.urdf", None);
+    let plain = inputs(
+        "robots/quadruped.urdf",
+        Some("tests/fixtures/specs/quadruped_ones.toml"),
+    );
     let base = linearize(&plain.urdf.model, &plain.spec, &LinearizeOptions::default()).unwrap();
     // B has rank 3: the null space of B, computed here on its own, is the squeeze of the
     // ground between the feet, the one load combination that moves nothing.
@@ -191,7 +205,10 @@ fn a_load_no_sensor_sees_is_named_with_the_sensor_that_would() {
         .replacen("[[sensor]]\n\n", "", 1);
     let s = spec_text("robots/three_link.urdf", &text).expect("valid");
     assert_eq!(s.sensors.len(), 3, "{text}");
-    let i = inputs("robots/three_link.urdf", None);
+    let i = inputs(
+        "robots/three_link.urdf",
+        Some("tests/fixtures/specs/three_link_ones.toml"),
+    );
     let lin = linearize(&i.urdf.model, &s, &LinearizeOptions::default()).unwrap();
     let w = lin.warnings.join("\n");
     assert!(w.contains("load.joint1") && w.contains("invisible"), "{w}");

@@ -20,6 +20,7 @@ mod loads;
 mod model_build;
 mod published_robots;
 mod report_robots;
+mod robust_designs;
 mod simulate_cli;
 mod simulate_reference;
 mod simulate_replica;

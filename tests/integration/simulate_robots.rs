@@ -128,7 +128,8 @@ fn one_rk4_step_per_sample_agrees_with_four_substeps() {
     let model = &inputs.urdf.model;
     let q0 = DVector::from_column_slice(&d.q0);
     let mut s = Scenario::at_rest(q0.clone(), model.nv, 1, 5.0);
-    s.push = vec![20.0];
+    // Large enough to leave the linear regime (the shipped quadruped recovers up to 185 N).
+    s.push = vec![100.0];
     s.feedthrough = false;
     s.record_every = 10;
     let mut runs = Vec::new();

@@ -89,10 +89,6 @@ fn three_link_common(name: &str) -> (Model, CheckedSpec) {
             direction: [0.0, 0.0, 1.0]
         }]
     );
-    assert_eq!(s.output.c1, ActiveOutput::Block(Block::Ones));
-    assert_eq!(s.output.c2, Block::Ones);
-    assert_eq!(s.output.d3, Block::Zero);
-    assert_eq!(s.output.rows(), 1);
     assert!(c.notes.is_empty(), "{:?}", c.notes);
     // The pinned tip at q₀ is where docs/method.md §8 says: (y, z) ≈ (−0.2592, 0.7976).
     let p = frame_pose(&model, &c.q0, "tip").translation.vector;
@@ -110,6 +106,12 @@ fn three_link_paper_spec() {
     // lets it fall: tests/fixtures/specs/three_link_paper_u0_zero.toml).
     assert_eq!(c.spec.operating_point.u0, InputPoint::Equilibrium);
     assert_eq!(c.spec.linearization.method, LinearizationMethod::Paper);
+    // The paper's z = 1ᵀr + 1ᵀe.
+    let s = &c.spec;
+    assert_eq!(s.output.c1, ActiveOutput::Block(Block::Ones));
+    assert_eq!(s.output.c2, Block::Ones);
+    assert_eq!(s.output.d3, Block::Zero);
+    assert_eq!(s.output.rows(), 1);
 }
 
 #[test]
@@ -120,11 +122,25 @@ fn three_link_spec() {
     assert_eq!(
         c.spec.synthesis,
         Synthesis {
-            max_gain_kr: Some(200.0),
+            max_gain_kr: Some(5000.0),
             max_gain_l: Some(50.0),
+            min_decay_rate: 1.0,
             ..Synthesis::default()
         }
     );
+    // z = 100·δq₁ and 0.001·u (issue 15: a physical output, the effort weighted), and the
+    // motor's constant load estimated.
+    let s = &c.spec;
+    assert!(
+        matches!(&s.output.c1, ActiveOutput::Weights(rows) if rows.len() == 1
+            && rows[0].len() == 1 && rows[0][0].coordinate == "joint1"
+            && rows[0][0].coefficient == 100.0),
+        "{:?}",
+        s.output.c1
+    );
+    assert_eq!(s.output.c2, Block::Zero);
+    assert_eq!(c.output_effort, [0.001]);
+    assert_eq!(c.loads.len(), 1);
     assert_eq!(c.spec.codegen, Codegen::default());
 }
 

@@ -21,6 +21,16 @@ fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     (a - b).amax() / b.amax().max(1.0)
 }
 
+/// A_ρ Sᵀ with S = [R; Λ] the static directions (physical rows, then load rows): the
+/// same for any orthonormal choice of the basis inside their span.
+fn static_map(l: &hinfgen::linearize::Linearization) -> DMatrix<f64> {
+    let (r, lam) = (&l.static_basis, &l.load_basis);
+    let mut s = DMatrix::zeros(r.nrows() + lam.nrows(), r.ncols());
+    s.view_mut((0, 0), r.shape()).copy_from(r);
+    s.view_mut((r.nrows(), 0), lam.shape()).copy_from(lam);
+    &l.model.a_rho * s.transpose()
+}
+
 fn robot(name: &str) -> hinfgen::inputs::Inputs {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots");
     hinfgen::inputs::load(&dir.join(format!("{name}.urdf")), None).unwrap()
@@ -42,7 +52,9 @@ fn exact_matches_central_on_every_robot() {
         assert_eq!(e.method, Method::Exact);
         let errs = [
             ("A_r", rel(&e.model.a_r, &c.model.a_r)),
-            ("A_rho", rel(&e.model.a_rho, &c.model.a_rho)),
+            // A_ρ in the basis-free form A_ρ [R; Λ]ᵀ: with loads the reduction may pick
+            // another orthonormal basis of the same static subspace for each method.
+            ("A_rho", rel(&static_map(&e), &static_map(&c))),
             ("B", rel(&e.model.b, &c.model.b)),
             ("D1", rel(&e.model.d1, &c.model.d1)),
         ];

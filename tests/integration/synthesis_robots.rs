@@ -8,6 +8,8 @@ use hinfgen::spec::{CheckedSpec, Spec};
 use hinfgen::synthesis::search::{log_points, SearchKind};
 use hinfgen::synthesis::solve;
 
+use super::linearize_robots::ones_spec;
+
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 pub(crate) fn load(urdf: &str, spec_text: &str) -> (Model, CheckedSpec) {
@@ -178,7 +180,7 @@ fn three_link_paper_with_a_qdot3_sensor_gives_a_verified_gamma() {
 
 #[test]
 fn quadruped_encoders_and_imu_give_a_verified_gamma() {
-    let (m, s) = load("quadruped", &robot_spec("quadruped"));
+    let (m, s) = load("quadruped", &ones_spec("quadruped"));
     let d = design(&m, &s, &DesignOptions::from_spec(&s), |_, _| {}).unwrap();
     check_design(&d, Some(100.0), Some(50.0));
     assert_eq!(d.linearization.checks.removed.len(), 2);
@@ -261,7 +263,7 @@ fn an_undetectable_design_is_a_diagnosis_never_a_gamma() {
 fn no_accepted_solve_is_reported_with_the_statuses() {
     // Only the back hip's encoder: structurally detectable, but no ε gives a design
     // within the gain bounds.
-    let spec = robot_spec("quadruped");
+    let spec = ones_spec("quadruped");
     let parts: Vec<&str> = spec.split("[[sensor]]").collect();
     let tail = parts
         .last()

@@ -11,7 +11,8 @@ use hinfgen::synthesis::lmi::conic_data;
 use hinfgen::synthesis::theorem1::assemble;
 use hinfgen::synthesis::{solve, SolveOptions};
 
-use super::synthesis_robots::{check_design, load, robot_spec};
+use super::linearize_robots::ones_spec;
+use super::synthesis_robots::{check_design, load};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -53,7 +54,7 @@ fn abscissa_r_xhat(
 }
 
 fn check_decay(robot: &str, alpha: f64) {
-    let text = with_synthesis(&robot_spec(robot), &format!("min_decay_rate = {alpha}"));
+    let text = with_synthesis(&ones_spec(robot), &format!("min_decay_rate = {alpha}"));
     let (model, spec) = load(robot, &text);
     let opts = DesignOptions::from_spec(&spec);
     assert_eq!(opts.solve.decay_rate, alpha);
@@ -98,7 +99,7 @@ fn decay_rate_one_moves_every_quadruped_pole_left_of_minus_one() {
 /// shipped design's γ bit for bit.
 #[test]
 fn zero_decay_rate_is_the_unshifted_lmi_exactly() {
-    let plain = robot_spec("three_link");
+    let plain = ones_spec("three_link");
     let zero = with_synthesis(&plain, "min_decay_rate = 0");
     let (model, s0) = load("three_link", &plain);
     let (_, s1) = load("three_link", &zero);
@@ -119,18 +120,16 @@ fn zero_decay_rate_is_the_unshifted_lmi_exactly() {
     let d0 = design(&model, &s0, &o0, |_, _| {}).unwrap();
     let d1 = design(&model, &s1, &o1, |_, _| {}).unwrap();
     assert_eq!(d0.gamma().to_bits(), d1.gamma().to_bits());
-    let stored = hinfgen::codegen::stored::StoredDesign::read(std::path::Path::new(&format!(
-        "{ROOT}/generated/three_link/design.json"
-    )))
-    .unwrap();
-    assert_eq!(d1.gamma(), stored.figures.gamma, "the committed crate's γ");
+    // The same γ as before the option existed (the shipped three-link spec of then).
+    let paper_style = 0.004758264900005173;
+    assert_eq!(d1.gamma(), paper_style, "γ of three_link_ones.toml");
 }
 
 /// A decay rate the gain bounds cannot reach: a typed error naming the largest feasible
 /// α, which then designs.
 #[test]
 fn infeasible_decay_rate_names_the_largest_feasible_one() {
-    let text = with_synthesis(&robot_spec("three_link"), "min_decay_rate = 400");
+    let text = with_synthesis(&ones_spec("three_link"), "min_decay_rate = 400");
     let (model, spec) = load("three_link", &text);
     let err = design(&model, &spec, &DesignOptions::from_spec(&spec), |_, _| {}).unwrap_err();
     let msg = err.to_string();
@@ -147,7 +146,7 @@ fn infeasible_decay_rate_names_the_largest_feasible_one() {
         "{msg} / {help}"
     );
     // The α named is reachable.
-    let text = with_synthesis(&robot_spec("three_link"), &format!("min_decay_rate = {a}"));
+    let text = with_synthesis(&ones_spec("three_link"), &format!("min_decay_rate = {a}"));
     let (model, spec) = load("three_link", &text);
     let d = design(&model, &spec, &DesignOptions::from_spec(&spec), |_, _| {}).unwrap();
     assert!(d.verification.spectral_abscissa <= -a * (1.0 - 1e-6));
@@ -291,7 +290,7 @@ fn quadruped_physical_output_with_effort_verifies_and_gamma_is_monotone() {
 /// `weights` on one coordinate: z reads that coordinate of x = N r and nothing else.
 #[test]
 fn weight_on_one_coordinate_reads_only_that_coordinate() {
-    let text = robot_spec("three_link").replace(
+    let text = ones_spec("three_link").replace(
         "[output]\nC1 = \"ones\"\nC2 = \"ones\"",
         "[output]\nweights = [{ \"q.joint2\" = 3.0 }]\nC2 = \"zero\"",
     );
@@ -323,7 +322,7 @@ fn effort_names_must_be_actuated_coordinates() {
     let model = hinfgen::urdf::load_file(format!("{ROOT}/robots/quadruped.urdf"))
         .unwrap()
         .model;
-    let text = robot_spec("quadruped").replace(
+    let text = ones_spec("quadruped").replace(
         "C2 = \"ones\"\n",
         "C2 = \"ones\"\neffort = { back_hip = 0.1, frnt_knee = 0.1, base_pitch = 1 }\n",
     );
@@ -341,7 +340,7 @@ fn effort_names_must_be_actuated_coordinates() {
         msg.contains("`base_pitch` is a coordinate but not actuated"),
         "{msg}"
     );
-    let neg = robot_spec("quadruped").replace("C2 = \"ones\"\n", "C2 = \"ones\"\neffort = -1\n");
+    let neg = ones_spec("quadruped").replace("C2 = \"ones\"\n", "C2 = \"ones\"\neffort = -1\n");
     let err = Spec::from_toml("q.toml", &neg).unwrap_err();
     assert!(format!("{err:?}").contains("must be a finite number ≥ 0"));
 }
@@ -349,7 +348,7 @@ fn effort_names_must_be_actuated_coordinates() {
 /// `effort = 0` is no term at all: the linear model is the default's.
 #[test]
 fn zero_effort_leaves_the_model_unchanged() {
-    let plain = robot_spec("three_link");
+    let plain = ones_spec("three_link");
     let zero = plain.replace("D3 = \"zero\"\n", "D3 = \"zero\"\neffort = 0\n");
     assert_ne!(plain, zero);
     let (model, s0) = load("three_link", &plain);
