@@ -556,6 +556,12 @@ pub struct DesignJson {
     pub rho_residual: f64,
     pub gain_norms: BTreeMap<String, f64>,
     pub fastest_pole: f64,
+    /// max Re λ of the continuous closed loop (rad/s).
+    pub spectral_abscissa: f64,
+    /// α of `[synthesis] min_decay_rate` (0: none) and ‖T_wz(s − α)‖∞ of the shifted loop
+    /// (null without α): the decay-rate certificate, checked like γ.
+    pub min_decay_rate: f64,
+    pub shifted_hinf_norm: Option<f64>,
     pub removed: Vec<String>,
     pub trials: Vec<[f64; 2]>,
     pub timings: TimingsJson,
@@ -625,6 +631,9 @@ impl Design {
             rho_residual: v.rho_residual,
             gain_norms,
             fastest_pole: v.fastest_pole,
+            spectral_abscissa: v.spectral_abscissa,
+            min_decay_rate: v.min_decay_rate,
+            shifted_hinf_norm: v.shifted_hinf_norm,
             removed: crate::linearize::findings::texts(&self.linearization.checks.removed),
             trials: self
                 .search

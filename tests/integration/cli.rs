@@ -185,6 +185,47 @@ fn synthesize_json_keys_and_bound() {
     assert!((j["kappa"].as_f64().unwrap() - eps / (1.0 + eps)).abs() < 1e-15);
 }
 
+/// `synthesize --json` carries the decay-rate certificate of a spec with `min_decay_rate`
+/// (the shipped three-link arm, α = 1): the slowest pole of the printed closed loop,
+/// recomputed here with nalgebra's eigenvalues, is the printed one and lies left of −α, and
+/// the α-shifted loop's norm, recomputed from the printed matrices, is the printed one, ≤ γ.
+#[test]
+fn synthesize_json_has_the_decay_rate_certificate() {
+    let (code, out, err) = hinfgen(&["synthesize", "robots/three_link.urdf", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let alpha = j["min_decay_rate"].as_f64().unwrap();
+    assert_eq!(alpha, 1.0);
+    let cl = &j["closed_loop"];
+    let a = mat(&cl["A"]);
+    let abscissa = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let printed = j["spectral_abscissa"].as_f64().unwrap();
+    assert!(
+        (abscissa - printed).abs() <= 1e-8 * printed.abs(),
+        "{abscissa} vs {printed}"
+    );
+    assert!(printed <= -alpha, "{printed}");
+    let n = a.nrows();
+    let shifted = &a + nalgebra::DMatrix::<f64>::identity(n, n) * alpha;
+    let sys = StateSpace::new(shifted, mat(&cl["B"]), mat(&cl["C"]), mat(&cl["D"])).unwrap();
+    let norm = hinf_norm(&sys, &HinfOptions::default()).unwrap().norm;
+    let printed = j["shifted_hinf_norm"].as_f64().unwrap();
+    assert!(
+        (norm - printed).abs() <= 1e-6 * printed,
+        "{norm} vs {printed}"
+    );
+    assert!(norm <= j["gamma"].as_f64().unwrap());
+    // Without the option the keys say so.
+    let (_, out, _) = hinfgen(&["synthesize", "robots/three_link_paper.urdf", "--json"]);
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(j["min_decay_rate"].as_f64(), Some(0.0));
+    assert!(j["shifted_hinf_norm"].is_null());
+}
+
 /// Issue 13: `--out` on a folder holding the very inputs being read, and on a plain file,
 /// is refused before any solve, non-zero, naming the path; nothing there changes.
 #[test]
