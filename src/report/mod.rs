@@ -63,12 +63,6 @@ pub const SIMULATION_FILES: [&str; 2] = ["push.svg", "roa.svg"];
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum ReportError {
-    #[error("cannot write the report file {path}: {message}")]
-    #[diagnostic(
-        code(hinfgen::report::io),
-        help("check that the output folder is writable (pass --out to choose another)")
-    )]
-    Io { path: String, message: String },
     #[error(transparent)]
     #[diagnostic(transparent)]
     Output(#[from] crate::output::OutputError),
