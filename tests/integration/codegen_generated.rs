@@ -5,13 +5,9 @@
 //! Also insta snapshots of the generated sources, the emitted `model` module among them (the
 //! `@generated` line masked).
 
-use std::path::Path;
-
 use hinfgen::codegen::{self, StoredDesign};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn robots_with_crates() -> Vec<String> {
     let mut out: Vec<String> = std::fs::read_dir(root().join("generated"))

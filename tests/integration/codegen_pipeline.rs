@@ -12,9 +12,7 @@ use hinfgen::config::{self, Config, ConfigError};
 use hinfgen::design::{design_gains, DesignError};
 use hinfgen::inputs;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn urdf() -> PathBuf {
     root().join("robots/three_link_paper.urdf")

@@ -2,6 +2,8 @@
 //! stages (random parents, revolute and prismatic joints with random axes and origins,
 //! sometimes a floating or planar base, random masses, physically valid inertias).
 
+use std::path::Path;
+
 use hinfgen::model::{plane_basis, Body, Frame, Joint, JointKind, Limits, Model};
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -115,4 +117,9 @@ pub fn random_model(n: usize, base: u8, xs: &[f64]) -> Model {
         nv,
         notes: Vec::new(),
     }
+}
+
+/// The repository root (fixtures, robots/ and generated/ are read from here).
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
 }

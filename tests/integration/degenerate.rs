@@ -1,14 +1,12 @@
 //! Issue 13: degenerate problems are named, not passed silently. Each fixture in
 //! tests/fixtures/degenerate/ is the three-link arm's spec with one thing wrong.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use hinfgen::inputs;
 use hinfgen::linearize::{linearize, LinearizeError, LinearizeOptions};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn fixture(name: &str) -> PathBuf {
     root().join(format!("tests/fixtures/degenerate/{name}.toml"))

@@ -3,7 +3,7 @@
 //! combinations), offset-free regulation checked on the closed-loop matrices (DC gain from
 //! a constant load to the regulated coordinates) and on the nonlinear plant.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use hinfgen::codegen::StoredDesign;
@@ -12,9 +12,7 @@ use hinfgen::linearize::{linearize, LinearizeOptions};
 use hinfgen::simulate::{simulate, Baumgarte, Plant, Scenario, SimOptions};
 use nalgebra::{DMatrix, DVector};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn inputs(urdf: &str, spec: Option<&str>) -> Inputs {
     let spec: Option<PathBuf> = spec.map(|s| root().join(s));

@@ -3,7 +3,6 @@
 //! baseline recomputed from a spec that leaves them out, and REPORT.md's design-options
 //! section (load estimates, decay rate, before/after table) against independent numbers.
 
-use std::path::Path;
 use std::sync::OnceLock;
 
 use hinfgen::analysis::settling_time_2pct;
@@ -12,9 +11,7 @@ use hinfgen::design::Design;
 use hinfgen::inputs::Inputs;
 use nalgebra::{DMatrix, DVector};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn committed(robot: &str) -> StoredDesign {
     let text = std::fs::read_to_string(root().join(format!("generated/{robot}/design.json")))

@@ -2,12 +2,9 @@
 //! design (tests/fixtures/nonlinear/quadruped.design.json, format 3 as shipped), and errors
 //! as diagnostics, never a panic.
 
-use std::path::Path;
 use std::process::Command;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn hinfgen(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_hinfgen"))

@@ -10,8 +10,6 @@
 //! classical t, t + h/2, t + h/2, t + h, which differs from it by an O(h) error in the
 //! impulse of w: a few 1e-4 of the peak.
 
-use std::path::Path;
-
 use hinfgen::codegen::StoredDesign;
 use hinfgen::simulate::{simulate, Baumgarte, DisturbanceTiming, Plant, Scenario, SimOptions};
 use nalgebra::DVector;
@@ -27,9 +25,7 @@ struct Reference {
     constraint_residual_max: f64,
 }
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 /// max |q − q_ref| (rad or m), the reference's peak ‖q − q₀‖∞, max |τ − τ_ref|.
 fn compare(amplitude: f64, file: &str, timing: DisturbanceTiming) -> (f64, f64, f64) {

@@ -3,8 +3,6 @@
 //! same measurements as [`hinfgen::simulate::controller::LoopController`] (the replay the
 //! crate's own tests use, then measurements from a nonlinear closed-loop run).
 
-use std::path::Path;
-
 use hinfgen::codegen::{reference, StoredDesign};
 use hinfgen::simulate::controller::{LoopController, Sensors};
 use hinfgen::simulate::{simulate, Baumgarte, Plant, Scenario, SimOptions};
@@ -23,9 +21,7 @@ mod three_link_paper {
     include!("../../generated/three_link_paper/src/controller.rs");
 }
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn design(robot: &str) -> StoredDesign {
     hinfgen::config::load_design(&root().join("generated").join(robot).join("design.json"))

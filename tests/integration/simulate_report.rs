@@ -10,9 +10,7 @@ use std::process::Command;
 
 use hinfgen::codegen::{SimulationFigures, StoredDesign};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn hinfgen(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_hinfgen"))

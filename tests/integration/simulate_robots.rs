@@ -4,8 +4,6 @@
 //! gravity torque), RK4 at one step per sample against four substeps, and the constraint
 //! residual.
 
-use std::path::Path;
-
 use hinfgen::codegen::StoredDesign;
 use hinfgen::inputs::Inputs;
 use hinfgen::simulate::experiments::{linear_agreement, Context};
@@ -16,9 +14,7 @@ use hinfgen::simulate::{
 };
 use nalgebra::DVector;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use super::common::root;
 
 fn load(robot: &str) -> (Inputs, StoredDesign) {
     let inputs = hinfgen::inputs::load(&root().join(format!("robots/{robot}.urdf")), None)
