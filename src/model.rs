@@ -62,6 +62,16 @@ impl JointKind {
         }
     }
 
+    /// Suffixes naming the tangent-space position directions δq (`q.<joint>.<suffix>` in
+    /// state names and sensor rows): a floating joint's are its position `x y z` and its
+    /// small rotation `wx wy wz`; other joints' are their velocity suffixes.
+    pub fn tangent_suffixes(&self) -> &'static [&'static str] {
+        match self {
+            JointKind::Floating => &["x", "y", "z", "wx", "wy", "wz"],
+            _ => self.dof_suffixes(),
+        }
+    }
+
     /// Suffixes of the configuration coordinates q (`""` for a 1-DoF joint).
     pub fn q_suffixes(&self) -> &'static [&'static str] {
         match self {
@@ -600,6 +610,19 @@ impl Model {
         let mut names = Vec::with_capacity(self.nv);
         for j in &self.joints {
             for s in j.kind.dof_suffixes() {
+                names.push(coordinate_name(&j.name, s));
+            }
+        }
+        names
+    }
+
+    /// Names of the tangent-space position directions δq, in v's order (see
+    /// [`JointKind::tangent_suffixes`]): `root_joint.x`, not the velocity name
+    /// `root_joint.vx`, for the base's height.
+    pub fn tangent_names(&self) -> Vec<String> {
+        let mut names = Vec::with_capacity(self.nv);
+        for j in &self.joints {
+            for s in j.kind.tangent_suffixes() {
                 names.push(coordinate_name(&j.name, s));
             }
         }

@@ -34,7 +34,7 @@ pub use configuration::{difference, integrate, normalize, qdot_from_v};
 pub use constrained::{constrained_forward_dynamics, ConstrainedSolution, DEFAULT_RANK_TOLERANCE};
 pub use forces::{coordinate_force, joint_damping_torque};
 pub use plant::ConstrainedPlant;
-pub use robot::{RobotPlant, Row};
+pub use robot::{orientation_rate_map, orientation_residual, RobotPlant, Row};
 pub use snapshot::{snapshot, DynamicsSnapshot, FrameSnapshot};
 pub use workspace::{validate_model, Stage, Workspace};
 

@@ -3,15 +3,20 @@
 //! h(q) stacks, in order: the spec's constraints in file order (each selected world axis
 //! one row), then one row per URDF mimic relation q_j − m·q_i − o. Targets not given in
 //! the spec are the values at the operating point, so h(q₀) = 0 by construction there.
+//!
+//! A weld's rotation rows are the skew part of R(q)·R₀ᵀ, e = ½ vee(M − Mᵀ) with
+//! M = R R₀ᵀ (docs/method.md §1b): a polynomial in R, so the symbolic model and the
+//! generated crate compute it without trigonometry, and ∂e/∂q = A(M)·J_ω with
+//! A = ½(tr M·I − M), which is the angular-velocity Jacobian J_ω at q₀ (M = I).
 
 use std::cell::RefCell;
 
-use nalgebra::{DMatrix, DVector, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Point3, Vector3};
 
 use super::plant::ConstrainedPlant;
 use super::{DynamicsError, Workspace};
 use crate::model::Model;
-use crate::spec::{CheckedSpec, ForcePoint, ResolvedConstraint, ResolvedDisturbance};
+use crate::spec::{CheckedSpec, ForcePoint, PoseAxis, ResolvedConstraint, ResolvedDisturbance};
 
 /// One scalar constraint row.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,6 +45,18 @@ pub enum Row {
         /// World axis: 0 = x, 1 = y, 2 = z.
         axis: usize,
         /// The held offset along that axis (m).
+        target: f64,
+    },
+    /// Component `axis` of ½ vee(M − Mᵀ), M = R(frame)·`reference`ᵀ, minus `target`: the
+    /// small-angle rotation (world axes, rad) of the frame away from `reference`.
+    Orientation {
+        /// Frame index in the model.
+        frame: usize,
+        /// World axis of the rotation: 0 = x, 1 = y, 2 = z.
+        axis: usize,
+        /// The held orientation R₀ (columns = the frame's axes in world axes).
+        reference: Matrix3<f64>,
+        /// The held value of the row (rad, small-angle); 0 unless a contact offset moves it.
         target: f64,
     },
     /// A velocity coordinate (and its configuration coordinate) locked at `target`.
@@ -157,6 +174,35 @@ impl<'m> RobotPlant<'m> {
                         row_names.push(format!("{cname}.{}", axis_name[i]));
                     }
                 }
+                ResolvedConstraint::Weld {
+                    frame,
+                    point,
+                    axes,
+                    target,
+                } => {
+                    let p = ws.frame_point(model, *frame, &v3(*point))?;
+                    let reference = ws.frame_rotation(model, *frame)?;
+                    for a in axes {
+                        match a {
+                            PoseAxis::Translation(t) => {
+                                let i = t.index();
+                                rows.push(Row::Point {
+                                    frame: *frame,
+                                    point: v3(*point),
+                                    axis: i,
+                                    target: target.map_or(p[i], |t| t[i]),
+                                });
+                            }
+                            PoseAxis::Rotation(r) => rows.push(Row::Orientation {
+                                frame: *frame,
+                                axis: r.index(),
+                                reference,
+                                target: 0.0,
+                            }),
+                        }
+                        row_names.push(format!("{cname}.{}", a.as_str()));
+                    }
+                }
                 ResolvedConstraint::Joint { v_index, target } => {
                     let q_index = q_index_of(model, *v_index);
                     rows.push(Row::Coordinate {
@@ -253,6 +299,24 @@ impl<'m> RobotPlant<'m> {
                             - ws.frame_jdot_v_linear(self.model, *other, other_point)?[*axis];
                     }
                 }
+                Row::Orientation {
+                    frame,
+                    axis,
+                    reference,
+                    ..
+                } => {
+                    let m = ws.frame_rotation(self.model, *frame)? * reference.transpose();
+                    let jw = ws.frame_jacobian_angular(self.model, *frame)?;
+                    let a = orientation_rate_map(&m);
+                    jac.row_mut(i).copy_from(&(a.row(*axis) * &jw));
+                    if let Some(v) = want_jdot {
+                        let w = &jw * v;
+                        // d/dt (A ω) with q̈ = 0: Ȧ ω + A J̇_ω v, Ṁ = [ω]× M.
+                        let adot = orientation_rate_map(&(w.cross_matrix() * m));
+                        let alpha = ws.frame_jdot_v_angular(self.model, *frame)?;
+                        jdv[i] = (adot * w + a * alpha)[*axis];
+                    }
+                }
                 Row::Coordinate { v_index, .. } => jac[(i, *v_index)] = 1.0,
                 Row::Mimic {
                     v_joint,
@@ -334,6 +398,22 @@ fn push(model: &Model, d: &ResolvedDisturbance) -> Push {
     }
 }
 
+/// ½ vee(M − Mᵀ): the rotation vector of M to first order (|e| = sin θ for a rotation by
+/// θ), zero at M = I.
+pub fn orientation_residual(m: &Matrix3<f64>) -> Vector3<f64> {
+    0.5 * Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    )
+}
+
+/// A(M) = ½(tr M·I − M): d/dt [`orientation_residual`](M) = A(M)·ω when Ṁ = [ω]× M
+/// (ω the world angular velocity), from [ω]×M + Mᵀ[ω]× = [(tr M·I − M) ω]×.
+pub fn orientation_rate_map(m: &Matrix3<f64>) -> Matrix3<f64> {
+    0.5 * (Matrix3::identity() * m.trace() - m)
+}
+
 fn c_name(c: &crate::spec::Constraint) -> String {
     c.name.as_str().to_string()
 }
@@ -396,6 +476,14 @@ impl ConstrainedPlant for RobotPlant<'_> {
                     (Ok(a), Ok(b)) => a[*axis] - b[*axis] - target,
                     _ => f64::NAN,
                 },
+                Row::Orientation {
+                    frame,
+                    axis,
+                    reference,
+                    target,
+                } => ws.frame_rotation(self.model, *frame).map_or(f64::NAN, |r| {
+                    orientation_residual(&(r * reference.transpose()))[*axis] - target
+                }),
                 Row::Coordinate {
                     q_index, target, ..
                 } => q[*q_index] - target,

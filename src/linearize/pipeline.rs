@@ -609,10 +609,12 @@ fn degenerate_signal_warnings(
     }
 }
 
-/// `q.<coord>` for every velocity coordinate, then `v.<coord>`.
+/// `q.<direction>` for every tangent direction ([`Model::tangent_names`]), then
+/// `v.<coord>` for every velocity coordinate.
 pub fn state_names(model: &Model) -> Vec<String> {
+    let t = model.tangent_names();
     let c = model.coordinate_names();
-    c.iter()
+    t.iter()
         .map(|n| format!("q.{n}"))
         .chain(c.iter().map(|n| format!("v.{n}")))
         .collect()

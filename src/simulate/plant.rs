@@ -115,7 +115,8 @@ impl<'m> Plant<'m> {
         &self.robot.row_names
     }
 
-    /// Moves the target of constraint row `row` by `delta` (m, or rad for a joint row):
+    /// Moves the target of constraint row `row` by `delta` (m, or rad for a joint or
+    /// weld-rotation row):
     /// the contact is `delta` away from where the design assumed it. Mimic rows move their
     /// offset.
     pub fn offset_row(&mut self, row: usize, delta: f64) {
@@ -123,6 +124,7 @@ impl<'m> Plant<'m> {
             match r {
                 Row::Point { target, .. }
                 | Row::Relative { target, .. }
+                | Row::Orientation { target, .. }
                 | Row::Coordinate { target, .. } => *target += delta,
                 Row::Mimic { offset, .. } => *offset += delta,
             }

@@ -103,6 +103,17 @@ pub enum ResolvedConstraint {
         /// Held value (world, m); `None`: its value at the operating point.
         target: Option<[f64; 3]>,
     },
+    /// See [`ConstraintKind::Weld`].
+    Weld {
+        /// Index in `Model::frames`.
+        frame: usize,
+        /// Point in link coordinates (m).
+        point: [f64; 3],
+        /// Rows in order.
+        axes: Vec<PoseAxis>,
+        /// Held position (world, m); `None`: its value at the operating point.
+        target: Option<[f64; 3]>,
+    },
     /// See [`ConstraintKind::Joint`]; `v_index` indexes v (and δq).
     Joint {
         /// Index in v (and δq).
@@ -119,6 +130,7 @@ impl ResolvedConstraint {
             ResolvedConstraint::Pin { axes, .. } | ResolvedConstraint::Tie { axes, .. } => {
                 axes.len()
             }
+            ResolvedConstraint::Weld { axes, .. } => axes.len(),
             ResolvedConstraint::Joint { .. } => 1,
         }
     }
@@ -245,6 +257,9 @@ struct Checker<'a, 'm> {
     model: &'m Model,
     coordinates: BTreeMap<String, Coordinate>,
     coordinate_names: Vec<String>,
+    /// v index of each tangent direction name that is not also a coordinate name
+    /// (`root_joint.x` … `root_joint.z`), accepted after `q.`.
+    tangent: BTreeMap<String, usize>,
     frame_names: Vec<String>,
     /// Frame index by name (the first frame of a name, as `Model::frame_index`).
     frames: BTreeMap<&'m str, usize>,
@@ -263,10 +278,18 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
             v += 1;
         }
     }
+    let tangent = model
+        .tangent_names()
+        .into_iter()
+        .enumerate()
+        .filter(|(_, n)| !coordinates.contains_key(n))
+        .map(|(i, n)| (n, i))
+        .collect();
     let mut c = Checker {
         sink: Sink::new(&spec.source),
         model,
         coordinates,
+        tangent,
         coordinate_names: names,
         frame_names: model.frames.iter().map(|f| f.name.clone()).collect(),
         frames: BTreeMap::new(),
@@ -439,6 +462,17 @@ impl Checker<'_, '_> {
                 axes: axes.clone(),
                 target: *target,
             }),
+            ConstraintKind::Weld {
+                link,
+                point,
+                axes,
+                target,
+            } => Some(ResolvedConstraint::Weld {
+                frame: self.frame(link, "constraint link")?,
+                point: *point,
+                axes: axes.clone(),
+                target: *target,
+            }),
             ConstraintKind::Tie {
                 link,
                 point,
@@ -491,10 +525,14 @@ impl Checker<'_, '_> {
                 StatePart::Position => "q.",
                 StatePart::Velocity => "v.",
             };
-            match self.coordinates.get(&t.coordinate) {
-                Some(c) => out.push(StateTerm {
+            let tangent = match t.part {
+                StatePart::Position => self.tangent.get(&t.coordinate).copied(),
+                StatePart::Velocity => None,
+            };
+            match self.coordinates.get(&t.coordinate).map(|c| c.v).or(tangent) {
+                Some(index) => out.push(StateTerm {
                     part: t.part,
-                    index: c.v,
+                    index,
                     coefficient: t.coefficient,
                 }),
                 None => {

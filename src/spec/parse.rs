@@ -708,7 +708,7 @@ impl Parser<'_> {
 
     fn axes(
         &mut self,
-        axes: &Option<Spanned<Vec<Spanned<RawAxis>>>>,
+        axes: &Option<Spanned<Vec<Spanned<RawPoseAxis>>>>,
         table: &Span,
         ctx: &str,
     ) -> Option<Vec<Axis>> {
@@ -723,24 +723,61 @@ impl Parser<'_> {
             );
             return None;
         };
+        let pose = self.pose_axes(axes, ctx, "\"x\", \"y\", \"z\"")?;
+        let mut out = Vec::new();
+        let mut ok = true;
+        for (p, a) in pose.iter().zip(axes.get_ref()) {
+            match p {
+                PoseAxis::Translation(axis) => out.push(*axis),
+                PoseAxis::Rotation(_) => {
+                    self.sink.push(
+                        ErrorKind::InvalidValue,
+                        &a.span(),
+                        format!(
+                            "{ctx}: `{}` is a rotation axis; a point constraint holds positions only",
+                            p.as_str()
+                        ),
+                        "a rotation axis",
+                        Some(
+                            "to hold the link's orientation too, use `kind = \"weld\"` (a flat foot, a grasp)"
+                                .into(),
+                        ),
+                    );
+                    ok = false;
+                }
+            }
+        }
+        ok.then_some(out)
+    }
+
+    /// The entries of `axes`, each once; `allowed` names them for the empty-list help.
+    fn pose_axes(
+        &mut self,
+        axes: &Spanned<Vec<Spanned<RawPoseAxis>>>,
+        ctx: &str,
+        allowed: &str,
+    ) -> Option<Vec<PoseAxis>> {
         if axes.get_ref().is_empty() {
             self.sink.push(
                 ErrorKind::InvalidValue,
                 &axes.span(),
                 format!("{ctx}: `axes` is empty"),
                 "no axis",
-                Some("list one or more of \"x\", \"y\", \"z\"".into()),
+                Some(format!("list one or more of {allowed}")),
             );
             return None;
         }
-        let mut out: Vec<Axis> = Vec::new();
+        let mut out: Vec<PoseAxis> = Vec::new();
         let mut spans: Vec<Span> = Vec::new();
         let mut ok = true;
         for a in axes.get_ref() {
             let axis = match a.get_ref() {
-                RawAxis::X => Axis::X,
-                RawAxis::Y => Axis::Y,
-                RawAxis::Z => Axis::Z,
+                RawPoseAxis::X => PoseAxis::Translation(Axis::X),
+                RawPoseAxis::Y => PoseAxis::Translation(Axis::Y),
+                RawPoseAxis::Z => PoseAxis::Translation(Axis::Z),
+                RawPoseAxis::Rx => PoseAxis::Rotation(Axis::X),
+                RawPoseAxis::Ry => PoseAxis::Rotation(Axis::Y),
+                RawPoseAxis::Rz => PoseAxis::Rotation(Axis::Z),
             };
             if let Some(i) = out.iter().position(|x| *x == axis) {
                 let e = SpecError::duplicate(
@@ -800,7 +837,7 @@ impl Parser<'_> {
                 &head,
                 format!("{ctx} needs a `kind` key"),
                 "no `kind` in this table",
-                Some("`kind` is one of \"pin\", \"tie\", \"joint\"".into()),
+                Some("`kind` is one of \"pin\", \"tie\", \"weld\", \"joint\"".into()),
             );
             return None;
         };
@@ -815,6 +852,27 @@ impl Parser<'_> {
                 let axes = self.axes(&raw.axes, &span, ctx);
                 let target = self.target3(&raw.target, ctx);
                 ConstraintKind::Pin {
+                    link: link?,
+                    point: point?.unwrap_or([0.0; 3]),
+                    axes: axes?,
+                    target: target?,
+                }
+            }
+            RawConstraintKind::Weld => {
+                let what = "a `weld` constraint";
+                self.not_allowed(&raw.other_link, "other_link", what);
+                self.not_allowed(&raw.other_point, "other_point", what);
+                self.not_allowed(&raw.joint, "joint", what);
+                let link = self.name(&raw.link, &span, ctx, "link");
+                let point = self.optional_vec3(&raw.point, ctx, "point");
+                let axes = match &raw.axes {
+                    None => Some(PoseAxis::ALL.to_vec()),
+                    Some(a) => {
+                        self.pose_axes(a, ctx, "\"x\", \"y\", \"z\", \"rx\", \"ry\", \"rz\"")
+                    }
+                };
+                let target = self.target3(&raw.target, ctx);
+                ConstraintKind::Weld {
                     link: link?,
                     point: point?.unwrap_or([0.0; 3]),
                     axes: axes?,

@@ -210,6 +210,19 @@ pub enum RawAxis {
     Z,
 }
 
+/// An entry of a constraint's `axes`: a world axis of position, or (`weld` only) of
+/// rotation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RawPoseAxis {
+    X,
+    Y,
+    Z,
+    Rx,
+    Ry,
+    Rz,
+}
+
 /// `kind` of a constraint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -217,6 +230,7 @@ pub enum RawConstraintKind {
     Pin,
     Tie,
     Joint,
+    Weld,
 }
 
 /// `[[constraint]]`.
@@ -229,7 +243,7 @@ pub struct RawConstraint {
     pub point: Option<Numbers>,
     pub other_link: Option<Spanned<String>>,
     pub other_point: Option<Numbers>,
-    pub axes: Option<Spanned<Vec<Spanned<RawAxis>>>>,
+    pub axes: Option<Spanned<Vec<Spanned<RawPoseAxis>>>>,
     pub target: Option<Spanned<OneOrMany>>,
     pub joint: Option<Spanned<String>>,
 }

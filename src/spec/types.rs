@@ -64,6 +64,38 @@ impl Axis {
     }
 }
 
+/// One row of a `weld`: a world axis of the link's position or of its orientation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PoseAxis {
+    /// The world position of the welded point along this axis (`"x"`, `"y"`, `"z"`).
+    Translation(Axis),
+    /// The small-angle rotation of the link about this world axis (`"rx"`, `"ry"`,
+    /// `"rz"`).
+    Rotation(Axis),
+}
+
+impl PoseAxis {
+    /// All six, in the default row order of a weld: x, y, z, rx, ry, rz.
+    pub const ALL: [PoseAxis; 6] = [
+        PoseAxis::Translation(Axis::X),
+        PoseAxis::Translation(Axis::Y),
+        PoseAxis::Translation(Axis::Z),
+        PoseAxis::Rotation(Axis::X),
+        PoseAxis::Rotation(Axis::Y),
+        PoseAxis::Rotation(Axis::Z),
+    ];
+
+    /// `"x"` … `"z"`, `"rx"` … `"rz"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PoseAxis::Translation(a) => a.as_str(),
+            PoseAxis::Rotation(Axis::X) => "rx",
+            PoseAxis::Rotation(Axis::Y) => "ry",
+            PoseAxis::Rotation(Axis::Z) => "rz",
+        }
+    }
+}
+
 /// Gravity above this (m/s²) is no planet's (Jupiter's is 24.8): a units slip.
 pub const IMPLAUSIBLE_GRAVITY: f64 = 100.0;
 
@@ -181,6 +213,20 @@ pub enum ConstraintKind {
         /// World axes of the relative position held fixed.
         axes: Vec<Axis>,
         /// Relative position held (world, m); `None`: its value at the operating point.
+        target: Option<[f64; 3]>,
+    },
+    /// `kind = "weld"`: the link's pose is held: the world position of `point` along the
+    /// translation axes (at `target`, or where it is at the operating point) and the
+    /// link's orientation about the rotation axes (at its operating-point orientation;
+    /// docs/method.md §1b gives the residual).
+    Weld {
+        /// A URDF link (any frame of the model).
+        link: Name,
+        /// The point whose position is held, in link coordinates (m); default the origin.
+        point: [f64; 3],
+        /// Rows in order; non-empty, no repeats; default all six.
+        axes: Vec<PoseAxis>,
+        /// World position held (m); `None`: the point's position at the operating point.
         target: Option<[f64; 3]>,
     },
     /// `kind = "joint"`: one coordinate locked at `target` (rad or m) or, when `None`,

@@ -408,6 +408,28 @@ impl<'m> SymbolicModel<'m> {
         Ok(vadd(g, &t, &self.pos[body]))
     }
 
+    /// World rotation of frame `frame` (row-major; columns = the frame's axes).
+    fn frame_rotation(&mut self, frame: usize) -> Result<M3, SymbolicError> {
+        let f = self.frame(frame)?;
+        let local = *f.placement.rotation.to_rotation_matrix().matrix();
+        let body = f.body;
+        let l = cmat(&mut self.graph, &local);
+        Ok(mat_mul(&mut self.graph, &self.rot[body], &l))
+    }
+
+    /// M = R(frame)·R₀ᵀ and A(M) = ½(tr M·I − M), as [`dynamics::orientation_rate_map`].
+    fn orientation_parts(
+        &mut self,
+        frame: usize,
+        reference: &Matrix3<f64>,
+    ) -> Result<(M3, M3), SymbolicError> {
+        let r = self.frame_rotation(frame)?;
+        let g = &mut self.graph;
+        let r0t = cmat(g, &reference.transpose());
+        let m = mat_mul(g, &r, &r0t);
+        Ok((m, rate_map(g, &m)))
+    }
+
     /// The point's linear Jacobian (world axes) as nv columns.
     pub fn point_jacobian(
         &mut self,
@@ -589,7 +611,9 @@ impl<'m> SymbolicModel<'m> {
     fn check_row(&self, row: &Row) -> Result<(), SymbolicError> {
         let (nq, nv, nf) = (self.model.nq, self.model.nv, self.model.frames.len());
         let ok = match row {
-            Row::Point { frame, axis, .. } => *frame < nf && *axis < 3,
+            Row::Point { frame, axis, .. } | Row::Orientation { frame, axis, .. } => {
+                *frame < nf && *axis < 3
+            }
             Row::Relative {
                 frame, other, axis, ..
             } => *frame < nf && *other < nf && *axis < 3,
@@ -642,6 +666,17 @@ impl<'m> SymbolicModel<'m> {
                     let d = self.graph.sub(a[*axis], b[*axis]);
                     let t = self.graph.constant(*target);
                     self.graph.sub(d, t)
+                }
+                Row::Orientation {
+                    frame,
+                    axis,
+                    reference,
+                    target,
+                } => {
+                    let (m, _) = self.orientation_parts(*frame, reference)?;
+                    let e = skew_part(&mut self.graph, &m, *axis);
+                    let t = self.graph.constant(*target);
+                    self.graph.sub(e, t)
                 }
                 Row::Coordinate {
                     q_index, target, ..
@@ -698,6 +733,23 @@ impl<'m> SymbolicModel<'m> {
                         *x = self.graph.sub(a[k][*axis], b[k][*axis]);
                     }
                 }
+                Row::Orientation {
+                    frame,
+                    axis,
+                    reference,
+                    ..
+                } => {
+                    let (_, a) = self.orientation_parts(*frame, reference)?;
+                    let body = self.frame(*frame)?.body;
+                    let mut joint = self.model.bodies[body].parent_joint;
+                    while let Some(j) = joint {
+                        let jt = &self.model.joints[j];
+                        for k in jt.idx_v..jt.idx_v + jt.kind.nv() {
+                            r[k] = dot(&mut self.graph, &a[*axis], &self.subspace[k].ang);
+                        }
+                        joint = self.model.bodies[jt.parent].parent_joint;
+                    }
+                }
                 Row::Coordinate { v_index, .. } => r[*v_index] = self.graph.one(),
                 Row::Mimic {
                     v_joint,
@@ -739,12 +791,61 @@ impl<'m> SymbolicModel<'m> {
                     let b = self.point_jdot_v(*other, other_point)?;
                     self.graph.sub(a[*axis], b[*axis])
                 }
+                Row::Orientation {
+                    frame,
+                    axis,
+                    reference,
+                    ..
+                } => {
+                    // d/dt (A ω) with q̈ = 0: Ȧ ω + A J̇_ω v, where Ṁ = [ω]× M.
+                    let (m, a) = self.orientation_parts(*frame, reference)?;
+                    let body = self.frame(*frame)?.body;
+                    let w = self.velocity[body].ang;
+                    let alpha = self.bias_acc[body].ang;
+                    let g = &mut self.graph;
+                    let cols: Vec<V3> = (0..3)
+                        .map(|j| cross(g, &w, &[m[0][j], m[1][j], m[2][j]]))
+                        .collect();
+                    let mdot = [
+                        [cols[0][0], cols[1][0], cols[2][0]],
+                        [cols[0][1], cols[1][1], cols[2][1]],
+                        [cols[0][2], cols[1][2], cols[2][2]],
+                    ];
+                    let adot = rate_map(g, &mdot);
+                    let x = dot(g, &adot[*axis], &w);
+                    let y = dot(g, &a[*axis], &alpha);
+                    g.add(x, y)
+                }
                 Row::Coordinate { .. } | Row::Mimic { .. } => self.graph.zero(),
             };
             out.push(e);
         }
         Ok(out)
     }
+}
+
+/// ½ vee(M − Mᵀ), component `axis` (as [`dynamics::orientation_residual`]).
+fn skew_part(g: &mut Graph, m: &M3, axis: usize) -> Expr {
+    let (i, j) = [(2, 1), (0, 2), (1, 0)][axis];
+    let d = g.sub(m[i][j], m[j][i]);
+    g.scale(d, 0.5)
+}
+
+/// ½(tr M·I − M).
+fn rate_map(g: &mut Graph, m: &M3) -> M3 {
+    let tr = g.sum(&[m[0][0], m[1][1], m[2][2]]);
+    let mut out = [[g.zero(); 3]; 3];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            let e = if i == j {
+                g.sub(tr, m[i][j])
+            } else {
+                g.neg(m[i][j])
+            };
+            *x = g.scale(e, 0.5);
+        }
+    }
+    out
 }
 
 /// A constant isometry as (R row-major, p).

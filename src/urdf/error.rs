@@ -750,6 +750,32 @@ pub enum UrdfWarning {
         #[label("moves no mass")]
         span: SourceSpan,
     },
+
+    /// `base = "floating"` on a root link without mass or inertia that carries the robot
+    /// through one movable joint: a motion of the free flyer undone by that joint moves no
+    /// mass, so the mass matrix is singular (Pinocchio's is too).
+    #[error("{at}: `base = \"floating\"` attaches the free flyer to link `{link}`, which has no mass and no inertia: a base motion that joint `{joint}` undoes moves no mass, so the mass matrix is singular and dynamics, `linearize` and designs fail")]
+    #[diagnostic(
+        code(hinfgen::urdf::massless_floating_root),
+        severity(Warning),
+        help("remove link `{link}` and joint `{joint}` from the URDF so the free flyer attaches to `{child}`, give `{link}` the base's inertia, or keep `base = \"fixed\"` if the robot is bolted down")
+    )]
+    MasslessFloatingRoot {
+        /// The root `<link>` start tag.
+        at: Location,
+        /// The massless root link.
+        link: String,
+        /// Its one movable child joint.
+        joint: String,
+        /// That joint's child link.
+        child: String,
+        /// The URDF text.
+        #[source_code]
+        src: Src,
+        /// The root `<link>` start tag.
+        #[label("no mass, no inertia")]
+        span: SourceSpan,
+    },
 }
 
 impl UrdfWarning {
@@ -759,6 +785,7 @@ impl UrdfWarning {
             UrdfWarning::NegativeDamping { at, .. }
             | UrdfWarning::MimicOnFixed { at, .. }
             | UrdfWarning::MasslessJoint { at, .. }
+            | UrdfWarning::MasslessFloatingRoot { at, .. }
             | UrdfWarning::PlaceholderInertia { at, .. } => at,
         }
     }

@@ -77,7 +77,13 @@ pub(crate) fn short(x: f64) -> String {
         let t = t.trim_end_matches('0').trim_end_matches('.');
         t.to_string()
     } else {
-        s
+        // 1e-6, not 1.00000e-6: the digits that carry information only.
+        match s.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
+        }
     }
 }
 
@@ -123,6 +129,9 @@ mod tests {
         assert_eq!(short(0.5), "0.5");
         assert_eq!(short(-1.0), "-1");
         assert_eq!(short(1.0 / 3.0), "0.333333");
-        assert_eq!(short(1e-9), "1.00000e-9");
+        assert_eq!(short(1e-9), "1e-9");
+        assert_eq!(short(-2.5e-7), "-2.5e-7");
+        assert_eq!(short(3.999_99e-7), "3.99999e-7");
+        assert_eq!(short(1.234_567e9), "1.23457e9");
     }
 }

@@ -114,6 +114,17 @@ impl LoadedUrdf {
         }
         match self.model.with_free_flyer() {
             Ok(model) => {
+                if let Some((link, joint, child)) = massless_floating_root(&self.model) {
+                    let at = self.link_span(&link).unwrap_or_else(|| span(0..0));
+                    self.warnings.push(UrdfWarning::MasslessFloatingRoot {
+                        at: self.location(at),
+                        link,
+                        joint,
+                        child,
+                        src: self.named_source(),
+                        span: at,
+                    });
+                }
                 self.model = model;
                 Ok(self)
             }
@@ -270,6 +281,26 @@ fn massless_joints(model: &Model) -> Vec<(String, String)> {
         .filter(|j| j.body < n && !heavy[j.body])
         .map(|j| (j.name.clone(), model.bodies[j.body].name.clone()))
         .collect()
+}
+
+/// (root link, joint, child link) when the root body of a fixed-base `model` has no mass
+/// and no inertia and carries everything else through one movable joint: every motion of
+/// that joint is also a free-flyer motion, so with a free flyer on the root the two undo
+/// each other and move no mass.
+fn massless_floating_root(model: &Model) -> Option<(String, String, String)> {
+    let root = model.bodies.first()?;
+    if root.mass > 0.0 || root.inertia.iter().any(|&x| x != 0.0) {
+        return None;
+    }
+    let mut children = model.joints.iter().filter(|j| j.parent == 0);
+    let (j, None) = (children.next()?, children.next()) else {
+        return None;
+    };
+    Some((
+        root.name.clone(),
+        j.name.clone(),
+        model.bodies[j.body].name.clone(),
+    ))
 }
 
 /// Makes the placeholder inertias validation accepted with a negative principal moment

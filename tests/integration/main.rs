@@ -36,3 +36,4 @@ mod synthesis_robots;
 mod synthesis_robust;
 mod urdf_errors;
 mod urdf_load;
+mod weld;

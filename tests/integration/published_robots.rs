@@ -390,3 +390,49 @@ fn dynamics_state_file_takes_root_joint_names() {
         "{err}"
     );
 }
+
+/// `base = "floating"` warns about a massless root link exactly when the floating model's
+/// mass matrix is singular at the neutral configuration (checked independently: its
+/// smallest eigenvalue is below 1e-12 of its largest), and the warning names the link,
+/// its joint and the fix.
+#[test]
+fn a_massless_floating_root_is_warned_exactly_when_the_mass_matrix_is_singular() {
+    let mut warned = Vec::new();
+    for path in urdfs() {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let loaded = urdf::load_file(&path).unwrap();
+        if loaded
+            .model
+            .joints
+            .iter()
+            .any(|j| matches!(j.kind, hinfgen::model::JointKind::Floating))
+        {
+            continue;
+        }
+        let floating = loaded.with_base(Base::Floating).unwrap();
+        let m = dynamics::mass_matrix(&floating.model, &floating.model.neutral()).unwrap();
+        let warning = floating
+            .warnings
+            .iter()
+            .find(|w| matches!(w, urdf::UrdfWarning::MasslessFloatingRoot { .. }));
+        let eig = m.symmetric_eigenvalues();
+        let singular = eig.min() <= 1e-12 * eig.max();
+        assert_eq!(warning.is_some(), singular, "{name}: warning {warning:?}");
+        if let Some(w) = warning {
+            let help = miette::Diagnostic::help(w).unwrap().to_string();
+            assert!(
+                help.contains("remove link") && help.contains("base = \"fixed\""),
+                "{help}"
+            );
+            warned.push(format!("{name}: {w}"));
+        }
+    }
+    let three = warned
+        .iter()
+        .find(|w| w.starts_with("three_link.urdf"))
+        .expect("three_link's base_link is massless");
+    assert!(
+        three.contains("link `base_link`") && three.contains("joint `joint1`"),
+        "{three}"
+    );
+}

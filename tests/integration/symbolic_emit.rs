@@ -73,6 +73,12 @@ fn cases() -> Vec<Case> {
             multiplier: -2.0,
             offset: 0.1,
         },
+        Row::Orientation {
+            frame: f,
+            axis: 1,
+            reference: *nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 0.5).matrix(),
+            target: 0.05,
+        },
     ];
     out.push(Case {
         name: "solo12".into(),
@@ -95,6 +101,14 @@ fn cases() -> Vec<Case> {
                 target: 0.0,
             });
         }
+    }
+    for axis in 0..3 {
+        rows.push(Row::Orientation {
+            frame: model.frame_index("FL_FOOT").unwrap(),
+            axis,
+            reference: *nalgebra::Rotation3::from_euler_angles(-0.1, 0.4, 0.2).matrix(),
+            target: 0.0,
+        });
     }
     out.push(Case {
         name: "solo12_floating".into(),
@@ -220,6 +234,25 @@ fn numeric_rows(c: &Case, q: &DVector<f64>, v: &DVector<f64>) -> (Vec<f64>, Vec<
                 let da = ws.frame_jdot_v_linear(m, *frame, point).unwrap();
                 let db = ws.frame_jdot_v_linear(m, *other, other_point).unwrap();
                 jdv.push(da[*axis] - db[*axis]);
+            }
+            Row::Orientation {
+                frame,
+                axis,
+                reference,
+                target,
+            } => {
+                let m_rel = ws.frame_rotation(m, *frame).unwrap() * reference.transpose();
+                h.push(dynamics::orientation_residual(&m_rel)[*axis] - target);
+                let a = dynamics::orientation_rate_map(&m_rel);
+                let jw = ws.frame_jacobian_angular(m, *frame).unwrap();
+                let row = a.row(*axis) * &jw;
+                for (k, x) in jr.iter_mut().enumerate() {
+                    *x = row[k];
+                }
+                let w = &jw * v;
+                let adot = dynamics::orientation_rate_map(&(w.cross_matrix() * m_rel));
+                let alpha = ws.frame_jdot_v_angular(m, *frame).unwrap();
+                jdv.push((adot * w + a * alpha)[*axis]);
             }
             Row::Coordinate {
                 v_index,

@@ -1,0 +1,225 @@
+//! Issue 16 item 3: `kind = "weld"` holds a link's pose. Its rotation rows are
+//! e = ½ vee(R R₀ᵀ − R₀ Rᵀ) (docs/method.md §1b); here J is checked against central
+//! differences of h, J̇v against differences of J·v along q ⊕ t v, the symbolic rows
+//! against the numeric ones, and the degrees of freedom welds leave on published robots.
+
+use std::path::{Path, PathBuf};
+
+use hinfgen::dynamics::{ConstrainedPlant, RobotPlant};
+use hinfgen::inputs;
+use hinfgen::linearize::{linearize, LinearizeError, LinearizeOptions};
+use hinfgen::spec::Spec;
+use nalgebra::{DMatrix, DVector};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn weld(name: &str) -> PathBuf {
+    root().join(format!("tests/fixtures/weld/{name}.toml"))
+}
+
+fn urdf(stem: &str) -> PathBuf {
+    root().join(format!("tests/fixtures/urdf/{stem}.urdf"))
+}
+
+fn load(stem: &str, spec: &str) -> inputs::Inputs {
+    inputs::load(&urdf(stem), Some(&weld(spec))).expect("the fixture loads")
+}
+
+/// A posture away from q₀ (every coordinate moved) and a velocity, both deterministic.
+fn away(plant: &RobotPlant, q0: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
+    let nv = plant.nv();
+    let dq = DVector::from_fn(nv, |i, _| 0.15 * ((i as f64 + 1.0) * 1.7).sin());
+    let v = DVector::from_fn(nv, |i, _| 0.8 * ((i as f64 + 2.0) * 0.9).cos());
+    (plant.integrate(q0, &dq), v)
+}
+
+/// max |J − ∂h/∂δq| and max |J̇v − d/dt(J v)| (central differences, step 1e-6), each
+/// relative to max(1, the largest entry compared).
+fn derivative_errors(plant: &RobotPlant, q: &DVector<f64>, v: &DVector<f64>) -> (f64, f64) {
+    let nv = plant.nv();
+    let step = 1e-6;
+    let j = plant.constraint_jacobian(q);
+    let mut fd = DMatrix::zeros(j.nrows(), nv);
+    for k in 0..nv {
+        let mut d = DVector::zeros(nv);
+        d[k] = step;
+        let plus = plant.constraint(&plant.integrate(q, &d));
+        let minus = plant.constraint(&plant.integrate(q, &(-&d)));
+        fd.set_column(k, &((plus - minus) / (2.0 * step)));
+    }
+    let ej = (&j - &fd).amax() / j.amax().max(1.0);
+    let jdv = plant.constraint_jdot_v(q, v);
+    let plus = plant.constraint_jacobian(&plant.integrate(q, &(v * step))) * v;
+    let minus = plant.constraint_jacobian(&plant.integrate(q, &(v * -step))) * v;
+    let fd_jdv = (plus - minus) / (2.0 * step);
+    let ed = (&jdv - &fd_jdv).amax() / jdv.amax().max(1.0);
+    (ej, ed)
+}
+
+#[test]
+fn weld_rows_have_the_jacobian_and_jdot_v_of_their_residual() {
+    for (stem, spec) in [
+        ("ur5_robot", "ur5_weld_all"),
+        ("bolt", "bolt_flat_feet"),
+        ("solo12", "solo12_welded_feet"),
+    ] {
+        let inp = load(stem, spec);
+        let q0 = DVector::from_vec(inp.spec.q0.clone());
+        let plant = RobotPlant::new(&inp.urdf.model, &inp.spec, &q0).unwrap();
+        assert!(plant.row_names.iter().any(|n| n.ends_with(".rx")), "{spec}");
+        assert!(plant.constraint(&q0).amax() < 1e-15, "{spec}: h(q₀) ≠ 0");
+        let (q, v) = away(&plant, &q0);
+        // the rotation rows are not trivially zero there
+        assert!(plant.constraint(&q).amax() > 1e-2, "{spec}");
+        let (ej, ed) = derivative_errors(&plant, &q, &v);
+        assert!(ej < 1e-7, "{spec}: J vs differences of h: {ej:e}");
+        assert!(ed < 1e-6, "{spec}: J̇v vs differences of J v: {ed:e}");
+    }
+}
+
+/// About world z, ur5's first joint turns the whole arm: turning it by θ turns the tool by
+/// θ about world z, so the `rz` row is sin θ and `rx`, `ry` stay 0 (an independent value of
+/// ½ vee(M − Mᵀ) for M = R_z(θ)).
+#[test]
+fn a_rotation_about_world_z_reads_sin_theta_in_the_rz_row() {
+    let inp = load("ur5_robot", "ur5_weld_all");
+    let model = &inp.urdf.model;
+    let q0 = DVector::from_vec(inp.spec.q0.clone());
+    let plant = RobotPlant::new(model, &inp.spec, &q0).unwrap();
+    let pan = model.joints[model.joint_index("shoulder_pan_joint").unwrap()].idx_q;
+    let names: Vec<&str> = plant.row_names.iter().map(String::as_str).collect();
+    assert_eq!(
+        names,
+        ["tool.x", "tool.y", "tool.z", "tool.rx", "tool.ry", "tool.rz"]
+    );
+    for theta in [0.3_f64, -1.1, 2.5] {
+        let mut q = q0.clone();
+        q[pan] += theta;
+        let h = plant.constraint(&q);
+        assert!(h[3].abs() < 1e-15 && h[4].abs() < 1e-15, "{h}");
+        assert!(
+            (h[5] - theta.sin()).abs() < 1e-14,
+            "{} vs {}",
+            h[5],
+            theta.sin()
+        );
+    }
+}
+
+#[test]
+fn a_weld_of_the_whole_pose_makes_a_six_joint_arm_rigid() {
+    let inp = load("ur5_robot", "ur5_weld_all");
+    let err =
+        linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect_err("n_r = 0");
+    let LinearizeError::NothingToControl { nv, rows, rank, .. } = &err else {
+        panic!("{err:?}");
+    };
+    assert_eq!((*nv, *rows, *rank), (6, 6, 6));
+}
+
+#[test]
+fn a_weld_of_position_and_yaw_leaves_two_degrees_of_freedom() {
+    let inp = load("ur5_robot", "ur5_weld_xyzrz");
+    let lin = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    // 6 joints − 4 independent rows = 2 degrees of freedom: (δq, v) of each.
+    assert_eq!(lin.null_basis.ncols(), 4);
+}
+
+/// Four welded feet on 3-joint legs: each foot's pose fixes the base up to its leg's 3
+/// joints. Measured: rank 17 of 24 rows, one degree of freedom left (see the report).
+#[test]
+fn solo12_with_welded_feet_keeps_the_measured_freedom() {
+    let inp = load("solo12", "solo12_welded_feet");
+    let lin = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default());
+    match lin {
+        Ok(l) => assert_eq!(l.null_basis.ncols(), 2),
+        Err(e) => panic!("{e:?}"),
+    }
+}
+
+#[test]
+fn bolt_with_flat_feet_linearizes_with_three_degrees_of_freedom() {
+    let inp = load("bolt", "bolt_flat_feet");
+    let lin = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    assert_eq!(lin.null_basis.ncols(), 6);
+}
+
+/// The exact linearization (symbolic rows) and central differences (numeric rows) agree
+/// on a welded robot, so the symbolic h, J and J̇v of a weld match the numeric ones.
+#[test]
+fn symbolic_and_numeric_weld_rows_give_the_same_linearization() {
+    let inp = load("ur5_robot", "ur5_weld_xyzrz");
+    let central = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    let opts = LinearizeOptions {
+        method: Some(hinfgen::spec::LinearizationMethod::Exact),
+        ..LinearizeOptions::default()
+    };
+    let exact = linearize(&inp.urdf.model, &inp.spec, &opts).unwrap();
+    let (a, b) = (&central.model.a_r, &exact.model.a_r);
+    let err = (a - b).amax() / b.amax().max(1.0);
+    assert!(err < 1e-6, "A_r central vs exact: {err:e}");
+}
+
+#[test]
+fn rotation_axes_in_a_pin_point_to_weld_and_bad_names_are_suggested() {
+    let base = "actuated = [\"joint1\"]\n[[sensor]]\nname = \"s\"\nrow = { \"q.joint1\" = 1.0 }\n\
+                [[disturbance]]\nname = \"w\"\nkind = \"joint\"\njoint = \"joint1\"\n\
+                [[constraint]]\nname = \"c\"\nlink = \"link1\"\n";
+    let err = Spec::from_toml(
+        "t.toml",
+        &format!("{base}kind = \"pin\"\naxes = [\"x\", \"rz\"]\n"),
+    )
+    .expect_err("rz in a pin");
+    let text = format!("{err:?}");
+    assert!(
+        text.contains("rotation axis") && text.contains("kind = \\\"weld\\\""),
+        "{text}"
+    );
+    let err = Spec::from_toml(
+        "t.toml",
+        &format!("{base}kind = \"weld\"\naxes = [\"x\", \"rzz\"]\n"),
+    )
+    .expect_err("rzz");
+    let text = format!("{err:?}");
+    assert!(
+        text.contains("unknown value `rzz`") && text.contains("did you mean `rz`?"),
+        "{text}"
+    );
+    let ok = Spec::from_toml("t.toml", &format!("{base}kind = \"weld\"\n")).expect("defaults");
+    match &ok.constraints[0].kind {
+        hinfgen::spec::ConstraintKind::Weld { axes, .. } => assert_eq!(axes.len(), 6),
+        k => panic!("{k:?}"),
+    }
+}
+
+/// The floating base's position directions read `q.root_joint.x`, not the velocity name,
+/// and a sensor row may use that name (the same δq entry as the older `q.root_joint.vx`).
+#[test]
+fn floating_base_position_directions_have_position_names() {
+    let inp = load("bolt", "bolt_flat_feet");
+    let lin = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    let nv = inp.urdf.model.nv;
+    assert_eq!(
+        &lin.state_names[..6],
+        [
+            "q.root_joint.x",
+            "q.root_joint.y",
+            "q.root_joint.z",
+            "q.root_joint.wx",
+            "q.root_joint.wy",
+            "q.root_joint.wz"
+        ]
+    );
+    assert_eq!(lin.state_names[nv], "v.root_joint.vx");
+    let text = std::fs::read_to_string(weld("bolt_flat_feet")).unwrap();
+    let rows = |name: &str| {
+        let t = format!("{text}\n[[sensor]]\nname = \"height\"\nrow = {{ \"{name}\" = 1.0 }}\n");
+        let spec = Spec::from_toml("t.toml", &t).unwrap();
+        let c = spec.check(&inp.urdf.model).unwrap();
+        format!("{:?}", c.sensors.last().unwrap())
+    };
+    assert_eq!(rows("q.root_joint.z"), rows("q.root_joint.vz"));
+    assert!(rows("q.root_joint.z").contains("index: 2"));
+}
