@@ -733,9 +733,19 @@ fn fixing_sensors(
     // Only physical coordinates can carry a sensor (rows past `n_phys` = 2n_v are loads).
     let mut order: Vec<usize> = (0..n_phys.min(e.nrows())).collect();
     order.sort_by(|&i, &j| x[j].abs().total_cmp(&x[i].abs()).then(i.cmp(&j)));
+    // A coordinate the sensors already measure (its row in the span of C E's rows) is
+    // never suggested: adding it again cannot change what they see, whatever the PBH
+    // test's rounding says at a badly scaled eigenvalue.
+    let ce_pinv = crate::linalg::pinv(&m.ce);
+    let measured = |i: usize| {
+        let row = e.row(i).into_owned();
+        let back = &row * &ce_pinv * &m.ce;
+        (&row - back).norm() <= 1e-8 * row.norm()
+    };
     let fixes: Vec<String> = order
         .into_iter()
         .filter(|&i| x[i].abs() > 1e-9)
+        .filter(|&i| !measured(i))
         .filter(|&i| {
             let mut ce = m.ce.clone().insert_row(m.ce.nrows(), 0.0);
             let last = ce.nrows() - 1;

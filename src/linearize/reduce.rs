@@ -51,18 +51,62 @@ fn null_space(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
     out
 }
 
+/// ‖a x‖₂ / ‖a‖₂ over the columns of `x` (0 for a zero `a`).
+fn relative_spectral(a: &DMatrix<f64>, x: &DMatrix<f64>) -> f64 {
+    let na = crate::linalg::spectral_norm(a);
+    if na == 0.0 || x.ncols() == 0 {
+        0.0
+    } else {
+        crate::linalg::spectral_norm(&(a * x)) / na
+    }
+}
+
+/// X: the directions with ‖A_c X‖ ≤ tol·‖A_c‖ and ‖C E X‖ ≤ tol·‖C E‖ (spectral norms).
+/// The null space of [A_c; C E] as it stands is tried first (the shipped robots' family,
+/// unchanged); when the two blocks' scales differ so much that it lets through directions
+/// one block sees (A_c at 1e10, C E at 1: bolt at a posture near a singular leg), the
+/// null space of the blocks each scaled to norm 1 is used, which bounds each residual.
+fn invisible_family(a_c: &DMatrix<f64>, ce: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
+    let n = a_c.ncols();
+    let stack = |a: &DMatrix<f64>, c: &DMatrix<f64>| {
+        let mut s = DMatrix::zeros(a.nrows() + c.nrows(), n);
+        s.view_mut((0, 0), (a.nrows(), n)).copy_from(a);
+        s.view_mut((a.nrows(), 0), (c.nrows(), n)).copy_from(c);
+        s
+    };
+    let x = null_space(&stack(a_c, ce), tol);
+    let within =
+        |x: &DMatrix<f64>| relative_spectral(a_c, x) <= tol && relative_spectral(ce, x) <= tol;
+    if within(&x) {
+        return x;
+    }
+    let unit = |a: &DMatrix<f64>| {
+        let na = crate::linalg::spectral_norm(a);
+        if na > 0.0 {
+            a / na
+        } else {
+            a.clone()
+        }
+    };
+    // σ_max of the scaled stack is between 1 and √2, so tol/√2 relative keeps each block's
+    // residual ≤ tol.
+    let x = null_space(&stack(&unit(a_c), &unit(ce)), tol / 2f64.sqrt());
+    if within(&x) {
+        x
+    } else {
+        DMatrix::zeros(n, 0)
+    }
+}
+
 /// Finds the invisible equilibrium family and the reduced model; `None` when there is
 /// nothing to remove.
 pub fn reduce(m: &LinearModel) -> Option<(LinearModel, Reduction)> {
-    let (nr, nrho, n) = (m.n_r(), m.n_rho(), m.n());
+    let (nr, nrho) = (m.n_r(), m.n_rho());
     if nrho == 0 {
         return None;
     }
     let a_c = m.a_c();
-    let mut stacked = DMatrix::zeros(n + m.n_y(), n);
-    stacked.view_mut((0, 0), (n, n)).copy_from(&a_c);
-    stacked.view_mut((n, 0), (m.n_y(), n)).copy_from(&m.ce);
-    let x = null_space(&stacked, REDUCTION_TOLERANCE);
+    let x = invisible_family(&a_c, &m.ce, REDUCTION_TOLERANCE);
     if x.ncols() == 0 {
         return None;
     }

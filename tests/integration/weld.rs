@@ -223,3 +223,52 @@ fn floating_base_position_directions_have_position_names() {
     assert_eq!(rows("q.root_joint.z"), rows("q.root_joint.vz"));
     assert!(rows("q.root_joint.z").contains("index: 2"));
 }
+
+/// Issue 16 item 6 on bolt on two point feet: every removed invisible family is within the
+/// reduction's tolerance (it was 0.8 relative in ‖C E X‖ when A_c's scale, 1e10 here,
+/// drowned C E's), and no diagnosis names a coordinate a spec sensor already measures.
+#[test]
+fn bolt_on_point_feet_removes_only_invisible_directions_and_asks_for_no_sensor_it_has() {
+    let inp = load("bolt", "bolt_point_feet");
+    let lin = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    let tol = hinfgen::linearize::reduce::REDUCTION_TOLERANCE;
+    assert!(!lin.checks.removed.is_empty());
+    for r in &lin.checks.removed {
+        assert!(r.residuals.0 <= tol && r.residuals.1 <= tol, "{r}");
+    }
+    // the encoders' coordinates (q.<joint>) and the IMU's (q/v.root_joint.w*) are measured
+    let measured: Vec<String> = inp
+        .spec
+        .spec
+        .sensors
+        .iter()
+        .filter_map(|s| match &s.measurement {
+            hinfgen::spec::Measurement::Linear(t) if t.len() == 1 => {
+                Some(format!("q.{}", t[0].coordinate))
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(measured.len(), 6);
+    let text: Vec<String> = lin
+        .checks
+        .undetectable_modes
+        .iter()
+        .map(|m| m.to_string())
+        .collect();
+    for t in &text {
+        if let Some(i) = t.find("would see it") {
+            let asked = &t[t[..i].rfind("a sensor on").unwrap()..i];
+            for m in &measured {
+                assert!(
+                    !asked.contains(&format!("{m},")) && !asked.contains(&format!("{m} ")),
+                    "{t}"
+                );
+            }
+            assert!(
+                !asked.contains("root_joint.w"),
+                "the IMU measures these: {t}"
+            );
+        }
+    }
+}
