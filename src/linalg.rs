@@ -123,6 +123,14 @@ fn rotate(m: &mut DMatrix<f64>, p: usize, q: usize, c: f64, s: f64) {
 /// Non-finite input gives a NaN matrix.
 pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
     let (m, n) = a.shape();
+    pinv_relative(a, (m.max(n) as f64) * f64::EPSILON)
+}
+
+/// [`pinv`] with singular values ≤ `rel`·σ_max taken as zero: for a matrix known only to
+/// a relative error `rel` (finite differences), so a direction it maps to that noise is
+/// not inverted into a huge one.
+pub fn pinv_relative(a: &DMatrix<f64>, rel: f64) -> DMatrix<f64> {
+    let (m, n) = a.shape();
     if m == 0 || n == 0 {
         return DMatrix::zeros(n, m);
     }
@@ -130,7 +138,7 @@ pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
         return DMatrix::from_element(n, m, f64::NAN);
     };
     let smax = svd.sigma.max();
-    let tol = (m.max(n) as f64) * f64::EPSILON * smax;
+    let tol = rel * smax;
     let mut out = DMatrix::zeros(n, m);
     for k in 0..n {
         let s = svd.sigma[k];

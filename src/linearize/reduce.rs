@@ -166,3 +166,37 @@ pub fn reduce(m: &LinearModel) -> Option<(LinearModel, Reduction)> {
 pub fn physical(e: &DMatrix<f64>, v: &DVector<f64>) -> DVector<f64> {
     e * v
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A_c at 1e10 (a stiff active pair) beside C E at 1: ρ₁ is measured, ρ₂ is not. Only
+    /// ρ₂ is an invisible equilibrium; stacking the two blocks unscaled (σ_max ≈ 1e10)
+    /// would also remove ρ₁ (its C E column, 1, is below 1e-6·1e10).
+    #[test]
+    fn a_measured_static_direction_is_kept_whatever_the_scale_of_a_c() {
+        let m = LinearModel {
+            a_r: DMatrix::from_row_slice(2, 2, &[0.0, 1e10, 1e10, 0.0]),
+            a_rho: DMatrix::zeros(2, 2),
+            b: DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            d1: DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            ce: DMatrix::from_row_slice(2, 4, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]),
+            d2: DMatrix::from_element(2, 1, 0.01),
+            c1: DMatrix::from_element(1, 2, 1.0),
+            c2: DMatrix::from_element(1, 4, 1.0),
+            d3: DMatrix::zeros(1, 1),
+            d12: DMatrix::zeros(1, 1),
+        };
+        let (reduced, red) = reduce(&m).expect("ρ₂ is removed");
+        assert_eq!(reduced.n_rho(), 1);
+        assert_eq!(red.family.ncols(), 1);
+        // the removed direction is ρ₂ alone
+        assert!(
+            (red.family[(3, 0)].abs() - 1.0).abs() < 1e-12,
+            "{}",
+            red.family
+        );
+        assert!(red.residuals.0 <= REDUCTION_TOLERANCE && red.residuals.1 <= REDUCTION_TOLERANCE);
+    }
+}

@@ -153,9 +153,14 @@ pub fn drift<P: ConstrainedPlant + ?Sized>(
     Ok(null_basis.transpose() * f)
 }
 
+/// Relative rank tolerance of B in the equilibrium torque: above central differences'
+/// error, far below any physical actuation ratio.
+pub const B_RANK_TOLERANCE: f64 = 1e-7;
+
 /// The least-squares equilibrium input: ψ is affine in u, so u₀ = u − B⁺·drift(u) makes
 /// the drift as small as the actuators allow (minimum-norm change where B is rank
 /// deficient, e.g. legs that can squeeze the ground between them).
+
 pub fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
     plant: &P,
     op: &OperatingPoint,
@@ -170,7 +175,10 @@ pub fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
             &DMatrix::identity(nu, nu),
             Method::Central,
         )?;
-    let b_pinv = crate::linalg::pinv(&b);
+    // B is a central difference (error ≈ 1e-9 relative): a torque combination the
+    // constraints absorb (two feet squeezing the ground) shows up as σ ≈ 1e-9·σ_max, and
+    // inverting it would put ~1e9 N·m into u₀ (bolt on two point feet did).
+    let b_pinv = crate::linalg::pinv_relative(&b, B_RANK_TOLERANCE);
     // Two Newton steps: the first lands within rounding, the second removes it.
     let mut at = op.clone();
     for _ in 0..2 {

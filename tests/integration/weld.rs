@@ -272,3 +272,15 @@ fn bolt_on_point_feet_removes_only_invisible_directions_and_asks_for_no_sensor_i
         }
     }
 }
+
+/// The equilibrium torque ignores the torque combination the two pinned feet absorb (B's
+/// difference-noise singular value): bolt (1.25 kg, legs of about 0.2 m) needs well under
+/// 1.25·9.81·0.4 ≈ 5 N·m per joint to stand, and at the fixture's pitch it stands still.
+#[test]
+fn bolt_on_point_feet_stands_with_a_physical_equilibrium_torque() {
+    let inp = load("bolt", "bolt_point_feet");
+    let lin = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    assert!(lin.u0.amax() < 5.0, "u₀ = {}", lin.u0);
+    assert!(lin.drift.norm() < 1e-2, "drift {}", lin.drift.norm());
+    assert!(lin.checks.stabilizable && lin.checks.detectable);
+}
