@@ -284,3 +284,43 @@ fn bolt_on_point_feet_stands_with_a_physical_equilibrium_torque() {
     assert!(lin.drift.norm() < 1e-2, "drift {}", lin.drift.norm());
     assert!(lin.checks.stabilizable && lin.checks.detectable);
 }
+
+/// The simulator holds a weld: ur5 with its tool welded in x, y, z, rz falls under gravity
+/// with no torque through its two free degrees of freedom, and the weld rows, rotation
+/// included, stay within 1e-6 (Baumgarte on the same h, J and J̇v); without Baumgarte
+/// the explicit steps let them drift at least three times further.
+#[test]
+fn the_simulator_keeps_a_weld_while_the_arm_moves() {
+    use hinfgen::simulate::plant::{Baumgarte, Plant};
+    let inp = load("ur5_robot", "ur5_weld_xyzrz");
+    let model = &inp.urdf.model;
+    let q0 = DVector::from_vec(inp.spec.q0.clone());
+    let run = |baumgarte: Baumgarte| {
+        let mut plant = Plant::new(model, &inp.spec, &q0, baumgarte).unwrap();
+        let (mut q, mut v) = (q0.clone(), DVector::zeros(model.nv));
+        let dt = 2e-5;
+        let mut worst: f64 = 0.0;
+        for _ in 0..15_000 {
+            let a = plant.acceleration(&q, &v, &[0.0; 6], &[0.0]).unwrap();
+            v += a * dt;
+            q = hinfgen::dynamics::integrate(model, &q, &(&v * dt), 1.0).unwrap();
+            worst = worst.max(plant.residual(&q));
+        }
+        (q, worst)
+    };
+    let (q, held) = run(Baumgarte::default());
+    let (_, free) = run(Baumgarte {
+        alpha: 0.0,
+        beta: 0.0,
+    });
+    assert!(
+        (&q - &q0).amax() > 1e-2,
+        "the arm moved: {}",
+        (&q - &q0).amax()
+    );
+    assert!(held < 1e-6, "max ‖h‖ = {held:e}");
+    assert!(
+        free > 3.0 * held,
+        "without Baumgarte {free:e}, with {held:e}"
+    );
+}
