@@ -127,8 +127,11 @@ fn a_weld_of_position_and_yaw_leaves_two_degrees_of_freedom() {
     assert_eq!(lin.null_basis.ncols(), 4);
 }
 
-/// Four welded feet on 3-joint legs: each foot's pose fixes the base up to its leg's 3
-/// joints. Measured: rank 17 of 24 rows, one degree of freedom left (see the report).
+/// Four welded feet on 3-joint legs (HAA about x, HFE and KFE about y). In the sagittal
+/// plane each leg is a 2-link chain whose foot is held in x, z and pitch: it removes one of
+/// the base's three planar freedoms, and a left and a right leg remove the same one, so the
+/// front pair and the hind pair leave one: a four-bar (base pitch, all knees together).
+/// Rank 17 of 24 rows, n_r = 2 (its δq and v).
 #[test]
 fn solo12_with_welded_feet_keeps_the_measured_freedom() {
     let inp = load("solo12", "solo12_welded_feet");
