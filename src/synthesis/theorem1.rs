@@ -67,6 +67,12 @@ pub struct SolveOptions {
     pub decay_rate: f64,
     /// The sparse LDLᵀ factorization of Clarabel's KKT systems.
     pub direct_solver: DirectSolver,
+    /// Solve for V′ (n × rank [C E, D₂]) with V = V′U_rᵀ instead of V (n × n_y), and for
+    /// U″ (rank [B; D₁₂] × n_r) with U = W U″ instead of U: exact, since V and U meet the
+    /// data only through V [C E, D₂] and [B; D₁₂] U, and the bases have orthonormal columns
+    /// (docs/method.md §5d). The LMI changes only where the sensors or the actuators are
+    /// redundant; off: the LMI in V and U themselves, for comparison.
+    pub reduce_gains: bool,
 }
 
 /// Which factorization solves Clarabel's KKT systems.
@@ -111,6 +117,7 @@ impl Default for SolveOptions {
             refinement_steps: 1,
             decay_rate: 0.0,
             direct_solver: DirectSolver::Auto,
+            reduce_gains: true,
         }
     }
 }
@@ -207,9 +214,71 @@ pub struct Program {
     pub nvars: usize,
     pub p1: Var,
     pub q2: Var,
+    /// The solver's U″ (cols of `u_basis` × n_r); U = `u_basis` U″.
     pub u: Var,
+    /// W: an orthonormal basis of the row space of [B; D₁₂] (n_u × rank), or the identity.
+    pub u_basis: DMatrix<f64>,
+    /// The solver's V′ (n × cols of `v_basis`); V = V′ `v_basis`ᵀ.
     pub v: Var,
+    /// U_r: an orthonormal basis of the column space of [C E, D₂] (n_y × rank), or the
+    /// identity when the reduction is off or changes nothing.
+    pub v_basis: DMatrix<f64>,
     pub gamma: Var,
+}
+
+/// An orthonormal basis of the column space of [C E, D₂] (docs/method.md §5d), or None
+/// when it is all of ℝ^{n_y} (nothing to reduce).
+pub fn observer_basis(model: &LinearModel) -> Option<DMatrix<f64>> {
+    let ny = model.n_y();
+    let data = DMatrix::from_fn(ny, model.n() + model.n_w(), |i, j| {
+        if j < model.n() {
+            model.ce[(i, j)]
+        } else {
+            model.d2[(i, j - model.n())]
+        }
+    });
+    column_basis(&data)
+}
+
+/// An orthonormal basis of the row space of [B; D₁₂] (D₁₂ only with an effort term), the
+/// directions of u that the LMI sees (docs/method.md §5d), or None when it is all of ℝ^{n_u}.
+pub fn control_basis(model: &LinearModel) -> Option<DMatrix<f64>> {
+    let g = if model.has_effort() {
+        let (nr, nz) = (model.b.nrows(), model.d12.nrows());
+        DMatrix::from_fn(nr + nz, model.n_u(), |i, j| {
+            if i < nr {
+                model.b[(i, j)]
+            } else {
+                model.d12[(i - nr, j)]
+            }
+        })
+    } else {
+        model.b.clone()
+    };
+    column_basis(&g.transpose())
+}
+
+/// Orthonormal columns spanning the column space of `m`, by decreasing singular value, or
+/// None when that is the whole space (full row rank) or the SVD fails. A singular value
+/// below 1e-12·σ_max counts as zero: what is dropped with it is far below the solver's
+/// tolerance.
+fn column_basis(m: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let svd = crate::linalg::jacobi_svd(m)?;
+    let smax = svd.sigma.iter().cloned().fold(0.0, f64::max);
+    if smax == 0.0 {
+        return None;
+    }
+    let mut keep: Vec<usize> = (0..svd.sigma.len())
+        .filter(|&k| svd.sigma[k] > 1e-12 * smax)
+        .collect();
+    // A fixed order, so that the solver's data is deterministic.
+    keep.sort_by(|&a, &b| svd.sigma[b].total_cmp(&svd.sigma[a]).then(a.cmp(&b)));
+    if keep.len() >= m.nrows() {
+        return None;
+    }
+    Some(DMatrix::from_fn(m.nrows(), keep.len(), |i, j| {
+        svd.u[(i, keep[j])]
+    }))
 }
 
 /// Builds the LMIs of Theorem 1 at ε for the linear model.
@@ -219,8 +288,22 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     let mut layout = Layout::default();
     let p1 = layout.sym(nr);
     let q2 = layout.sym(n);
-    let u = layout.full(nu, nr);
-    let v = layout.full(n, ny);
+    // U = W U″ and V = V′U_rᵀ (docs/method.md §5d): the data U and V multiply, projected
+    // on the bases.
+    let reduce = |basis: fn(&LinearModel) -> Option<DMatrix<f64>>| {
+        opts.reduce_gains.then(|| basis(model)).flatten()
+    };
+    let u_basis = reduce(control_basis).unwrap_or_else(|| DMatrix::identity(nu, nu));
+    let u = layout.full(u_basis.ncols(), nr);
+    let b_u = &model.b * &u_basis;
+    let d12_u = &model.d12 * &u_basis;
+    let basis = reduce(observer_basis);
+    let (ce, d2) = match &basis {
+        Some(ur) => (ur.transpose() * &model.ce, ur.transpose() * &model.d2),
+        None => (model.ce.clone(), model.d2.clone()),
+    };
+    let v_basis = basis.unwrap_or_else(|| DMatrix::identity(ny, ny));
+    let v = layout.full(n, v_basis.ncols());
     let gamma = layout.scalar();
     let alpha = opts.max_gain_kr.map(|_| layout.scalar());
     let beta = opts.max_gain_l.map(|_| layout.scalar());
@@ -247,11 +330,11 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     let mut m = Lmi::new(&[nr, n, nw, nz, nr, nr]);
     // (r,r)
     m.term(r, r, &a_r, p1, &id(nr), true);
-    m.term(r, r, &model.b, u, &id(nr), true);
+    m.term(r, r, &b_u, u, &id(nr), true);
     m.constant(r, r, &(&bk * bk.transpose() * epsilon));
     // (e,e)
     m.term(e, e, &a_c.transpose(), q2, &id(n), true);
-    m.term(e, e, &(-id(n)), v, &model.ce, true);
+    m.term(e, e, &(-id(n)), v, &ce, true);
     let mut rho_corner = DMatrix::zeros(n, n);
     for i in nr..n {
         rho_corner[(i, i)] = 1.0 / epsilon;
@@ -260,9 +343,9 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     // off-diagonal blocks
     m.constant(r, w, &model.d1);
     m.term(r, z, &id(nr), p1, &model.c1.transpose(), false);
-    m.term(r, a, &model.b, u, &id(nr), false);
+    m.term(r, a, &b_u, u, &id(nr), false);
     m.term(e, w, &id(n), q2, &(&s * &model.d1), false);
-    m.term(e, w, &(-id(n)), v, &model.d2, false);
+    m.term(e, w, &(-id(n)), v, &d2, false);
     m.constant(e, z, &model.c2.transpose());
     m.constant(e, b, &s);
     m.scalar_identity(w, gamma, -1.0);
@@ -276,8 +359,8 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     // Nothing is added without an effort term, so the default LMI is unchanged.
     if model.has_effort() {
         let dk = &model.d12 * &k_rho;
-        m.term_transposed(r, z, &id(nr), u, &model.d12.transpose());
-        m.term(z, a, &model.d12, u, &id(nr), false);
+        m.term_transposed(r, z, &id(nr), u, &d12_u.transpose());
+        m.term(z, a, &d12_u, u, &id(nr), false);
         m.constant(r, z, &(&bk * dk.transpose() * epsilon));
         m.constant(z, z, &(&dk * dk.transpose() * epsilon));
     }
@@ -349,7 +432,9 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
         p1,
         q2,
         u,
+        u_basis,
         v,
+        v_basis,
         gamma,
     }
 }
@@ -432,8 +517,8 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
         let x = &sol.x;
         let p1 = program.p1.value(x);
         let q2 = program.q2.value(x) * program.qscale;
-        let u = program.u.value(x);
-        let v = program.v.value(x) * program.qscale;
+        let u = &program.u_basis * program.u.value(x);
+        let v = program.v.value(x) * program.v_basis.transpose() * program.qscale;
         let gamma = program.gamma.value(x)[(0, 0)];
         let k_r = p1
             .clone()

@@ -34,5 +34,6 @@ mod symbolic_linearize;
 mod synthesis_reference;
 mod synthesis_robots;
 mod synthesis_robust;
+mod synthesis_scale;
 mod urdf_errors;
 mod urdf_load;

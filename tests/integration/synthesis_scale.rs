@@ -1,0 +1,165 @@
+//! Theorem 1 at scale (issue 17): the exact reductions give the γ of the unreduced LMI.
+
+use std::path::Path;
+
+use nalgebra::DMatrix;
+
+use hinfgen::design::{DesignOptions, REPRODUCIBILITY_TOLERANCE};
+use hinfgen::linalg::spectral_norm;
+use hinfgen::linearize::LinearModel;
+use hinfgen::synthesis::theorem1::{assemble, control_basis, observer_basis};
+use hinfgen::synthesis::{solve, SolveOptions};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn linearized(urdf: &str, spec: &str) -> (LinearModel, SolveOptions) {
+    let inputs = hinfgen::inputs::load(
+        Path::new(&format!("{ROOT}/{urdf}")),
+        Some(Path::new(&format!("{ROOT}/{spec}"))),
+    )
+    .expect("inputs");
+    let opts = DesignOptions::from_spec(&inputs.spec);
+    let lin = hinfgen::linearize::linearize(&inputs.urdf.model, &inputs.spec, &opts.linearize)
+        .expect("linearizes");
+    (lin.model, opts.solve)
+}
+
+/// The numerical rank by nalgebra's SVD (hinfgen's bases come from its own Jacobi SVD).
+fn rank(m: &DMatrix<f64>) -> usize {
+    let s = m.clone().svd(false, false).singular_values;
+    let smax = s.max();
+    s.iter().filter(|&&v| v > 1e-12 * smax).count()
+}
+
+/// rank [C E, D₂].
+fn data_rank(m: &LinearModel) -> usize {
+    rank(&DMatrix::from_fn(m.n_y(), m.n() + m.n_w(), |i, j| {
+        if j < m.n() {
+            m.ce[(i, j)]
+        } else {
+            m.d2[(i, j - m.n())]
+        }
+    }))
+}
+
+fn orthonormal(b: &DMatrix<f64>) {
+    let k = b.ncols();
+    assert!((b.transpose() * b - DMatrix::identity(k, k)).abs().max() < 1e-12);
+}
+
+/// Solves with U″, V′ and with U, V at one ε: the same γ, gains without a component the
+/// data cannot see, and the gain bounds kept. `expect` = (sensor rank, actuator rank) when
+/// they are below n_y and n_u.
+fn same_gamma_with_and_without(
+    urdf: &str,
+    spec: &str,
+    eps: f64,
+    expect: (Option<usize>, Option<usize>),
+) {
+    let (m, opts) = linearized(urdf, spec);
+    assert!(!m.has_effort());
+    let rank_y = data_rank(&m);
+    let rank_u = rank(&m.b);
+    let basis = observer_basis(&m);
+    let w = control_basis(&m);
+    assert_eq!(
+        basis.as_ref().map(|b| b.ncols()),
+        expect.0,
+        "{spec}: n_y {}",
+        m.n_y()
+    );
+    assert_eq!(
+        w.as_ref().map(|b| b.ncols()),
+        expect.1,
+        "{spec}: n_u {}",
+        m.n_u()
+    );
+    assert_eq!((rank_y < m.n_y()).then_some(rank_y), expect.0);
+    assert_eq!((rank_u < m.n_u()).then_some(rank_u), expect.1);
+    basis.iter().chain(w.iter()).for_each(orthonormal);
+    let reduced = solve(&m, eps, &opts);
+    let full = solve(
+        &m,
+        eps,
+        &SolveOptions {
+            reduce_gains: false,
+            ..opts.clone()
+        },
+    );
+    let (gr, gf) = (
+        reduced.gamma.expect("reduced solves"),
+        full.gamma.expect("full solves"),
+    );
+    // The two programs have the same optimum but different iterates; γ is reproducible on
+    // these robots to the design's own tolerance for a 1e-8 change of ε (0.1 %), so that is
+    // the agreement asked (measured: 2e-4 quadruped, 3e-4 solo12).
+    assert!(
+        (gr - gf).abs() <= REPRODUCIBILITY_TOLERANCE * gf,
+        "{spec}: γ reduced {gr} vs full {gf} ({:?} / {:?})",
+        reduced.status,
+        full.status
+    );
+    let program = assemble(&m, eps, &opts);
+    assert_eq!(program.v_basis.ncols(), expect.0.unwrap_or(m.n_y()));
+    assert_eq!(program.u_basis.ncols(), expect.1.unwrap_or(m.n_u()));
+    let gains = reduced.gains.as_ref().expect("gains");
+    let (l, k_r) = (&gains.l, &gains.k_r);
+    assert_eq!(l.shape(), (m.n(), m.n_y()));
+    assert_eq!(k_r.shape(), (m.n_u(), m.n_r()));
+    let norm = |a: &DMatrix<f64>| a.clone().svd(false, false).singular_values.max();
+    if let Some(ur) = &basis {
+        // L y = 0 for y ⊥ range [C E, D₂]: L (I − U_r U_rᵀ) = 0.
+        let ny = m.n_y();
+        let off = l * (DMatrix::identity(ny, ny) - ur * ur.transpose());
+        assert!(
+            off.abs().max() <= 1e-9 * l.abs().max(),
+            "L off the data's range"
+        );
+    }
+    if let Some(w) = &w {
+        // B K_r = B (W Wᵀ) K_r and K_r lies in B's row space: (I − W Wᵀ) K_r = 0.
+        let nu = m.n_u();
+        let off = (DMatrix::identity(nu, nu) - w * w.transpose()) * k_r;
+        assert!(
+            off.abs().max() <= 1e-9 * k_r.abs().max(),
+            "K_r off B's row space"
+        );
+    }
+    for (g, bound) in [(l, opts.max_gain_l), (k_r, opts.max_gain_kr)] {
+        let n = norm(g);
+        assert!((spectral_norm(g) - n).abs() <= 1e-9 * n);
+        if let Some(k) = bound {
+            assert!(n <= k, "gain norm {n} > {k}");
+        }
+    }
+}
+
+#[test]
+fn gain_reduction_is_a_no_op_on_the_three_link_arm() {
+    same_gamma_with_and_without(
+        "robots/three_link.urdf",
+        "robots/three_link.toml",
+        1e-3,
+        (None, None),
+    );
+}
+
+#[test]
+fn gain_reduction_keeps_gamma_on_the_quadruped() {
+    same_gamma_with_and_without(
+        "robots/quadruped.urdf",
+        "robots/quadruped.toml",
+        1e-3,
+        (Some(9), Some(3)),
+    );
+}
+
+#[test]
+fn gain_reduction_keeps_gamma_on_solo12() {
+    same_gamma_with_and_without(
+        "tests/fixtures/urdf/solo12.urdf",
+        "tests/fixtures/specs/solo12_floating.toml",
+        1e-3,
+        (Some(22), Some(6)),
+    );
+}
