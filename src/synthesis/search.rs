@@ -3,8 +3,8 @@
 //! - `grid`: the paper's Remark 2, κ ∈ (0, 1) in steps (default 0.001), ε = κ/(1 − κ),
 //!   restricted to the ε range; solved in parallel (rayon).
 //! - `auto`: a coarse log-spaced bracket (9 points, in parallel) followed by a
-//!   golden-section search on log ε around the best bracket point, to a relative width of
-//!   2 % in ε or γ agreement of 1e-3. γ*(ε) is not guaranteed unimodal; the bracket
+//!   bisection on log ε around the best bracket point, two solves at a time, to a
+//!   relative width of 2 % in ε or γ agreement of 1e-3 (see [`refine`]). γ*(ε) is not guaranteed unimodal; the bracket
 //!   makes the search robust to infeasible stretches, and the tests compare it with a
 //!   dense grid.
 //!
@@ -238,9 +238,11 @@ where
                 .filter(|&i| gammas[i].is_some())
                 .min_by(|&i, &j| gammas[i].unwrap().total_cmp(&gammas[j].unwrap()));
             if let Some(i) = best_i {
-                let lo = eps[i.saturating_sub(1)].ln();
-                let hi = eps[(i + 1).min(eps.len() - 1)].ln();
-                golden(&mut rec, lo, hi, &evaluate, &progress, &done);
+                // The bracket's best and its neighbours (log ε, γ or +∞ if rejected).
+                let mut known: Vec<(f64, f64)> = (i.saturating_sub(1)..=(i + 1).min(eps.len() - 1))
+                    .map(|k| (eps[k].ln(), gammas[k].unwrap_or(f64::INFINITY)))
+                    .collect();
+                refine(&mut rec, &mut known, &run_parallel);
             }
         }
     }
@@ -262,54 +264,70 @@ where
     }
 }
 
-/// Golden-section minimization of γ over log ε in [lo, hi]; a rejected point counts as
-/// +∞ (the interval then shrinks away from it).
-fn golden<F, P>(
-    rec: &mut Recorder,
-    mut lo: f64,
-    mut hi: f64,
-    evaluate: &F,
-    progress: &P,
-    done: &std::sync::atomic::AtomicUsize,
-) where
-    F: Fn(f64) -> (SolveOutcome, Option<f64>) + Sync,
-    P: Fn(usize, usize) + Sync,
+/// Refines the bracket's best over log ε, two solves at a time (one per core): each round
+/// solves the midpoints between the best point and its two neighbours (at a bracket end,
+/// the thirds towards its one neighbour), so the bracket around the best halves per round
+/// (golden section, one solve at a time, shrinks it by 0.618 per solve). A rejected point
+/// counts as +∞, so the bracket moves away from it. Stops at a 2 % wide bracket in ε
+/// (0.02 in log ε) or when both neighbours' γ agree with the best to 1e-3: near its
+/// minimum γ(ε) is flat, so the bracket's best is then within a small fraction of a
+/// percent of the minimum (the tests compare with a dense grid). The first round always
+/// runs.
+fn refine<R>(rec: &mut Recorder, known: &mut Vec<(f64, f64)>, run_parallel: &R)
+where
+    R: Fn(&[f64], usize) -> Vec<(SolveOutcome, Option<f64>)>,
 {
-    let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
-    let f = |x: f64, rec: &mut Recorder| -> f64 {
-        let (o, g) = evaluate(x.exp());
-        rec.record(o, g);
-        let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-        progress(d, 0);
-        g.unwrap_or(f64::INFINITY)
-    };
-    let mut x1 = hi - inv_phi * (hi - lo);
-    let mut x2 = lo + inv_phi * (hi - lo);
-    let mut f1 = f(x1, rec);
-    let mut f2 = f(x2, rec);
-    // Stop at a 2 % wide bracket in ε (0.02 in log ε) or when the two inner points
-    // agree to 1e-3: near its minimum γ(ε) is flat, so either leaves γ within a small
-    // fraction of a percent of the bracket's best (the tests compare with a dense grid).
-    for _ in 0..40 {
-        if hi - lo < 0.02 {
-            break;
+    for round in 0..40 {
+        known.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let b = (0..known.len())
+            .min_by(|&i, &j| known[i].1.total_cmp(&known[j].1))
+            .unwrap_or(0);
+        let (x, g) = known[b];
+        let left = b.checked_sub(1).map(|k| known[k]);
+        let right = known.get(b + 1).copied();
+        let width = right.map_or(x, |r| r.0) - left.map_or(x, |l| l.0);
+        let flat = |p: Option<(f64, f64)>| p.is_none_or(|p| (p.1 - g).abs() <= 1e-3 * g);
+        // At least one round: the bracket's points are too far apart to call γ flat.
+        if width < 0.02 || (round > 0 && g.is_finite() && flat(left) && flat(right)) {
+            return;
         }
-        if f1.is_finite() && f2.is_finite() && (f1 - f2).abs() <= 1e-3 * f1.min(f2) {
-            break;
+        // At an end of the range, after a round: γ rising away from the end over the three
+        // points nearest it says the minimum is the end itself (the shipped robots' γ(ε)
+        // is increasing, docs/method.md §6), which refining towards the interior cannot beat.
+        let at_end = left.is_none() || right.is_none();
+        let rising = match (b, known.len()) {
+            (0, len) if len >= 3 => known[1].1 < known[2].1,
+            (k, len) if k + 1 == len && len >= 3 => known[k - 1].1 < known[k - 2].1,
+            _ => false,
+        };
+        if round > 0 && at_end && g.is_finite() && rising {
+            return;
         }
-        if f1 <= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - inv_phi * (hi - lo);
-            f1 = f(x1, rec);
+        let next = match (left, right) {
+            (Some(l), Some(r)) => vec![(l.0 + x) / 2.0, (x + r.0) / 2.0],
+            (None, Some(r)) => vec![x + (r.0 - x) / 3.0, x + 2.0 * (r.0 - x) / 3.0],
+            (Some(l), None) => vec![l.0 + (x - l.0) / 3.0, l.0 + 2.0 * (x - l.0) / 3.0],
+            (None, None) => return,
+        };
+        let eps: Vec<f64> = next.iter().map(|v| v.exp()).collect();
+        for (k, (o, gamma)) in run_parallel(&eps, 0).into_iter().enumerate() {
+            rec.record(o, gamma);
+            known.push((next[k], gamma.unwrap_or(f64::INFINITY)));
+        }
+        // Only the best's neighbourhood matters from here on.
+        known.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let b = (0..known.len())
+            .min_by(|&i, &j| known[i].1.total_cmp(&known[j].1))
+            .unwrap_or(0);
+        // At an end, two points beyond it are kept (for the rising test above).
+        let keep = if b == 0 {
+            0..3.min(known.len())
+        } else if b + 1 == known.len() {
+            b.saturating_sub(2)..known.len()
         } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + inv_phi * (hi - lo);
-            f2 = f(x2, rec);
-        }
+            b - 1..b + 2
+        };
+        *known = known[keep].to_vec();
     }
 }
 
@@ -386,5 +404,33 @@ mod tests {
             grid.solves()
         );
         assert!(grid.statuses[&SolveStatus::PrimalInfeasible] > 0);
+    }
+
+    fn rising(eps: f64) -> (SolveOutcome, Option<f64>) {
+        // γ(ε) increasing over the whole range, like the shipped robots' with gain bounds.
+        let g = 0.005 * (1.0 + eps.sqrt());
+        let (mut o, _) = fake(0.02);
+        o.epsilon = eps;
+        o.status = SolveStatus::Solved;
+        o.gamma = Some(g);
+        (o, Some(g))
+    }
+
+    #[test]
+    fn a_minimum_at_the_end_of_the_range_costs_one_round() {
+        let auto = search(&SearchOptions::default(), rising, |_, _| {});
+        let best = auto.best.as_ref().unwrap();
+        assert!((best.epsilon - 1e-5).abs() < 1e-15);
+        // the bracket (9) and one round of two
+        assert_eq!(auto.solves(), 11);
+    }
+
+    #[test]
+    fn refinement_solves_two_points_per_round() {
+        let auto = search(&SearchOptions::default(), fake, |_, _| {});
+        // 9 bracket points, then pairs.
+        assert_eq!((auto.solves() - 9) % 2, 0);
+        let g = auto.best.as_ref().unwrap().gamma.unwrap();
+        assert!(g <= 0.1 * 1.001, "{g}");
     }
 }
