@@ -69,7 +69,7 @@ fn main() {
         println!("CVXPY column skipped: python3 with cvxpy and clarabel not found (pip install cvxpy clarabel)");
     }
     println!(
-        "robot            n_r n_ρ n_y  LMI  vars  one solve (ms)  iters  design: solves  ms       γ"
+        "robot            n_r n_ρ n_y  LMI  vars  one solve (ms)  iters  search: solves  ms  design ms  γ"
     );
     let mut table = Vec::new();
     for (name, urdf, spec) in robots {
@@ -91,7 +91,7 @@ fn main() {
         let median = times[repeats / 2];
         let program = assemble(lm, eps, &opts.solve);
         println!(
-            "{name:<16} {:>3} {:>3} {:>3} {:>4} {:>5}   {:>10.1}     {:>4}   {:>6}  {:>8.0}  {:.6}",
+            "{name:<16} {:>3} {:>3} {:>3} {:>4} {:>5}   {:>10.1}     {:>4}   {:>6} {:>8.0} {:>8.0}  {:.6}",
             lm.n_r(),
             lm.n_rho(),
             lm.n_y(),
@@ -100,6 +100,7 @@ fn main() {
             median,
             outs[0].iterations,
             d.search.solves(),
+            d.search.search_ms,
             design_ms,
             d.gamma(),
         );
