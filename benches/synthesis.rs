@@ -65,7 +65,9 @@ fn main() {
         ));
     }
     let cvxpy = !has("--no-cvxpy") && cvxpy_available();
-    if !cvxpy {
+    if has("--no-cvxpy") {
+        println!("CVXPY column skipped (--no-cvxpy)");
+    } else if !cvxpy {
         println!("CVXPY column skipped: python3 with cvxpy and clarabel not found (pip install cvxpy clarabel)");
     }
     println!(

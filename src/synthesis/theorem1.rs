@@ -93,6 +93,23 @@ pub enum DirectSolver {
 /// even: the shipped robots keep QDLDL and their γ to the last digit.
 pub const FAER_FROM_LMI_SIZE: usize = 40;
 
+/// LMI size from which a solve stops when γ stalls (see [`stall_reached`]). On solo12
+/// (LMI 59) near its best ε the gap reaches 1e-8 in about 50 iterations, after which γ
+/// creeps down by 0.1 % over 150 more while the primal residual stays near 1e-8, never
+/// meeting the 1e-9 tolerance; the shipped robots (LMI ≤ 28) are left as they are.
+pub const STALL_FROM_LMI_SIZE: usize = 40;
+
+/// The stall rule: relative gap below 1e-7, residuals below 1e-7, and γ (the primal cost)
+/// moved by less than 1e-4 relative over the last 10 iterations.
+pub fn stall_reached(costs: &[f64], gap_rel: f64, res_primal: f64, res_dual: f64) -> bool {
+    const WINDOW: usize = 10;
+    if costs.len() <= WINDOW || !(gap_rel < 1e-7 && res_primal < 1e-7 && res_dual < 1e-7) {
+        return false;
+    }
+    let (now, then) = (costs[costs.len() - 1], costs[costs.len() - 1 - WINDOW]);
+    (now - then).abs() <= 1e-4 * now.abs()
+}
+
 impl DirectSolver {
     /// Clarabel's name of the method for an LMI of `lmi_size`.
     pub fn method(self, lmi_size: usize) -> &'static str {
@@ -501,9 +518,29 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
         Ok(s) => s,
         Err(_) => return bad(SolveStatus::BadData),
     };
+    let stalled = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    if lmi_size >= STALL_FROM_LMI_SIZE {
+        let flag = stalled.clone();
+        let mut history: Vec<f64> = Vec::new();
+        solver.set_termination_callback(move |info: &clarabel::solver::DefaultInfo<f64>| {
+            history.push(info.cost_primal);
+            let stall = stall_reached(&history, info.gap_rel, info.res_primal, info.res_dual);
+            if stall {
+                flag.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+            stall
+        });
+    }
     solver.solve();
     let sol = &solver.solution;
-    let status = SolveStatus::from_clarabel(sol.status);
+    let status = match sol.status {
+        // Stopped by the stall rule: accurate to the reduced tolerances like AlmostSolved,
+        // and counted only once verified, like it.
+        SolverStatus::CallbackTerminated if stalled.load(std::sync::atomic::Ordering::Relaxed) => {
+            SolveStatus::AlmostSolved
+        }
+        s => SolveStatus::from_clarabel(s),
+    };
     let mut outcome = SolveOutcome {
         epsilon,
         status,

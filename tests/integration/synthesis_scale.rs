@@ -163,3 +163,22 @@ fn gain_reduction_keeps_gamma_on_solo12() {
         (Some(22), Some(6)),
     );
 }
+
+/// The stall rule stops only a converged-looking solve whose γ no longer moves.
+#[test]
+fn the_stall_rule_needs_a_small_gap_and_a_flat_gamma() {
+    use hinfgen::synthesis::theorem1::stall_reached;
+    let flat: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 + 1e-6 * k as f64)).collect();
+    let moving: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 - 1e-3 * k as f64)).collect();
+    assert!(stall_reached(&flat, 1e-8, 1e-9, 1e-9));
+    assert!(!stall_reached(&moving, 1e-8, 1e-9, 1e-9), "γ still moving");
+    assert!(!stall_reached(&flat, 1e-6, 1e-9, 1e-9), "gap too large");
+    assert!(
+        !stall_reached(&flat, 1e-8, 1e-6, 1e-9),
+        "primal residual too large"
+    );
+    assert!(
+        !stall_reached(&flat[..10], 1e-8, 1e-9, 1e-9),
+        "too few iterations"
+    );
+}
