@@ -3,8 +3,8 @@
 //! `quadruped.urdf` and `quadruped.toml`.
 //!
 //! * Measurements P = 10, actuators U = 4, observer states N = 8 (6 active, 2 static).
-//! * Certified (continuous time): ‖T_wz‖∞ < γ = 5.767207e-3 (verified 3.747863e-3).
-//! * Sampled at 1000 Hz: spectral radius 0.999550766, ‖T_wz‖∞ = 3.747863e-3.
+//! * Certified (continuous time): ‖T_wz‖∞ < γ = 5.767270e-3 (verified 3.851649e-3).
+//! * Sampled at 1000 Hz: spectral radius 0.999548875, ‖T_wz‖∞ = 3.851649e-3.
 //!
 //! `no_std`, no heap, no dependencies, no `unsafe`. See [`Controller`] and `README.md`.
 #![no_std]
