@@ -138,7 +138,7 @@ fn same_gamma_with_and_without(
 fn gain_reduction_is_a_no_op_on_the_three_link_arm() {
     same_gamma_with_and_without(
         "robots/three_link.urdf",
-        "robots/three_link.toml",
+        "tests/fixtures/specs/three_link_ones.toml",
         1e-3,
         (None, None),
     );
@@ -148,7 +148,7 @@ fn gain_reduction_is_a_no_op_on_the_three_link_arm() {
 fn gain_reduction_keeps_gamma_on_the_quadruped() {
     same_gamma_with_and_without(
         "robots/quadruped.urdf",
-        "robots/quadruped.toml",
+        "tests/fixtures/specs/quadruped_ones.toml",
         1e-3,
         (Some(9), Some(3)),
     );
@@ -181,4 +181,31 @@ fn the_stall_rule_needs_a_small_gap_and_a_flat_gamma() {
         !stall_reached(&flat[..10], 1e-8, 1e-9, 1e-9),
         "too few iterations"
     );
+}
+
+/// The shipped quadruped (effort term, loads, α = 1): U = W U″ with W spanning the row
+/// space of [B; D₁₂] and V = V′U_rᵀ lose nothing there either.
+#[test]
+fn gain_reduction_keeps_gamma_with_effort_loads_and_decay_rate() {
+    let (m, opts) = linearized("robots/quadruped.urdf", "robots/quadruped.toml");
+    assert!(m.has_effort() && opts.decay_rate > 0.0);
+    let eps = 1e-3;
+    let reduced = solve(&m, eps, &opts);
+    let full = solve(
+        &m,
+        eps,
+        &SolveOptions {
+            reduce_gains: false,
+            ..opts.clone()
+        },
+    );
+    let (gr, gf) = (reduced.gamma.expect("reduced"), full.gamma.expect("full"));
+    assert!(
+        (gr - gf).abs() <= REPRODUCIBILITY_TOLERANCE * gf,
+        "γ reduced {gr} vs full {gf}"
+    );
+    let g = reduced.gains.as_ref().unwrap();
+    let bound = |k: Option<f64>| k.unwrap() * (1.0 + 1e-9);
+    assert!(spectral_norm(&g.k_r) <= bound(opts.max_gain_kr));
+    assert!(spectral_norm(&g.l) <= bound(opts.max_gain_l));
 }

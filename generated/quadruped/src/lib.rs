@@ -3,8 +3,8 @@
 //! `quadruped.urdf` and `quadruped.toml`.
 //!
 //! * Measurements P = 10, actuators U = 4, observer states N = 11 (6 active, 5 static).
-//! * Certified (continuous time): ‖T_wz‖∞ < γ = 2.889741e-2 (verified 1.851918e-2).
-//! * Sampled at 1000 Hz: spectral radius 0.998108138, ‖T_wz‖∞ = 1.851918e-2.
+//! * Certified (continuous time): ‖T_wz‖∞ < γ = 2.889747e-2 (verified 1.851723e-2).
+//! * Sampled at 1000 Hz: spectral radius 0.998108961, ‖T_wz‖∞ = 1.851723e-2.
 //!
 //! `no_std`, no heap, no dependencies, no `unsafe`. See [`Controller`] and `README.md`.
 #![no_std]
