@@ -107,19 +107,17 @@ fn snapshots_of_the_generated_sources() {
 #[test]
 fn stored_designs_are_what_synthesis_gives_now() {
     use hinfgen::design::{design, DesignOptions};
-    use hinfgen::spec::Spec;
     for robot in robots_with_crates() {
         let d = load(&robot);
         let regen = format!("run `cargo run --release -- robots/{}`", d.urdf_file);
-        let model = hinfgen::urdf::load_file(root().join("robots").join(&d.urdf_file))
-            .expect("urdf")
-            .model;
-        let text = std::fs::read_to_string(root().join("robots").join(&d.spec_file)).unwrap();
-        let spec = Spec::from_toml(&d.spec_file, &text)
-            .unwrap()
-            .check(&model)
-            .unwrap();
-        let now = design(&model, &spec, &DesignOptions::from_spec(&spec), |_, _| {})
+        // inputs::load applies the spec's `base` (a free-flyer root for solo12).
+        let inputs = hinfgen::inputs::load(
+            &root().join("robots").join(&d.urdf_file),
+            Some(&root().join("robots").join(&d.spec_file)),
+        )
+        .expect("the shipped inputs load");
+        let (model, spec) = (&inputs.urdf.model, &inputs.spec);
+        let now = design(model, spec, &DesignOptions::from_spec(spec), |_, _| {})
             .expect("the shipped robots synthesize");
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
         assert!(
