@@ -211,7 +211,8 @@ fn report_data(
     sim: &Simulated,
 ) -> crate::report::SimulationData {
     let model = &inputs.urdf.model;
-    let names = model.coordinate_names();
+    // The region of attraction names position offsets (`root_joint.z`, not `.vz`).
+    let names = model.tangent_names();
     let disturbance_units = stored
         .disturbance_names
         .iter()

@@ -249,7 +249,8 @@ pub fn roa_coordinates(model: &Model, spec: &CheckedSpec) -> Vec<usize> {
     out
 }
 
-/// Region of attraction along coordinate `c` (velocity index) with sign `sign`: the
+/// Region of attraction along coordinate `c` (velocity index; named by its position
+/// direction, [`Model::tangent_names`]) with sign `sign`: the
 /// posture q₀ ⊕ (±a·e_c) put back on the manifold by Gauss–Newton with coordinate c held,
 /// from rest; it converges when ‖q ⊖ q₀‖∞ ends within 2 % of its start (a run that comes
 /// halfway inside that band, nearly at rest, stops early as converged).
@@ -278,7 +279,7 @@ pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimEr
         Ok(r.failure.is_none() && r.final_deviation() <= 0.02 * start)
     })?;
     Ok(RoaEntry {
-        coordinate: model.coordinate_names()[c].clone(),
+        coordinate: model.tangent_names()[c].clone(),
         sign: if sign > 0.0 { 1 } else { -1 },
         converges: lo,
         fails: hi,

@@ -266,3 +266,23 @@ fn the_report_tables_the_options_and_the_baseline() {
         .unwrap();
     assert!(s.trim_start().starts_with("None of the robustness options"));
 }
+
+/// A floating base's region of attraction is named by position offsets: solo12's base
+/// height is `root_joint.z` (in m), never the velocity name `root_joint.vz`.
+#[test]
+fn floating_base_offsets_are_named_as_positions() {
+    let d = committed("solo12");
+    let roa = d.simulation.as_ref().unwrap().roa.as_ref().unwrap();
+    let names: Vec<&str> = roa.iter().map(|e| e.coordinate.as_str()).collect();
+    for n in ["root_joint.x", "root_joint.z", "root_joint.wy", "FL_HFE"] {
+        assert!(names.contains(&n), "{n} in {names:?}");
+    }
+    assert!(!names.iter().any(|n| n.contains(".v")), "{names:?}");
+    let report = std::fs::read_to_string(root().join("generated/solo12/REPORT.md")).unwrap();
+    let row = report
+        .lines()
+        .find(|l| l.starts_with("| root_joint.z | + |"))
+        .expect("a root_joint.z row in the region-of-attraction table");
+    assert!(row.ends_with("| m |"), "{row}");
+    assert!(!report.contains("| root_joint.vz |"));
+}
