@@ -165,7 +165,7 @@ pub fn render(
         &file_name(inputs.urdf.name()),
         &file_name(c.spec.file_name()),
     );
-    let sampled = opts.discrete_poles.zip(opts.sample_period);
+    let sampled = opts.discrete_poles.is_some() && opts.sample_period.is_some();
     super::options::section(&mut out, design, c.spec, sampled, opts.simulation);
     section_solver(&mut out, &c)?;
     section_warnings(&mut out, &c)?;

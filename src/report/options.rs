@@ -90,7 +90,7 @@ pub fn section(
     out: &mut String,
     design: &Design,
     spec: &crate::spec::Spec,
-    sampled: Option<(&[(f64, f64)], f64)>,
+    sampled: bool,
     sim: Option<&SimulationData>,
 ) {
     let _ = writeln!(out, "{HEADING}\n");
@@ -123,11 +123,11 @@ pub fn section(
             num(alpha),
             num(-v.spectral_abscissa)
         );
-        if let Some((poles, t)) = sampled {
-            let radius = poles
-                .iter()
-                .map(|(re, im)| re.hypot(*im))
-                .fold(0.0, f64::max);
+        // The sampled verification's own spectral radius (the discrete poles it tabled
+        // give the same); shown when the report covers the sampled loop.
+        if sampled {
+            let sv = &design.sampled.verification;
+            let (radius, t) = (sv.spectral_radius, sv.dt);
             if radius > 0.0 && t > 0.0 {
                 let _ = writeln!(
                     out,

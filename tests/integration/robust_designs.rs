@@ -286,3 +286,48 @@ fn floating_base_offsets_are_named_as_positions() {
     assert!(row.ends_with("| m |"), "{row}");
     assert!(!report.contains("| root_joint.vz |"));
 }
+
+/// The two other numbers of the design-options section: the sampled decay rate (from the
+/// sampled verification's spectral radius) against the largest |z| of the stored discrete
+/// poles, and the PBH margin at λ = 0 against nalgebra's SVD of [A_c; C E].
+#[test]
+fn the_sampled_decay_rate_and_the_pbh_margin_are_what_they_say() {
+    let stored = committed("quadruped");
+    let s = &stored.figures.sampled;
+    let radius = s
+        .poles
+        .iter()
+        .map(|(re, im)| re.hypot(*im))
+        .fold(0.0, f64::max);
+    let rate = -radius.ln() / s.dt;
+    let report = std::fs::read_to_string(root().join("generated/quadruped/REPORT.md")).unwrap();
+    let row = format!(
+        "| sampled decay rate | {} rad/s",
+        hinfgen::present::num(rate)
+    );
+    assert!(report.contains(&row), "{row}");
+    assert!(rate >= 1.0, "α = 1 holds sampled: {rate}");
+
+    let (_, d) = quadruped();
+    let m = &d.linearization.model;
+    let (n, ny) = (m.n(), m.n_y());
+    let mut stacked = DMatrix::zeros(n + ny, n);
+    stacked.view_mut((0, 0), (n, n)).copy_from(&m.a_c());
+    stacked.view_mut((n, 0), (ny, n)).copy_from(&m.ce);
+    let sv = stacked.svd(false, false).singular_values;
+    let ratio = sv.min() / sv.max();
+    let pbh = d
+        .linearization
+        .checks
+        .detectability
+        .as_ref()
+        .unwrap()
+        .tested
+        .iter()
+        .filter(|(l, _)| l.norm() <= 1e-6)
+        .map(|(_, s)| *s)
+        .fold(f64::INFINITY, f64::min);
+    assert!((pbh - ratio).abs() <= 1e-6 * ratio, "{pbh} vs {ratio}");
+    let text = format!("(PBH at λ = 0, σ_min/σ₁): {}.", hinfgen::present::num(pbh));
+    assert!(report.contains(&text), "{text}");
+}
