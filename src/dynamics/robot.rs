@@ -111,6 +111,14 @@ pub struct RobotPlant<'m> {
     pushes: Vec<Push>,
     /// Rank tolerance of the KKT solve.
     pub rank_tolerance: f64,
+    /// When the rows are dependent at q₀ (two welded feet that both hold a roll, say): an
+    /// orthonormal basis Tᵀ (rank × rows) of J(q₀)'s row combinations that are
+    /// independent. The numeric KKT solves use T J and T(J̇v + …) instead of every row, so
+    /// the dependence is decided once, at q₀: judged at each state instead, the redundant
+    /// singular value, exactly zero at q₀ but O(‖δq‖) beside it, passes the rank cut and
+    /// its huge multiplier puts a spurious unstable mode (+28 rad/s on bolt with flat feet
+    /// under Baumgarte stabilization) into the simulated plant.
+    pub row_basis: Option<DMatrix<f64>>,
     ws: RefCell<Workspace>,
 }
 
@@ -227,7 +235,7 @@ impl<'m> RobotPlant<'m> {
             row_names.push(format!("mimic {}", j.name));
         }
         let pushes = spec.disturbances.iter().map(|d| push(model, d)).collect();
-        Ok(RobotPlant {
+        let mut plant = RobotPlant {
             model,
             gravity: v3(spec.spec.gravity),
             actuated: spec.actuated.clone(),
@@ -235,8 +243,25 @@ impl<'m> RobotPlant<'m> {
             row_names,
             pushes,
             rank_tolerance: super::DEFAULT_RANK_TOLERANCE,
+            row_basis: None,
             ws: RefCell::new(ws),
-        })
+        };
+        let (j0, _) = plant.rows_jacobian(None)?;
+        plant.row_basis = independent_row_basis(&j0);
+        Ok(plant)
+    }
+
+    /// T J and T·jdv when the rows are dependent at q₀ ([`RobotPlant::row_basis`]), else
+    /// the rows as they are.
+    pub fn independent_rows(
+        &self,
+        jac: DMatrix<f64>,
+        jdv: DVector<f64>,
+    ) -> (DMatrix<f64>, DVector<f64>) {
+        match &self.row_basis {
+            Some(t) => (t * jac, t * jdv),
+            None => (jac, jdv),
+        }
     }
 
     /// The plant whose disturbance channels are the spec's constant loads (in the order of
@@ -370,6 +395,33 @@ impl<'m> RobotPlant<'m> {
         let (jac, jdv) = self.rows_jacobian(Some(v))?;
         Ok((jac, jdv, self.disturbance_matrix()?))
     }
+}
+
+/// Relative singular-value cut for dependent rows at q₀: far above rounding (the rows are
+/// exact kinematics), far below any real geometry.
+const ROW_DEPENDENCE_TOLERANCE: f64 = 1e-9;
+
+/// Tᵀ of [`RobotPlant::row_basis`]: the left singular vectors of J(q₀) with σ above
+/// [`ROW_DEPENDENCE_TOLERANCE`]·σ_max, or `None` when every row is independent.
+fn independent_row_basis(j0: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let m = j0.nrows();
+    if m == 0 {
+        return None;
+    }
+    // the SVD of J₀ᵀ (n_v × m, tall): its V holds J₀'s left singular vectors
+    let svd = crate::linalg::jacobi_svd(&j0.transpose())?;
+    let smax = svd.sigma.max();
+    let keep: Vec<usize> = (0..svd.sigma.len())
+        .filter(|&k| svd.sigma[k] > ROW_DEPENDENCE_TOLERANCE * smax)
+        .collect();
+    if keep.len() == m || keep.is_empty() {
+        return None;
+    }
+    let mut t = DMatrix::zeros(keep.len(), m);
+    for (r, &k) in keep.iter().enumerate() {
+        t.row_mut(r).copy_from(&svd.v.column(k).transpose());
+    }
+    Some(t)
 }
 
 /// Where a disturbance (or a load, mapped alike) acts.
@@ -537,6 +589,7 @@ impl ConstrainedPlant for RobotPlant<'_> {
             rhs += self.disturbance_matrix()? * w;
         }
         let (jac, jdv) = self.rows_jacobian(Some(v))?;
+        let (jac, jdv) = self.independent_rows(jac, jdv);
         let h = {
             let mut ws = self.ws.borrow_mut();
             ws.mass_matrix(model, q)?.clone()

@@ -192,14 +192,15 @@ impl<'m> Plant<'m> {
             self.rhs += &self.load;
         }
         let h = self.robot.constraint(q);
-        let (jac, mut jdv, jd) = self.robot.jacobians_at(q, v).map_err(derr)?;
+        let (jac, jdv, jd) = self.robot.jacobians_at(q, v).map_err(derr)?;
         for (k, &wk) in w.iter().enumerate() {
             if wk != 0.0 {
                 self.rhs.axpy(wk, &jd.column(k), 1.0);
             }
         }
         let Baumgarte { alpha, beta } = self.baumgarte;
-        jdv += (&jac * v) * (2.0 * alpha) + h * (beta * beta);
+        let jdv = jdv + (&jac * v) * (2.0 * alpha) + h * (beta * beta);
+        let (jac, jdv) = self.robot.independent_rows(jac, jdv);
         let mass = self.ws.mass_matrix(model, q).map_err(derr)?;
         let sol = dynamics::constrained_forward_dynamics(
             mass,

@@ -165,6 +165,85 @@ fn symbolic_and_numeric_weld_rows_give_the_same_linearization() {
     assert!(err < 1e-6, "A_r central vs exact: {err:e}");
 }
 
+/// Dependent rows (bolt's two flat feet both hold a roll: 10 rows of rank 9): the central
+/// differences and the exact linearization give the same A_r. Before the rows' dependence
+/// was fixed at q₀, the KKT's rank cut flipped a step away from q₀ and central differences
+/// put ±1e-4 where the exact eigenvalues are ±4.99 rad/s.
+#[test]
+fn dependent_weld_rows_give_the_exact_linearization_with_central_differences() {
+    let inp = load("bolt", "bolt_flat_feet");
+    let central = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    let opts = LinearizeOptions {
+        method: Some(hinfgen::spec::LinearizationMethod::Exact),
+        ..LinearizeOptions::default()
+    };
+    let exact = linearize(&inp.urdf.model, &inp.spec, &opts).unwrap();
+    assert_eq!(central.model.a_r.nrows(), 6);
+    let sorted = |a: &DMatrix<f64>| {
+        let mut e: Vec<f64> = a.complex_eigenvalues().iter().map(|c| c.re).collect();
+        e.sort_by(f64::total_cmp);
+        e
+    };
+    let (ec, ee) = (sorted(&central.model.a_r), sorted(&exact.model.a_r));
+    for (c, e) in ec.iter().zip(&ee) {
+        assert!(
+            (c - e).abs() <= 1e-5 * e.abs().max(1.0),
+            "central {ec:?} vs exact {ee:?}"
+        );
+    }
+    // the three open-loop pendulum pairs, none of them near zero
+    assert!(ee.iter().all(|e| e.abs() > 1.0), "{ee:?}");
+}
+
+/// The simulator's plant linearized in all 2 n_v coordinates (central differences of its
+/// acceleration, Baumgarte stabilization on): the tangent modes are A_r's and the
+/// constraint-drift modes Baumgarte's −α, −β; no spurious unstable mode comes from the
+/// dependent rows (it was +27.8 rad/s on bolt with flat feet, and the closed loop blew up
+/// after any push at 1 kHz).
+#[test]
+fn the_simulated_plant_with_dependent_rows_has_only_the_model_modes() {
+    use hinfgen::simulate::plant::{Baumgarte, Plant};
+    let inp = load("bolt", "bolt_flat_feet");
+    let model = &inp.urdf.model;
+    let lin = linearize(model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    let q0 = DVector::from_vec(inp.spec.q0.clone());
+    let nv = model.nv;
+    let u0: Vec<f64> = lin.u0.iter().copied().collect();
+    let mut plant = Plant::new(model, &inp.spec, &q0, Baumgarte::default()).unwrap();
+    let w = vec![0.0; plant.nw()];
+    let mut acc = |dq: &DVector<f64>, v: &DVector<f64>| {
+        let q = hinfgen::dynamics::integrate(model, &q0, dq, 1.0).unwrap();
+        plant.acceleration(&q, v, &u0, &w).unwrap()
+    };
+    let (s, zero) = (1e-6, DVector::zeros(nv));
+    let mut jac = DMatrix::zeros(2 * nv, 2 * nv);
+    for k in 0..nv {
+        let mut d = DVector::zeros(nv);
+        d[k] = s;
+        let dq = (acc(&d, &zero) - acc(&-&d, &zero)) / (2.0 * s);
+        let dv = (acc(&zero, &d) - acc(&zero, &-&d)) / (2.0 * s);
+        jac.view_mut((nv, k), (nv, 1)).copy_from(&dq);
+        jac.view_mut((nv, nv + k), (nv, 1)).copy_from(&dv);
+        jac[(k, nv + k)] = 1.0;
+    }
+    let fastest_model = lin
+        .model
+        .a_r
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| c.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let worst = jac
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| c.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (worst - fastest_model).abs() < 1e-3 * fastest_model,
+        "plant max Re λ {worst} vs the model's {fastest_model}"
+    );
+}
+
 #[test]
 fn rotation_axes_in_a_pin_point_to_weld_and_bad_names_are_suggested() {
     let base = "actuated = [\"joint1\"]\n[[sensor]]\nname = \"s\"\nrow = { \"q.joint1\" = 1.0 }\n\
