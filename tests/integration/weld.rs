@@ -406,3 +406,48 @@ fn the_simulator_keeps_a_weld_while_the_arm_moves() {
         "without Baumgarte {free:e}, with {held:e}"
     );
 }
+
+/// The shipped bolt (robots/bolt.*, flat feet) holds the nonlinear robot: its committed
+/// controller, replayed here on a plant built from the robot's own files, recovers from a
+/// push at the limit design.json reports and holds a 5 % heavier and a 5 % lighter robot;
+/// the committed figures say so too, with no near-marginal pole and the feet held.
+#[test]
+fn the_shipped_bolt_stands_on_its_flat_feet() {
+    use hinfgen::simulate::plant::{scaled_model, Baumgarte, Plant};
+    use hinfgen::simulate::run::{simulate, Scenario, SimOptions};
+    let stored =
+        hinfgen::codegen::StoredDesign::read(&root().join("generated/bolt/design.json")).unwrap();
+    let inp = inputs::load(
+        &root().join("robots/bolt.urdf"),
+        Some(&root().join("robots/bolt.toml")),
+    )
+    .unwrap();
+    let sim = stored.simulation.as_ref().expect("simulated");
+    let push = sim.push.as_ref().unwrap().limit;
+    assert!(push >= 5.0, "push limit {push} N");
+    let m = sim.model_error.as_ref().unwrap();
+    assert!(m.limit_down >= 0.05 && m.limit_up >= 0.05, "{m:?}");
+    assert!(stored.figures.spectral_abscissa <= -1.0);
+    assert!(sim.constraint_residual_max <= 1e-4);
+    let q0 = DVector::from_vec(stored.q0.clone());
+    let run = |model: &hinfgen::model::Model, a: f64| {
+        let mut plant = Plant::new(model, &inp.spec, &q0, Baumgarte::default()).unwrap();
+        let mut s = Scenario::at_rest(q0.clone(), model.nv, 1, 10.0);
+        s.push = vec![a];
+        s.feedthrough = false;
+        let r = simulate(&stored, &mut plant, &s, &SimOptions::default()).unwrap();
+        assert!(r.failure.is_none(), "{:?}", r.failure);
+        (r.peak_deviation, r.final_deviation())
+    };
+    let model = &inp.urdf.model;
+    let (peak, end) = run(model, push);
+    assert!(
+        peak > 0.01 && end <= 0.02 * peak,
+        "push {push}: peak {peak}, end {end}"
+    );
+    for scale in [0.95, 1.05] {
+        let scaled = scaled_model(model, scale, &[]).unwrap();
+        let (_, end) = run(&scaled, 0.0);
+        assert!(end <= 0.2, "mass ×{scale}: offset {end}");
+    }
+}
