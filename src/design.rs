@@ -153,12 +153,16 @@ pub enum DesignError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     DecayRateInfeasible(Box<DecayRateInfeasible>),
-    #[error("every candidate failed independent verification; best: {reason}")]
+    #[error("every candidate failed independent verification; best: {reason}{physical}")]
     #[diagnostic(
         code(hinfgen::synthesis::verification_failed),
         help("tighten the solver (smaller [synthesis] margin is not it: raise it, e.g. margin = 1e-6) or bound the gains")
     )]
-    VerificationFailed { reason: String },
+    VerificationFailed {
+        reason: String,
+        /// The physical cause when one is found ([`weak_control_note`]), else empty.
+        physical: String,
+    },
     #[error(
         "the ε grid would take {solves} solves (κ step {step:e} over ε in [{lo:.1e}, {hi:.1e}]); \
          more than the {max} a design may run"
@@ -260,6 +264,52 @@ fn statuses_text(s: &SearchResult) -> String {
         .join(", ")
 }
 
+/// Controllability margins σ_min[A_r − λI, B]/σ₁ below this make Theorem 1's solves
+/// ill-conditioned: on the shipped robots the smallest is above 1e-2 (bolt on flat feet
+/// 0.012), on bolt balancing on two point feet 2e-4.
+pub const WEAK_CONTROL_MARGIN: f64 = 1e-3;
+
+/// When an unstable mode is barely controllable (PBH margin below
+/// [`WEAK_CONTROL_MARGIN`]): a sentence naming it, its motion (the eigenvector's position
+/// part) and the margin, beginning with "; ". `None` otherwise.
+pub fn weak_control_note(lin: &linearize::Linearization) -> Option<String> {
+    let tested = &lin.checks.stabilizability.as_ref()?.tested;
+    let (lambda, margin) = tested
+        .iter()
+        .copied()
+        .filter(|(_, m)| m.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    if margin >= WEAK_CONTROL_MARGIN {
+        return None;
+    }
+    let a = &lin.model.a_r;
+    let n = a.nrows();
+    // the mode's shape: the right singular vector of A_r − λI for its smallest σ (real λ)
+    let motion = if lambda.im.abs() <= 1e-9 * lambda.norm().max(1.0) {
+        let shifted = a - nalgebra::DMatrix::identity(n, n) * lambda.re;
+        crate::linalg::jacobi_svd(&shifted).map(|svd| {
+            let k = svd.sigma.imin();
+            let x = &lin.null_basis * svd.v.column(k);
+            let nq = x.len() / 2;
+            let names = &lin.state_names[..nq];
+            let dir =
+                crate::linearize::findings::Direction::new(&x.rows(0, nq).into_owned(), names);
+            format!(" ({dir})")
+        })
+    } else {
+        None
+    };
+    Some(format!(
+        "; the unstable mode at λ = {} rad/s{} is barely controllable: σ_min[A_r − λI, B]/σ₁ = {:.3e} \
+         (below {WEAK_CONTROL_MARGIN:e}): the motors hardly reach it, the LMI needs huge gains for it \
+         and its solves are ill-conditioned. Change the actuation or the contacts (point feet held flat \
+         with kind = \"weld\", or a motor on a joint that mode moves)",
+        crate::present::num(lambda.re),
+        motion.unwrap_or_default(),
+        margin
+    ))
+}
+
 /// Runs the whole design. `progress(done, total)` reports solves (total 0 = unknown).
 pub fn design<P: Fn(usize, usize) + Sync>(
     model: &Model,
@@ -345,6 +395,7 @@ pub fn design<P: Fn(usize, usize) + Sync>(
     if let Some(r) = rejected.first() {
         return Err(DesignError::VerificationFailed {
             reason: format!("at ε = {:.4e}: {}", r.epsilon, r.reason),
+            physical: weak_control_note(&lin).unwrap_or_default(),
         });
     }
     if opts.solve.decay_rate > 0.0 {
@@ -355,9 +406,12 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         hi: opts.search.epsilon_range.1,
         solves: result.solves(),
         statuses: statuses_text(&result),
-        help: "the structural checks passed, so widen [synthesis] epsilon, relax max_gain_kr / max_gain_l, \
-               or try search = \"grid\" to see γ(ε)"
-            .into(),
+        help: match weak_control_note(&lin) {
+            Some(note) => format!("the structural checks passed, but{note}"),
+            None => "the structural checks passed, so widen [synthesis] epsilon, relax max_gain_kr / max_gain_l, \
+                     or try search = \"grid\" to see γ(ε)"
+                .into(),
+        },
         src: spec.spec.source.named_source(),
         at: spec
             .spec

@@ -451,3 +451,41 @@ fn the_shipped_bolt_stands_on_its_flat_feet() {
         assert!(end <= 0.2, "mass ×{scale}: offset {end}");
     }
 }
+
+/// bolt on two point feet: the design's failure names the physical reason, a barely
+/// controllable unstable mode, with a margin that is σ_min/σ₁ of [A_r − λI, B] (checked here
+/// with nalgebra's SVD over every unstable eigenvalue); the shipped robots have none.
+#[test]
+fn a_barely_controllable_mode_is_named_with_its_margin() {
+    let inp = load("bolt", "bolt_point_feet");
+    let lin = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    let note = hinfgen::design::weak_control_note(&lin).expect("bolt on point feet");
+    let (a, b) = (&lin.model.a_r, &lin.model.b);
+    let n = a.nrows();
+    let mut weakest = f64::INFINITY;
+    for l in a.complex_eigenvalues().iter().filter(|l| l.re > 0.0) {
+        let mut m = DMatrix::zeros(n, n + b.ncols());
+        m.view_mut((0, 0), (n, n))
+            .copy_from(&(a - DMatrix::identity(n, n) * l.re));
+        m.view_mut((0, n), (n, b.ncols())).copy_from(b);
+        let s = m.singular_values();
+        weakest = weakest.min(s.min() / s.max());
+    }
+    assert!(weakest < hinfgen::design::WEAK_CONTROL_MARGIN);
+    let printed = format!("{weakest:.3e}");
+    assert!(note.contains(&printed), "{printed} in {note}");
+    assert!(
+        note.contains("q.FL_HAA") && note.contains("barely controllable"),
+        "{note}"
+    );
+    for (urdf, spec) in [
+        ("robots/bolt.urdf", "robots/bolt.toml"),
+        ("robots/solo12.urdf", "robots/solo12.toml"),
+        ("robots/quadruped.urdf", "robots/quadruped.toml"),
+        ("robots/three_link.urdf", "robots/three_link.toml"),
+    ] {
+        let inp = inputs::load(&root().join(urdf), Some(&root().join(spec))).unwrap();
+        let lin = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+        assert_eq!(hinfgen::design::weak_control_note(&lin), None, "{spec}");
+    }
+}
