@@ -300,11 +300,11 @@ pub fn weak_control_note(lin: &linearize::Linearization) -> Option<String> {
         None
     };
     Some(format!(
-        "; the unstable mode at λ = {} rad/s{} is barely controllable: σ_min[A_r − λI, B]/σ₁ = {:.3e} \
+        "; the unstable mode at λ = {:.3} rad/s{} is barely controllable: σ_min[A_r − λI, B]/σ₁ = {:.3e} \
          (below {WEAK_CONTROL_MARGIN:e}): the motors hardly reach it, the LMI needs huge gains for it \
          and its solves are ill-conditioned. Change the actuation or the contacts (point feet held flat \
          with kind = \"weld\", or a motor on a joint that mode moves)",
-        crate::present::num(lambda.re),
+        lambda.re,
         motion.unwrap_or_default(),
         margin
     ))
