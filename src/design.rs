@@ -352,45 +352,72 @@ pub fn design<P: Fn(usize, usize) + Sync>(
     };
     let result = search(&opts.search, evaluate, progress);
     let mut rejected = Vec::new();
-    for cand in &result.candidates {
-        let (Some(gains), Some(g)) = (&cand.gains, cand.gamma) else {
-            continue;
+    let candidates: Vec<(&SolveOutcome, &crate::synthesis::Gains, f64)> = result
+        .candidates
+        .iter()
+        .filter_map(|c| Some((c, c.gains.as_ref()?, c.gamma?)))
+        .collect();
+    // A γ that moves when ε moves by a relative 1e-8 is a point where the interior point
+    // method stopped early, not a property of the design problem: the next candidate is
+    // taken instead. The re-solves of two candidates run at once (the verdicts are read in
+    // order, so the design is the one a serial pass picks; on a hard robot most candidates
+    // are rejected and this halves the wall time of the pass).
+    let again =
+        |c: &SolveOutcome| solve(m, c.epsilon * (1.0 + REPRODUCIBILITY_STEP), &opts.solve).gamma;
+    for pair in candidates.chunks(2) {
+        let verified: Vec<_> = pair
+            .iter()
+            .map(|&(c, gains, g)| {
+                (
+                    c,
+                    gains,
+                    g,
+                    verify_with_decay(m, design_gains(gains), g, opts.solve.decay_rate),
+                )
+            })
+            .collect();
+        let resolved: Vec<Option<Option<f64>>> = match verified.as_slice() {
+            [(a, .., va), (b, .., vb)] if va.passed && vb.passed => {
+                let (x, y) = rayon::join(|| again(a), || again(b));
+                vec![Some(x), Some(y)]
+            }
+            _ => verified
+                .iter()
+                .map(|(c, .., v)| v.passed.then(|| again(c)))
+                .collect(),
         };
-        let v = verify_with_decay(m, design_gains(gains), g, opts.solve.decay_rate);
-        if !v.passed {
-            rejected.push(Rejected {
-                epsilon: cand.epsilon,
-                reason: v
-                    .failure
-                    .map_or(Rejection::Unknown, Rejection::Verification),
+        for ((cand, gains, g, v), resolved) in verified.into_iter().zip(resolved) {
+            let Some(regamma) = resolved else {
+                rejected.push(Rejected {
+                    epsilon: cand.epsilon,
+                    reason: v
+                        .failure
+                        .map_or(Rejection::Unknown, Rejection::Verification),
+                });
+                continue;
+            };
+            let drift = regamma.map_or(f64::INFINITY, |a| (a - g).abs() / g);
+            if drift > REPRODUCIBILITY_TOLERANCE {
+                rejected.push(Rejected {
+                    epsilon: cand.epsilon,
+                    reason: Rejection::NotReproducible {
+                        drift,
+                        step: REPRODUCIBILITY_STEP,
+                    },
+                });
+                continue;
+            }
+            let sampled = sampled_design(m, design_gains(gains), g, opts)?;
+            return Ok(Design {
+                gains: gains.clone(),
+                chosen: cand.clone(),
+                verification: v,
+                sampled,
+                search: result.clone(),
+                linearization: lin,
+                rejected,
             });
-            continue;
         }
-        // A γ that moves when ε moves by a relative 1e-8 is a point where the interior
-        // point method stopped early, not a property of the design problem: take the
-        // next candidate instead (one extra solve per candidate).
-        let again = solve(m, cand.epsilon * (1.0 + REPRODUCIBILITY_STEP), &opts.solve).gamma;
-        let drift = again.map_or(f64::INFINITY, |a| (a - g).abs() / g);
-        if drift > REPRODUCIBILITY_TOLERANCE {
-            rejected.push(Rejected {
-                epsilon: cand.epsilon,
-                reason: Rejection::NotReproducible {
-                    drift,
-                    step: REPRODUCIBILITY_STEP,
-                },
-            });
-            continue;
-        }
-        let sampled = sampled_design(m, design_gains(gains), g, opts)?;
-        return Ok(Design {
-            gains: gains.clone(),
-            chosen: cand.clone(),
-            verification: v,
-            sampled,
-            search: result.clone(),
-            linearization: lin,
-            rejected,
-        });
     }
     if let Some(r) = rejected.first() {
         return Err(DesignError::VerificationFailed {
