@@ -1,6 +1,7 @@
 //! Synthesis timings (not a test: timings on shared machines are noisy; every figure here is
 //! a time or a ratio measured in this run). Prints, per robot (the shipped three-link arms
-//! and quadruped, and solo12 on four feet from tests/fixtures):
+//! and quadruped, bolt on flat feet, solo12 on four feet from tests/fixtures (issue 17's
+//! measured LMI) and the shipped solo12 with its loads):
 //!
 //! - one Theorem 1 solve at the chosen ε (median of 5; of 3 for solo12) and the whole
 //!   design (`auto` search, verification, reproducibility re-solve);
@@ -56,6 +57,7 @@ fn main() {
             "robots/quadruped.urdf",
             "robots/quadruped.toml",
         ),
+        ("bolt", "robots/bolt.urdf", "robots/bolt.toml"),
     ];
     if !has("--no-solo12") {
         robots.push((
@@ -63,6 +65,7 @@ fn main() {
             "tests/fixtures/urdf/solo12.urdf",
             "tests/fixtures/specs/solo12_floating.toml",
         ));
+        robots.push(("solo12_shipped", "robots/solo12.urdf", "robots/solo12.toml"));
     }
     let cvxpy = !has("--no-cvxpy") && cvxpy_available();
     if has("--no-cvxpy") {
