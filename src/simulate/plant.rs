@@ -199,7 +199,8 @@ impl<'m> Plant<'m> {
             }
         }
         let Baumgarte { alpha, beta } = self.baumgarte;
-        let jdv = jdv + (&jac * v) * (2.0 * alpha) + h * (beta * beta);
+        // one term added to J̇v, in this order: the committed figures are bit-for-bit this sum
+        let jdv = jdv + ((&jac * v) * (2.0 * alpha) + h * (beta * beta));
         let (jac, jdv) = self.robot.independent_rows(jac, jdv);
         let mass = self.ws.mass_matrix(model, q).map_err(derr)?;
         let sol = dynamics::constrained_forward_dynamics(
