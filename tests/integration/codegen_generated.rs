@@ -164,3 +164,57 @@ fn sampled_norms_of_the_shipped_controllers_match_the_continuous_ones() {
         assert!(f.sampled.spectral_radius < 1.0);
     }
 }
+
+/// The committed nonlinear figures are what this hinfgen's simulator gives today: the
+/// first push of each design.json (A = 10 on its first channel), re-run on a plant built
+/// from the robot's files with the default experiment options, has the stored peak
+/// deviation and peak torque. The experiments are too slow to re-run whole in the suite;
+/// this one run catches a change of the plant, the integrator or the replica that the
+/// stored synthesis figures cannot. (Relative 1e-12: rounding-level differences between
+/// machines pass, any change of method does not.)
+#[test]
+fn stored_push_figures_are_what_the_simulator_gives_now() {
+    use hinfgen::simulate::experiments::{push_one, Context};
+    use hinfgen::simulate::ExperimentOptions;
+    for robot in robots_with_crates() {
+        let d = load(&robot);
+        let Some(stored) = d
+            .simulation
+            .as_ref()
+            .and_then(|s| s.push.as_ref())
+            .and_then(|p| p.runs.iter().find(|r| r.amplitude == 10.0))
+        else {
+            continue;
+        };
+        let inputs = hinfgen::inputs::load(
+            &root().join("robots").join(&d.urdf_file),
+            Some(&root().join("robots").join(&d.spec_file)),
+        )
+        .expect("the shipped inputs load");
+        let (model, spec) = (&inputs.urdf.model, &inputs.spec);
+        let opts = ExperimentOptions::default();
+        let ctx = Context::new(model, spec, &d, &opts);
+        let mut plant = ctx.plant(model).expect("plant");
+        let k = d
+            .disturbance_names
+            .iter()
+            .position(|n| *n == stored.disturbance)
+            .expect("the stored channel");
+        let now = push_one(&ctx, &mut plant, k, 10.0).expect("the push runs");
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+        let regen = format!("run `cargo run --release -- robots/{}`", d.urdf_file);
+        assert_eq!(
+            now.recovered, stored.recovered,
+            "generated/{robot}: {regen}"
+        );
+        assert!(
+            rel(now.peak, stored.peak) <= 1e-12
+                && rel(now.peak_torque, stored.peak_torque) <= 1e-12,
+            "generated/{robot}: push 10 peak {} / {} N·m now vs stored {} / {}: {regen}",
+            now.peak,
+            now.peak_torque,
+            stored.peak,
+            stored.peak_torque
+        );
+    }
+}
