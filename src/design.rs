@@ -17,6 +17,7 @@ use crate::model::Model;
 use crate::spec::CheckedSpec;
 use crate::synthesis::search::{search, SearchOptions, SearchResult};
 use crate::synthesis::{solve, SolveOptions, SolveOutcome, SolveStatus};
+use rayon::prelude::*;
 
 mod decay_limit;
 
@@ -376,16 +377,11 @@ pub fn design<P: Fn(usize, usize) + Sync>(
                 )
             })
             .collect();
-        let resolved: Vec<Option<Option<f64>>> = match verified.as_slice() {
-            [(a, .., va), (b, .., vb)] if va.passed && vb.passed => {
-                let (x, y) = rayon::join(|| again(a), || again(b));
-                vec![Some(x), Some(y)]
-            }
-            _ => verified
-                .iter()
-                .map(|(c, .., v)| v.passed.then(|| again(c)))
-                .collect(),
-        };
+        // per candidate: None when verification rejected it, else the re-solve's γ
+        let resolved: Vec<Option<Option<f64>>> = verified
+            .par_iter()
+            .map(|(c, .., v)| v.passed.then(|| again(c)))
+            .collect();
         for ((cand, gains, g, v), resolved) in verified.into_iter().zip(resolved) {
             let Some(regamma) = resolved else {
                 rejected.push(Rejected {

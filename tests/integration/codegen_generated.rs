@@ -22,6 +22,16 @@ fn robots_with_crates() -> Vec<String> {
     out
 }
 
+/// The robot files a stored design was made from (inputs::load applies the spec's `base`:
+/// a free-flyer root for solo12 and bolt).
+fn shipped_inputs(d: &StoredDesign) -> hinfgen::inputs::Inputs {
+    hinfgen::inputs::load(
+        &root().join("robots").join(&d.urdf_file),
+        Some(&root().join("robots").join(&d.spec_file)),
+    )
+    .expect("the shipped inputs load")
+}
+
 fn load(robot: &str) -> StoredDesign {
     let path = root().join("generated").join(robot).join("design.json");
     let text = std::fs::read_to_string(&path).expect("readable");
@@ -110,12 +120,7 @@ fn stored_designs_are_what_synthesis_gives_now() {
     for robot in robots_with_crates() {
         let d = load(&robot);
         let regen = format!("run `cargo run --release -- robots/{}`", d.urdf_file);
-        // inputs::load applies the spec's `base` (a free-flyer root for solo12).
-        let inputs = hinfgen::inputs::load(
-            &root().join("robots").join(&d.urdf_file),
-            Some(&root().join("robots").join(&d.spec_file)),
-        )
-        .expect("the shipped inputs load");
+        let inputs = shipped_inputs(&d);
         let (model, spec) = (&inputs.urdf.model, &inputs.spec);
         let now = design(model, spec, &DesignOptions::from_spec(spec), |_, _| {})
             .expect("the shipped robots synthesize");
@@ -186,11 +191,7 @@ fn stored_push_figures_are_what_the_simulator_gives_now() {
         else {
             continue;
         };
-        let inputs = hinfgen::inputs::load(
-            &root().join("robots").join(&d.urdf_file),
-            Some(&root().join("robots").join(&d.spec_file)),
-        )
-        .expect("the shipped inputs load");
+        let inputs = shipped_inputs(&d);
         let (model, spec) = (&inputs.urdf.model, &inputs.spec);
         let opts = ExperimentOptions::default();
         let ctx = Context::new(model, spec, &d, &opts);

@@ -27,6 +27,24 @@ fn load(stem: &str, spec: &str) -> inputs::Inputs {
     inputs::load(&urdf(stem), Some(&weld(spec))).expect("the fixture loads")
 }
 
+/// The central-difference and the exact linearization of a fixture.
+fn central_and_exact(
+    stem: &str,
+    spec: &str,
+) -> (
+    hinfgen::linearize::Linearization,
+    hinfgen::linearize::Linearization,
+) {
+    let inp = load(stem, spec);
+    let central = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
+    let opts = LinearizeOptions {
+        method: Some(hinfgen::spec::LinearizationMethod::Exact),
+        ..LinearizeOptions::default()
+    };
+    let exact = linearize(&inp.urdf.model, &inp.spec, &opts).unwrap();
+    (central, exact)
+}
+
 /// A posture away from q₀ (every coordinate moved) and a velocity, both deterministic.
 fn away(plant: &RobotPlant, q0: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
     let nv = plant.nv();
@@ -153,13 +171,7 @@ fn bolt_with_flat_feet_linearizes_with_three_degrees_of_freedom() {
 /// on a welded robot, so the symbolic h, J and J̇v of a weld match the numeric ones.
 #[test]
 fn symbolic_and_numeric_weld_rows_give_the_same_linearization() {
-    let inp = load("ur5_robot", "ur5_weld_xyzrz");
-    let central = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
-    let opts = LinearizeOptions {
-        method: Some(hinfgen::spec::LinearizationMethod::Exact),
-        ..LinearizeOptions::default()
-    };
-    let exact = linearize(&inp.urdf.model, &inp.spec, &opts).unwrap();
+    let (central, exact) = central_and_exact("ur5_robot", "ur5_weld_xyzrz");
     let (a, b) = (&central.model.a_r, &exact.model.a_r);
     let err = (a - b).amax() / b.amax().max(1.0);
     assert!(err < 1e-6, "A_r central vs exact: {err:e}");
@@ -171,13 +183,7 @@ fn symbolic_and_numeric_weld_rows_give_the_same_linearization() {
 /// put ±1e-4 where the exact eigenvalues are ±4.99 rad/s.
 #[test]
 fn dependent_weld_rows_give_the_exact_linearization_with_central_differences() {
-    let inp = load("bolt", "bolt_flat_feet");
-    let central = linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).unwrap();
-    let opts = LinearizeOptions {
-        method: Some(hinfgen::spec::LinearizationMethod::Exact),
-        ..LinearizeOptions::default()
-    };
-    let exact = linearize(&inp.urdf.model, &inp.spec, &opts).unwrap();
+    let (central, exact) = central_and_exact("bolt", "bolt_flat_feet");
     assert_eq!(central.model.a_r.nrows(), 6);
     let sorted = |a: &DMatrix<f64>| {
         let mut e: Vec<f64> = a.complex_eigenvalues().iter().map(|c| c.re).collect();
@@ -413,8 +419,8 @@ fn the_simulator_keeps_a_weld_while_the_arm_moves() {
 /// the committed figures say so too, with no near-marginal pole and the feet held.
 #[test]
 fn the_shipped_bolt_stands_on_its_flat_feet() {
-    use hinfgen::simulate::plant::{scaled_model, Baumgarte, Plant};
-    use hinfgen::simulate::run::{simulate, Scenario, SimOptions};
+    use hinfgen::simulate::experiments::{model_one, push_one, Context};
+    use hinfgen::simulate::ExperimentOptions;
     let stored =
         hinfgen::codegen::StoredDesign::read(&root().join("generated/bolt/design.json")).unwrap();
     let inp = inputs::load(
@@ -429,26 +435,14 @@ fn the_shipped_bolt_stands_on_its_flat_feet() {
     assert!(m.limit_down >= 0.05 && m.limit_up >= 0.05, "{m:?}");
     assert!(stored.figures.spectral_abscissa <= -1.0);
     assert!(sim.constraint_residual_max <= 1e-4);
-    let q0 = DVector::from_vec(stored.q0.clone());
-    let run = |model: &hinfgen::model::Model, a: f64| {
-        let mut plant = Plant::new(model, &inp.spec, &q0, Baumgarte::default()).unwrap();
-        let mut s = Scenario::at_rest(q0.clone(), model.nv, 1, 10.0);
-        s.push = vec![a];
-        s.feedthrough = false;
-        let r = simulate(&stored, &mut plant, &s, &SimOptions::default()).unwrap();
-        assert!(r.failure.is_none(), "{:?}", r.failure);
-        (r.peak_deviation, r.final_deviation())
-    };
-    let model = &inp.urdf.model;
-    let (peak, end) = run(model, push);
-    assert!(
-        peak > 0.01 && end <= 0.02 * peak,
-        "push {push}: peak {peak}, end {end}"
-    );
+    let opts = ExperimentOptions::default();
+    let ctx = Context::new(&inp.urdf.model, &inp.spec, &stored, &opts);
+    let mut plant = ctx.plant(&inp.urdf.model).unwrap();
+    let run = push_one(&ctx, &mut plant, 0, push).unwrap();
+    assert!(run.recovered && run.peak > 0.01, "push {push}: {run:?}");
     for scale in [0.95, 1.05] {
-        let scaled = scaled_model(model, scale, &[]).unwrap();
-        let (_, end) = run(&scaled, 0.0);
-        assert!(end <= 0.2, "mass ×{scale}: offset {end}");
+        let run = model_one(&ctx, scale).unwrap();
+        assert!(run.held, "mass ×{scale}: {run:?}");
     }
 }
 
