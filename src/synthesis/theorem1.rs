@@ -99,15 +99,24 @@ pub const FAER_FROM_LMI_SIZE: usize = 40;
 /// meeting the 1e-9 tolerance; the shipped robots (LMI ≤ 28) are left as they are.
 pub const STALL_FROM_LMI_SIZE: usize = 40;
 
-/// The stall rule: relative gap below 1e-7, residuals below 1e-7, and γ (the primal cost)
-/// moved by less than 1e-4 relative over the last 10 iterations.
+/// The stall rule, either of two tests over the last 10 iterations:
+///
+/// - γ (the primal cost) stalled: relative gap and residuals below 1e-7, γ moved by less
+///   than 1e-4 relative;
+/// - γ creeping on a converged iterate: relative gap and residuals below 1e-8 (ten times
+///   the requested tolerance), γ moved by less than 1e-3 relative. On the shipped solo12,
+///   ε above its best reach gap 3e-9 and residuals 1e-11 in 30 iterations, then γ creeps
+///   down by 0.2 % over 27 more with μ flat near 3e-8 (57 iterations to `Solved`); this
+///   test stops them after 40–46, γ 0.05–0.2 % higher, at ε that are not the best.
 pub fn stall_reached(costs: &[f64], gap_rel: f64, res_primal: f64, res_dual: f64) -> bool {
     const WINDOW: usize = 10;
-    if costs.len() <= WINDOW || !(gap_rel < 1e-7 && res_primal < 1e-7 && res_dual < 1e-7) {
+    if costs.len() <= WINDOW {
         return false;
     }
     let (now, then) = (costs[costs.len() - 1], costs[costs.len() - 1 - WINDOW]);
-    (now - then).abs() <= 1e-4 * now.abs()
+    let moved = (now - then).abs() / now.abs();
+    let below = |tol: f64| gap_rel < tol && res_primal < tol && res_dual < tol;
+    (below(1e-7) && moved <= 1e-4) || (below(1e-8) && moved <= 1e-3)
 }
 
 impl DirectSolver {

@@ -181,6 +181,20 @@ fn the_stall_rule_needs_a_small_gap_and_a_flat_gamma() {
         !stall_reached(&flat[..10], 1e-8, 1e-9, 1e-9),
         "too few iterations"
     );
+    // A creep of 1e-3 over the window stops only a solve ten times tighter than the
+    // first test asks (gap and residuals below 1e-8).
+    let creeping: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 - 9e-5 * k as f64)).collect();
+    assert!(stall_reached(&creeping, 5e-9, 1e-11, 1e-11));
+    assert!(!stall_reached(&creeping, 5e-8, 1e-11, 1e-11), "gap 5e-8");
+    assert!(
+        !stall_reached(&creeping, 5e-9, 2e-8, 1e-11),
+        "primal residual 2e-8"
+    );
+    let faster: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 - 1.2e-4 * k as f64)).collect();
+    assert!(
+        !stall_reached(&faster, 5e-9, 1e-11, 1e-11),
+        "γ moved 1.2e-3"
+    );
 }
 
 /// The shipped quadruped (effort term, loads, α = 1): U = W U″ with W spanning the row
