@@ -52,6 +52,8 @@ pub struct Trial {
     pub status: SolveStatus,
     /// Accepted γ (None when no accepted candidate).
     pub gamma: Option<f64>,
+    /// Interior point iterations of the solve.
+    pub iterations: u32,
     pub solve_ms: f64,
 }
 
@@ -81,6 +83,11 @@ impl SearchResult {
 
     pub fn solves(&self) -> usize {
         self.trials.len()
+    }
+    /// Interior point iterations over all solves: the search's cost independent of the
+    /// machine's load.
+    pub fn iterations(&self) -> u64 {
+        self.trials.iter().map(|t| u64::from(t.iterations)).sum()
     }
     /// Mean time of one solve (ms).
     pub fn per_solve_ms(&self) -> f64 {
@@ -176,6 +183,7 @@ impl Recorder {
             epsilon: outcome.epsilon,
             status: outcome.status,
             gamma: accepted,
+            iterations: outcome.iterations,
             solve_ms: outcome.solve_ms,
         });
         if let Some(g) = accepted {
