@@ -1,7 +1,8 @@
 """One Theorem 1 solve through CVXPY + Clarabel, for `cargo bench --bench synthesis`.
 
 The LMI is the one hinfgen hands Clarabel (docs/method.md §5b, items 1-4: the reduced form,
-Q̃₂ = εQ₂ and Ṽ = εV, the congruence, margin δ, the gain bounds), written in CVXPY's matrix
+Q̃₂ = εQ₂ and Ṽ = εV, the congruence, margin δ, the gain bounds; §5c: the α-shift and the
+effort term D₁₂ when the request has them), written in CVXPY's matrix
 form with V and U full (n × n_y, n_u × n_r) as a CVXPY user writes it; the same Clarabel
 settings. Reads a JSON request on stdin, prints one JSON line per direct solver tried:
 {"method", "status", "gamma", "solve_s" (Clarabel's own time), "total_s" (with CVXPY's
@@ -26,6 +27,11 @@ def solve(req, method):
     Krho = -np.linalg.pinv(B) @ Arho
     BK = B @ Krho
     Ac = np.block([[Ar, Arho], [np.zeros((nrho, n))]])
+    # §5c: the α-shift of both Lyapunov terms, and the effort rows z ∋ D₁₂ u
+    alpha = req.get("decay_rate", 0.0)
+    Ar, Ac = Ar + alpha * np.eye(nr), Ac + alpha * np.eye(n)
+    D12 = m.get("D12", np.zeros((C1.shape[0], nu)))
+    DK = D12 @ Krho
     S = np.vstack([np.eye(nr), np.zeros((nrho, nr))])
     rho = np.zeros((n, n))
     rho[nr:, nr:] = np.eye(nrho)
@@ -39,12 +45,14 @@ def solve(req, method):
     ew = (Q2 @ S @ D1 - V @ D2) / se
     rr = Ar @ P1 + P1 @ Ar.T + B @ U + U.T @ B.T + eps * BK @ BK.T
     ee = Ac.T @ Q2 + Q2 @ Ac - V @ CE - CE.T @ V.T + rho
+    rz = P1 @ C1.T + U.T @ D12.T + eps * BK @ DK.T
+    zz = -g * np.eye(nz) + eps * DK @ DK.T
     F = cp.bmat([
-        [rr, Z((nr, n)), D1, P1 @ C1.T, B @ U, Z((nr, nr))],
+        [rr, Z((nr, n)), D1, rz, B @ U, Z((nr, nr))],
         [Z((n, nr)), ee, ew, se * C2.T, Z((n, nr)), S],
         [D1.T, ew.T, -g * np.eye(nw), D3.T, Z((nw, nr)), Z((nw, nr))],
-        [(P1 @ C1.T).T, se * C2, D3, -g * np.eye(nz), Z((nz, nr)), Z((nz, nr))],
-        [(B @ U).T, Z((nr, n)), Z((nr, nw)), Z((nr, nz)), -P1 / eps, Z((nr, nr))],
+        [rz.T, se * C2, D3, zz, D12 @ U, Z((nz, nr))],
+        [(B @ U).T, Z((nr, n)), Z((nr, nw)), (D12 @ U).T, -P1 / eps, Z((nr, nr))],
         [Z((nr, nr)), S.T, Z((nr, nw)), Z((nr, nz)), Z((nr, nr)), -P1],
     ])
     size = F.shape[0]

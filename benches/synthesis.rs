@@ -74,7 +74,7 @@ fn main() {
         println!("CVXPY column skipped: python3 with cvxpy and clarabel not found (pip install cvxpy clarabel)");
     }
     println!(
-        "robot            n_r n_ρ n_y  LMI  vars  one solve (ms)  iters  search: solves  ms  design ms  γ"
+        "robot            n_r n_ρ n_y  LMI  vars  one solve (ms)  iters  search: solves  iters  ms  design ms  γ"
     );
     let mut table = Vec::new();
     for (name, urdf, spec) in robots {
@@ -96,7 +96,7 @@ fn main() {
         let median = times[repeats / 2];
         let program = assemble(lm, eps, &opts.solve);
         println!(
-            "{name:<16} {:>3} {:>3} {:>3} {:>4} {:>5}   {:>10.1}     {:>4}   {:>6} {:>8.0} {:>8.0}  {:.6}",
+            "{name:<16} {:>3} {:>3} {:>3} {:>4} {:>5}   {:>10.1}     {:>4}   {:>6} {:>6} {:>8.0} {:>8.0}  {:.6}",
             lm.n_r(),
             lm.n_rho(),
             lm.n_y(),
@@ -105,6 +105,7 @@ fn main() {
             median,
             outs[0].iterations,
             d.search.solves(),
+            d.search.iterations(),
             d.search.search_ms,
             design_ms,
             d.gamma(),
@@ -112,13 +113,15 @@ fn main() {
         if has("--trials") {
             for t in &d.search.trials {
                 println!(
-                    "  ε {:.4e}  {:<14} γ {:<12} {:>8.0} ms",
+                    "  ε {:.4e}  {:<14} γ {:<12} {:>4} iterations {:>8.0} ms",
                     t.epsilon,
                     t.status.name(),
                     t.gamma.map_or("–".into(), |g| format!("{g:.6}")),
+                    t.iterations,
                     t.solve_ms
                 );
             }
+            println!("  {} iterations over the search", d.search.iterations());
         }
         let cv = cvxpy.then(|| cvxpy_solve(lm, eps, &opts.solve)).flatten();
         if let Some((method, secs, gamma)) = &cv {
@@ -208,11 +211,7 @@ fn cvxpy_available() -> bool {
 /// Clarabel's solve time through CVXPY (its faster direct solver, QDLDL or faer) and γ; None
 /// when the script fails (reported, not fatal).
 fn cvxpy_solve(m: &LinearModel, eps: f64, opts: &SolveOptions) -> Option<(String, f64, f64)> {
-    if m.has_effort() {
-        println!("CVXPY column skipped for a model with an effort term");
-        return None;
-    }
-    let mats = [
+    let mut mats = vec![
         ("A_r", &m.a_r),
         ("A_rho", &m.a_rho),
         ("B", &m.b),
@@ -223,6 +222,9 @@ fn cvxpy_solve(m: &LinearModel, eps: f64, opts: &SolveOptions) -> Option<(String
         ("C2", &m.c2),
         ("D3", &m.d3),
     ];
+    if m.has_effort() {
+        mats.push(("D12", &m.d12));
+    }
     let model: serde_json::Map<String, serde_json::Value> = mats
         .iter()
         .map(|(k, a)| (k.to_string(), serde_json::json!(rows(a))))
@@ -235,6 +237,7 @@ fn cvxpy_solve(m: &LinearModel, eps: f64, opts: &SolveOptions) -> Option<(String
     let req = serde_json::json!({
         "model": model, "shapes": shapes, "epsilon": eps, "margin": opts.margin, "tol": opts.tol,
         "max_gain_kr": back(opts.max_gain_kr), "max_gain_l": back(opts.max_gain_l),
+        "decay_rate": opts.decay_rate,
         "methods": ["qdldl", "faer"],
     });
     let mut child = Command::new("python3")
