@@ -96,8 +96,17 @@ pub const FAER_FROM_LMI_SIZE: usize = 40;
 /// LMI size from which a solve stops when γ stalls (see [`stall_reached`]). On solo12
 /// (LMI 59) near its best ε the gap reaches 1e-8 in about 50 iterations, after which γ
 /// creeps down by 0.1 % over 150 more while the primal residual stays near 1e-8, never
-/// meeting the 1e-9 tolerance; the shipped robots (LMI ≤ 28) are left as they are.
+/// meeting the 1e-9 tolerance; bolt (LMI 40) and solo12 (67) have it, the quadruped (28)
+/// and the three-link arm (12) are left as they are.
 pub const STALL_FROM_LMI_SIZE: usize = 40;
+
+/// LMI size from which the stall rule's second test (γ creeping on a converged iterate)
+/// applies too. Measured where it was seen, on solo12 (LMI 59 and 67): searches 30 % shorter,
+/// best γ unchanged on the shipped one. On bolt (LMI 40) it cut nothing that mattered and
+/// moved the γ of its baseline design (the spec without min_decay_rate) by +0.17 %
+/// (0.93116 → 0.93277), over the 0.1 % a solver setting may cost: bolt keeps the first test
+/// only.
+pub const CREEP_FROM_LMI_SIZE: usize = 50;
 
 /// The stall rule, either of two tests over the last 10 iterations:
 ///
@@ -107,8 +116,15 @@ pub const STALL_FROM_LMI_SIZE: usize = 40;
 ///   the requested tolerance), γ moved by less than 1e-3 relative. On the shipped solo12,
 ///   ε above its best reach gap 3e-9 and residuals 1e-11 in 30 iterations, then γ creeps
 ///   down by 0.2 % over 27 more with μ flat near 3e-8 (57 iterations to `Solved`); this
-///   test stops them after 40–46, γ 0.05–0.2 % higher, at ε that are not the best.
-pub fn stall_reached(costs: &[f64], gap_rel: f64, res_primal: f64, res_dual: f64) -> bool {
+///   test stops them after 40–46, γ 0.05–0.2 % higher, at ε that are not the best. It is
+///   tried only when `creep` is set (from [`CREEP_FROM_LMI_SIZE`]).
+pub fn stall_reached(
+    costs: &[f64],
+    gap_rel: f64,
+    res_primal: f64,
+    res_dual: f64,
+    creep: bool,
+) -> bool {
     const WINDOW: usize = 10;
     if costs.len() <= WINDOW {
         return false;
@@ -116,7 +132,7 @@ pub fn stall_reached(costs: &[f64], gap_rel: f64, res_primal: f64, res_dual: f64
     let (now, then) = (costs[costs.len() - 1], costs[costs.len() - 1 - WINDOW]);
     let moved = (now - then).abs() / now.abs();
     let below = |tol: f64| gap_rel < tol && res_primal < tol && res_dual < tol;
-    (below(1e-7) && moved <= 1e-4) || (below(1e-8) && moved <= 1e-3)
+    (below(1e-7) && moved <= 1e-4) || (creep && below(1e-8) && moved <= 1e-3)
 }
 
 impl DirectSolver {
@@ -531,9 +547,16 @@ pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOut
     if lmi_size >= STALL_FROM_LMI_SIZE {
         let flag = stalled.clone();
         let mut history: Vec<f64> = Vec::new();
+        let creep = lmi_size >= CREEP_FROM_LMI_SIZE;
         solver.set_termination_callback(move |info: &clarabel::solver::DefaultInfo<f64>| {
             history.push(info.cost_primal);
-            let stall = stall_reached(&history, info.gap_rel, info.res_primal, info.res_dual);
+            let stall = stall_reached(
+                &history,
+                info.gap_rel,
+                info.res_primal,
+                info.res_dual,
+                creep,
+            );
             if stall {
                 flag.store(true, std::sync::atomic::Ordering::Relaxed);
             }
