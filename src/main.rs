@@ -1102,18 +1102,13 @@ fn print_simulation(r: &hinfgen::simulate::SimulationReport) {
             num(100.0 * m.limit_up)
         ));
     }
-    if let Some(roa) = &f.roa {
-        if let Some(e) = roa
-            .iter()
-            .min_by(|a, b| a.converges.total_cmp(&b.converges))
-        {
-            parts.push(format!(
-                "smallest region of attraction {} {}{}",
-                e.coordinate,
-                if e.sign > 0 { "+" } else { "−" },
-                num(e.converges)
-            ));
-        }
+    if let Some(e) = f.smallest_roa() {
+        parts.push(format!(
+            "smallest region of attraction {} {}{}",
+            e.coordinate,
+            if e.sign > 0 { "+" } else { "−" },
+            num(e.converges)
+        ));
     }
     if let Some(a) = &f.linear_agreement {
         parts.push(format!(

@@ -13,6 +13,12 @@ use serde::{Deserialize, Deserializer, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimulationFigures {
     pub roa: Option<Vec<RoaEntry>>,
+    /// The coordinates the contacts hold to first order (no tangent direction of the
+    /// constraint manifold at q₀ moves them), named like [`RoaEntry::coordinate`]: no
+    /// posture offset along them exists, so they have no region of attraction (absent when
+    /// there is none, or when the region of attraction was not run).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub roa_held_by_contacts: Vec<String>,
     pub push: Option<PushReport>,
     pub offset: Option<Vec<OffsetEntry>>,
     pub noise: Option<NoiseReport>,
@@ -29,6 +35,7 @@ impl SimulationFigures {
     pub fn empty() -> SimulationFigures {
         SimulationFigures {
             roa: None,
+            roa_held_by_contacts: Vec::new(),
             push: None,
             offset: None,
             noise: None,
@@ -36,6 +43,35 @@ impl SimulationFigures {
             linear_agreement: None,
             constraint_residual_max: 0.0,
         }
+    }
+
+    /// The region of attraction's narrowest entry (the smallest offset that converged).
+    pub fn smallest_roa(&self) -> Option<&RoaEntry> {
+        self.roa
+            .as_ref()?
+            .iter()
+            .filter(|r| r.converges.is_finite())
+            .min_by(|a, b| a.converges.total_cmp(&b.converges))
+    }
+
+    /// The sentence naming [`SimulationFigures::roa_held_by_contacts`] (None when empty).
+    pub fn held_by_contacts_sentence(&self) -> Option<String> {
+        let held = &self.roa_held_by_contacts;
+        if held.is_empty() {
+            return None;
+        }
+        let names: Vec<String> = held.iter().map(|c| format!("`{c}`")).collect();
+        let (it, verb) = if held.len() == 1 {
+            ("it", "is")
+        } else {
+            ("them", "are")
+        };
+        Some(format!(
+            "{} {verb} held by the contacts: no tangent direction of the constraint manifold at \
+             q₀ moves {it}, so no posture offset along {it} exists to first order and {it} \
+             {verb} not offset.",
+            names.join(", "),
+        ))
     }
 
     /// Whether some run reached an effort limit, and how many runs were recorded with
@@ -269,11 +305,7 @@ pub fn readme_section(
         s.push_str(&m.held_row());
         s.push('\n');
     }
-    if let Some(r) = f.roa.as_ref().and_then(|roa| {
-        roa.iter()
-            .filter(|r| r.converges.is_finite())
-            .min_by(|a, b| a.converges.total_cmp(&b.converges))
-    }) {
+    if let Some(r) = f.smallest_roa() {
         s.push_str(&format!(
             "| smallest region of attraction | {} {}{} (fails at {}) |\n",
             r.coordinate,

@@ -78,21 +78,15 @@ fn summary(out: &mut String, s: &SimulationData) {
     if let Some(m) = &f.model_error {
         let _ = writeln!(out, "{}", m.held_row());
     }
-    if let Some(roa) = &f.roa {
-        if let Some(r) = roa
-            .iter()
-            .filter(|r| r.converges.is_finite())
-            .min_by(|a, b| a.converges.total_cmp(&b.converges))
-        {
-            let _ = writeln!(
-                out,
-                "| smallest region of attraction | {} {}{} (fails at {}) |",
-                r.coordinate,
-                if r.sign > 0 { "+" } else { "−" },
-                num(r.converges),
-                opt(r.fails)
-            );
-        }
+    if let Some(r) = f.smallest_roa() {
+        let _ = writeln!(
+            out,
+            "| smallest region of attraction | {} {}{} (fails at {}) |",
+            r.coordinate,
+            if r.sign > 0 { "+" } else { "−" },
+            num(r.converges),
+            opt(r.fails)
+        );
     }
     if let Some(a) = &f.linear_agreement {
         let _ = writeln!(
@@ -164,6 +158,10 @@ fn roa(out: &mut String, s: &SimulationData) {
         );
     }
     out.push('\n');
+    if let Some(line) = s.figures.held_by_contacts_sentence() {
+        out.push_str(&line);
+        out.push_str("\n\n");
+    }
 }
 
 fn model_error(out: &mut String, s: &SimulationData) {

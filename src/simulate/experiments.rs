@@ -249,6 +249,35 @@ pub fn roa_coordinates(model: &Model, spec: &CheckedSpec) -> Vec<usize> {
     out
 }
 
+/// The coordinates of `coordinates` that the contacts hold to first order: e_c lies in the
+/// row space of J(q₀), so no tangent direction of the constraint manifold moves coordinate c
+/// and no posture offset along it exists near q₀ (bolt's base y on two flat feet: an offset
+/// of 1 mm had no posture on the manifold within reach). Their region of attraction is not
+/// measured: it would be 0 by construction, and the report names them instead.
+pub fn held_by_contacts(plant: &Plant<'_>, q0: &DVector<f64>, coordinates: &[usize]) -> Vec<usize> {
+    let j = plant.constraint_jacobian(q0);
+    if j.nrows() == 0 {
+        return Vec::new();
+    }
+    // J(q₀)ᵀ's left singular vectors with σ above a relative 1e-9 span J's row space.
+    let Some(svd) = crate::linalg::jacobi_svd(&j.transpose()) else {
+        return Vec::new();
+    };
+    let smax = svd.sigma.max();
+    let row_space: Vec<usize> = (0..svd.sigma.len())
+        .filter(|&k| svd.sigma[k] > 1e-9 * smax)
+        .collect();
+    coordinates
+        .iter()
+        .copied()
+        .filter(|&c| {
+            // ‖e_c − P e_c‖² = 1 − ‖P e_c‖² with P the projector on the row space
+            let inside: f64 = row_space.iter().map(|&k| svd.u[(c, k)].powi(2)).sum();
+            1.0 - inside <= 1e-12
+        })
+        .collect()
+}
+
 /// Region of attraction along coordinate `c` (velocity index; named by its position
 /// direction, [`Model::tangent_names`]) with sign `sign`: the
 /// posture q₀ ⊕ (±a·e_c) put back on the manifold by Gauss–Newton with coordinate c held,
@@ -561,8 +590,11 @@ pub fn run_experiments(
         tasks.push(Task::ModelUp);
         tasks.push(Task::ModelDown);
     }
+    let mut held = Vec::new();
     if want(Experiment::Roa) {
-        for c in roa_coordinates(model, spec) {
+        let coordinates = roa_coordinates(model, spec);
+        held = held_by_contacts(&ctx.plant(model)?, &ctx.q0, &coordinates);
+        for c in coordinates.into_iter().filter(|c| !held.contains(c)) {
             tasks.push(Task::Roa(c, 1.0));
             tasks.push(Task::Roa(c, -1.0));
         }
@@ -601,6 +633,8 @@ pub fn run_experiments(
         })
         .collect::<Result<_, SimError>>()?;
     let mut report = SimulationReport::empty(design);
+    let names = model.tangent_names();
+    report.figures.roa_held_by_contacts = held.iter().map(|&c| names[c].clone()).collect();
     let mut timings = Timings::default();
     let mut push: Option<PushReport> = None;
     let mut model_err: Option<ModelErrorReport> = None;

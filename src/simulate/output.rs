@@ -50,6 +50,9 @@ impl SimulationReport {
                 );
             }
         }
+        if let Some(line) = self.figures.held_by_contacts_sentence() {
+            push_line(&mut s, line);
+        }
         if let Some(p) = &self.figures.push {
             push_line(
                 &mut s,

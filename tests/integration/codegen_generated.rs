@@ -219,3 +219,67 @@ fn stored_push_figures_are_what_the_simulator_gives_now() {
         );
     }
 }
+
+/// The coordinates a stored design names as held by the contacts are exactly those whose
+/// unit vector lies in the row space of J(q₀) (checked with nalgebra's pseudo-inverse, not
+/// hinfgen's SVD), and the tangent basis N of design.json has a zero row there: on the
+/// shipped robots only bolt's base y, which its two flat soles fix.
+#[test]
+fn the_coordinates_held_by_the_contacts_are_those_no_tangent_direction_moves() {
+    use hinfgen::simulate::experiments::{held_by_contacts, roa_coordinates, Context};
+    use hinfgen::simulate::ExperimentOptions;
+    use nalgebra::DVector;
+    for robot in robots_with_crates() {
+        let d = load(&robot);
+        let Some(sim) = d.simulation.as_ref().filter(|s| s.roa.is_some()) else {
+            continue;
+        };
+        let inputs = shipped_inputs(&d);
+        let (model, spec) = (&inputs.urdf.model, &inputs.spec);
+        let opts = ExperimentOptions::default();
+        let ctx = Context::new(model, spec, &d, &opts);
+        let plant = ctx.plant(model).expect("plant");
+        let q0 = DVector::from_column_slice(&d.q0);
+        let coordinates = roa_coordinates(model, spec);
+        let held = held_by_contacts(&plant, &q0, &coordinates);
+        let names = model.tangent_names();
+        let held_names: Vec<String> = held.iter().map(|&c| names[c].clone()).collect();
+        assert_eq!(held_names, sim.roa_held_by_contacts, "generated/{robot}");
+        let jt = plant.constraint_jacobian(&q0).transpose();
+        let pinv = jt
+            .clone()
+            .pseudo_inverse(1e-9 * jt.norm())
+            .expect("pseudo-inverse");
+        for &c in &coordinates {
+            let mut e = DVector::zeros(model.nv);
+            e[c] = 1.0;
+            let miss = (&jt * (&pinv * &e) - &e).norm();
+            let n_row = d.model.N[c].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            if held.contains(&c) {
+                assert!(
+                    miss < 1e-9 && n_row < 1e-12,
+                    "{robot} {}: {miss} {n_row}",
+                    names[c]
+                );
+                assert!(!sim
+                    .roa
+                    .as_ref()
+                    .unwrap()
+                    .iter()
+                    .any(|r| r.coordinate == names[c]));
+            } else {
+                assert!(
+                    miss > 1e-3,
+                    "{robot} {}: e_c is {miss} from J's rows",
+                    names[c]
+                );
+            }
+        }
+        let expect: &[&str] = if robot == "bolt" {
+            &["root_joint.y"]
+        } else {
+            &[]
+        };
+        assert_eq!(held_names, expect, "generated/{robot}");
+    }
+}
