@@ -96,16 +96,15 @@ pub const FAER_FROM_LMI_SIZE: usize = 40;
 /// LMI size from which a solve stops when γ stalls (see [`stall_reached`]). On solo12
 /// (LMI 59) near its best ε the gap reaches 1e-8 in about 50 iterations, after which γ
 /// creeps down by 0.1 % over 150 more while the primal residual stays near 1e-8, never
-/// meeting the 1e-9 tolerance; bolt (LMI 40) and solo12 (67) have it, the quadruped (28)
-/// and the three-link arm (12) are left as they are.
+/// meeting the 1e-9 tolerance; the quadruped and bolt (LMI 40) and solo12 (67) have it, the
+/// three-link arms (12, 14) are left as they are.
 pub const STALL_FROM_LMI_SIZE: usize = 40;
 
 /// LMI size from which the stall rule's second test (γ creeping on a converged iterate)
 /// applies too. Measured where it was seen, on solo12 (LMI 59 and 67): searches 30 % shorter,
-/// best γ unchanged on the shipped one. On bolt (LMI 40) it cut nothing that mattered and
-/// moved the γ of its baseline design (the spec without min_decay_rate) by +0.17 %
-/// (0.93116 → 0.93277), over the 0.1 % a solver setting may cost: bolt keeps the first test
-/// only.
+/// best γ unchanged on the shipped one. On bolt (LMI 40) it moved the γ of its baseline
+/// design (the spec without min_decay_rate) by +0.17 % (0.93116 → 0.93277), over the 0.1 %
+/// a solver setting may cost: bolt and the quadruped (LMI 40) keep the first test only.
 pub const CREEP_FROM_LMI_SIZE: usize = 50;
 
 /// The stall rule, either of two tests over the last 10 iterations:
