@@ -171,8 +171,14 @@ fn the_stall_rule_needs_a_small_gap_and_a_flat_gamma() {
     let flat: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 + 1e-6 * k as f64)).collect();
     let moving: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 - 1e-3 * k as f64)).collect();
     assert!(stall_reached(&flat, 1e-8, 1e-9, 1e-9, true));
-    assert!(!stall_reached(&moving, 1e-8, 1e-9, 1e-9, true), "γ still moving");
-    assert!(!stall_reached(&flat, 1e-6, 1e-9, 1e-9, true), "gap too large");
+    assert!(
+        !stall_reached(&moving, 1e-8, 1e-9, 1e-9, true),
+        "γ still moving"
+    );
+    assert!(
+        !stall_reached(&flat, 1e-6, 1e-9, 1e-9, true),
+        "gap too large"
+    );
     assert!(
         !stall_reached(&flat, 1e-8, 1e-6, 1e-9, true),
         "primal residual too large"
@@ -189,8 +195,14 @@ fn the_stall_rule_needs_a_small_gap_and_a_flat_gamma() {
         !stall_reached(&creeping, 5e-9, 1e-11, 1e-11, false),
         "the creep test is off below CREEP_FROM_LMI_SIZE"
     );
-    assert!(stall_reached(&flat, 1e-8, 1e-9, 1e-9, false), "the first test stays");
-    assert!(!stall_reached(&creeping, 5e-8, 1e-11, 1e-11, true), "gap 5e-8");
+    assert!(
+        stall_reached(&flat, 1e-8, 1e-9, 1e-9, false),
+        "the first test stays"
+    );
+    assert!(
+        !stall_reached(&creeping, 5e-8, 1e-11, 1e-11, true),
+        "gap 5e-8"
+    );
     assert!(
         !stall_reached(&creeping, 5e-9, 2e-8, 1e-11, true),
         "primal residual 2e-8"
