@@ -113,7 +113,7 @@ enum Command {
         urdf: PathBuf,
         #[arg(long)]
         spec: Option<PathBuf>,
-        /// ε search: `auto` (bracket + golden section, default) or `grid` (the paper's κ grid).
+        /// ε search: `auto` (log bracket + bisection, default) or `grid` (the paper's κ grid).
         #[arg(long, value_enum)]
         search: Option<hinfgen::spec::Search>,
         #[arg(long, value_enum)]

@@ -825,7 +825,10 @@ fn section_solver(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
         (
             "search".to_string(),
             match syn.search {
-                Search::Auto => "auto (log bracket, then golden section on log ε)".to_string(),
+                Search::Auto => {
+                    "auto (log bracket, then bisection on log ε, two midpoints per round)"
+                        .to_string()
+                }
                 Search::Grid => format!("grid (κ step {})", num(syn.kappa_step)),
             },
         ),
