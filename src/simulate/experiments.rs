@@ -254,26 +254,19 @@ pub fn roa_coordinates(model: &Model, spec: &CheckedSpec) -> Vec<usize> {
 /// and no posture offset along it exists near q₀ (bolt's base y on two flat feet: an offset
 /// of 1 mm had no posture on the manifold within reach). Their region of attraction is not
 /// measured: it would be 0 by construction, and the report names them instead.
-pub fn held_by_contacts(plant: &Plant<'_>, q0: &DVector<f64>, coordinates: &[usize]) -> Vec<usize> {
-    let j = plant.constraint_jacobian(q0);
-    if j.nrows() == 0 {
-        return Vec::new();
-    }
-    // J(q₀)ᵀ's left singular vectors with σ above a relative 1e-9 span J's row space.
-    let Some(svd) = crate::linalg::jacobi_svd(&j.transpose()) else {
-        return Vec::new();
-    };
-    let smax = svd.sigma.max();
-    let row_space: Vec<usize> = (0..svd.sigma.len())
-        .filter(|&k| svd.sigma[k] > 1e-9 * smax)
-        .collect();
+///
+/// The design's tangent basis N (x ≈ N r + R ρ; its first n_v rows span the null space of
+/// J(q₀)) already answers it: e_c is in J's row space exactly when it is orthogonal to
+/// that null space, i.e. when row c of N is zero (here: below 1e-9 of N's largest entry).
+pub fn held_by_contacts(design: &StoredDesign, coordinates: &[usize]) -> Vec<usize> {
+    let n = &design.model.N;
+    let scale = n.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
     coordinates
         .iter()
         .copied()
         .filter(|&c| {
-            // ‖e_c − P e_c‖² = 1 − ‖P e_c‖² with P the projector on the row space
-            let inside: f64 = row_space.iter().map(|&k| svd.u[(c, k)].powi(2)).sum();
-            1.0 - inside <= 1e-12
+            n.get(c)
+                .is_some_and(|row| row.iter().all(|x| x.abs() <= 1e-9 * scale))
         })
         .collect()
 }
@@ -593,7 +586,7 @@ pub fn run_experiments(
     let mut held = Vec::new();
     if want(Experiment::Roa) {
         let coordinates = roa_coordinates(model, spec);
-        held = held_by_contacts(&ctx.plant(model)?, &ctx.q0, &coordinates);
+        held = held_by_contacts(ctx.design, &coordinates);
         for c in coordinates.into_iter().filter(|c| !held.contains(c)) {
             tasks.push(Task::Roa(c, 1.0));
             tasks.push(Task::Roa(c, -1.0));

@@ -220,10 +220,10 @@ fn stored_push_figures_are_what_the_simulator_gives_now() {
     }
 }
 
-/// The coordinates a stored design names as held by the contacts are exactly those whose
-/// unit vector lies in the row space of J(q₀) (checked with nalgebra's pseudo-inverse, not
-/// hinfgen's SVD), and the tangent basis N of design.json has a zero row there: on the
-/// shipped robots only bolt's base y, which its two flat soles fix.
+/// The coordinates a stored design names as held by the contacts (found from the zero rows
+/// of its tangent basis N) are exactly those whose unit vector lies in the row space of the
+/// plant's J(q₀), checked with nalgebra's pseudo-inverse of J(q₀)ᵀ: on the shipped robots
+/// only bolt's base y, which its two flat soles fix.
 #[test]
 fn the_coordinates_held_by_the_contacts_are_those_no_tangent_direction_moves() {
     use hinfgen::simulate::experiments::{held_by_contacts, roa_coordinates, Context};
@@ -241,7 +241,7 @@ fn the_coordinates_held_by_the_contacts_are_those_no_tangent_direction_moves() {
         let plant = ctx.plant(model).expect("plant");
         let q0 = DVector::from_column_slice(&d.q0);
         let coordinates = roa_coordinates(model, spec);
-        let held = held_by_contacts(&plant, &q0, &coordinates);
+        let held = held_by_contacts(&d, &coordinates);
         let names = model.tangent_names();
         let held_names: Vec<String> = held.iter().map(|&c| names[c].clone()).collect();
         assert_eq!(held_names, sim.roa_held_by_contacts, "generated/{robot}");
