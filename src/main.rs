@@ -1106,7 +1106,7 @@ fn print_simulation(r: &hinfgen::simulate::SimulationReport) {
         parts.push(format!(
             "smallest region of attraction {} {}{}",
             e.coordinate,
-            if e.sign > 0 { "+" } else { "−" },
+            e.sign_symbol(),
             num(e.converges)
         ));
     }

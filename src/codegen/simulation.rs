@@ -54,6 +54,21 @@ impl SimulationFigures {
             .min_by(|a, b| a.converges.total_cmp(&b.converges))
     }
 
+    /// The summary tables' row for [`SimulationFigures::smallest_roa`] (REPORT.md and the
+    /// crate's README).
+    pub fn smallest_roa_row(&self) -> Option<String> {
+        use crate::present::num;
+        self.smallest_roa().map(|r| {
+            format!(
+                "| smallest region of attraction | {} {}{} (fails at {}) |",
+                r.coordinate,
+                r.sign_symbol(),
+                num(r.converges),
+                r.fails.map_or_else(|| "—".to_string(), num)
+            )
+        })
+    }
+
     /// The sentence naming [`SimulationFigures::roa_held_by_contacts`] (None when empty).
     pub fn held_by_contacts_sentence(&self) -> Option<String> {
         let held = &self.roa_held_by_contacts;
@@ -119,6 +134,17 @@ pub struct RoaEntry {
     pub converges: f64,
     /// Smallest offset that did not (or had no posture on the constraint manifold).
     pub fails: Option<f64>,
+}
+
+impl RoaEntry {
+    /// "+" or "−" for [`RoaEntry::sign`].
+    pub fn sign_symbol(&self) -> &'static str {
+        if self.sign > 0 {
+            "+"
+        } else {
+            "−"
+        }
+    }
 }
 
 /// One push.
@@ -305,14 +331,9 @@ pub fn readme_section(
         s.push_str(&m.held_row());
         s.push('\n');
     }
-    if let Some(r) = f.smallest_roa() {
-        s.push_str(&format!(
-            "| smallest region of attraction | {} {}{} (fails at {}) |\n",
-            r.coordinate,
-            if r.sign > 0 { "+" } else { "−" },
-            num(r.converges),
-            opt(r.fails)
-        ));
+    if let Some(row) = f.smallest_roa_row() {
+        s.push_str(&row);
+        s.push('\n');
     }
     if let Some(a) = &f.linear_agreement {
         s.push_str(&format!(

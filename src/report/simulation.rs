@@ -78,15 +78,8 @@ fn summary(out: &mut String, s: &SimulationData) {
     if let Some(m) = &f.model_error {
         let _ = writeln!(out, "{}", m.held_row());
     }
-    if let Some(r) = f.smallest_roa() {
-        let _ = writeln!(
-            out,
-            "| smallest region of attraction | {} {}{} (fails at {}) |",
-            r.coordinate,
-            if r.sign > 0 { "+" } else { "−" },
-            num(r.converges),
-            opt(r.fails)
-        );
+    if let Some(row) = f.smallest_roa_row() {
+        let _ = writeln!(out, "{row}");
     }
     if let Some(a) = &f.linear_agreement {
         let _ = writeln!(
@@ -151,7 +144,7 @@ fn roa(out: &mut String, s: &SimulationData) {
             out,
             "| {} | {} | {} | {} | {} |",
             r.coordinate,
-            if r.sign > 0 { "+" } else { "−" },
+            r.sign_symbol(),
             num(r.converges),
             opt(r.fails),
             s.coordinate_unit(&r.coordinate)

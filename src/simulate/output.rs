@@ -43,7 +43,7 @@ impl SimulationReport {
                     format!(
                         "  {:<20} {:>4} {:>12.4} {:>12}",
                         e.coordinate,
-                        if e.sign > 0 { "+" } else { "−" },
+                        e.sign_symbol(),
                         e.converges,
                         e.fails.map_or("—".to_string(), |f| format!("{f:.4}"))
                     ),
