@@ -168,50 +168,33 @@ fn gain_reduction_keeps_gamma_on_solo12() {
 #[test]
 fn the_stall_rule_needs_a_small_gap_and_a_flat_gamma() {
     use hinfgen::synthesis::theorem1::stall_reached;
-    let flat: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 + 1e-6 * k as f64)).collect();
-    let moving: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 - 1e-3 * k as f64)).collect();
-    assert!(stall_reached(&flat, 1e-8, 1e-9, 1e-9, true));
-    assert!(
-        !stall_reached(&moving, 1e-8, 1e-9, 1e-9, true),
-        "γ still moving"
-    );
-    assert!(
-        !stall_reached(&flat, 1e-6, 1e-9, 1e-9, true),
-        "gap too large"
-    );
-    assert!(
-        !stall_reached(&flat, 1e-8, 1e-6, 1e-9, true),
-        "primal residual too large"
-    );
-    assert!(
-        !stall_reached(&flat[..10], 1e-8, 1e-9, 1e-9, true),
-        "too few iterations"
-    );
-    // A creep of 1e-3 over the window stops only a solve ten times tighter than the
-    // first test asks (gap and residuals below 1e-8).
-    let creeping: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 - 9e-5 * k as f64)).collect();
-    assert!(stall_reached(&creeping, 5e-9, 1e-11, 1e-11, true));
-    assert!(
-        !stall_reached(&creeping, 5e-9, 1e-11, 1e-11, false),
-        "the creep test is off below CREEP_FROM_LMI_SIZE"
-    );
-    assert!(
-        stall_reached(&flat, 1e-8, 1e-9, 1e-9, false),
-        "the first test stays"
-    );
-    assert!(
-        !stall_reached(&creeping, 5e-8, 1e-11, 1e-11, true),
-        "gap 5e-8"
-    );
-    assert!(
-        !stall_reached(&creeping, 5e-9, 2e-8, 1e-11, true),
-        "primal residual 2e-8"
-    );
-    let faster: Vec<f64> = (0..12).map(|k| 0.5 * (1.0 - 1.2e-4 * k as f64)).collect();
-    assert!(
-        !stall_reached(&faster, 5e-9, 1e-11, 1e-11, true),
-        "γ moved 1.2e-3"
-    );
+    let series =
+        |step: f64| -> Vec<f64> { (0..12).map(|k| 0.5 * (1.0 + step * k as f64)).collect() };
+    let flat = series(1e-6);
+    let moving = series(-1e-3);
+    // The second test: a creep of ≤ 1e-3 over the window, on a solve ten times tighter
+    // than the first test asks (gap and residuals below 1e-8).
+    let creeping = series(-9e-5);
+    let faster = series(-1.2e-4);
+    // (costs, gap, primal residual, dual residual, creep test on, stops, why)
+    type Case<'a> = (&'a [f64], f64, f64, f64, bool, bool, &'a str);
+    #[rustfmt::skip]
+    let cases: [Case; 11] = [
+        (&flat, 1e-8, 1e-9, 1e-9, true, true, "flat and converged"),
+        (&moving, 1e-8, 1e-9, 1e-9, true, false, "γ still moving"),
+        (&flat, 1e-6, 1e-9, 1e-9, true, false, "gap too large"),
+        (&flat, 1e-8, 1e-6, 1e-9, true, false, "primal residual too large"),
+        (&flat[..10], 1e-8, 1e-9, 1e-9, true, false, "too few iterations"),
+        (&creeping, 5e-9, 1e-11, 1e-11, true, true, "creeping, converged tight"),
+        (&creeping, 5e-9, 1e-11, 1e-11, false, false, "creep test off below CREEP_FROM_LMI_SIZE"),
+        (&flat, 1e-8, 1e-9, 1e-9, false, true, "the first test stays"),
+        (&creeping, 5e-8, 1e-11, 1e-11, true, false, "gap 5e-8"),
+        (&creeping, 5e-9, 2e-8, 1e-11, true, false, "primal residual 2e-8"),
+        (&faster, 5e-9, 1e-11, 1e-11, true, false, "γ moved 1.2e-3"),
+    ];
+    for (costs, gap, rp, rd, creep, stops, why) in cases {
+        assert_eq!(stall_reached(costs, gap, rp, rd, creep), stops, "{why}");
+    }
 }
 
 /// The shipped quadruped (effort term, loads, α = 1): U = W U″ with W spanning the row
