@@ -283,3 +283,34 @@ fn the_coordinates_held_by_the_contacts_are_those_no_tangent_direction_moves() {
         assert_eq!(held_names, expect, "generated/{robot}");
     }
 }
+
+/// The smallest region of attraction each crate's README and REPORT.md state is what the
+/// simulator gives today: its bisection along that coordinate and sign, re-run on a plant
+/// built from the robot's files, brackets the same offsets (like the push above, one
+/// experiment re-run where the whole set is too slow for the suite).
+#[test]
+fn the_stated_smallest_region_of_attraction_is_what_the_simulator_gives_now() {
+    use hinfgen::simulate::experiments::{roa_one, Context};
+    use hinfgen::simulate::ExperimentOptions;
+    for robot in robots_with_crates() {
+        let d = load(&robot);
+        let Some(stored) = d.simulation.as_ref().and_then(|s| s.smallest_roa()) else {
+            continue;
+        };
+        let inputs = shipped_inputs(&d);
+        let (model, spec) = (&inputs.urdf.model, &inputs.spec);
+        let opts = ExperimentOptions::default();
+        let ctx = Context::new(model, spec, &d, &opts);
+        let c = model
+            .tangent_names()
+            .iter()
+            .position(|n| *n == stored.coordinate)
+            .expect("the stored coordinate");
+        let now = roa_one(&ctx, c, f64::from(stored.sign)).expect("the bisection runs");
+        assert_eq!(
+            &now, stored,
+            "generated/{robot}: run `cargo run --release -- robots/{}`",
+            d.urdf_file
+        );
+    }
+}
