@@ -6,11 +6,14 @@
 //! `synthesis` → `design` → `codegen` / `report` → [`Config`] and the CLI.
 
 pub mod analysis;
+pub mod artifact;
 pub mod codegen;
 pub mod config;
 pub mod design;
 pub mod dynamics;
 pub mod inputs;
+pub mod job;
+pub mod lever;
 pub mod linalg;
 pub mod linearize;
 pub mod model;
@@ -27,4 +30,8 @@ pub mod urdf;
 // Clarabel's PSD cone calls 8 BLAS/LAPACK symbols; this crate defines them in pure Rust.
 use hinfgen_lapack as _;
 
-pub use config::Config;
+pub use artifact::{ArtifactError, StoredDesign};
+pub use config::{Config, ConfigError, Generated};
+pub use design::{Design, DesignError};
+pub use inputs::{InputError, Inputs};
+pub use job::{JobError, JobOutput, MainJob};

@@ -203,17 +203,7 @@ pub enum ModelError {
 }
 
 /// How the URDF's root link is attached to the world (spec key `base`, CLI `--base`).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Base {
     /// As written in the URDF: a root link without a joint is welded to the world.

@@ -486,3 +486,87 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
     let _ = writeln!(s, "max_gain_l = 50.0");
     Ok(s)
 }
+
+/// What `hinfgen check URDF --spec SPEC` prints: the robot (links, joints with their
+/// limits and damping, mimic relations) and the spec (constraint rows and their rank at
+/// q₀, the residual ‖h(q₀)‖, actuators, sensors, disturbances, outputs, notes).
+///
+/// # Errors
+/// When the plant cannot be built at q₀ (kinematics that fail there).
+pub fn check_summary(inputs: &crate::inputs::Inputs) -> Result<String, DynamicsError> {
+    use crate::dynamics::ConstrainedPlant;
+    let model = &inputs.urdf.model;
+    let mut out = String::new();
+    let fixed = inputs
+        .urdf
+        .robot
+        .joints
+        .iter()
+        .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Fixed))
+        .count();
+    let _ = writeln!(out, "robot `{}` ({})", model.name, inputs.urdf.name());
+    let _ = writeln!(
+        out,
+        "  {} links, {} movable joints, {} fixed joints, {} degrees of freedom, total mass {} kg",
+        inputs.urdf.robot.links.len(),
+        model.joints.len(),
+        fixed,
+        model.nv,
+        num(model.total_mass())
+    );
+    for j in &model.joints {
+        let lim = match (j.limits.lower, j.limits.upper) {
+            (Some(a), Some(b)) => format!(" limits [{}, {}]", num(a), num(b)),
+            _ => String::new(),
+        };
+        let damping = if j.damping != 0.0 {
+            format!(" damping {}", num(j.damping))
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            out,
+            "    {:<20} {:<9}{lim}{damping}",
+            j.name,
+            kind_name(&j.kind)
+        );
+    }
+    for m in &model.mimics {
+        let _ = writeln!(
+            out,
+            "    mimic: {} = {}·{} + {}",
+            model.joints[m.joint].name,
+            num(m.multiplier),
+            model.joints[m.source].name,
+            num(m.offset)
+        );
+    }
+    let spec = &inputs.spec;
+    let _ = writeln!(out, "spec {}", inputs.spec_path.display());
+    let q0 = nalgebra::DVector::from_vec(spec.q0.clone());
+    let plant = crate::dynamics::RobotPlant::new(model, spec, &q0)?;
+    let h = plant.constraint(&q0);
+    let j = plant.constraint_jacobian(&q0);
+    let rank =
+        crate::linearize::decompose::constraint_rank(&j, spec.spec.linearization.rank_tolerance);
+    let _ = writeln!(
+        out,
+        "  {} constraint rows ({}), rank {}",
+        plant.row_names.len(),
+        plant.row_names.join(", "),
+        rank
+    );
+    let _ = writeln!(out, "  residual ‖h(q₀)‖ = {:.3e}", h.norm());
+    let _ = writeln!(out, "  actuated: {}", spec.spec.actuated_names().join(", "));
+    let _ = writeln!(
+        out,
+        "  {} sensors, {} disturbances, {} performance outputs",
+        spec.sensors.len(),
+        spec.disturbances.len(),
+        spec.spec.output.rows()
+    );
+    for n in &spec.notes {
+        let _ = writeln!(out, "  note: {n}");
+    }
+    Ok(out)
+}

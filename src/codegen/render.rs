@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 
 use askama::Template;
 
-use super::reference::{trajectory, Trajectory};
-use super::stored::StoredDesign;
 use super::CodegenError;
+use crate::artifact::reference::{trajectory, Trajectory};
+use crate::artifact::stored::{ModelCheck, StoredDesign, StoredNonlinear};
 
 /// Steps of the replayed trajectory in the generated tests (at 1 kHz: 0.5 s of the response).
 pub const REPLAY_STEPS: usize = 500;
@@ -358,8 +358,8 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                 hinf_d_text: fig(f.sampled.hinf_norm),
                 radius_d_text: format!("{:.9}", f.sampled.spectral_radius),
                 saturation_text,
-                model_states: d.nonlinear.checks.len(),
-                simulation_text: super::simulation::readme_section(
+                model_states: nonlinear_of(d)?.checks.len(),
+                simulation_text: crate::artifact::simulation::readme_section(
                     d.simulation.as_ref(),
                     &d.urdf_file,
                     &d.spec_file,
@@ -398,10 +398,22 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
     Ok(files)
 }
 
+/// The artifact's `model` module, which a crate needs (an artifact made only to be
+/// simulated has none).
+fn nonlinear_of(d: &StoredDesign) -> Result<&StoredNonlinear, CodegenError> {
+    d.nonlinear.as_ref().ok_or_else(|| {
+        CodegenError::Invalid(
+            "this design artifact has no model module (it was made only to be simulated): \
+             build it with codegen::store"
+                .into(),
+        )
+    })
+}
+
 /// `src/model.rs`: the stored emitted module, formatted; its leading `//` comment lines are
 /// kept below the `@generated` header (prettyplease drops plain comments).
 fn model_rs(d: &StoredDesign) -> Result<String, CodegenError> {
-    let src = &d.nonlinear.source;
+    let src = &nonlinear_of(d)?.source;
     let mut head = header(d);
     for line in src.lines() {
         let t = line.trim_start();
@@ -417,8 +429,8 @@ fn model_rs(d: &StoredDesign) -> Result<String, CodegenError> {
 }
 
 fn model_test(d: &StoredDesign, version: &str) -> Result<String, CodegenError> {
-    let nl = &d.nonlinear;
-    let list = |f: &dyn Fn(&super::stored::ModelCheck) -> Result<String, CodegenError>| {
+    let nl = nonlinear_of(d)?;
+    let list = |f: &dyn Fn(&ModelCheck) -> Result<String, CodegenError>| {
         let items: Result<Vec<String>, CodegenError> = nl.checks.iter().map(f).collect();
         Ok::<String, CodegenError>(format!("[{}]", items?.join(", ")))
     };

@@ -163,10 +163,7 @@ pub fn zoom(poles: &[(f64, f64)]) -> Option<(f64, Vec<(f64, f64)>)> {
 }
 
 /// Computes every plot's data.
-pub fn plot_data(
-    design: &Design,
-    discrete_poles: Option<&[(f64, f64)]>,
-) -> Result<PlotData, ReportError> {
+pub fn plot_data(design: &Design) -> Result<PlotData, ReportError> {
     let sys = closed_loop_of(design)?;
     let v = &design.verification;
     let response = response(&sys, horizon(v.spectral_abscissa))?;
@@ -177,7 +174,7 @@ pub fn plot_data(
         sigma,
         poles: v.poles.clone(),
         zoom: zoom(&v.poles),
-        discrete_poles: discrete_poles.map(<[_]>::to_vec),
+        discrete_poles: Some(design.sampled.verification.poles.clone()),
         trials: design.search.trials.clone(),
         chosen_epsilon: design.chosen.epsilon,
         gamma: design.gamma(),

@@ -165,8 +165,7 @@ pub fn render(
         &file_name(inputs.urdf.name()),
         &file_name(c.spec.file_name()),
     );
-    let sampled = opts.discrete_poles.is_some() && opts.sample_period.is_some();
-    super::options::section(&mut out, design, c.spec, sampled, opts.simulation);
+    super::options::section(&mut out, design, c.spec, opts.simulation);
     section_solver(&mut out, &c)?;
     section_warnings(&mut out, &c)?;
     Ok(out)
@@ -588,7 +587,6 @@ fn section_matrices(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
 /// The report's "poles" section.
 fn section_poles(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
     let data = c.data;
-    let opts = c.opts;
     let v = c.v;
     out.push_str("## Closed-loop poles\n\nEigenvalues of the closed loop (r, e) of hinfgen docs/method.md §4, in the order the verification lists them.\n\n");
     out.push_str("| # | Re λ | Im λ | abs λ | damping ζ |\n| ---: | ---: | ---: | ---: | ---: |\n");
@@ -609,8 +607,8 @@ fn section_poles(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
     if let Some(z) = &data.discrete_poles {
         let _ = writeln!(
             out,
-            "### Discrete poles\n\nThe sampled-data closed loop{}.\n\n| # | Re z | Im z | abs z |\n| ---: | ---: | ---: | ---: |",
-            opts.sample_period.map_or(String::new(), |t| format!(" at T = {} s", num(t)))
+            "### Discrete poles\n\nThe sampled-data closed loop at T = {} s.\n\n| # | Re z | Im z | abs z |\n| ---: | ---: | ---: | ---: |",
+            num(c.design.sampled.verification.dt)
         );
         for (i, (re, im)) in z.iter().enumerate() {
             let _ = writeln!(

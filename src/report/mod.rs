@@ -19,10 +19,9 @@
 //! Files are written to temporary names in the target folder and renamed into place only
 //! once every file has been written, so a failure leaves the previous report intact.
 //!
-//! The main job calls `write_report_with(&design, &inputs, &crate_dir, &opts)` on the folder
-//! of the generated crate (its temporary folder, if the crate is renamed into place after),
-//! with `discrete_poles` from the discretized observer and `timings: false` when the output
-//! is checked in and compared for staleness.
+//! The sampled-data closed loop (its poles in the z-plane, at the crate's period) is the
+//! design's own ([`Design::sampled`]). The main job renders with `timings: false`, so that
+//! the checked-in report can be compared for staleness.
 
 mod data;
 mod markdown;
@@ -80,11 +79,6 @@ pub enum ReportError {
 /// What a report includes beyond the design.
 #[derive(Debug, Clone, Copy)]
 pub struct ReportOptions<'a> {
-    /// Poles (re, im) of the sampled-data closed loop, if the design has one (the codegen
-    /// stage fills this); drawn in the z-plane and tabled.
-    pub discrete_poles: Option<&'a [(f64, f64)]>,
-    /// Sample period (s) of the discrete part, printed with its poles.
-    pub sample_period: Option<f64>,
     /// Include the solver's wall-clock timings (default true). They are the only content
     /// that differs between two designs of the same inputs; leave them out for a report
     /// that is checked in and compared byte for byte.
@@ -97,8 +91,6 @@ pub struct ReportOptions<'a> {
 impl Default for ReportOptions<'_> {
     fn default() -> Self {
         ReportOptions {
-            discrete_poles: None,
-            sample_period: None,
             timings: true,
             simulation: None,
         }
@@ -130,19 +122,7 @@ pub fn render(
     inputs: &Inputs,
     opts: &ReportOptions,
 ) -> Result<Report, ReportError> {
-    if let Some(z) = opts.discrete_poles {
-        if z.iter().any(|p| !(p.0.is_finite() && p.1.is_finite())) {
-            return Err(ReportError::Options("a discrete pole is not finite".into()));
-        }
-    }
-    if let Some(t) = opts.sample_period {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(ReportError::Options(format!(
-                "the sample period must be finite and > 0, got {t}"
-            )));
-        }
-    }
-    let data = data::plot_data(design, opts.discrete_poles)?;
+    let data = data::plot_data(design)?;
     let files = vec![
         (
             FILES[0].to_string(),

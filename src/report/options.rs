@@ -90,7 +90,6 @@ pub fn section(
     out: &mut String,
     design: &Design,
     spec: &crate::spec::Spec,
-    sampled: bool,
     sim: Option<&SimulationData>,
 ) {
     let _ = writeln!(out, "{HEADING}\n");
@@ -124,19 +123,17 @@ pub fn section(
             num(-v.spectral_abscissa)
         );
         // The sampled verification's own spectral radius (the discrete poles it tabled
-        // give the same); shown when the report covers the sampled loop.
-        if sampled {
-            let sv = &design.sampled.verification;
-            let (radius, t) = (sv.spectral_radius, sv.dt);
-            if radius > 0.0 && t > 0.0 {
-                let _ = writeln!(
-                    out,
-                    "| sampled decay rate | {} rad/s (−ln ρ / T, ρ = {}; e^(−αT) = {}) |",
-                    num(-radius.ln() / t),
-                    num(radius),
-                    num((-alpha * t).exp())
-                );
-            }
+        // give the same).
+        let sv = &design.sampled.verification;
+        let (radius, t) = (sv.spectral_radius, sv.dt);
+        if radius > 0.0 && t > 0.0 {
+            let _ = writeln!(
+                out,
+                "| sampled decay rate | {} rad/s (−ln ρ / T, ρ = {}; e^(−αT) = {}) |",
+                num(-radius.ln() / t),
+                num(radius),
+                num((-alpha * t).exp())
+            );
         }
     }
     if effort {

@@ -32,7 +32,8 @@ use crate::model::Model;
 use crate::spec::CheckedSpec;
 
 /// Which experiments to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Experiment {
     /// Region of attraction.
     Roa,

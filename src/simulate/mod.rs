@@ -57,6 +57,10 @@ pub enum SimError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Stored(#[from] CodegenError),
+    /// The design file is unreadable or not a design.
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Artifact(#[from] crate::artifact::ArtifactError),
     /// The plant could not be built at q₀.
     #[error("cannot build the plant: {0}")]
     #[diagnostic(code(hinfgen::simulate::plant))]
@@ -178,12 +182,14 @@ pub fn check_design(inputs: &Inputs, design: &StoredDesign) -> Result<(), SimErr
             spec.disturbances.len()
         ));
     }
-    if design.nonlinear.nc != spec.constraint_rows() + model.mimics.len() {
-        return mm(format!(
-            "{} constraint rows, the spec and URDF give {}",
-            design.nonlinear.nc,
-            spec.constraint_rows() + model.mimics.len()
-        ));
+    if let Some(nl) = design.nonlinear.as_ref() {
+        if nl.nc != spec.constraint_rows() + model.mimics.len() {
+            return mm(format!(
+                "{} constraint rows, the spec and URDF give {}",
+                nl.nc,
+                spec.constraint_rows() + model.mimics.len()
+            ));
+        }
     }
     design.check().map_err(SimError::Mismatch)
 }

@@ -554,17 +554,7 @@ impl Output {
 
 /// Which linearization the next stage computes: the one enum of this option, from the
 /// spec (`method = "central"`) through the CLI (`--method`) to the JSON (`"method"`).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LinearizationMethod {
     /// One-sided differences with the paper's steps (1e-4 for states and w, 1e-5 for u),
@@ -590,17 +580,7 @@ impl LinearizationMethod {
 
 /// Which perturbations of the constraints are static states ρ: the one enum of this
 /// option (spec `static_states`, CLI `--static-states`, JSON `"static_states"`).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum StaticStates {
     /// Only the position components (default; avoids undetectable velocity statics).
@@ -642,17 +622,7 @@ pub struct Linearization {
 }
 
 /// How ε is searched: the one enum of this option (spec `search`, CLI `--search`).
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Search {
     /// The stage picks (default).

@@ -8,9 +8,10 @@ use std::sync::OnceLock;
 
 use hinfgen::analysis::sampled::{verify_sampled, SampledError};
 use hinfgen::codegen::{self, StoredDesign};
-use hinfgen::config::{self, Config, ConfigError};
+use hinfgen::config::{Config, ConfigError};
 use hinfgen::design::{design_gains, DesignError};
 use hinfgen::inputs;
+use hinfgen::JobError;
 
 use super::common::root;
 
@@ -25,7 +26,10 @@ fn fixture(name: &str) -> PathBuf {
 fn solve(spec: &str) -> Result<(hinfgen::design::Design, StoredDesign), ConfigError> {
     let inputs = inputs::load(&urdf(), Some(&fixture(spec))).expect("fixture inputs load");
     let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
-    config::design_and_store(&inputs, &opts, |_, _| {})
+    let d = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})
+        .map_err(|e| ConfigError::Job(e.into()))?;
+    let stored = codegen::store(&inputs, &d)?;
+    Ok((d, stored))
 }
 
 /// One solve shared by the tests of this file.
@@ -114,7 +118,9 @@ fn a_failed_run_leaves_the_previous_output_intact() {
         .expect_err("2 Hz is too slow");
     assert!(matches!(
         err,
-        ConfigError::Design(DesignError::Sampled(SampledError::TooSlow { .. }))
+        ConfigError::Job(JobError::Design(DesignError::Sampled(
+            SampledError::TooSlow { .. }
+        )))
     ));
     assert_eq!(read_tree(&dir), before);
 
@@ -134,12 +140,12 @@ fn a_failed_run_leaves_the_previous_output_intact() {
 #[test]
 fn too_slow_a_sample_rate_names_the_rate_needed() {
     let err = solve("three_link_paper_slow.toml").expect_err("2 Hz is too slow");
-    let ConfigError::Design(DesignError::Sampled(SampledError::TooSlow {
+    let ConfigError::Job(JobError::Design(DesignError::Sampled(SampledError::TooSlow {
         rate_hz,
         needed_hz,
         rule_hz,
         ..
-    })) = &err
+    }))) = &err
     else {
         panic!("unexpected error {err:?}");
     };

@@ -9,6 +9,7 @@ mod architecture;
 mod cli;
 mod codegen_generated;
 mod codegen_pipeline;
+mod config_build_script;
 mod degenerate;
 
 mod common;

@@ -498,20 +498,13 @@ fn discrete_poles_are_drawn_and_tabled() {
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/three_link.urdf");
     let (inputs, d) = design_of(&urdf);
     let d = d.unwrap();
-    // z = e^{λT} of the continuous poles, T = 1 ms: what a ZOH discretization gives.
-    let t = 1e-3;
-    let z: Vec<(f64, f64)> = d
-        .verification
-        .poles
-        .iter()
-        .map(|(re, im)| {
-            let m = (re * t).exp();
-            (m * (im * t).cos(), m * (im * t).sin())
-        })
-        .collect();
+    // The sampled loop the design verified at the crate's rate; its spectral radius is
+    // the largest |z|, and the Schur check passes.
+    let sv = &d.sampled.verification;
+    let z = sv.poles.clone();
+    let radius = z.iter().map(|p| p.0.hypot(p.1)).fold(0.0, f64::max);
+    assert!((radius - sv.spectral_radius).abs() <= 1e-12 * radius.max(1.0));
     let opts = ReportOptions {
-        discrete_poles: Some(&z),
-        sample_period: Some(t),
         timings: true,
         simulation: None,
     };
@@ -536,16 +529,6 @@ fn discrete_poles_are_drawn_and_tabled() {
     );
     // The unit circle.
     assert!(polylines(&doc).contains(&181));
-
-    let bad = [(f64::NAN, 0.0)];
-    let opts = ReportOptions {
-        discrete_poles: Some(&bad),
-        ..Default::default()
-    };
-    assert!(matches!(
-        report::render(&d, &inputs, &opts),
-        Err(report::ReportError::Options(_))
-    ));
 }
 
 #[test]

@@ -8,7 +8,7 @@ use crate::inputs::input_hash;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::CodegenError;
+use super::ArtifactError;
 use crate::analysis::sampled::SampledVerification;
 use crate::design::Design;
 use crate::inputs::Inputs;
@@ -125,62 +125,6 @@ pub struct StoredNonlinear {
     pub checks: Vec<ModelCheck>,
 }
 
-/// Emits the `model` module for the plant at `q0` and evaluates the numeric dynamics at the
-/// reference states.
-///
-/// # Errors
-/// [`CodegenError::Invalid`] when emission fails, [`CodegenError::Kinematics`] when the
-/// numeric dynamics fail at a reference state.
-pub fn nonlinear(
-    model: &Model,
-    spec: &crate::spec::CheckedSpec,
-    q0: &DVector<f64>,
-) -> Result<StoredNonlinear, CodegenError> {
-    use crate::dynamics::ConstrainedPlant;
-    let plant = crate::dynamics::RobotPlant::new(model, spec, q0)
-        .map_err(|e| CodegenError::Kinematics(e.to_string()))?;
-    let source = crate::symbolic::emit::model_module(model, &plant.rows, &plant.gravity)
-        .map_err(|e| CodegenError::Invalid(format!("emitting the model module: {e}")))?;
-    let kin = |e: crate::dynamics::DynamicsError| CodegenError::Kinematics(e.to_string());
-    let vec = |v: &DVector<f64>| -> Vec<f64> { v.iter().copied().map(clean).collect() };
-    let wave =
-        |i: usize, k: usize, scale: f64| (((i * 7 + k * 13 + 3) as f64) * 0.77).sin() * scale;
-    let mut checks = Vec::new();
-    for k in 0..3 {
-        let q = if k == 0 {
-            q0.clone()
-        } else {
-            let dq = DVector::from_fn(model.nv, |i, _| wave(i, k, 0.2));
-            crate::dynamics::integrate(model, q0, &dq, 1.0).map_err(kin)?
-        };
-        let v = DVector::from_fn(model.nv, |i, _| wave(i + 5, k, 0.8));
-        let h = plant.constraint(&q);
-        let j = plant.constraint_jacobian(&q);
-        let jdv = plant.constraint_jdot_v(&q, &v);
-        let mm = crate::dynamics::mass_matrix(model, &q).map_err(kin)?;
-        let bias = crate::dynamics::nonlinear_effects(model, &q, &v, &plant.gravity)
-            .map_err(kin)?
-            - crate::dynamics::joint_damping_torque(model, &v).map_err(kin)?;
-        checks.push(ModelCheck {
-            q: vec(&q),
-            v: vec(&v),
-            h: vec(&h),
-            J: mat(&j),
-            jdot_v: vec(&jdv),
-            H: mat(&mm),
-            bias: vec(&bias),
-        });
-    }
-    Ok(StoredNonlinear {
-        nq: model.nq,
-        nv: model.nv,
-        nc: plant.rows.len(),
-        gravity: [plant.gravity.x, plant.gravity.y, plant.gravity.z],
-        source,
-        checks,
-    })
-}
-
 /// The content of `design.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StoredDesign {
@@ -214,8 +158,11 @@ pub struct StoredDesign {
     pub gains: StoredGains,
     pub model: StoredModel,
     pub discrete: StoredDiscrete,
-    /// The nonlinear `model` module and its reference values.
-    pub nonlinear: StoredNonlinear,
+    /// The nonlinear `model` module and its reference values: emitted from the symbolic
+    /// dynamics only for a design that becomes a crate (`codegen::with_model`); absent
+    /// in an artifact made only to be simulated (the baseline).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nonlinear: Option<StoredNonlinear>,
     /// The figures of the nonlinear closed loop (`hinfgen simulate`'s default set), when
     /// the main job ran it; absent in files written without it (`--no-simulate`, or
     /// format 3 files written before simulation was stored), which read as `None`.
@@ -244,7 +191,7 @@ pub fn measurement_at_operating_point(
     spec: &crate::spec::CheckedSpec,
     q0: &DVector<f64>,
     v0: &DVector<f64>,
-) -> Result<Vec<f64>, CodegenError> {
+) -> Result<Vec<f64>, ArtifactError> {
     let q_of_v = |v: usize| -> f64 {
         for j in &model.joints {
             if v >= j.idx_v && v < j.idx_v + j.kind.nv() {
@@ -272,8 +219,7 @@ pub fn measurement_at_operating_point(
                 .sum(),
             ResolvedMeasurement::Orientation { .. } => 0.0,
             ResolvedMeasurement::AngularRate { frame, axis } => {
-                let ja = crate::dynamics::frame_jacobian_angular(model, q0, *frame)
-                    .map_err(|e| CodegenError::Kinematics(e.to_string()))?;
+                let ja = crate::dynamics::frame_jacobian_angular(model, q0, *frame)?;
                 (ja * v0)[axis.index()]
             }
         };
@@ -283,7 +229,7 @@ pub fn measurement_at_operating_point(
 }
 
 /// −0.0 → 0.0 (so that no negative zero reaches a file).
-fn clean(x: f64) -> f64 {
+pub(crate) fn clean(x: f64) -> f64 {
     if x == 0.0 {
         0.0
     } else {
@@ -291,7 +237,7 @@ fn clean(x: f64) -> f64 {
     }
 }
 
-fn mat(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+pub(crate) fn mat(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     rows(m)
         .into_iter()
         .map(|r| r.into_iter().map(clean).collect())
@@ -332,7 +278,7 @@ pub fn robot_name(inputs: &Inputs) -> String {
 /// # Errors
 /// When the model's operating-point checks cannot be computed, or the spec's sample rate
 /// is not the one the design was verified at.
-pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenError> {
+pub fn assemble(inputs: &Inputs, design: &Design) -> Result<StoredDesign, ArtifactError> {
     // The texts the design was made from, as read once by `inputs::load` (re-reading the
     // spec here could hash a file edited since).
     let spec_bytes = inputs.spec.spec.source.text().as_bytes();
@@ -353,7 +299,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
     let m = &lin.model;
     let gamma = design.gamma();
     if design.sampled.verification.sample_rate_hz != cg.sample_rate_hz {
-        return Err(CodegenError::Invalid(format!(
+        return Err(ArtifactError::Invalid(format!(
             "the design was verified sampled at {} Hz, the spec asks for {} Hz: re-run the design",
             design.sampled.verification.sample_rate_hz, cg.sample_rate_hz
         )));
@@ -371,7 +317,6 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
         .collect();
     let mut state_names = crate::present::numbered("r", m.n_r());
     state_names.extend(crate::present::numbered("rho", m.n_rho()));
-    let nonlinear = nonlinear(model, &inputs.spec, &lin.q0)?;
     let v = &design.verification;
     Ok(StoredDesign {
         format: FORMAT,
@@ -439,7 +384,7 @@ pub fn store(inputs: &Inputs, design: &Design) -> Result<StoredDesign, CodegenEr
             plant_C: mat(&plant.c),
             plant_D2: mat(&plant.d2),
         },
-        nonlinear,
+        nonlinear: None,
         simulation: None,
         baseline: None,
     })
@@ -450,9 +395,9 @@ impl StoredDesign {
     ///
     /// # Errors
     /// When a number is not finite (JSON has no NaN).
-    pub fn to_json(&self) -> Result<String, CodegenError> {
+    pub fn to_json(&self) -> Result<String, ArtifactError> {
         let mut s = serde_json::to_string_pretty(self)
-            .map_err(|e| CodegenError::Invalid(format!("design.json: {e}")))?;
+            .map_err(|e| ArtifactError::Invalid(format!("design.json: {e}")))?;
         s.push('\n');
         Ok(s)
     }
@@ -465,26 +410,26 @@ impl StoredDesign {
     ///
     /// # Errors
     /// I/O and format errors naming the file.
-    pub fn read(path: &std::path::Path) -> Result<StoredDesign, CodegenError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CodegenError::Io {
+    pub fn read(path: &std::path::Path) -> Result<StoredDesign, ArtifactError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ArtifactError::Io {
             path: path.display().to_string(),
-            message: e.to_string(),
+            source: e,
         })?;
         StoredDesign::from_json(&path.display().to_string(), &text)
     }
 
-    pub fn from_json(name: &str, text: &str) -> Result<StoredDesign, CodegenError> {
+    pub fn from_json(name: &str, text: &str) -> Result<StoredDesign, ArtifactError> {
         let d: StoredDesign = serde_json::from_str(text).map_err(|e| {
-            CodegenError::Invalid(format!("{name}:{}:{}: {e}", e.line(), e.column()))
+            ArtifactError::Invalid(format!("{name}:{}:{}: {e}", e.line(), e.column()))
         })?;
         if d.format != FORMAT {
-            return Err(CodegenError::Invalid(format!(
+            return Err(ArtifactError::Invalid(format!(
                 "{name}: format {} is not the supported {FORMAT}; regenerate it with this hinfgen",
                 d.format
             )));
         }
         d.check()
-            .map_err(|m| CodegenError::Invalid(format!("{name}: {m}")))?;
+            .map_err(|m| ArtifactError::Invalid(format!("{name}: {m}")))?;
         Ok(d)
     }
 
@@ -558,7 +503,12 @@ impl StoredDesign {
                 self.sample_rate_hz
             ));
         }
-        let nl = &self.nonlinear;
+        if !is_crate_name(&self.crate_name) {
+            return Err(format!("`{}` is not a valid crate name", self.crate_name));
+        }
+        let Some(nl) = &self.nonlinear else {
+            return Ok(());
+        };
         if nl.nq != self.q0.len() || nl.nv != self.v0.len() {
             return Err(format!(
                 "nonlinear: nq = {}, nv = {} do not match q0, v0 ({}, {})",
@@ -587,9 +537,6 @@ impl StoredDesign {
                     ));
                 }
             }
-        }
-        if !is_crate_name(&self.crate_name) {
-            return Err(format!("`{}` is not a valid crate name", self.crate_name));
         }
         Ok(())
     }

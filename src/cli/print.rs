@@ -1,0 +1,394 @@
+//! The CLI's printers: what each command shows of the library's data, on stdout.
+
+use nalgebra::DMatrix;
+
+use hinfgen::linearize;
+use hinfgen::present::{matrix, num, numbered};
+
+pub(crate) fn print_linearization(lin: &linearize::Linearization) {
+    let m = &lin.model;
+    let r_names = numbered("r", m.n_r());
+    let rho_names = numbered("ρ", m.n_rho());
+    let e_names: Vec<String> = r_names.iter().chain(rho_names.iter()).cloned().collect();
+    println!(
+        "linearized with `{}` differences, `{}` static states",
+        lin.method.name(),
+        lin.static_model.name()
+    );
+    println!(
+        "  constraint rank {} of {} rows; n_r = {} active, n_ρ = {} static",
+        lin.decomposition.rank_j,
+        lin.constraint_rows.len(),
+        m.n_r(),
+        m.n_rho()
+    );
+    print_projection(lin);
+    println!(
+        "  manifold residual ‖h(q₀)‖ = {:.3e}, ‖J q̇₀‖ = {:.3e}",
+        lin.manifold_residual.0, lin.manifold_residual.1
+    );
+    let u = DMatrix::from_column_slice(lin.u0.len(), 1, lin.u0.as_slice());
+    println!("{}", matrix("u₀", &u, &lin.input_names, &["".into()]));
+    println!("  drift ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e}\n", lin.drift.norm());
+    println!(
+        "{}",
+        matrix(
+            "Nᵀ (active directions)",
+            &lin.null_basis.transpose(),
+            &r_names,
+            &lin.state_names
+        )
+    );
+    println!(
+        "{}",
+        matrix(
+            "Rᵀ (static directions)",
+            &lin.static_basis.transpose(),
+            &rho_names,
+            &lin.state_names
+        )
+    );
+    if !lin.load_names.is_empty() {
+        println!(
+            "{}",
+            matrix(
+                "Λᵀ (the constant loads in each static state, d = Λ ρ)",
+                &lin.load_basis.transpose(),
+                &rho_names,
+                &lin.load_names
+            )
+        );
+    }
+    println!("{}", matrix("A_r", &m.a_r, &r_names, &r_names));
+    println!("{}", matrix("A_ρ", &m.a_rho, &r_names, &rho_names));
+    println!("{}", matrix("B", &m.b, &r_names, &lin.input_names));
+    println!("{}", matrix("D₁", &m.d1, &r_names, &lin.disturbance_names));
+    println!("{}", matrix("C E", &m.ce, &lin.sensor_names, &e_names));
+    println!(
+        "{}",
+        matrix("D₂", &m.d2, &lin.sensor_names, &lin.disturbance_names)
+    );
+    println!("{}", matrix("C₁", &m.c1, &numbered("z", m.n_z()), &r_names));
+    println!("{}", matrix("C₂", &m.c2, &numbered("z", m.n_z()), &e_names));
+    if m.has_effort() {
+        let z = numbered("z", m.n_z());
+        println!("{}", matrix("D₁₂", &m.d12, &z, &lin.input_names));
+    }
+    println!(
+        "{}",
+        matrix("K_ρ = −B⁺A_ρ", &lin.k_rho, &lin.input_names, &rho_names)
+    );
+    println!("  ‖(I − BB⁺)A_ρ‖ = {:.3e}", lin.k_rho_residual);
+    let c = &lin.checks;
+    println!("checks");
+    println!(
+        "  (A_r, B) stabilizable: {}",
+        if c.stabilizable { "yes" } else { "NO" }
+    );
+    println!(
+        "  (A_c, C E) detectable: {}",
+        if c.detectable { "yes" } else { "NO" }
+    );
+    for r in &c.removed {
+        println!("  removed: {r}");
+    }
+    for u in &c.uncontrollable_modes {
+        println!("  uncontrollable: {u}");
+    }
+    for u in &c.undetectable_modes {
+        println!("  undetectable: {u}");
+    }
+    for w in &lin.warnings {
+        println!("warning: {w}");
+    }
+}
+
+/// How far `--project` moved q₀ and where to, as a line to paste into the spec.
+pub(crate) fn print_projection(lin: &linearize::Linearization) {
+    let Some(d) = lin.projected_by else {
+        return;
+    };
+    println!("  q₀ projected onto the manifold: moved by ‖δq‖ = {d:.3e}; in the spec:");
+    println!("    [operating_point] q = {{ {} }}", projected_q0(lin));
+}
+
+/// q₀ as `[operating_point] q` entries, one per coordinate (zeros left out, as the spec
+/// defaults them), each the shortest text that reads back to the same f64.
+fn projected_q0(lin: &linearize::Linearization) -> String {
+    let names: Vec<&str> = lin
+        .state_names
+        .iter()
+        .filter_map(|n| n.strip_prefix("q."))
+        .collect();
+    if names.len() != lin.q0.len() {
+        // A joint with more configuration than velocity coordinates (a quaternion):
+        // no one-to-one names, so the vector as it is.
+        let all: Vec<String> = lin.q0.iter().map(|x| format!("{x:e}")).collect();
+        return format!("(q = [{}])", all.join(", "));
+    }
+    names
+        .iter()
+        .zip(lin.q0.iter())
+        .filter(|(_, x)| **x != 0.0)
+        .map(|(n, x)| format!("{n} = {x:?}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+pub(crate) fn print_design(d: &hinfgen::design::Design) {
+    let v = &d.verification;
+    let lin = &d.linearization;
+    let m = &lin.model;
+    println!(
+        "H∞ design for n_r = {} active, n_ρ = {} static states",
+        m.n_r(),
+        m.n_rho()
+    );
+    for r in &lin.checks.removed {
+        println!("  removed: {r}");
+    }
+    print_projection(lin);
+    println!(
+        "  γ = {}  at ε = {:.4e} (κ = {:.5}), status {}",
+        num(d.gamma()),
+        d.chosen.epsilon,
+        hinfgen::synthesis::search::kappa_of(d.chosen.epsilon),
+        d.chosen.status.name()
+    );
+    println!(
+        "  verified: closed loop Hurwitz (max Re λ = {}), ‖T_wz‖∞ = {} ≤ γ{}",
+        num(v.spectral_abscissa),
+        num(v.hinf_norm.unwrap_or(f64::NAN)),
+        match v.peak_frequency {
+            Some(f) if f.is_finite() => format!(" (peak at {f:.3} rad/s)"),
+            _ => String::new(),
+        }
+    );
+    if let Some(r) = v.l2_ratio_exp {
+        println!("  response to w = e^(−t) from rest: ‖z‖₂/‖w‖₂ = {}", num(r));
+    }
+    if v.min_decay_rate > 0.0 {
+        println!(
+            "  decay rate: slowest pole Re λ = {} ≤ −α = −{}; α-shifted loop ‖T‖∞ = {} ≤ γ",
+            num(v.spectral_abscissa),
+            num(v.min_decay_rate),
+            num(v.shifted_hinf_norm.unwrap_or(f64::NAN))
+        );
+    }
+    println!(
+        "  gains: ‖K_r‖ = {}, ‖L‖ = {}, fastest pole |λ| = {} rad/s, ρ residual ‖A_ρ + B K_ρ‖ = {:.2e}",
+        num(v.gain_norm_kr),
+        num(v.gain_norm_l),
+        num(v.fastest_pole),
+        v.rho_residual
+    );
+    let statuses: Vec<String> = d
+        .search
+        .statuses_by_name()
+        .iter()
+        .map(|(k, n)| format!("{n}× {k}"))
+        .collect();
+    println!(
+        "  search: {} solves ({}), {:.1} ms per solve, {:.0} ms in all",
+        d.search.solves(),
+        statuses.join(", "),
+        d.search.per_solve_ms(),
+        d.search.search_ms
+    );
+    for r in &d.rejected {
+        println!(
+            "  rejected a candidate at ε = {:.4e}: {}",
+            r.epsilon, r.reason
+        );
+    }
+    let r_names = numbered("r", m.n_r());
+    let e_names: Vec<String> = numbered("e", m.n());
+    println!(
+        "{}",
+        matrix("K_r", &d.gains.k_r, &lin.input_names, &r_names)
+    );
+    println!(
+        "{}",
+        matrix(
+            "K_ρ",
+            &d.gains.k_rho,
+            &lin.input_names,
+            &numbered("ρ", m.n_rho())
+        )
+    );
+    println!("{}", matrix("L", &d.gains.l, &e_names, &lin.sensor_names));
+    let mut poles = v.poles.clone();
+    poles.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let text: Vec<String> = poles
+        .iter()
+        .map(|(re, im)| {
+            if *im == 0.0 {
+                format!("{re:.3}")
+            } else {
+                format!("{re:.3}{im:+.3}i")
+            }
+        })
+        .collect();
+    println!("closed-loop poles: {}", text.join(", "));
+}
+
+/// One line comparing the design with the same spec designed without its options.
+pub(crate) fn print_baseline(stored: &hinfgen::codegen::StoredDesign, options: &[String]) {
+    let Some(b) = &stored.baseline else { return };
+    let without = options.join(" and ");
+    if let Some(e) = &b.error {
+        println!("without {without}: no design ({e})");
+        return;
+    }
+    let mut parts = Vec::new();
+    if let (Some(p), Some(q)) = (
+        &b.push,
+        stored.simulation.as_ref().and_then(|s| s.push.as_ref()),
+    ) {
+        parts.push(format!("push limit {} → {}", num(p.limit), num(q.limit)));
+    }
+    if let (Some(m), Some(n)) = (
+        &b.model_error,
+        stored
+            .simulation
+            .as_ref()
+            .and_then(|s| s.model_error.as_ref()),
+    ) {
+        parts.push(format!(
+            "mass error held −{} … +{} % → −{} … +{} %",
+            num(100.0 * m.limit_down),
+            num(100.0 * m.limit_up),
+            num(100.0 * n.limit_down),
+            num(100.0 * n.limit_up)
+        ));
+    }
+    if let Some(a) = b.spectral_abscissa {
+        parts.push(format!(
+            "slowest pole {} → {} rad/s",
+            num(a),
+            num(stored.figures.spectral_abscissa)
+        ));
+    }
+    println!("without {without} → with: {}", parts.join(", "));
+}
+
+/// The nonlinear experiments' headline figures (the tables are in REPORT.md).
+pub(crate) fn print_simulation(r: &hinfgen::simulate::SimulationReport) {
+    let f = &r.figures;
+    let mut parts = Vec::new();
+    if let Some(p) = &f.push {
+        parts.push(format!(
+            "pushes recovered up to A = {} (fails at {})",
+            num(p.limit),
+            p.fails.map_or_else(|| "—".to_string(), num)
+        ));
+    }
+    if let Some(m) = &f.model_error {
+        parts.push(format!(
+            "mass error held −{} % to +{} %",
+            num(100.0 * m.limit_down),
+            num(100.0 * m.limit_up)
+        ));
+    }
+    if let Some(e) = f.smallest_roa() {
+        parts.push(format!(
+            "smallest region of attraction {} {}{}",
+            e.coordinate,
+            e.sign_symbol(),
+            num(e.converges)
+        ));
+    }
+    if let Some(a) = &f.linear_agreement {
+        parts.push(format!(
+            "small push vs linear {} % (peak)",
+            num(100.0 * a.peak_difference)
+        ));
+    }
+    parts.push(format!("max ‖h‖ {:.1e}", f.constraint_residual_max));
+    println!("nonlinear experiments: {}", parts.join(", "));
+    let t = &r.timings;
+    println!(
+        "  {} runs, {:.0} s of robot time in {:.1} s",
+        t.runs, t.robot_s, t.wall_s
+    );
+}
+
+/// The sampled-data re-verification beside the continuous figures.
+pub(crate) fn print_sampled(d: &hinfgen::codegen::StoredDesign) {
+    let s = &d.figures.sampled;
+    println!(
+        "sampled at {} Hz (T = {} s, zero-order hold): spectral radius {:.9} (< 1), ‖T_wz‖∞ = {:.6e} (continuous: verified {:.6e}, γ = {:.6e})",
+        s.sample_rate_hz,
+        s.dt,
+        s.spectral_radius,
+        s.hinf_norm,
+        d.figures.hinf_norm,
+        s.continuous_gamma
+    );
+    for w in &s.warnings {
+        println!("  warning: {w}");
+    }
+}
+
+/// The dynamics at a state as labelled matrices (Pinocchio's quantities).
+pub(crate) fn print_snapshot(
+    model: &hinfgen::model::Model,
+    snap: &hinfgen::dynamics::DynamicsSnapshot,
+) {
+    let names = model.coordinate_names();
+    let col = |x: &[f64]| DMatrix::from_column_slice(x.len(), 1, x);
+    let one = vec!["".to_string()];
+    let mm = DMatrix::from_fn(model.nv, model.nv, |i, j| snap.mass_matrix[i][j]);
+    println!("{}", matrix("mass matrix H(q)", &mm, &names, &names));
+    println!(
+        "{}",
+        matrix(
+            "nonlinear effects C(q,v)v + g(q)",
+            &col(&snap.nonlinear_effects),
+            &names,
+            &one
+        )
+    );
+    println!(
+        "{}",
+        matrix(
+            "gravity torque g(q)",
+            &col(&snap.gravity_torque),
+            &names,
+            &one
+        )
+    );
+    if let Some(fd) = &snap.forward_dynamics {
+        println!(
+            "{}",
+            matrix("forward dynamics q̈ for τ", &col(fd), &names, &one)
+        );
+    }
+    println!(
+        "{}",
+        matrix(
+            "inverse dynamics τ for a",
+            &col(&snap.inverse_dynamics),
+            &names,
+            &one
+        )
+    );
+    println!(
+        "{}",
+        matrix(
+            "joint damping torque −d·v (in none of the above)",
+            &col(&snap.joint_damping_torque),
+            &names,
+            &one
+        )
+    );
+    println!("frame positions (world, m)");
+    for (name, f) in &snap.frames {
+        println!(
+            "  {name:<24} {:>10} {:>10} {:>10}",
+            num(f.position[0]),
+            num(f.position[1]),
+            num(f.position[2])
+        );
+    }
+}

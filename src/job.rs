@@ -1,0 +1,519 @@
+//! The main job: the one path from loaded inputs to a verified design that is allowed to
+//! become a crate. The CLI (`hinfgen URDF`) and the build-script API ([`crate::Config`])
+//! both run [`MainJob::run`], so the same inputs meet the same checks on either path:
+//!
+//! design (linearize → synthesize → verify, continuous and sampled) → the design artifact
+//! (`design.json`'s content) → the gate (the crate's controller on the nonlinear plant, at
+//! rest and after a small push) → the nonlinear experiments → the baseline (the same spec
+//! without its robustness options) → the files of the crate and its report.
+//!
+//! A failed check is an error ([`JobError`]) carrying its data, never a printed line: the
+//! caller decides how to show it. Progress and stage boundaries reach the caller through
+//! an [`Observer`].
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crate::artifact::{SimulationFigures, StoredDesign};
+use crate::codegen::{self, CodegenError};
+use crate::design::{self, Design, DesignError, DesignOptions};
+use crate::inputs::{InputError, Inputs};
+use crate::lever::Lever;
+use crate::simulate::{self as sim, GateOptions, GateResult, SimError};
+
+/// The stages of a job, in the order they run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// The ε search's SDP solves (progress counts solves).
+    Search,
+    /// The gate: two nonlinear runs.
+    Gate,
+    /// The default experiment set (progress counts tasks).
+    Experiments,
+    /// The spec without its robustness options, designed and simulated (tasks).
+    Baseline,
+}
+
+/// What a caller sees of a running job. Every method has an empty default.
+pub trait Observer: Sync {
+    /// `done` of `total` units of `stage` are finished (`total` may grow).
+    fn progress(&self, _stage: Stage, _done: usize, _total: usize) {}
+    /// `stage` has ended.
+    fn finished(&self, _stage: Stage) {}
+    /// The design is verified and its artifact assembled (before the gate).
+    fn designed(&self, _design: &Design, _artifact: &StoredDesign) {}
+    /// The gate's verdict, before the job acts on it.
+    fn gated(&self, _gate: &GateResult) {}
+    /// The experiments' report (before the baseline runs).
+    fn simulated(&self, _simulated: &Simulated) {}
+}
+
+/// An observer that ignores everything.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Silent;
+
+impl Observer for Silent {}
+
+/// Wall-clock time of each stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Linearize + synthesis + verification, continuous and sampled.
+    pub design: Duration,
+    pub gate: Duration,
+    /// Experiments and baseline.
+    pub experiments: Duration,
+}
+
+/// The nonlinear experiments' report and the push trajectories of the report's plot.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    pub report: sim::SimulationReport,
+    pub traces: Vec<sim::PushTrace>,
+}
+
+/// What a finished job holds: everything a caller writes or prints.
+#[derive(Debug, Clone)]
+pub struct JobOutput {
+    /// The verified design, with its linearization, search and sampled loop.
+    pub design: Design,
+    /// The design artifact: `design.json`'s content, with the simulation figures and the
+    /// baseline when the experiments ran.
+    pub artifact: StoredDesign,
+    /// The gate's verdict (it holds unless [`MainJob::allow_falling`] let it pass).
+    pub gate: GateResult,
+    /// The experiments, when [`MainJob::simulate`] is on.
+    pub simulated: Option<Simulated>,
+    /// The robustness options the baseline was designed without (empty: no baseline).
+    pub baseline_without: Vec<String>,
+    /// Non-fatal findings, in the order found.
+    pub warnings: Vec<String>,
+    pub timings: Timings,
+}
+
+/// Why a job stopped. A failure leaves every earlier output untouched: the job writes
+/// nothing itself.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum JobError {
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Inputs(#[from] InputError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Design(#[from] DesignError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Artifact(#[from] crate::artifact::ArtifactError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Codegen(#[from] CodegenError),
+    /// The robot's plant could not be built at q₀.
+    #[error("cannot build the robot's plant at q₀")]
+    #[diagnostic(code(hinfgen::job::plant))]
+    Plant(#[from] crate::dynamics::DynamicsError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Simulate(#[from] SimError),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Report(#[from] crate::report::ReportError),
+    /// The crate's controller does not hold the nonlinear robot.
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Falls(#[from] Falls),
+}
+
+/// The gate's refusal: the verdict, and what fixes it.
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error(
+    "the controller does not hold the nonlinear robot, so no crate was written: {}",
+    gate.describe()
+)]
+#[diagnostic(code(hinfgen::job::falls), help("{}", self.fix()))]
+pub struct Falls {
+    pub gate: Box<GateResult>,
+    /// Whether the spec's u₀ is zero (`u0 = "zero"`): the missing holding torque is then
+    /// the likely cause.
+    pub u0_zero: bool,
+    /// The command that shows the runs (`hinfgen simulate URDF [--spec SPEC]`).
+    pub simulate_command: String,
+}
+
+impl Falls {
+    /// The fix, the command that shows the runs, and the override.
+    pub fn fix(&self) -> String {
+        let fix = if self.u0_zero {
+            "set [operating_point] u0 = \"equilibrium\" so the controller supplies the holding torque; "
+        } else {
+            ""
+        };
+        format!(
+            "{fix}`{}` shows the runs; {} writes the crate anyway",
+            self.simulate_command,
+            Lever::AllowFalling
+        )
+    }
+}
+
+/// The main job's options, built once (as Clarabel's settings are), then [`MainJob::run`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MainJob {
+    project: bool,
+    allow_sampled_excess: bool,
+    allow_falling: bool,
+    simulate: bool,
+}
+
+impl Default for MainJob {
+    fn default() -> Self {
+        MainJob {
+            project: false,
+            allow_sampled_excess: false,
+            allow_falling: false,
+            simulate: true,
+        }
+    }
+}
+
+impl MainJob {
+    /// Defaults: q₀ as the spec gives it, every check enforced, experiments run.
+    pub fn new() -> MainJob {
+        MainJob::default()
+    }
+
+    /// Move q₀ onto the constraint manifold first (Gauss–Newton, joint limits kept).
+    pub fn project(mut self, on: bool) -> MainJob {
+        self.project = on;
+        self
+    }
+
+    /// Accept a design whose sampled loop (at the crate's rate) exceeds the certified γ
+    /// (the sampled norm is then stated as a warning).
+    pub fn allow_sampled_excess(mut self, on: bool) -> MainJob {
+        self.allow_sampled_excess = on;
+        self
+    }
+
+    /// Accept a controller that lets the nonlinear robot leave x₀ at rest or after a small
+    /// push (the verdict is then a warning).
+    pub fn allow_falling(mut self, on: bool) -> MainJob {
+        self.allow_falling = on;
+        self
+    }
+
+    /// Run the nonlinear experiments and the baseline (default: yes).
+    pub fn simulate(mut self, on: bool) -> MainJob {
+        self.simulate = on;
+        self
+    }
+
+    /// The design options this job uses for `inputs`.
+    pub fn design_options(&self, inputs: &Inputs) -> DesignOptions {
+        let mut opts = DesignOptions::from_spec(&inputs.spec);
+        opts.linearize.project = self.project;
+        opts.allow_sampled_excess = self.allow_sampled_excess;
+        opts
+    }
+
+    /// Runs the job on loaded inputs.
+    ///
+    /// # Errors
+    /// A failed design, a design artifact that cannot be assembled, a plant that cannot be
+    /// built, or a controller that lets the robot fall ([`JobError::Falls`], unless
+    /// allowed).
+    pub fn run(&self, inputs: &Inputs, observer: &dyn Observer) -> Result<JobOutput, JobError> {
+        let mut warnings: Vec<String> = inputs
+            .urdf
+            .warnings
+            .iter()
+            .map(ToString::to_string)
+            .collect();
+        warnings.extend(inputs.spec.notes.iter().cloned());
+        let t = Instant::now();
+        let opts = self.design_options(inputs);
+        let design = design::design(&inputs.urdf.model, &inputs.spec, &opts, |d, n| {
+            observer.progress(Stage::Search, d, n)
+        })?;
+        observer.finished(Stage::Search);
+        let lin = &design.linearization;
+        let plant = crate::dynamics::RobotPlant::new(&inputs.urdf.model, &inputs.spec, &lin.q0)?;
+        let mut artifact =
+            codegen::with_model(crate::artifact::assemble(inputs, &design)?, &plant, &lin.q0)?;
+        warnings.extend(design.linearization.warnings.iter().cloned());
+        warnings.extend(artifact.figures.sampled.warnings.iter().cloned());
+        let t_design = t.elapsed();
+        observer.designed(&design, &artifact);
+
+        let t = Instant::now();
+        let gate = sim::gate(
+            &inputs.urdf.model,
+            &inputs.spec,
+            &artifact,
+            &GateOptions::default(),
+        )?;
+        observer.finished(Stage::Gate);
+        observer.gated(&gate);
+        if !gate.holds() {
+            if !self.allow_falling {
+                return Err(Falls {
+                    gate: Box::new(gate),
+                    u0_zero: inputs.spec.spec.operating_point.u0 == crate::spec::InputPoint::Zero,
+                    simulate_command: simulate_command(inputs),
+                }
+                .into());
+            }
+            warnings.push(format!(
+                "the controller does not hold the nonlinear robot (allowed): {}",
+                gate.describe()
+            ));
+        }
+        let t_gate = t.elapsed();
+
+        let t = Instant::now();
+        let mut baseline_without = Vec::new();
+        let simulated = if self.simulate {
+            let s = simulate_into(inputs, &mut artifact, &|d, n| {
+                observer.progress(Stage::Experiments, d, n)
+            })?;
+            observer.finished(Stage::Experiments);
+            observer.simulated(&s);
+            if let Some(a) = &s.report.figures.linear_agreement {
+                if !a.within_2_percent {
+                    warnings.push(format!(
+                        "the nonlinear robot's response to a small push departs from the linear model's by {:.2} % (peak), {:.2} % (L2): `hinfgen simulate` shows the runs",
+                        100.0 * a.peak_difference,
+                        100.0 * a.l2_difference
+                    ));
+                }
+            }
+            baseline_without = robustness_options(&inputs.spec);
+            baseline_into(inputs, &opts, &mut artifact, &|d, n| {
+                observer.progress(Stage::Baseline, d, n)
+            })?;
+            observer.finished(Stage::Baseline);
+            Some(s)
+        } else {
+            None
+        };
+        Ok(JobOutput {
+            design,
+            artifact,
+            gate,
+            simulated,
+            baseline_without,
+            warnings,
+            timings: Timings {
+                design: t_design,
+                gate: t_gate,
+                experiments: t.elapsed(),
+            },
+        })
+    }
+}
+
+impl JobOutput {
+    /// The main job's output folder: the controller crate and, beside it, `REPORT.md` with
+    /// its plots, rendered without timings so that the same inputs give the same bytes.
+    ///
+    /// # Errors
+    /// A template or report that cannot be rendered.
+    pub fn crate_files(&self, inputs: &Inputs) -> Result<BTreeMap<String, String>, JobError> {
+        let mut files = codegen::crate_files(&self.artifact)?;
+        let data = match (&self.simulated, &self.artifact.simulation) {
+            (Some(sim), Some(figures)) => Some(report_data(inputs, &self.artifact, figures, sim)),
+            _ => None,
+        };
+        let report = crate::report::render(
+            &self.design,
+            inputs,
+            &crate::report::ReportOptions {
+                timings: false,
+                simulation: data.as_ref(),
+            },
+        )?;
+        files.extend(report.files);
+        Ok(files)
+    }
+}
+
+/// The folder a robot's crate goes to unless the caller names one: `generated/<robot>/`,
+/// `<robot>` the URDF's file stem. The one place this default is decided (the main job,
+/// `hinfgen report` and `hinfgen simulate`'s committed design all use it).
+pub fn default_out_dir(inputs: &Inputs) -> PathBuf {
+    default_out_dir_for(Path::new(inputs.urdf.name()))
+        .unwrap_or_else(|| Path::new("generated").join(&inputs.urdf.model.name))
+}
+
+/// [`default_out_dir`] from a URDF path alone (before the inputs are loaded); `None` when
+/// the path has no file stem.
+pub fn default_out_dir_for(urdf: &Path) -> Option<PathBuf> {
+    urdf.file_stem()
+        .map(|s| Path::new("generated").join(s.to_string_lossy().as_ref()))
+}
+
+/// `hinfgen simulate URDF [--spec SPEC]` for these inputs: the command a user runs to see
+/// the nonlinear runs.
+fn simulate_command(inputs: &Inputs) -> String {
+    let urdf = inputs.urdf.name();
+    let beside = crate::inputs::default_spec_path(Path::new(urdf), None);
+    if beside == inputs.spec_path {
+        format!("hinfgen simulate {urdf}")
+    } else {
+        format!(
+            "hinfgen simulate {urdf} --spec {}",
+            inputs.spec_path.display()
+        )
+    }
+}
+
+/// The nonlinear closed loop of a finished design: `hinfgen simulate`'s default
+/// experiment set, whose figures go into `stored.simulation` (and so into `design.json`
+/// and the crate's README), and the push trajectories of the report's plot.
+///
+/// # Errors
+/// A plant that cannot be built, or a design that does not fit the inputs.
+pub fn simulate_into(
+    inputs: &Inputs,
+    stored: &mut StoredDesign,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Simulated, JobError> {
+    use crate::simulate::{Experiment, ExperimentOptions};
+    sim::check_design(inputs, stored)?;
+    let model = &inputs.urdf.model;
+    let opts = ExperimentOptions::default();
+    let report = sim::run_experiments(
+        model,
+        &inputs.spec,
+        stored,
+        Experiment::All,
+        &opts,
+        progress,
+    )?;
+    let amplitudes = report
+        .figures
+        .push
+        .as_ref()
+        .map(sim::trace_amplitudes)
+        .unwrap_or_default();
+    let traces = sim::push_traces(model, &inputs.spec, stored, &opts, &amplitudes)?;
+    stored.simulation = Some(report.figures.clone());
+    Ok(Simulated { report, traces })
+}
+
+/// The options [`baseline_into`] leaves out that `spec` uses, by spec key.
+pub fn robustness_options(spec: &crate::spec::CheckedSpec) -> Vec<String> {
+    let mut out = Vec::new();
+    if !spec.loads.is_empty() {
+        out.push("loads".to_string());
+    }
+    if spec.spec.synthesis.min_decay_rate > 0.0 {
+        out.push("min_decay_rate".to_string());
+    }
+    out
+}
+
+/// "Before" of the report's before/after table: the same inputs designed without constant
+/// loads and without `min_decay_rate`, then pushed and given a mass error (the two
+/// experiments these options are for), into `stored.baseline`. Nothing when the spec uses
+/// neither. A spec that cannot be designed without them is recorded with the reason, not
+/// an error: the design that was asked for exists.
+///
+/// # Errors
+/// A plant that cannot be built for the design without the options.
+pub fn baseline_into(
+    inputs: &Inputs,
+    opts: &DesignOptions,
+    stored: &mut StoredDesign,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(), JobError> {
+    use crate::simulate::{Experiment, ExperimentOptions};
+    let without = robustness_options(&inputs.spec);
+    if without.is_empty() {
+        stored.baseline = None;
+        return Ok(());
+    }
+    let mut plain = inputs.clone();
+    plain.spec.loads.clear();
+    plain.spec.spec.synthesis.min_decay_rate = 0.0;
+    let mut plain_opts = opts.clone();
+    plain_opts.solve.decay_rate = 0.0;
+    let mut baseline = crate::artifact::Baseline {
+        without,
+        gamma: None,
+        spectral_abscissa: None,
+        error: None,
+        push: None,
+        model_error: None,
+    };
+    match design::design(&plain.urdf.model, &plain.spec, &plain_opts, |_, _| {})
+        .map_err(JobError::from)
+        .and_then(|d| Ok((crate::artifact::assemble(&plain, &d)?, d)))
+    {
+        Err(e) => baseline.error = Some(e.to_string()),
+        Ok((plain_stored, d)) => {
+            baseline.gamma = Some(d.gamma());
+            baseline.spectral_abscissa = Some(plain_stored.figures.spectral_abscissa);
+            let xo = ExperimentOptions::default();
+            let model = &plain.urdf.model;
+            let run = |which| {
+                sim::run_experiments(model, &plain.spec, &plain_stored, which, &xo, progress)
+            };
+            baseline.push = run(Experiment::Push)?.figures.push;
+            baseline.model_error = run(Experiment::Model)?.figures.model_error;
+        }
+    }
+    stored.baseline = Some(baseline);
+    Ok(())
+}
+
+/// The report's view of a simulation: plain data (the report stage knows no simulator).
+fn report_data(
+    inputs: &Inputs,
+    stored: &StoredDesign,
+    figures: &SimulationFigures,
+    sim: &Simulated,
+) -> crate::report::SimulationData {
+    let model = &inputs.urdf.model;
+    // The region of attraction names position offsets (`root_joint.z`, not `.vz`).
+    let names = model.tangent_names();
+    let disturbance_units = stored
+        .disturbance_names
+        .iter()
+        .zip(&inputs.spec.spec.disturbances)
+        .map(|(n, d)| {
+            let unit = match d.kind {
+                crate::spec::DisturbanceKind::Force { .. } => "N",
+                crate::spec::DisturbanceKind::Joint { .. } => "N·m or N",
+            };
+            (n.clone(), unit.to_string())
+        })
+        .collect();
+    crate::report::SimulationData {
+        figures: figures.clone(),
+        coordinate_units: (0..model.nv)
+            .map(|v| (names[v].clone(), coordinate_unit(model, v).to_string()))
+            .collect(),
+        disturbance_units,
+        traces: sim.traces.clone(),
+        baseline: stored.baseline.clone(),
+    }
+}
+
+/// "m" for a translation coordinate (prismatic, a planar or floating joint's first
+/// ones), else "rad".
+fn coordinate_unit(model: &crate::model::Model, v: usize) -> &'static str {
+    use crate::model::JointKind;
+    for j in &model.joints {
+        if v >= j.idx_v && v < j.idx_v + j.kind.nv() {
+            let k = v - j.idx_v;
+            return match j.kind {
+                JointKind::Prismatic { .. } => "m",
+                JointKind::Planar { .. } if k < 2 => "m",
+                JointKind::Floating if k < 3 => "m",
+                _ => "rad",
+            };
+        }
+    }
+    "rad"
+}
