@@ -1,0 +1,1 @@
+"""tools/mujoco: a hinfgen-generated controller crate, unmodified, on MuJoCo (see README.md)."""
