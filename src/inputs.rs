@@ -3,6 +3,7 @@
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
+use crate::lever::Lever;
 use crate::model::Base;
 use crate::spec::{CheckedSpec, Spec, SpecErrors};
 use crate::urdf::{self, LoadedUrdf, UrdfErrors};
@@ -29,7 +30,7 @@ pub enum InputError {
     #[error("cannot read the spec {path}: {message}")]
     #[diagnostic(
         code(hinfgen::inputs::spec_missing),
-        help("write a constraint spec beside the URDF (same name, .toml) or pass --spec; see docs/spec.md")
+        help("write a constraint spec beside the URDF (same name, .toml) or name it with {}; see docs/spec.md", Lever::Spec)
     )]
     SpecIo { path: String, message: String },
 }

@@ -23,8 +23,8 @@ pub enum Lever {
     Out,
     /// The spec file.
     Spec,
-    /// How the root link is attached (fixed or floating).
-    Base,
+    /// A free-flyer root joint for the URDF's root link.
+    FloatingBase,
     /// The stored design a command reads.
     Design,
     /// Skip the nonlinear experiments.
@@ -47,7 +47,7 @@ impl Lever {
             Lever::Project => "project(true)",
             Lever::Out => "the output folder",
             Lever::Spec => "spec(path)",
-            Lever::Base => "the spec's `base`",
+            Lever::FloatingBase => "a floating base",
             Lever::Design => "the design file",
             Lever::NoSimulate => "simulate(false)",
             Lever::Substeps => "the RK4 substeps",

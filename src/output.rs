@@ -14,6 +14,8 @@ use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
 
+use crate::lever::Lever;
+
 /// The manifest of the files hinfgen wrote into a folder.
 pub const MANIFEST: &str = ".hinfgen-files";
 
@@ -36,7 +38,10 @@ pub enum OutputError {
     #[error("{path} exists and is not a folder: hinfgen writes a folder there")]
     #[diagnostic(
         code(hinfgen::output::not_a_folder),
-        help("pass --out a new folder (or one hinfgen generated before); the file was left untouched")
+        help(
+            "choose {} a new folder (or one hinfgen generated before); the file was left untouched",
+            Lever::Out
+        )
     )]
     NotAFolder {
         /// The path given.
@@ -46,7 +51,7 @@ pub enum OutputError {
     #[error("{path} is not a folder hinfgen generated (it holds {found}), so hinfgen will not write into it")]
     #[diagnostic(
         code(hinfgen::output::foreign_folder),
-        help("pass --out a new or empty folder; hinfgen replaces only folders it generated itself (they hold its manifest, {MANIFEST})")
+        help("choose {} a new or empty folder; hinfgen replaces only folders it generated itself (they hold its manifest, {MANIFEST})", Lever::Out)
     )]
     ForeignFolder {
         /// The folder.

@@ -29,7 +29,7 @@ pub(crate) fn flag(lever: hinfgen::lever::Lever) -> &'static str {
         Lever::Project => "--project",
         Lever::Out => "--out",
         Lever::Spec => "--spec",
-        Lever::Base => "--base",
+        Lever::FloatingBase => "--base floating",
         Lever::Design => "--design",
         Lever::NoSimulate => "--no-simulate",
         Lever::Substeps => "--substeps",

@@ -50,9 +50,9 @@ pub struct PlotData {
 }
 
 fn analysis_err(what: &str) -> impl Fn(crate::analysis::AnalysisError) -> ReportError + '_ {
-    move |e| ReportError::Analysis {
+    move |source| ReportError::Analysis {
         what: what.to_string(),
-        message: e.to_string(),
+        source,
     }
 }
 
@@ -193,14 +193,14 @@ pub use crate::simulate::PushTrace;
 /// the push trajectories.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationData {
-    pub figures: crate::codegen::SimulationFigures,
+    pub figures: crate::artifact::SimulationFigures,
     /// (coordinate name, "rad" or "m"), in the model's order.
     pub coordinate_units: Vec<(String, String)>,
     /// (disturbance name, unit of w), in w's order.
     pub disturbance_units: Vec<(String, String)>,
     pub traces: Vec<PushTrace>,
     /// The same spec designed without its robustness options (`design.json`'s `baseline`).
-    pub baseline: Option<crate::codegen::Baseline>,
+    pub baseline: Option<crate::artifact::Baseline>,
 }
 
 impl SimulationData {

@@ -65,15 +65,16 @@ pub enum ReportError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Output(#[from] crate::output::OutputError),
-    #[error("the report's {what} could not be computed: {message}")]
+    #[error("the report's {what} could not be computed")]
     #[diagnostic(code(hinfgen::report::analysis))]
-    Analysis { what: String, message: String },
+    Analysis {
+        what: String,
+        #[source]
+        source: crate::analysis::AnalysisError,
+    },
     #[error("the plot {plot} could not be drawn: {message}")]
     #[diagnostic(code(hinfgen::report::plot))]
     Plot { plot: String, message: String },
-    #[error("invalid report option: {0}")]
-    #[diagnostic(code(hinfgen::report::options))]
-    Options(String),
 }
 
 /// What a report includes beyond the design.

@@ -216,7 +216,7 @@ fn before_after(out: &mut String, design: &Design, sim: Option<&SimulationData>)
             num(p0.limit),
             num(p1.limit)
         );
-        let first = |p: &crate::codegen::simulation::PushReport| {
+        let first = |p: &crate::artifact::simulation::PushReport| {
             p.runs
                 .iter()
                 .min_by(|a, b| a.amplitude.total_cmp(&b.amplitude))

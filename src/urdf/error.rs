@@ -3,6 +3,8 @@
 
 use std::fmt;
 
+use crate::lever::Lever;
+
 use miette::{Diagnostic, LabeledSpan, NamedSource, SourceSpan};
 
 use super::source::{Location, SourceText};
@@ -574,7 +576,8 @@ pub enum UrdfError {
     #[diagnostic(
         code(hinfgen::urdf::already_floating),
         help(
-            "use one of the two: remove `base = \"floating\"` from the spec (or `--base floating`) and keep this joint, or remove the `world` link and this joint from the URDF"
+            "use one of the two: remove `base = \"floating\"` from the spec (or {}) and keep this joint, or remove the `world` link and this joint from the URDF",
+            Lever::FloatingBase
         )
     )]
     AlreadyFloating {

@@ -6,24 +6,38 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// Modules every stage may import: dense linear algebra that knows nothing of the crate.
-const FOUNDATION: &[&str] = &["linalg", "output"];
+/// Modules every stage may import: dense linear algebra, the output writer and the levers
+/// messages name, none of which knows anything of the crate.
+const FOUNDATION: &[&str] = &["linalg", "output", "lever"];
 
 /// Each top-level module and the modules it may import (the stages before it).
 const ALLOWED: &[(&str, &[&str])] = &[
     ("linalg", &[]),
+    ("output", &[]),
+    ("lever", &[]),
     ("present", &[]),
-    ("urdf", &["model"]),
     ("model", &[]),
+    ("urdf", &["model"]),
     ("spec", &["model", "urdf"]),
     ("inputs", &["urdf", "model", "spec"]),
-    ("starter", &["present", "urdf", "model", "dynamics"]),
     ("dynamics", &["model", "spec"]),
     ("symbolic", &["model", "dynamics"]),
     ("analysis", &[]),
     (
         "linearize",
         &["model", "spec", "dynamics", "symbolic", "analysis"],
+    ),
+    (
+        "starter",
+        &[
+            "present",
+            "urdf",
+            "model",
+            "spec",
+            "inputs",
+            "dynamics",
+            "linearize",
+        ],
     ),
     ("synthesis", &["spec", "analysis", "linearize"]),
     (
@@ -39,6 +53,20 @@ const ALLOWED: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "artifact",
+        &[
+            "present",
+            "model",
+            "spec",
+            "inputs",
+            "dynamics",
+            "analysis",
+            "linearize",
+            "synthesis",
+            "design",
+        ],
+    ),
+    (
         "simulate",
         &[
             "model",
@@ -48,6 +76,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "analysis",
             "linearize",
             "design",
+            "artifact",
             "codegen",
         ],
     ),
@@ -64,6 +93,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "linearize",
             "synthesis",
             "design",
+            "artifact",
         ],
     ),
     (
@@ -78,31 +108,32 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "linearize",
             "synthesis",
             "design",
-            "codegen",
+            "artifact",
             "simulate",
         ],
     ),
     (
-        "config",
+        "job",
         &[
             "present",
-            "urdf",
             "model",
             "spec",
             "inputs",
             "dynamics",
-            "analysis",
             "linearize",
-            "synthesis",
             "design",
+            "artifact",
+            "simulate",
             "codegen",
             "report",
-            "simulate",
-            "output",
         ],
     ),
-    ("output", &[]),
+    ("config", &["inputs", "artifact", "codegen", "job"]),
 ];
+
+/// The command line's files (the binary crate): they reach the library only through
+/// `hinfgen::`, never the library's private paths.
+const CLI: &[&str] = &["main", "cli"];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
@@ -286,7 +317,7 @@ fn imports() -> Imports {
     };
     for path in files {
         let (module, file) = module_of(&path);
-        if module == "main" || module == "lib" {
+        if CLI.contains(&module.as_str()) || module == "lib" {
             continue;
         }
         let code = code(&std::fs::read_to_string(&path).unwrap());
@@ -390,4 +421,64 @@ fn the_checker_sees_imports_and_cycles() {
     assert!(find_cycle(&g).is_some());
     g.get_mut("b").unwrap().clear();
     assert_eq!(find_cycle(&g), None);
+}
+
+fn read(rel: &str) -> String {
+    std::fs::read_to_string(src().join(rel)).unwrap()
+}
+
+/// lib.rs declares exactly the modules of the layering table (and nothing else is a
+/// module of the library), so a new module cannot skip its place in the order.
+#[test]
+fn lib_declares_the_modules_of_the_table() {
+    let lib = code(&read("lib.rs"));
+    let declared: BTreeSet<String> = lib
+        .lines()
+        .filter_map(|l| {
+            let l = l.trim();
+            l.strip_prefix("pub mod ")
+                .or_else(|| l.strip_prefix("mod "))
+                .or_else(|| l.strip_prefix("pub(crate) mod "))
+        })
+        .map(|m| m.trim_end_matches(';').to_string())
+        .collect();
+    let table: BTreeSet<String> = ALLOWED.iter().map(|(m, _)| m.to_string()).collect();
+    assert_eq!(declared, table);
+}
+
+/// The CLI parses and dispatches: main.rs stays small, its files use the library only by
+/// its public paths, and no library file knows clap.
+#[test]
+fn the_cli_is_thin_and_alone_in_knowing_clap() {
+    let main = read("main.rs");
+    assert!(
+        main.lines().count() <= 300,
+        "src/main.rs has {} lines (≤ 300: parse and dispatch only)",
+        main.lines().count()
+    );
+    let mut files = Vec::new();
+    rust_files(&src(), &mut files);
+    let mut cli_files = 0;
+    for path in files {
+        let (module, _) = module_of(&path);
+        let text = code(&std::fs::read_to_string(&path).unwrap());
+        if CLI.contains(&module.as_str()) {
+            cli_files += 1;
+            for target in paths_after(&text, "crate::") {
+                assert_eq!(
+                    target,
+                    "cli",
+                    "{} reaches `crate::{target}`",
+                    path.display()
+                );
+            }
+        } else {
+            assert!(
+                !text.contains("clap::") && !text.contains("use clap"),
+                "{} uses clap: command-line types belong to src/cli",
+                path.display()
+            );
+        }
+    }
+    assert!(cli_files >= 2, "the checker saw the CLI's files");
 }

@@ -44,10 +44,11 @@ fn a_build_script_is_refused_a_falling_controller_with_the_clis_verdict() {
     for f in ["build.rs", "src/lib.rs"] {
         std::fs::copy(fixture.join(f), krate.join(f)).expect("copies");
     }
-    // The versions this hinfgen is tested with, and examples/downstream's target folder
-    // (the same build-script profile), so that hinfgen is compiled once for both.
+    // The versions, profiles and target folder this hinfgen is tested with: the build
+    // reuses the suite's compiled dependencies.
     std::fs::copy(root().join("Cargo.lock"), krate.join("Cargo.lock")).expect("lock");
-    let target = root().join("target/ci-downstream");
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map_or_else(|| root().join("target"), std::path::PathBuf::from);
     let out = Command::new(env!("CARGO"))
         .current_dir(&krate)
         .arg("build")
@@ -72,7 +73,7 @@ fn a_build_script_is_refused_a_falling_controller_with_the_clis_verdict() {
     // No module was written.
     let written = walk(&target.join("debug/build"))
         .into_iter()
-        .any(|p| p.ends_with("three_link_paper_controller.rs") && p.starts_with(&target));
+        .any(|p| p.ends_with("three_link_paper_controller.rs"));
     assert!(!written, "a module was written");
 }
 
