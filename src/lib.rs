@@ -14,6 +14,7 @@ pub mod inputs;
 pub mod linalg;
 pub mod linearize;
 pub mod model;
+pub mod names;
 pub mod output;
 pub mod present;
 pub mod report;

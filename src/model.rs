@@ -224,15 +224,7 @@ pub enum Base {
     Floating,
 }
 
-impl Base {
-    /// The word the spec and the CLI use.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Base::Fixed => "fixed",
-            Base::Floating => "floating",
-        }
-    }
-}
+crate::names::serde_names!(Base);
 
 /// The name of the free-flyer root joint hinfgen adds for `base = "floating"`: Pinocchio's
 /// (`buildModelFromUrdf(urdf, JointModelFreeFlyer())`), so that coordinate names agree.

@@ -410,15 +410,7 @@ pub enum LoadEstimate {
     Actuated,
 }
 
-impl LoadEstimate {
-    /// The word the spec uses.
-    pub fn name(&self) -> &'static str {
-        match self {
-            LoadEstimate::None => "none",
-            LoadEstimate::Actuated => "actuated",
-        }
-    }
-}
+crate::names::serde_names!(LoadEstimate);
 
 /// One constant unknown load (`[[load]]`): a generalized force d with ḋ = 0, estimated as a
 /// static state. Its map is a disturbance's (a coordinate's unit vector, or a force at a
@@ -577,16 +569,7 @@ pub enum LinearizationMethod {
     Exact,
 }
 
-impl LinearizationMethod {
-    /// The word the spec, the CLI and the JSON use.
-    pub fn name(&self) -> &'static str {
-        match self {
-            LinearizationMethod::Paper => "paper",
-            LinearizationMethod::Central => "central",
-            LinearizationMethod::Exact => "exact",
-        }
-    }
-}
+crate::names::serde_names!(LinearizationMethod);
 
 /// Which perturbations of the constraints are static states ρ: the one enum of this
 /// option (spec `static_states`, CLI `--static-states`, JSON `"static_states"`).
@@ -610,15 +593,7 @@ pub enum StaticStates {
     Full,
 }
 
-impl StaticStates {
-    /// The word the spec, the CLI and the JSON use.
-    pub fn name(&self) -> &'static str {
-        match self {
-            StaticStates::Position => "position",
-            StaticStates::Full => "full",
-        }
-    }
-}
+crate::names::serde_names!(StaticStates);
 
 /// `[linearization]`.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -662,15 +637,7 @@ pub enum Search {
     Grid,
 }
 
-impl Search {
-    /// The word the spec, the CLI and the JSON use.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Search::Auto => "auto",
-            Search::Grid => "grid",
-        }
-    }
-}
+crate::names::serde_names!(Search);
 
 /// `[synthesis]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -726,5 +693,20 @@ impl Default for Codegen {
             saturate: true,
             crate_name: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The words specs, the CLI, scripts reading the JSON use: serde's names, pinned.
+    #[test]
+    fn option_words_are_the_serde_names() {
+        crate::names::assert_serde_names!(Base, ["fixed", "floating"]);
+        crate::names::assert_serde_names!(LoadEstimate, ["none", "actuated"]);
+        crate::names::assert_serde_names!(LinearizationMethod, ["paper", "central", "exact"]);
+        crate::names::assert_serde_names!(StaticStates, ["position", "full"]);
+        crate::names::assert_serde_names!(Search, ["auto", "grid"]);
     }
 }

@@ -165,7 +165,9 @@ impl Default for SolveOptions {
 
 /// The solver's verdict, as data. Only `Solved` and `AlmostSolved` carry a candidate;
 /// an `AlmostSolved` candidate counts only once the analysis stage verifies it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, serde::Deserialize,
+)]
 pub enum SolveStatus {
     Solved,
     AlmostSolved,
@@ -200,22 +202,9 @@ impl SolveStatus {
     pub fn has_candidate(&self) -> bool {
         matches!(self, SolveStatus::Solved | SolveStatus::AlmostSolved)
     }
-    pub fn name(&self) -> &'static str {
-        match self {
-            SolveStatus::Solved => "Solved",
-            SolveStatus::AlmostSolved => "AlmostSolved",
-            SolveStatus::PrimalInfeasible => "PrimalInfeasible",
-            SolveStatus::AlmostPrimalInfeasible => "AlmostPrimalInfeasible",
-            SolveStatus::DualInfeasible => "DualInfeasible",
-            SolveStatus::AlmostDualInfeasible => "AlmostDualInfeasible",
-            SolveStatus::MaxIterations => "MaxIterations",
-            SolveStatus::MaxTime => "MaxTime",
-            SolveStatus::NumericalError => "NumericalError",
-            SolveStatus::InsufficientProgress => "InsufficientProgress",
-            SolveStatus::BadData => "BadData",
-        }
-    }
 }
+
+crate::names::serde_names!(SolveStatus);
 
 /// Gains and certificate of a candidate design.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -627,4 +616,30 @@ pub fn dump_conic_json(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -
         "nzval": data.a.nzval, "b": data.b, "psd_sizes": cones, "gamma_index": gamma,
     })
     .to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The status words of design.json, REPORT.md and `synthesize --json`: serde's names.
+    #[test]
+    fn status_words_are_the_serde_names() {
+        crate::names::assert_serde_names!(
+            SolveStatus,
+            [
+                "Solved",
+                "AlmostSolved",
+                "PrimalInfeasible",
+                "AlmostPrimalInfeasible",
+                "DualInfeasible",
+                "AlmostDualInfeasible",
+                "MaxIterations",
+                "MaxTime",
+                "NumericalError",
+                "InsufficientProgress",
+                "BadData",
+            ]
+        );
+    }
 }

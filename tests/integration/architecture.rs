@@ -6,12 +6,14 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// Modules every stage may import: dense linear algebra that knows nothing of the crate.
-const FOUNDATION: &[&str] = &["linalg", "output"];
+/// Modules every stage may import: dense linear algebra, the output writer and the
+/// option enums' names, none of which knows anything of the crate.
+const FOUNDATION: &[&str] = &["linalg", "output", "names"];
 
 /// Each top-level module and the modules it may import (the stages before it).
 const ALLOWED: &[(&str, &[&str])] = &[
     ("linalg", &[]),
+    ("names", &[]),
     ("present", &[]),
     ("urdf", &["model"]),
     ("model", &[]),
