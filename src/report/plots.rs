@@ -7,7 +7,9 @@
 //! sample; markers have colours of their own (see the constants), which is how the tests
 //! find them.
 
-use plotters::coord::Shift;
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 use super::data::PlotData;
@@ -50,15 +52,140 @@ fn rgb(c: (u8, u8, u8)) -> RGBColor {
     RGBColor(c.0, c.1, c.2)
 }
 
+/// The colour of series `i` (the z_i, the σ_i).
+fn series_colour(i: usize) -> RGBColor {
+    rgb(SERIES[i % SERIES.len()])
+}
+
 const FONT: &str = "sans-serif";
 
-fn perr<E: std::fmt::Display>(plot: &'static str) -> impl Fn(E) -> ReportError {
-    move |e| ReportError::Plot {
-        plot: plot.to_string(),
-        message: e.to_string(),
+/// A drawing area of an SVG page.
+type Area<'s> = DrawingArea<SVGBackend<'s>, Shift>;
+
+/// A chart on an SVG page with coordinates `X`, `Y`.
+type Chart<'s, X, Y> = ChartContext<'s, SVGBackend<'s>, Cartesian2d<X, Y>>;
+
+/// The room a chart takes in its area: caption size, margin, label areas (pixels).
+struct Frame {
+    caption: u32,
+    margin: u32,
+    x_labels: u32,
+    y_labels: u32,
+    /// Labels of a secondary y axis on the right (0: none).
+    right_labels: u32,
+}
+
+/// A chart that fills its page.
+const PAGE: Frame = Frame {
+    caption: 20,
+    margin: 14,
+    x_labels: 44,
+    y_labels: 80,
+    right_labels: 0,
+};
+
+/// One SVG file being drawn: the scaffold every plot shares (the white page, a chart with
+/// its caption and axes, the legend box), written once.
+struct Plot {
+    /// The file name, for errors.
+    name: &'static str,
+}
+
+impl Plot {
+    /// The report's error for a failure of plotters.
+    fn err<E: std::fmt::Display>(&self) -> impl Fn(E) -> ReportError {
+        let plot = self.name;
+        move |e| ReportError::Plot {
+            plot: plot.to_string(),
+            message: e.to_string(),
+        }
+    }
+
+    /// A white page of `size` drawn by `draw` (under `title` when given), as SVG text.
+    fn page(
+        &self,
+        size: (u32, u32),
+        title: Option<&str>,
+        draw: impl FnOnce(&Area<'_>) -> Result<(), ReportError>,
+    ) -> Result<String, ReportError> {
+        let e = self.err();
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+            root.fill(&WHITE).map_err(&e)?;
+            match title {
+                Some(t) => draw(&root.titled(t, (FONT, 20)).map_err(&e)?)?,
+                None => draw(&root)?,
+            }
+            root.present().map_err(&e)?;
+        }
+        Ok(svg)
+    }
+
+    /// A chart in `area` with `caption`, laid out by `frame`, over the ranges `x` and `y`.
+    fn chart<'b, X: AsRangedCoord, Y: AsRangedCoord>(
+        &self,
+        area: &Area<'b>,
+        caption: impl AsRef<str>,
+        frame: &Frame,
+        x: X,
+        y: Y,
+    ) -> Result<Chart<'b, X::CoordDescType, Y::CoordDescType>, ReportError> {
+        ChartBuilder::on(area)
+            .caption(caption, (FONT, frame.caption))
+            .margin(frame.margin)
+            .x_label_area_size(frame.x_labels)
+            .y_label_area_size(frame.y_labels)
+            .right_y_label_area_size(frame.right_labels)
+            .build_cartesian_2d(x, y)
+            .map_err(self.err())
+    }
+
+    /// The legend box of `chart`'s labelled series, at `position`.
+    fn legend<'s, CT: CoordTranslate>(
+        &self,
+        chart: &mut ChartContext<'s, SVGBackend<'s>, CT>,
+        position: SeriesLabelPosition,
+    ) -> Result<(), ReportError> {
+        chart
+            .configure_series_labels()
+            .position(position)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(self.err())
     }
 }
 
+/// The mesh of `chart` with its axis descriptions (an empty one is left out) and tick
+/// labels (by [`tick`]); the caller may set more, then draws it.
+fn axes<'a, 'b, 's, X, Y>(
+    chart: &'b mut ChartContext<'a, SVGBackend<'s>, Cartesian2d<X, Y>>,
+    x_desc: &str,
+    y_desc: &str,
+) -> MeshStyle<'a, 'b, X, Y, SVGBackend<'s>>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let mut mesh = chart.configure_mesh();
+    mesh.x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label);
+    if !x_desc.is_empty() {
+        mesh.x_desc(x_desc);
+    }
+    if !y_desc.is_empty() {
+        mesh.y_desc(y_desc);
+    }
+    mesh
+}
+
+fn tick_label(v: &f64) -> String {
+    tick(*v)
+}
+
+/// The legend's marker of a series of colour `c`.
 fn legend_box(c: RGBColor) -> impl Fn((i32, i32)) -> Rectangle<(i32, i32)> {
     move |(x, y)| Rectangle::new([(x, y - 4), (x + 16, y + 4)], c.filled())
 }
@@ -114,7 +241,10 @@ fn z_label(i: usize, n: usize) -> String {
 
 /// response.svg: z(t) (left axis) and w(t) = e^{−t} (right axis), linear scale.
 pub fn response(d: &PlotData) -> Result<String, ReportError> {
-    let e = perr("response.svg");
+    let plot = Plot {
+        name: "response.svg",
+    };
+    let e = plot.err();
     let r = &d.response;
     let t_end = r.times.last().copied().unwrap_or(1.0);
     let (lo, hi) = padded_z(r);
@@ -125,38 +255,29 @@ pub fn response(d: &PlotData) -> Result<String, ReportError> {
     } else {
         0.0
     };
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
+    plot.page(SIZE, None, |root| {
+        let frame = Frame {
+            right_labels: 60,
+            ..PAGE
+        };
+        let mut chart = plot
+            .chart(
+                root,
                 "Response z(t) to w(t) = exp(-t) from rest (linear scale)",
-                (FONT, 20),
-            )
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(80)
-            .right_y_label_area_size(60)
-            .build_cartesian_2d(0.0..t_end, lo..hi)
-            .map_err(&e)?
+                &frame,
+                0.0..t_end,
+                lo..hi,
+            )?
             .set_secondary_coord(0.0..t_end, w_bottom..w_top);
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .y_desc("z")
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()
-            .map_err(&e)?;
+        axes(&mut chart, "t (s)", "z").draw().map_err(&e)?;
         chart
             .configure_secondary_axes()
             .y_desc("w")
-            .y_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&tick_label)
             .draw()
             .map_err(&e)?;
         for (i, z) in r.z.iter().enumerate() {
-            let c = rgb(SERIES[i % SERIES.len()]);
+            let c = series_colour(i);
             chart
                 .draw_series(LineSeries::new(
                     r.times.iter().copied().zip(z.iter().copied()),
@@ -174,17 +295,8 @@ pub fn response(d: &PlotData) -> Result<String, ReportError> {
             .map_err(&e)?
             .label("w = exp(-t) (right axis)")
             .legend(legend_box(rgb(INPUT)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(&e)?;
-        root.present().map_err(&e)?;
-    }
-    Ok(svg)
+        plot.legend(&mut chart, SeriesLabelPosition::UpperRight)
+    })
 }
 
 fn padded_z(r: &super::data::Response) -> (f64, f64) {
@@ -209,31 +321,24 @@ pub fn log_floor(d: &PlotData) -> f64 {
 
 /// response_log.svg: |z_i(t)| and w(t) on a log scale.
 pub fn response_log(d: &PlotData) -> Result<String, ReportError> {
-    let e = perr("response_log.svg");
+    let plot = Plot {
+        name: "response_log.svg",
+    };
+    let e = plot.err();
     let r = &d.response;
     let t_end = r.times.last().copied().unwrap_or(1.0);
     let floor = log_floor(d);
     let (_, zmax) = min_max(r.z.iter().flatten().map(|v| v.abs()));
     let top = decades(floor, zmax.max(1.0)).1;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption("|z(t)| and w(t) = exp(-t) (log scale)", (FONT, 20))
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(80)
-            .build_cartesian_2d(0.0..t_end, (floor..top).log_scale())
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .y_desc("|z|, w")
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()
-            .map_err(&e)?;
+    plot.page(SIZE, None, |root| {
+        let mut chart = plot.chart(
+            root,
+            "|z(t)| and w(t) = exp(-t) (log scale)",
+            &PAGE,
+            0.0..t_end,
+            (floor..top).log_scale(),
+        )?;
+        axes(&mut chart, "t (s)", "|z|, w").draw().map_err(&e)?;
         let clip = |v: f64| {
             if v.is_finite() {
                 v.abs().clamp(floor, top)
@@ -242,7 +347,7 @@ pub fn response_log(d: &PlotData) -> Result<String, ReportError> {
             }
         };
         for (i, z) in r.z.iter().enumerate() {
-            let c = rgb(SERIES[i % SERIES.len()]);
+            let c = series_colour(i);
             chart
                 .draw_series(LineSeries::new(
                     r.times.iter().copied().zip(z.iter().map(|v| clip(*v))),
@@ -260,23 +365,17 @@ pub fn response_log(d: &PlotData) -> Result<String, ReportError> {
             .map_err(&e)?
             .label("w = exp(-t)")
             .legend(legend_box(rgb(INPUT)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(&e)?;
-        root.present().map_err(&e)?;
-    }
-    Ok(svg)
+        plot.legend(&mut chart, SeriesLabelPosition::UpperRight)
+    })
 }
 
 /// gamma_epsilon.svg: γ(ε) of every trial (log-log); trials without an accepted γ are
 /// triangles along the top edge; the chosen design is a filled red circle.
 pub fn gamma_epsilon(d: &PlotData) -> Result<String, ReportError> {
-    let e = perr("gamma_epsilon.svg");
+    let plot = Plot {
+        name: "gamma_epsilon.svg",
+    };
+    let e = plot.err();
     let mut accepted: Vec<(f64, f64)> = d
         .trials
         .iter()
@@ -305,25 +404,15 @@ pub fn gamma_epsilon(d: &PlotData) -> Result<String, ReportError> {
     let (glo, ghi) = min_max(accepted.iter().map(|p| p.1).chain([d.gamma]));
     let (ylo, yhi) = decades(glo, ghi * 1.5);
     let top = yhi / 10f64.powf(0.05 * (yhi / ylo).log10());
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption("gamma(epsilon) over the epsilon search", (FONT, 20))
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(80)
-            .build_cartesian_2d((xlo..xhi).log_scale(), (ylo..yhi).log_scale())
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc("epsilon")
-            .y_desc("gamma")
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()
-            .map_err(&e)?;
+    plot.page(SIZE, None, |root| {
+        let mut chart = plot.chart(
+            root,
+            "gamma(epsilon) over the epsilon search",
+            &PAGE,
+            (xlo..xhi).log_scale(),
+            (ylo..yhi).log_scale(),
+        )?;
+        axes(&mut chart, "epsilon", "gamma").draw().map_err(&e)?;
         chart
             .draw_series(LineSeries::new(
                 accepted.iter().copied(),
@@ -363,27 +452,19 @@ pub fn gamma_epsilon(d: &PlotData) -> Result<String, ReportError> {
                 tick(d.gamma)
             ))
             .legend(legend_box(rgb(GAMMA)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(&e)?;
-        root.present().map_err(&e)?;
-    }
-    Ok(svg)
+        plot.legend(&mut chart, SeriesLabelPosition::LowerRight)
+    })
 }
 
 fn pole_panel(
-    area: &DrawingArea<SVGBackend, Shift>,
+    plot: &Plot,
+    area: &Area<'_>,
     title: &str,
     poles: &[(f64, f64)],
     color: RGBColor,
     discrete: bool,
 ) -> Result<(), ReportError> {
-    let e = perr("poles.svg");
+    let e = plot.err();
     let (rlo, rhi) = min_max(poles.iter().map(|p| p.0));
     let (ilo, ihi) = min_max(poles.iter().map(|p| p.1));
     let (mut xlo, mut xhi) = if discrete {
@@ -404,20 +485,16 @@ fn pole_panel(
     if !(ylo.is_finite() && yhi.is_finite() && yhi > ylo) {
         (ylo, yhi) = (-1.0, 1.0);
     }
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, 16))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(64)
-        .build_cartesian_2d(xlo..xhi, ylo..yhi)
-        .map_err(&e)?;
-    chart
-        .configure_mesh()
-        .x_desc("Re")
-        .y_desc("Im")
+    let frame = Frame {
+        caption: 16,
+        margin: 10,
+        x_labels: 40,
+        y_labels: 64,
+        right_labels: 0,
+    };
+    let mut chart = plot.chart(area, title, &frame, xlo..xhi, ylo..yhi)?;
+    axes(&mut chart, "Re", "Im")
         .x_labels(6)
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
         .draw()
         .map_err(&e)?;
     if discrete {
@@ -453,17 +530,14 @@ fn pole_panel(
 /// when there is a gap of [`super::data::ZOOM_FACTOR`] between them, and the discrete poles with
 /// the unit circle when the design has a sampled-data part.
 pub fn poles(d: &PlotData) -> Result<String, ReportError> {
-    let e = perr("poles.svg");
+    let plot = Plot { name: "poles.svg" };
     let panels = 1 + usize::from(d.zoom.is_some()) + usize::from(d.discrete_poles.is_some());
-    let mut svg = String::new();
-    {
-        let width = SIZE.0.max(460 * panels as u32);
-        let root = SVGBackend::with_string(&mut svg, (width, SIZE.1)).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let root = root.titled("Closed-loop poles", (FONT, 20)).map_err(&e)?;
+    let width = SIZE.0.max(460 * panels as u32);
+    plot.page((width, SIZE.1), Some("Closed-loop poles"), |root| {
         let areas = root.split_evenly((1, panels));
         let mut k = 0;
         pole_panel(
+            &plot,
             &areas[k],
             &format!("continuous, all {} poles", d.poles.len()),
             &d.poles,
@@ -473,6 +547,7 @@ pub fn poles(d: &PlotData) -> Result<String, ReportError> {
         if let Some((bound, slow)) = &d.zoom {
             k += 1;
             pole_panel(
+                &plot,
                 &areas[k],
                 &format!("slow poles, |s| <= {} ({})", tick(*bound), slow.len()),
                 slow,
@@ -483,6 +558,7 @@ pub fn poles(d: &PlotData) -> Result<String, ReportError> {
         if let Some(z) = &d.discrete_poles {
             k += 1;
             pole_panel(
+                &plot,
                 &areas[k],
                 &format!("discrete (z-plane), {} poles", z.len()),
                 z,
@@ -490,14 +566,14 @@ pub fn poles(d: &PlotData) -> Result<String, ReportError> {
                 true,
             )?;
         }
-        root.present().map_err(&e)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// sigma.svg: σ_i(T_wz(jω)) over log ω, with γ and the verified ‖T_wz‖∞.
 pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
-    let e = perr("sigma.svg");
+    let plot = Plot { name: "sigma.svg" };
+    let e = plot.err();
     let s = &d.sigma;
     let (wlo, whi) = (
         s.omegas.first().copied().unwrap_or(0.1),
@@ -520,27 +596,19 @@ pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
         smin.max(smax * 1e-12)
     };
     let (ylo, yhi) = decades(floor, smax * 1.5);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption("Singular values of the closed loop w -> z", (FONT, 20))
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(80)
-            .build_cartesian_2d((wlo..whi).log_scale(), (ylo..yhi).log_scale())
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc("omega (rad/s)")
-            .y_desc("sigma")
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
+    plot.page(SIZE, None, |root| {
+        let mut chart = plot.chart(
+            root,
+            "Singular values of the closed loop w -> z",
+            &PAGE,
+            (wlo..whi).log_scale(),
+            (ylo..yhi).log_scale(),
+        )?;
+        axes(&mut chart, "omega (rad/s)", "sigma")
             .draw()
             .map_err(&e)?;
         for (i, series) in s.sigmas.iter().enumerate() {
-            let c = rgb(SERIES[i % SERIES.len()]);
+            let c = series_colour(i);
             chart
                 .draw_series(LineSeries::new(
                     s.omegas
@@ -581,17 +649,8 @@ pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
                 )))
                 .map_err(&e)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(&e)?;
-        root.present().map_err(&e)?;
-    }
-    Ok(svg)
+        plot.legend(&mut chart, SeriesLabelPosition::LowerLeft)
+    })
 }
 
 /// The nonlinear run in push.svg (solid) and the sampled linear prediction (thin).
@@ -604,19 +663,12 @@ pub const ROA_BRACKET: (u8, u8, u8) = (214, 39, 40);
 /// push.svg: one panel per push amplitude, ‖q ⊖ q₀‖∞ of the nonlinear loop and of the
 /// sampled linear loop for the same push.
 pub fn push(s: &super::data::SimulationData) -> Result<String, ReportError> {
-    let e = perr("push.svg");
+    let plot = Plot { name: "push.svg" };
+    let e = plot.err();
     let panels = s.traces.len().max(1);
     let height = 40 + 250 * panels as u32;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (SIZE.0, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let root = root
-            .titled(
-                "Pushes w = A exp(-t): nonlinear plant vs sampled linear loop",
-                (FONT, 20),
-            )
-            .map_err(&e)?;
+    let title = "Pushes w = A exp(-t): nonlinear plant vs sampled linear loop";
+    plot.page((SIZE.0, height), Some(title), |root| {
         if s.traces.is_empty() {
             root.draw(&Text::new(
                 "no push trajectories (no disturbance channel, or no amplitude recovered)",
@@ -641,19 +693,14 @@ pub fn push(s: &super::data::SimulationData) -> Result<String, ReportError> {
                     " (the robot fell)"
                 }
             );
-            let mut chart = ChartBuilder::on(area)
-                .caption(caption, (FONT, 16))
-                .margin(10)
-                .x_label_area_size(36)
-                .y_label_area_size(80)
-                .build_cartesian_2d(0.0..t_end, 0.0..1.08 * hi)
-                .map_err(&e)?;
-            chart
-                .configure_mesh()
-                .x_desc("t (s)")
-                .y_desc("max |q - q0| (rad or m)")
-                .x_label_formatter(&|v| tick(*v))
-                .y_label_formatter(&|v| tick(*v))
+            let frame = Frame {
+                caption: 16,
+                margin: 10,
+                x_labels: 36,
+                ..PAGE
+            };
+            let mut chart = plot.chart(area, caption, &frame, 0.0..t_end, 0.0..1.08 * hi)?;
+            axes(&mut chart, "t (s)", "max |q - q0| (rad or m)")
                 .draw()
                 .map_err(&e)?;
             chart
@@ -672,25 +719,18 @@ pub fn push(s: &super::data::SimulationData) -> Result<String, ReportError> {
                 .map_err(&e)?
                 .label("sampled linear loop")
                 .legend(legend_box(rgb(LINEAR)));
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font((FONT, 14))
-                .draw()
-                .map_err(&e)?;
+            plot.legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
-        root.present().map_err(&e)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// roa.svg: per coordinate, a bar from −(largest negative offset that converged) to
 /// +(largest positive one), and beyond each end the bracket up to the smallest offset
 /// that failed (none drawn when nothing failed up to the largest tried).
 pub fn roa(s: &super::data::SimulationData) -> Result<String, ReportError> {
-    let e = perr("roa.svg");
+    let plot = Plot { name: "roa.svg" };
+    let e = plot.err();
     let entries = s.figures.roa.as_deref().unwrap_or(&[]);
     let mut names: Vec<&str> = Vec::new();
     for r in entries {
@@ -706,20 +746,18 @@ pub fn roa(s: &super::data::SimulationData) -> Result<String, ReportError> {
         .fold(0.0_f64, f64::max);
     let reach = if reach > 0.0 { 1.1 * reach } else { 1.0 };
     let height = (120 + 48 * n as u32).max(260);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (SIZE.0, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "Region of attraction per coordinate (offset from q0 that converges)",
-                (FONT, 20),
-            )
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(140)
-            .build_cartesian_2d(-reach..reach, -0.5..(n as f64 - 0.5))
-            .map_err(&e)?;
+    plot.page((SIZE.0, height), None, |root| {
+        let frame = Frame {
+            y_labels: 140,
+            ..PAGE
+        };
+        let mut chart = plot.chart(
+            root,
+            "Region of attraction per coordinate (offset from q0 that converges)",
+            &frame,
+            -reach..reach,
+            -0.5..(n as f64 - 0.5),
+        )?;
         let label = |v: &f64| -> String {
             let i = v.round();
             if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
@@ -728,12 +766,9 @@ pub fn roa(s: &super::data::SimulationData) -> Result<String, ReportError> {
                 String::new()
             }
         };
-        chart
-            .configure_mesh()
+        axes(&mut chart, "offset (rad or m)", "")
             .disable_y_mesh()
-            .x_desc("offset (rad or m)")
             .y_labels(2 * n + 1)
-            .x_label_formatter(&|v| tick(*v))
             .y_label_formatter(&label)
             .draw()
             .map_err(&e)?;
@@ -768,17 +803,8 @@ pub fn roa(s: &super::data::SimulationData) -> Result<String, ReportError> {
             .map_err(&e)?
             .label("bracket: converges ... fails")
             .legend(legend_box(light(rgb(ROA_BRACKET))));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(&e)?;
-        root.present().map_err(&e)?;
-    }
-    Ok(svg)
+        plot.legend(&mut chart, SeriesLabelPosition::UpperRight)
+    })
 }
 
 /// `c` blended with white (35 % of `c`): the bracket of a bar.
