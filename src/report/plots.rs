@@ -141,6 +141,23 @@ impl Plot {
             .map_err(self.err())
     }
 
+    /// A line through `points` of colour `c` and `width` pixels, with its legend entry.
+    fn line<'s, CT: CoordTranslate<From = (f64, f64)>>(
+        &self,
+        chart: &mut ChartContext<'s, SVGBackend<'s>, CT>,
+        points: impl IntoIterator<Item = (f64, f64)>,
+        c: RGBColor,
+        width: u32,
+        label: impl Into<String>,
+    ) -> Result<(), ReportError> {
+        chart
+            .draw_series(LineSeries::new(points, c.stroke_width(width)))
+            .map_err(self.err())?
+            .label(label)
+            .legend(legend_box(c));
+        Ok(())
+    }
+
     /// The legend box of `chart`'s labelled series, at `position`.
     fn legend<'s, CT: CoordTranslate>(
         &self,
@@ -277,15 +294,13 @@ pub fn response(d: &PlotData) -> Result<String, ReportError> {
             .draw()
             .map_err(&e)?;
         for (i, z) in r.z.iter().enumerate() {
-            let c = series_colour(i);
-            chart
-                .draw_series(LineSeries::new(
-                    r.times.iter().copied().zip(z.iter().copied()),
-                    c.stroke_width(2),
-                ))
-                .map_err(&e)?
-                .label(format!("{} (left axis)", z_label(i, r.z.len())))
-                .legend(legend_box(c));
+            plot.line(
+                &mut chart,
+                r.times.iter().copied().zip(z.iter().copied()),
+                series_colour(i),
+                2,
+                format!("{} (left axis)", z_label(i, r.z.len())),
+            )?;
         }
         chart
             .draw_secondary_series(LineSeries::new(
@@ -347,24 +362,21 @@ pub fn response_log(d: &PlotData) -> Result<String, ReportError> {
             }
         };
         for (i, z) in r.z.iter().enumerate() {
-            let c = series_colour(i);
-            chart
-                .draw_series(LineSeries::new(
-                    r.times.iter().copied().zip(z.iter().map(|v| clip(*v))),
-                    c.stroke_width(2),
-                ))
-                .map_err(&e)?
-                .label(format!("|{}|", z_label(i, r.z.len())))
-                .legend(legend_box(c));
+            plot.line(
+                &mut chart,
+                r.times.iter().copied().zip(z.iter().map(|v| clip(*v))),
+                series_colour(i),
+                2,
+                format!("|{}|", z_label(i, r.z.len())),
+            )?;
         }
-        chart
-            .draw_series(LineSeries::new(
-                r.times.iter().copied().zip(r.w.iter().map(|v| clip(*v))),
-                rgb(INPUT).stroke_width(2),
-            ))
-            .map_err(&e)?
-            .label("w = exp(-t)")
-            .legend(legend_box(rgb(INPUT)));
+        plot.line(
+            &mut chart,
+            r.times.iter().copied().zip(r.w.iter().map(|v| clip(*v))),
+            rgb(INPUT),
+            2,
+            "w = exp(-t)",
+        )?;
         plot.legend(&mut chart, SeriesLabelPosition::UpperRight)
     })
 }
@@ -608,36 +620,22 @@ pub fn sigma(d: &PlotData) -> Result<String, ReportError> {
             .draw()
             .map_err(&e)?;
         for (i, series) in s.sigmas.iter().enumerate() {
-            let c = series_colour(i);
-            chart
-                .draw_series(LineSeries::new(
-                    s.omegas
-                        .iter()
-                        .copied()
-                        .zip(series.iter().map(|v| v.clamp(ylo, yhi))),
-                    c.stroke_width(2),
-                ))
-                .map_err(&e)?
-                .label(if s.sigmas.len() == 1 {
-                    "sigma_max".to_string()
-                } else {
-                    format!("sigma_{}", i + 1)
-                })
-                .legend(legend_box(c));
+            let label = if s.sigmas.len() == 1 {
+                "sigma_max".to_string()
+            } else {
+                format!("sigma_{}", i + 1)
+            };
+            let points = s.omegas.iter().copied();
+            let points = points.zip(series.iter().map(|v| v.clamp(ylo, yhi)));
+            plot.line(&mut chart, points, series_colour(i), 2, label)?;
         }
         for (value, color, name) in [
             (d.gamma, rgb(GAMMA), "gamma"),
             (d.hinf_norm, rgb(NORM), "verified Hinf norm"),
         ] {
             if value.is_finite() && value > 0.0 {
-                chart
-                    .draw_series(LineSeries::new(
-                        [(wlo, value), (whi, value)],
-                        color.stroke_width(1),
-                    ))
-                    .map_err(&e)?
-                    .label(format!("{name} = {}", tick(value)))
-                    .legend(legend_box(color));
+                let label = format!("{name} = {}", tick(value));
+                plot.line(&mut chart, [(wlo, value), (whi, value)], color, 1, label)?;
             }
         }
         if d.peak_frequency.is_finite() && d.peak_frequency > wlo && d.peak_frequency < whi {
@@ -703,22 +701,11 @@ pub fn push(s: &super::data::SimulationData) -> Result<String, ReportError> {
             axes(&mut chart, "t (s)", "max |q - q0| (rad or m)")
                 .draw()
                 .map_err(&e)?;
-            chart
-                .draw_series(LineSeries::new(
-                    tr.t.iter().copied().zip(tr.nonlinear.iter().copied()),
-                    rgb(NONLINEAR).stroke_width(2),
-                ))
-                .map_err(&e)?
-                .label("nonlinear plant")
-                .legend(legend_box(rgb(NONLINEAR)));
-            chart
-                .draw_series(LineSeries::new(
-                    tr.t.iter().copied().zip(tr.linear.iter().copied()),
-                    rgb(LINEAR).stroke_width(1),
-                ))
-                .map_err(&e)?
-                .label("sampled linear loop")
-                .legend(legend_box(rgb(LINEAR)));
+            let t = || tr.t.iter().copied();
+            let nonlinear = t().zip(tr.nonlinear.iter().copied());
+            plot.line(&mut chart, nonlinear, rgb(NONLINEAR), 2, "nonlinear plant")?;
+            let linear = t().zip(tr.linear.iter().copied());
+            plot.line(&mut chart, linear, rgb(LINEAR), 1, "sampled linear loop")?;
             plot.legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         Ok(())

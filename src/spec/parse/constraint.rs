@@ -132,19 +132,11 @@ impl Parser<'_> {
         ctx: &str,
     ) -> Option<Constraint> {
         let name = self.name(&raw.name, &span, ctx, "name");
-        let Some(kind) = raw.kind else {
-            self.missing(
-                &span,
-                ctx,
-                "a `kind` key",
-                "`kind`",
-                Some("`kind` is one of \"pin\", \"tie\", \"weld\", \"joint\""),
-            );
-            return None;
-        };
-        let kind = match kind.get_ref() {
+        let help = "`kind` is one of \"pin\", \"tie\", \"weld\", \"joint\"";
+        let kind = self.kind(&raw.kind, &span, ctx, help)?;
+        let kind = match kind {
             RawConstraintKind::Pin | RawConstraintKind::Weld => {
-                let weld = *kind.get_ref() == RawConstraintKind::Weld;
+                let weld = kind == RawConstraintKind::Weld;
                 let what = if weld {
                     "a `weld` constraint"
                 } else {

@@ -17,17 +17,8 @@ impl Parser<'_> {
         ctx: &str,
     ) -> Option<Disturbance> {
         let name = self.name(&raw.name, &span, ctx, "name");
-        let Some(kind) = raw.kind else {
-            self.missing(
-                &span,
-                ctx,
-                "a `kind` key",
-                "`kind`",
-                Some("`kind` is \"force\" or \"joint\""),
-            );
-            return None;
-        };
-        let kind = match kind.get_ref() {
+        let help = "`kind` is \"force\" or \"joint\"";
+        let kind = match self.kind(&raw.kind, &span, ctx, help)? {
             RawDisturbanceKind::Force => {
                 self.not_allowed(&raw.joint, "joint", "a `force` disturbance");
                 let link = self.name(&raw.link, &span, ctx, "link");

@@ -298,36 +298,41 @@ impl Parser<'_> {
     /// The keys every spec needs: `actuated`, a `[[sensor]]` and a `[[disturbance]]`
     /// (`end`: the end of the file, where the last two are missing).
     fn required_keys(&mut self, end: usize) {
-        if !self.seen_actuated {
-            self.sink.push(
-                ErrorKind::MissingKey,
-                &(0..0),
+        let at_end = end..end;
+        let missing = [
+            (
+                !self.seen_actuated,
+                0..0,
                 "the spec has no `actuated` list",
                 "expected `actuated = [\"joint\", …]` in this file",
-                Some("list the joints whose torque the controller sets, in the order of u".into()),
-            );
-        }
-        // A `[[sensor]]` section whose entries all had errors has been reported already.
-        if self.spec.sensors.is_empty() && !self.seen_sensor {
-            self.sink.push(
-                ErrorKind::MissingKey,
-                &(end..end),
+                "list the joints whose torque the controller sets, in the order of u",
+            ),
+            // A `[[sensor]]` section whose entries all had errors has been reported already.
+            (
+                self.spec.sensors.is_empty() && !self.seen_sensor,
+                at_end.clone(),
                 "the spec has no `[[sensor]]`",
                 "an observer needs at least one measurement",
-                Some("add e.g. `[[sensor]]\nname = \"q1\"\nrow = { \"q.joint1\" = 1.0 }`".into()),
-            );
-        }
-        if self.spec.disturbances.is_empty() && !self.seen_disturbance {
-            self.sink.push(
-                ErrorKind::MissingKey,
-                &(end..end),
+                "add e.g. `[[sensor]]\nname = \"q1\"\nrow = { \"q.joint1\" = 1.0 }`",
+            ),
+            (
+                self.spec.disturbances.is_empty() && !self.seen_disturbance,
+                at_end,
                 "the spec has no `[[disturbance]]`",
                 "an H∞ design needs at least one disturbance input w",
-                Some(
-                    "add e.g. `[[disturbance]]\nname = \"push\"\nkind = \"force\"\nlink = \"…\"\ndirection = [1, 0, 0]`"
-                        .into(),
-                ),
-            );
+                "add e.g. `[[disturbance]]\nname = \"push\"\nkind = \"force\"\nlink = \"…\"\ndirection = [1, 0, 0]`",
+            ),
+        ];
+        for (absent, span, message, label, help) in missing {
+            if absent {
+                self.sink.push(
+                    ErrorKind::MissingKey,
+                    &span,
+                    message,
+                    label,
+                    Some(help.into()),
+                );
+            }
         }
     }
 }

@@ -106,10 +106,16 @@ pub(super) fn de_error(
     let message = first_line(e.message());
     let span = e.span().unwrap_or_else(|| fallback.clone());
     let names = backticked(&message);
-    if message.starts_with("unknown field ") {
-        let key = names.first().copied().unwrap_or("");
+    // "unknown field `x`, expected one of `a`, `b`" (and variants): the name, the names
+    // expected, and the closest of them as help.
+    let unknown = |what: &str| {
+        let name = names.first().copied().unwrap_or("");
         let expected: Vec<&str> = names.iter().skip(1).copied().collect();
-        let help = suggest::help(key, expected.iter().copied(), "the keys of this table");
+        let help = suggest::help(name, expected.iter().copied(), what);
+        (name, expected, help)
+    };
+    if message.starts_with("unknown field ") {
+        let (key, _, help) = unknown("the keys of this table");
         return SpecError::new(
             ErrorKind::UnknownKey,
             source,
@@ -120,9 +126,7 @@ pub(super) fn de_error(
         );
     }
     if message.starts_with("unknown variant ") {
-        let value = names.first().copied().unwrap_or("");
-        let expected: Vec<&str> = names.iter().skip(1).copied().collect();
-        let help = suggest::help(value, expected.iter().copied(), "the allowed values");
+        let (value, expected, help) = unknown("the allowed values");
         return SpecError::new(
             ErrorKind::UnknownValue,
             source,

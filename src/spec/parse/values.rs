@@ -173,6 +173,23 @@ impl Parser<'_> {
         }
     }
 
+    /// The table's `kind`, which it needs (`help` names the kinds).
+    pub(super) fn kind<K: Copy>(
+        &mut self,
+        kind: &Option<Spanned<K>>,
+        table: &Span,
+        context: &str,
+        help: &str,
+    ) -> Option<K> {
+        match kind {
+            Some(k) => Some(*k.get_ref()),
+            None => {
+                self.missing(table, context, "a `kind` key", "`kind`", Some(help));
+                None
+            }
+        }
+    }
+
     /// A key (or keys) `table` needs and does not have, reported at its header: "`context`
     /// needs `what`", labelled "no `keys` in this table".
     pub(super) fn missing(
