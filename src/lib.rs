@@ -17,6 +17,7 @@ pub mod lever;
 pub mod linalg;
 pub mod linearize;
 pub mod model;
+pub mod names;
 pub mod output;
 pub mod present;
 pub mod report;

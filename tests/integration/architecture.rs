@@ -6,15 +6,16 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// Modules every stage may import: dense linear algebra, the output writer and the levers
-/// messages name, none of which knows anything of the crate.
-const FOUNDATION: &[&str] = &["linalg", "output", "lever"];
+/// Modules every stage may import: dense linear algebra, the output writer, the levers
+/// messages name and the option enums' names, none of which knows anything of the crate.
+const FOUNDATION: &[&str] = &["linalg", "output", "lever", "names"];
 
 /// Each top-level module and the modules it may import (the stages before it).
 const ALLOWED: &[(&str, &[&str])] = &[
     ("linalg", &[]),
     ("output", &[]),
     ("lever", &[]),
+    ("names", &[]),
     ("present", &[]),
     ("model", &[]),
     ("urdf", &["model"]),
