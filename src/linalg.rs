@@ -130,6 +130,17 @@ pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
 /// a relative error `rel` (finite differences), so a direction it maps to that noise is
 /// not inverted into a huge one.
 pub fn pinv_relative(a: &DMatrix<f64>, rel: f64) -> DMatrix<f64> {
+    pinv_with(a, |smax| rel * smax)
+}
+
+/// [`pinv`] with singular values ≤ `tol` (absolute, in `a`'s units) taken as zero: for a
+/// cut the caller knows in physical units (a Gauss–Newton step on h(q), say).
+pub fn pinv_absolute(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
+    pinv_with(a, |_| tol)
+}
+
+/// The pseudoinverse keeping the singular values above `tol(σ_max)`.
+fn pinv_with(a: &DMatrix<f64>, tol: impl Fn(f64) -> f64) -> DMatrix<f64> {
     let (m, n) = a.shape();
     if m == 0 || n == 0 {
         return DMatrix::zeros(n, m);
@@ -137,8 +148,7 @@ pub fn pinv_relative(a: &DMatrix<f64>, rel: f64) -> DMatrix<f64> {
     let Some(svd) = jacobi_svd(a) else {
         return DMatrix::from_element(n, m, f64::NAN);
     };
-    let smax = svd.sigma.max();
-    let tol = rel * smax;
+    let tol = tol(svd.sigma.max());
     let mut out = DMatrix::zeros(n, m);
     for k in 0..n {
         let s = svd.sigma[k];
@@ -249,5 +259,29 @@ mod tests {
         assert!((back - &a).norm() < 1e-13);
         assert!(jacobi_svd(&DMatrix::zeros(0, 0)).is_some());
         assert!(jacobi_svd(&DMatrix::from_element(1, 1, f64::NAN)).is_none());
+    }
+
+    /// The absolute cut: a wide, rank-deficient J (a duplicated row) gets its Moore–Penrose
+    /// inverse; a singular value below the cut is dropped however large the others are.
+    #[test]
+    fn absolute_pseudoinverse() {
+        let j = DMatrix::from_row_slice(
+            3,
+            4,
+            &[
+                1.0, 0.5, -0.2, 0.0, 0.3, -1.0, 0.4, 2.0, 1.0, 0.5, -0.2, 0.0,
+            ],
+        );
+        let p = pinv_absolute(&j, 1e-12);
+        assert_eq!(p.shape(), (4, 3));
+        assert!((&j * &p * &j - &j).norm() < 1e-14);
+        assert!((&p * &j * &p - &p).norm() < 1e-14);
+        assert!((&j * &p).transpose().relative_eq(&(&j * &p), 1e-14, 1e-14));
+        assert!((&p * &j).transpose().relative_eq(&(&p * &j), 1e-14, 1e-14));
+        let d = DMatrix::from_diagonal(&DVector::from_row_slice(&[1.0, 1e-13]));
+        assert_eq!(pinv_absolute(&d, 1e-12)[(1, 1)], 0.0);
+        assert_eq!(pinv(&d)[(1, 1)], 1e13);
+        assert!(pinv_absolute(&DMatrix::from_element(1, 1, f64::NAN), 1e-12)[(0, 0)].is_nan());
+        assert_eq!(pinv_absolute(&DMatrix::zeros(0, 2), 1e-12).shape(), (2, 0));
     }
 }
