@@ -12,9 +12,9 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
+use hinfgen::dynamics::{ConstrainedPlant, RobotPlant};
 use hinfgen::simulate::{
-    run_experiments, simulate, Baumgarte, Experiment, ExperimentOptions, Plant, Scenario,
-    SimOptions,
+    run_experiments, simulate, Baumgarte, Experiment, ExperimentOptions, Scenario, SimOptions,
 };
 use nalgebra::DVector;
 
@@ -26,13 +26,13 @@ fn main() {
         .expect("generated/quadruped/design.json");
     let model = &inputs.urdf.model;
     let q0 = DVector::from_column_slice(&design.q0);
-    let mut plant =
-        Plant::new(model, &inputs.spec, &q0, Baumgarte::default()).expect("plant builds");
+    let robot = RobotPlant::new(model, &inputs.spec, &q0).expect("plant builds");
+    let plant = robot.clone().with_baumgarte(Baumgarte::default());
 
     // One acceleration.
     let v = DVector::from_fn(model.nv, |i, _| 0.1 * (i as f64 + 1.0).sin());
-    let tau = design.u0.clone();
-    let w = vec![1.0];
+    let tau = DVector::from_column_slice(&design.u0);
+    let w = DVector::from_element(1, 1.0);
     let n = 20_000;
     let mut best = f64::INFINITY;
     for _ in 0..5 {
@@ -56,7 +56,7 @@ fn main() {
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let t = Instant::now();
-        let r = simulate(&design, &mut plant, &s, &opts).expect("runs");
+        let r = simulate(&design, &plant, &s, &opts).expect("runs");
         best = best.min(t.elapsed().as_secs_f64());
         assert!(r.failure.is_none());
     }
@@ -69,8 +69,7 @@ fn main() {
     // The whole default set.
     let t = Instant::now();
     let report = run_experiments(
-        model,
-        &inputs.spec,
+        &robot,
         &design,
         Experiment::All,
         &ExperimentOptions::default(),

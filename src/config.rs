@@ -112,23 +112,16 @@ pub fn simulate_into(
 ) -> Result<Simulated, ConfigError> {
     use crate::simulate::{self as sim, Experiment, ExperimentOptions};
     sim::check_design(inputs, stored)?;
-    let model = &inputs.urdf.model;
+    let plant = sim::simulation_plant(&inputs.urdf.model, &inputs.spec, stored)?;
     let opts = ExperimentOptions::default();
-    let report = sim::run_experiments(
-        model,
-        &inputs.spec,
-        stored,
-        Experiment::All,
-        &opts,
-        progress,
-    )?;
+    let report = sim::run_experiments(&plant, stored, Experiment::All, &opts, progress)?;
     let amplitudes = report
         .figures
         .push
         .as_ref()
         .map(sim::trace_amplitudes)
         .unwrap_or_default();
-    let traces = sim::push_traces(model, &inputs.spec, stored, &opts, &amplitudes)?;
+    let traces = sim::push_traces(&plant, stored, &opts, &amplitudes)?;
     stored.simulation = Some(report.figures.clone());
     Ok(Simulated { report, traces })
 }
@@ -184,10 +177,8 @@ pub fn baseline_into(
             baseline.gamma = Some(d.gamma());
             baseline.spectral_abscissa = Some(plain_stored.figures.spectral_abscissa);
             let xo = ExperimentOptions::default();
-            let model = &plain.urdf.model;
-            let run = |which| {
-                sim::run_experiments(model, &plain.spec, &plain_stored, which, &xo, progress)
-            };
+            let plant = sim::simulation_plant(&plain.urdf.model, &plain.spec, &plain_stored)?;
+            let run = |which| sim::run_experiments(&plant, &plain_stored, which, &xo, progress);
             baseline.push = run(Experiment::Push)?.figures.push;
             baseline.model_error = run(Experiment::Model)?.figures.model_error;
         }

@@ -960,10 +960,11 @@ fn main_job(args: &MainArgs, urdf: &std::path::Path) -> Result<(), Failure> {
     // The crate's own controller on the nonlinear constrained plant: at rest at x₀ (5 s)
     // and after a small push. A certificate on the linear model is not enough to ship.
     let t2 = Instant::now();
+    let plant = hinfgen::simulate::simulation_plant(model, &inputs.spec, &stored)?;
     let gate = hinfgen::simulate::gate(
-        model,
-        &inputs.spec,
+        &plant,
         &stored,
+        &hinfgen::simulate::RestPoint::of(&design.linearization),
         &hinfgen::simulate::GateOptions::default(),
     )?;
     let t_gate = t2.elapsed();

@@ -14,12 +14,14 @@
 //! functions below that allocate one per call.
 #![warn(missing_docs)]
 
+pub mod baumgarte;
 pub mod configuration;
 pub mod constrained;
 mod crba;
 pub mod forces;
 mod joint;
 mod kinematics;
+pub mod manifold;
 pub mod plant;
 
 mod rnea;
@@ -30,6 +32,7 @@ mod workspace;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3xX, Vector3};
 
+pub use baumgarte::Baumgarte;
 pub use configuration::{difference, integrate, normalize, qdot_from_v};
 pub use constrained::{constrained_forward_dynamics, ConstrainedSolution, DEFAULT_RANK_TOLERANCE};
 pub use forces::{coordinate_force, joint_damping_torque};

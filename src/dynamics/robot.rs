@@ -4,6 +4,12 @@
 //! one row), then one row per URDF mimic relation q_j − m·q_i − o. Targets not given in
 //! the spec are the values at the operating point, so h(q₀) = 0 by construction there.
 //!
+//! The same plant is the simulator's: [`RobotPlant::acceleration`] with a Baumgarte
+//! corrector ([`RobotPlant::baumgarte`], `None` for the linearization), a constant load the
+//! model does not know ([`RobotPlant::load`], zero unless an experiment sets it), and the
+//! URDF effort limits the simulator clamps the torque at ([`RobotPlant::clamp`]). Clone it
+//! per thread: a clone has its own evaluation buffers.
+//!
 //! A weld's rotation rows are the skew part of R(q)·R₀ᵀ, e = ½ vee(M − Mᵀ) with
 //! M = R R₀ᵀ (docs/method.md §1b): a polynomial in R, so the symbolic model and the
 //! generated crate compute it without trigonometry, and ∂e/∂q = A(M)·J_ω with
@@ -13,6 +19,7 @@ use std::cell::RefCell;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Point3, Vector3};
 
+use super::baumgarte::Baumgarte;
 use super::plant::ConstrainedPlant;
 use super::{DynamicsError, Workspace};
 use crate::model::Model;
@@ -96,7 +103,17 @@ enum Push {
     Coordinate(usize),
 }
 
-/// The robot as a constrained plant.
+/// The robot as a constrained plant:
+///
+/// ```text
+/// H(q) q̈ = S u − c(q, v) − d·v + f_load + J_d(q)ᵀ w + J(q)ᵀ λ
+/// J(q) q̈ + J̇v = 0                        (no corrector)
+/// J(q) q̈ + J̇v = −2α J(q) v − β² h(q)     (Baumgarte, the simulator's)
+/// ```
+///
+/// A clone shares nothing mutable with the original (its own evaluation buffers), so
+/// threads clone one plant instead of building their own.
+#[derive(Clone)]
 pub struct RobotPlant<'m> {
     /// The kinematic tree.
     pub model: &'m Model,
@@ -119,6 +136,15 @@ pub struct RobotPlant<'m> {
     /// its huge multiplier puts a spurious unstable mode (+28 rad/s on bolt with flat feet
     /// under Baumgarte stabilization) into the simulated plant.
     pub row_basis: Option<DMatrix<f64>>,
+    /// Constraint stabilization of the KKT solve: `None` (the default, the linearization's
+    /// plant) solves J q̈ + J̇v = 0, `Some` adds the Baumgarte terms (see [`Baumgarte`]).
+    pub baumgarte: Option<Baumgarte>,
+    /// A constant generalized force (n_v, N·m or N) the model does not know: an actuator
+    /// bias or a payload. Zero (the default) adds nothing.
+    pub load: DVector<f64>,
+    /// URDF effort limit of each actuated coordinate (N·m or N, in the order of
+    /// [`RobotPlant::actuated`]), +∞ when the URDF gives none; see [`RobotPlant::clamp`].
+    pub effort_limits: Vec<f64>,
     ws: RefCell<Workspace>,
 }
 
@@ -235,6 +261,11 @@ impl<'m> RobotPlant<'m> {
             row_names.push(format!("mimic {}", j.name));
         }
         let pushes = spec.disturbances.iter().map(|d| push(model, d)).collect();
+        let effort_limits = spec
+            .actuated
+            .iter()
+            .map(|&v| model.effort_limit(v).unwrap_or(f64::INFINITY))
+            .collect();
         let mut plant = RobotPlant {
             model,
             gravity: v3(spec.spec.gravity),
@@ -244,6 +275,9 @@ impl<'m> RobotPlant<'m> {
             pushes,
             rank_tolerance: super::DEFAULT_RANK_TOLERANCE,
             row_basis: None,
+            baumgarte: None,
+            load: DVector::zeros(model.nv),
+            effort_limits,
             ws: RefCell::new(ws),
         };
         let (j0, _) = plant.rows_jacobian(None)?;
@@ -278,6 +312,66 @@ impl<'m> RobotPlant<'m> {
         let mut p = Self::new(model, spec, q0)?;
         p.pushes = spec.loads.iter().map(|l| push(model, &l.map)).collect();
         Ok(p)
+    }
+
+    /// This plant with Baumgarte stabilization `baumgarte` (the simulator's plant).
+    pub fn with_baumgarte(mut self, baumgarte: Baumgarte) -> Self {
+        self.baumgarte = Some(baumgarte);
+        self
+    }
+
+    /// This plant (its rows and targets, maps, corrector, load and limits) on `model`: the
+    /// same kinematic tree with other inertial parameters (masses and rotational
+    /// inertias: the model-error experiment's mass-scaled copy). Nothing of the rows depends on
+    /// those, so this is the plant [`RobotPlant::new`] would build on `model`.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidModel`] when `model`'s joints, frames or centres of mass
+    /// are not this plant's (another robot, not a re-weighed copy).
+    pub fn on_model<'n>(&self, model: &'n Model) -> Result<RobotPlant<'n>, DynamicsError> {
+        let mine = self.model;
+        let same_tree = model.joints == mine.joints
+            && model.frames == mine.frames
+            && model.mimics == mine.mimics
+            && model.bodies.len() == mine.bodies.len()
+            && model
+                .bodies
+                .iter()
+                .zip(&mine.bodies)
+                .all(|(a, b)| a.com == b.com && a.parent_joint == b.parent_joint);
+        if !same_tree {
+            return Err(DynamicsError::InvalidModel(format!(
+                "`{}` is not the kinematic tree of the plant's model `{}` (only masses and inertias may differ)",
+                model.name, mine.name
+            )));
+        }
+        Ok(RobotPlant {
+            model,
+            gravity: self.gravity,
+            actuated: self.actuated.clone(),
+            rows: self.rows.clone(),
+            row_names: self.row_names.clone(),
+            pushes: self.pushes.clone(),
+            rank_tolerance: self.rank_tolerance,
+            row_basis: self.row_basis.clone(),
+            baumgarte: self.baumgarte,
+            load: self.load.clone(),
+            effort_limits: self.effort_limits.clone(),
+            ws: RefCell::new(Workspace::new(model)?),
+        })
+    }
+
+    /// The torque the actuators deliver for the commanded `tau` (n_u): clamped in place at
+    /// ±[`RobotPlant::effort_limits`]; returns whether any limit was reached.
+    pub fn clamp(&self, tau: &mut [f64]) -> bool {
+        let mut hit = false;
+        for (t, &l) in tau.iter_mut().zip(&self.effort_limits) {
+            if t.abs() >= l {
+                hit = true;
+                *t = t.clamp(-l, l);
+            }
+        }
+        hit
     }
 
     fn kinematics(&self, q: &DVector<f64>, v: Option<&DVector<f64>>) -> Result<(), DynamicsError> {
@@ -568,6 +662,13 @@ impl ConstrainedPlant for RobotPlant<'_> {
             Err(_) => DVector::from_element(self.rows.len(), f64::NAN),
         }
     }
+    /// The constrained acceleration of the struct's equations. Bit for bit, each part in
+    /// a fixed order: −c, then −d·v (as [`super::joint_damping_torque`]), S u, the load when
+    /// it is not zero, each nonzero disturbance channel's J_dᵀ column scaled by its w (for
+    /// one nonzero channel, as the linearization's differences perturb them, exactly
+    /// J_dᵀw), and with a corrector J̇v + ((J v)·2α + h·β²) as one sum, in that order (the
+    /// committed simulation figures are this sum); then the KKT solve on the independent
+    /// rows ([`RobotPlant::row_basis`]).
     fn acceleration(
         &self,
         q: &DVector<f64>,
@@ -576,6 +677,19 @@ impl ConstrainedPlant for RobotPlant<'_> {
         w: &DVector<f64>,
     ) -> Result<DVector<f64>, DynamicsError> {
         let model = self.model;
+        let dim = |what, expected: usize, got: usize| {
+            if expected == got {
+                Ok(())
+            } else {
+                Err(DynamicsError::Dimension {
+                    what,
+                    expected,
+                    got,
+                })
+            }
+        };
+        dim("u", self.actuated.len(), u.len())?;
+        dim("w", self.pushes.len(), w.len())?;
         let mut rhs = {
             let mut ws = self.ws.borrow_mut();
             -ws.nonlinear_effects(model, q, v, &self.gravity)?.clone()
@@ -584,11 +698,28 @@ impl ConstrainedPlant for RobotPlant<'_> {
         for (k, &i) in self.actuated.iter().enumerate() {
             rhs[i] += u[k];
         }
+        if self.load.iter().any(|&f| f != 0.0) {
+            dim("load", model.nv, self.load.len())?;
+            rhs += &self.load;
+        }
+        let h = self.baumgarte.map(|_| self.constraint(q));
         self.kinematics(q, Some(v))?;
-        if !self.pushes.is_empty() {
-            rhs += self.disturbance_matrix()? * w;
+        if w.iter().any(|&x| x != 0.0) {
+            let jd = self.disturbance_matrix()?;
+            for (k, &wk) in w.iter().enumerate() {
+                if wk != 0.0 {
+                    rhs.axpy(wk, &jd.column(k), 1.0);
+                }
+            }
         }
         let (jac, jdv) = self.rows_jacobian(Some(v))?;
+        let jdv = match (self.baumgarte, h) {
+            // one term added to J̇v, in this order: the committed figures are bit-for-bit this sum
+            (Some(Baumgarte { alpha, beta }), Some(h)) => {
+                jdv + ((&jac * v) * (2.0 * alpha) + h * (beta * beta))
+            }
+            _ => jdv,
+        };
         let (jac, jdv) = self.independent_rows(jac, jdv);
         let h = {
             let mut ws = self.ws.borrow_mut();

@@ -31,6 +31,10 @@ pub struct Linearization {
     pub q0: DVector<f64>,
     pub v0: DVector<f64>,
     pub u0: DVector<f64>,
+    /// The least-squares equilibrium input ([`scheme::equilibrium_input`], N·m or N): u₀
+    /// itself with the spec's u0 = "equilibrium"; with u0 = "zero", the holding torque the
+    /// design does not supply (the gate names u_eq − u₀ when the robot falls).
+    pub u_eq: DVector<f64>,
     /// Nᵀφ(x₀, u₀, 0), what the linear model drops.
     pub drift: DVector<f64>,
     pub decomposition: Decomposition,
@@ -308,8 +312,9 @@ pub fn linearize(
         v: v0.clone(),
         u: DVector::zeros(plant.nu()),
     };
+    let u_eq = scheme::equilibrium_input(&plant, &op, &null_basis)?;
     if spec.spec.operating_point.u0 == InputPoint::Equilibrium {
-        op.u = scheme::equilibrium_input(&plant, &op, &null_basis)?;
+        op.u = u_eq.clone();
     }
     let drift = scheme::drift(&plant, &op, &null_basis)?;
     if drift.norm() > 1e-6 {
@@ -513,6 +518,7 @@ pub fn linearize(
         q0,
         v0,
         u0: op.u,
+        u_eq,
         drift,
         decomposition,
         null_basis,

@@ -17,7 +17,7 @@ use nalgebra::DVector;
 use super::SimError;
 use crate::codegen::reference::ReferenceController;
 use crate::codegen::StoredDesign;
-use crate::dynamics;
+use crate::dynamics::{self, DynamicsError};
 use crate::model::Model;
 
 /// A small seeded generator of standard normal numbers: xorshift64* and Box–Muller.
@@ -126,7 +126,7 @@ impl<'d> Sensors<'d> {
     /// The measurement at (q, v) with disturbance `w`, written into `y` (n_y).
     ///
     /// # Errors
-    /// [`SimError::Dynamics`] when q has the wrong size or a bad quaternion.
+    /// When q has the wrong size or a bad quaternion.
     pub fn measure(
         &mut self,
         model: &Model,
@@ -134,9 +134,8 @@ impl<'d> Sensors<'d> {
         v: &DVector<f64>,
         w: &[f64],
         y: &mut [f64],
-    ) -> Result<(), SimError> {
-        let dq = dynamics::difference(model, &self.q0, q)
-            .map_err(|e| SimError::Dynamics(e.to_string()))?;
+    ) -> Result<(), DynamicsError> {
+        let dq = dynamics::difference(model, &self.q0, q)?;
         let nv = model.nv;
         let d = self.design;
         for (i, yi) in y.iter_mut().enumerate() {

@@ -11,12 +11,12 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::experiments::{Context, ExperimentOptions};
+use super::run::RunFailure;
 use super::SimError;
 use crate::codegen::StoredDesign;
 use crate::dynamics::RobotPlant;
 use crate::linearize::scheme::{self, OperatingPoint};
-use crate::model::Model;
-use crate::spec::CheckedSpec;
+use crate::linearize::Linearization;
 
 /// Options of the gate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -78,7 +78,7 @@ pub struct GateResult {
     pub verdict: GateVerdict,
     /// Peak ‖q ⊖ q₀‖∞ at rest (rad or m) and the run's failure, if any.
     pub rest_peak: f64,
-    pub rest_failure: Option<String>,
+    pub rest_failure: Option<RunFailure>,
     /// Peak and final ‖q ⊖ q₀‖∞ of the push run (rad or m).
     pub push_peak: f64,
     pub push_final: f64,
@@ -141,61 +141,88 @@ fn describe_reason(r: &FallReason) -> String {
     }
 }
 
-/// The drift Nᵀφ(x₀, u₀, 0) and the missing holding torque u_eq − u₀.
-///
-/// # Errors
-/// [`SimError::Plant`] when the dynamics fail at x₀.
-pub fn drift_at_operating_point(
-    model: &Model,
-    spec: &CheckedSpec,
-    design: &StoredDesign,
-) -> Result<(DVector<f64>, DVector<f64>), SimError> {
-    let q0 = DVector::from_column_slice(&design.q0);
-    let robot = RobotPlant::new(model, spec, &q0).map_err(|e| SimError::Plant(e.to_string()))?;
-    let n = &design.model.N;
-    let cols = n.first().map_or(0, Vec::len);
-    if n.len() != 2 * model.nv {
-        return Err(SimError::Mismatch(format!(
-            "N has {} rows, expected 2n_v = {}",
-            n.len(),
-            2 * model.nv
-        )));
-    }
-    let nb = DMatrix::from_fn(n.len(), cols, |i, j| n[i][j]);
-    let op = OperatingPoint {
-        q: q0,
-        v: DVector::from_column_slice(&design.v0),
-        u: DVector::from_column_slice(&design.u0),
-    };
-    let drift = scheme::drift(&robot, &op, &nb).map_err(|e| SimError::Plant(e.to_string()))?;
-    let ueq =
-        scheme::equilibrium_input(&robot, &op, &nb).map_err(|e| SimError::Plant(e.to_string()))?;
-    Ok((drift, ueq - &op.u))
+/// Where the gate judges the plant: the drift Nᵀφ(x₀, u₀, 0) of the constrained dynamics at
+/// the operating point and the least-squares equilibrium input u_eq there, as the design's
+/// linearization computed them ([`RestPoint::of`]); the gate recomputes neither.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RestPoint {
+    /// Nᵀφ(x₀, u₀, 0) (n_r): zero exactly when u₀ holds the robot at x₀.
+    pub drift: DVector<f64>,
+    /// The least-squares equilibrium input (n_u, N·m or N).
+    pub u_eq: DVector<f64>,
 }
 
-/// The gate: see the module.
+impl RestPoint {
+    /// The drift and u_eq the linearization holds ([`Linearization::drift`],
+    /// [`Linearization::u_eq`]).
+    pub fn of(lin: &Linearization) -> RestPoint {
+        RestPoint {
+            drift: lin.drift.clone(),
+            u_eq: lin.u_eq.clone(),
+        }
+    }
+
+    /// For a stored design alone (`hinfgen simulate` reads `design.json`, which holds
+    /// neither): the drift and u_eq evaluated once on the job's `plant` at the design's
+    /// operating point with its N, as the linearization evaluates them (no corrector, no
+    /// load).
+    ///
+    /// # Errors
+    /// [`SimError::Mismatch`] when N is not 2n_v rows; [`SimError::Linearize`] when the
+    /// dynamics fail at x₀.
+    pub fn evaluate(plant: &RobotPlant<'_>, design: &StoredDesign) -> Result<RestPoint, SimError> {
+        let nv = plant.model.nv;
+        let n = &design.model.N;
+        let cols = n.first().map_or(0, Vec::len);
+        if n.len() != 2 * nv {
+            return Err(SimError::Mismatch(format!(
+                "N has {} rows, expected 2n_v = {}",
+                n.len(),
+                2 * nv
+            )));
+        }
+        let nb = DMatrix::from_fn(n.len(), cols, |i, j| n[i][j]);
+        let op = OperatingPoint {
+            q: DVector::from_column_slice(&design.q0),
+            v: DVector::from_column_slice(&design.v0),
+            u: DVector::from_column_slice(&design.u0),
+        };
+        let mut robot = plant.clone();
+        robot.baumgarte = None;
+        robot.load.fill(0.0);
+        Ok(RestPoint {
+            drift: scheme::drift(&robot, &op, &nb)?,
+            u_eq: scheme::equilibrium_input(&robot, &op, &nb)?,
+        })
+    }
+}
+
+/// The gate: see the module. `plant` is the job's (the robot's, [`super::simulation_plant`]:
+/// the runs give it the experiments' default corrector), `rest` the design's drift and
+/// u_eq.
 ///
 /// # Errors
-/// [`SimError`] when the plant cannot be built or the design does not fit it (a fall is a
-/// verdict, not an error).
+/// [`SimError`] when the design does not fit the plant (a fall is a verdict, not an
+/// error).
 pub fn gate(
-    model: &Model,
-    spec: &CheckedSpec,
+    plant: &RobotPlant<'_>,
     design: &StoredDesign,
+    rest: &RestPoint,
     opts: &GateOptions,
 ) -> Result<GateResult, SimError> {
     let eo = ExperimentOptions::default();
-    let ctx = Context::new(model, spec, design, &eo);
-    let mut plant = ctx.plant(model)?;
+    let ctx = Context::new(plant, design, &eo);
+    let plant = ctx.plant();
     let q0 = DVector::from_column_slice(&design.q0);
     let nw = design.disturbance_names.len();
-    let mut s = super::Scenario::at_rest(q0.clone(), model.nv, nw, opts.rest_duration);
-    let rest = ctx.run(&mut plant, &s)?;
+    let mut s = super::Scenario::at_rest(q0, ctx.model.nv, nw, opts.rest_duration);
+    let at_rest = ctx.run(&plant, &s)?;
     s.duration = opts.push_duration;
     s.push = vec![opts.push_amplitude; nw];
     s.feedthrough = false;
-    let push = ctx.run(&mut plant, &s)?;
-    let (drift, missing) = drift_at_operating_point(model, spec, design)?;
+    let push = ctx.run(&plant, &s)?;
+    let drift = &rest.drift;
+    let missing = &rest.u_eq - DVector::from_column_slice(&design.u0);
     let drift_norm = drift.norm();
     let reason = if drift_norm > 1e-6 {
         FallReason::Drift {
@@ -212,12 +239,12 @@ pub fn gate(
     } else {
         FallReason::Unstable
     };
-    let left = rest
+    let left = at_rest
         .deviation
         .iter()
         .position(|&d| d > opts.tolerance)
-        .map(|k| k as f64 * rest.dt)
-        .or(rest.failure.as_ref().map(|f| f.0));
+        .map(|k| k as f64 * at_rest.dt)
+        .or(at_rest.failure.as_ref().map(|f| f.0));
     let push_ok = push.failure.is_none() && push.final_deviation() <= 0.02 * push.peak_deviation;
     let verdict = match left {
         Some(at_s) => GateVerdict::LeavesRest { at_s, reason },
@@ -226,8 +253,8 @@ pub fn gate(
     };
     Ok(GateResult {
         verdict,
-        rest_peak: rest.peak_deviation,
-        rest_failure: rest.failure.map(|f| f.1),
+        rest_peak: at_rest.peak_deviation,
+        rest_failure: at_rest.failure.map(|f| f.1),
         push_peak: push.peak_deviation,
         push_final: push.final_deviation(),
         drift_norm,

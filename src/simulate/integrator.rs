@@ -9,49 +9,46 @@
 
 use nalgebra::DVector;
 
-use super::plant::Plant;
-use super::SimError;
-use crate::dynamics;
+use crate::dynamics::{self, ConstrainedPlant, DynamicsError, RobotPlant};
 
 /// The times (as fractions of the step) at which w is evaluated for the four RK4 stages:
 /// the classical (0, ½, ½, 1).
 pub const CLASSICAL_STAGES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
 
-/// One RK4 step of length `h` (s) from (q, v) at time `t` with the torque `tau` held and
-/// the disturbance evaluated into `wbuf` (n_w) as `w(t + st[i]·h)` for stage i (use
-/// [`CLASSICAL_STAGES`]).
+/// One RK4 step of length `h` (s) from (q, v) at time `t` with the torque `tau` (n_u)
+/// held and the disturbance evaluated into `wbuf` (n_w) as `w(t + st[i]·h)` for stage i
+/// (use [`CLASSICAL_STAGES`]).
 ///
 /// # Errors
-/// [`SimError::Dynamics`] when an acceleration cannot be evaluated (the run has failed).
+/// When an acceleration or a step on the manifold cannot be evaluated (the run has
+/// failed).
 #[allow(clippy::too_many_arguments)]
 pub fn rk4_step(
-    plant: &mut Plant<'_>,
+    plant: &RobotPlant<'_>,
     q: &DVector<f64>,
     v: &DVector<f64>,
-    tau: &[f64],
+    tau: &DVector<f64>,
     w: &dyn Fn(f64, &mut [f64]),
-    wbuf: &mut [f64],
+    wbuf: &mut DVector<f64>,
     t: f64,
     h: f64,
     st: [f64; 4],
-) -> Result<(DVector<f64>, DVector<f64>), SimError> {
-    let model = plant.model();
-    let int = |q: &DVector<f64>, dq: &DVector<f64>, s: f64| {
-        dynamics::integrate(model, q, dq, s).map_err(|e| SimError::Dynamics(e.to_string()))
-    };
-    w(t + st[0] * h, wbuf);
+) -> Result<(DVector<f64>, DVector<f64>), DynamicsError> {
+    let model = plant.model;
+    let int = |q: &DVector<f64>, dq: &DVector<f64>, s: f64| dynamics::integrate(model, q, dq, s);
+    w(t + st[0] * h, wbuf.as_mut_slice());
     let a1 = plant.acceleration(q, v, tau, wbuf)?;
     let q2 = int(q, v, 0.5 * h)?;
     let v2 = v + &a1 * (0.5 * h);
-    w(t + st[1] * h, wbuf);
+    w(t + st[1] * h, wbuf.as_mut_slice());
     let a2 = plant.acceleration(&q2, &v2, tau, wbuf)?;
     let q3 = int(q, &v2, 0.5 * h)?;
     let v3 = v + &a2 * (0.5 * h);
-    w(t + st[2] * h, wbuf);
+    w(t + st[2] * h, wbuf.as_mut_slice());
     let a3 = plant.acceleration(&q3, &v3, tau, wbuf)?;
     let q4 = int(q, &v3, h)?;
     let v4 = v + &a3 * h;
-    w(t + st[3] * h, wbuf);
+    w(t + st[3] * h, wbuf.as_mut_slice());
     let a4 = plant.acceleration(&q4, &v4, tau, wbuf)?;
     let dq = (v + &v2 * 2.0 + &v3 * 2.0 + &v4) * (h / 6.0);
     let dv = (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);

@@ -2,7 +2,8 @@
 //! law ([`crate::codegen::reference::ReferenceController`], bit for bit the crate's
 //! `Controller::step`) in closed loop with the nonlinear constrained plant of the URDF.
 //!
-//! * [`plant`]: the constrained rigid-body dynamics (KKT solve, Baumgarte stabilization,
+//! * [`plant`]: the plant of a stored design, the robot's own
+//!   [`RobotPlant`](crate::dynamics::RobotPlant) (KKT solve, Baumgarte stabilization,
 //!   disturbances through J_dᵀ, joint damping, effort limits), and mass-scaled models;
 //! * [`integrator`]: fixed-step RK4 on the configuration manifold;
 //! * [`controller`]: the controller in the loop and the sensors y = C_physical x + D₂ w + noise;
@@ -26,11 +27,12 @@ pub mod plant;
 pub mod run;
 pub mod traces;
 
+pub use crate::dynamics::Baumgarte;
 pub use experiments::{run_experiments, Experiment, ExperimentOptions};
-pub use gate::{gate, GateOptions, GateResult, GateVerdict};
+pub use gate::{gate, GateOptions, GateResult, GateVerdict, RestPoint};
 pub use output::SimulationReport;
-pub use plant::{scaled_model, Baumgarte, Plant};
-pub use run::{simulate, DisturbanceTiming, Run, Scenario, SimOptions};
+pub use plant::{scaled_model, simulation_plant};
+pub use run::{simulate, DisturbanceTiming, Run, RunFailure, Scenario, SimOptions};
 pub use traces::{push_traces, trace_amplitudes, PushTrace};
 
 use std::path::{Path, PathBuf};
@@ -38,7 +40,9 @@ use std::path::{Path, PathBuf};
 use crate::codegen::CodegenError;
 use crate::codegen::StoredDesign;
 use crate::design::{DesignError, DesignOptions};
+use crate::dynamics::DynamicsError;
 use crate::inputs::{InputError, Inputs};
+use crate::linearize::LinearizeError;
 
 /// Why a simulation could not be set up. (A run that fails — the robot falls, the
 /// dynamics become singular — is a result, not an error.)
@@ -57,14 +61,28 @@ pub enum SimError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Stored(#[from] CodegenError),
-    /// The plant could not be built at q₀.
-    #[error("cannot build the plant: {0}")]
+    /// The plant could not be built at q₀ (the dynamics' error, with its code and help,
+    /// is the source).
+    #[error("cannot build the plant")]
     #[diagnostic(code(hinfgen::simulate::plant))]
-    Plant(String),
+    Plant(
+        #[source]
+        #[diagnostic_source]
+        DynamicsError,
+    ),
     /// The dynamics failed at a state (inside a run this ends the run instead).
-    #[error("the dynamics failed: {0}")]
+    #[error("the dynamics failed")]
     #[diagnostic(code(hinfgen::simulate::dynamics))]
-    Dynamics(String),
+    Dynamics(
+        #[from]
+        #[diagnostic_source]
+        DynamicsError,
+    ),
+    /// The drift or the equilibrium input at the operating point could not be evaluated
+    /// (the gate of a stored design, [`RestPoint::evaluate`]).
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Linearize(#[from] LinearizeError),
     /// The design was not made for this robot and spec.
     #[error("the design does not fit this robot: {0}")]
     #[diagnostic(
@@ -299,8 +317,8 @@ pub fn command(
     let (stored, source) = resolve_design(&inputs, urdf, design)?;
     check_design(&inputs, &stored)?;
     let which = opts.experiment;
-    let model = &inputs.urdf.model;
-    let mut report = run_experiments(model, &inputs.spec, &stored, which, &exp, progress)?;
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &stored)?;
+    let mut report = run_experiments(&plant, &stored, which, &exp, progress)?;
     report.design = match &source {
         DesignSource::File(p) | DesignSource::Committed(p) => p.display().to_string(),
         DesignSource::Designed => {
@@ -314,7 +332,9 @@ pub fn command(
     }
     let mut text = report.to_text();
     if which == Experiment::All {
-        let g = gate(model, &inputs.spec, &stored, &GateOptions::default())?;
+        // design.json holds no drift or u_eq: evaluated once, on the job's plant.
+        let rest = RestPoint::evaluate(&plant, &stored)?;
+        let g = gate(&plant, &stored, &rest, &GateOptions::default())?;
         text.push_str(&format!("gate: {}\n", g.describe()));
     }
     Ok(text)

@@ -10,17 +10,18 @@ use serde::Serialize;
 
 use super::controller::{LoopController, Sensors};
 use super::integrator::{rk4_step, CLASSICAL_STAGES};
-use super::plant::{Baumgarte, Plant};
 use super::SimError;
 use crate::codegen::StoredDesign;
-use crate::dynamics;
+use crate::dynamics::{self, Baumgarte, ConstrainedPlant, DynamicsError, RobotPlant};
 
 /// How the plant is integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SimOptions {
     /// RK4 steps per controller sample (≥ 1; default 1).
     pub substeps: usize,
-    /// Constraint stabilization gains (default α = β = 50 /s).
+    /// Constraint stabilization gains (default α = β = 50 /s): the corrector the
+    /// experiments give the robot's plant ([`super::experiments::Context::new`]);
+    /// [`simulate`] runs the plant it is given as it is.
     pub baumgarte: Baumgarte,
     /// Put (q, v) back on the constraint manifold after every sample (Gauss–Newton and a
     /// velocity projection) besides Baumgarte stabilization (default off).
@@ -130,7 +131,31 @@ pub struct Run {
     pub converged_early: bool,
     /// Why the run stopped early (dynamics failure, non-finite state, or a fall beyond
     /// the abort deviation), with the time (s).
-    pub failure: Option<(f64, String)>,
+    pub failure: Option<(f64, RunFailure)>,
+}
+
+/// Why a run stopped early: a result of the run, not an error (serialized as its text).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunFailure {
+    /// q or v is no longer finite.
+    #[error("the state is not finite")]
+    NotFinite,
+    /// ‖q ⊖ q₀‖∞ (rad or m) passed the scenario's abort deviation.
+    #[error("fell: ‖q ⊖ q₀‖∞ = {deviation:.3} beyond {limit}")]
+    Fell { deviation: f64, limit: f64 },
+    /// The dynamics (an acceleration, a step on the manifold, the sensors) failed.
+    #[error("the dynamics failed: {0}")]
+    Dynamics(DynamicsError),
+    /// The per-sample projection onto the manifold ([`SimOptions::project`]) did not
+    /// converge.
+    #[error("projection onto the manifold failed")]
+    Projection,
+}
+
+impl Serialize for RunFailure {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 impl Run {
@@ -153,7 +178,8 @@ impl Run {
     }
 }
 
-/// Runs `scenario` on `plant` with a fresh controller of `design`.
+/// Runs `scenario` on `plant` (as it is: its corrector, load and effort limits) with a
+/// fresh controller of `design`.
 ///
 /// # Errors
 /// [`SimError::Mismatch`] when the design does not fit the plant. A failure of the
@@ -161,11 +187,11 @@ impl Run {
 /// [`Run::failure`].
 pub fn simulate(
     design: &StoredDesign,
-    plant: &mut Plant<'_>,
+    plant: &RobotPlant<'_>,
     scenario: &Scenario,
     opts: &SimOptions,
 ) -> Result<Run, SimError> {
-    let model = plant.model();
+    let model = plant.model;
     let (nu, nw) = (design.input_names.len(), design.disturbance_names.len());
     if nu != plant.effort_limits.len() || nw != plant.nw() || scenario.push.len() != nw {
         return Err(SimError::Mismatch(format!(
@@ -195,7 +221,7 @@ pub fn simulate(
     let timing = opts.disturbance_timing;
     let (mut q, mut v) = (scenario.q.clone(), scenario.v.clone());
     let mut y = vec![0.0; design.sensor_names.len()];
-    let mut w = vec![0.0; nw];
+    let mut w = DVector::zeros(nw);
     let mut wk = vec![0.0; nw];
     let mut run = Run {
         dt,
@@ -222,7 +248,7 @@ pub fn simulate(
         let dev = match dynamics::difference(model, &q0, &q) {
             Ok(d) if d.iter().all(|x| x.is_finite()) && v.iter().all(|x| x.is_finite()) => d.amax(),
             _ => {
-                run.failure = Some((t, "the state is not finite".into()));
+                run.failure = Some((t, RunFailure::NotFinite));
                 break;
             }
         };
@@ -232,10 +258,10 @@ pub fn simulate(
         if dev > scenario.abort_deviation {
             run.failure = Some((
                 t,
-                format!(
-                    "fell: ‖q ⊖ q₀‖∞ = {dev:.3} beyond {}",
-                    scenario.abort_deviation
-                ),
+                RunFailure::Fell {
+                    deviation: dev,
+                    limit: scenario.abort_deviation,
+                },
             ));
             break;
         }
@@ -248,7 +274,7 @@ pub fn simulate(
         }
         wfun(t, &mut wk);
         if let Err(e) = sensors.measure(model, &q, &v, &wk, &mut y) {
-            run.failure = Some((t, e.to_string()));
+            run.failure = Some((t, RunFailure::Dynamics(e)));
             break;
         }
         tau = ctrl.step(&y);
@@ -267,6 +293,7 @@ pub fn simulate(
             break;
         }
         let h = dt / substeps as f64;
+        let tau_held = DVector::from_column_slice(&tau);
         let mut failed = None;
         for s in 0..substeps {
             let ts = t + s as f64 * h;
@@ -274,16 +301,34 @@ pub fn simulate(
                 DisturbanceTiming::Held => {
                     // w(t_k) at every stage.
                     let f = |_t: f64, out: &mut [f64]| wfun(t, out);
-                    rk4_step(plant, &q, &v, &tau, &f, &mut w, ts, h, CLASSICAL_STAGES)
+                    rk4_step(
+                        plant,
+                        &q,
+                        &v,
+                        &tau_held,
+                        &f,
+                        &mut w,
+                        ts,
+                        h,
+                        CLASSICAL_STAGES,
+                    )
                 }
-                DisturbanceTiming::Stages => {
-                    rk4_step(plant, &q, &v, &tau, &wfun, &mut w, ts, h, CLASSICAL_STAGES)
-                }
+                DisturbanceTiming::Stages => rk4_step(
+                    plant,
+                    &q,
+                    &v,
+                    &tau_held,
+                    &wfun,
+                    &mut w,
+                    ts,
+                    h,
+                    CLASSICAL_STAGES,
+                ),
                 DisturbanceTiming::ReferenceStages => rk4_step(
                     plant,
                     &q,
                     &v,
-                    &tau,
+                    &tau_held,
                     &wfun,
                     &mut w,
                     ts,
@@ -297,13 +342,13 @@ pub fn simulate(
                     v = vn;
                 }
                 Err(e) => {
-                    failed = Some(e.to_string());
+                    failed = Some(e);
                     break;
                 }
             }
         }
         if let Some(e) = failed {
-            run.failure = Some((t, e));
+            run.failure = Some((t, RunFailure::Dynamics(e)));
             break;
         }
         if opts.project {
@@ -313,7 +358,7 @@ pub fn simulate(
                     v = vp;
                 }
                 None => {
-                    run.failure = Some((t + dt, "projection onto the manifold failed".into()));
+                    run.failure = Some((t + dt, RunFailure::Projection));
                     break;
                 }
             }

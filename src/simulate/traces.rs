@@ -12,8 +12,7 @@ use rayon::prelude::*;
 use super::experiments::{Context, ExperimentOptions, PushReport};
 use super::SimError;
 use crate::codegen::StoredDesign;
-use crate::model::Model;
-use crate::spec::CheckedSpec;
+use crate::dynamics::RobotPlant;
 
 /// Samples between two recorded points (10 ms at 1 kHz: a 10 s run is 1 001 points).
 pub const TRACE_EVERY: usize = 10;
@@ -46,13 +45,13 @@ pub fn trace_amplitudes(push: &PushReport) -> Vec<f64> {
     vec![0.1 * top, 0.5 * top, top]
 }
 
-/// One trace per amplitude, in parallel (each run is independent and deterministic).
+/// One trace per amplitude on the job's `plant` (cloned per run), in parallel (each run is
+/// independent and deterministic).
 ///
 /// # Errors
-/// When the plant cannot be built or the design does not fit it.
+/// When the design does not fit the plant.
 pub fn push_traces(
-    model: &Model,
-    spec: &CheckedSpec,
+    plant: &RobotPlant<'_>,
     design: &StoredDesign,
     opts: &ExperimentOptions,
     amplitudes: &[f64],
@@ -60,14 +59,14 @@ pub fn push_traces(
     if design.disturbance_names.is_empty() {
         return Ok(Vec::new());
     }
-    let ctx = Context::new(model, spec, design, opts);
+    let ctx = Context::new(plant, design, opts);
     amplitudes.par_iter().map(|&a| one(&ctx, a)).collect()
 }
 
 fn one(ctx: &Context<'_>, a: f64) -> Result<PushTrace, SimError> {
     let d = ctx.design;
     let model = ctx.model;
-    let mut plant = ctx.plant(model)?;
+    let plant = ctx.plant();
     let mut s = super::Scenario::at_rest(
         DVector::from_column_slice(&d.q0),
         model.nv,
@@ -77,7 +76,7 @@ fn one(ctx: &Context<'_>, a: f64) -> Result<PushTrace, SimError> {
     s.abort_deviation = ctx.opts.abort_deviation;
     s.push[0] = a;
     s.feedthrough = false;
-    let r = ctx.run(&mut plant, &s)?;
+    let r = ctx.run(&plant, &s)?;
     let mut w = vec![0.0; d.disturbance_names.len()];
     w[0] = a;
     let lin = crate::codegen::reference::simulate_with(d, &w, r.samples, false);

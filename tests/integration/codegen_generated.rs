@@ -194,14 +194,15 @@ fn stored_push_figures_are_what_the_simulator_gives_now() {
         let inputs = shipped_inputs(&d);
         let (model, spec) = (&inputs.urdf.model, &inputs.spec);
         let opts = ExperimentOptions::default();
-        let ctx = Context::new(model, spec, &d, &opts);
-        let mut plant = ctx.plant(model).expect("plant");
+        let job = hinfgen::simulate::simulation_plant(model, spec, &d).expect("plant");
+        let ctx = Context::new(&job, &d, &opts);
+        let plant = ctx.plant();
         let k = d
             .disturbance_names
             .iter()
             .position(|n| *n == stored.disturbance)
             .expect("the stored channel");
-        let now = push_one(&ctx, &mut plant, k, 10.0).expect("the push runs");
+        let now = push_one(&ctx, &plant, k, 10.0).expect("the push runs");
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
         let regen = format!("run `cargo run --release -- robots/{}`", d.urdf_file);
         assert_eq!(
@@ -237,15 +238,16 @@ fn the_coordinates_held_by_the_contacts_are_those_no_tangent_direction_moves() {
         let inputs = shipped_inputs(&d);
         let (model, spec) = (&inputs.urdf.model, &inputs.spec);
         let opts = ExperimentOptions::default();
-        let ctx = Context::new(model, spec, &d, &opts);
-        let plant = ctx.plant(model).expect("plant");
+        let job = hinfgen::simulate::simulation_plant(model, spec, &d).expect("plant");
+        let ctx = Context::new(&job, &d, &opts);
+        let plant = ctx.plant();
         let q0 = DVector::from_column_slice(&d.q0);
-        let coordinates = roa_coordinates(model, spec);
+        let coordinates = roa_coordinates(model, &spec.actuated);
         let held = held_by_contacts(&d, &coordinates);
         let names = model.tangent_names();
         let held_names: Vec<String> = held.iter().map(|&c| names[c].clone()).collect();
         assert_eq!(held_names, sim.roa_held_by_contacts, "generated/{robot}");
-        let jt = plant.constraint_jacobian(&q0).transpose();
+        let jt = hinfgen::dynamics::ConstrainedPlant::constraint_jacobian(&plant, &q0).transpose();
         let pinv = jt
             .clone()
             .pseudo_inverse(1e-9 * jt.norm())
@@ -300,7 +302,8 @@ fn the_stated_smallest_region_of_attraction_is_what_the_simulator_gives_now() {
         let inputs = shipped_inputs(&d);
         let (model, spec) = (&inputs.urdf.model, &inputs.spec);
         let opts = ExperimentOptions::default();
-        let ctx = Context::new(model, spec, &d, &opts);
+        let job = hinfgen::simulate::simulation_plant(model, spec, &d).expect("plant");
+        let ctx = Context::new(&job, &d, &opts);
         let c = model
             .tangent_names()
             .iter()

@@ -7,9 +7,10 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use hinfgen::codegen::StoredDesign;
+use hinfgen::dynamics::RobotPlant;
 use hinfgen::inputs::Inputs;
 use hinfgen::linearize::{linearize, LinearizeOptions};
-use hinfgen::simulate::{simulate, Baumgarte, Plant, Scenario, SimOptions};
+use hinfgen::simulate::{simulate, Baumgarte, Scenario, SimOptions};
 use nalgebra::{DMatrix, DVector};
 
 use super::common::root;
@@ -293,12 +294,14 @@ fn nonlinear_offset(which: &str, load: f64, t: f64) -> f64 {
     let (i, d) = design_of(which);
     let model = &i.urdf.model;
     let q0 = DVector::from_column_slice(&d.q0);
-    let mut plant = Plant::new(model, &i.spec, &q0, Baumgarte::default()).unwrap();
+    let mut plant = RobotPlant::new(model, &i.spec, &q0)
+        .unwrap()
+        .with_baumgarte(Baumgarte::default());
     for &v in &i.spec.actuated {
         plant.load[v] = load;
     }
     let s = Scenario::at_rest(q0.clone(), model.nv, d.disturbance_names.len(), t);
-    let r = simulate(d, &mut plant, &s, &SimOptions::default()).unwrap();
+    let r = simulate(d, &plant, &s, &SimOptions::default()).unwrap();
     assert!(r.failure.is_none(), "{which}: {:?}", r.failure);
     let dq =
         hinfgen::dynamics::difference(model, &q0, &DVector::from_column_slice(&r.final_q)).unwrap();

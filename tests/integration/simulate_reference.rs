@@ -11,7 +11,8 @@
 //! impulse of w: a few 1e-4 of the peak.
 
 use hinfgen::codegen::StoredDesign;
-use hinfgen::simulate::{simulate, Baumgarte, DisturbanceTiming, Plant, Scenario, SimOptions};
+use hinfgen::dynamics::RobotPlant;
+use hinfgen::simulate::{simulate, Baumgarte, DisturbanceTiming, Scenario, SimOptions};
 use nalgebra::DVector;
 use serde::Deserialize;
 
@@ -45,16 +46,12 @@ fn compare(amplitude: f64, file: &str, timing: DisturbanceTiming) -> (f64, f64, 
     hinfgen::simulate::check_design(&inputs, &design).expect("fits");
     let model = &inputs.urdf.model;
     let q0 = DVector::from_column_slice(&design.q0);
-    let mut plant = Plant::new(
-        model,
-        &inputs.spec,
-        &q0,
-        Baumgarte {
+    let plant = RobotPlant::new(model, &inputs.spec, &q0)
+        .expect("plant")
+        .with_baumgarte(Baumgarte {
             alpha: 50.0,
             beta: 50.0,
-        },
-    )
-    .expect("plant");
+        });
     let mut sc = Scenario::at_rest(q0, model.nv, 1, 20.0);
     sc.push = vec![amplitude];
     sc.feedthrough = false;
@@ -64,7 +61,7 @@ fn compare(amplitude: f64, file: &str, timing: DisturbanceTiming) -> (f64, f64, 
         disturbance_timing: timing,
         ..SimOptions::default()
     };
-    let run = simulate(&design, &mut plant, &sc, &opts).expect("runs");
+    let run = simulate(&design, &plant, &sc, &opts).expect("runs");
     assert!(run.failure.is_none());
     assert_eq!(run.t.len(), r.t.len());
     let peak =

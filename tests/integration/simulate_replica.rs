@@ -4,8 +4,9 @@
 //! crate's own tests use, then measurements from a nonlinear closed-loop run).
 
 use hinfgen::codegen::{reference, StoredDesign};
+use hinfgen::dynamics::RobotPlant;
 use hinfgen::simulate::controller::{LoopController, Sensors};
-use hinfgen::simulate::{simulate, Baumgarte, Plant, Scenario, SimOptions};
+use hinfgen::simulate::{simulate, Baumgarte, Scenario, SimOptions};
 use nalgebra::DVector;
 
 #[allow(dead_code, clippy::all)]
@@ -34,7 +35,9 @@ fn closed_loop_measurements(robot: &str, d: &StoredDesign, steps: usize) -> Vec<
         .expect("robot loads");
     let model = &inputs.urdf.model;
     let q0 = DVector::from_column_slice(&d.q0);
-    let mut plant = Plant::new(model, &inputs.spec, &q0, Baumgarte::default()).expect("plant");
+    let plant = RobotPlant::new(model, &inputs.spec, &q0)
+        .expect("plant")
+        .with_baumgarte(Baumgarte::default());
     let mut s = Scenario::at_rest(
         q0,
         model.nv,
@@ -43,7 +46,7 @@ fn closed_loop_measurements(robot: &str, d: &StoredDesign, steps: usize) -> Vec<
     );
     s.push = vec![5.0; d.disturbance_names.len()];
     s.record_every = 1;
-    let run = simulate(d, &mut plant, &s, &SimOptions::default()).expect("runs");
+    let run = simulate(d, &plant, &s, &SimOptions::default()).expect("runs");
     let mut sensors = Sensors::new(d, model).expect("sensors");
     run.q
         .iter()

@@ -318,7 +318,8 @@ fn noise_sigma_reaches_the_experiment_and_progress_goes_to_stderr() {
 /// (its mass never enters the dynamics) gives a bit-identical run, a moving one does not.
 #[test]
 fn a_listed_link_model_error_changes_only_that_link() {
-    use hinfgen::simulate::{scaled_model, simulate, Plant, Scenario, SimOptions};
+    use hinfgen::dynamics::RobotPlant;
+    use hinfgen::simulate::{scaled_model, simulate, Scenario, SimOptions};
     let inputs = hinfgen::inputs::load(&root().join("robots/three_link.urdf"), None).unwrap();
     let model = &inputs.urdf.model;
     let d = StoredDesign::read(&root().join("generated/three_link/design.json")).unwrap();
@@ -332,17 +333,31 @@ fn a_listed_link_model_error_changes_only_that_link() {
             assert_eq!((a.mass, a.inertia), (b.mass, b.inertia), "body {i}");
         }
     }
-    let run = |m: &hinfgen::model::Model| {
-        let q0 = nalgebra::DVector::from_column_slice(&d.q0);
-        let mut plant = Plant::new(m, &inputs.spec, &q0, Default::default()).unwrap();
-        let mut s = Scenario::at_rest(q0, m.nv, d.disturbance_names.len(), 1.0);
+    let q0 = nalgebra::DVector::from_column_slice(&d.q0);
+    let on = |plant: &RobotPlant| {
+        let mut s = Scenario::at_rest(q0.clone(), model.nv, d.disturbance_names.len(), 1.0);
         s.push = vec![20.0; d.disturbance_names.len()];
         s.record_every = 1;
-        simulate(&d, &mut plant, &s, &SimOptions::default()).unwrap()
+        simulate(&d, plant, &s, &SimOptions::default()).unwrap()
+    };
+    let run = |m: &hinfgen::model::Model| {
+        let plant = RobotPlant::new(m, &inputs.spec, &q0)
+            .unwrap()
+            .with_baumgarte(Default::default());
+        on(&plant)
     };
     let base = run(model);
     let moved = run(&scaled);
     assert_ne!(moved.q, base.q, "a moving link: a different run");
+    // The robot's plant moved onto the scaled model (what the model-error experiment runs)
+    // is the plant built on it, bit for bit.
+    let robot = RobotPlant::new(model, &inputs.spec, &q0)
+        .unwrap()
+        .with_baumgarte(Default::default());
+    assert_eq!(on(&robot.on_model(&scaled).unwrap()), moved);
+    let mut longer = model.clone();
+    longer.joints[0].origin.translation.vector.x += 0.1;
+    assert!(robot.on_model(&longer).is_err(), "another tree is refused");
     // The world-fixed root given a mass (the URDF's base_link has none), then scaled.
     let mut heavy_root = model.clone();
     let root = model.frames[model.frame_index("base_link").unwrap()].body;

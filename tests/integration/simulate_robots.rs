@@ -5,12 +5,13 @@
 //! residual.
 
 use hinfgen::codegen::StoredDesign;
+use hinfgen::dynamics::RobotPlant;
 use hinfgen::inputs::Inputs;
 use hinfgen::simulate::experiments::{linear_agreement, Context};
 use hinfgen::simulate::gate::FallReason;
 use hinfgen::simulate::{
-    gate, simulate, Baumgarte, ExperimentOptions, GateOptions, GateVerdict, Plant, Scenario,
-    SimOptions,
+    gate, simulate, simulation_plant, Baumgarte, ExperimentOptions, GateOptions, GateVerdict,
+    RestPoint, Scenario, SimOptions,
 };
 use nalgebra::DVector;
 
@@ -28,7 +29,8 @@ fn load(robot: &str) -> (Inputs, StoredDesign) {
 fn agreement(robot: &str) {
     let (inputs, d) = load(robot);
     let opts = ExperimentOptions::default();
-    let ctx = Context::new(&inputs.urdf.model, &inputs.spec, &d, &opts);
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
+    let ctx = Context::new(&plant, &d, &opts);
     let a = linear_agreement(&ctx).expect("runs");
     eprintln!("{robot}: {a:?}");
     assert!(!a.failed);
@@ -38,13 +40,9 @@ fn agreement(robot: &str) {
 
 fn holds(robot: &str) {
     let (inputs, d) = load(robot);
-    let g = gate(
-        &inputs.urdf.model,
-        &inputs.spec,
-        &d,
-        &GateOptions::default(),
-    )
-    .expect("runs");
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
+    let rest = RestPoint::evaluate(&plant, &d).expect("the drift at x₀");
+    let g = gate(&plant, &d, &rest, &GateOptions::default()).expect("runs");
     eprintln!("{robot}: {}", g.describe());
     assert!(g.holds(), "{robot}: {g:?}");
     assert!(g.drift_norm < 1e-6);
@@ -85,13 +83,13 @@ fn three_link_paper_falls_for_want_of_the_gravity_torque() {
     let design = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})
         .expect("a design on the linear model");
     let d = hinfgen::codegen::store(&inputs, &design).expect("stored");
-    let g = gate(
-        &inputs.urdf.model,
-        &inputs.spec,
-        &d,
-        &GateOptions::default(),
-    )
-    .expect("runs");
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
+    let rest = RestPoint::of(&design.linearization);
+    // What the design holds is what the stored design alone gives (hinfgen simulate's gate).
+    let again = RestPoint::evaluate(&plant, &d).expect("the drift at x₀");
+    assert!((&again.drift - &rest.drift).amax() <= 1e-9 * rest.drift.amax());
+    assert!((&again.u_eq - &rest.u_eq).amax() <= 1e-9 * rest.u_eq.amax());
+    let g = gate(&plant, &d, &rest, &GateOptions::default()).expect("runs");
     eprintln!("three_link_paper: {}", g.describe());
     assert!(!g.holds());
     let GateVerdict::LeavesRest { at_s, reason } = &g.verdict else {
@@ -130,12 +128,14 @@ fn one_rk4_step_per_sample_agrees_with_four_substeps() {
     s.record_every = 10;
     let mut runs = Vec::new();
     for substeps in [1, 4] {
-        let mut plant = Plant::new(model, &inputs.spec, &q0, Baumgarte::default()).expect("plant");
+        let plant = RobotPlant::new(model, &inputs.spec, &q0)
+            .expect("plant")
+            .with_baumgarte(Baumgarte::default());
         let opts = SimOptions {
             substeps,
             ..SimOptions::default()
         };
-        runs.push(simulate(&d, &mut plant, &s, &opts).expect("runs"));
+        runs.push(simulate(&d, &plant, &s, &opts).expect("runs"));
     }
     let (a, b) = (&runs[0], &runs[1]);
     assert!(a.failure.is_none() && b.failure.is_none());

@@ -208,16 +208,18 @@ fn dependent_weld_rows_give_the_exact_linearization_with_central_differences() {
 /// after any push at 1 kHz).
 #[test]
 fn the_simulated_plant_with_dependent_rows_has_only_the_model_modes() {
-    use hinfgen::simulate::plant::{Baumgarte, Plant};
+    use hinfgen::dynamics::Baumgarte;
     let inp = load("bolt", "bolt_flat_feet");
     let model = &inp.urdf.model;
     let lin = linearize(model, &inp.spec, &LinearizeOptions::default()).unwrap();
     let q0 = DVector::from_vec(inp.spec.q0.clone());
     let nv = model.nv;
-    let u0: Vec<f64> = lin.u0.iter().copied().collect();
-    let mut plant = Plant::new(model, &inp.spec, &q0, Baumgarte::default()).unwrap();
-    let w = vec![0.0; plant.nw()];
-    let mut acc = |dq: &DVector<f64>, v: &DVector<f64>| {
+    let u0 = lin.u0.clone();
+    let plant = RobotPlant::new(model, &inp.spec, &q0)
+        .unwrap()
+        .with_baumgarte(Baumgarte::default());
+    let w = DVector::zeros(plant.nw());
+    let acc = |dq: &DVector<f64>, v: &DVector<f64>| {
         let q = hinfgen::dynamics::integrate(model, &q0, dq, 1.0).unwrap();
         plant.acceleration(&q, v, &u0, &w).unwrap()
     };
@@ -379,17 +381,20 @@ fn bolt_on_point_feet_stands_with_a_physical_equilibrium_torque() {
 /// the explicit steps let them drift at least three times further.
 #[test]
 fn the_simulator_keeps_a_weld_while_the_arm_moves() {
-    use hinfgen::simulate::plant::{Baumgarte, Plant};
+    use hinfgen::dynamics::Baumgarte;
     let inp = load("ur5_robot", "ur5_weld_xyzrz");
     let model = &inp.urdf.model;
     let q0 = DVector::from_vec(inp.spec.q0.clone());
     let run = |baumgarte: Baumgarte| {
-        let mut plant = Plant::new(model, &inp.spec, &q0, baumgarte).unwrap();
+        let plant = RobotPlant::new(model, &inp.spec, &q0)
+            .unwrap()
+            .with_baumgarte(baumgarte);
         let (mut q, mut v) = (q0.clone(), DVector::zeros(model.nv));
+        let (u, w) = (DVector::zeros(6), DVector::zeros(1));
         let dt = 2e-5;
         let mut worst: f64 = 0.0;
         for _ in 0..15_000 {
-            let a = plant.acceleration(&q, &v, &[0.0; 6], &[0.0]).unwrap();
+            let a = plant.acceleration(&q, &v, &u, &w).unwrap();
             v += a * dt;
             q = hinfgen::dynamics::integrate(model, &q, &(&v * dt), 1.0).unwrap();
             worst = worst.max(plant.residual(&q));
@@ -436,9 +441,9 @@ fn the_shipped_bolt_stands_on_its_flat_feet() {
     assert!(stored.figures.spectral_abscissa <= -1.0);
     assert!(sim.constraint_residual_max <= 1e-4);
     let opts = ExperimentOptions::default();
-    let ctx = Context::new(&inp.urdf.model, &inp.spec, &stored, &opts);
-    let mut plant = ctx.plant(&inp.urdf.model).unwrap();
-    let run = push_one(&ctx, &mut plant, 0, push).unwrap();
+    let robot = hinfgen::simulate::simulation_plant(&inp.urdf.model, &inp.spec, &stored).unwrap();
+    let ctx = Context::new(&robot, &stored, &opts);
+    let run = push_one(&ctx, &ctx.plant(), 0, push).unwrap();
     assert!(run.recovered && run.peak > 0.01, "push {push}: {run:?}");
     for scale in [0.95, 1.05] {
         let run = model_one(&ctx, scale).unwrap();

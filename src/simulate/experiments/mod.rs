@@ -11,25 +11,40 @@
 //! * model error ([`ModelErrorReport`]): masses and inertias scaled, controller unchanged;
 //! * linear agreement ([`LinearAgreement`]): a small push against the sampled linear loop
 //!   ([`crate::codegen::reference::simulate`]).
+//!
+//! One file per experiment; here the options, the [`Context`] every experiment runs in
+//! (the job's one plant, cloned per task) and the scheduler [`run_experiments`].
+
+mod agreement;
+mod model_error;
+mod noise;
+mod offset;
+mod push;
+mod roa;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::plant::{scaled_model, Plant};
-use super::run::{simulate, Run, Scenario, SimOptions};
-use super::SimError;
+pub use self::agreement::linear_agreement;
+pub use self::model_error::{model_direction, model_one};
+pub use self::noise::noise;
+pub use self::offset::offset_one;
+pub use self::push::{push_channel, push_one};
+pub use self::roa::{held_by_contacts, roa_coordinates, roa_one};
 pub use crate::codegen::simulation::{
     LinearAgreement, ModelErrorReport, ModelRun, NoiseReport, OffsetEntry, PushReport, PushRun,
     RoaEntry, SimulationFigures,
 };
 use crate::codegen::StoredDesign;
-use crate::dynamics;
+use crate::dynamics::RobotPlant;
 use crate::model::Model;
-use crate::spec::CheckedSpec;
+use crate::simulate::run::{simulate, Run, Scenario, SimOptions};
+use crate::simulate::SimError;
 
 /// Which experiments to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -117,43 +132,64 @@ impl Default for ExperimentOptions {
     }
 }
 
-/// What every experiment needs.
+/// What every experiment needs: the job's plant (with the experiments' corrector), the
+/// design, the options, and the tallies of every run.
 pub struct Context<'a> {
     pub model: &'a Model,
-    pub spec: &'a CheckedSpec,
     pub design: &'a StoredDesign,
     pub opts: &'a ExperimentOptions,
+    /// The job's plant with [`SimOptions::baumgarte`]: each task clones it (a plant holds
+    /// its evaluation buffers, so it is not shared between threads).
+    plant: Mutex<RobotPlant<'a>>,
     q0: DVector<f64>,
     done: AtomicUsize,
     /// Simulated samples over all runs.
     samples: AtomicUsize,
     /// max ‖h‖ over runs that did not fail, and over those that did.
-    residual: std::sync::Mutex<(f64, f64)>,
+    residual: Mutex<(f64, f64)>,
 }
 
 impl<'a> Context<'a> {
-    /// A context; the design must fit the model (see [`super::check_design`]).
+    /// A context on the job's `plant` (the robot's, built once: [`super::simulation_plant`]),
+    /// which the experiments run with the corrector of `opts.sim`; the design must fit the
+    /// plant (see [`super::check_design`]).
     pub fn new(
-        model: &'a Model,
-        spec: &'a CheckedSpec,
+        plant: &RobotPlant<'a>,
         design: &'a StoredDesign,
         opts: &'a ExperimentOptions,
     ) -> Context<'a> {
         Context {
-            model,
-            spec,
+            model: plant.model,
             design,
             opts,
+            plant: Mutex::new(plant.clone().with_baumgarte(opts.sim.baumgarte)),
             q0: DVector::from_column_slice(&design.q0),
             done: AtomicUsize::new(0),
             samples: AtomicUsize::new(0),
-            residual: std::sync::Mutex::new((f64::NAN, f64::NAN)),
+            residual: Mutex::new((f64::NAN, f64::NAN)),
         }
     }
 
-    /// The plant of `model` (the robot's, or a scaled copy).
-    pub fn plant<'m>(&self, model: &'m Model) -> Result<Plant<'m>, SimError> {
-        Plant::new(model, self.spec, &self.q0, self.opts.sim.baumgarte)
+    /// A copy of the job's plant for one task: its own buffers, and rows that an
+    /// experiment may move ([`RobotPlant::offset_row`]).
+    pub fn plant(&self) -> RobotPlant<'a> {
+        match self.plant.lock() {
+            Ok(p) => p.clone(),
+            Err(poisoned) => poisoned.into_inner().clone(),
+        }
+    }
+
+    /// The job's plant on `model`, a mass-scaled copy of the robot's
+    /// ([`RobotPlant::on_model`]).
+    ///
+    /// # Errors
+    /// [`SimError::Plant`] when `model` is not the robot's tree.
+    pub fn plant_on<'m>(&self, model: &'m Model) -> Result<RobotPlant<'m>, SimError> {
+        let p = match self.plant.lock() {
+            Ok(p) => p.on_model(model),
+            Err(poisoned) => poisoned.into_inner().on_model(model),
+        };
+        p.map_err(SimError::Plant)
     }
 
     fn scenario(&self, q: DVector<f64>, duration: f64) -> Scenario {
@@ -167,8 +203,9 @@ impl<'a> Context<'a> {
         s
     }
 
-    /// Runs one scenario and books its residual and the progress.
-    pub fn run(&self, plant: &mut Plant<'_>, s: &Scenario) -> Result<Run, SimError> {
+    /// Runs one scenario on `plant` (one of [`Context::plant`]'s copies) and books its
+    /// residual and the progress.
+    pub fn run(&self, plant: &RobotPlant<'_>, s: &Scenario) -> Result<Run, SimError> {
         let r = simulate(self.design, plant, s, &self.opts.sim)?;
         if let Ok(mut m) = self.residual.lock() {
             let slot = if r.failure.is_none() {
@@ -225,318 +262,6 @@ fn bracket(
     Ok((lo, Some(hi)))
 }
 
-/// The coordinates the region of attraction is probed along: the actuated ones and the
-/// base's (unactuated coordinates whose joint has only unactuated joints above it), as
-/// velocity indices in the model's order.
-pub fn roa_coordinates(model: &Model, spec: &CheckedSpec) -> Vec<usize> {
-    let actuated = |v: usize| spec.actuated.contains(&v);
-    let mut out = Vec::new();
-    let mut base_joint = vec![false; model.joints.len()];
-    for (i, j) in model.joints.iter().enumerate() {
-        let range = j.idx_v..j.idx_v + j.kind.nv();
-        let parent_ok = match model.bodies[j.parent].parent_joint {
-            None => true,
-            Some(pj) => base_joint[pj],
-        };
-        let unactuated = range.clone().all(|v| !actuated(v));
-        base_joint[i] = parent_ok && unactuated;
-        for v in range {
-            if actuated(v) || base_joint[i] {
-                out.push(v);
-            }
-        }
-    }
-    out
-}
-
-/// The coordinates of `coordinates` that the contacts hold to first order: e_c lies in the
-/// row space of J(q₀), so no tangent direction of the constraint manifold moves coordinate c
-/// and no posture offset along it exists near q₀ (bolt's base y on two flat feet: an offset
-/// of 1 mm had no posture on the manifold within reach). Their region of attraction is not
-/// measured: it would be 0 by construction, and the report names them instead.
-///
-/// The design's tangent basis N (x ≈ N r + R ρ; its first n_v rows span the null space of
-/// J(q₀)) already answers it: e_c is in J's row space exactly when it is orthogonal to
-/// that null space, i.e. when row c of N is zero (here: below 1e-9 of N's largest entry).
-pub fn held_by_contacts(design: &StoredDesign, coordinates: &[usize]) -> Vec<usize> {
-    let n = &design.model.N;
-    let scale = n.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-    coordinates
-        .iter()
-        .copied()
-        .filter(|&c| {
-            n.get(c)
-                .is_some_and(|row| row.iter().all(|x| x.abs() <= 1e-9 * scale))
-        })
-        .collect()
-}
-
-/// Region of attraction along coordinate `c` (velocity index; named by its position
-/// direction, [`Model::tangent_names`]) with sign `sign`: the
-/// posture q₀ ⊕ (±a·e_c) put back on the manifold by Gauss–Newton with coordinate c held,
-/// from rest; it converges when ‖q ⊖ q₀‖∞ ends within 2 % of its start (a run that comes
-/// halfway inside that band, nearly at rest, stops early as converged).
-pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimError> {
-    let o = ctx.opts;
-    let model = ctx.model;
-    let mut plant = ctx.plant(model)?;
-    let (lo, hi) = bracket(o.roa_initial, o.roa_max, o.roa_bisections, |a| {
-        let mut dq = DVector::zeros(model.nv);
-        dq[c] = sign * a;
-        let Ok(q) = dynamics::integrate(model, &ctx.q0, &dq, 1.0) else {
-            return Ok(false);
-        };
-        let Some(q) = plant.project_position(&q, Some(c)) else {
-            return Ok(false);
-        };
-        let start = dynamics::difference(model, &ctx.q0, &q)
-            .map(|d| d.amax())
-            .unwrap_or(f64::NAN);
-        let mut s = ctx.scenario(q, o.roa_duration);
-        s.abort_deviation = o.abort_deviation.max(4.0 * start);
-        // Halfway inside the 2 % band and nearly at rest: the loop is in its (stable) linear
-        // regime there and its slowest mode only decays further.
-        s.converged_below = 0.01 * start;
-        let r = ctx.run(&mut plant, &s)?;
-        Ok(r.failure.is_none() && r.final_deviation() <= 0.02 * start)
-    })?;
-    Ok(RoaEntry {
-        coordinate: model.tangent_names()[c].clone(),
-        sign: if sign > 0.0 { 1 } else { -1 },
-        converges: lo,
-        fails: hi,
-    })
-}
-
-/// One push of amplitude `a` on channel `k`.
-pub fn push_one(
-    ctx: &Context<'_>,
-    plant: &mut Plant<'_>,
-    k: usize,
-    a: f64,
-) -> Result<PushRun, SimError> {
-    let mut s = ctx.scenario(ctx.q0.clone(), ctx.opts.push_duration);
-    s.push[k] = a;
-    s.feedthrough = false;
-    let r = ctx.run(plant, &s)?;
-    Ok(PushRun {
-        disturbance: ctx.design.disturbance_names[k].clone(),
-        amplitude: a,
-        recovered: r.failure.is_none() && r.final_deviation() <= 0.02 * r.peak_deviation,
-        peak: r.peak_deviation,
-        peak_torque: r.peak_torque,
-        settle_s: r.settling_time(),
-        limit_hit: r.limit_hit,
-    })
-}
-
-/// Push recovery on channel `k`: bisection for the largest amplitude that recovers.
-pub fn push_channel(
-    ctx: &Context<'_>,
-    k: usize,
-) -> Result<(f64, Option<f64>, Vec<PushRun>), SimError> {
-    let o = ctx.opts;
-    let mut plant = ctx.plant(ctx.model)?;
-    let mut runs = Vec::new();
-    let (lo, hi) = bracket(o.push_initial, o.push_max, o.push_bisections, |a| {
-        let r = push_one(ctx, &mut plant, k, a)?;
-        let ok = r.recovered;
-        runs.push(r);
-        Ok(ok)
-    })?;
-    Ok((lo, hi, runs))
-}
-
-/// Constraint row `row`'s target moved by `delta`; the robot starts at rest on the moved
-/// manifold (Gauss–Newton from q₀).
-pub fn offset_one(
-    ctx: &Context<'_>,
-    row: usize,
-    delta: f64,
-) -> Result<Option<OffsetEntry>, SimError> {
-    let mut plant = ctx.plant(ctx.model)?;
-    if matches!(plant.rows()[row], crate::dynamics::Row::Mimic { .. }) {
-        return Ok(None);
-    }
-    plant.offset_row(row, delta);
-    let name = plant.row_names()[row].clone();
-    let Some(q) = plant.project_position(&ctx.q0, None) else {
-        return Ok(Some(OffsetEntry {
-            row: name,
-            offset: delta,
-            settled: false,
-            steady_posture: Vec::new(),
-            steady_deviation: f64::NAN,
-            steady_torque: Vec::new(),
-            torque_change: Vec::new(),
-            limit_hit: false,
-        }));
-    };
-    let s = ctx.scenario(q, ctx.opts.offset_duration);
-    let r = ctx.run(&mut plant, &s)?;
-    let qf = DVector::from_column_slice(&r.final_q);
-    let dq = dynamics::difference(ctx.model, &ctx.q0, &qf)
-        .map(|d| d.as_slice().to_vec())
-        .unwrap_or_default();
-    let vmax = r.final_v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    Ok(Some(OffsetEntry {
-        row: name,
-        offset: delta,
-        settled: r.failure.is_none() && vmax <= 1e-3,
-        steady_deviation: dq.iter().fold(0.0_f64, |m, x| m.max(x.abs())),
-        steady_posture: dq,
-        torque_change: r
-            .final_u
-            .iter()
-            .zip(&ctx.design.u0)
-            .map(|(a, b)| a - b)
-            .collect(),
-        steady_torque: r.final_u.clone(),
-        limit_hit: r.limit_hit,
-    }))
-}
-
-/// White sensor noise from rest at q₀.
-pub fn noise(ctx: &Context<'_>) -> Result<NoiseReport, SimError> {
-    let o = ctx.opts;
-    let mut plant = ctx.plant(ctx.model)?;
-    let mut s = ctx.scenario(ctx.q0.clone(), o.noise_duration);
-    s.noise_sigma = o.noise_sigma;
-    s.seed = o.noise_seed;
-    s.record_every = 1;
-    let r = ctx.run(&mut plant, &s)?;
-    let nv = ctx.model.nv;
-    let n = r.q.len().max(1) as f64;
-    let mut rms = vec![0.0; nv];
-    for q in &r.q {
-        let d = dynamics::difference(ctx.model, &ctx.q0, &DVector::from_column_slice(q))
-            .unwrap_or_else(|_| DVector::from_element(nv, f64::NAN));
-        for (a, b) in rms.iter_mut().zip(d.iter()) {
-            *a += b * b;
-        }
-    }
-    let rms: Vec<f64> = rms.iter().map(|s| (s / n).sqrt()).collect();
-    let nu = ctx.design.u0.len();
-    let mut ripple = vec![0.0; nu];
-    for i in 0..nu {
-        let mean = r.u.iter().map(|u| u[i]).sum::<f64>() / n;
-        ripple[i] = (r.u.iter().map(|u| (u[i] - mean).powi(2)).sum::<f64>() / n).sqrt();
-    }
-    Ok(NoiseReport {
-        sigma: o.noise_sigma,
-        seed: o.noise_seed,
-        rms_deviation_max: rms.iter().copied().fold(0.0, f64::max),
-        rms_deviation: rms,
-        torque_ripple: ripple,
-        limit_hit: r.limit_hit,
-        fell: r.failure.is_some(),
-    })
-}
-
-/// One model-error run at mass/inertia scale `scale`.
-pub fn model_one(ctx: &Context<'_>, scale: f64) -> Result<ModelRun, SimError> {
-    let o = ctx.opts;
-    let m = scaled_model(ctx.model, scale, &o.model_links)?;
-    let mut plant = ctx.plant(&m)?;
-    let s = ctx.scenario(ctx.q0.clone(), o.model_duration);
-    let r = ctx.run(&mut plant, &s)?;
-    let vmax = r.final_v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    let offset = r.final_deviation();
-    Ok(ModelRun {
-        scale,
-        held: r.failure.is_none() && vmax <= 1e-2 && offset <= o.model_max_offset,
-        offset,
-        peak_torque: r.peak_torque,
-        limit_hit: r.limit_hit,
-    })
-}
-
-/// Model error in one direction (`up`: scale 1 + e, else 1 − e).
-pub fn model_direction(ctx: &Context<'_>, up: bool) -> Result<(f64, Vec<ModelRun>), SimError> {
-    let o = ctx.opts;
-    let max = if up { o.model_max_up } else { o.model_max_down };
-    let mut runs = Vec::new();
-    let (lo, _) = bracket(0.1_f64.min(max), max, o.model_bisections, |e| {
-        let r = model_one(ctx, if up { 1.0 + e } else { 1.0 - e })?;
-        let ok = r.held;
-        runs.push(r);
-        Ok(ok)
-    })?;
-    Ok((lo, runs))
-}
-
-/// The relative peak and L2 differences of two equally long series of vectors.
-fn differences(a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, f64, f64, f64) {
-    let inf = |v: &Vec<f64>| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    let pa = a.iter().map(inf).fold(0.0, f64::max);
-    let pb = b.iter().map(inf).fold(0.0, f64::max);
-    let (mut num, mut den) = (0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        for (p, q) in x.iter().zip(y) {
-            num += (p - q) * (p - q);
-            den += q * q;
-        }
-    }
-    (pa, pb, (pa - pb).abs() / pb, (num / den).sqrt())
-}
-
-/// A small push on every channel, nonlinear against the sampled linear loop (w held over
-/// each sample and D₂ w in the sensors, as that model has them).
-pub fn linear_agreement(ctx: &Context<'_>) -> Result<LinearAgreement, SimError> {
-    let o = ctx.opts;
-    let d = ctx.design;
-    let nv = ctx.model.nv;
-    let mut plant = ctx.plant(ctx.model)?;
-    let mut s = ctx.scenario(ctx.q0.clone(), o.agreement_duration);
-    s.push = vec![o.agreement_amplitude; d.disturbance_names.len()];
-    s.record_every = 1;
-    let mut sim = o.sim;
-    sim.disturbance_timing = super::run::DisturbanceTiming::Held;
-    let r = simulate(d, &mut plant, &s, &sim)?;
-    ctx.done.fetch_add(1, Ordering::Relaxed);
-    ctx.samples.fetch_add(r.deviation.len(), Ordering::Relaxed);
-    let steps = r.samples;
-    let lin = crate::codegen::reference::simulate(d, o.agreement_amplitude, steps);
-    let n = &d.model.N;
-    let nr = d.discrete.plant_Phi.len();
-    // δq of the linear loop at sample k: the q-rows of N r_k, r_0 = 0, r_k = lin.r[k − 1].
-    let mut dq_lin = vec![vec![0.0; nv]];
-    for rk in lin.r.iter().take(steps) {
-        dq_lin.push(
-            (0..nv)
-                .map(|i| (0..nr).map(|j| n[i][j] * rk[j]).sum())
-                .collect(),
-        );
-    }
-    let dq_nl: Vec<Vec<f64>> =
-        r.q.iter()
-            .map(|q| {
-                dynamics::difference(ctx.model, &ctx.q0, &DVector::from_column_slice(q))
-                    .map(|d| d.as_slice().to_vec())
-                    .unwrap_or_else(|_| vec![f64::NAN; nv])
-            })
-            .collect();
-    let len = dq_nl.len().min(dq_lin.len());
-    let (pn, pl, pd, l2) = differences(&dq_nl[..len], &dq_lin[..len]);
-    let du = |t: &Vec<f64>| -> Vec<f64> { t.iter().zip(&d.u0).map(|(a, b)| a - b).collect() };
-    let tu_nl: Vec<Vec<f64>> = r.u.iter().map(du).collect();
-    let tu_lin: Vec<Vec<f64>> = lin.tau.iter().map(du).collect();
-    let lt = tu_nl.len().min(tu_lin.len());
-    let (_, _, tpd, tl2) = differences(&tu_nl[..lt], &tu_lin[..lt]);
-    let failed = r.failure.is_some();
-    Ok(LinearAgreement {
-        amplitude: o.agreement_amplitude,
-        peak_nonlinear: pn,
-        peak_linear: pl,
-        peak_difference: pd,
-        l2_difference: l2,
-        torque_peak_difference: tpd,
-        torque_l2_difference: tl2,
-        within_2_percent: !failed && pd <= 0.02 && l2 <= 0.02 && tpd <= 0.02 && tl2 <= 0.02,
-        failed,
-    })
-}
-
 /// One independent job of the experiment set.
 enum Task {
     Push(usize),
@@ -557,23 +282,23 @@ enum Outcome {
     Agreement(LinearAgreement),
 }
 
-/// Runs the chosen experiments (with [`Experiment::All`] also the linear agreement) in
-/// parallel on rayon's pool; `progress(done, total)` is called as each independent task
+/// Runs the chosen experiments (with [`Experiment::All`] also the linear agreement) on the
+/// job's `plant` (cloned per task) in parallel on rayon's pool; `progress(done, total)` is called as each independent task
 /// (a bisection, a run) ends, from rayon's threads. The report is the same whatever the
 /// order the tasks end in: results are gathered in task order.
 ///
 /// # Errors
-/// [`SimError`] when the plant cannot be built or the design does not fit it.
+/// [`SimError`] when the design does not fit the plant.
 pub fn run_experiments(
-    model: &Model,
-    spec: &CheckedSpec,
+    plant: &RobotPlant<'_>,
     design: &StoredDesign,
     which: Experiment,
     opts: &ExperimentOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<SimulationReport, SimError> {
     let t0 = Instant::now();
-    let ctx = Context::new(model, spec, design, opts);
+    let model = plant.model;
+    let ctx = Context::new(plant, design, opts);
     let want = |e: Experiment| which == Experiment::All || which == e;
     let mut tasks = Vec::new();
     if want(Experiment::Push) {
@@ -585,7 +310,7 @@ pub fn run_experiments(
     }
     let mut held = Vec::new();
     if want(Experiment::Roa) {
-        let coordinates = roa_coordinates(model, spec);
+        let coordinates = roa_coordinates(model, &plant.actuated);
         held = held_by_contacts(ctx.design, &coordinates);
         for c in coordinates.into_iter().filter(|c| !held.contains(c)) {
             tasks.push(Task::Roa(c, 1.0));
@@ -593,8 +318,7 @@ pub fn run_experiments(
         }
     }
     if want(Experiment::Offset) {
-        let rows = ctx.plant(model)?.rows().len();
-        tasks.extend((0..rows).map(Task::Offset));
+        tasks.extend((0..plant.rows.len()).map(Task::Offset));
     }
     if want(Experiment::Noise) {
         tasks.push(Task::Noise);

@@ -1,0 +1,39 @@
+//! Model error: masses and inertias scaled (all links or the chosen ones), the controller
+//! unchanged; the largest relative error up and down that the loop still holds.
+
+use super::{bracket, Context, ModelRun};
+use crate::simulate::plant::scaled_model;
+use crate::simulate::SimError;
+
+/// One model-error run at mass/inertia scale `scale`: the job's plant on the scaled model
+/// ([`crate::dynamics::RobotPlant::on_model`]).
+pub fn model_one(ctx: &Context<'_>, scale: f64) -> Result<ModelRun, SimError> {
+    let o = ctx.opts;
+    let m = scaled_model(ctx.model, scale, &o.model_links)?;
+    let plant = ctx.plant_on(&m)?;
+    let s = ctx.scenario(ctx.q0.clone(), o.model_duration);
+    let r = ctx.run(&plant, &s)?;
+    let vmax = r.final_v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let offset = r.final_deviation();
+    Ok(ModelRun {
+        scale,
+        held: r.failure.is_none() && vmax <= 1e-2 && offset <= o.model_max_offset,
+        offset,
+        peak_torque: r.peak_torque,
+        limit_hit: r.limit_hit,
+    })
+}
+
+/// Model error in one direction (`up`: scale 1 + e, else 1 − e).
+pub fn model_direction(ctx: &Context<'_>, up: bool) -> Result<(f64, Vec<ModelRun>), SimError> {
+    let o = ctx.opts;
+    let max = if up { o.model_max_up } else { o.model_max_down };
+    let mut runs = Vec::new();
+    let (lo, _) = bracket(0.1_f64.min(max), max, o.model_bisections, |e| {
+        let r = model_one(ctx, if up { 1.0 + e } else { 1.0 - e })?;
+        let ok = r.held;
+        runs.push(r);
+        Ok(ok)
+    })?;
+    Ok((lo, runs))
+}

@@ -1,0 +1,94 @@
+//! Region of attraction: per actuated and base coordinate, both signs, the largest posture
+//! offset from which the loop returns to q₀.
+
+use nalgebra::DVector;
+
+use super::{bracket, Context, RoaEntry};
+use crate::codegen::StoredDesign;
+use crate::dynamics;
+use crate::model::Model;
+use crate::simulate::SimError;
+
+/// The coordinates the region of attraction is probed along: the actuated ones (`actuated`,
+/// velocity indices, as [`crate::dynamics::RobotPlant::actuated`]) and the base's
+/// (unactuated coordinates whose joint has only unactuated joints above it), as velocity
+/// indices in the model's order.
+pub fn roa_coordinates(model: &Model, actuated: &[usize]) -> Vec<usize> {
+    let actuated = |v: usize| actuated.contains(&v);
+    let mut out = Vec::new();
+    let mut base_joint = vec![false; model.joints.len()];
+    for (i, j) in model.joints.iter().enumerate() {
+        let range = j.idx_v..j.idx_v + j.kind.nv();
+        let parent_ok = match model.bodies[j.parent].parent_joint {
+            None => true,
+            Some(pj) => base_joint[pj],
+        };
+        let unactuated = range.clone().all(|v| !actuated(v));
+        base_joint[i] = parent_ok && unactuated;
+        for v in range {
+            if actuated(v) || base_joint[i] {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
+/// The coordinates of `coordinates` that the contacts hold to first order: e_c lies in the
+/// row space of J(q₀), so no tangent direction of the constraint manifold moves coordinate c
+/// and no posture offset along it exists near q₀ (bolt's base y on two flat feet: an offset
+/// of 1 mm had no posture on the manifold within reach). Their region of attraction is not
+/// measured: it would be 0 by construction, and the report names them instead.
+///
+/// The design's tangent basis N (x ≈ N r + R ρ; its first n_v rows span the null space of
+/// J(q₀)) already answers it: e_c is in J's row space exactly when it is orthogonal to
+/// that null space, i.e. when row c of N is zero (here: below 1e-9 of N's largest entry).
+pub fn held_by_contacts(design: &StoredDesign, coordinates: &[usize]) -> Vec<usize> {
+    let n = &design.model.N;
+    let scale = n.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    coordinates
+        .iter()
+        .copied()
+        .filter(|&c| {
+            n.get(c)
+                .is_some_and(|row| row.iter().all(|x| x.abs() <= 1e-9 * scale))
+        })
+        .collect()
+}
+
+/// Region of attraction along coordinate `c` (velocity index; named by its position
+/// direction, [`Model::tangent_names`]) with sign `sign`: the
+/// posture q₀ ⊕ (±a·e_c) put back on the manifold by Gauss–Newton with coordinate c held,
+/// from rest; it converges when ‖q ⊖ q₀‖∞ ends within 2 % of its start (a run that comes
+/// halfway inside that band, nearly at rest, stops early as converged).
+pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimError> {
+    let o = ctx.opts;
+    let model = ctx.model;
+    let plant = ctx.plant();
+    let (lo, hi) = bracket(o.roa_initial, o.roa_max, o.roa_bisections, |a| {
+        let mut dq = DVector::zeros(model.nv);
+        dq[c] = sign * a;
+        let Ok(q) = dynamics::integrate(model, &ctx.q0, &dq, 1.0) else {
+            return Ok(false);
+        };
+        let Some(q) = plant.project_position(&q, Some(c)) else {
+            return Ok(false);
+        };
+        let start = dynamics::difference(model, &ctx.q0, &q)
+            .map(|d| d.amax())
+            .unwrap_or(f64::NAN);
+        let mut s = ctx.scenario(q, o.roa_duration);
+        s.abort_deviation = o.abort_deviation.max(4.0 * start);
+        // Halfway inside the 2 % band and nearly at rest: the loop is in its (stable) linear
+        // regime there and its slowest mode only decays further.
+        s.converged_below = 0.01 * start;
+        let r = ctx.run(&plant, &s)?;
+        Ok(r.failure.is_none() && r.final_deviation() <= 0.02 * start)
+    })?;
+    Ok(RoaEntry {
+        coordinate: model.tangent_names()[c].clone(),
+        sign: if sign > 0.0 { 1 } else { -1 },
+        converges: lo,
+        fails: hi,
+    })
+}
