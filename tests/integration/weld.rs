@@ -418,6 +418,37 @@ fn the_simulator_keeps_a_weld_while_the_arm_moves() {
     );
 }
 
+/// The manifold projection of the plant: from a state 0.15 rad away from a weld (ur5,
+/// tool welded in x, y, z, rz), Gauss–Newton lands on h = 0 and the velocity loses exactly
+/// its component in J's row space (J v = 0 after, v − v' in the row space of J); with a
+/// coordinate held, that coordinate does not move.
+#[test]
+fn the_projection_puts_a_state_back_on_a_weld() {
+    let inp = load("ur5_robot", "ur5_weld_xyzrz");
+    let q0 = DVector::from_vec(inp.spec.q0.clone());
+    let plant = RobotPlant::new(&inp.urdf.model, &inp.spec, &q0).unwrap();
+    let (q, v) = away(&plant, &q0);
+    assert!(plant.residual(&q) > 1e-2);
+    let (qp, vp) = plant.project(&q, &v).expect("converges");
+    assert!(
+        plant.residual(&qp) <= 1e-12,
+        "‖h‖ = {:e}",
+        plant.residual(&qp)
+    );
+    let j = plant.constraint_jacobian(&qp);
+    assert!((&j * &vp).amax() <= 1e-12 * v.amax(), "J v = {}", &j * &vp);
+    // v − v' = Jᵀ y for some y: it has no component in J's null space.
+    let dv = &v - &vp;
+    let y = hinfgen::linalg::pinv(&j.transpose()) * &dv;
+    assert!((j.transpose() * y - &dv).amax() <= 1e-12 * dv.amax().max(1.0));
+    assert!(dv.amax() > 1e-3, "v had a component to lose");
+    let held = plant
+        .project_position(&q, Some(0))
+        .expect("converges with q0 held");
+    assert_eq!(held[0], q[0], "the held coordinate does not move");
+    assert!(plant.residual(&held) <= 1e-12);
+}
+
 /// The shipped bolt (robots/bolt.*, flat feet) holds the nonlinear robot: its committed
 /// controller, replayed here on a plant built from the robot's own files, recovers from a
 /// push at the limit design.json reports and holds a 5 % heavier and a 5 % lighter robot;
