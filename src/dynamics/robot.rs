@@ -72,7 +72,7 @@ pub enum Row {
         v_index: usize,
         /// Index in q.
         q_index: usize,
-        /// The held value of q[q_index] (rad or m).
+        /// The held value of q\[q_index\] (rad or m).
         target: f64,
     },
     /// q_joint − multiplier·q_source − offset (a URDF mimic), as q indices / v indices.
@@ -554,8 +554,8 @@ pub fn orientation_residual(m: &Matrix3<f64>) -> Vector3<f64> {
     )
 }
 
-/// A(M) = ½(tr M·I − M): d/dt [`orientation_residual`](M) = A(M)·ω when Ṁ = [ω]× M
-/// (ω the world angular velocity), from [ω]×M + Mᵀ[ω]× = [(tr M·I − M) ω]×.
+/// A(M) = ½(tr M·I − M): d/dt [`orientation_residual`]\(M) = A(M)·ω when Ṁ = \[ω\]× M
+/// (ω the world angular velocity), from \[ω\]×M + Mᵀ\[ω\]× = \[(tr M·I − M) ω\]×.
 pub fn orientation_rate_map(m: &Matrix3<f64>) -> Matrix3<f64> {
     0.5 * (Matrix3::identity() * m.trace() - m)
 }

@@ -10,7 +10,7 @@
 //! * [`run`]: one closed-loop run, sample by sample with a zero-order hold;
 //! * [`experiments`]: region of attraction, push recovery, contact offsets, sensor noise,
 //!   model error, agreement with the linear sampled model;
-//! * [`gate`]: does the plant stay at x₀ (and if not, why);
+//! * [`mod@gate`]: does the plant stay at x₀ (and if not, why);
 //! * [`traces`]: push trajectories with the linear prediction, for the report's plot;
 //! * [`output`]: the serializable report and its text table.
 //!

@@ -1,10 +1,10 @@
 //! The nonlinear constrained plant of the simulator is the robot's own
-//! [`RobotPlant`](crate::dynamics::RobotPlant) (one `acceleration` for the linearization
+//! [`RobotPlant`] (one `acceleration` for the linearization
 //! and the simulator): the URDF's rigid-body dynamics with the spec's constraints held by a
 //! KKT solve, constraint drift held down by Baumgarte stabilization
 //! ([`crate::dynamics::Baumgarte`]), the spec's disturbances through their physical maps
 //! J_dᵀ, URDF joint damping, and the torque clamped at the URDF effort limits
-//! ([`RobotPlant::clamp`](crate::dynamics::RobotPlant::clamp)):
+//! ([`RobotPlant::clamp`]):
 //!
 //! ```text
 //! H(q) q̈ = S τ − c(q, v) − d·v + J_d(q)ᵀ w + f_load + J(q)ᵀ λ
