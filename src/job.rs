@@ -18,6 +18,7 @@ use std::time::{Duration, Instant};
 use crate::artifact::{SimulationFigures, StoredDesign};
 use crate::codegen::{self, CodegenError};
 use crate::design::{self, Design, DesignError, DesignOptions};
+use crate::dynamics::RobotPlant;
 use crate::inputs::{InputError, Inputs};
 use crate::lever::Lever;
 use crate::simulate::{self as sim, GateOptions, GateResult, SimError};
@@ -237,6 +238,8 @@ impl MainJob {
         })?;
         observer.finished(Stage::Search);
         let lin = &design.linearization;
+        // The job's one plant, at the design's operating point: the crate's model module
+        // is emitted from it, and the gate and every experiment run clones of it.
         let plant = crate::dynamics::RobotPlant::new(&inputs.urdf.model, &inputs.spec, &lin.q0)?;
         let mut artifact =
             codegen::with_model(crate::artifact::assemble(inputs, &design)?, &plant, &lin.q0)?;
@@ -247,9 +250,9 @@ impl MainJob {
 
         let t = Instant::now();
         let gate = sim::gate(
-            &inputs.urdf.model,
-            &inputs.spec,
+            &plant,
             &artifact,
+            &sim::RestPoint::of(lin),
             &GateOptions::default(),
         )?;
         observer.finished(Stage::Gate);
@@ -273,7 +276,7 @@ impl MainJob {
         let t = Instant::now();
         let mut baseline_without = Vec::new();
         let simulated = if self.simulate {
-            let s = simulate_into(inputs, &mut artifact, &|d, n| {
+            let s = simulate_into(inputs, &plant, &mut artifact, &|d, n| {
                 observer.progress(Stage::Experiments, d, n)
             })?;
             observer.finished(Stage::Experiments);
@@ -375,28 +378,21 @@ fn simulate_command(inputs: &Inputs) -> String {
 /// A plant that cannot be built, or a design that does not fit the inputs.
 pub fn simulate_into(
     inputs: &Inputs,
+    plant: &RobotPlant,
     stored: &mut StoredDesign,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Simulated, JobError> {
     use crate::simulate::{Experiment, ExperimentOptions};
     sim::check_design(inputs, stored)?;
-    let model = &inputs.urdf.model;
     let opts = ExperimentOptions::default();
-    let report = sim::run_experiments(
-        model,
-        &inputs.spec,
-        stored,
-        Experiment::All,
-        &opts,
-        progress,
-    )?;
+    let report = sim::run_experiments(plant, stored, Experiment::All, &opts, progress)?;
     let amplitudes = report
         .figures
         .push
         .as_ref()
         .map(sim::trace_amplitudes)
         .unwrap_or_default();
-    let traces = sim::push_traces(model, &inputs.spec, stored, &opts, &amplitudes)?;
+    let traces = sim::push_traces(plant, stored, &opts, &amplitudes)?;
     stored.simulation = Some(report.figures.clone());
     Ok(Simulated { report, traces })
 }
@@ -455,10 +451,8 @@ pub fn baseline_into(
             baseline.gamma = Some(d.gamma());
             baseline.spectral_abscissa = Some(plain_stored.figures.spectral_abscissa);
             let xo = ExperimentOptions::default();
-            let model = &plain.urdf.model;
-            let run = |which| {
-                sim::run_experiments(model, &plain.spec, &plain_stored, which, &xo, progress)
-            };
+            let plant = sim::simulation_plant(&plain.urdf.model, &plain.spec, &plain_stored)?;
+            let run = |which| sim::run_experiments(&plant, &plain_stored, which, &xo, progress);
             baseline.push = run(Experiment::Push)?.figures.push;
             baseline.model_error = run(Experiment::Model)?.figures.model_error;
         }
