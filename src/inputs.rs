@@ -124,7 +124,10 @@ pub enum StateError {
     #[error("{path}: `{key}.{name}` is not a coordinate of `{robot}`")]
     #[diagnostic(
         code(hinfgen::inputs::state_coordinate),
-        help("{key} takes: {valid}; a legged robot's base is `root_joint.*` with a floating base")
+        help(
+            "{key} takes: {valid}; a legged robot's base is `root_joint.*` with {}",
+            Lever::FloatingBase
+        )
     )]
     Coordinate {
         path: String,

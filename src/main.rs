@@ -54,7 +54,7 @@ fn main() -> ExitCode {
             noise,
             json,
         }) => {
-            let opts = hinfgen::simulate::CommandOptions {
+            let opts = hinfgen::job::SimulateOptions {
                 experiment,
                 substeps,
                 model_links,

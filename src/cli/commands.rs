@@ -185,10 +185,11 @@ pub(crate) fn simulate(
     urdf: &Path,
     spec: Option<&Path>,
     design: Option<&Path>,
-    opts: &hinfgen::simulate::CommandOptions,
+    opts: &hinfgen::job::SimulateOptions,
 ) -> Result<(), Failure> {
+    let inputs = inputs::load(urdf, spec)?;
     let bar = Progress::new(!opts.json, "simulate", "tasks");
-    let out = hinfgen::simulate::command(urdf, spec, design, opts, &|d, t| bar.update(d, t));
+    let out = hinfgen::job::simulate_command(&inputs, design, opts, &|d, t| bar.update(d, t));
     bar.finish();
     print!("{}", out?);
     Ok(())

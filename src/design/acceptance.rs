@@ -173,7 +173,8 @@ pub(super) fn sampled_design(
             rate_needed_hz,
             help: format!(
                 "{faster}, or slow the closed loop by bounding the gains ([synthesis] max_gain_kr / max_gain_l); \
-                 --allow-sampled-excess ships it anyway, with the sampled norm stated"
+                 {} ships it anyway, with the sampled norm stated",
+                crate::lever::Lever::AllowSampledExcess
             ),
         });
     }

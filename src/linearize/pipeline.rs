@@ -1,6 +1,7 @@
 //! The linearization of a robot at its operating point: manifold check (or projection),
 //! decomposition, u₀, the projected matrices, sensors and outputs, structural checks.
 
+use crate::lever::Lever;
 use nalgebra::{DMatrix, DVector};
 
 use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
@@ -198,15 +199,19 @@ pub fn linearize(
                 )
             };
             let help = if i >= m {
-                "the operating velocity v₀ moves the held points: give [operating_point] a `v` with J v₀ = 0 \
-                 (none, for a robot at rest); --project moves q₀ only"
-                    .to_string()
+                format!(
+                    "the operating velocity v₀ moves the held points: give [operating_point] a `v` with J v₀ = 0 \
+                     (none, for a robot at rest); {} moves q₀ only",
+                    Lever::Project
+                )
             } else if opts.project {
                 "the projection could not be used (J q̇₀ ≠ 0)".to_string()
             } else {
-                "fix q₀ in [operating_point] so the constraint holds there, or pass --project to move q₀ onto \
-                 the manifold (Gauss–Newton, joint limits kept; the projected q₀ is printed)"
-                    .to_string()
+                format!(
+                    "fix q₀ in [operating_point] so the constraint holds there, or use {} to move q₀ onto \
+                     the manifold (Gauss–Newton, joint limits kept; the projected q₀ is printed)",
+                    Lever::Project
+                )
             };
             // The constraint a row belongs to: rows are `<constraint>.<axis>` or `<constraint>`.
             let row_name = &plant.row_names[row];

@@ -1,6 +1,6 @@
 //! The controller in the loop and the sensors that feed it.
 //!
-//! The law is [`crate::codegen::reference::ReferenceController`]: the generated crate's
+//! The law is [`crate::artifact::reference::ReferenceController`]: the generated crate's
 //! `Controller::step`, bit for bit (the simulator does not re-implement it). The sensors
 //! are the design's physical measurement model
 //!
@@ -15,8 +15,8 @@
 use nalgebra::DVector;
 
 use super::SimError;
-use crate::codegen::reference::ReferenceController;
-use crate::codegen::StoredDesign;
+use crate::artifact::reference::ReferenceController;
+use crate::artifact::StoredDesign;
 use crate::dynamics::{self, DynamicsError};
 use crate::model::Model;
 

@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::experiments::{Context, ExperimentOptions};
 use super::run::RunFailure;
 use super::SimError;
-use crate::codegen::StoredDesign;
+use crate::artifact::StoredDesign;
 use crate::dynamics::RobotPlant;
 use crate::linearize::scheme::{self, OperatingPoint};
 use crate::linearize::Linearization;

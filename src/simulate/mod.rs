@@ -1,5 +1,5 @@
 //! Stage `simulate`: does the controller hold the real robot? The generated controller's
-//! law ([`crate::codegen::reference::ReferenceController`], bit for bit the crate's
+//! law ([`crate::artifact::reference::ReferenceController`], bit for bit the crate's
 //! `Controller::step`) in closed loop with the nonlinear constrained plant of the URDF.
 //!
 //! * [`plant`]: the plant of a stored design, the robot's own
@@ -35,13 +35,10 @@ pub use plant::{scaled_model, simulation_plant};
 pub use run::{simulate, DisturbanceTiming, Run, RunFailure, Scenario, SimOptions};
 pub use traces::{push_traces, trace_amplitudes, PushTrace};
 
-use std::path::{Path, PathBuf};
-
-use crate::codegen::CodegenError;
-use crate::codegen::StoredDesign;
-use crate::design::{DesignError, DesignOptions};
+use crate::artifact::StoredDesign;
 use crate::dynamics::DynamicsError;
-use crate::inputs::{InputError, Inputs};
+use crate::inputs::Inputs;
+use crate::lever::Lever;
 use crate::linearize::LinearizeError;
 
 /// Why a simulation could not be set up. (A run that fails — the robot falls, the
@@ -49,18 +46,6 @@ use crate::linearize::LinearizeError;
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum SimError {
-    /// The URDF or spec could not be loaded.
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Inputs(#[from] InputError),
-    /// No design: the design pipeline failed.
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Design(#[from] DesignError),
-    /// The design file is unreadable or not a design.
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Stored(#[from] CodegenError),
     /// The design file is unreadable or not a design.
     #[error(transparent)]
     #[diagnostic(transparent)]
@@ -91,11 +76,11 @@ pub enum SimError {
     #[error("the design does not fit this robot: {0}")]
     #[diagnostic(
         code(hinfgen::simulate::mismatch),
-        help("pass the design made from this URDF and spec (generated/<robot>/design.json), or leave out --design")
+        help("give {} the design made from this URDF and spec (generated/<robot>/design.json), or none", Lever::Design)
     )]
     Mismatch(String),
-    /// A link named in `--model-links` that the URDF does not have.
-    #[error("--model-links: `{name}` is not a link of {urdf}")]
+    /// A link to scale in the model-error experiment that the URDF does not have.
+    #[error("{}: `{name}` is not a link of {urdf}", Lever::ModelLinks)]
     #[diagnostic(code(hinfgen::simulate::unknown_link))]
     UnknownLink {
         name: String,
@@ -107,59 +92,6 @@ pub enum SimError {
     #[error("invalid simulation option: {0}")]
     #[diagnostic(code(hinfgen::simulate::options))]
     Options(String),
-}
-
-/// Where the stored design of a run comes from.
-#[derive(Debug, Clone, PartialEq)]
-pub enum DesignSource {
-    /// A `design.json` given (or found in a folder given).
-    File(PathBuf),
-    /// The committed `generated/<robot>/design.json`.
-    Committed(PathBuf),
-    /// Designed now by the pipeline.
-    Designed,
-}
-
-/// The design to simulate: `design` (a `design.json` or a folder holding one) when given,
-/// else `generated/<URDF stem>/design.json` when it was made from these very inputs (its
-/// input hash), else the design pipeline: a committed design of another spec would be
-/// simulated silently in place of the one asked for.
-///
-/// # Errors
-/// An unreadable or invalid design file, or a failed design.
-pub fn resolve_design(
-    inputs: &Inputs,
-    urdf: &Path,
-    design: Option<&Path>,
-) -> Result<(StoredDesign, DesignSource), SimError> {
-    if let Some(p) = design {
-        let file = if p.is_dir() {
-            p.join("design.json")
-        } else {
-            p.to_path_buf()
-        };
-        let d = StoredDesign::read(&file)?;
-        return Ok((d, DesignSource::File(file)));
-    }
-    let stem = urdf
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let committed = Path::new("generated").join(&stem).join("design.json");
-    if committed.is_file() {
-        let d = StoredDesign::read(&committed)?;
-        let here = crate::inputs::input_hash(
-            inputs.urdf.text().as_bytes(),
-            inputs.spec.spec.source.text().as_bytes(),
-        );
-        if d.input_hash == here {
-            return Ok((d, DesignSource::Committed(committed)));
-        }
-    }
-    let opts = DesignOptions::from_spec(&inputs.spec);
-    let d = crate::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})?;
-    let stored = crate::codegen::store(inputs, &d)?;
-    Ok((stored, DesignSource::Designed))
 }
 
 /// Checks that `design` was made for `inputs` (dimensions and names of u, y, w, q₀).
@@ -210,138 +142,4 @@ pub fn check_design(inputs: &Inputs, design: &StoredDesign) -> Result<(), SimErr
         }
     }
     design.check().map_err(SimError::Mismatch)
-}
-
-/// What `hinfgen simulate` was asked for (its flags).
-#[derive(Debug, Clone, PartialEq)]
-pub struct CommandOptions {
-    pub experiment: Experiment,
-    /// RK4 steps per controller sample (1 to 1000).
-    pub substeps: usize,
-    /// The links whose masses and inertias the model-error experiment scales (`None`:
-    /// all links).
-    pub model_links: Option<Vec<String>>,
-    /// Sensor noise σ (sensor units, per sample; `None`: the default of
-    /// [`ExperimentOptions`]).
-    pub noise: Option<f64>,
-    pub json: bool,
-}
-
-impl Default for CommandOptions {
-    fn default() -> Self {
-        CommandOptions {
-            experiment: Experiment::All,
-            substeps: 1,
-            model_links: None,
-            noise: None,
-            json: false,
-        }
-    }
-}
-
-/// The experiment options of `opts` for `model`: the links checked against the URDF's
-/// (an unknown name gets a "did you mean"), σ finite and ≥ 0, substeps in range.
-///
-/// # Errors
-/// [`SimError::UnknownLink`] or [`SimError::Options`] naming the flag and the fix.
-pub fn experiment_options(
-    inputs: &Inputs,
-    opts: &CommandOptions,
-) -> Result<ExperimentOptions, SimError> {
-    if opts.substeps == 0 || opts.substeps > 1000 {
-        return Err(SimError::Options(format!(
-            "--substeps {}: give 1 to 1000 RK4 steps per controller sample",
-            opts.substeps
-        )));
-    }
-    let mut out = ExperimentOptions::default();
-    out.sim.substeps = opts.substeps;
-    if let Some(sigma) = opts.noise {
-        if !(sigma.is_finite() && sigma >= 0.0) {
-            return Err(SimError::Options(format!(
-                "--noise {sigma}: give the sensor noise σ as a finite number ≥ 0 (sensor units)"
-            )));
-        }
-        out.noise_sigma = sigma;
-    }
-    if let Some(links) = &opts.model_links {
-        out.model_links = model_links(inputs, links)?;
-    }
-    Ok(out)
-}
-
-/// The links of `--model-links`, checked against the URDF's links (duplicates dropped,
-/// the order kept).
-///
-/// # Errors
-/// [`SimError::UnknownLink`] for a name that is no link of the URDF, or an empty list.
-pub fn model_links(inputs: &Inputs, links: &[String]) -> Result<Vec<String>, SimError> {
-    let model = &inputs.urdf.model;
-    // Every URDF link is a frame of the model (links welded by fixed joints included).
-    let names: Vec<&str> = model.frames.iter().map(|f| f.name.as_str()).collect();
-    let mut out: Vec<String> = Vec::new();
-    for l in links {
-        let l = l.trim();
-        if l.is_empty() {
-            continue;
-        }
-        if model.frame_index(l).is_none() {
-            return Err(SimError::UnknownLink {
-                name: l.to_string(),
-                urdf: inputs.urdf.name().to_string(),
-                help: crate::spec::suggest::help(l, names.iter().copied(), "its links")
-                    .unwrap_or_else(|| "the URDF has no links".into()),
-            });
-        }
-        if !out.iter().any(|o| o == l) {
-            out.push(l.to_string());
-        }
-    }
-    if out.is_empty() {
-        return Err(SimError::Options(
-            "--model-links names no link: give a comma-separated list (a,b,c), or leave the flag out to scale all links".into(),
-        ));
-    }
-    Ok(out)
-}
-
-/// The `hinfgen simulate` command: loads the inputs and the design, runs the experiments
-/// (with `all`, also the gate, in the text output) and returns what to print (JSON or
-/// text); `progress(done, total)` is called as the experiments' tasks end.
-///
-/// # Errors
-/// Unloadable inputs, no design, a design that does not fit the robot, or bad options.
-pub fn command(
-    urdf: &Path,
-    spec: Option<&Path>,
-    design: Option<&Path>,
-    opts: &CommandOptions,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<String, SimError> {
-    let inputs = crate::inputs::load(urdf, spec)?;
-    let exp = experiment_options(&inputs, opts)?;
-    let (stored, source) = resolve_design(&inputs, urdf, design)?;
-    check_design(&inputs, &stored)?;
-    let which = opts.experiment;
-    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &stored)?;
-    let mut report = run_experiments(&plant, &stored, which, &exp, progress)?;
-    report.design = match &source {
-        DesignSource::File(p) | DesignSource::Committed(p) => p.display().to_string(),
-        DesignSource::Designed => {
-            "designed now (no generated/<robot>/design.json made from this URDF and spec)".into()
-        }
-    };
-    if opts.json {
-        let mut s = report.to_json();
-        s.push('\n');
-        return Ok(s);
-    }
-    let mut text = report.to_text();
-    if which == Experiment::All {
-        // design.json holds no drift or u_eq: evaluated once, on the job's plant.
-        let rest = RestPoint::evaluate(&plant, &stored)?;
-        let g = gate(&plant, &stored, &rest, &GateOptions::default())?;
-        text.push_str(&format!("gate: {}\n", g.describe()));
-    }
-    Ok(text)
 }

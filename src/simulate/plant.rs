@@ -17,7 +17,7 @@
 use nalgebra::DVector;
 
 use super::SimError;
-use crate::codegen::StoredDesign;
+use crate::artifact::StoredDesign;
 use crate::dynamics::RobotPlant;
 use crate::model::Model;
 use crate::spec::CheckedSpec;

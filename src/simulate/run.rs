@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::controller::{LoopController, Sensors};
 use super::integrator::{rk4_step, CLASSICAL_STAGES};
 use super::SimError;
-use crate::codegen::StoredDesign;
+use crate::artifact::StoredDesign;
 use crate::dynamics::{self, Baumgarte, ConstrainedPlant, DynamicsError, RobotPlant};
 
 /// How the plant is integrated.

@@ -3,7 +3,7 @@
 //!
 //! The push is the push experiment's ([`super::experiments::push_one`]): w = A·e^(−t) on
 //! the first disturbance channel, through J_dᵀ only (no D₂ w in the sensors); the linear
-//! prediction is [`crate::codegen::reference::simulate_with`] with the same w and no
+//! prediction is [`crate::artifact::reference::simulate_with`] with the same w and no
 //! feedthrough, its δq the q-rows of N r.
 
 use nalgebra::DVector;
@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::experiments::{Context, ExperimentOptions, PushReport};
 use super::SimError;
-use crate::codegen::StoredDesign;
+use crate::artifact::StoredDesign;
 use crate::dynamics::RobotPlant;
 
 /// Samples between two recorded points (10 ms at 1 kHz: a 10 s run is 1 001 points).
@@ -79,7 +79,7 @@ fn one(ctx: &Context<'_>, a: f64) -> Result<PushTrace, SimError> {
     let r = ctx.run(&plant, &s)?;
     let mut w = vec![0.0; d.disturbance_names.len()];
     w[0] = a;
-    let lin = crate::codegen::reference::simulate_with(d, &w, r.samples, false);
+    let lin = crate::artifact::reference::simulate_with(d, &w, r.samples, false);
     let nv = model.nv;
     let n = &d.model.N;
     // δq of the linear loop at sample k: r_0 = 0, r_k = lin.r[k − 1].

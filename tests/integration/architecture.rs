@@ -76,9 +76,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "dynamics",
             "analysis",
             "linearize",
-            "design",
             "artifact",
-            "codegen",
         ],
     ),
     (
@@ -117,6 +115,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         "job",
         &[
             "present",
+            "synthesis",
             "model",
             "spec",
             "inputs",

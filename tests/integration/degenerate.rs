@@ -175,7 +175,11 @@ fn off_the_manifold_points_at_the_constraint_and_project_works_in_the_main_job()
     );
     assert!(miette::Diagnostic::source_code(&err).is_some());
     let help = miette::Diagnostic::help(&err).expect("help").to_string();
-    assert!(help.contains("--project"), "{help}");
+    // The lever by the library's name (the CLI renders it as its flag, `--project`).
+    assert!(
+        help.contains(&hinfgen::lever::Lever::Project.to_string()),
+        "{help}"
+    );
 
     let tmp = tempfile::tempdir().expect("tempdir");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))

@@ -1,5 +1,5 @@
 //! Linear agreement: a small push on every channel, the nonlinear loop against the sampled
-//! linear loop ([`crate::codegen::reference::simulate`]).
+//! linear loop ([`crate::artifact::reference::simulate`]).
 
 use std::sync::atomic::Ordering;
 
@@ -41,7 +41,7 @@ pub fn linear_agreement(ctx: &Context<'_>) -> Result<LinearAgreement, SimError> 
     ctx.done.fetch_add(1, Ordering::Relaxed);
     ctx.samples.fetch_add(r.deviation.len(), Ordering::Relaxed);
     let steps = r.samples;
-    let lin = crate::codegen::reference::simulate(d, o.agreement_amplitude, steps);
+    let lin = crate::artifact::reference::simulate(d, o.agreement_amplitude, steps);
     let n = &d.model.N;
     let nr = d.discrete.plant_Phi.len();
     // δq of the linear loop at sample k: the q-rows of N r_k, r_0 = 0, r_k = lin.r[k − 1].

@@ -10,7 +10,7 @@
 //! * sensor noise ([`NoiseReport`]): white noise of σ per sample;
 //! * model error ([`ModelErrorReport`]): masses and inertias scaled, controller unchanged;
 //! * linear agreement ([`LinearAgreement`]): a small push against the sampled linear loop
-//!   ([`crate::codegen::reference::simulate`]).
+//!   ([`crate::artifact::reference::simulate`]).
 //!
 //! One file per experiment; here the options, the [`Context`] every experiment runs in
 //! (the job's one plant, cloned per task) and the scheduler [`run_experiments`].
@@ -36,11 +36,11 @@ pub use self::noise::noise;
 pub use self::offset::offset_one;
 pub use self::push::{push_channel, push_one};
 pub use self::roa::{held_by_contacts, roa_coordinates, roa_one};
-pub use crate::codegen::simulation::{
+pub use crate::artifact::simulation::{
     LinearAgreement, ModelErrorReport, ModelRun, NoiseReport, OffsetEntry, PushReport, PushRun,
     RoaEntry, SimulationFigures,
 };
-use crate::codegen::StoredDesign;
+use crate::artifact::StoredDesign;
 use crate::dynamics::RobotPlant;
 use crate::model::Model;
 use crate::simulate::run::{simulate, Run, Scenario, SimOptions};
@@ -63,6 +63,8 @@ pub enum Experiment {
     /// All of them (the default set), with the linear agreement.
     All,
 }
+
+crate::names::serde_names!(Experiment);
 
 /// Options of the experiments; [`Default`] is the default set.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -4,7 +4,7 @@
 use nalgebra::DVector;
 
 use super::{bracket, Context, RoaEntry};
-use crate::codegen::StoredDesign;
+use crate::artifact::StoredDesign;
 use crate::dynamics;
 use crate::model::Model;
 use crate::simulate::SimError;

@@ -11,6 +11,13 @@
 //! caller decides how to show it. Progress and stage boundaries reach the caller through
 //! an [`Observer`].
 
+mod simulate;
+
+pub use simulate::{
+    experiment_options, model_links, resolve_design, simulate_command, DesignSource,
+    SimulateOptions,
+};
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -262,7 +269,7 @@ impl MainJob {
                 return Err(Falls {
                     gate: Box::new(gate),
                     u0_zero: inputs.spec.spec.operating_point.u0 == crate::spec::InputPoint::Zero,
-                    simulate_command: simulate_command(inputs),
+                    simulate_command: simulate_command_line(inputs),
                 }
                 .into());
             }
@@ -357,7 +364,7 @@ pub fn default_out_dir_for(urdf: &Path) -> Option<PathBuf> {
 
 /// `hinfgen simulate URDF [--spec SPEC]` for these inputs: the command a user runs to see
 /// the nonlinear runs.
-fn simulate_command(inputs: &Inputs) -> String {
+fn simulate_command_line(inputs: &Inputs) -> String {
     let urdf = inputs.urdf.name();
     let beside = crate::inputs::default_spec_path(Path::new(urdf), None);
     if beside == inputs.spec_path {

@@ -1,0 +1,198 @@
+//! The `hinfgen simulate` job: the design to run (a file given, the committed one made
+//! from these inputs, or a fresh design) and the experiments asked for. It lives here, not
+//! in `simulate`, because it may design: the simulator itself never calls the solver.
+
+use std::path::{Path, PathBuf};
+
+use super::{default_out_dir, JobError};
+use crate::artifact::StoredDesign;
+use crate::design::DesignOptions;
+use crate::inputs::Inputs;
+use crate::lever::Lever;
+use crate::simulate::{
+    check_design, gate, run_experiments, simulation_plant, Experiment, ExperimentOptions,
+    GateOptions, RestPoint, SimError,
+};
+
+/// Where the stored design of a run comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DesignSource {
+    /// A `design.json` given (or found in a folder given).
+    File(PathBuf),
+    /// The committed `generated/<robot>/design.json`.
+    Committed(PathBuf),
+    /// Designed now by the pipeline.
+    Designed,
+}
+
+/// The design to simulate: `design` (a `design.json` or a folder holding one) when given,
+/// else `generated/<URDF stem>/design.json` when it was made from these very inputs (its
+/// input hash), else the design pipeline: a committed design of another spec would be
+/// simulated silently in place of the one asked for.
+///
+/// # Errors
+/// An unreadable or invalid design file, or a failed design.
+pub fn resolve_design(
+    inputs: &Inputs,
+    design: Option<&Path>,
+) -> Result<(StoredDesign, DesignSource), JobError> {
+    if let Some(p) = design {
+        let file = if p.is_dir() {
+            p.join("design.json")
+        } else {
+            p.to_path_buf()
+        };
+        let d = StoredDesign::read(&file)?;
+        return Ok((d, DesignSource::File(file)));
+    }
+    let committed = default_out_dir(inputs).join("design.json");
+    if committed.is_file() {
+        let d = StoredDesign::read(&committed)?;
+        let here = crate::inputs::input_hash(
+            inputs.urdf.text().as_bytes(),
+            inputs.spec.spec.source.text().as_bytes(),
+        );
+        if d.input_hash == here {
+            return Ok((d, DesignSource::Committed(committed)));
+        }
+    }
+    let opts = DesignOptions::from_spec(&inputs.spec);
+    let d = crate::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})?;
+    let stored = crate::codegen::store(inputs, &d)?;
+    Ok((stored, DesignSource::Designed))
+}
+
+/// What a simulation job is asked for (`hinfgen simulate`'s flags).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateOptions {
+    pub experiment: Experiment,
+    /// RK4 steps per controller sample (1 to 1000).
+    pub substeps: usize,
+    /// The links whose masses and inertias the model-error experiment scales (`None`:
+    /// all links).
+    pub model_links: Option<Vec<String>>,
+    /// Sensor noise σ (sensor units, per sample; `None`: the default of
+    /// [`ExperimentOptions`]).
+    pub noise: Option<f64>,
+    pub json: bool,
+}
+
+impl Default for SimulateOptions {
+    fn default() -> Self {
+        SimulateOptions {
+            experiment: Experiment::All,
+            substeps: 1,
+            model_links: None,
+            noise: None,
+            json: false,
+        }
+    }
+}
+
+/// The experiment options of `opts` for `model`: the links checked against the URDF's
+/// (an unknown name gets a "did you mean"), σ finite and ≥ 0, substeps in range.
+///
+/// # Errors
+/// [`SimError::UnknownLink`] or [`SimError::Options`] naming the flag and the fix.
+pub fn experiment_options(
+    inputs: &Inputs,
+    opts: &SimulateOptions,
+) -> Result<ExperimentOptions, SimError> {
+    if opts.substeps == 0 || opts.substeps > 1000 {
+        return Err(SimError::Options(format!(
+            "{} {}: give 1 to 1000 RK4 steps per controller sample",
+            Lever::Substeps,
+            opts.substeps
+        )));
+    }
+    let mut out = ExperimentOptions::default();
+    out.sim.substeps = opts.substeps;
+    if let Some(sigma) = opts.noise {
+        if !(sigma.is_finite() && sigma >= 0.0) {
+            return Err(SimError::Options(format!(
+                "{} {sigma}: give the sensor noise σ as a finite number ≥ 0 (sensor units)",
+                Lever::Noise
+            )));
+        }
+        out.noise_sigma = sigma;
+    }
+    if let Some(links) = &opts.model_links {
+        out.model_links = model_links(inputs, links)?;
+    }
+    Ok(out)
+}
+
+/// The links of `--model-links`, checked against the URDF's links (duplicates dropped,
+/// the order kept).
+///
+/// # Errors
+/// [`SimError::UnknownLink`] for a name that is no link of the URDF, or an empty list.
+pub fn model_links(inputs: &Inputs, links: &[String]) -> Result<Vec<String>, SimError> {
+    let model = &inputs.urdf.model;
+    // Every URDF link is a frame of the model (links welded by fixed joints included).
+    let names: Vec<&str> = model.frames.iter().map(|f| f.name.as_str()).collect();
+    let mut out: Vec<String> = Vec::new();
+    for l in links {
+        let l = l.trim();
+        if l.is_empty() {
+            continue;
+        }
+        if model.frame_index(l).is_none() {
+            return Err(SimError::UnknownLink {
+                name: l.to_string(),
+                urdf: inputs.urdf.name().to_string(),
+                help: crate::spec::suggest::help(l, names.iter().copied(), "its links")
+                    .unwrap_or_else(|| "the URDF has no links".into()),
+            });
+        }
+        if !out.iter().any(|o| o == l) {
+            out.push(l.to_string());
+        }
+    }
+    if out.is_empty() {
+        return Err(SimError::Options(format!(
+            "{} names no link: give a comma-separated list (a,b,c), or none to scale all links",
+            Lever::ModelLinks
+        )));
+    }
+    Ok(out)
+}
+
+/// The `hinfgen simulate` command: loads the inputs and the design, runs the experiments
+/// (with `all`, also the gate, in the text output) and returns what to print (JSON or
+/// text); `progress(done, total)` is called as the experiments' tasks end.
+///
+/// # Errors
+/// Unloadable inputs, no design, a design that does not fit the robot, or bad options.
+pub fn simulate_command(
+    inputs: &Inputs,
+    design: Option<&Path>,
+    opts: &SimulateOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<String, JobError> {
+    let exp = experiment_options(inputs, opts)?;
+    let (stored, source) = resolve_design(inputs, design)?;
+    check_design(inputs, &stored)?;
+    let which = opts.experiment;
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &stored)?;
+    let mut report = run_experiments(&plant, &stored, which, &exp, progress)?;
+    report.design = match &source {
+        DesignSource::File(p) | DesignSource::Committed(p) => p.display().to_string(),
+        DesignSource::Designed => {
+            "designed now (no generated/<robot>/design.json made from this URDF and spec)".into()
+        }
+    };
+    if opts.json {
+        let mut s = report.to_json();
+        s.push('\n');
+        return Ok(s);
+    }
+    let mut text = report.to_text();
+    if which == Experiment::All {
+        // design.json holds no drift or u_eq: evaluated once, on the job's plant.
+        let rest = RestPoint::evaluate(&plant, &stored)?;
+        let g = gate(&plant, &stored, &rest, &GateOptions::default())?;
+        text.push_str(&format!("gate: {}\n", g.describe()));
+    }
+    Ok(text)
+}
