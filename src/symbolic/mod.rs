@@ -58,6 +58,10 @@ pub enum SymbolicError {
     #[error("invalid model or constraint row: {0}")]
     #[diagnostic(code(hinfgen::symbolic::model))]
     Model(String),
+    /// The model fails the dynamics stage's own validation.
+    #[error("invalid model")]
+    #[diagnostic(code(hinfgen::symbolic::invalid_model))]
+    InvalidModel(#[from] crate::dynamics::DynamicsError),
     /// An emitted function name or argument is not a Rust identifier, or shapes disagree.
     #[error("cannot emit: {0}")]
     #[diagnostic(code(hinfgen::symbolic::emit))]

@@ -46,7 +46,7 @@ pub struct SymbolicModel<'m> {
 impl<'m> SymbolicModel<'m> {
     /// Builds q, v and the kinematics of every body. An error for an inconsistent model.
     pub fn new(model: &'m Model) -> Result<SymbolicModel<'m>, SymbolicError> {
-        dynamics::validate_model(model).map_err(|e| SymbolicError::Model(e.to_string()))?;
+        dynamics::validate_model(model)?;
         let mut g = Graph::new();
         let q: Vec<Expr> = (0..model.nq).map(|i| g.symbol(&format!("q{i}"))).collect();
         let v: Vec<Expr> = (0..model.nv).map(|i| g.symbol(&format!("v{i}"))).collect();
