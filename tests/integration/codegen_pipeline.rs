@@ -241,13 +241,34 @@ fn config_from_design_regenerates_the_module_without_solving() {
 fn config_compile_runs_the_whole_pipeline() {
     let (_, d) = stored();
     let tmp = tempfile::tempdir().expect("tempdir");
-    let g = Config::new()
+    // The paper's arm at u0 = "zero" lets the nonlinear arm fall: the main job's gate
+    // refuses it here as on the CLI, and writes no module.
+    let e = Config::new()
         .spec(fixture("three_link_paper.toml"))
         .out_dir(tmp.path())
         .cargo_metadata(false)
         .simulate(false)
         .compile(urdf())
+        .expect_err("the gate refuses a falling arm");
+    assert!(
+        matches!(e, ConfigError::Job(JobError::Falls(_))),
+        "{e:?}"
+    );
+    assert_eq!(std::fs::read_dir(tmp.path()).expect("reads").count(), 0);
+    // Allowed, it is the same design as the pipeline's, with the verdict as a warning.
+    let g = Config::new()
+        .spec(fixture("three_link_paper.toml"))
+        .out_dir(tmp.path())
+        .cargo_metadata(false)
+        .simulate(false)
+        .allow_falling(true)
+        .compile(urdf())
         .expect("compiles");
+    assert!(
+        g.warnings.iter().any(|w| w.contains("does not hold the nonlinear robot")),
+        "{:?}",
+        g.warnings
+    );
     assert_eq!(&g.design, d);
     assert_eq!(
         std::fs::read_to_string(&g.path).expect("written"),
@@ -259,6 +280,7 @@ fn config_compile_runs_the_whole_pipeline() {
         .spec(fixture("three_link_paper.toml"))
         .out_dir(tmp.path())
         .cargo_metadata(false)
+        .allow_falling(true)
         .compile(urdf())
         .expect("compiles");
     let mut without = g.design.clone();
