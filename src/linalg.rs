@@ -77,20 +77,10 @@ fn jacobi_sweeps(a: &DMatrix<f64>, with_v: bool) -> Option<(DMatrix<f64>, Option
         let mut rotated = false;
         for (i, &p) in live.iter().enumerate() {
             for &q in &live[i + 1..] {
-                let alpha = w.column(p).norm_squared();
-                let beta = w.column(q).norm_squared();
-                let gamma = w.column(p).dot(&w.column(q));
-                if alpha <= negligible
-                    || beta <= negligible
-                    || gamma.abs() <= tol * (alpha * beta).sqrt()
-                {
+                let Some((cs, sn)) = jacobi_rotation(&w, p, q, negligible, tol) else {
                     continue;
-                }
+                };
                 rotated = true;
-                let zeta = (beta - alpha) / (2.0 * gamma);
-                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                let cs = 1.0 / (1.0 + t * t).sqrt();
-                let sn = cs * t;
                 rotate(&mut w, p, q, cs, sn);
                 if let Some(v) = v.as_mut() {
                     rotate(v, p, q, cs, sn);
@@ -106,6 +96,27 @@ fn jacobi_sweeps(a: &DMatrix<f64>, with_v: bool) -> Option<(DMatrix<f64>, Option
         return None;
     }
     Some((w, v))
+}
+
+/// The rotation (cos, sin) that makes columns p and q of `w` orthogonal, or `None` when
+/// either is negligible (squared norm ≤ `negligible`) or they are orthogonal to `tol`.
+fn jacobi_rotation(
+    w: &DMatrix<f64>,
+    p: usize,
+    q: usize,
+    negligible: f64,
+    tol: f64,
+) -> Option<(f64, f64)> {
+    let alpha = w.column(p).norm_squared();
+    let beta = w.column(q).norm_squared();
+    let gamma = w.column(p).dot(&w.column(q));
+    if alpha <= negligible || beta <= negligible || gamma.abs() <= tol * (alpha * beta).sqrt() {
+        return None;
+    }
+    let zeta = (beta - alpha) / (2.0 * gamma);
+    let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+    let cs = 1.0 / (1.0 + t * t).sqrt();
+    Some((cs, cs * t))
 }
 
 /// Columns (p, q) ← (c·p − s·q, s·p + c·q).
@@ -228,20 +239,11 @@ mod tests {
             let mut rotated = false;
             for p in 0..c {
                 for q in p + 1..c {
-                    let alpha = w.column(p).norm_squared();
-                    let beta = w.column(q).norm_squared();
-                    let gamma = w.column(p).dot(&w.column(q));
-                    if alpha <= negligible
-                        || beta <= negligible
-                        || gamma.abs() <= tol * (alpha * beta).sqrt()
-                    {
+                    let Some((cs, sn)) = jacobi_rotation(&w, p, q, negligible, tol) else {
                         continue;
-                    }
+                    };
                     rotated = true;
-                    let zeta = (beta - alpha) / (2.0 * gamma);
-                    let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                    let cs = 1.0 / (1.0 + t * t).sqrt();
-                    rotate(&mut w, p, q, cs, cs * t);
+                    rotate(&mut w, p, q, cs, sn);
                 }
             }
             if !rotated {

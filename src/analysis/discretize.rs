@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use super::error::{check_finite, check_square, dim_err, AnalysisError, Result};
+use super::error::{check_b_rows, check_finite, check_period, check_square, Result};
 use super::expm::expm;
 use super::system::{DiscreteStateSpace, StateSpace};
 
@@ -16,20 +16,9 @@ pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> Result<(DMatrix<f64>,
     check_square("A", a)?;
     check_finite("A", a)?;
     check_finite("B", b)?;
+    check_b_rows(a, b)?;
     let n = a.nrows();
-    if b.nrows() != n {
-        return Err(dim_err(
-            "B rows vs A",
-            format!("{n} rows"),
-            format!("{} rows", b.nrows()),
-        ));
-    }
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(AnalysisError::InvalidParameter {
-            name: "dt".into(),
-            reason: format!("sample period must be finite and > 0, got {dt}"),
-        });
-    }
+    check_period(dt)?;
     let m = b.ncols();
     let mut big = DMatrix::<f64>::zeros(n + m, n + m);
     big.view_mut((0, 0), (n, n)).copy_from(&(a * dt));

@@ -111,3 +111,41 @@ pub(crate) fn check_finite(what: &str, m: &nalgebra::DMatrix<f64>) -> Result<()>
     }
     Ok(())
 }
+
+/// B has as many rows as A (n).
+pub(crate) fn check_b_rows(a: &nalgebra::DMatrix<f64>, b: &nalgebra::DMatrix<f64>) -> Result<()> {
+    if b.nrows() != a.nrows() {
+        return Err(dim_err(
+            "B rows vs A",
+            format!("{} rows", a.nrows()),
+            format!("{} rows", b.nrows()),
+        ));
+    }
+    Ok(())
+}
+
+/// C has as many columns as A has rows (n).
+pub(crate) fn check_c_columns(
+    a: &nalgebra::DMatrix<f64>,
+    c: &nalgebra::DMatrix<f64>,
+) -> Result<()> {
+    if c.ncols() != a.nrows() {
+        return Err(dim_err(
+            "C columns vs A",
+            format!("{} columns", a.nrows()),
+            format!("{} columns", c.ncols()),
+        ));
+    }
+    Ok(())
+}
+
+/// A sample period is finite and > 0.
+pub(crate) fn check_period(dt: f64) -> Result<()> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(AnalysisError::InvalidParameter {
+            name: "dt".into(),
+            reason: format!("sample period must be finite and > 0, got {dt}"),
+        });
+    }
+    Ok(())
+}

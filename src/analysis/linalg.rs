@@ -1,6 +1,6 @@
 //! Small dense helpers shared by the analysis routines (complex solves, singular values).
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, ComplexField, DMatrix};
 
 use super::error::{AnalysisError, Result};
 
@@ -17,34 +17,24 @@ pub(crate) fn to_complex(m: &DMatrix<f64>) -> CMatrix {
 
 /// Singular values of a complex matrix, sorted descending.
 pub(crate) fn singular_values_c(m: &CMatrix) -> Result<Vec<f64>> {
-    if m.is_empty() {
-        return Ok(Vec::new());
-    }
-    if m.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
-        return Err(AnalysisError::NonFinite {
-            what: "matrix passed to the SVD".into(),
-        });
-    }
-    let (r, c) = m.shape();
-    let svd = m
-        .clone()
-        .try_svd(false, false, f64::EPSILON, svd_cap(r, c))
-        .ok_or_else(|| AnalysisError::NoConvergence {
-            algorithm: "complex SVD".into(),
-            iterations: svd_cap(r, c),
-            detail: String::new(),
-        })?;
-    let mut s: Vec<f64> = svd.singular_values.iter().copied().collect();
-    s.sort_by(|a, b| b.total_cmp(a));
-    Ok(s)
+    sorted_singular_values(m, "complex SVD")
 }
 
 /// Singular values of a real matrix, sorted descending.
 pub(crate) fn singular_values_r(m: &DMatrix<f64>) -> Result<Vec<f64>> {
+    sorted_singular_values(m, "real SVD")
+}
+
+/// Singular values of `m`, sorted descending; `algorithm` names the SVD in a
+/// convergence failure.
+fn sorted_singular_values<T: ComplexField<RealField = f64>>(
+    m: &DMatrix<T>,
+    algorithm: &str,
+) -> Result<Vec<f64>> {
     if m.is_empty() {
         return Ok(Vec::new());
     }
-    if m.iter().any(|x| !x.is_finite()) {
+    if m.iter().any(|z| !z.is_finite()) {
         return Err(AnalysisError::NonFinite {
             what: "matrix passed to the SVD".into(),
         });
@@ -54,7 +44,7 @@ pub(crate) fn singular_values_r(m: &DMatrix<f64>) -> Result<Vec<f64>> {
         .clone()
         .try_svd(false, false, f64::EPSILON, svd_cap(r, c))
         .ok_or_else(|| AnalysisError::NoConvergence {
-            algorithm: "real SVD".into(),
+            algorithm: algorithm.into(),
             iterations: svd_cap(r, c),
             detail: String::new(),
         })?;

@@ -25,7 +25,9 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::eig::eigenvalues;
-use super::error::{check_finite, check_square, dim_err, AnalysisError, Result};
+use super::error::{
+    check_b_rows, check_c_columns, check_finite, check_square, AnalysisError, Result,
+};
 use super::linalg::{norm1, to_complex};
 
 /// Which eigenvalues must pass the PBH rank test.
@@ -104,13 +106,7 @@ impl PbhReport {
 /// Shape/finiteness errors, invalid options, eigenvalue/SVD failures.
 pub fn stabilizability(a: &DMatrix<f64>, b: &DMatrix<f64>, opts: &PbhOptions) -> Result<PbhReport> {
     check_square("A", a)?;
-    if b.nrows() != a.nrows() {
-        return Err(dim_err(
-            "B rows vs A",
-            format!("{} rows", a.nrows()),
-            format!("{} rows", b.nrows()),
-        ));
-    }
+    check_b_rows(a, b)?;
     check_finite("B", b)?;
     pbh_core(&a.transpose(), &b.transpose(), opts)
 }
@@ -121,13 +117,7 @@ pub fn stabilizability(a: &DMatrix<f64>, b: &DMatrix<f64>, opts: &PbhOptions) ->
 /// Shape/finiteness errors, invalid options, eigenvalue/SVD failures.
 pub fn detectability(a: &DMatrix<f64>, c: &DMatrix<f64>, opts: &PbhOptions) -> Result<PbhReport> {
     check_square("A", a)?;
-    if c.ncols() != a.nrows() {
-        return Err(dim_err(
-            "C columns vs A",
-            format!("{} columns", a.nrows()),
-            format!("{} columns", c.ncols()),
-        ));
-    }
+    check_c_columns(a, c)?;
     check_finite("C", c)?;
     pbh_core(a, c, opts)
 }

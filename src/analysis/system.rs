@@ -2,7 +2,9 @@
 
 use nalgebra::DMatrix;
 
-use super::error::{check_finite, check_square, dim_err, AnalysisError, Result};
+use super::error::{
+    check_b_rows, check_c_columns, check_finite, check_period, check_square, dim_err, Result,
+};
 
 /// Checks the shapes of (A, B, C, D) and that every entry is finite.
 fn check_abcd(
@@ -12,21 +14,8 @@ fn check_abcd(
     d: &DMatrix<f64>,
 ) -> Result<()> {
     check_square("A", a)?;
-    let n = a.nrows();
-    if b.nrows() != n {
-        return Err(dim_err(
-            "B rows vs A",
-            format!("{n} rows"),
-            format!("{} rows", b.nrows()),
-        ));
-    }
-    if c.ncols() != n {
-        return Err(dim_err(
-            "C columns vs A",
-            format!("{n} columns"),
-            format!("{} columns", c.ncols()),
-        ));
-    }
+    check_b_rows(a, b)?;
+    check_c_columns(a, c)?;
     if d.nrows() != c.nrows() || d.ncols() != b.ncols() {
         return Err(dim_err(
             "D vs (C rows, B columns)",
@@ -39,6 +28,40 @@ fn check_abcd(
     check_finite("C", c)?;
     check_finite("D", d)?;
     Ok(())
+}
+
+/// The accessors of a system's matrices (A documented as `$a_doc`) and its dimensions.
+macro_rules! abcd_accessors {
+    ($a_doc:literal) => {
+        #[doc = $a_doc]
+        pub fn a(&self) -> &DMatrix<f64> {
+            &self.a
+        }
+        /// Input matrix B (n×m).
+        pub fn b(&self) -> &DMatrix<f64> {
+            &self.b
+        }
+        /// Output matrix C (p×n).
+        pub fn c(&self) -> &DMatrix<f64> {
+            &self.c
+        }
+        /// Feed-through D (p×m).
+        pub fn d(&self) -> &DMatrix<f64> {
+            &self.d
+        }
+        /// Number of states n.
+        pub fn n_states(&self) -> usize {
+            self.a.nrows()
+        }
+        /// Number of inputs m.
+        pub fn n_inputs(&self) -> usize {
+            self.b.ncols()
+        }
+        /// Number of outputs p.
+        pub fn n_outputs(&self) -> usize {
+            self.c.nrows()
+        }
+    };
 }
 
 /// A continuous-time LTI system ẋ = A x + B u, y = C x + D u.
@@ -72,34 +95,7 @@ impl StateSpace {
         Self::new(a, b, c, d)
     }
 
-    /// State matrix A (n×n).
-    pub fn a(&self) -> &DMatrix<f64> {
-        &self.a
-    }
-    /// Input matrix B (n×m).
-    pub fn b(&self) -> &DMatrix<f64> {
-        &self.b
-    }
-    /// Output matrix C (p×n).
-    pub fn c(&self) -> &DMatrix<f64> {
-        &self.c
-    }
-    /// Feed-through D (p×m).
-    pub fn d(&self) -> &DMatrix<f64> {
-        &self.d
-    }
-    /// Number of states n.
-    pub fn n_states(&self) -> usize {
-        self.a.nrows()
-    }
-    /// Number of inputs m.
-    pub fn n_inputs(&self) -> usize {
-        self.b.ncols()
-    }
-    /// Number of outputs p.
-    pub fn n_outputs(&self) -> usize {
-        self.c.nrows()
-    }
+    abcd_accessors!("State matrix A (n×n).");
 }
 
 /// A discrete-time LTI system x⁺ = A x + B u, y = C x + D u with sample period `dt` seconds.
@@ -128,45 +124,13 @@ impl DiscreteStateSpace {
         dt: f64,
     ) -> Result<Self> {
         check_abcd(&a, &b, &c, &d)?;
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(AnalysisError::InvalidParameter {
-                name: "dt".into(),
-                reason: format!("sample period must be finite and > 0, got {dt}"),
-            });
-        }
+        check_period(dt)?;
         Ok(Self { a, b, c, d, dt })
     }
 
-    /// State-transition matrix A (n×n).
-    pub fn a(&self) -> &DMatrix<f64> {
-        &self.a
-    }
-    /// Input matrix B (n×m).
-    pub fn b(&self) -> &DMatrix<f64> {
-        &self.b
-    }
-    /// Output matrix C (p×n).
-    pub fn c(&self) -> &DMatrix<f64> {
-        &self.c
-    }
-    /// Feed-through D (p×m).
-    pub fn d(&self) -> &DMatrix<f64> {
-        &self.d
-    }
+    abcd_accessors!("State-transition matrix A (n×n).");
     /// Sample period in seconds (> 0).
     pub fn dt(&self) -> f64 {
         self.dt
-    }
-    /// Number of states n.
-    pub fn n_states(&self) -> usize {
-        self.a.nrows()
-    }
-    /// Number of inputs m.
-    pub fn n_inputs(&self) -> usize {
-        self.b.ncols()
-    }
-    /// Number of outputs p.
-    pub fn n_outputs(&self) -> usize {
-        self.c.nrows()
     }
 }

@@ -9,7 +9,7 @@ use super::joint::{joint_transform, local_subspace};
 use super::spatial::Motion;
 use super::workspace::{check_len, Stage, Workspace};
 use super::DynamicsError;
-use crate::model::Model;
+use crate::model::{Frame, Model};
 
 impl Workspace {
     /// Position stage: the world placement of every body and the world-frame motion
@@ -76,6 +76,21 @@ impl Workspace {
         }
     }
 
+    /// Frame `frame` of `model` once the workspace fits `model` and has reached `stage`.
+    fn frame_at<'m>(
+        &self,
+        model: &'m Model,
+        frame: usize,
+        stage: Stage,
+    ) -> Result<&'m Frame, DynamicsError> {
+        self.check(model)?;
+        self.need(stage)?;
+        model
+            .frames
+            .get(frame)
+            .ok_or(DynamicsError::UnknownFrame(frame))
+    }
+
     /// World placement of body `body` (its frame relative to the world frame) from the
     /// last kinematics pass.
     pub fn body_placement(&self, body: usize) -> Result<Isometry3<f64>, DynamicsError> {
@@ -94,12 +109,7 @@ impl Workspace {
         model: &Model,
         frame: usize,
     ) -> Result<Isometry3<f64>, DynamicsError> {
-        self.check(model)?;
-        self.need(Stage::Position)?;
-        let f = model
-            .frames
-            .get(frame)
-            .ok_or(DynamicsError::UnknownFrame(frame))?;
+        let f = self.frame_at(model, frame, Stage::Position)?;
         Ok(self.placements[f.body] * f.placement)
     }
 
@@ -183,12 +193,7 @@ impl Workspace {
         model: &Model,
         frame: usize,
     ) -> Result<Matrix3xX<f64>, DynamicsError> {
-        self.check(model)?;
-        self.need(Stage::Position)?;
-        let f = model
-            .frames
-            .get(frame)
-            .ok_or(DynamicsError::UnknownFrame(frame))?;
+        let f = self.frame_at(model, frame, Stage::Position)?;
         let mut out = Matrix3xX::zeros(model.nv);
         self.for_each_support(model, f.body, |k| {
             out.set_column(k, &self.subspace[k].ang);
@@ -221,12 +226,7 @@ impl Workspace {
         model: &Model,
         frame: usize,
     ) -> Result<Vector3<f64>, DynamicsError> {
-        self.check(model)?;
-        self.need(Stage::Velocity)?;
-        let f = model
-            .frames
-            .get(frame)
-            .ok_or(DynamicsError::UnknownFrame(frame))?;
+        let f = self.frame_at(model, frame, Stage::Velocity)?;
         Ok(self.bias_acc[f.body].ang)
     }
 
