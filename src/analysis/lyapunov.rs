@@ -151,6 +151,25 @@ fn kronecker(a: &DMatrix<f64>, q: &DMatrix<f64>, discrete: bool) -> Result<DMatr
 /// Shape/finiteness errors; [`AnalysisError::Singular`] if no method produced a solution
 /// (e.g. λᵢ + λⱼ = 0) or n > 40 and the Schur route failed.
 pub fn lyap_continuous(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+    solve(
+        a,
+        q,
+        false,
+        |_| bartels_stewart(a, q),
+        |x| residual_cont(a, q, x),
+    )
+}
+
+/// The checks, the n = 0 case and the choice of solution both equations share: the Schur
+/// route's solution `first(n)` (symmetrized for a symmetric Q) unless its residual `res` is
+/// above the tolerance and the Kronecker form (n ≤ [`KRON_MAX`]) does better.
+fn solve(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    discrete: bool,
+    first: impl FnOnce(usize) -> Option<DMatrix<f64>>,
+    res: impl Fn(&DMatrix<f64>) -> f64,
+) -> Result<DMatrix<f64>> {
     check_aq(a, q)?;
     let n = a.nrows();
     if n == 0 {
@@ -158,21 +177,9 @@ pub fn lyap_continuous(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64
     }
     let symq = is_symmetric(q);
     let fin = |x: DMatrix<f64>| if symq { sym(x) } else { x };
-    let bs = bartels_stewart(a, q)
+    let first = first(n)
         .filter(|x| x.iter().all(|v| v.is_finite()))
         .map(fin);
-    pick(bs, a, q, n, false, |x| residual_cont(a, q, x), fin)
-}
-
-fn pick(
-    first: Option<DMatrix<f64>>,
-    a: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    n: usize,
-    discrete: bool,
-    res: impl Fn(&DMatrix<f64>) -> f64,
-    fin: impl Fn(DMatrix<f64>) -> DMatrix<f64>,
-) -> Result<DMatrix<f64>> {
     let r1 = first.as_ref().map(&res).unwrap_or(f64::INFINITY);
     if r1 <= RES_TOL {
         if let Some(x) = first {
@@ -199,21 +206,12 @@ fn pick(
 /// # Errors
 /// As [`lyap_continuous`] (singular when λᵢλⱼ = 1 for some pair).
 pub fn lyap_discrete(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
-    check_aq(a, q)?;
-    let n = a.nrows();
-    if n == 0 {
-        return Ok(DMatrix::zeros(0, 0));
-    }
-    let symq = is_symmetric(q);
-    let fin = |x: DMatrix<f64>| if symq { sym(x) } else { x };
-    let eye = DMatrix::<f64>::identity(n, n);
-    let cayley = (|| {
+    let cayley = |n| {
+        let eye = DMatrix::<f64>::identity(n, n);
         let inv = solve_r(&(a + &eye), &eye, "").ok()?;
         let ac = &inv * (a - &eye);
         let qc = inv.transpose() * q * &inv * 2.0;
         bartels_stewart(&ac, &qc)
-    })()
-    .filter(|x| x.iter().all(|v| v.is_finite()))
-    .map(fin);
-    pick(cayley, a, q, n, true, |x| residual_disc(a, q, x), fin)
+    };
+    solve(a, q, true, cayley, |x| residual_disc(a, q, x))
 }

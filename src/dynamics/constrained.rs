@@ -10,6 +10,7 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector};
 
+use super::workspace::check_dim;
 use super::DynamicsError;
 use crate::linalg::jacobi_svd;
 
@@ -50,21 +51,10 @@ pub fn constrained_forward_dynamics(
 ) -> Result<ConstrainedSolution, DynamicsError> {
     let nv = h.nrows();
     let m = j.nrows();
-    let dim = |what, expected, got| {
-        if expected == got {
-            Ok(())
-        } else {
-            Err(DynamicsError::Dimension {
-                what,
-                expected,
-                got,
-            })
-        }
-    };
-    dim("mass matrix columns", nv, h.ncols())?;
-    dim("rhs", nv, rhs.len())?;
-    dim("constraint Jacobian columns", nv, j.ncols())?;
-    dim("jdot_v", m, jdot_v.len())?;
+    check_dim("mass matrix columns", nv, h.ncols())?;
+    check_dim("rhs", nv, rhs.len())?;
+    check_dim("constraint Jacobian columns", nv, j.ncols())?;
+    check_dim("jdot_v", m, jdot_v.len())?;
     let finite = |s: &[f64]| s.iter().all(|x| x.is_finite());
     if !(finite(h.as_slice())
         && finite(rhs.as_slice())

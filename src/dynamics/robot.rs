@@ -21,6 +21,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Point3, Vector3};
 
 use super::baumgarte::Baumgarte;
 use super::plant::ConstrainedPlant;
+use super::workspace::check_dim;
 use super::{DynamicsError, Workspace};
 use crate::model::Model;
 use crate::spec::{CheckedSpec, ForcePoint, PoseAxis, ResolvedConstraint, ResolvedDisturbance};
@@ -677,19 +678,8 @@ impl ConstrainedPlant for RobotPlant<'_> {
         w: &DVector<f64>,
     ) -> Result<DVector<f64>, DynamicsError> {
         let model = self.model;
-        let dim = |what, expected: usize, got: usize| {
-            if expected == got {
-                Ok(())
-            } else {
-                Err(DynamicsError::Dimension {
-                    what,
-                    expected,
-                    got,
-                })
-            }
-        };
-        dim("u", self.actuated.len(), u.len())?;
-        dim("w", self.pushes.len(), w.len())?;
+        check_dim("u", self.actuated.len(), u.len())?;
+        check_dim("w", self.pushes.len(), w.len())?;
         let mut rhs = {
             let mut ws = self.ws.borrow_mut();
             -ws.nonlinear_effects(model, q, v, &self.gravity)?.clone()
@@ -699,7 +689,7 @@ impl ConstrainedPlant for RobotPlant<'_> {
             rhs[i] += u[k];
         }
         if self.load.iter().any(|&f| f != 0.0) {
-            dim("load", model.nv, self.load.len())?;
+            check_dim("load", model.nv, self.load.len())?;
             rhs += &self.load;
         }
         let h = self.baumgarte.map(|_| self.constraint(q));

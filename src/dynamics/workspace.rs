@@ -150,11 +150,20 @@ pub(crate) fn check_len(
     x: &DVector<f64>,
     expected: usize,
 ) -> Result<(), DynamicsError> {
-    if x.len() != expected {
+    check_dim(what, expected, x.len())
+}
+
+/// `what` has size `got`, which must be `expected`.
+pub(crate) fn check_dim(
+    what: &'static str,
+    expected: usize,
+    got: usize,
+) -> Result<(), DynamicsError> {
+    if got != expected {
         return Err(DynamicsError::Dimension {
             what,
             expected,
-            got: x.len(),
+            got,
         });
     }
     Ok(())
