@@ -589,34 +589,32 @@ impl Model {
     /// Names of the velocity coordinates in order: the joint name for a 1-DoF joint,
     /// `<joint>.<suffix>` for planar and floating joints (see [`JointKind::dof_suffixes`]).
     pub fn coordinate_names(&self) -> Vec<String> {
-        let mut names = Vec::with_capacity(self.nv);
-        for j in &self.joints {
-            for s in j.kind.dof_suffixes() {
-                names.push(coordinate_name(&j.name, s));
-            }
-        }
-        names
+        self.names_by(self.nv, JointKind::dof_suffixes)
     }
 
     /// Names of the tangent-space position directions δq, in v's order (see
     /// [`JointKind::tangent_suffixes`]): `root_joint.x`, not the velocity name
     /// `root_joint.vx`, for the base's height.
     pub fn tangent_names(&self) -> Vec<String> {
-        let mut names = Vec::with_capacity(self.nv);
-        for j in &self.joints {
-            for s in j.kind.tangent_suffixes() {
-                names.push(coordinate_name(&j.name, s));
-            }
-        }
-        names
+        self.names_by(self.nv, JointKind::tangent_suffixes)
     }
 
     /// Names of the configuration coordinates q, joint by joint: a 1-DoF joint's name,
     /// `<planar>.x|y|theta`, `<floating>.x|y|z|qx|qy|qz|qw`.
     pub fn configuration_names(&self) -> Vec<String> {
-        let mut names = Vec::with_capacity(self.nq);
+        self.names_by(self.nq, JointKind::q_suffixes)
+    }
+
+    /// `coordinate_name(joint, suffix)` for every joint and each of its `suffixes`, in
+    /// joint order (`len` of them).
+    fn names_by(
+        &self,
+        len: usize,
+        suffixes: fn(&JointKind) -> &'static [&'static str],
+    ) -> Vec<String> {
+        let mut names = Vec::with_capacity(len);
         for j in &self.joints {
-            for s in j.kind.q_suffixes() {
+            for s in suffixes(&j.kind) {
                 names.push(coordinate_name(&j.name, s));
             }
         }

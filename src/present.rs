@@ -18,14 +18,22 @@ pub fn num(x: f64) -> String {
     if x.is_infinite() {
         return if x > 0.0 { "inf".into() } else { "-inf".into() };
     }
+    significant(x, 6, 1e-3..1e6, 8)
+}
+
+/// `x` (finite, nonzero) to `digits` significant digits: fixed point with at most
+/// `max_decimals` decimals when |x| is in `fixed`, otherwise scientific; trailing zeros
+/// dropped.
+fn significant(x: f64, digits: i32, fixed: std::ops::Range<f64>, max_decimals: i32) -> String {
     let a = x.abs();
-    if (1e-3..1e6).contains(&a) {
+    if fixed.contains(&a) {
         // Digits before the point: 1 for [1, 10), 0 for [0.1, 1), −1 for [0.01, 0.1), …
         let mag = a.log10().floor() as i32;
-        let decimals = (5 - mag).clamp(0, 8) as usize;
+        let decimals = (digits - 1 - mag).clamp(0, max_decimals) as usize;
         trim_fixed(format!("{x:.decimals$}"))
     } else {
-        let s = format!("{x:.5e}");
+        let mantissa_decimals = (digits - 1) as usize;
+        let s = format!("{x:.mantissa_decimals$e}");
         match s.split_once('e') {
             Some((mantissa, exp)) => format!("{}e{exp}", trim_fixed(mantissa.to_string())),
             None => s,
@@ -53,18 +61,7 @@ pub fn tick(x: f64) -> String {
     }
     // Key points of log axes arrive as 0.009999999…: round to 4 digits first.
     let x: f64 = format!("{x:.3e}").parse().unwrap_or(x);
-    let a = x.abs();
-    if (1e-2..1e4).contains(&a) {
-        let mag = a.log10().floor() as i32;
-        let decimals = (3 - mag).clamp(0, 5) as usize;
-        trim_fixed(format!("{x:.decimals$}"))
-    } else {
-        let s = format!("{x:.2e}");
-        match s.split_once('e') {
-            Some((mantissa, exp)) => format!("{}e{exp}", trim_fixed(mantissa.to_string())),
-            None => s,
-        }
-    }
+    significant(x, 4, 1e-2..1e4, 5)
 }
 
 /// A matrix with a title, column labels on top and row labels on the left.

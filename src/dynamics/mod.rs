@@ -236,15 +236,20 @@ pub fn name_massless(e: DynamicsError, model: &Model, h: &nalgebra::DMatrix<f64>
     }
 }
 
+/// A workspace after the position stage at q.
+fn kinematics_at(model: &Model, q: &DVector<f64>) -> Result<Workspace, DynamicsError> {
+    let mut ws = Workspace::new(model)?;
+    ws.forward_kinematics(model, q)?;
+    Ok(ws)
+}
+
 /// World placement of frame `frame` at q, see [`Workspace::frame_placement`].
 pub fn frame_placement(
     model: &Model,
     q: &DVector<f64>,
     frame: usize,
 ) -> Result<Isometry3<f64>, DynamicsError> {
-    let mut ws = Workspace::new(model)?;
-    ws.forward_kinematics(model, q)?;
-    ws.frame_placement(model, frame)
+    kinematics_at(model, q)?.frame_placement(model, frame)
 }
 
 /// Linear Jacobian (3 × nv, world axes) of a point (coordinates `point` in frame
@@ -255,9 +260,7 @@ pub fn frame_jacobian_linear(
     frame: usize,
     point: &Vector3<f64>,
 ) -> Result<Matrix3xX<f64>, DynamicsError> {
-    let mut ws = Workspace::new(model)?;
-    ws.forward_kinematics(model, q)?;
-    ws.frame_jacobian_linear(model, frame, point)
+    kinematics_at(model, q)?.frame_jacobian_linear(model, frame, point)
 }
 
 /// Angular Jacobian (3 × nv, world axes) of frame `frame` at q, see
@@ -267,9 +270,7 @@ pub fn frame_jacobian_angular(
     q: &DVector<f64>,
     frame: usize,
 ) -> Result<Matrix3xX<f64>, DynamicsError> {
-    let mut ws = Workspace::new(model)?;
-    ws.forward_kinematics(model, q)?;
-    ws.frame_jacobian_angular(model, frame)
+    kinematics_at(model, q)?.frame_jacobian_angular(model, frame)
 }
 
 /// J̇v (m/s², world axes) of a point on frame `frame` at (q, v), see
@@ -295,7 +296,5 @@ pub fn point_force_generalized(
     point: &Vector3<f64>,
     force: &Vector3<f64>,
 ) -> Result<DVector<f64>, DynamicsError> {
-    let mut ws = Workspace::new(model)?;
-    ws.forward_kinematics(model, q)?;
-    ws.point_force_generalized(model, frame, point, force)
+    kinematics_at(model, q)?.point_force_generalized(model, frame, point, force)
 }
