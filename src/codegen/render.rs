@@ -25,12 +25,8 @@ pub fn f64_literal(x: f64) -> Result<String, CodegenError> {
     }
     Ok(if x == 0.0 {
         "0.0".to_string()
-    } else if x == f64::INFINITY {
-        "f64::INFINITY".to_string()
-    } else if x == f64::NEG_INFINITY {
-        "f64::NEG_INFINITY".to_string()
     } else {
-        format!("{x:?}")
+        crate::symbolic::emit::literal(x)
     })
 }
 
@@ -42,6 +38,14 @@ fn vec_lit(v: &[f64]) -> Result<String, CodegenError> {
 fn mat_lit(m: &[Vec<f64>]) -> Result<String, CodegenError> {
     let rows: Result<Vec<String>, _> = m.iter().map(|r| vec_lit(r)).collect();
     Ok(format!("[{}]", rows?.join(", ")))
+}
+
+/// `a`, `b` as the markdown list "`a`, `b`".
+fn code_list(v: &[String]) -> String {
+    v.iter()
+        .map(|s| format!("`{s}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn names_lit(v: &[String]) -> String {
@@ -340,18 +344,8 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                 n,
                 n_r,
                 n_rho: n - n_r,
-                sensor_list: d
-                    .sensor_names
-                    .iter()
-                    .map(|s| format!("`{s}`"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                input_list: d
-                    .input_names
-                    .iter()
-                    .map(|s| format!("`{s}`"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                sensor_list: code_list(&d.sensor_names),
+                input_list: code_list(&d.input_names),
                 loads_text: loads_text(d),
                 gamma_text: fig(f.gamma),
                 hinf_c_text: fig(f.hinf_norm),

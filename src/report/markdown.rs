@@ -196,20 +196,18 @@ fn section_header_and_inputs(out: &mut String, c: &Ctx) -> Result<(), ReportErro
          file preceded by its length as 8 little-endian bytes).\n\n",
     );
     out.push_str("| input | file | bytes | SHA-256 |\n| --- | --- | ---: | --- |\n");
-    let _ = writeln!(
-        out,
-        "| URDF | `{}` | {} | `{}` |",
-        cell(&urdf_name),
-        urdf_text.len(),
-        crate::inputs::file_hash(urdf_bytes)
-    );
-    let _ = writeln!(
-        out,
-        "| spec | `{}` | {} | `{}` |",
-        cell(&spec_name),
-        spec_text.len(),
-        crate::inputs::file_hash(spec_bytes)
-    );
+    for (input, name, text, bytes) in [
+        ("URDF", &urdf_name, urdf_text, urdf_bytes),
+        ("spec", &spec_name, spec_text, spec_bytes),
+    ] {
+        let _ = writeln!(
+            out,
+            "| {input} | `{}` | {} | `{}` |",
+            cell(name),
+            text.len(),
+            crate::inputs::file_hash(bytes)
+        );
+    }
     let _ = writeln!(
         out,
         "| both | — | {} | `{}` |\n",

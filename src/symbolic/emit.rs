@@ -187,12 +187,7 @@ impl<'g> Emitter<'g> {
                 Node::Const(_) => {}
                 Node::Sym(_) => {
                     if input[i].is_none() {
-                        let name = g
-                            .symbols()
-                            .iter()
-                            .find(|(_, e)| e.index() == i)
-                            .map_or_else(String::new, |(n, _)| n.clone());
-                        return Err(SymbolicError::UnboundSymbol(name));
+                        return Err(SymbolicError::UnboundSymbol(g.symbol_name(i)));
                     }
                 }
                 _ => stmts.push(i),

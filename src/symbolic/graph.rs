@@ -121,6 +121,14 @@ impl Graph {
         &self.symbols
     }
 
+    /// The name of the symbol at node index `i` (empty if that node is no symbol).
+    pub fn symbol_name(&self, i: usize) -> String {
+        self.symbols
+            .iter()
+            .find(|(_, e)| e.index() == i)
+            .map_or_else(String::new, |(n, _)| n.clone())
+    }
+
     fn intern(&mut self, n: Node) -> Expr {
         if let Some(&e) = self.index.get(&n) {
             return e;

@@ -62,12 +62,7 @@ impl Tape {
                     init.push(f64::from_bits(b));
                 }
                 Node::Sym(_) if reg[i] == u32::MAX => {
-                    let name = graph
-                        .symbols()
-                        .iter()
-                        .find(|(_, e)| e.index() == i)
-                        .map_or_else(String::new, |(n, _)| n.clone());
-                    return Err(SymbolicError::UnboundSymbol(name));
+                    return Err(SymbolicError::UnboundSymbol(graph.symbol_name(i)));
                 }
                 _ => {}
             }

@@ -31,25 +31,16 @@ pub(crate) fn check(file: &SourceFile, doc: &Document<'_>) -> Option<UrdfError> 
                 ));
             }
             for attr in node.attributes() {
-                let value_range = attr.range_value();
-                let raw = text.get(value_range.clone()).unwrap_or("");
-                if let Some((i, sub)) = first_substitution(raw) {
-                    let start = value_range.start + i;
+                if let Some((range, sub)) = substitution_in(text, attr.range_value()) {
                     found.push((
-                        start..start + sub.len(),
+                        range,
                         format!("the substitution `{sub}` in `{}`", attr.name()),
                     ));
                 }
             }
         } else if node.is_text() {
-            let r = node.range();
-            let raw = text.get(r.clone()).unwrap_or("");
-            if let Some((i, sub)) = first_substitution(raw) {
-                let start = r.start + i;
-                found.push((
-                    start..start + sub.len(),
-                    format!("the substitution `{sub}`"),
-                ));
+            if let Some((range, sub)) = substitution_in(text, node.range()) {
+                found.push((range, format!("the substitution `{sub}`")));
             }
         }
     }
@@ -82,6 +73,18 @@ fn is_xacro_element(node: &Node<'_, '_>, raw_qname: &str) -> bool {
             .tag_name()
             .namespace()
             .is_some_and(|ns| ns.contains("ros.org/wiki/xacro"))
+}
+
+/// The first `${…}` or `$(…)` substitution in `text[range]`: its range in `text` and its
+/// text.
+fn substitution_in(
+    text: &str,
+    range: std::ops::Range<usize>,
+) -> Option<(std::ops::Range<usize>, &str)> {
+    let raw = text.get(range.clone()).unwrap_or("");
+    let (i, sub) = first_substitution(raw)?;
+    let start = range.start + i;
+    Some((start..start + sub.len(), sub))
 }
 
 /// The byte offset and text of the first `${…}` or `$(…)` in `raw` (up to its closing
