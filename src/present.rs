@@ -18,13 +18,19 @@ pub fn num(x: f64) -> String {
     if x.is_infinite() {
         return if x > 0.0 { "inf".into() } else { "-inf".into() };
     }
-    significant(x, 6, 1e-3..1e6, 8)
+    significant(x, 1e-3..1e6, 6, 8, 5)
 }
 
-/// `x` (finite, nonzero) to `digits` significant digits: fixed point with at most
-/// `max_decimals` decimals when |x| is in `fixed`, otherwise scientific; trailing zeros
-/// dropped.
-fn significant(x: f64, digits: i32, fixed: std::ops::Range<f64>, max_decimals: i32) -> String {
+/// `x` (finite, nonzero) in fixed point with `digits` significant digits (at most
+/// `max_decimals` decimals) when |x| is in `fixed`, otherwise in scientific notation with
+/// `mantissa_decimals` decimals; trailing zeros dropped.
+fn significant(
+    x: f64,
+    fixed: std::ops::Range<f64>,
+    digits: i32,
+    max_decimals: i32,
+    mantissa_decimals: usize,
+) -> String {
     let a = x.abs();
     if fixed.contains(&a) {
         // Digits before the point: 1 for [1, 10), 0 for [0.1, 1), −1 for [0.01, 0.1), …
@@ -32,7 +38,6 @@ fn significant(x: f64, digits: i32, fixed: std::ops::Range<f64>, max_decimals: i
         let decimals = (digits - 1 - mag).clamp(0, max_decimals) as usize;
         trim_fixed(format!("{x:.decimals$}"))
     } else {
-        let mantissa_decimals = (digits - 1) as usize;
         let s = format!("{x:.mantissa_decimals$e}");
         match s.split_once('e') {
             Some((mantissa, exp)) => format!("{}e{exp}", trim_fixed(mantissa.to_string())),
@@ -61,7 +66,7 @@ pub fn tick(x: f64) -> String {
     }
     // Key points of log axes arrive as 0.009999999…: round to 4 digits first.
     let x: f64 = format!("{x:.3e}").parse().unwrap_or(x);
-    significant(x, 4, 1e-2..1e4, 5)
+    significant(x, 1e-2..1e4, 4, 5, 2)
 }
 
 /// A matrix with a title, column labels on top and row labels on the left.
