@@ -1,9 +1,27 @@
 //! hinfgen: a model compiler from a constrained robot (URDF + constraint spec) to a
 //! verified H∞ observer-based controller.
 //!
-//! Stages, each a module importing only the stages before it (ARCHITECTURE.md):
-//! `urdf` / `spec` → `model` → `dynamics` → `symbolic` → `analysis` → `linearize` →
-//! `synthesis` → `design` → `codegen` / `report` → [`Config`] and the CLI.
+//! The façade (re-exported here) is what a build script or a program needs:
+//!
+//! ```no_run
+//! // The main job, as `hinfgen robots/quadruped.urdf` runs it.
+//! let inputs = hinfgen::inputs::load("robots/quadruped.urdf".as_ref(), None)?;
+//! let out = hinfgen::MainJob::new().run(&inputs, &hinfgen::job::Silent)?;
+//! println!("γ = {}, gate: {}", out.design.gamma(), out.gate.describe());
+//! let files = out.crate_files(&inputs)?; // the crate and its report, in memory
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! [`Config`] is the build-script API over the same job. [`Inputs`], [`Design`] (a
+//! verified design), [`StoredDesign`] (the design artifact, `design.json`'s content) and
+//! the errors ([`JobError`], [`ConfigError`], …) are the types those return.
+//!
+//! Below the façade, each stage is a module importing only the stages before it
+//! (ARCHITECTURE.md): `urdf` / `spec` → `model` → `dynamics` → `symbolic` → `analysis` →
+//! `linearize` → `synthesis` → `design` → `artifact` → `simulate` / `codegen` / `report` →
+//! `job` → [`Config`] and the CLI. They are public for programs that use one stage (the
+//! dynamics of a URDF, a linearization, an H∞ norm); what a stage uses only inside the
+//! crate is `pub(crate)`.
 
 pub mod analysis;
 pub mod artifact;
