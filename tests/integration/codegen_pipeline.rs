@@ -250,10 +250,7 @@ fn config_compile_runs_the_whole_pipeline() {
         .simulate(false)
         .compile(urdf())
         .expect_err("the gate refuses a falling arm");
-    assert!(
-        matches!(e, ConfigError::Job(JobError::Falls(_))),
-        "{e:?}"
-    );
+    assert!(matches!(e, ConfigError::Job(JobError::Falls(_))), "{e:?}");
     assert_eq!(std::fs::read_dir(tmp.path()).expect("reads").count(), 0);
     // Allowed, it is the same design as the pipeline's, with the verdict as a warning.
     let g = Config::new()
@@ -265,7 +262,9 @@ fn config_compile_runs_the_whole_pipeline() {
         .compile(urdf())
         .expect("compiles");
     assert!(
-        g.warnings.iter().any(|w| w.contains("does not hold the nonlinear robot")),
+        g.warnings
+            .iter()
+            .any(|w| w.contains("does not hold the nonlinear robot")),
         "{:?}",
         g.warnings
     );
