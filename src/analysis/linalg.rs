@@ -58,38 +58,32 @@ pub(crate) fn sigma_max_r(m: &DMatrix<f64>) -> Result<f64> {
     Ok(singular_values_r(m)?.first().copied().unwrap_or(0.0))
 }
 
-/// Solves `m x = rhs` (real) by LU with partial pivoting; error if singular or non-finite.
-pub(crate) fn solve_r(m: &DMatrix<f64>, rhs: &DMatrix<f64>, context: &str) -> Result<DMatrix<f64>> {
-    let sol = m
-        .clone()
-        .lu()
-        .solve(rhs)
-        .ok_or_else(|| AnalysisError::Singular {
-            context: context.into(),
-        })?;
-    if sol.iter().any(|x| !x.is_finite()) {
-        return Err(AnalysisError::Singular {
-            context: context.into(),
-        });
+/// Solves `m x = rhs` by LU with partial pivoting; error if singular or any entry of the
+/// solution is not `finite`.
+fn solve_lu<T: ComplexField>(
+    m: &DMatrix<T>,
+    rhs: &DMatrix<T>,
+    context: &str,
+    finite: impl Fn(&T) -> bool,
+) -> Result<DMatrix<T>> {
+    let singular = || AnalysisError::Singular {
+        context: context.into(),
+    };
+    let sol = m.clone().lu().solve(rhs).ok_or_else(singular)?;
+    if !sol.iter().all(finite) {
+        return Err(singular());
     }
     Ok(sol)
 }
 
+/// Solves `m x = rhs` (real) by LU with partial pivoting; error if singular or non-finite.
+pub(crate) fn solve_r(m: &DMatrix<f64>, rhs: &DMatrix<f64>, context: &str) -> Result<DMatrix<f64>> {
+    solve_lu(m, rhs, context, |x| x.is_finite())
+}
+
 /// Solves `m x = rhs` (complex) by LU with partial pivoting; error if singular or non-finite.
 pub(crate) fn solve_c(m: &CMatrix, rhs: &CMatrix, context: &str) -> Result<CMatrix> {
-    let sol = m
-        .clone()
-        .lu()
-        .solve(rhs)
-        .ok_or_else(|| AnalysisError::Singular {
-            context: context.into(),
-        })?;
-    if sol.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
-        return Err(AnalysisError::Singular {
-            context: context.into(),
-        });
-    }
-    Ok(sol)
+    solve_lu(m, rhs, context, |z| z.re.is_finite() && z.im.is_finite())
 }
 
 /// 1-norm (max absolute column sum).

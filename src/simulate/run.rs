@@ -297,45 +297,14 @@ pub fn simulate(
         let mut failed = None;
         for s in 0..substeps {
             let ts = t + s as f64 * h;
-            let step = match timing {
-                DisturbanceTiming::Held => {
-                    // w(t_k) at every stage.
-                    let f = |_t: f64, out: &mut [f64]| wfun(t, out);
-                    rk4_step(
-                        plant,
-                        &q,
-                        &v,
-                        &tau_held,
-                        &f,
-                        &mut w,
-                        ts,
-                        h,
-                        CLASSICAL_STAGES,
-                    )
-                }
-                DisturbanceTiming::Stages => rk4_step(
-                    plant,
-                    &q,
-                    &v,
-                    &tau_held,
-                    &wfun,
-                    &mut w,
-                    ts,
-                    h,
-                    CLASSICAL_STAGES,
-                ),
-                DisturbanceTiming::ReferenceStages => rk4_step(
-                    plant,
-                    &q,
-                    &v,
-                    &tau_held,
-                    &wfun,
-                    &mut w,
-                    ts,
-                    h,
-                    [0.0, 0.0, 0.0, 1.0],
-                ),
+            // Held: w(t_k) at every stage.
+            let held = |_t: f64, out: &mut [f64]| wfun(t, out);
+            let (f, stages): (&dyn Fn(f64, &mut [f64]), [f64; 4]) = match timing {
+                DisturbanceTiming::Held => (&held, CLASSICAL_STAGES),
+                DisturbanceTiming::Stages => (&wfun, CLASSICAL_STAGES),
+                DisturbanceTiming::ReferenceStages => (&wfun, [0.0, 0.0, 0.0, 1.0]),
             };
+            let step = rk4_step(plant, &q, &v, &tau_held, f, &mut w, ts, h, stages);
             match step {
                 Ok((qn, vn)) => {
                     q = qn;
