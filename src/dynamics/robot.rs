@@ -174,16 +174,10 @@ impl<'m> RobotPlant<'m> {
                     axes,
                     target,
                 } => {
-                    let p = ws.frame_point(model, *frame, &v3(*point))?;
-                    for a in axes {
-                        let i = a.index();
-                        rows.push(Row::Point {
-                            frame: *frame,
-                            point: v3(*point),
-                            axis: i,
-                            target: target.map_or(p[i], |t| t[i]),
-                        });
-                        row_names.push(format!("{cname}.{}", axis_name[i]));
+                    let axes = axes.iter().map(|&a| PoseAxis::Translation(a));
+                    for (row, name) in pose_rows(&ws, model, &cname, *frame, *point, axes, *target)? {
+                        rows.push(row);
+                        row_names.push(name);
                     }
                 }
                 ResolvedConstraint::Tie {
@@ -215,27 +209,10 @@ impl<'m> RobotPlant<'m> {
                     axes,
                     target,
                 } => {
-                    let p = ws.frame_point(model, *frame, &v3(*point))?;
-                    let reference = ws.frame_rotation(model, *frame)?;
-                    for a in axes {
-                        match a {
-                            PoseAxis::Translation(t) => {
-                                let i = t.index();
-                                rows.push(Row::Point {
-                                    frame: *frame,
-                                    point: v3(*point),
-                                    axis: i,
-                                    target: target.map_or(p[i], |t| t[i]),
-                                });
-                            }
-                            PoseAxis::Rotation(r) => rows.push(Row::Orientation {
-                                frame: *frame,
-                                axis: r.index(),
-                                reference,
-                                target: 0.0,
-                            }),
-                        }
-                        row_names.push(format!("{cname}.{}", a.as_str()));
+                    let axes = axes.iter().copied();
+                    for (row, name) in pose_rows(&ws, model, &cname, *frame, *point, axes, *target)? {
+                        rows.push(row);
+                        row_names.push(name);
                     }
                 }
                 ResolvedConstraint::Joint { v_index, target } => {
@@ -563,6 +540,45 @@ pub fn orientation_rate_map(m: &Matrix3<f64>) -> Matrix3<f64> {
 
 fn c_name(c: &crate::spec::Constraint) -> String {
     c.name.as_str().to_string()
+}
+
+/// The rows of a pin or weld on `frame`, in the order of `axes`, each with its name
+/// `{cname}.{axis}`: the world position of `point` along each translation axis (at
+/// `target`, or where it is at the operating point) and the frame's orientation about
+/// each rotation axis (at its operating-point orientation).
+fn pose_rows(
+    ws: &Workspace,
+    model: &Model,
+    cname: &str,
+    frame: usize,
+    point: [f64; 3],
+    axes: impl Iterator<Item = PoseAxis>,
+    target: Option<[f64; 3]>,
+) -> Result<Vec<(Row, String)>, DynamicsError> {
+    let p = ws.frame_point(model, frame, &v3(point))?;
+    let reference = ws.frame_rotation(model, frame)?;
+    Ok(axes
+        .map(|a| {
+            let row = match a {
+                PoseAxis::Translation(t) => {
+                    let i = t.index();
+                    Row::Point {
+                        frame,
+                        point: v3(point),
+                        axis: i,
+                        target: target.map_or(p[i], |t| t[i]),
+                    }
+                }
+                PoseAxis::Rotation(r) => Row::Orientation {
+                    frame,
+                    axis: r.index(),
+                    reference,
+                    target: 0.0,
+                },
+            };
+            (row, format!("{cname}.{}", a.as_str()))
+        })
+        .collect())
 }
 
 /// The configuration index of a velocity coordinate of a 1-DoF joint (or the first of

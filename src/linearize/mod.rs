@@ -29,6 +29,8 @@ mod toy_tests {
         m1: f64,
         m2: f64,
         d: f64,
+        /// A constant load (N) on the pair, as gravity would be.
+        load: f64,
     }
 
     impl ConstrainedPlant for Dumbbell {
@@ -63,8 +65,9 @@ mod toy_tests {
             u: &DVector<f64>,
             w: &DVector<f64>,
         ) -> Result<DVector<f64>, crate::dynamics::DynamicsError> {
-            let a = (u[0] + w[0] - self.d * (v[0] + v[1])) / (self.m1 + self.m2);
-            Ok(DVector::from_element(2, a))
+            let m = self.m1 + self.m2;
+            let a = (u[0] + w[0] - self.d * (v[0] + v[1])) / m;
+            Ok(DVector::from_element(2, a - self.load / m))
         }
     }
 
@@ -74,6 +77,7 @@ mod toy_tests {
             m1: 1.5,
             m2: 2.5,
             d: 0.3,
+            load: 0.0,
         };
         let j = p.constraint_jacobian(&DVector::zeros(2));
         let dec = decompose(&j, &DMatrix::zeros(1, 2), StaticModel::Position, None);
@@ -98,50 +102,12 @@ mod toy_tests {
 
     #[test]
     fn equilibrium_input_cancels_a_constant_load() {
-        struct Loaded(Dumbbell);
-        impl ConstrainedPlant for Loaded {
-            fn nv(&self) -> usize {
-                2
-            }
-            fn nu(&self) -> usize {
-                1
-            }
-            fn nw(&self) -> usize {
-                1
-            }
-            fn nc(&self) -> usize {
-                1
-            }
-            fn integrate(&self, q: &DVector<f64>, dq: &DVector<f64>) -> DVector<f64> {
-                q + dq
-            }
-            fn constraint(&self, q: &DVector<f64>) -> DVector<f64> {
-                self.0.constraint(q)
-            }
-            fn constraint_jacobian(&self, q: &DVector<f64>) -> DMatrix<f64> {
-                self.0.constraint_jacobian(q)
-            }
-            fn constraint_jdot_v(&self, q: &DVector<f64>, v: &DVector<f64>) -> DVector<f64> {
-                self.0.constraint_jdot_v(q, v)
-            }
-            fn acceleration(
-                &self,
-                q: &DVector<f64>,
-                v: &DVector<f64>,
-                u: &DVector<f64>,
-                w: &DVector<f64>,
-            ) -> Result<DVector<f64>, crate::dynamics::DynamicsError> {
-                // a constant 7 N load, as gravity would be
-                let mut a = self.0.acceleration(q, v, u, w)?;
-                a.add_scalar_mut(-7.0 / (self.0.m1 + self.0.m2));
-                Ok(a)
-            }
-        }
-        let p = Loaded(Dumbbell {
+        let p = Dumbbell {
             m1: 1.0,
             m2: 1.0,
             d: 0.0,
-        });
+            load: 7.0,
+        };
         let dec = decompose(
             &p.constraint_jacobian(&DVector::zeros(2)),
             &DMatrix::zeros(1, 2),
