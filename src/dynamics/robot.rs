@@ -175,7 +175,8 @@ impl<'m> RobotPlant<'m> {
                     target,
                 } => {
                     let axes = axes.iter().map(|&a| PoseAxis::Translation(a));
-                    for (row, name) in pose_rows(&ws, model, &cname, *frame, *point, axes, *target)? {
+                    for (row, name) in pose_rows(&ws, model, &cname, *frame, *point, axes, *target)?
+                    {
                         rows.push(row);
                         row_names.push(name);
                     }
@@ -210,7 +211,8 @@ impl<'m> RobotPlant<'m> {
                     target,
                 } => {
                     let axes = axes.iter().copied();
-                    for (row, name) in pose_rows(&ws, model, &cname, *frame, *point, axes, *target)? {
+                    for (row, name) in pose_rows(&ws, model, &cname, *frame, *point, axes, *target)?
+                    {
                         rows.push(row);
                         row_names.push(name);
                     }

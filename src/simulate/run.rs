@@ -299,10 +299,13 @@ pub fn simulate(
             let ts = t + s as f64 * h;
             // Held: w(t_k) at every stage.
             let held = |_t: f64, out: &mut [f64]| wfun(t, out);
-            let (f, stages): (&dyn Fn(f64, &mut [f64]), [f64; 4]) = match timing {
-                DisturbanceTiming::Held => (&held, CLASSICAL_STAGES),
-                DisturbanceTiming::Stages => (&wfun, CLASSICAL_STAGES),
-                DisturbanceTiming::ReferenceStages => (&wfun, [0.0, 0.0, 0.0, 1.0]),
+            let f: &dyn Fn(f64, &mut [f64]) = match timing {
+                DisturbanceTiming::Held => &held,
+                DisturbanceTiming::Stages | DisturbanceTiming::ReferenceStages => &wfun,
+            };
+            let stages = match timing {
+                DisturbanceTiming::Held | DisturbanceTiming::Stages => CLASSICAL_STAGES,
+                DisturbanceTiming::ReferenceStages => [0.0, 0.0, 0.0, 1.0],
             };
             let step = rk4_step(plant, &q, &v, &tau_held, f, &mut w, ts, h, stages);
             match step {

@@ -11,6 +11,67 @@ use toml::Spanned;
 
 use super::types::{LinearizationMethod, LoadEstimate, Search, StaticStates};
 
+/// `impl Deserialize for $ty` by a visitor that takes what its arms name: a number
+/// (`number: |v| …`, `v: f64`; an integer is read as `v as f64`), a string
+/// (`str: |v| …`, `v: &str`), a list of `T` (`seq<T>: |v| …`, `v: Vec<T>`), or a table
+/// (`map<K, V>: |v| …`, `v: BTreeMap<K, V>`); anything else is refused with `$expecting`.
+macro_rules! deserialize_any {
+    (
+        $ty:ident, $expecting:literal
+        $(, number: |$n:ident| $number:expr)?
+        $(, str: |$s:ident| $str:expr)?
+        $(, seq<$item:ty>: |$l:ident| $seq:expr)?
+        $(, map<$key:ty, $value:ty>: |$m:ident| $map:expr)?
+    ) => {
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<$ty, D::Error> {
+                struct V;
+                impl<'de> Visitor<'de> for V {
+                    type Value = $ty;
+                    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                        f.write_str($expecting)
+                    }
+                    $(
+                        fn visit_i64<E: de::Error>(self, v: i64) -> Result<$ty, E> {
+                            self.visit_f64(v as f64)
+                        }
+                        fn visit_u64<E: de::Error>(self, v: u64) -> Result<$ty, E> {
+                            self.visit_f64(v as f64)
+                        }
+                        fn visit_f64<E: de::Error>(self, $n: f64) -> Result<$ty, E> {
+                            Ok($number)
+                        }
+                    )?
+                    $(
+                        fn visit_str<E: de::Error>(self, $s: &str) -> Result<$ty, E> {
+                            Ok($str)
+                        }
+                    )?
+                    $(
+                        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<$ty, A::Error> {
+                            let mut $l = Vec::new();
+                            while let Some(x) = seq.next_element::<$item>()? {
+                                $l.push(x);
+                            }
+                            Ok($seq)
+                        }
+                    )?
+                    $(
+                        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<$ty, A::Error> {
+                            let mut $m = BTreeMap::new();
+                            while let Some((k, v)) = map.next_entry::<$key, $value>()? {
+                                $m.insert(k, v);
+                            }
+                            Ok($map)
+                        }
+                    )?
+                }
+                d.deserialize_any(V)
+            }
+        }
+    };
+}
+
 /// A number, or a string holding an arithmetic expression (evaluated by `parse`).
 #[derive(Debug, Clone)]
 pub enum Expr {
@@ -18,30 +79,12 @@ pub enum Expr {
     Text(String),
 }
 
-impl<'de> Deserialize<'de> for Expr {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Expr, D::Error> {
-        struct V;
-        impl Visitor<'_> for V {
-            type Value = Expr;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number or an expression string such as \"pi/4\"")
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Expr, E> {
-                Ok(Expr::Number(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Expr, E> {
-                Ok(Expr::Number(v as f64))
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Expr, E> {
-                Ok(Expr::Number(v))
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<Expr, E> {
-                Ok(Expr::Text(v.to_string()))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
+deserialize_any!(
+    Expr,
+    "a number or an expression string such as \"pi/4\"",
+    number: |v| Expr::Number(v),
+    str: |v| Expr::Text(v.to_string())
+);
 
 /// `[x, y, z]` (or any length; `parse` checks it), entries numbers or expressions.
 pub type Numbers = Spanned<Vec<Spanned<Expr>>>;
@@ -56,41 +99,14 @@ pub enum OneOrMany {
     Many(Vec<Spanned<Expr>>),
 }
 
-impl<'de> Deserialize<'de> for OneOrMany {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<OneOrMany, D::Error> {
-        // A bare scalar has no inner span here; `parse` uses the outer `Spanned`'s.
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = OneOrMany;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number, an expression string, or a list of them")
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<OneOrMany, E> {
-                Ok(OneOrMany::One(Spanned::new(0..0, Expr::Number(v as f64))))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<OneOrMany, E> {
-                Ok(OneOrMany::One(Spanned::new(0..0, Expr::Number(v as f64))))
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<OneOrMany, E> {
-                Ok(OneOrMany::One(Spanned::new(0..0, Expr::Number(v))))
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<OneOrMany, E> {
-                Ok(OneOrMany::One(Spanned::new(
-                    0..0,
-                    Expr::Text(v.to_string()),
-                )))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<OneOrMany, A::Error> {
-                let mut out = Vec::new();
-                while let Some(x) = seq.next_element::<Spanned<Expr>>()? {
-                    out.push(x);
-                }
-                Ok(OneOrMany::Many(out))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
+// A bare scalar has no inner span here; `parse` uses the outer `Spanned`'s.
+deserialize_any!(
+    OneOrMany,
+    "a number, an expression string, or a list of them",
+    number: |v| OneOrMany::One(Spanned::new(0..0, Expr::Number(v))),
+    str: |v| OneOrMany::One(Spanned::new(0..0, Expr::Text(v.to_string()))),
+    seq<Spanned<Expr>>: |v| OneOrMany::Many(v)
+);
 
 /// A block of `[output]`: a word (`"ones"`, `"zero"`), a number, or a matrix.
 #[derive(Debug, Clone)]
@@ -100,70 +116,24 @@ pub enum RawBlock {
     Matrix(Vec<Vec<f64>>),
 }
 
-impl<'de> Deserialize<'de> for RawBlock {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<RawBlock, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = RawBlock;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("\"ones\", \"zero\", a number, or a matrix [[…], …]")
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawBlock, E> {
-                Ok(RawBlock::Number(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawBlock, E> {
-                Ok(RawBlock::Number(v as f64))
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<RawBlock, E> {
-                Ok(RawBlock::Number(v))
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<RawBlock, E> {
-                Ok(RawBlock::Word(v.to_string()))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawBlock, A::Error> {
-                let mut rows = Vec::new();
-                while let Some(r) = seq.next_element::<Vec<f64>>()? {
-                    rows.push(r);
-                }
-                Ok(RawBlock::Matrix(rows))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
+deserialize_any!(
+    RawBlock,
+    "\"ones\", \"zero\", a number, or a matrix [[…], …]",
+    number: |v| RawBlock::Number(v),
+    str: |v| RawBlock::Word(v.to_string()),
+    seq<Vec<f64>>: |v| RawBlock::Matrix(v)
+);
 
 /// `weights`: one map, or a list of maps (one row of z each).
 #[derive(Debug, Clone)]
 pub struct RawWeights(pub Vec<BTreeMap<Spanned<String>, Spanned<Expr>>>);
 
-impl<'de> Deserialize<'de> for RawWeights {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<RawWeights, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = RawWeights;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a table { \"q.joint\" = weight, … } or a list of such tables")
-            }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawWeights, A::Error> {
-                let mut row = BTreeMap::new();
-                while let Some((k, v)) = map.next_entry::<Spanned<String>, Spanned<Expr>>()? {
-                    row.insert(k, v);
-                }
-                Ok(RawWeights(vec![row]))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawWeights, A::Error> {
-                let mut rows = Vec::new();
-                while let Some(r) =
-                    seq.next_element::<BTreeMap<Spanned<String>, Spanned<Expr>>>()?
-                {
-                    rows.push(r);
-                }
-                Ok(RawWeights(rows))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
+deserialize_any!(
+    RawWeights,
+    "a table { \"q.joint\" = weight, … } or a list of such tables",
+    seq<BTreeMap<Spanned<String>, Spanned<Expr>>>: |v| RawWeights(v),
+    map<Spanned<String>, Spanned<Expr>>: |v| RawWeights(vec![v])
+);
 
 /// `[output] effort`: one weight for every actuator, or a table actuated coordinate → weight.
 #[derive(Debug, Clone)]
@@ -172,34 +142,12 @@ pub enum RawEffort {
     Each(BTreeMap<Spanned<String>, Spanned<f64>>),
 }
 
-impl<'de> Deserialize<'de> for RawEffort {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<RawEffort, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = RawEffort;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number, or a table { actuated_joint = weight, … }")
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawEffort, E> {
-                Ok(RawEffort::All(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawEffort, E> {
-                Ok(RawEffort::All(v as f64))
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<RawEffort, E> {
-                Ok(RawEffort::All(v))
-            }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawEffort, A::Error> {
-                let mut each = BTreeMap::new();
-                while let Some((k, v)) = map.next_entry::<Spanned<String>, Spanned<f64>>()? {
-                    each.insert(k, v);
-                }
-                Ok(RawEffort::Each(each))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
+deserialize_any!(
+    RawEffort,
+    "a number, or a table { actuated_joint = weight, … }",
+    number: |v| RawEffort::All(v),
+    map<Spanned<String>, Spanned<f64>>: |v| RawEffort::Each(v)
+);
 
 /// A world axis as written.
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -301,28 +249,12 @@ pub enum RawPoint {
     Coordinates(Vec<Spanned<Expr>>),
 }
 
-impl<'de> Deserialize<'de> for RawPoint {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<RawPoint, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = RawPoint;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("\"com\" or a point [x, y, z]")
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<RawPoint, E> {
-                Ok(RawPoint::Word(v.to_string()))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawPoint, A::Error> {
-                let mut out = Vec::new();
-                while let Some(x) = seq.next_element::<Spanned<Expr>>()? {
-                    out.push(x);
-                }
-                Ok(RawPoint::Coordinates(out))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
+deserialize_any!(
+    RawPoint,
+    "\"com\" or a point [x, y, z]",
+    str: |v| RawPoint::Word(v.to_string()),
+    seq<Spanned<Expr>>: |v| RawPoint::Coordinates(v)
+);
 
 /// `[[disturbance]]`.
 #[derive(Debug, Clone, Deserialize)]
