@@ -476,33 +476,29 @@ fn trig_helpers(sin: bool, cos: bool) -> String {
         sk = horner(sc),
         ck = horner(cc),
     );
-    if sin {
-        s.push_str(
-            "/// sine without `std`.\n\
+    // sin and cos by quadrant k of x; cos x = sin(x + π/2) takes the table one quadrant on.
+    let quadrants = [
+        "sin_kernel(r)",
+        "cos_kernel(r)",
+        "-sin_kernel(r)",
+        "-cos_kernel(r)",
+    ];
+    for (wanted, doc, name, shift) in [(sin, "sine", "sin", 0), (cos, "cosine", "cos", 1)] {
+        if wanted {
+            let [k0, k1, k2, k3] = [0, 1, 2, 3].map(|k| quadrants[(k + shift) % 4]);
+            s.push_str(&format!(
+                "/// {doc} without `std`.\n\
 #[allow(clippy::all, clippy::pedantic)]\n\
-             fn sin(x: f64) -> f64 {\n    \
-                 let (k, r) = reduce_half_pi(x);\n    \
-                 match k & 3 {\n        \
-                     0 => sin_kernel(r),\n        \
-                     1 => cos_kernel(r),\n        \
-                     2 => -sin_kernel(r),\n        \
-                     _ => -cos_kernel(r),\n    \
-                 }\n}\n\n",
-        );
-    }
-    if cos {
-        s.push_str(
-            "/// cosine without `std`.\n\
-#[allow(clippy::all, clippy::pedantic)]\n\
-             fn cos(x: f64) -> f64 {\n    \
-                 let (k, r) = reduce_half_pi(x);\n    \
-                 match k & 3 {\n        \
-                     0 => cos_kernel(r),\n        \
-                     1 => -sin_kernel(r),\n        \
-                     2 => -cos_kernel(r),\n        \
-                     _ => sin_kernel(r),\n    \
-                 }\n}\n\n",
-        );
+                 fn {name}(x: f64) -> f64 {{\n    \
+                     let (k, r) = reduce_half_pi(x);\n    \
+                     match k & 3 {{\n        \
+                         0 => {k0},\n        \
+                         1 => {k1},\n        \
+                         2 => {k2},\n        \
+                         _ => {k3},\n    \
+                     }}\n}}\n\n",
+            ));
+        }
     }
     s
 }
