@@ -47,7 +47,7 @@ pub fn jacobi_svd(a: &DMatrix<f64>) -> Option<JacobiSvd> {
 /// The singular values of `a` exactly as [`jacobi_svd`] computes them (the same
 /// rotations, bit for bit), without the c × c matrix V: memory O(r·c), and a rank of a
 /// wide matrix with few non-zero columns costs no c² work.
-pub fn jacobi_singular_values(a: &DMatrix<f64>) -> Option<DVector<f64>> {
+pub(crate) fn jacobi_singular_values(a: &DMatrix<f64>) -> Option<DVector<f64>> {
     let (w, _) = jacobi_sweeps(a, false)?;
     Some(DVector::from_fn(a.ncols(), |k, _| w.column(k).norm()))
 }
@@ -140,13 +140,13 @@ pub fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
 /// [`pinv`] with singular values ≤ `rel`·σ_max taken as zero: for a matrix known only to
 /// a relative error `rel` (finite differences), so a direction it maps to that noise is
 /// not inverted into a huge one.
-pub fn pinv_relative(a: &DMatrix<f64>, rel: f64) -> DMatrix<f64> {
+pub(crate) fn pinv_relative(a: &DMatrix<f64>, rel: f64) -> DMatrix<f64> {
     pinv_with(a, |smax| rel * smax)
 }
 
 /// [`pinv`] with singular values ≤ `tol` (absolute, in `a`'s units) taken as zero: for a
 /// cut the caller knows in physical units (a Gauss–Newton step on h(q), say).
-pub fn pinv_absolute(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
+pub(crate) fn pinv_absolute(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
     pinv_with(a, |_| tol)
 }
 

@@ -54,7 +54,7 @@ impl JointKind {
         }
     }
     /// Suffixes naming the velocity coordinates of a multi-DoF joint (`<joint>.<suffix>`).
-    pub fn dof_suffixes(&self) -> &'static [&'static str] {
+    pub(crate) fn dof_suffixes(&self) -> &'static [&'static str] {
         match self {
             JointKind::Revolute { .. } | JointKind::Prismatic { .. } => &[""],
             JointKind::Planar { .. } => &["x", "y", "theta"],
@@ -65,7 +65,7 @@ impl JointKind {
     /// Suffixes naming the tangent-space position directions δq (`q.<joint>.<suffix>` in
     /// state names and sensor rows): a floating joint's are its position `x y z` and its
     /// small rotation `wx wy wz`; other joints' are their velocity suffixes.
-    pub fn tangent_suffixes(&self) -> &'static [&'static str] {
+    pub(crate) fn tangent_suffixes(&self) -> &'static [&'static str] {
         match self {
             JointKind::Floating => &["x", "y", "z", "wx", "wy", "wz"],
             _ => self.dof_suffixes(),
@@ -73,7 +73,7 @@ impl JointKind {
     }
 
     /// Suffixes of the configuration coordinates q (`""` for a 1-DoF joint).
-    pub fn q_suffixes(&self) -> &'static [&'static str] {
+    pub(crate) fn q_suffixes(&self) -> &'static [&'static str] {
         match self {
             JointKind::Revolute { .. } | JointKind::Prismatic { .. } => &[""],
             JointKind::Planar { .. } => &["x", "y", "theta"],
@@ -221,14 +221,14 @@ crate::names::serde_names!(Base);
 pub const ROOT_JOINT: &str = "root_joint";
 
 /// The name of the world body a free-flyer root joint hangs from (it has no URDF frame).
-pub const WORLD_BODY: &str = "universe";
+pub(crate) const WORLD_BODY: &str = "universe";
 
 fn vec3(v: &urdf_rs::Vec3) -> Vector3<f64> {
     Vector3::new(v.0[0], v.0[1], v.0[2])
 }
 
 /// URDF `<origin xyz rpy>` as an isometry (rpy = fixed-axis roll, pitch, yaw).
-pub fn pose_to_isometry(p: &urdf_rs::Pose) -> Isometry3<f64> {
+pub(crate) fn pose_to_isometry(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let rot = UnitQuaternion::from_euler_angles(p.rpy.0[0], p.rpy.0[1], p.rpy.0[2]);
     Isometry3::from_parts(Translation3::from(vec3(&p.xyz)), rot)
 }
@@ -497,7 +497,7 @@ impl Model {
     /// world body without a frame; every other index shifts by one joint / body.
     /// A model that already has a floating joint is refused (two free flyers in series
     /// would make the base's motion ambiguous).
-    pub fn with_free_flyer(&self) -> Result<Model, ModelError> {
+    pub(crate) fn with_free_flyer(&self) -> Result<Model, ModelError> {
         if let Some(j) = self
             .joints
             .iter()
@@ -634,7 +634,7 @@ impl Model {
 
     /// The URDF effort limit (N or N·m) of the 1-DoF joint moving velocity coordinate
     /// `v`, when it has a finite positive one.
-    pub fn effort_limit(&self, v: usize) -> Option<f64> {
+    pub(crate) fn effort_limit(&self, v: usize) -> Option<f64> {
         self.joints
             .iter()
             .find(|j| v >= j.idx_v && v < j.idx_v + j.kind.nv() && j.kind.nv() == 1)

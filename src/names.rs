@@ -22,7 +22,7 @@ use serde::de::{self, Deserialize, Deserializer, Visitor};
 /// When `T`'s `Deserialize` is not serde's derive of an externally tagged enum (a
 /// programming error: [`serde_names!`] is only for such enums, and each one's unit test
 /// calls this).
-pub fn names_of<T: for<'de> Deserialize<'de>>() -> &'static [&'static str] {
+pub(crate) fn names_of<T: for<'de> Deserialize<'de>>() -> &'static [&'static str] {
     match T::deserialize(VariantList) {
         Err(Captured(Some(names))) => names,
         _ => panic!(
@@ -33,7 +33,7 @@ pub fn names_of<T: for<'de> Deserialize<'de>>() -> &'static [&'static str] {
 }
 
 /// The value of `T` whose serde name is `word` (exactly what serde reads).
-pub fn parse_name<T: for<'de> Deserialize<'de>>(word: &str) -> Result<T, UnknownName> {
+pub(crate) fn parse_name<T: for<'de> Deserialize<'de>>(word: &str) -> Result<T, UnknownName> {
     T::deserialize(de::value::StrDeserializer::<de::value::Error>::new(word)).map_err(|_| {
         UnknownName {
             value: word.to_string(),

@@ -179,7 +179,7 @@ pub fn preflight(dir: &Path, mode: Mode) -> Result<(), OutputError> {
 /// # Errors
 /// [`OutputError`] naming the path; nothing was changed then, except when a rename of an
 /// already complete temporary file fails (reported as [`OutputError::Io`]).
-pub fn write_folder(
+pub(crate) fn write_folder(
     dir: &Path,
     files: &BTreeMap<String, String>,
     mode: Mode,

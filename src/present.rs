@@ -60,7 +60,7 @@ fn trim_fixed(s: String) -> String {
 }
 
 /// A short axis tick: at most 4 significant digits.
-pub fn tick(x: f64) -> String {
+pub(crate) fn tick(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return num(x);
     }

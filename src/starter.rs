@@ -15,7 +15,7 @@ use crate::urdf::LoadedUrdf;
 
 /// Leaf links (no child joint) whose names say they are feet or toes, in file order:
 /// the candidate point contacts of a legged robot.
-pub fn foot_links(loaded: &LoadedUrdf) -> Vec<String> {
+pub(crate) fn foot_links(loaded: &LoadedUrdf) -> Vec<String> {
     let robot = &loaded.robot;
     robot
         .links

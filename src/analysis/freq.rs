@@ -45,7 +45,7 @@ impl StateSpace {
     /// # Errors
     /// [`AnalysisError::Singular`] if jω is (numerically) an eigenvalue of A;
     /// [`AnalysisError::InvalidParameter`] for NaN.
-    pub fn frequency_response(&self, omega: f64) -> Result<DMatrix<Complex<f64>>> {
+    pub(crate) fn frequency_response(&self, omega: f64) -> Result<DMatrix<Complex<f64>>> {
         check_omega(omega)?;
         if omega.is_infinite() {
             return Ok(to_complex(self.d()));
@@ -63,7 +63,7 @@ impl StateSpace {
     ///
     /// # Errors
     /// As [`StateSpace::frequency_response`], plus SVD non-convergence.
-    pub fn singular_values_at(&self, omega: f64) -> Result<Vec<f64>> {
+    pub(crate) fn singular_values_at(&self, omega: f64) -> Result<Vec<f64>> {
         singular_values_c(&self.frequency_response(omega)?)
     }
 
@@ -95,7 +95,7 @@ impl DiscreteStateSpace {
     /// # Errors
     /// [`AnalysisError::Singular`] if e^{jθ} is an eigenvalue of A; invalid parameter for a
     /// non-finite θ.
-    pub fn frequency_response_theta(&self, theta: f64) -> Result<DMatrix<Complex<f64>>> {
+    pub(crate) fn frequency_response_theta(&self, theta: f64) -> Result<DMatrix<Complex<f64>>> {
         if !theta.is_finite() {
             return Err(AnalysisError::InvalidParameter {
                 name: "theta".into(),

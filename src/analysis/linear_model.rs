@@ -45,12 +45,12 @@ fn all_zero(m: &DMatrix<f64>) -> bool {
 
 /// Relative size of ‖(I − BB⁺)A_ρ‖ below which K_ρ = −B⁺A_ρ is taken to cancel the
 /// static states (relative to max(1, ‖A_ρ‖)).
-pub const RHO_CANCELLATION_TOLERANCE: f64 = 1e-6;
+pub(crate) const RHO_CANCELLATION_TOLERANCE: f64 = 1e-6;
 
 impl LinearModel {
     /// The bound ‖(I − BB⁺)A_ρ‖ and ‖A_ρ + B K_ρ‖ are held to:
     /// [`RHO_CANCELLATION_TOLERANCE`]·max(1, ‖A_ρ‖).
-    pub fn rho_cancellation_bound(&self) -> f64 {
+    pub(crate) fn rho_cancellation_bound(&self) -> f64 {
         RHO_CANCELLATION_TOLERANCE * spectral_norm(&self.a_rho).max(1.0)
     }
 
@@ -112,7 +112,7 @@ impl LinearModel {
     }
 
     /// Checks every dimension agrees; returns a message naming the first mismatch.
-    pub fn check_dimensions(&self) -> Result<(), String> {
+    pub(crate) fn check_dimensions(&self) -> Result<(), String> {
         let (nr, n, nu, nw, ny, nz) = (
             self.n_r(),
             self.n(),

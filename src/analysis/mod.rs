@@ -14,16 +14,16 @@
 //! * [`response`]: exact response and L2 norm for an exponential input.
 //! * [`pbh`]: PBH stabilizability/detectability with offending directions.
 
-pub mod discretize;
+pub(crate) mod discretize;
 pub mod eig;
 pub mod error;
 pub mod expm;
-pub mod freq;
+pub(crate) mod freq;
 pub mod hinf;
-pub mod hinf_discrete;
+pub(crate) mod hinf_discrete;
 mod linalg;
-pub mod linear_model;
-pub mod lyapunov;
+pub(crate) mod linear_model;
+pub(crate) mod lyapunov;
 pub mod pbh;
 pub mod response;
 pub mod sampled;

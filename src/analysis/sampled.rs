@@ -26,11 +26,11 @@ use super::LinearModel;
 use super::{hinf_norm_discrete, zoh, AnalysisError, DiscreteStateSpace, HinfOptions};
 
 /// Required distance of every sampled-loop eigenvalue from the unit circle: ρ(A) ≤ 1 − this.
-pub const SAMPLED_STABILITY_MARGIN: f64 = 1e-9;
+pub(crate) const SAMPLED_STABILITY_MARGIN: f64 = 1e-9;
 
 /// The rule of thumb used for the suggested rate when the loop is unstable: at least this many
 /// samples per radian of the fastest continuous closed-loop pole, f ≥ 10·|λ|max / (2π).
-pub const SAMPLES_PER_POLE: f64 = 10.0;
+pub(crate) const SAMPLES_PER_POLE: f64 = 10.0;
 
 /// The discrete controller: x̂[k+1] = Φ x̂[k] + Γ y[k], u[k] = K x̂[k]; with the applied
 /// u (e.g. clamped) as an input, x̂[k+1] = Φ_e x̂[k] + Γ_u u[k] + Γ y[k].
@@ -86,7 +86,7 @@ pub struct DiscretePlant {
 ///
 /// # Errors
 /// Shape or non-finite errors, `dt` ≤ 0, expm failure.
-pub fn discretize_controller(
+pub(crate) fn discretize_controller(
     m: &LinearModel,
     g: DesignGains,
     dt: f64,
@@ -115,7 +115,7 @@ pub fn discretize_controller(
 ///
 /// # Errors
 /// As [`zoh`].
-pub fn discretize_plant(m: &LinearModel, dt: f64) -> Result<DiscretePlant, AnalysisError> {
+pub(crate) fn discretize_plant(m: &LinearModel, dt: f64) -> Result<DiscretePlant, AnalysisError> {
     let (nr, nu, nw) = (m.n_r(), m.n_u(), m.n_w());
     let mut bw = DMatrix::zeros(nr, nu + nw);
     bw.view_mut((0, 0), (nr, nu)).copy_from(&m.b);
@@ -140,7 +140,7 @@ pub fn discretize_plant(m: &LinearModel, dt: f64) -> Result<DiscretePlant, Analy
 ///
 /// # Errors
 /// Shape errors.
-pub fn sampled_closed_loop(
+pub(crate) fn sampled_closed_loop(
     m: &LinearModel,
     plant: &DiscretePlant,
     ctrl: &DiscreteController,
@@ -250,7 +250,7 @@ pub enum SampledError {
 ///
 /// # Errors
 /// [`SampledError::DecayTooSlow`] with the numbers.
-pub fn check_sampled_decay(v: &SampledVerification, alpha: f64) -> Result<(), SampledError> {
+pub(crate) fn check_sampled_decay(v: &SampledVerification, alpha: f64) -> Result<(), SampledError> {
     if alpha <= 0.0 {
         return Ok(());
     }
@@ -275,7 +275,11 @@ fn loop_radius(m: &LinearModel, g: DesignGains, dt: f64) -> Result<f64, Analysis
 }
 
 /// The lowest rate `rate_hz · 2^k` (k = 1..=30) at which the sampled loop is stable.
-pub fn stable_rate_by_doubling(m: &LinearModel, g: DesignGains, rate_hz: f64) -> Option<f64> {
+pub(crate) fn stable_rate_by_doubling(
+    m: &LinearModel,
+    g: DesignGains,
+    rate_hz: f64,
+) -> Option<f64> {
     (1..=30)
         .map(|k| rate_hz * f64::powi(2.0, k))
         .find(|&f| loop_radius(m, g, 1.0 / f).is_ok_and(|r| r <= 1.0 - SAMPLED_STABILITY_MARGIN))
@@ -283,7 +287,7 @@ pub fn stable_rate_by_doubling(m: &LinearModel, g: DesignGains, rate_hz: f64) ->
 
 /// The lowest rate `rate_hz · 2^k` (k = 1..=12) at which the sampled loop is stable and
 /// its H∞ norm is within `gamma` (relative slack [`super::verify::GAMMA_SLACK`]).
-pub fn rate_meeting_bound(
+pub(crate) fn rate_meeting_bound(
     m: &LinearModel,
     g: DesignGains,
     gamma: f64,

@@ -19,12 +19,12 @@ use crate::linalg::spectral_norm;
 
 /// Relative slack allowed between the computed H∞ norm and γ (the norm's own bisection
 /// tolerance is 1e-9 relative; the SDP is solved to about 1e-8).
-pub const GAMMA_SLACK: f64 = 1e-6;
+pub(crate) const GAMMA_SLACK: f64 = 1e-6;
 
 /// Slack of the decay-rate check, relative to max(1, α): max Re λ ≤ −α + slack. The
 /// eigenvalue routine is accurate to about 1e-12 relative on these loops; the LMI imposes
 /// the bound strictly (margin δ), so a pole this close to −α is the solver's tolerance.
-pub const DECAY_SLACK: f64 = 1e-6;
+pub(crate) const DECAY_SLACK: f64 = 1e-6;
 
 /// The numbers verification found.
 #[derive(Debug, Clone, PartialEq, Serialize)]

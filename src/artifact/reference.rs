@@ -100,7 +100,7 @@ pub fn simulate(d: &StoredDesign, amplitude: f64, steps: usize) -> Simulation {
 /// The loop of [`trajectory`] driven by w[k] = amplitudes·e^{−kT} (one amplitude per
 /// channel); without `feedthrough` the sensors leave out D₂ w (a push that is a force
 /// only, as `hinfgen simulate`'s push experiment has it).
-pub fn simulate_with(
+pub(crate) fn simulate_with(
     d: &StoredDesign,
     amplitudes: &[f64],
     steps: usize,

@@ -56,7 +56,7 @@ impl SimulationFigures {
 
     /// The summary tables' row for [`SimulationFigures::smallest_roa`] (REPORT.md and the
     /// crate's README).
-    pub fn smallest_roa_row(&self) -> Option<String> {
+    pub(crate) fn smallest_roa_row(&self) -> Option<String> {
         use crate::present::num;
         self.smallest_roa().map(|r| {
             format!(
@@ -70,7 +70,7 @@ impl SimulationFigures {
     }
 
     /// The sentence naming [`SimulationFigures::roa_held_by_contacts`] (None when empty).
-    pub fn held_by_contacts_sentence(&self) -> Option<String> {
+    pub(crate) fn held_by_contacts_sentence(&self) -> Option<String> {
         let held = &self.roa_held_by_contacts;
         if held.is_empty() {
             return None;
@@ -92,7 +92,7 @@ impl SimulationFigures {
     /// Whether some run reached an effort limit, and how many runs were recorded with
     /// the flag (push, offset, noise and model-error runs; the region of attraction and
     /// the agreement keep no per-run flag).
-    pub fn limit_hits(&self) -> (usize, usize) {
+    pub(crate) fn limit_hits(&self) -> (usize, usize) {
         let mut flags = Vec::new();
         if let Some(p) = &self.push {
             flags.extend(p.runs.iter().map(|r| r.limit_hit));
@@ -252,7 +252,7 @@ pub struct ModelErrorReport {
 impl ModelErrorReport {
     /// The table row "| mass and inertia error held (links) | −a % to +b % |" that the
     /// crate README and REPORT.md both print.
-    pub fn held_row(&self) -> String {
+    pub(crate) fn held_row(&self) -> String {
         format!(
             "| mass and inertia error held ({}) | −{} % to +{} % |",
             if self.links.is_empty() {
@@ -296,7 +296,7 @@ pub struct LinearAgreement {
 /// The README's section on the nonlinear robot: a short table of the stored figures, or
 /// the statement that they were not computed and the command (for `urdf_file` and
 /// `spec_file`) that computes them.
-pub fn readme_section(
+pub(crate) fn readme_section(
     figures: Option<&SimulationFigures>,
     urdf_file: &str,
     spec_file: &str,

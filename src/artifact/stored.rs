@@ -17,7 +17,7 @@ use crate::model::{JointKind, Model};
 use crate::spec::ResolvedMeasurement;
 
 /// Version of the `design.json` layout.
-pub const FORMAT: u32 = 3;
+pub(crate) const FORMAT: u32 = 3;
 
 /// The continuous linear model (docs/method.md §3), as stored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -186,7 +186,7 @@ pub struct StoredDesign {
 ///
 /// # Errors
 /// When the kinematics fail at q₀.
-pub fn measurement_at_operating_point(
+pub(crate) fn measurement_at_operating_point(
     model: &Model,
     spec: &crate::spec::CheckedSpec,
     q0: &DVector<f64>,
@@ -245,7 +245,7 @@ pub(crate) fn mat(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 }
 
 /// A valid crate name from a robot name: lowercase, `[a-z0-9_]`, `_controller` appended.
-pub fn default_crate_name(robot: &str) -> String {
+pub(crate) fn default_crate_name(robot: &str) -> String {
     let mut s: String = robot
         .chars()
         .map(|c| {
@@ -265,7 +265,7 @@ pub fn default_crate_name(robot: &str) -> String {
 
 /// The robot's name for output folders: the URDF's file stem (`generated/<robot>/`), or
 /// the model's name when the path has none.
-pub fn robot_name(inputs: &Inputs) -> String {
+pub(crate) fn robot_name(inputs: &Inputs) -> String {
     std::path::Path::new(inputs.urdf.name())
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -434,7 +434,7 @@ impl StoredDesign {
     }
 
     /// Dimensions (n, n_y, n_u) of the discrete controller.
-    pub fn dims(&self) -> (usize, usize, usize) {
+    pub(crate) fn dims(&self) -> (usize, usize, usize) {
         (
             self.discrete.Phi.len(),
             self.sensor_names.len(),
@@ -447,7 +447,7 @@ impl StoredDesign {
     /// # Errors
     /// Whether the controller clamps its torque (some effort limit is finite); the
     /// generated update then feeds back the torque as applied.
-    pub fn saturates(&self) -> bool {
+    pub(crate) fn saturates(&self) -> bool {
         self.torque_bounds()
             .iter()
             .any(|b| b.0.is_finite() || b.1.is_finite())
@@ -542,7 +542,7 @@ impl StoredDesign {
     }
 
     /// The torque bounds the generated code clamps at (±limit, ±∞ when absent or off).
-    pub fn torque_bounds(&self) -> Vec<(f64, f64)> {
+    pub(crate) fn torque_bounds(&self) -> Vec<(f64, f64)> {
         self.u0
             .iter()
             .zip(&self.effort_limits)

@@ -48,7 +48,7 @@ fn feasible(m: &LinearModel, opts: &SolveOptions, alpha: f64, eps: &mut [f64]) -
 }
 
 /// Probes the largest feasible α below `alpha` over the ε range (`points` log-spaced ε).
-pub fn decay_limit(
+pub(crate) fn decay_limit(
     m: &LinearModel,
     opts: &SolveOptions,
     alpha: f64,

@@ -44,7 +44,7 @@ impl Workspace {
     /// The generalized force Jᵀ f (nv) of a force `force` (N, world axes) applied at the
     /// point with coordinates `point` (m) in frame `frame`, with J the point's linear
     /// Jacobian at the last kinematics pass. `jacobian` is scratch space (3 × nv).
-    pub fn point_force_generalized_into(
+    pub(crate) fn point_force_generalized_into(
         &self,
         model: &Model,
         frame: usize,

@@ -153,7 +153,7 @@ impl Workspace {
     /// frame `frame`: ṗ = J v with p in world coordinates and v the model's velocity
     /// coordinates. Equals the linear part of Pinocchio's `LOCAL_WORLD_ALIGNED` frame
     /// Jacobian (for `point` = 0). Writes into `out`, resized if needed.
-    pub fn frame_jacobian_linear_into(
+    pub(crate) fn frame_jacobian_linear_into(
         &self,
         model: &Model,
         frame: usize,

@@ -13,7 +13,7 @@ use crate::linalg::pinv_absolute;
 
 /// ‖h‖ at or below which a state is on the manifold (m or rad), and the singular values of
 /// J at or below which a direction counts as not moving h (a Gauss–Newton step leaves it).
-pub const PROJECTION_TOLERANCE: f64 = 1e-12;
+pub(crate) const PROJECTION_TOLERANCE: f64 = 1e-12;
 
 /// Gauss–Newton steps before [`RobotPlant::project_position`] gives up.
 const PROJECTION_STEPS: usize = 20;
@@ -27,7 +27,7 @@ impl RobotPlant<'_> {
     /// Moves the target of constraint row `row` by `delta` (m, or rad for a joint or
     /// weld-rotation row): the contact is `delta` away from where the design assumed it.
     /// Mimic rows move their offset. Nothing for a row that does not exist.
-    pub fn offset_row(&mut self, row: usize, delta: f64) {
+    pub(crate) fn offset_row(&mut self, row: usize, delta: f64) {
         if let Some(r) = self.rows.get_mut(row) {
             match r {
                 Row::Point { target, .. }

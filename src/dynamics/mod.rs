@@ -199,7 +199,7 @@ pub fn forward_dynamics(
 /// The error for a mass matrix `h` of `model` that is not positive definite: the joint
 /// responsible when a coordinate's diagonal entry vanishes (relative to the largest),
 /// else the plain [`DynamicsError::SingularMassMatrix`].
-pub fn singular_mass_matrix(model: &Model, h: &nalgebra::DMatrix<f64>) -> DynamicsError {
+pub(crate) fn singular_mass_matrix(model: &Model, h: &nalgebra::DMatrix<f64>) -> DynamicsError {
     let n = h.nrows().min(h.ncols());
     let scale = (0..n).map(|k| h[(k, k)].abs()).fold(0.0, f64::max);
     let Some(k) = (0..n).find(|&k| h[(k, k)] <= 1e-12 * scale.max(f64::MIN_POSITIVE)) else {
@@ -229,7 +229,11 @@ pub fn singular_mass_matrix(model: &Model, h: &nalgebra::DMatrix<f64>) -> Dynami
 
 /// Replaces a bare [`DynamicsError::SingularMassMatrix`] from a solve with `h` by one
 /// naming the joint responsible; other errors pass through.
-pub fn name_massless(e: DynamicsError, model: &Model, h: &nalgebra::DMatrix<f64>) -> DynamicsError {
+pub(crate) fn name_massless(
+    e: DynamicsError,
+    model: &Model,
+    h: &nalgebra::DMatrix<f64>,
+) -> DynamicsError {
     match e {
         DynamicsError::SingularMassMatrix => singular_mass_matrix(model, h),
         e => e,

@@ -267,7 +267,7 @@ impl<'m> RobotPlant<'m> {
 
     /// T J and T·jdv when the rows are dependent at q₀ ([`RobotPlant::row_basis`]), else
     /// the rows as they are.
-    pub fn independent_rows(
+    pub(crate) fn independent_rows(
         &self,
         jac: DMatrix<f64>,
         jdv: DVector<f64>,
@@ -284,7 +284,7 @@ impl<'m> RobotPlant<'m> {
     ///
     /// # Errors
     /// As [`RobotPlant::new`].
-    pub fn for_loads(
+    pub(crate) fn for_loads(
         model: &'m Model,
         spec: &CheckedSpec,
         q0: &DVector<f64>,
@@ -452,7 +452,10 @@ impl<'m> RobotPlant<'m> {
     }
 
     /// J_dᵀ (nv × nw) at q: the generalized force per unit of each disturbance.
-    pub fn disturbance_jacobian_t(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, DynamicsError> {
+    pub(crate) fn disturbance_jacobian_t(
+        &self,
+        q: &DVector<f64>,
+    ) -> Result<DMatrix<f64>, DynamicsError> {
         self.kinematics(q, None)?;
         self.disturbance_matrix()
     }

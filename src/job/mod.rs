@@ -217,7 +217,7 @@ impl MainJob {
     }
 
     /// The design options this job uses for `inputs`.
-    pub fn design_options(&self, inputs: &Inputs) -> DesignOptions {
+    pub(crate) fn design_options(&self, inputs: &Inputs) -> DesignOptions {
         let mut opts = DesignOptions::from_spec(&inputs.spec);
         opts.linearize.project = self.project;
         opts.allow_sampled_excess = self.allow_sampled_excess;
@@ -357,7 +357,7 @@ pub fn default_out_dir(inputs: &Inputs) -> PathBuf {
 
 /// [`default_out_dir`] from a URDF path alone (before the inputs are loaded); `None` when
 /// the path has no file stem.
-pub fn default_out_dir_for(urdf: &Path) -> Option<PathBuf> {
+pub(crate) fn default_out_dir_for(urdf: &Path) -> Option<PathBuf> {
     urdf.file_stem()
         .map(|s| Path::new("generated").join(s.to_string_lossy().as_ref()))
 }
@@ -383,7 +383,7 @@ fn simulate_command_line(inputs: &Inputs) -> String {
 ///
 /// # Errors
 /// A plant that cannot be built, or a design that does not fit the inputs.
-pub fn simulate_into(
+pub(crate) fn simulate_into(
     inputs: &Inputs,
     plant: &RobotPlant,
     stored: &mut StoredDesign,
@@ -405,7 +405,7 @@ pub fn simulate_into(
 }
 
 /// The options [`baseline_into`] leaves out that `spec` uses, by spec key.
-pub fn robustness_options(spec: &crate::spec::CheckedSpec) -> Vec<String> {
+pub(crate) fn robustness_options(spec: &crate::spec::CheckedSpec) -> Vec<String> {
     let mut out = Vec::new();
     if !spec.loads.is_empty() {
         out.push("loads".to_string());
@@ -424,7 +424,7 @@ pub fn robustness_options(spec: &crate::spec::CheckedSpec) -> Vec<String> {
 ///
 /// # Errors
 /// A plant that cannot be built for the design without the options.
-pub fn baseline_into(
+pub(crate) fn baseline_into(
     inputs: &Inputs,
     opts: &DesignOptions,
     stored: &mut StoredDesign,

@@ -85,7 +85,7 @@ fn right_singular(a: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 
 /// Orthonormal basis of the column space of the projector-like matrix `p` by pivoted
 /// Gram–Schmidt, taking `k` columns, pivot entries positive.
-pub fn pivoted_basis(p: &DMatrix<f64>, k: usize) -> DMatrix<f64> {
+pub(crate) fn pivoted_basis(p: &DMatrix<f64>, k: usize) -> DMatrix<f64> {
     let n = p.nrows();
     let mut work = p.clone();
     let mut out = DMatrix::zeros(n, k);
@@ -118,7 +118,7 @@ pub fn pivoted_basis(p: &DMatrix<f64>, k: usize) -> DMatrix<f64> {
 }
 
 /// Orthonormalizes columns in order (modified Gram–Schmidt, twice for stability).
-pub fn orthonormalize(a: &DMatrix<f64>) -> DMatrix<f64> {
+pub(crate) fn orthonormalize(a: &DMatrix<f64>) -> DMatrix<f64> {
     let mut q = a.clone();
     for j in 0..q.ncols() {
         for _ in 0..2 {
@@ -236,7 +236,7 @@ pub fn decompose(
 /// The orthonormal matrix closest to `a` (its polar factor U Vᵀ, for a = U Σ Vᵀ): unlike
 /// Gram–Schmidt it treats every column alike, so a basis printed to few digits is
 /// restored without favouring its first column.
-pub fn nearest_orthonormal(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+pub(crate) fn nearest_orthonormal(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let svd = crate::linalg::jacobi_svd(a)?;
     if svd.sigma.iter().any(|&s| s <= 1e-12) {
         return None;
@@ -248,7 +248,7 @@ pub fn nearest_orthonormal(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
 /// nearly orthonormal, and nearly inside null(G) (N) or orthogonal to `other` (R ⟂ N).
 /// Returns it projected exactly onto that subspace and made orthonormal (nearest
 /// orthonormal matrix), or a message saying what is wrong.
-pub fn check_user_basis(
+pub(crate) fn check_user_basis(
     projector: &DMatrix<f64>,
     basis: &DMatrix<f64>,
     expected_cols: usize,

@@ -193,7 +193,7 @@ impl<'p, 'm> ExactModel<'p, 'm> {
 }
 
 /// A_r, A_ρ, B, D₁ with exact derivatives (φ = (v, ψ), states x₀ ⊕ δ).
-pub fn project_robot(
+pub(crate) fn project_robot(
     plant: &RobotPlant,
     op: &OperatingPoint,
     null_basis: &DMatrix<f64>,

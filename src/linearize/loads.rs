@@ -20,7 +20,7 @@ use crate::analysis::LinearModel;
 
 /// The static basis extended by the loads: [R 0; 0 u·I_d] ((2n_v + n_d) × (n_ρ + n_d)),
 /// with u the load per unit of a load state (`[loads] unit`).
-pub fn extend_static(r: &DMatrix<f64>, n_d: usize, unit: f64) -> DMatrix<f64> {
+pub(crate) fn extend_static(r: &DMatrix<f64>, n_d: usize, unit: f64) -> DMatrix<f64> {
     if n_d == 0 {
         return r.clone();
     }
@@ -33,7 +33,7 @@ pub fn extend_static(r: &DMatrix<f64>, n_d: usize, unit: f64) -> DMatrix<f64> {
 }
 
 /// E_ext = [[N; 0] R_ext] for a (possibly extended) static basis with at least N's rows.
-pub fn extended_e(n: &DMatrix<f64>, r_ext: &DMatrix<f64>) -> DMatrix<f64> {
+pub(crate) fn extended_e(n: &DMatrix<f64>, r_ext: &DMatrix<f64>) -> DMatrix<f64> {
     let (rows, n_r) = (r_ext.nrows(), n.ncols());
     let mut e = DMatrix::zeros(rows, n_r + r_ext.ncols());
     e.view_mut((0, 0), (n.nrows(), n_r)).copy_from(n);
@@ -54,7 +54,7 @@ pub fn append_columns(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
 
 /// The physical part (first `n_phys` entries) of an extended direction, with a part that
 /// is only rounding next to its load part (below 1e-6 of the whole) set to zero.
-pub fn physical_part(x: &DVector<f64>, n_phys: usize) -> DVector<f64> {
+pub(crate) fn physical_part(x: &DVector<f64>, n_phys: usize) -> DVector<f64> {
     let p = x.rows(0, n_phys.min(x.len())).into_owned();
     if p.amax() <= 1e-6 * x.amax() {
         DVector::zeros(p.len())
@@ -64,7 +64,7 @@ pub fn physical_part(x: &DVector<f64>, n_phys: usize) -> DVector<f64> {
 }
 
 /// The state names followed by `load.<name>` for each load.
-pub fn extended_names(states: &[String], loads: &[String]) -> Vec<String> {
+pub(crate) fn extended_names(states: &[String], loads: &[String]) -> Vec<String> {
     states
         .iter()
         .cloned()
@@ -90,7 +90,7 @@ pub enum Unestimated {
 /// state ((2n_v + n_d) entries): `None` when it has no load part, else the load
 /// combination named and why it is not estimated. `m` and `e` are the unreduced model and
 /// E_ext, `c_physical` the sensors (n_y × 2n_v).
-pub fn classify(
+pub(crate) fn classify(
     m: &LinearModel,
     e: &DMatrix<f64>,
     names: &[String],
@@ -159,7 +159,7 @@ pub fn classify(
 }
 
 /// The warning for a removed direction with a load part (nothing otherwise).
-pub fn unestimated_warning(
+pub(crate) fn unestimated_warning(
     m: &LinearModel,
     e: &DMatrix<f64>,
     names: &[String],

@@ -89,12 +89,12 @@ pub struct LinearizeOptions {
 }
 
 /// Tolerance on ‖h(q₀)‖ and ‖J q̇₀‖ (m, or rad for joint rows).
-pub const MANIFOLD_TOLERANCE: f64 = 1e-8;
+pub(crate) const MANIFOLD_TOLERANCE: f64 = 1e-8;
 
 /// Gauss–Newton on h with joint limits: q ← clamp(q ⊕ (−J⁺h)). Returns the new q and how
 /// far it is from q₀, ‖q ⊖ q₀‖ (the distance actually moved: steps undone by a joint limit
 /// or by a later step do not count).
-pub fn project_onto_manifold<P: ConstrainedPlant>(
+pub(crate) fn project_onto_manifold<P: ConstrainedPlant>(
     plant: &P,
     model: &Model,
     q0: &DVector<f64>,
@@ -634,7 +634,7 @@ pub fn state_names(model: &Model) -> Vec<String> {
 /// An orthonormal basis of the column space of `d` (orthonormal columns), made canonical
 /// by pivoted Gram–Schmidt on its projector so that it depends only on the subspace: a
 /// 2-D family reads "q.base_x" and "q.base_z", not two arbitrary mixtures.
-pub fn canonical_directions(d: &DMatrix<f64>) -> Vec<DVector<f64>> {
+pub(crate) fn canonical_directions(d: &DMatrix<f64>) -> Vec<DVector<f64>> {
     let q = super::decompose::orthonormalize(d);
     let k = q.ncols();
     let basis = super::decompose::pivoted_basis(&(&q * q.transpose()), k);
@@ -657,7 +657,7 @@ pub fn pbh_rank_tolerance(method: Method) -> f64 {
 /// PBH tests: eigenvalues with Re λ ≥ −1e-9·max(1, ‖A‖₁) are tested, with the relative
 /// rank tolerance of [`pbh_rank_tolerance`]. Undetectable
 /// directions are named physically, with the sensors that would see them.
-pub fn structural_checks(
+pub(crate) fn structural_checks(
     m: &LinearModel,
     e: &DMatrix<f64>,
     names: &[String],

@@ -155,12 +155,12 @@ pub fn drift<P: ConstrainedPlant + ?Sized>(
 
 /// Relative rank tolerance of B in the equilibrium torque: above central differences'
 /// error, far below any physical actuation ratio.
-pub const B_RANK_TOLERANCE: f64 = 1e-7;
+pub(crate) const B_RANK_TOLERANCE: f64 = 1e-7;
 
 /// The least-squares equilibrium input: ψ is affine in u, so u₀ = u − B⁺·drift(u) makes
 /// the drift as small as the actuators allow (minimum-norm change where B is rank
 /// deficient, e.g. legs that can squeeze the ground between them).
-pub fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
+pub(crate) fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
     plant: &P,
     op: &OperatingPoint,
     null_basis: &DMatrix<f64>,

@@ -57,7 +57,7 @@ fn analysis_err(what: &str) -> impl Fn(crate::analysis::AnalysisError) -> Report
 }
 
 /// The closed loop w → z of the design.
-pub fn closed_loop_of(design: &Design) -> Result<StateSpace, ReportError> {
+pub(crate) fn closed_loop_of(design: &Design) -> Result<StateSpace, ReportError> {
     closed_loop(&design.linearization.model, design_gains(&design.gains))
         .map_err(analysis_err("closed loop"))
 }
@@ -136,7 +136,7 @@ pub fn sigma(sys: &StateSpace, omegas: &[f64]) -> Result<Sigma, ReportError> {
 /// The slow-pole panel: (bound on |λ|, poles within it). The poles' magnitudes are sorted
 /// and split at the widest ratio between neighbours; the panel exists when that ratio is
 /// at least [`ZOOM_FACTOR`] and shows the poles below the split.
-pub fn zoom(poles: &[(f64, f64)]) -> Option<(f64, Vec<(f64, f64)>)> {
+pub(crate) fn zoom(poles: &[(f64, f64)]) -> Option<(f64, Vec<(f64, f64)>)> {
     let mut mags: Vec<f64> = poles
         .iter()
         .map(|p| p.0.hypot(p.1))
@@ -163,7 +163,7 @@ pub fn zoom(poles: &[(f64, f64)]) -> Option<(f64, Vec<(f64, f64)>)> {
 }
 
 /// Computes every plot's data.
-pub fn plot_data(design: &Design) -> Result<PlotData, ReportError> {
+pub(crate) fn plot_data(design: &Design) -> Result<PlotData, ReportError> {
     let sys = closed_loop_of(design)?;
     let v = &design.verification;
     let response = response(&sys, horizon(v.spectral_abscissa))?;
@@ -205,7 +205,7 @@ pub struct SimulationData {
 
 impl SimulationData {
     /// The unit of a coordinate ("rad" when unknown).
-    pub fn coordinate_unit(&self, name: &str) -> &str {
+    pub(crate) fn coordinate_unit(&self, name: &str) -> &str {
         self.coordinate_units
             .iter()
             .find(|(n, _)| n == name)
@@ -213,7 +213,7 @@ impl SimulationData {
     }
 
     /// The unit of a disturbance's w ("" when unknown).
-    pub fn disturbance_unit(&self, name: &str) -> &str {
+    pub(crate) fn disturbance_unit(&self, name: &str) -> &str {
         self.disturbance_units
             .iter()
             .find(|(n, _)| n == name)

@@ -56,7 +56,7 @@ pub const FILES: [&str; 6] = [
 
 /// The plots of the section "Nonlinear closed loop", written after [`FILES`] when the
 /// simulation ran ([`ReportOptions::simulation`]).
-pub const SIMULATION_FILES: [&str; 2] = ["push.svg", "roa.svg"];
+pub(crate) const SIMULATION_FILES: [&str; 2] = ["push.svg", "roa.svg"];
 
 /// Why a report could not be produced.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]

@@ -15,8 +15,8 @@ use crate::present::num;
 pub const HEADING: &str = "## Design options";
 
 /// Horizon and step of the load-estimate settling times (s).
-pub const LOAD_SETTLING_HORIZON: f64 = 120.0;
-pub const LOAD_SETTLING_STEP: f64 = 0.01;
+pub(crate) const LOAD_SETTLING_HORIZON: f64 = 120.0;
+pub(crate) const LOAD_SETTLING_STEP: f64 = 0.01;
 
 /// One estimated load state: its load part and how fast the observer estimates it.
 #[derive(Debug, Clone, PartialEq)]

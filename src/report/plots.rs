@@ -45,7 +45,7 @@ pub const SLOW_POLE: (u8, u8, u8) = (148, 103, 189);
 /// Discrete poles.
 pub const DISCRETE_POLE: (u8, u8, u8) = (44, 160, 44);
 /// The unit circle and the imaginary axis.
-pub const GUIDE: (u8, u8, u8) = (150, 150, 150);
+pub(crate) const GUIDE: (u8, u8, u8) = (150, 150, 150);
 
 /// The plotters colour of an (r, g, b) constant.
 fn rgb(c: (u8, u8, u8)) -> RGBColor {
@@ -320,7 +320,7 @@ fn padded_z(r: &super::data::Response) -> (f64, f64) {
 }
 
 /// The floor of the log plot: values below it are drawn on it.
-pub fn log_floor(d: &PlotData) -> f64 {
+pub(crate) fn log_floor(d: &PlotData) -> f64 {
     let r = &d.response;
     let (_, zmax) = min_max(r.z.iter().flatten().map(|v| v.abs()));
     let w_end = r.w.last().copied().unwrap_or(1.0);

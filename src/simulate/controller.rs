@@ -42,7 +42,7 @@ impl Gaussian {
     }
 
     /// A uniform number in (0, 1).
-    pub fn uniform(&mut self) -> f64 {
+    pub(crate) fn uniform(&mut self) -> f64 {
         let mut x = self.state;
         x ^= x >> 12;
         x ^= x << 25;
@@ -117,7 +117,7 @@ impl<'d> Sensors<'d> {
     }
 
     /// Noise of σ per sample from `seed`.
-    pub fn with_noise(mut self, sigma: f64, seed: u64) -> Self {
+    pub(crate) fn with_noise(mut self, sigma: f64, seed: u64) -> Self {
         self.sigma = sigma;
         self.rng = Gaussian::new(seed);
         self

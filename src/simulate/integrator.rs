@@ -13,7 +13,7 @@ use crate::dynamics::{self, ConstrainedPlant, DynamicsError, RobotPlant};
 
 /// The times (as fractions of the step) at which w is evaluated for the four RK4 stages:
 /// the classical (0, ½, ½, 1).
-pub const CLASSICAL_STAGES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+pub(crate) const CLASSICAL_STAGES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
 
 /// One RK4 step of length `h` (s) from (q, v) at time `t` with the torque `tau` (n_u)
 /// held and the disturbance evaluated into `wbuf` (n_w) as `w(t + st[i]·h)` for stage i
@@ -23,7 +23,7 @@ pub const CLASSICAL_STAGES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
 /// When an acceleration or a step on the manifold cannot be evaluated (the run has
 /// failed).
 #[allow(clippy::too_many_arguments)]
-pub fn rk4_step(
+pub(crate) fn rk4_step(
     plant: &RobotPlant<'_>,
     q: &DVector<f64>,
     v: &DVector<f64>,

@@ -25,7 +25,7 @@ pub mod integrator;
 pub mod output;
 pub mod plant;
 pub mod run;
-pub mod traces;
+pub(crate) mod traces;
 
 pub use crate::dynamics::Baumgarte;
 pub use experiments::{run_experiments, Experiment, ExperimentOptions};

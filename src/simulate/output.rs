@@ -15,7 +15,7 @@ impl SimulationReport {
     }
 
     /// The readable tables.
-    pub fn to_text(&self) -> String {
+    pub(crate) fn to_text(&self) -> String {
         let mut s = String::new();
         let push_line = |s: &mut String, line: String| {
             s.push_str(&line);

@@ -161,7 +161,7 @@ impl Serialize for RunFailure {
 impl Run {
     /// The 2 % settling time (s): the last instant where the deviation exceeds 2 % of its
     /// peak (0 when it never does; the whole run when it failed).
-    pub fn settling_time(&self) -> f64 {
+    pub(crate) fn settling_time(&self) -> f64 {
         if self.failure.is_some() {
             return self.samples as f64 * self.dt;
         }
@@ -173,7 +173,7 @@ impl Run {
     }
 
     /// ‖q ⊖ q₀‖∞ at the end (rad or m).
-    pub fn final_deviation(&self) -> f64 {
+    pub(crate) fn final_deviation(&self) -> f64 {
         self.deviation.last().copied().unwrap_or(f64::NAN)
     }
 }

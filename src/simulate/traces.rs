@@ -15,7 +15,7 @@ use crate::artifact::StoredDesign;
 use crate::dynamics::RobotPlant;
 
 /// Samples between two recorded points (10 ms at 1 kHz: a 10 s run is 1 001 points).
-pub const TRACE_EVERY: usize = 10;
+pub(crate) const TRACE_EVERY: usize = 10;
 
 /// ‖q ⊖ q₀‖∞ (rad or m) of one push, nonlinear and linear, every [`TRACE_EVERY`] samples.
 #[derive(Debug, Clone, PartialEq)]

@@ -61,7 +61,7 @@ impl Source {
     }
 
     /// A miette source for diagnostics of later stages that point into the spec.
-    pub fn named_source(&self) -> NamedSource<SourceText> {
+    pub(crate) fn named_source(&self) -> NamedSource<SourceText> {
         NamedSource::new(self.name.clone(), SourceText::new(self.text.clone()))
             .with_language("toml")
     }
@@ -358,11 +358,11 @@ impl<'a> Sink<'a> {
     }
 
     /// Records a ready-made problem.
-    pub fn add(&mut self, e: SpecError) {
+    pub(crate) fn add(&mut self, e: SpecError) {
         self.errors.push(e);
     }
 
-    pub fn into_result<T>(self, value: T) -> Result<T, SpecErrors> {
+    pub(crate) fn into_result<T>(self, value: T) -> Result<T, SpecErrors> {
         if self.errors.is_empty() {
             Ok(value)
         } else {

@@ -87,10 +87,10 @@ deserialize_any!(
 );
 
 /// `[x, y, z]` (or any length; `parse` checks it), entries numbers or expressions.
-pub type Numbers = Spanned<Vec<Spanned<Expr>>>;
+pub(crate) type Numbers = Spanned<Vec<Spanned<Expr>>>;
 
 /// A map from names (e.g. `"q.joint1"`) to numbers, keys and values spanned.
-pub type NameMap = Spanned<BTreeMap<Spanned<String>, Spanned<Expr>>>;
+pub(crate) type NameMap = Spanned<BTreeMap<Spanned<String>, Spanned<Expr>>>;
 
 /// One number or a list of numbers (`noise`, `target`).
 #[derive(Debug, Clone)]

@@ -4,7 +4,7 @@
 /// Damerau–Levenshtein distance at most a third of the name's length (at least 1 for
 /// names of 3 characters or more; 1- and 2-character names only match up to case), or a
 /// case-insensitive match. Ties go to the earlier candidate.
-pub fn closest<'a, I>(name: &str, candidates: I) -> Option<String>
+pub(crate) fn closest<'a, I>(name: &str, candidates: I) -> Option<String>
 where
     I: IntoIterator<Item = &'a str>,
 {

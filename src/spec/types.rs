@@ -76,7 +76,7 @@ pub enum PoseAxis {
 
 impl PoseAxis {
     /// All six, in the default row order of a weld: x, y, z, rx, ry, rz.
-    pub const ALL: [PoseAxis; 6] = [
+    pub(crate) const ALL: [PoseAxis; 6] = [
         PoseAxis::Translation(Axis::X),
         PoseAxis::Translation(Axis::Y),
         PoseAxis::Translation(Axis::Z),
@@ -97,7 +97,7 @@ impl PoseAxis {
 }
 
 /// Gravity above this (m/s²) is no planet's (Jupiter's is 24.8): a units slip.
-pub const IMPLAUSIBLE_GRAVITY: f64 = 100.0;
+pub(crate) const IMPLAUSIBLE_GRAVITY: f64 = 100.0;
 
 /// The whole spec file.
 #[derive(Debug, Clone)]
@@ -155,7 +155,7 @@ impl Spec {
     }
 
     /// Where a top-level key is written, if it is.
-    pub fn key_span(&self, key: &str) -> Option<Span> {
+    pub(crate) fn key_span(&self, key: &str) -> Option<Span> {
         self.key_spans.get(key).cloned()
     }
 
@@ -346,7 +346,7 @@ pub struct Sensor {
 impl Sensor {
     /// This sensor's row of D₂ for `n_disturbances` disturbances (zeros when `noise` is
     /// absent; a single number fills the row). The checked spec guarantees the length fits.
-    pub fn noise_row(&self, n_disturbances: usize) -> Vec<f64> {
+    pub(crate) fn noise_row(&self, n_disturbances: usize) -> Vec<f64> {
         match self.noise.len() {
             0 => vec![0.0; n_disturbances],
             1 => vec![self.noise[0]; n_disturbances],
@@ -643,7 +643,7 @@ impl Default for Synthesis {
 }
 
 /// The controller's default sample rate (Hz).
-pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 1000.0;
+pub(crate) const DEFAULT_SAMPLE_RATE_HZ: f64 = 1000.0;
 
 /// `[codegen]`.
 #[derive(Debug, Clone, PartialEq)]

@@ -119,7 +119,7 @@ impl<'g> Emitter<'g> {
     }
 
     /// Appends free text (items such as constants) verbatim.
-    pub fn raw(&mut self, text: &str) {
+    pub(crate) fn raw(&mut self, text: &str) {
         self.out.push_str(text);
     }
 

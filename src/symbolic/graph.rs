@@ -58,7 +58,7 @@ pub enum Node {
 
 impl Node {
     /// The operands of the node (none for constants and symbols).
-    pub fn operands(&self) -> (Option<Expr>, Option<Expr>) {
+    pub(crate) fn operands(&self) -> (Option<Expr>, Option<Expr>) {
         match *self {
             Node::Const(_) | Node::Sym(_) => (None, None),
             Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => {
@@ -69,7 +69,7 @@ impl Node {
     }
 
     /// Whether the node is an arithmetic operation (not a leaf).
-    pub fn is_op(&self) -> bool {
+    pub(crate) fn is_op(&self) -> bool {
         !matches!(self, Node::Const(_) | Node::Sym(_))
     }
 }
@@ -122,7 +122,7 @@ impl Graph {
     }
 
     /// The name of the symbol at node index `i` (empty if that node is no symbol).
-    pub fn symbol_name(&self, i: usize) -> String {
+    pub(crate) fn symbol_name(&self, i: usize) -> String {
         self.symbols
             .iter()
             .find(|(_, e)| e.index() == i)
@@ -156,7 +156,7 @@ impl Graph {
 
     /// A new symbol (an input). Names are for emitted code and messages only; two
     /// symbols with the same name are still different symbols.
-    pub fn symbol(&mut self, name: &str) -> Expr {
+    pub(crate) fn symbol(&mut self, name: &str) -> Expr {
         let k = self.symbols.len() as u32;
         let e = self.intern(Node::Sym(k));
         self.symbols.push((name.to_string(), e));
@@ -176,7 +176,7 @@ impl Graph {
     }
 
     /// `a + b`.
-    pub fn add(&mut self, a: Expr, b: Expr) -> Expr {
+    pub(crate) fn add(&mut self, a: Expr, b: Expr) -> Expr {
         if let (Some(x), Some(y)) = (self.value(a), self.value(b)) {
             return self.constant(x + y);
         }
@@ -217,7 +217,7 @@ impl Graph {
     }
 
     /// `a · b`.
-    pub fn mul(&mut self, a: Expr, b: Expr) -> Expr {
+    pub(crate) fn mul(&mut self, a: Expr, b: Expr) -> Expr {
         if let (Some(x), Some(y)) = (self.value(a), self.value(b)) {
             return self.constant(x * y);
         }
@@ -244,7 +244,7 @@ impl Graph {
     }
 
     /// `a / b`.
-    pub fn div(&mut self, a: Expr, b: Expr) -> Expr {
+    pub(crate) fn div(&mut self, a: Expr, b: Expr) -> Expr {
         if let (Some(x), Some(y)) = (self.value(a), self.value(b)) {
             return self.constant(x / y);
         }
@@ -366,7 +366,7 @@ impl Graph {
     /// Forward-mode derivative of every output with respect to every symbol in `wrt`:
     /// `result[i][j] = ∂outputs[i]/∂wrt[j]`, as new expressions in this graph (one
     /// forward sweep per symbol, over the nodes that depend on it).
-    pub fn jacobian(
+    pub(crate) fn jacobian(
         &mut self,
         outputs: &[Expr],
         wrt: &[Expr],

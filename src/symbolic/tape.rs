@@ -114,7 +114,7 @@ impl Tape {
     }
 
     /// Size of the register array.
-    pub fn n_registers(&self) -> usize {
+    pub(crate) fn n_registers(&self) -> usize {
         self.init.len() + self.ins.len()
     }
 

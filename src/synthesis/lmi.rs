@@ -200,7 +200,7 @@ impl Lmi {
     }
 
     /// Adds `L Xᵀ R` to block (bi, bj) (e.g. Uᵀ D₁₂ᵀ, where only U is a variable).
-    pub fn term_transposed(
+    pub(crate) fn term_transposed(
         &mut self,
         bi: usize,
         bj: usize,
@@ -257,7 +257,7 @@ impl Lmi {
     }
 
     /// Adds `c · s · I` to diagonal block `bi` for a scalar variable s.
-    pub fn scalar_identity(&mut self, bi: usize, s: Var, c: f64) {
+    pub(crate) fn scalar_identity(&mut self, bi: usize, s: Var, c: f64) {
         let n = if bi + 1 < self.offsets.len() {
             self.offsets[bi + 1] - self.offsets[bi]
         } else {
@@ -274,7 +274,7 @@ impl Lmi {
 
     /// Replaces F by D F D with D = blockdiag(d₀ I, d₁ I, …): an exact congruence
     /// (D ≻ 0), so F ⪯ 0 is unchanged; it only rescales the data the solver sees.
-    pub fn congruence(&mut self, d: &[f64]) {
+    pub(crate) fn congruence(&mut self, d: &[f64]) {
         assert_eq!(d.len(), self.offsets.len(), "one factor per block");
         let block = |g: usize| self.offsets.partition_point(|&o| o <= g) - 1;
         let factor: Vec<f64> = (0..self.size).map(|g| d[block(g)]).collect();
@@ -290,7 +290,7 @@ impl Lmi {
 
     /// Substitutes X = s·X̃ for the variable X: its coefficients are multiplied by s, and
     /// the solver's value of X̃ must be multiplied by s to give X.
-    pub fn scale_var(&mut self, x: Var, s: f64) {
+    pub(crate) fn scale_var(&mut self, x: Var, s: f64) {
         let (lo, hi) = match x {
             Var::Sym { offset, .. } | Var::Full { offset, .. } | Var::Scalar { offset } => {
                 (offset, offset + x.len())
@@ -303,7 +303,7 @@ impl Lmi {
         }
     }
 
-    pub fn block_count(&self) -> usize {
+    pub(crate) fn block_count(&self) -> usize {
         self.offsets.len()
     }
 

@@ -105,16 +105,16 @@ pub fn kappa_of(epsilon: f64) -> f64 {
 }
 
 /// ε = κ/(1 − κ), the inverse of [`kappa_of`].
-pub fn epsilon_of(kappa: f64) -> f64 {
+pub(crate) fn epsilon_of(kappa: f64) -> f64 {
     kappa / (1.0 - kappa)
 }
 
 /// The largest grid a design may run (solves): a grid beyond it is refused up front,
 /// with its size, instead of running for hours or exhausting memory.
-pub const MAX_GRID_SOLVES: usize = 20_000;
+pub(crate) const MAX_GRID_SOLVES: usize = 20_000;
 
 /// How many solves [`kappa_grid`] would give, counted without building it.
-pub fn kappa_grid_len(step: f64, range: (f64, f64)) -> usize {
+pub(crate) fn kappa_grid_len(step: f64, range: (f64, f64)) -> usize {
     let valid = step > 0.0 && step < 1.0 && range.0 <= range.1;
     if !valid {
         return 0;
@@ -137,7 +137,7 @@ pub fn kappa_grid_len(step: f64, range: (f64, f64)) -> usize {
 }
 
 /// The paper's grid: κ = step, 2·step, … < 1, as ε = κ/(1 − κ) within `range`.
-pub fn kappa_grid(step: f64, range: (f64, f64)) -> Vec<f64> {
+pub(crate) fn kappa_grid(step: f64, range: (f64, f64)) -> Vec<f64> {
     let mut out = Vec::new();
     if !(step > 0.0 && step < 1.0) {
         return out;

@@ -91,14 +91,14 @@ pub enum DirectSolver {
 /// iteration counts: solo12 on four feet (LMI 59, 46 iterations) 31.1 s with QDLDL, 7.8 s
 /// with faer; the quadruped (LMI 28) 179–214 vs 179–196 ms and the three-link arm (12)
 /// even: the shipped robots keep QDLDL and their γ to the last digit.
-pub const FAER_FROM_LMI_SIZE: usize = 40;
+pub(crate) const FAER_FROM_LMI_SIZE: usize = 40;
 
 /// LMI size from which a solve stops when γ stalls (see [`stall_reached`]). On solo12
 /// (LMI 59) near its best ε the gap reaches 1e-8 in about 50 iterations, after which γ
 /// creeps down by 0.1 % over 150 more while the primal residual stays near 1e-8, never
 /// meeting the 1e-9 tolerance; the quadruped and bolt (LMI 40) and solo12 (67) have it, the
 /// three-link arms (12, 14) are left as they are.
-pub const STALL_FROM_LMI_SIZE: usize = 40;
+pub(crate) const STALL_FROM_LMI_SIZE: usize = 40;
 
 /// LMI size from which the stall rule's second test (γ creeping on a converged iterate)
 /// applies too. Measured where it was seen, on solo12 (LMI 59 and 67): searches 30 % shorter,
@@ -199,7 +199,7 @@ impl SolveStatus {
         }
     }
     /// Whether the solve produced a candidate design.
-    pub fn has_candidate(&self) -> bool {
+    pub(crate) fn has_candidate(&self) -> bool {
         matches!(self, SolveStatus::Solved | SolveStatus::AlmostSolved)
     }
 }

@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, SymmetricEigen};
 
 /// Relative tolerance of both checks, as a fraction of the largest principal moment:
 /// CAD exporters round inertias to a few digits, which must not fail the check.
-pub const RELATIVE_TOLERANCE: f64 = 1e-6;
+pub(crate) const RELATIVE_TOLERANCE: f64 = 1e-6;
 
 /// Why an inertia is not physical.
 #[derive(Debug, Clone, PartialEq)]

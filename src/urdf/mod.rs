@@ -81,7 +81,7 @@ impl LoadedUrdf {
     }
 
     /// The text as a miette source, for diagnostics of later stages that point here.
-    pub fn named_source(&self) -> NamedSource<SourceText> {
+    pub(crate) fn named_source(&self) -> NamedSource<SourceText> {
         self.source.named_source()
     }
 

@@ -69,7 +69,7 @@ impl SourceFile {
     }
 
     /// The text as a miette source carrying the file name.
-    pub fn named_source(&self) -> NamedSource<SourceText> {
+    pub(crate) fn named_source(&self) -> NamedSource<SourceText> {
         NamedSource::new(&self.name, SourceText::new(Arc::clone(&self.text)))
     }
 
@@ -97,7 +97,7 @@ impl SourceFile {
     }
 
     /// The byte offset of a 1-based line and character column (clamped to the text).
-    pub fn offset_of(&self, line: usize, column: usize) -> usize {
+    pub(crate) fn offset_of(&self, line: usize, column: usize) -> usize {
         let Some(&start) = self.line_starts.get(line.saturating_sub(1)) else {
             return self.text.len();
         };

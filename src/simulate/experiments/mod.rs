@@ -187,7 +187,7 @@ impl<'a> Context<'a> {
     ///
     /// # Errors
     /// [`SimError::Plant`] when `model` is not the robot's tree.
-    pub fn plant_on<'m>(&self, model: &'m Model) -> Result<RobotPlant<'m>, SimError> {
+    pub(crate) fn plant_on<'m>(&self, model: &'m Model) -> Result<RobotPlant<'m>, SimError> {
         let p = match self.plant.lock() {
             Ok(p) => p.on_model(model),
             Err(poisoned) => poisoned.into_inner().on_model(model),

@@ -14,7 +14,7 @@ mod crba;
 mod kinematics;
 mod rnea;
 mod rows;
-pub mod spatial;
+pub(crate) mod spatial;
 
 pub use spatial::{M3, V3};
 
@@ -79,7 +79,7 @@ impl<'m> SymbolicModel<'m> {
     }
 
     /// The graph, for building more expressions.
-    pub fn graph_mut(&mut self) -> &mut Graph {
+    pub(crate) fn graph_mut(&mut self) -> &mut Graph {
         &mut self.graph
     }
 
