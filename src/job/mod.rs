@@ -348,18 +348,11 @@ impl JobOutput {
 }
 
 /// The folder a robot's crate goes to unless the caller names one: `generated/<robot>/`,
-/// `<robot>` the URDF's file stem. The one place this default is decided (the main job,
-/// `hinfgen report` and `hinfgen simulate`'s committed design all use it).
+/// `<robot>` the artifact's robot name (the URDF's file stem). The one place this default
+/// is decided (the main job, `hinfgen report` and `hinfgen simulate`'s committed design
+/// all use it).
 pub fn default_out_dir(inputs: &Inputs) -> PathBuf {
-    default_out_dir_for(Path::new(inputs.urdf.name()))
-        .unwrap_or_else(|| Path::new("generated").join(&inputs.urdf.model.name))
-}
-
-/// [`default_out_dir`] from a URDF path alone (before the inputs are loaded); `None` when
-/// the path has no file stem.
-pub(crate) fn default_out_dir_for(urdf: &Path) -> Option<PathBuf> {
-    urdf.file_stem()
-        .map(|s| Path::new("generated").join(s.to_string_lossy().as_ref()))
+    Path::new("generated").join(crate::artifact::stored::robot_name(inputs))
 }
 
 /// `hinfgen simulate URDF [--spec SPEC]` for these inputs: the command a user runs to see
