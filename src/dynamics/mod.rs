@@ -17,6 +17,7 @@
 pub mod baumgarte;
 pub mod configuration;
 pub mod constrained;
+pub mod contact;
 mod crba;
 pub mod forces;
 mod joint;
@@ -34,6 +35,7 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix3xX, Vector3};
 
 pub use baumgarte::Baumgarte;
 pub use configuration::{difference, integrate, normalize, qdot_from_v};
+pub use contact::{ContactState, GroundPoint, ViolationKind};
 pub use constrained::{constrained_forward_dynamics, ConstrainedSolution, DEFAULT_RANK_TOLERANCE};
 pub use forces::{coordinate_force, joint_damping_torque};
 pub use plant::ConstrainedPlant;

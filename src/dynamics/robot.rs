@@ -20,11 +20,14 @@ use std::cell::RefCell;
 use nalgebra::{DMatrix, DVector, Matrix3, Point3, Vector3};
 
 use super::baumgarte::Baumgarte;
+use super::contact::{ContactState, GroundPoint};
 use super::plant::ConstrainedPlant;
 use super::workspace::check_dim;
 use super::{DynamicsError, Workspace};
 use crate::model::Model;
-use crate::spec::{CheckedSpec, ForcePoint, PoseAxis, ResolvedConstraint, ResolvedDisturbance};
+use crate::spec::{
+    CheckedSpec, ForcePoint, GroundContact, PoseAxis, ResolvedConstraint, ResolvedDisturbance,
+};
 
 /// One scalar constraint row.
 #[derive(Debug, Clone, PartialEq)]
@@ -146,6 +149,9 @@ pub struct RobotPlant<'m> {
     /// URDF effort limit of each actuated coordinate (N·m or N, in the order of
     /// [`RobotPlant::actuated`]), +∞ when the URDF gives none; see [`RobotPlant::clamp`].
     pub effort_limits: Vec<f64>,
+    /// The constraints that are feet on the ground, in spec order: which rows hold them
+    /// and what the floor allows (see [`RobotPlant::contact_states`]).
+    pub contacts: Vec<GroundPoint>,
     ws: RefCell<Workspace>,
 }
 
@@ -165,8 +171,10 @@ impl<'m> RobotPlant<'m> {
         let axis_name = ["x", "y", "z"];
         let mut rows = Vec::new();
         let mut row_names = Vec::new();
+        let mut contacts = Vec::new();
         for (c, constraint) in spec.constraints.iter().zip(&spec.spec.constraints) {
             let cname = c_name(constraint);
+            let first_row = rows.len();
             match c {
                 ResolvedConstraint::Pin {
                     frame,
@@ -224,8 +232,11 @@ impl<'m> RobotPlant<'m> {
                         q_index,
                         target: target.unwrap_or(q0[q_index]),
                     });
-                    row_names.push(cname);
+                    row_names.push(cname.clone());
                 }
+            }
+            if let Some(g) = constraint.contact.ground() {
+                contacts.push(ground_point(&cname, g, c, &rows, first_row));
             }
         }
         for m in &model.mimics {
@@ -258,6 +269,7 @@ impl<'m> RobotPlant<'m> {
             baumgarte: None,
             load: DVector::zeros(model.nv),
             effort_limits,
+            contacts,
             ws: RefCell::new(ws),
         };
         let (j0, _) = plant.rows_jacobian(None)?;
@@ -337,6 +349,7 @@ impl<'m> RobotPlant<'m> {
             baumgarte: self.baumgarte,
             load: self.load.clone(),
             effort_limits: self.effort_limits.clone(),
+            contacts: self.contacts.clone(),
             ws: RefCell::new(Workspace::new(model)?),
         })
     }
@@ -586,6 +599,50 @@ fn pose_rows(
         .collect())
 }
 
+/// The ground contact of a pin or weld whose rows are `rows[first..]`.
+fn ground_point(
+    name: &str,
+    g: &GroundContact,
+    c: &ResolvedConstraint,
+    rows: &[Row],
+    first: usize,
+) -> GroundPoint {
+    let (frame, point) = match c {
+        ResolvedConstraint::Pin { frame, point, .. }
+        | ResolvedConstraint::Weld { frame, point, .. } => (*frame, v3(*point)),
+        // the spec admits ground contacts on pins and welds only
+        _ => (0, Vector3::zeros()),
+    };
+    let mut force_rows = [None; 3];
+    let mut moment_rows = [None; 3];
+    let mut reference = Matrix3::identity();
+    for (i, row) in rows.iter().enumerate().skip(first) {
+        match row {
+            Row::Point { axis, .. } => force_rows[*axis] = Some(i),
+            Row::Orientation {
+                axis,
+                reference: r,
+                ..
+            } => {
+                moment_rows[*axis] = Some(i);
+                reference = *r;
+            }
+            _ => {}
+        }
+    }
+    GroundPoint {
+        name: name.to_string(),
+        friction: g.friction,
+        normal: v3(g.normal),
+        frame,
+        point,
+        sole: g.sole,
+        force_rows,
+        moment_rows,
+        reference,
+    }
+}
+
 /// The configuration index of a velocity coordinate of a 1-DoF joint (or the first of
 /// its joint's block otherwise).
 fn q_index_of(model: &Model, v_index: usize) -> usize {
@@ -698,6 +755,69 @@ impl ConstrainedPlant for RobotPlant<'_> {
         u: &DVector<f64>,
         w: &DVector<f64>,
     ) -> Result<DVector<f64>, DynamicsError> {
+        Ok(self.solve(q, v, u, w)?.qdd)
+    }
+}
+
+impl RobotPlant<'_> {
+    /// The multiplier of every row of h (n_c): the force (N) or moment (N·m) each row
+    /// applies in H q̈ = … + Jᵀλ, at (q, v) under torque `u` and disturbance `w` (with the
+    /// plant's corrector and load). Dependent rows share their combination's multiplier
+    /// (λ = Tᵀ λ_T, the minimum-norm split, [`RobotPlant::row_basis`]).
+    ///
+    /// # Errors
+    /// As the acceleration.
+    pub fn row_forces(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        u: &DVector<f64>,
+        w: &DVector<f64>,
+    ) -> Result<DVector<f64>, DynamicsError> {
+        let sol = self.solve(q, v, u, w)?;
+        Ok(match &self.row_basis {
+            Some(t) => t.transpose() * sol.lambda,
+            None => sol.lambda,
+        })
+    }
+
+    /// The state of each ground contact ([`RobotPlant::contacts`]) at (q, v, u, w): its
+    /// wrench from [`RobotPlant::row_forces`] and what the floor makes of it.
+    ///
+    /// # Errors
+    /// As the acceleration.
+    pub fn contact_states(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        u: &DVector<f64>,
+        w: &DVector<f64>,
+    ) -> Result<Vec<ContactState>, DynamicsError> {
+        if self.contacts.is_empty() {
+            return Ok(Vec::new());
+        }
+        let lambda = self.row_forces(q, v, u, w)?;
+        let ws = self.ws.borrow();
+        self.contacts
+            .iter()
+            .map(|c| {
+                let rot = ws.frame_rotation(self.model, c.frame)?;
+                let p = ws.frame_point(self.model, c.frame, &c.point)?;
+                let o = ws.frame_point(self.model, c.frame, &Vector3::zeros())?;
+                Ok(c.state(lambda.as_slice(), &rot, &p, &o))
+            })
+            .collect()
+    }
+
+    /// The KKT solve of [`ConstrainedPlant::acceleration`]: q̈ and the multipliers of the
+    /// independent rows.
+    fn solve(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        u: &DVector<f64>,
+        w: &DVector<f64>,
+    ) -> Result<super::ConstrainedSolution, DynamicsError> {
         let model = self.model;
         check_dim("u", self.actuated.len(), u.len())?;
         check_dim("w", self.pushes.len(), w.len())?;
@@ -736,8 +856,7 @@ impl ConstrainedPlant for RobotPlant<'_> {
             let mut ws = self.ws.borrow_mut();
             ws.mass_matrix(model, q)?.clone()
         };
-        let sol = super::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, self.rank_tolerance)
-            .map_err(|e| super::name_massless(e, model, &h))?;
-        Ok(sol.qdd)
+        super::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, self.rank_tolerance)
+            .map_err(|e| super::name_massless(e, model, &h))
     }
 }

@@ -194,6 +194,26 @@ pub struct RawConstraint {
     pub axes: Option<Spanned<Vec<Spanned<RawPoseAxis>>>>,
     pub target: Option<Spanned<OneOrMany>>,
     pub joint: Option<Spanned<String>>,
+    pub contact: Option<Spanned<RawContact>>,
+    pub friction: Option<Spanned<f64>>,
+    pub normal: Option<Numbers>,
+    pub sole: Option<Spanned<RawSole>>,
+}
+
+/// `contact` of a constraint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RawContact {
+    Ground,
+    Bilateral,
+}
+
+/// `sole = { x = [min, max], y = [min, max] }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSole {
+    pub x: Option<Spanned<Vec<f64>>>,
+    pub y: Option<Spanned<Vec<f64>>>,
 }
 
 /// `u0`.

@@ -116,6 +116,9 @@ pub struct Spec {
     pub key_spans: std::collections::BTreeMap<String, Span>,
     /// The holonomic constraints h(q) = 0, in file order (their rows of G/J in that order).
     pub constraints: Vec<Constraint>,
+    /// The top-level `friction`: the friction coefficient of every ground contact that
+    /// does not give its own.
+    pub friction: Option<f64>,
     /// Coordinates whose generalized force is an input, in the order of u (the selection
     /// matrix S: column k is the unit vector of `actuated[k]`). Never empty.
     pub actuated: Vec<Name>,
@@ -177,8 +180,85 @@ pub struct Constraint {
     pub name: Name,
     /// What it constrains.
     pub kind: ConstraintKind,
+    /// Whether it is a foot standing on the ground (pushes only, within its friction cone
+    /// and its sole) or a true bilateral constraint (`contact`, default bilateral).
+    pub contact: Contact,
     /// The whole `[[constraint]]` table.
     pub span: Span,
+}
+
+/// What kind of contact a constraint models (`contact = "ground"` / `"bilateral"`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Contact {
+    /// A closed chain, a grip, a pinned end effector: it holds in every direction and is
+    /// never judged (the default, what the constraint rows mean on their own).
+    #[default]
+    Bilateral,
+    /// A foot on the ground: it can push but not pull along `normal`, its tangential force
+    /// is bounded by `friction`·(normal force) and, for a weld, its centre of pressure must
+    /// stay on `sole`.
+    Ground(GroundContact),
+}
+
+impl Contact {
+    /// The ground contact, if this is one.
+    pub fn ground(&self) -> Option<&GroundContact> {
+        match self {
+            Contact::Ground(g) => Some(g),
+            Contact::Bilateral => None,
+        }
+    }
+}
+
+/// A foot on the ground (`contact = "ground"`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroundContact {
+    /// Coulomb friction coefficient μ (`friction`, or the top-level `friction`).
+    pub friction: f64,
+    /// The ground's unit normal in world axes, pointing out of the ground (`normal`, or
+    /// −gravity/|gravity|).
+    pub normal: [f64; 3],
+    /// The support rectangle of a flat foot (`sole`, a weld only), in the link's x–y axes.
+    pub sole: Option<Sole>,
+    /// Where `contact = "ground"` is written.
+    pub span: Span,
+}
+
+/// A flat foot's support rectangle in the link's frame (m): the centre of pressure must
+/// stay in x ∈ \[x₀, x₁\], y ∈ \[y₀, y₁\]. Torsional friction is that of a uniform
+/// pressure over it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sole {
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+}
+
+impl Sole {
+    /// The mean distance of the rectangle's points from its centre (m): a uniform pressure
+    /// over the sole resists a twist up to μ·f_n times this.
+    pub fn torsion_radius(&self) -> f64 {
+        // midpoint rule on a 32 × 32 grid: within 0.1 % of the closed form, and obvious
+        let (a, b) = (self.x[1] - self.x[0], self.y[1] - self.y[0]);
+        let n = 32;
+        let mut sum = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let x = ((i as f64 + 0.5) / n as f64 - 0.5) * a;
+                let y = ((j as f64 + 0.5) / n as f64 - 0.5) * b;
+                sum += x.hypot(y);
+            }
+        }
+        sum / (n * n) as f64
+    }
+
+    /// The signed distance (m) of a point (x, y) in the link's frame from the rectangle's
+    /// nearest edge: positive inside.
+    pub fn margin(&self, x: f64, y: f64) -> f64 {
+        (x - self.x[0])
+            .min(self.x[1] - x)
+            .min(y - self.y[0])
+            .min(self.y[1] - y)
+    }
 }
 
 /// What a constraint holds fixed. Each selected axis is one scalar row of h(q).

@@ -1,4 +1,5 @@
-//! `[[constraint]]`: `pin`, `tie`, `weld` and `joint` constraints, their axes and targets.
+//! `[[constraint]]`: `pin`, `tie`, `weld` and `joint` constraints, their axes and targets
+//! (their `contact` is read in `contact`).
 
 use toml::Spanned;
 
@@ -133,10 +134,11 @@ impl Parser<'_> {
     ) -> Option<Constraint> {
         let name = self.name(&raw.name, &span, ctx, "name");
         let help = "`kind` is one of \"pin\", \"tie\", \"weld\", \"joint\"";
-        let kind = self.kind(&raw.kind, &span, ctx, help)?;
-        let kind = match kind {
+        let raw_kind = self.kind(&raw.kind, &span, ctx, help)?;
+        let contact = self.contact(&raw, raw_kind, ctx);
+        let kind = match raw_kind {
             RawConstraintKind::Pin | RawConstraintKind::Weld => {
-                let weld = kind == RawConstraintKind::Weld;
+                let weld = raw_kind == RawConstraintKind::Weld;
                 let what = if weld {
                     "a `weld` constraint"
                 } else {
@@ -224,6 +226,7 @@ impl Parser<'_> {
         Some(Constraint {
             name: name?,
             kind,
+            contact: contact?,
             span,
         })
     }

@@ -20,6 +20,7 @@ use super::types::*;
 mod actuated;
 mod codegen;
 mod constraint;
+mod contact;
 mod disturbance;
 mod linearization;
 mod loads;
@@ -34,6 +35,7 @@ mod values;
 pub const TOP_LEVEL_KEYS: &[&str] = &[
     "base",
     "gravity",
+    "friction",
     "actuated",
     "constraint",
     "operating_point",
@@ -67,6 +69,7 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
             gravity: DEFAULT_GRAVITY,
             key_spans: Default::default(),
             constraints: Vec::new(),
+            friction: None,
             actuated: Vec::new(),
             operating_point: OperatingPoint::default(),
             sensors: Vec::new(),
@@ -87,6 +90,7 @@ pub fn parse(file_name: &str, text: &str) -> Result<Spec, SpecErrors> {
         p.top_level(key, value);
     }
     p.required_keys(end);
+    p.contact_defaults();
     p.output_dimensions();
     let Parser { sink, spec, .. } = p;
     sink.into_result(spec)
@@ -135,6 +139,13 @@ impl Parser<'_> {
                 if let Some(g) = self.de::<Numbers>(value, "`gravity`") {
                     if let Some(g) = self.vec3(&g, "`gravity`") {
                         self.spec.gravity = g;
+                    }
+                }
+            }
+            "friction" => {
+                if let Some(f) = self.de::<Spanned<f64>>(value, "`friction`") {
+                    if let Some(mu) = self.positive(&Some(f), "`friction`", false) {
+                        self.spec.friction = mu;
                     }
                 }
             }
