@@ -8,6 +8,8 @@
 
 use serde::{Deserialize, Deserializer, Serialize};
 
+use crate::dynamics::{ContactState, ViolationKind};
+
 /// The `simulation` object of `design.json`: every key of `simulate --json` except
 /// `timings` (wall-clock times would make the file differ between runs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -24,6 +26,11 @@ pub struct SimulationFigures {
     pub noise: Option<NoiseReport>,
     pub model_error: Option<ModelErrorReport>,
     pub linear_agreement: Option<LinearAgreement>,
+    /// Every ground contact: its standing forces and their extremes over the push at the
+    /// floor limit (empty when the spec has none: every constraint is bilateral and the
+    /// figures above are those of the constraints as they are).
+    #[serde(default)]
+    pub contacts: Vec<ContactFigures>,
     /// max ‖h(q)‖₂ (m or rad) over every sample of every run that did not fail (when all
     /// failed: of those, up to the failure; null when nothing ran).
     #[serde(deserialize_with = "number")]
@@ -41,6 +48,7 @@ impl SimulationFigures {
             noise: None,
             model_error: None,
             linear_agreement: None,
+            contacts: Vec::new(),
             constraint_residual_max: 0.0,
         }
     }
@@ -110,6 +118,85 @@ impl SimulationFigures {
     }
 }
 
+/// The first instant a run asked a ground contact for a force the floor cannot give.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactViolation {
+    /// The constraint's name.
+    pub contact: String,
+    /// When (s).
+    #[serde(deserialize_with = "number")]
+    pub t: f64,
+    /// Lift-off, slip or tip.
+    pub kind: ViolationKind,
+}
+
+/// The extremes of one ground contact over a run (or at rest): the smallest normal force
+/// (N), the largest friction ratio |f_t|/f_n, the smallest centre-of-pressure margin (m,
+/// `None` for a point foot).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContactExtremes {
+    #[serde(deserialize_with = "number")]
+    pub min_normal: f64,
+    #[serde(deserialize_with = "number")]
+    pub max_friction_ratio: f64,
+    #[serde(default)]
+    pub min_cop_margin: Option<f64>,
+}
+
+impl ContactExtremes {
+    /// Nothing seen yet.
+    pub fn new(cop: bool) -> ContactExtremes {
+        ContactExtremes {
+            min_normal: f64::INFINITY,
+            max_friction_ratio: 0.0,
+            min_cop_margin: cop.then_some(f64::INFINITY),
+        }
+    }
+
+    /// Takes one instant's state in.
+    pub fn add(&mut self, s: &ContactState) {
+        self.min_normal = self.min_normal.min(s.normal);
+        self.max_friction_ratio = self.max_friction_ratio.max(s.friction_ratio);
+        if let (Some(m), Some(c)) = (&mut self.min_cop_margin, s.cop_margin) {
+            *m = m.min(c);
+        }
+    }
+}
+
+/// The forces of a ground contact standing at the operating point (q₀, u₀, at rest).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RestContact {
+    /// f_n (N).
+    #[serde(deserialize_with = "number")]
+    pub normal: f64,
+    /// |f_t|/f_n.
+    #[serde(deserialize_with = "number")]
+    pub friction_ratio: f64,
+    /// Centre-of-pressure margin (m; `None` for a point foot).
+    #[serde(default)]
+    pub cop_margin: Option<f64>,
+}
+
+/// One ground contact of `simulation.contacts[]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactFigures {
+    /// The constraint's name.
+    pub name: String,
+    /// `point` (a pin) or `sole` (a weld with a sole).
+    pub kind: String,
+    /// μ.
+    #[serde(deserialize_with = "number")]
+    pub friction: f64,
+    /// Standing at the operating point.
+    pub rest: RestContact,
+    /// Over the push at the floor limit (`None` when no push recovered on the floor).
+    pub at_push_limit: Option<ContactExtremes>,
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
 /// A number, `null` read as NaN.
 fn number<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
@@ -129,11 +216,17 @@ pub struct RoaEntry {
     pub coordinate: String,
     /// +1 or −1.
     pub sign: i32,
-    /// Largest offset (rad or m) that converged to within 2 % of its start.
+    /// Largest offset (rad or m) that converged to within 2 % of its start, with every
+    /// ground contact on the floor throughout.
     #[serde(deserialize_with = "number")]
     pub converges: f64,
     /// Smallest offset that did not (or had no posture on the constraint manifold).
     pub fails: Option<f64>,
+    /// The same two with the feet bolted (the contact forces not judged).
+    #[serde(default = "nan", deserialize_with = "number")]
+    pub bolted_converges: f64,
+    #[serde(default)]
+    pub bolted_fails: Option<f64>,
 }
 
 impl RoaEntry {
@@ -155,8 +248,19 @@ pub struct PushRun {
     /// A of w = A·e^(−t) (the spec's units: N for a force).
     #[serde(deserialize_with = "number")]
     pub amplitude: f64,
-    /// Whether ‖q ⊖ q₀‖∞ ended within 2 % of its peak, without a fall.
+    /// Whether ‖q ⊖ q₀‖∞ ended within 2 % of its peak, without a fall and with every
+    /// ground contact on the floor throughout.
     pub recovered: bool,
+    /// Whether it recovered with the feet bolted (the contact forces not judged).
+    #[serde(default)]
+    pub bolted_recovered: bool,
+    /// The first contact violation (null: none).
+    #[serde(default)]
+    pub contact_violation: Option<ContactViolation>,
+    /// Each ground contact's extremes over the run (not stored: `contacts[]` keeps those
+    /// of the push at the limit).
+    #[serde(skip)]
+    pub contacts: Vec<ContactExtremes>,
     /// Peak ‖q ⊖ q₀‖∞ (rad or m).
     #[serde(deserialize_with = "number")]
     pub peak: f64,
@@ -171,13 +275,18 @@ pub struct PushRun {
 }
 
 /// Push recovery: the largest amplitude that recovered (the smallest over the channels)
-/// and every amplitude tried.
+/// with the feet on the floor, the same with them bolted, and every amplitude tried.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PushReport {
     #[serde(deserialize_with = "number")]
     pub limit: f64,
     /// The smallest amplitude that failed (`None`: none up to the largest tried).
     pub fails: Option<f64>,
+    /// The two with the feet bolted (equal to the above when no contact is on the ground).
+    #[serde(default = "nan", deserialize_with = "number")]
+    pub bolted_limit: f64,
+    #[serde(default)]
+    pub bolted_fails: Option<f64>,
     pub runs: Vec<PushRun>,
 }
 
@@ -188,8 +297,11 @@ pub struct OffsetEntry {
     pub row: String,
     #[serde(deserialize_with = "number")]
     pub offset: f64,
-    /// Whether the run ended at rest (‖v‖∞ ≤ 1e-3) without a fall.
+    /// Whether the run ended at rest (‖v‖∞ ≤ 1e-3) without a fall, its feet on the floor.
     pub settled: bool,
+    /// The first contact violation (null: none).
+    #[serde(default)]
+    pub contact_violation: Option<ContactViolation>,
     /// q ⊖ q₀ at the end (n_v, rad or m) and its ∞-norm.
     #[serde(deserialize_with = "numbers")]
     pub steady_posture: Vec<f64>,
@@ -219,6 +331,9 @@ pub struct NoiseReport {
     pub torque_ripple: Vec<f64>,
     pub limit_hit: bool,
     pub fell: bool,
+    /// The first contact violation (null: none).
+    #[serde(default)]
+    pub contact_violation: Option<ContactViolation>,
 }
 
 /// One model-error run.
@@ -227,8 +342,15 @@ pub struct ModelRun {
     /// The mass and inertia scale 1 + error.
     #[serde(deserialize_with = "number")]
     pub scale: f64,
-    /// Whether the robot ended at rest within the allowed steady offset.
+    /// Whether the robot ended at rest within the allowed steady offset, its feet on the
+    /// floor throughout.
     pub held: bool,
+    /// Whether it held with the feet bolted.
+    #[serde(default)]
+    pub bolted_held: bool,
+    /// The first contact violation (null: none).
+    #[serde(default)]
+    pub contact_violation: Option<ContactViolation>,
     /// ‖q ⊖ q₀‖∞ at the end (rad or m).
     #[serde(deserialize_with = "number")]
     pub offset: f64,
@@ -241,10 +363,16 @@ pub struct ModelRun {
 /// (scale 1 − e), and every run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelErrorReport {
+    /// Held on the floor.
     #[serde(deserialize_with = "number")]
     pub limit_up: f64,
     #[serde(deserialize_with = "number")]
     pub limit_down: f64,
+    /// Held with the feet bolted.
+    #[serde(default = "nan", deserialize_with = "number")]
+    pub bolted_limit_up: f64,
+    #[serde(default = "nan", deserialize_with = "number")]
+    pub bolted_limit_down: f64,
     pub links: Vec<String>,
     pub runs: Vec<ModelRun>,
 }

@@ -11,6 +11,7 @@ use serde::Serialize;
 use super::controller::{LoopController, Sensors};
 use super::integrator::{rk4_step, CLASSICAL_STAGES};
 use super::SimError;
+use crate::artifact::simulation::{ContactExtremes, ContactViolation};
 use crate::artifact::StoredDesign;
 use crate::dynamics::{self, Baumgarte, ConstrainedPlant, DynamicsError, RobotPlant};
 
@@ -80,6 +81,9 @@ pub struct Scenario {
     /// The run stops early as converged once ‖q ⊖ q₀‖∞ and ‖v‖∞ are both at most this
     /// (rad or m, and per s; 0: never).
     pub converged_below: f64,
+    /// Stop at the first contact violation instead of simulating on as if the feet were
+    /// bolted (default off: one run then gives both verdicts).
+    pub stop_at_violation: bool,
 }
 
 impl Scenario {
@@ -97,6 +101,7 @@ impl Scenario {
             record_every: 0,
             abort_deviation: 1.0,
             converged_below: 0.0,
+            stop_at_violation: false,
         }
     }
 }
@@ -129,6 +134,11 @@ pub struct Run {
     pub limit_hit: bool,
     /// Whether the run stopped early as converged (see [`Scenario::converged_below`]).
     pub converged_early: bool,
+    /// Per ground contact of the plant ([`RobotPlant::contacts`]), its extremes at the
+    /// sample instants (the wrench right after each new torque).
+    pub contacts: Vec<ContactExtremes>,
+    /// The first sample at which a ground contact was asked for what the floor cannot give.
+    pub contact_violation: Option<ContactViolation>,
     /// Why the run stopped early (dynamics failure, non-finite state, or a fall beyond
     /// the abort deviation), with the time (s).
     pub failure: Option<(f64, RunFailure)>,
@@ -240,6 +250,12 @@ pub fn simulate(
         residual_max: 0.0,
         limit_hit: false,
         converged_early: false,
+        contacts: plant
+            .contacts
+            .iter()
+            .map(|c| ContactExtremes::new(c.sole.is_some()))
+            .collect(),
+        contact_violation: None,
         failure: None,
     };
     let mut tau = design.u0.clone();
@@ -282,6 +298,31 @@ pub fn simulate(
         for (i, t) in tau.iter().enumerate() {
             run.peak_torque = run.peak_torque.max(t.abs());
             run.peak_feedback = run.peak_feedback.max((t - design.u0[i]).abs());
+        }
+        if !plant.contacts.is_empty() {
+            let tau_now = DVector::from_column_slice(&tau);
+            let w_now = DVector::from_column_slice(&wk);
+            match plant.contact_states(&q, &v, &tau_now, &w_now) {
+                Ok(states) => {
+                    for (i, (e, st)) in run.contacts.iter_mut().zip(&states).enumerate() {
+                        e.add(st);
+                        if let (None, Some(kind)) = (&run.contact_violation, st.violation) {
+                            run.contact_violation = Some(ContactViolation {
+                                contact: plant.contacts[i].name.clone(),
+                                t,
+                                kind,
+                            });
+                        }
+                    }
+                }
+                Err(e) => {
+                    run.failure = Some((t, RunFailure::Dynamics(e)));
+                    break;
+                }
+            }
+            if scenario.stop_at_violation && run.contact_violation.is_some() {
+                break;
+            }
         }
         if scenario.record_every > 0 && k % scenario.record_every == 0 {
             run.t.push(t);

@@ -37,8 +37,8 @@ pub use self::offset::offset_one;
 pub use self::push::{push_channel, push_one};
 pub use self::roa::{held_by_contacts, roa_coordinates, roa_one};
 pub use crate::artifact::simulation::{
-    LinearAgreement, ModelErrorReport, ModelRun, NoiseReport, OffsetEntry, PushReport, PushRun,
-    RoaEntry, SimulationFigures,
+    ContactFigures, LinearAgreement, ModelErrorReport, ModelRun, NoiseReport, OffsetEntry,
+    PushReport, PushRun, RestContact, RoaEntry, SimulationFigures,
 };
 use crate::artifact::StoredDesign;
 use crate::dynamics::RobotPlant;
@@ -265,6 +265,37 @@ fn bracket(
     Ok((lo, Some(hi)))
 }
 
+/// Both limits of a monotone experiment from one set of runs: `run(a)` gives (the verdict
+/// with the feet bolted, the verdict on the floor); the bolted bracket is found first and
+/// the floor's reuses every run it already made (the same amplitudes recur: the doubling
+/// is the same). Returns (floor, bolted), each (largest ok, smallest failing); with no
+/// ground contact (`floor` false) the two are the same.
+#[allow(clippy::type_complexity)]
+fn bracket_both(
+    initial: f64,
+    max: f64,
+    bisections: usize,
+    floor: bool,
+    mut run: impl FnMut(f64) -> Result<(bool, bool), SimError>,
+) -> Result<((f64, Option<f64>), (f64, Option<f64>)), SimError> {
+    let mut seen: Vec<(f64, (bool, bool))> = Vec::new();
+    let mut verdict = |a: f64| -> Result<(bool, bool), SimError> {
+        if let Some((_, v)) = seen.iter().find(|(x, _)| *x == a) {
+            return Ok(*v);
+        }
+        let v = run(a)?;
+        seen.push((a, v));
+        Ok(v)
+    };
+    let bolted = bracket(initial, max, bisections, |a| Ok(verdict(a)?.0))?;
+    let on_floor = if floor {
+        bracket(initial, max, bisections, |a| Ok(verdict(a)?.1))?
+    } else {
+        bolted
+    };
+    Ok((on_floor, bolted))
+}
+
 /// One independent job of the experiment set.
 enum Task {
     Push(usize),
@@ -277,8 +308,8 @@ enum Task {
 }
 
 enum Outcome {
-    Push(f64, Option<f64>, Vec<PushRun>),
-    Model(bool, f64, Vec<ModelRun>),
+    Push(push::ChannelLimits, Vec<PushRun>),
+    Model(bool, (f64, f64), Vec<ModelRun>),
     Roa(RoaEntry),
     Offset(Option<OffsetEntry>),
     Noise(NoiseReport),
@@ -336,7 +367,7 @@ pub fn run_experiments(
         .map(|t| {
             let start = Instant::now();
             let o = match t {
-                Task::Push(k) => push_channel(&ctx, *k).map(|(a, b, c)| Outcome::Push(a, b, c)),
+                Task::Push(k) => push_channel(&ctx, *k).map(|(l, r)| Outcome::Push(l, r)),
                 Task::ModelUp => {
                     model_direction(&ctx, true).map(|(l, r)| Outcome::Model(true, l, r))
                 }
@@ -357,21 +388,30 @@ pub fn run_experiments(
     report.figures.roa_held_by_contacts = held.iter().map(|&c| names[c].clone()).collect();
     let mut timings = Timings::default();
     let mut push: Option<PushReport> = None;
+    let mut push_limit_run: Option<PushRun> = None;
     let mut model_err: Option<ModelErrorReport> = None;
     for (o, secs) in outcomes {
         match o {
-            Outcome::Push(limit, fails, runs) => {
+            Outcome::Push(l, runs) => {
                 timings.push_s += secs;
                 let p = push.get_or_insert(PushReport {
                     limit: f64::INFINITY,
                     fails: None,
+                    bolted_limit: f64::INFINITY,
+                    bolted_fails: None,
                     runs: Vec::new(),
                 });
-                p.limit = p.limit.min(limit);
-                p.fails = match (p.fails, fails) {
+                let least = |a: Option<f64>, b: Option<f64>| match (a, b) {
                     (Some(a), Some(b)) => Some(a.min(b)),
                     (a, b) => a.or(b),
                 };
+                if l.floor.0 < p.limit {
+                    push_limit_run = runs.iter().find(|r| r.amplitude == l.floor.0).cloned();
+                }
+                p.limit = p.limit.min(l.floor.0);
+                p.fails = least(p.fails, l.floor.1);
+                p.bolted_limit = p.bolted_limit.min(l.bolted.0);
+                p.bolted_fails = least(p.bolted_fails, l.bolted.1);
                 p.runs.extend(runs);
             }
             Outcome::Model(up, limit, runs) => {
@@ -379,13 +419,15 @@ pub fn run_experiments(
                 let m = model_err.get_or_insert(ModelErrorReport {
                     limit_up: 0.0,
                     limit_down: 0.0,
+                    bolted_limit_up: 0.0,
+                    bolted_limit_down: 0.0,
                     links: opts.model_links.clone(),
                     runs: Vec::new(),
                 });
                 if up {
-                    m.limit_up = limit;
+                    (m.limit_up, m.bolted_limit_up) = limit;
                 } else {
-                    m.limit_down = limit;
+                    (m.limit_down, m.bolted_limit_down) = limit;
                 }
                 m.runs.extend(runs);
             }
@@ -415,6 +457,7 @@ pub fn run_experiments(
                 .unwrap_or(std::cmp::Ordering::Equal)
         });
     }
+    report.figures.contacts = contact_figures(plant, design, push_limit_run.as_ref())?;
     report.figures.push = push;
     report.figures.model_error = model_err;
     report.figures.constraint_residual_max = ctx.residual_max();
@@ -423,6 +466,56 @@ pub fn run_experiments(
     timings.wall_s = t0.elapsed().as_secs_f64();
     report.timings = timings;
     Ok(report)
+}
+
+/// `simulation.contacts[]`: each ground contact of `plant` standing at (q₀, u₀), and its
+/// extremes over `at_limit`, the push at the floor limit.
+///
+/// # Errors
+/// [`SimError::Plant`] when the standing forces cannot be computed (the dynamics fail at
+/// q₀).
+pub fn contact_figures(
+    plant: &RobotPlant<'_>,
+    design: &StoredDesign,
+    at_limit: Option<&PushRun>,
+) -> Result<Vec<ContactFigures>, SimError> {
+    let rest = standing_forces(plant, design)?;
+    Ok(plant
+        .contacts
+        .iter()
+        .zip(rest)
+        .enumerate()
+        .map(|(i, (c, r))| ContactFigures {
+            name: c.name.clone(),
+            kind: if c.sole.is_some() { "sole" } else { "point" }.into(),
+            friction: c.friction,
+            rest: RestContact {
+                normal: r.normal,
+                friction_ratio: r.friction_ratio,
+                cop_margin: r.cop_margin,
+            },
+            at_push_limit: at_limit.and_then(|p| p.contacts.get(i).copied()),
+        })
+        .collect())
+}
+
+/// The state of each ground contact standing at q₀ under u₀ (at rest, no push, the plant
+/// without its corrector: the linearization's forces).
+///
+/// # Errors
+/// [`SimError::Plant`] when the dynamics fail at q₀.
+pub fn standing_forces(
+    plant: &RobotPlant<'_>,
+    design: &StoredDesign,
+) -> Result<Vec<crate::dynamics::ContactState>, SimError> {
+    let mut p = plant.clone();
+    p.baumgarte = None;
+    let q0 = DVector::from_column_slice(&design.q0);
+    let v = DVector::zeros(p.model.nv);
+    let u0 = DVector::from_column_slice(&design.u0);
+    let w = DVector::zeros(design.disturbance_names.len());
+    p.contact_states(&q0, &v, &u0, &w)
+        .map_err(SimError::Plant)
 }
 
 /// Wall-clock time per experiment (s, summed over its parallel tasks, so the parts may

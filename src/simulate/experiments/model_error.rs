@@ -1,7 +1,7 @@
 //! Model error: masses and inertias scaled (all links or the chosen ones), the controller
 //! unchanged; the largest relative error up and down that the loop still holds.
 
-use super::{bracket, Context, ModelRun};
+use super::{bracket_both, Context, ModelRun};
 use crate::simulate::plant::scaled_model;
 use crate::simulate::SimError;
 
@@ -15,25 +15,33 @@ pub fn model_one(ctx: &Context<'_>, scale: f64) -> Result<ModelRun, SimError> {
     let r = ctx.run(&plant, &s)?;
     let vmax = r.final_v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let offset = r.final_deviation();
+    let bolted = r.failure.is_none() && vmax <= 1e-2 && offset <= o.model_max_offset;
     Ok(ModelRun {
         scale,
-        held: r.failure.is_none() && vmax <= 1e-2 && offset <= o.model_max_offset,
+        held: bolted && r.contact_violation.is_none(),
+        bolted_held: bolted,
+        contact_violation: r.contact_violation,
         offset,
         peak_torque: r.peak_torque,
         limit_hit: r.limit_hit,
     })
 }
 
-/// Model error in one direction (`up`: scale 1 + e, else 1 − e).
-pub fn model_direction(ctx: &Context<'_>, up: bool) -> Result<(f64, Vec<ModelRun>), SimError> {
+/// Model error in one direction (`up`: scale 1 + e, else 1 − e): the largest error held
+/// on the floor and with the feet bolted, and every run.
+pub fn model_direction(
+    ctx: &Context<'_>,
+    up: bool,
+) -> Result<((f64, f64), Vec<ModelRun>), SimError> {
     let o = ctx.opts;
     let max = if up { o.model_max_up } else { o.model_max_down };
     let mut runs = Vec::new();
-    let (lo, _) = bracket(0.1_f64.min(max), max, o.model_bisections, |e| {
+    let on_floor = !ctx.plant().contacts.is_empty();
+    let (floor, bolted) = bracket_both(0.1_f64.min(max), max, o.model_bisections, on_floor, |e| {
         let r = model_one(ctx, if up { 1.0 + e } else { 1.0 - e })?;
-        let ok = r.held;
+        let v = (r.bolted_held, r.held);
         runs.push(r);
-        Ok(ok)
+        Ok(v)
     })?;
-    Ok((lo, runs))
+    Ok(((floor.0, bolted.0), runs))
 }

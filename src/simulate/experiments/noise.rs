@@ -40,5 +40,6 @@ pub fn noise(ctx: &Context<'_>) -> Result<NoiseReport, SimError> {
         torque_ripple: ripple,
         limit_hit: r.limit_hit,
         fell: r.failure.is_some(),
+        contact_violation: r.contact_violation.clone(),
     })
 }

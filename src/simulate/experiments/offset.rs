@@ -30,6 +30,7 @@ pub fn offset_one(
             steady_torque: Vec::new(),
             torque_change: Vec::new(),
             limit_hit: false,
+            contact_violation: None,
         }));
     };
     let s = ctx.scenario(q, ctx.opts.offset_duration);
@@ -42,7 +43,8 @@ pub fn offset_one(
     Ok(Some(OffsetEntry {
         row: name,
         offset: delta,
-        settled: r.failure.is_none() && vmax <= 1e-3,
+        settled: r.failure.is_none() && vmax <= 1e-3 && r.contact_violation.is_none(),
+        contact_violation: r.contact_violation.clone(),
         steady_deviation: dq.iter().fold(0.0_f64, |m, x| m.max(x.abs())),
         steady_posture: dq,
         torque_change: r

@@ -1,7 +1,8 @@
 //! Push recovery: w = A·e^(−t) on one channel through J_dᵀ only (a push is a force: D₂ w,
-//! the design's sensor channel, is left out), the largest A that recovers.
+//! the design's sensor channel, is left out), the largest A that recovers, with the feet on
+//! the floor and with them bolted.
 
-use super::{bracket, Context, PushRun};
+use super::{bracket_both, Context, PushRun};
 use crate::dynamics::RobotPlant;
 use crate::simulate::SimError;
 
@@ -17,30 +18,41 @@ pub fn push_one(
     s.push[k] = a;
     s.feedthrough = false;
     let r = ctx.run(plant, &s)?;
+    let bolted = r.failure.is_none() && r.final_deviation() <= 0.02 * r.peak_deviation;
     Ok(PushRun {
         disturbance: ctx.design.disturbance_names[k].clone(),
         amplitude: a,
-        recovered: r.failure.is_none() && r.final_deviation() <= 0.02 * r.peak_deviation,
+        recovered: bolted && r.contact_violation.is_none(),
+        bolted_recovered: bolted,
+        settle_s: r.settling_time(),
+        contact_violation: r.contact_violation,
+        contacts: r.contacts,
         peak: r.peak_deviation,
         peak_torque: r.peak_torque,
-        settle_s: r.settling_time(),
         limit_hit: r.limit_hit,
     })
 }
 
-/// Push recovery on channel `k`: bisection for the largest amplitude that recovers.
-pub fn push_channel(
-    ctx: &Context<'_>,
-    k: usize,
-) -> Result<(f64, Option<f64>, Vec<PushRun>), SimError> {
+/// The largest amplitude that recovered and the smallest that failed, on the floor and
+/// with the feet bolted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelLimits {
+    pub floor: (f64, Option<f64>),
+    pub bolted: (f64, Option<f64>),
+}
+
+/// Push recovery on channel `k`: bisections for the largest amplitude that recovers (both
+/// verdicts from the same runs).
+pub fn push_channel(ctx: &Context<'_>, k: usize) -> Result<(ChannelLimits, Vec<PushRun>), SimError> {
     let o = ctx.opts;
     let plant = ctx.plant();
     let mut runs = Vec::new();
-    let (lo, hi) = bracket(o.push_initial, o.push_max, o.push_bisections, |a| {
+    let on_floor = !plant.contacts.is_empty();
+    let (floor, bolted) = bracket_both(o.push_initial, o.push_max, o.push_bisections, on_floor, |a| {
         let r = push_one(ctx, &plant, k, a)?;
-        let ok = r.recovered;
+        let v = (r.bolted_recovered, r.recovered);
         runs.push(r);
-        Ok(ok)
+        Ok(v)
     })?;
-    Ok((lo, hi, runs))
+    Ok((ChannelLimits { floor, bolted }, runs))
 }

@@ -3,7 +3,7 @@
 
 use nalgebra::DVector;
 
-use super::{bracket, Context, RoaEntry};
+use super::{bracket_both, Context, RoaEntry};
 use crate::artifact::StoredDesign;
 use crate::dynamics;
 use crate::model::Model;
@@ -65,14 +65,15 @@ pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimEr
     let o = ctx.opts;
     let model = ctx.model;
     let plant = ctx.plant();
-    let (lo, hi) = bracket(o.roa_initial, o.roa_max, o.roa_bisections, |a| {
+    let on_floor = !plant.contacts.is_empty();
+    let (floor, bolted) = bracket_both(o.roa_initial, o.roa_max, o.roa_bisections, on_floor, |a| {
         let mut dq = DVector::zeros(model.nv);
         dq[c] = sign * a;
         let Ok(q) = dynamics::integrate(model, &ctx.q0, &dq, 1.0) else {
-            return Ok(false);
+            return Ok((false, false));
         };
         let Some(q) = plant.project_position(&q, Some(c)) else {
-            return Ok(false);
+            return Ok((false, false));
         };
         let start = dynamics::difference(model, &ctx.q0, &q)
             .map(|d| d.amax())
@@ -83,12 +84,15 @@ pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimEr
         // regime there and its slowest mode only decays further.
         s.converged_below = 0.01 * start;
         let r = ctx.run(&plant, &s)?;
-        Ok(r.failure.is_none() && r.final_deviation() <= 0.02 * start)
+        let bolted = r.failure.is_none() && r.final_deviation() <= 0.02 * start;
+        Ok((bolted, bolted && r.contact_violation.is_none()))
     })?;
     Ok(RoaEntry {
         coordinate: model.tangent_names()[c].clone(),
         sign: if sign > 0.0 { 1 } else { -1 },
-        converges: lo,
-        fails: hi,
+        converges: floor.0,
+        fails: floor.1,
+        bolted_converges: bolted.0,
+        bolted_fails: bolted.1,
     })
 }
