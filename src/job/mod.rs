@@ -151,6 +151,13 @@ pub struct Falls {
 impl Falls {
     /// The fix, the command that shows the runs, and the override.
     pub fn fix(&self) -> String {
+        if let crate::simulate::GateVerdict::FootLeavesFloor { contact } = &self.gate.verdict {
+            return format!(
+                "{}; {} writes the crate anyway",
+                contact.fix(),
+                Lever::AllowFalling
+            );
+        }
         let fix = if self.u0_zero {
             "set [operating_point] u0 = \"equilibrium\" so the controller supplies the holding torque; "
         } else {
@@ -278,6 +285,7 @@ impl MainJob {
                 gate.describe()
             ));
         }
+        warnings.extend(gate.thin_margins.iter().cloned());
         let t_gate = t.elapsed();
 
         let t = Instant::now();

@@ -6,6 +6,10 @@
 //! at the operating point (nonzero exactly when u₀ is not a holding torque, e.g. the
 //! paper's u0 = "zero") and the torque that is missing, u_eq − u₀, with u_eq the
 //! least-squares equilibrium input of [`crate::linearize::scheme::equilibrium_input`].
+//!
+//! Before either run counts, the ground contacts are judged standing at (q₀, u₀): a foot
+//! the standing forces would lift, slide or tip refuses the design whatever the runs do
+//! (they run on pins, which hold it).
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -14,7 +18,7 @@ use super::experiments::{Context, ExperimentOptions};
 use super::run::RunFailure;
 use super::SimError;
 use crate::artifact::StoredDesign;
-use crate::dynamics::RobotPlant;
+use crate::dynamics::{RobotPlant, ViolationKind};
 use crate::linearize::scheme::{self, OperatingPoint};
 use crate::linearize::Linearization;
 
@@ -70,6 +74,73 @@ pub enum GateVerdict {
     LeavesRest { at_s: f64, reason: FallReason },
     /// Stays at rest but does not recover from the small push.
     PushNotRecovered { reason: FallReason },
+    /// Standing still at x₀ under u₀ already asks a ground contact for a force the floor
+    /// cannot give (the feet are judged before anything runs: a bolted plant would hold).
+    FootLeavesFloor { contact: StandingContact },
+}
+
+/// One ground contact standing at (q₀, u₀): what the floor is asked for.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StandingContact {
+    /// The constraint's name.
+    pub name: String,
+    /// μ.
+    pub friction: f64,
+    /// f_n (N), |f_t|/f_n, the centre-of-pressure margin (m; `None` for a point foot).
+    pub normal: f64,
+    pub friction_ratio: f64,
+    pub cop_margin: Option<f64>,
+    /// What fails, if anything.
+    pub violation: Option<ViolationKind>,
+}
+
+impl StandingContact {
+    /// The physical reason, in one sentence.
+    pub fn describe(&self) -> String {
+        match self.violation {
+            Some(ViolationKind::LiftOff) => format!(
+                "standing at q₀, `{}` would have to pull on the floor with {:.4} N",
+                self.name, -self.normal
+            ),
+            Some(ViolationKind::Slip) => format!(
+                "standing at q₀, `{}` needs friction |f_t|/f_n = {:.3} where μ = {}",
+                self.name, self.friction_ratio, self.friction
+            ),
+            Some(ViolationKind::Tip) => format!(
+                "standing at q₀, the centre of pressure of `{}` is {:.1} mm outside its sole",
+                self.name,
+                -1e3 * self.cop_margin.unwrap_or(f64::NAN)
+            ),
+            None => format!(
+                "`{}` stands with f_n = {:.4} N, |f_t|/f_n = {:.3} (μ = {})",
+                self.name, self.normal, self.friction_ratio, self.friction
+            ),
+        }
+    }
+
+    /// What moves the standing forces back onto the floor.
+    pub fn fix(&self) -> &'static str {
+        match self.violation {
+            Some(ViolationKind::LiftOff) => {
+                "put the centre of mass over the feet (change [operating_point] q so the feet surround it), or make this constraint `contact = \"bilateral\"` if it really can pull"
+            }
+            Some(ViolationKind::Slip) => {
+                "raise `friction` if the floor gives it, or stand with the legs less splayed (change [operating_point] q) so the feet push more nearly straight down"
+            }
+            Some(ViolationKind::Tip) => {
+                "give the sole its real size (`sole`), or move the load over the foot (change [operating_point] q)"
+            }
+            None => "",
+        }
+    }
+
+    /// Whether the floor gives the force with little to spare: friction used beyond
+    /// 80 % of μ, or a centre of pressure within 10 % of the sole's half-size of its edge.
+    pub fn thin(&self, sole_half: Option<f64>) -> bool {
+        self.violation.is_none()
+            && (self.friction_ratio > 0.8 * self.friction
+                || matches!((self.cop_margin, sole_half), (Some(m), Some(h)) if m < 0.1 * h))
+    }
 }
 
 /// The gate's figures and verdict.
@@ -86,6 +157,11 @@ pub struct GateResult {
     pub drift_norm: f64,
     /// max ‖h‖ over both runs (m or rad).
     pub constraint_residual_max: f64,
+    /// Every ground contact standing at (q₀, u₀), in spec order.
+    pub standing: Vec<StandingContact>,
+    /// The ground contacts the floor holds with little to spare at rest (one sentence
+    /// each): the main job's warnings.
+    pub thin_margins: Vec<String>,
 }
 
 impl GateResult {
@@ -113,6 +189,7 @@ impl GateResult {
                 self.push_final,
                 describe_reason(reason)
             ),
+            GateVerdict::FootLeavesFloor { contact } => contact.describe(),
         }
     }
 }
@@ -246,10 +323,37 @@ pub fn gate(
         .map(|k| k as f64 * at_rest.dt)
         .or(at_rest.failure.as_ref().map(|f| f.0));
     let push_ok = push.failure.is_none() && push.final_deviation() <= 0.02 * push.peak_deviation;
-    let verdict = match left {
-        Some(at_s) => GateVerdict::LeavesRest { at_s, reason },
-        None if !push_ok => GateVerdict::PushNotRecovered { reason },
-        None => GateVerdict::Holds,
+    let states = super::experiments::standing_forces(&plant, design)?;
+    let standing: Vec<StandingContact> = plant
+        .contacts
+        .iter()
+        .zip(&states)
+        .map(|(c, st)| StandingContact {
+            name: c.name.clone(),
+            friction: c.friction,
+            normal: st.normal,
+            friction_ratio: st.friction_ratio,
+            cop_margin: st.cop_margin,
+            violation: st.violation,
+        })
+        .collect();
+    let thin_margins = plant
+        .contacts
+        .iter()
+        .zip(&standing)
+        .filter(|(c, s)| {
+            let half = c
+                .sole
+                .map(|s| 0.5 * (s.x[1] - s.x[0]).min(s.y[1] - s.y[0]));
+            s.thin(half)
+        })
+        .map(|(_, s)| format!("the floor holds the robot at rest with little to spare: {}", s.describe()))
+        .collect();
+    let verdict = match (standing.iter().find(|s| s.violation.is_some()), left) {
+        (Some(c), _) => GateVerdict::FootLeavesFloor { contact: c.clone() },
+        (None, Some(at_s)) => GateVerdict::LeavesRest { at_s, reason },
+        (None, None) if !push_ok => GateVerdict::PushNotRecovered { reason },
+        (None, None) => GateVerdict::Holds,
     };
     Ok(GateResult {
         verdict,
@@ -259,5 +363,7 @@ pub fn gate(
         push_final: push.final_deviation(),
         drift_norm,
         constraint_residual_max: ctx.residual_max(),
+        standing,
+        thin_margins,
     })
 }
