@@ -251,9 +251,10 @@ pub struct PushRun {
     /// Whether ‖q ⊖ q₀‖∞ ended within 2 % of its peak, without a fall and with every
     /// ground contact on the floor throughout.
     pub recovered: bool,
-    /// Whether it recovered with the feet bolted (the contact forces not judged).
+    /// Whether it recovered with the feet bolted (the contact forces not judged; null when
+    /// the run stopped at its contact violation: only the floor's bisection asked for it).
     #[serde(default)]
-    pub bolted_recovered: bool,
+    pub bolted_recovered: Option<bool>,
     /// The first contact violation (null: none).
     #[serde(default)]
     pub contact_violation: Option<ContactViolation>,
@@ -345,9 +346,9 @@ pub struct ModelRun {
     /// Whether the robot ended at rest within the allowed steady offset, its feet on the
     /// floor throughout.
     pub held: bool,
-    /// Whether it held with the feet bolted.
+    /// Whether it held with the feet bolted (null: stopped at its contact violation).
     #[serde(default)]
-    pub bolted_held: bool,
+    pub bolted_held: Option<bool>,
     /// The first contact violation (null: none).
     #[serde(default)]
     pub contact_violation: Option<ContactViolation>,

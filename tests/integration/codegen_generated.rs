@@ -202,7 +202,7 @@ fn stored_push_figures_are_what_the_simulator_gives_now() {
             .iter()
             .position(|n| *n == stored.disturbance)
             .expect("the stored channel");
-        let now = push_one(&ctx, &plant, k, 10.0).expect("the push runs");
+        let now = push_one(&ctx, &plant, k, 10.0, false).expect("the push runs");
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
         let regen = format!("run `cargo run --release -- robots/{}`", d.urdf_file);
         assert_eq!(

@@ -10,6 +10,7 @@ mod cli;
 mod codegen_generated;
 mod codegen_pipeline;
 mod config_build_script;
+mod contacts;
 mod degenerate;
 
 mod common;

@@ -449,10 +449,11 @@ fn the_projection_puts_a_state_back_on_a_weld() {
     assert!(plant.residual(&held) <= 1e-12);
 }
 
-/// The shipped bolt (robots/bolt.*, flat feet) holds the nonlinear robot: its committed
-/// controller, replayed here on a plant built from the robot's own files, recovers from a
-/// push at the limit design.json reports and holds a 5 % heavier and a 5 % lighter robot;
-/// the committed figures say so too, with no near-marginal pole and the feet held.
+/// The shipped bolt (robots/bolt.*, flat feet on its pads) holds the nonlinear robot: its
+/// committed controller, replayed here on a plant built from the robot's own files,
+/// recovers with the feet bolted from a push at the bolted limit design.json reports and
+/// holds a 5 % heavier and a 5 % lighter robot; on the floor, at its (much smaller) floor
+/// limit, with no contact violation, and one step above it the pads tip or slip.
 #[test]
 fn the_shipped_bolt_stands_on_its_flat_feet() {
     use hinfgen::simulate::experiments::{model_one, push_one, Context};
@@ -465,20 +466,27 @@ fn the_shipped_bolt_stands_on_its_flat_feet() {
     )
     .unwrap();
     let sim = stored.simulation.as_ref().expect("simulated");
-    let push = sim.push.as_ref().unwrap().limit;
-    assert!(push >= 5.0, "push limit {push} N");
+    let p = sim.push.as_ref().unwrap();
+    assert!(p.bolted_limit >= 5.0, "bolted push limit {} N", p.bolted_limit);
+    assert!(p.limit > 0.0 && p.limit < p.bolted_limit, "{} vs {}", p.limit, p.bolted_limit);
     let m = sim.model_error.as_ref().unwrap();
-    assert!(m.limit_down >= 0.05 && m.limit_up >= 0.05, "{m:?}");
+    assert!(m.bolted_limit_down >= 0.05 && m.bolted_limit_up >= 0.05, "{m:?}");
     assert!(stored.figures.spectral_abscissa <= -1.0);
     assert!(sim.constraint_residual_max <= 1e-4);
     let opts = ExperimentOptions::default();
     let robot = hinfgen::simulate::simulation_plant(&inp.urdf.model, &inp.spec, &stored).unwrap();
     let ctx = Context::new(&robot, &stored, &opts);
-    let run = push_one(&ctx, &ctx.plant(), 0, push).unwrap();
-    assert!(run.recovered && run.peak > 0.01, "push {push}: {run:?}");
+    let run = push_one(&ctx, &ctx.plant(), 0, p.bolted_limit, false).unwrap();
+    assert!(run.bolted_recovered == Some(true) && run.peak > 0.01, "push {}: {run:?}", p.bolted_limit);
+    assert!(!run.recovered && run.contact_violation.is_some(), "{run:?}");
+    let run = push_one(&ctx, &ctx.plant(), 0, p.limit, false).unwrap();
+    assert!(run.recovered && run.contact_violation.is_none(), "{run:?}");
+    let fails = p.fails.expect("a floor push that fails");
+    let run = push_one(&ctx, &ctx.plant(), 0, fails, true).unwrap();
+    assert!(!run.recovered && run.contact_violation.is_some(), "{run:?}");
     for scale in [0.95, 1.05] {
-        let run = model_one(&ctx, scale).unwrap();
-        assert!(run.held, "mass ×{scale}: {run:?}");
+        let run = model_one(&ctx, scale, false).unwrap();
+        assert_eq!(run.bolted_held, Some(true), "mass ×{scale}: {run:?}");
     }
 }
 

@@ -233,8 +233,14 @@ impl<'a> Context<'a> {
     }
 }
 
-/// Doubling from `initial` until `ok` fails (or `max` is passed), then `bisections`
-/// halvings of the bracket. Returns (largest ok, smallest failing).
+/// How many times [`bracket`] halves the first amplitude when it already fails: the limit
+/// is then found to within 2⁻¹⁰ of it instead of being reported as 0 (bolt's pads tip
+/// below a third of a newton).
+const HALVINGS: usize = 10;
+
+/// Doubling from `initial` until `ok` fails (or `max` is passed), or halving it until `ok`
+/// holds (at most [`HALVINGS`] times) when it fails at once, then `bisections` halvings of
+/// the bracket. Returns (largest ok, smallest failing).
 fn bracket(
     initial: f64,
     max: f64,
@@ -242,6 +248,29 @@ fn bracket(
     mut ok: impl FnMut(f64) -> Result<bool, SimError>,
 ) -> Result<(f64, Option<f64>), SimError> {
     let (mut lo, mut a) = (0.0, initial);
+    if !ok(a)? {
+        let mut hi = a;
+        for _ in 0..HALVINGS {
+            let half = 0.5 * hi;
+            if ok(half)? {
+                lo = half;
+                break;
+            }
+            hi = half;
+        }
+        if lo == 0.0 {
+            return Ok((0.0, Some(hi)));
+        }
+        for _ in 0..bisections {
+            let mid = 0.5 * (lo + hi);
+            if ok(mid)? {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        return Ok((lo, Some(hi)));
+    }
     let hi = loop {
         if ok(a)? {
             lo = a;
@@ -265,31 +294,34 @@ fn bracket(
     Ok((lo, Some(hi)))
 }
 
-/// Both limits of a monotone experiment from one set of runs: `run(a)` gives (the verdict
-/// with the feet bolted, the verdict on the floor); the bolted bracket is found first and
-/// the floor's reuses every run it already made (the same amplitudes recur: the doubling
-/// is the same). Returns (floor, bolted), each (largest ok, smallest failing); with no
-/// ground contact (`floor` false) the two are the same.
+/// Both limits of a monotone experiment from one set of runs: `run(a, stop)` gives (the
+/// verdict with the feet bolted, the verdict on the floor); the bolted bracket is found
+/// first and the floor's reuses every run it already made (the same amplitudes recur: the
+/// doubling is the same). An amplitude only the floor's bracket asks for is run with
+/// `stop` set: it may end at its first contact violation, which decides it (its bolted
+/// verdict is then `None`). Returns (floor, bolted), each (largest ok, smallest failing);
+/// with no ground contact (`floor` false) the two are the same.
 #[allow(clippy::type_complexity)]
 fn bracket_both(
     initial: f64,
     max: f64,
     bisections: usize,
     floor: bool,
-    mut run: impl FnMut(f64) -> Result<(bool, bool), SimError>,
+    mut run: impl FnMut(f64, bool) -> Result<(Option<bool>, bool), SimError>,
 ) -> Result<((f64, Option<f64>), (f64, Option<f64>)), SimError> {
-    let mut seen: Vec<(f64, (bool, bool))> = Vec::new();
-    let mut verdict = |a: f64| -> Result<(bool, bool), SimError> {
-        if let Some((_, v)) = seen.iter().find(|(x, _)| *x == a) {
-            return Ok(*v);
-        }
-        let v = run(a)?;
-        seen.push((a, v));
-        Ok(v)
-    };
-    let bolted = bracket(initial, max, bisections, |a| Ok(verdict(a)?.0))?;
+    let mut seen: Vec<(f64, bool)> = Vec::new();
+    let bolted = bracket(initial, max, bisections, |a| {
+        let (b, f) = run(a, false)?;
+        seen.push((a, f));
+        Ok(b.unwrap_or(false))
+    })?;
     let on_floor = if floor {
-        bracket(initial, max, bisections, |a| Ok(verdict(a)?.1))?
+        bracket(initial, max, bisections, |a| {
+            match seen.iter().find(|(x, _)| *x == a) {
+                Some((_, f)) => Ok(*f),
+                None => Ok(run(a, true)?.1),
+            }
+        })?
     } else {
         bolted
     };

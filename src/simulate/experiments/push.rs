@@ -7,23 +7,27 @@ use crate::dynamics::RobotPlant;
 use crate::simulate::SimError;
 
 /// One push of amplitude `a` on channel `k`, on `plant` (the context's, see
-/// [`Context::plant`]).
+/// [`Context::plant`]); with `stop_at_violation` it ends at its first contact violation
+/// (and has no bolted verdict).
 pub fn push_one(
     ctx: &Context<'_>,
     plant: &RobotPlant<'_>,
     k: usize,
     a: f64,
+    stop_at_violation: bool,
 ) -> Result<PushRun, SimError> {
     let mut s = ctx.scenario(ctx.q0.clone(), ctx.opts.push_duration);
     s.push[k] = a;
     s.feedthrough = false;
+    s.stop_at_violation = stop_at_violation;
     let r = ctx.run(plant, &s)?;
     let bolted = r.failure.is_none() && r.final_deviation() <= 0.02 * r.peak_deviation;
+    let stopped = stop_at_violation && r.contact_violation.is_some();
     Ok(PushRun {
         disturbance: ctx.design.disturbance_names[k].clone(),
         amplitude: a,
         recovered: bolted && r.contact_violation.is_none(),
-        bolted_recovered: bolted,
+        bolted_recovered: (!stopped).then_some(bolted),
         settle_s: r.settling_time(),
         contact_violation: r.contact_violation,
         contacts: r.contacts,
@@ -48,8 +52,8 @@ pub fn push_channel(ctx: &Context<'_>, k: usize) -> Result<(ChannelLimits, Vec<P
     let plant = ctx.plant();
     let mut runs = Vec::new();
     let on_floor = !plant.contacts.is_empty();
-    let (floor, bolted) = bracket_both(o.push_initial, o.push_max, o.push_bisections, on_floor, |a| {
-        let r = push_one(ctx, &plant, k, a)?;
+    let (floor, bolted) = bracket_both(o.push_initial, o.push_max, o.push_bisections, on_floor, |a, stop| {
+        let r = push_one(ctx, &plant, k, a, stop)?;
         let v = (r.bolted_recovered, r.recovered);
         runs.push(r);
         Ok(v)

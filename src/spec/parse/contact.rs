@@ -126,6 +126,8 @@ impl Parser<'_> {
     /// that a weld holding a tilt has a sole.
     pub(super) fn contact_defaults(&mut self) {
         let top = self.spec.friction;
+        // a top-level `friction` written but invalid is reported already
+        let top_written = self.spec.key_span("friction").is_some();
         let g = self.spec.gravity;
         let glen = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
         let mut constraints = std::mem::take(&mut self.spec.constraints);
@@ -137,6 +139,7 @@ impl Parser<'_> {
             if gc.friction.is_nan() {
                 match top {
                     Some(mu) => gc.friction = mu,
+                    None if top_written => {}
                     None => self.sink.push(
                         ErrorKind::MissingKey,
                         &gc.span,
@@ -197,7 +200,7 @@ impl Parser<'_> {
                     &gc.span,
                     format!(
                         "{ctx}: a ground contact pushes along the normal [{}, {}, {}], but its rows do not hold the foot along it",
-                        n[0], n[1], n[2]
+                        n[0] + 0.0, n[1] + 0.0, n[2] + 0.0
                     ),
                     "the normal force has no row",
                     Some(format!("add {} to `axes`", missing.iter().map(|a| format!("\"{a}\"")).collect::<Vec<_>>().join(", "))),
