@@ -62,6 +62,37 @@ impl SimulationFigures {
             .min_by(|a, b| a.converges.total_cmp(&b.converges))
     }
 
+    /// Whether some constraint is a foot on the ground: the limits are then those on the
+    /// floor, and the bolted ones stand beside them.
+    pub fn on_floor(&self) -> bool {
+        !self.contacts.is_empty()
+    }
+
+    /// "A = 27.5 (fails at 28.125: `back_foot` slips at 0.28 s) on the floor; 185 (fails at
+    /// 190) with the feet bolted", or only the first part without "on the floor" when no
+    /// contact is on the ground. `unit` follows each number ("" or " N").
+    pub fn push_limit_text(&self, unit: &str) -> Option<String> {
+        use crate::present::num;
+        let p = self.push.as_ref()?;
+        let fails = |f: Option<f64>| f.map_or_else(|| "—".to_string(), |x| format!("{}{unit}", num(x)));
+        let why = p
+            .fails
+            .and_then(|f| p.runs.iter().find(|r| r.amplitude == f))
+            .and_then(|r| r.contact_violation.as_ref())
+            .map(|v| format!(": {}", v.describe()))
+            .unwrap_or_default();
+        let floor = format!("A = {}{unit} (fails at {}{why})", num(p.limit), fails(p.fails));
+        Some(if self.on_floor() {
+            format!(
+                "{floor} on the floor; {}{unit} (fails at {}) with the feet bolted",
+                num(p.bolted_limit),
+                fails(p.bolted_fails)
+            )
+        } else {
+            floor
+        })
+    }
+
     /// The summary tables' row for [`SimulationFigures::smallest_roa`] (REPORT.md and the
     /// crate's README).
     pub(crate) fn smallest_roa_row(&self) -> Option<String> {
@@ -130,6 +161,18 @@ pub struct ContactViolation {
     pub kind: ViolationKind,
 }
 
+impl ContactViolation {
+    /// "`back_foot` slips at 0.28 s".
+    pub fn describe(&self) -> String {
+        let verb = match self.kind {
+            ViolationKind::LiftOff => "lifts off",
+            ViolationKind::Slip => "slips",
+            ViolationKind::Tip => "tips",
+        };
+        format!("`{}` {verb} at {} s", self.contact, crate::present::num(self.t))
+    }
+}
+
 /// The extremes of one ground contact over a run (or at rest): the smallest normal force
 /// (N), the largest friction ratio |f_t|/f_n, the smallest centre-of-pressure margin (m,
 /// `None` for a point foot).
@@ -175,6 +218,23 @@ pub struct RestContact {
     /// Centre-of-pressure margin (m; `None` for a point foot).
     #[serde(default)]
     pub cop_margin: Option<f64>,
+}
+
+impl ContactFigures {
+    /// "f_n 76.5 N, |f_t|/f_n 0.018 of μ = 0.8" (and the centre-of-pressure margin).
+    pub(crate) fn rest_text(&self) -> String {
+        use crate::present::num;
+        let cop = self
+            .rest
+            .cop_margin
+            .map_or_else(String::new, |m| format!(", centre of pressure {} mm inside the sole", num(1e3 * m)));
+        format!(
+            "f_n {} N, abs f_t / f_n {} of μ = {}{cop}",
+            num(self.rest.normal),
+            num(self.rest.friction_ratio),
+            num(self.friction)
+        )
+    }
 }
 
 /// One ground contact of `simulation.contacts[]`.
@@ -379,18 +439,33 @@ pub struct ModelErrorReport {
 }
 
 impl ModelErrorReport {
-    /// The table row "| mass and inertia error held (links) | −a % to +b % |" that the
+    /// "−a % to +b %", and with `on_floor` "… on the floor; −c % to +d % with the feet
+    /// bolted".
+    pub fn held_text(&self, on_floor: bool) -> String {
+        let pc = |x: f64| crate::present::num(100.0 * x);
+        let floor = format!("−{} % to +{} %", pc(self.limit_down), pc(self.limit_up));
+        if on_floor {
+            format!(
+                "{floor} on the floor; −{} % to +{} % with the feet bolted",
+                pc(self.bolted_limit_down),
+                pc(self.bolted_limit_up)
+            )
+        } else {
+            floor
+        }
+    }
+
+    /// The table row "| mass and inertia error held (links) | −a % to +b % … |" that the
     /// crate README and REPORT.md both print.
-    pub(crate) fn held_row(&self) -> String {
+    pub(crate) fn held_row(&self, on_floor: bool) -> String {
         format!(
-            "| mass and inertia error held ({}) | −{} % to +{} % |",
+            "| mass and inertia error held ({}) | {} |",
             if self.links.is_empty() {
                 "all links".to_string()
             } else {
                 self.links.join(", ")
             },
-            crate::present::num(100.0 * self.limit_down),
-            crate::present::num(100.0 * self.limit_up)
+            self.held_text(on_floor)
         )
     }
 }
@@ -445,20 +520,23 @@ pub(crate) fn readme_section(
     s.push_str(
         "This controller's own step in closed loop with hinfgen's nonlinear constrained plant \
          (`hinfgen simulate`, the default experiments; deviations in rad, or m for \
-         translations). `REPORT.md` tables every run.\n\n| figure | value |\n| --- | --- |\n",
+         translations). A foot on the ground counts as held only while the floor can give \
+         the force it is asked for (it pushes, within its friction cone and its sole): the \
+         limits are those on the floor, the bolted ones beside them. `REPORT.md` tables \
+         every run.\n\n| figure | value |\n| --- | --- |\n",
     );
-    let opt = |x: Option<f64>| x.map_or_else(|| "—".to_string(), num);
-    if let Some(p) = &f.push {
+    if let (Some(p), Some(text)) = (&f.push, f.push_limit_text("")) {
         let name = p.runs.first().map_or("", |r| r.disturbance.as_str());
         s.push_str(&format!(
-            "| push w = A·e^(−t) on `{name}` recovered up to | A = {} (fails at {}) |\n",
-            num(p.limit),
-            opt(p.fails)
+            "| push w = A·e^(−t) on `{name}` recovered up to | {text} |\n"
         ));
     }
     if let Some(m) = &f.model_error {
-        s.push_str(&m.held_row());
+        s.push_str(&m.held_row(f.on_floor()));
         s.push('\n');
+    }
+    for c in &f.contacts {
+        s.push_str(&format!("| `{}` standing at q₀ | {} |\n", c.name, c.rest_text()));
     }
     if let Some(row) = f.smallest_roa_row() {
         s.push_str(&row);

@@ -276,19 +276,11 @@ pub(crate) fn print_baseline(stored: &hinfgen::codegen::StoredDesign, options: &
 pub(crate) fn print_simulation(r: &hinfgen::simulate::SimulationReport) {
     let f = &r.figures;
     let mut parts = Vec::new();
-    if let Some(p) = &f.push {
-        parts.push(format!(
-            "pushes recovered up to A = {} (fails at {})",
-            num(p.limit),
-            p.fails.map_or_else(|| "—".to_string(), num)
-        ));
+    if let Some(text) = f.push_limit_text("") {
+        parts.push(format!("pushes recovered up to {text}"));
     }
     if let Some(m) = &f.model_error {
-        parts.push(format!(
-            "mass error held −{} % to +{} %",
-            num(100.0 * m.limit_down),
-            num(100.0 * m.limit_up)
-        ));
+        parts.push(format!("mass error held {}", m.held_text(f.on_floor())));
     }
     if let Some(e) = f.smallest_roa() {
         parts.push(format!(

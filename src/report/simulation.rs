@@ -47,6 +47,7 @@ pub fn section(out: &mut String, sim: Option<&SimulationData>, urdf: &str, spec:
          Deviations are max |q − q₀| over all coordinates (rad, or m for translations).\n\n",
     );
     summary(out, s);
+    contacts(out, s);
     push(out, s);
     roa(out, s);
     model_error(out, s);
@@ -68,15 +69,13 @@ fn summary(out: &mut String, s: &SimulationData) {
             .runs
             .first()
             .map_or("", |r| s.disturbance_unit(&r.disturbance));
-        let _ = writeln!(
-            out,
-            "| push limit, w = A·e^(−t) | {} {unit} (fails at {}) |",
-            num(p.limit),
-            opt(p.fails)
-        );
+        let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
+        if let Some(text) = f.push_limit_text(&unit) {
+            let _ = writeln!(out, "| push limit, w = A·e^(−t) | {text} |");
+        }
     }
     if let Some(m) = &f.model_error {
-        let _ = writeln!(out, "{}", m.held_row());
+        let _ = writeln!(out, "{}", m.held_row(f.on_floor()));
     }
     if let Some(row) = f.smallest_roa_row() {
         let _ = writeln!(out, "{row}");
@@ -105,22 +104,70 @@ fn summary(out: &mut String, s: &SimulationData) {
     );
 }
 
+/// The ground contacts: what each foot is asked for standing, and at the push limit.
+fn contacts(out: &mut String, s: &SimulationData) {
+    let f = &s.figures;
+    if f.contacts.is_empty() {
+        out.push_str(
+            "Every constraint is bilateral (none is `contact = \"ground\"`): the constraints hold \
+             whatever force they are asked for, and nothing below judges them.\n\n",
+        );
+        return;
+    }
+    out.push_str(
+        "### Ground contacts\n\nEach foot on the ground is held by its constraint rows only while the \
+         floor can give the force they apply: a positive normal force f_n (else it lifts off), \
+         abs f_t ≤ μ f_n (else it slips) and, for a sole, the centre of pressure on it (else it \
+         tips). Every run below is judged so, at each sample; its first violation fails it. \
+         Standing: at q₀ under u₀, at rest. At the push limit: the extremes over the largest push \
+         recovered on the floor.\n\n\
+         | contact | kind | μ | standing f_n (N) | standing abs f_t / f_n | standing CoP margin (mm) | push limit: min f_n (N) | max abs f_t / f_n | min CoP margin (mm) |\n\
+         | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+    );
+    let mm = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |m| num(1e3 * m));
+    for c in &f.contacts {
+        let at = c.at_push_limit;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            c.name,
+            c.kind,
+            num(c.friction),
+            num(c.rest.normal),
+            num(c.rest.friction_ratio),
+            mm(c.rest.cop_margin),
+            at.map_or_else(|| "—".to_string(), |a| num(a.min_normal)),
+            at.map_or_else(|| "—".to_string(), |a| num(a.max_friction_ratio)),
+            mm(at.and_then(|a| a.min_cop_margin)),
+        );
+    }
+    out.push('\n');
+}
+
+fn violation(v: Option<&crate::artifact::simulation::ContactViolation>) -> String {
+    v.map_or_else(|| "—".to_string(), |v| v.describe())
+}
+
 fn push(out: &mut String, s: &SimulationData) {
     let Some(p) = &s.figures.push else { return };
     out.push_str(
         "### Pushes\n\nw = A·e^(−t) through the disturbance's physical map only (D₂ w left out of the \
          sensors), from rest at q₀; recovered: the deviation ends within 2 % of its peak without a \
-         fall. Every amplitude tried, in the order tried.\n\n\
-         | disturbance | A | recovered | peak deviation | peak abs τ | 2 % settling (s) | effort limit |\n\
-         | --- | ---: | --- | ---: | ---: | ---: | --- |\n",
+         fall, and no foot left the floor; bolted: the same with the contact forces not judged (— \
+         when the run stopped at its contact violation). Every amplitude tried, in the order \
+         tried.\n\n\
+         | disturbance | A | recovered | bolted | contact violation | peak deviation | peak abs τ | 2 % settling (s) | effort limit |\n\
+         | --- | ---: | --- | --- | --- | ---: | ---: | ---: | --- |\n",
     );
     for r in &p.runs {
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.disturbance,
             num(r.amplitude),
             yes(r.recovered),
+            r.bolted_recovered.map_or("—", yes),
+            violation(r.contact_violation.as_ref()),
             num(r.peak),
             num(r.peak_torque),
             num(r.settle_s),
@@ -136,17 +183,20 @@ fn roa(out: &mut String, s: &SimulationData) {
         "### Region of attraction\n\nThe posture offset along one coordinate (put back on the \
          constraint manifold with that coordinate kept), from rest; converges: the deviation ends \
          within 2 % of its start. Bisection bracket: the largest offset that converged and the \
-         smallest that failed (— when none failed up to the largest tried).\n\n\
-         | coordinate | sign | converges | fails | unit |\n| --- | --- | ---: | ---: | --- |\n",
+         smallest that failed (— when none failed up to the largest tried), with the feet on \
+         the floor and with them bolted.\n\n\
+         | coordinate | sign | converges | fails | bolted: converges | fails | unit |\n| --- | --- | ---: | ---: | ---: | ---: | --- |\n",
     );
     for r in roa {
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             r.coordinate,
             r.sign_symbol(),
             num(r.converges),
             opt(r.fails),
+            num(r.bolted_converges),
+            opt(r.bolted_fails),
             s.coordinate_unit(&r.coordinate)
         );
     }
@@ -163,15 +213,18 @@ fn model_error(out: &mut String, s: &SimulationData) {
     };
     out.push_str(
         "### Model error\n\nThe plant's masses and inertias scaled, the controller unchanged, from \
-         rest at q₀; held: at rest at the end within the allowed steady offset.\n\n\
-         | scale | held | steady offset | peak abs τ | effort limit |\n| ---: | --- | ---: | ---: | --- |\n",
+         rest at q₀; held: at rest at the end within the allowed steady offset, no foot off the \
+         floor; bolted: the same with the contact forces not judged.\n\n\
+         | scale | held | bolted | contact violation | steady offset | peak abs τ | effort limit |\n| ---: | --- | --- | --- | ---: | ---: | --- |\n",
     );
     for r in &m.runs {
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             num(r.scale),
             yes(r.held),
+            r.bolted_held.map_or("—", yes),
+            violation(r.contact_violation.as_ref()),
             num(r.offset),
             num(r.peak_torque),
             yes(r.limit_hit)
@@ -185,17 +238,18 @@ fn offsets(out: &mut String, s: &SimulationData) {
     out.push_str(
         "### Contact offsets\n\nEach constraint row's target moved (m, or rad for a joint row), from \
          rest on the moved manifold: the steady state.\n\n\
-         | row | offset | settled | steady deviation | Δτ from u₀ | effort limit |\n\
-         | --- | ---: | --- | ---: | --- | --- |\n",
+         | row | offset | settled | contact violation | steady deviation | Δτ from u₀ | effort limit |\n\
+         | --- | ---: | --- | --- | ---: | --- | --- |\n",
     );
     for e in off {
         let dt: Vec<String> = e.torque_change.iter().map(|t| num(*t)).collect();
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             e.row,
             num(e.offset),
             yes(e.settled),
+            violation(e.contact_violation.as_ref()),
             num(e.steady_deviation),
             dt.join(", "),
             yes(e.limit_hit)
@@ -210,14 +264,15 @@ fn noise(out: &mut String, s: &SimulationData) {
     let _ = writeln!(
         out,
         "### Sensor noise\n\nWhite noise of σ per sample on every sensor, from rest at q₀.\n\n\
-         | σ | seed | max rms deviation | torque ripple (std of τ per actuator) | effort limit | fell |\n\
-         | ---: | ---: | ---: | --- | --- | --- |\n\
-         | {} | {} | {} | {} | {} | {} |\n",
+         | σ | seed | max rms deviation | torque ripple (std of τ per actuator) | effort limit | fell | contact violation |\n\
+         | ---: | ---: | ---: | --- | --- | --- | --- |\n\
+         | {} | {} | {} | {} | {} | {} | {} |\n",
         num(n.sigma),
         n.seed,
         num(n.rms_deviation_max),
         ripple.join(", "),
         yes(n.limit_hit),
-        yes(n.fell)
+        yes(n.fell),
+        violation(n.contact_violation.as_ref())
     );
 }

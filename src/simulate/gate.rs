@@ -174,8 +174,11 @@ impl GateResult {
     pub fn describe(&self) -> String {
         match &self.verdict {
             GateVerdict::Holds => format!(
-                "holds: at rest ‖q − q₀‖∞ ≤ {:.1e}, push peak {:.2e} back to {:.1e}",
-                self.rest_peak, self.push_peak, self.push_final
+                "holds: at rest ‖q − q₀‖∞ ≤ {:.1e}, push peak {:.2e} back to {:.1e}{}",
+                self.rest_peak,
+                self.push_peak,
+                self.push_final,
+                self.standing_summary()
             ),
             GateVerdict::LeavesRest { at_s, reason } => {
                 format!(
@@ -190,6 +193,25 @@ impl GateResult {
                 describe_reason(reason)
             ),
             GateVerdict::FootLeavesFloor { contact } => contact.describe(),
+        }
+    }
+}
+
+impl GateResult {
+    /// "; standing on the floor: least f_n 6.13 N (`FL`), most friction used 0.327 of
+    /// μ = 0.8 (`FR`)" (empty without ground contacts).
+    fn standing_summary(&self) -> String {
+        let least = self.standing.iter().min_by(|a, b| a.normal.total_cmp(&b.normal));
+        let most = self
+            .standing
+            .iter()
+            .max_by(|a, b| (a.friction_ratio / a.friction).total_cmp(&(b.friction_ratio / b.friction)));
+        match (least, most) {
+            (Some(l), Some(m)) => format!(
+                "; standing on the floor: least f_n {:.4} N (`{}`), most friction used abs f_t/f_n = {:.3} of μ = {} (`{}`)",
+                l.normal, l.name, m.friction_ratio, m.friction, m.name
+            ),
+            _ => String::new(),
         }
     }
 }
