@@ -347,6 +347,16 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
     }
     let _ = writeln!(s, "gravity = [0, 0, -9.81]");
     let _ = writeln!(s);
+    if floating && !feet.is_empty() {
+        let _ = writeln!(
+            s,
+            "# Friction of every foot on the floor: dry rubber on concrete is about 0.8; a polished or\n\
+             # wet floor much less. Every figure hinfgen reports holds only while each foot's force\n\
+             # stays within it."
+        );
+        let _ = writeln!(s, "friction = 0.8");
+        let _ = writeln!(s);
+    }
     let _ = writeln!(s, "# Actuated: {actuated_note}.");
     let list: Vec<String> = names.iter().map(|n| toml_str(n)).collect();
     let _ = writeln!(s, "actuated = [{}]", list.join(", "));
@@ -355,7 +365,9 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
     if floating && !feet.is_empty() {
         let _ = writeln!(
             s,
-            "# Each foot (a leaf link named foot/toe) held where it is at the operating point, in x, y, z."
+            "# Each foot (a leaf link named foot/toe) held where it is at the operating point, in x, y, z,\n\
+             # standing on the ground: the floor pushes it, never pulls, and holds a sideways force only\n\
+             # up to friction·(normal force) (`contact = \"ground\"`; a true grip would be \"bilateral\")."
         );
         for f in &feet {
             let _ = writeln!(s, "[[constraint]]");
@@ -363,6 +375,7 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
             let _ = writeln!(s, "kind = \"pin\"");
             let _ = writeln!(s, "link = {}", toml_str(f));
             let _ = writeln!(s, "axes = [\"x\", \"y\", \"z\"]");
+            let _ = writeln!(s, "contact = \"ground\"");
             let _ = writeln!(s);
         }
     } else {
@@ -565,8 +578,82 @@ pub fn check_summary(inputs: &crate::inputs::Inputs) -> Result<String, DynamicsE
         spec.disturbances.len(),
         spec.spec.output.rows()
     );
+    for c in &spec.spec.constraints {
+        if let Some(g) = c.contact.ground() {
+            let sole = g.sole.map_or_else(String::new, |so| {
+                format!(
+                    ", sole x [{}, {}] y [{}, {}] m",
+                    num(so.x[0]),
+                    num(so.x[1]),
+                    num(so.y[0]),
+                    num(so.y[1])
+                )
+            });
+            let _ = writeln!(
+                out,
+                "  `{}` stands on the ground: μ = {}, normal [{}, {}, {}]{sole}",
+                c.name.as_str(),
+                num(g.friction),
+                num(g.normal[0] + 0.0),
+                num(g.normal[1] + 0.0),
+                num(g.normal[2] + 0.0)
+            );
+        }
+        if let Some(link) = constraint_link(&c.kind) {
+            for line in collision_lines(&inputs.urdf.robot, link) {
+                let _ = writeln!(out, "    {line}");
+            }
+        }
+    }
     for n in &spec.notes {
         let _ = writeln!(out, "  note: {n}");
     }
     Ok(out)
+}
+
+/// The link a pin or weld holds.
+fn constraint_link(k: &crate::spec::ConstraintKind) -> Option<&str> {
+    match k {
+        crate::spec::ConstraintKind::Pin { link, .. } | crate::spec::ConstraintKind::Weld { link, .. } => {
+            Some(link.as_str())
+        }
+        _ => None,
+    }
+}
+
+/// The collision geometry of `link` as the URDF gives it, one line each ("collision: box
+/// 0.1 × 0.04 × 0.02 m at [0, 0, -0.01]"): what a user measures a foot's sole from.
+fn collision_lines(robot: &urdf_rs::Robot, link: &str) -> Vec<String> {
+    let Some(l) = robot.links.iter().find(|l| l.name == link) else {
+        return Vec::new();
+    };
+    let v = |a: &urdf_rs::Vec3| format!("[{}, {}, {}]", num(a[0]), num(a[1]), num(a[2]));
+    let lines: Vec<String> = l
+        .collision
+        .iter()
+        .map(|c| {
+            let shape = match &c.geometry {
+                urdf_rs::Geometry::Box { size } => {
+                    format!("box {} × {} × {} m", num(size[0]), num(size[1]), num(size[2]))
+                }
+                urdf_rs::Geometry::Sphere { radius } => format!("sphere of radius {} m", num(*radius)),
+                urdf_rs::Geometry::Cylinder { radius, length } => {
+                    format!("cylinder of radius {} m, length {} m", num(*radius), num(*length))
+                }
+                urdf_rs::Geometry::Capsule { radius, length } => {
+                    format!("capsule of radius {} m, length {} m", num(*radius), num(*length))
+                }
+                urdf_rs::Geometry::Mesh { filename, scale } => format!(
+                    "mesh {filename}{} (its size is in the mesh file)",
+                    scale.as_ref().map_or_else(String::new, |sc| format!(" scaled {}", v(sc)))
+                ),
+            };
+            format!("collision of `{link}`: {shape} at {} rpy {}", v(&c.origin.xyz), v(&c.origin.rpy))
+        })
+        .collect();
+    if lines.is_empty() {
+        vec![format!("`{link}` has no collision geometry in the URDF")]
+    } else {
+        lines
+    }
 }

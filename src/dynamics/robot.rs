@@ -793,12 +793,34 @@ impl RobotPlant<'_> {
         u: &DVector<f64>,
         w: &DVector<f64>,
     ) -> Result<Vec<ContactState>, DynamicsError> {
+        Ok(self.acceleration_and_contacts(q, v, u, w)?.1)
+    }
+
+    /// The acceleration (bit for bit [`ConstrainedPlant::acceleration`]) and the contact
+    /// states of the same solve: a simulator judges the contacts at each sample from its
+    /// first RK4 stage, at no extra cost.
+    ///
+    /// # Errors
+    /// As the acceleration.
+    pub fn acceleration_and_contacts(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        u: &DVector<f64>,
+        w: &DVector<f64>,
+    ) -> Result<(DVector<f64>, Vec<ContactState>), DynamicsError> {
+        let sol = self.solve(q, v, u, w)?;
         if self.contacts.is_empty() {
-            return Ok(Vec::new());
+            return Ok((sol.qdd, Vec::new()));
         }
-        let lambda = self.row_forces(q, v, u, w)?;
+        let lambda = match &self.row_basis {
+            Some(t) => t.transpose() * &sol.lambda,
+            None => sol.lambda.clone(),
+        };
+        // the solve left the kinematics at q
         let ws = self.ws.borrow();
-        self.contacts
+        let states = self
+            .contacts
             .iter()
             .map(|c| {
                 let rot = ws.frame_rotation(self.model, c.frame)?;
@@ -806,7 +828,8 @@ impl RobotPlant<'_> {
                 let o = ws.frame_point(self.model, c.frame, &Vector3::zeros())?;
                 Ok(c.state(lambda.as_slice(), &rot, &p, &o))
             })
-            .collect()
+            .collect::<Result<Vec<_>, DynamicsError>>()?;
+        Ok((sol.qdd, states))
     }
 
     /// The KKT solve of [`ConstrainedPlant::acceleration`]: q̈ and the multipliers of the

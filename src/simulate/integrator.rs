@@ -17,7 +17,8 @@ pub(crate) const CLASSICAL_STAGES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
 
 /// One RK4 step of length `h` (s) from (q, v) at time `t` with the torque `tau` (n_u)
 /// held and the disturbance evaluated into `wbuf` (n_w) as `w(t + st[i]·h)` for stage i
-/// (use [`CLASSICAL_STAGES`]).
+/// (use [`CLASSICAL_STAGES`]). `first`, when given, is the first stage's acceleration
+/// at (q, v, tau, w(t + st₀·h)) already computed (bit for bit what this step would).
 ///
 /// # Errors
 /// When an acceleration or a step on the manifold cannot be evaluated (the run has
@@ -33,11 +34,17 @@ pub(crate) fn rk4_step(
     t: f64,
     h: f64,
     st: [f64; 4],
+    first: Option<DVector<f64>>,
 ) -> Result<(DVector<f64>, DVector<f64>), DynamicsError> {
     let model = plant.model;
     let int = |q: &DVector<f64>, dq: &DVector<f64>, s: f64| dynamics::integrate(model, q, dq, s);
-    w(t + st[0] * h, wbuf.as_mut_slice());
-    let a1 = plant.acceleration(q, v, tau, wbuf)?;
+    let a1 = match first {
+        Some(a) => a,
+        None => {
+            w(t + st[0] * h, wbuf.as_mut_slice());
+            plant.acceleration(q, v, tau, wbuf)?
+        }
+    };
     let q2 = int(q, v, 0.5 * h)?;
     let v2 = v + &a1 * (0.5 * h);
     w(t + st[1] * h, wbuf.as_mut_slice());

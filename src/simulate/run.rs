@@ -299,11 +299,14 @@ pub fn simulate(
             run.peak_torque = run.peak_torque.max(t.abs());
             run.peak_feedback = run.peak_feedback.max((t - design.u0[i]).abs());
         }
+        // The first RK4 stage's solve at (q, v, τ_k, w(t_k)) gives the contact forces too.
+        let mut first_stage = None;
         if !plant.contacts.is_empty() {
             let tau_now = DVector::from_column_slice(&tau);
             let w_now = DVector::from_column_slice(&wk);
-            match plant.contact_states(&q, &v, &tau_now, &w_now) {
-                Ok(states) => {
+            match plant.acceleration_and_contacts(&q, &v, &tau_now, &w_now) {
+                Ok((a1, states)) => {
+                    first_stage = Some(a1);
                     for (i, (e, st)) in run.contacts.iter_mut().zip(&states).enumerate() {
                         e.add(st);
                         if let (None, Some(kind)) = (&run.contact_violation, st.violation) {
@@ -348,7 +351,18 @@ pub fn simulate(
                 DisturbanceTiming::Held | DisturbanceTiming::Stages => CLASSICAL_STAGES,
                 DisturbanceTiming::ReferenceStages => [0.0, 0.0, 0.0, 1.0],
             };
-            let step = rk4_step(plant, &q, &v, &tau_held, f, &mut w, ts, h, stages);
+            let step = rk4_step(
+                plant,
+                &q,
+                &v,
+                &tau_held,
+                f,
+                &mut w,
+                ts,
+                h,
+                stages,
+                if s == 0 { first_stage.take() } else { None },
+            );
             match step {
                 Ok((qn, vn)) => {
                     q = qn;
