@@ -614,9 +614,8 @@ pub fn check_summary(inputs: &crate::inputs::Inputs) -> Result<String, DynamicsE
 /// The link a pin or weld holds.
 fn constraint_link(k: &crate::spec::ConstraintKind) -> Option<&str> {
     match k {
-        crate::spec::ConstraintKind::Pin { link, .. } | crate::spec::ConstraintKind::Weld { link, .. } => {
-            Some(link.as_str())
-        }
+        crate::spec::ConstraintKind::Pin { link, .. }
+        | crate::spec::ConstraintKind::Weld { link, .. } => Some(link.as_str()),
         _ => None,
     }
 }
@@ -634,21 +633,42 @@ fn collision_lines(robot: &urdf_rs::Robot, link: &str) -> Vec<String> {
         .map(|c| {
             let shape = match &c.geometry {
                 urdf_rs::Geometry::Box { size } => {
-                    format!("box {} × {} × {} m", num(size[0]), num(size[1]), num(size[2]))
+                    format!(
+                        "box {} × {} × {} m",
+                        num(size[0]),
+                        num(size[1]),
+                        num(size[2])
+                    )
                 }
-                urdf_rs::Geometry::Sphere { radius } => format!("sphere of radius {} m", num(*radius)),
+                urdf_rs::Geometry::Sphere { radius } => {
+                    format!("sphere of radius {} m", num(*radius))
+                }
                 urdf_rs::Geometry::Cylinder { radius, length } => {
-                    format!("cylinder of radius {} m, length {} m", num(*radius), num(*length))
+                    format!(
+                        "cylinder of radius {} m, length {} m",
+                        num(*radius),
+                        num(*length)
+                    )
                 }
                 urdf_rs::Geometry::Capsule { radius, length } => {
-                    format!("capsule of radius {} m, length {} m", num(*radius), num(*length))
+                    format!(
+                        "capsule of radius {} m, length {} m",
+                        num(*radius),
+                        num(*length)
+                    )
                 }
                 urdf_rs::Geometry::Mesh { filename, scale } => format!(
                     "mesh {filename}{} (its size is in the mesh file)",
-                    scale.as_ref().map_or_else(String::new, |sc| format!(" scaled {}", v(sc)))
+                    scale
+                        .as_ref()
+                        .map_or_else(String::new, |sc| format!(" scaled {}", v(sc)))
                 ),
             };
-            format!("collision of `{link}`: {shape} at {} rpy {}", v(&c.origin.xyz), v(&c.origin.rpy))
+            format!(
+                "collision of `{link}`: {shape} at {} rpy {}",
+                v(&c.origin.xyz),
+                v(&c.origin.rpy)
+            )
         })
         .collect();
     if lines.is_empty() {

@@ -74,14 +74,19 @@ impl SimulationFigures {
     pub fn push_limit_text(&self, unit: &str) -> Option<String> {
         use crate::present::num;
         let p = self.push.as_ref()?;
-        let fails = |f: Option<f64>| f.map_or_else(|| "—".to_string(), |x| format!("{}{unit}", num(x)));
+        let fails =
+            |f: Option<f64>| f.map_or_else(|| "—".to_string(), |x| format!("{}{unit}", num(x)));
         let why = p
             .fails
             .and_then(|f| p.runs.iter().find(|r| r.amplitude == f))
             .and_then(|r| r.contact_violation.as_ref())
             .map(|v| format!(": {}", v.describe()))
             .unwrap_or_default();
-        let floor = format!("A = {}{unit} (fails at {}{why})", num(p.limit), fails(p.fails));
+        let floor = format!(
+            "A = {}{unit} (fails at {}{why})",
+            num(p.limit),
+            fails(p.fails)
+        );
         Some(if self.on_floor() {
             format!(
                 "{floor} on the floor; {}{unit} (fails at {}) with the feet bolted",
@@ -169,7 +174,11 @@ impl ContactViolation {
             ViolationKind::Slip => "slips",
             ViolationKind::Tip => "tips",
         };
-        format!("`{}` {verb} at {} s", self.contact, crate::present::num(self.t))
+        format!(
+            "`{}` {verb} at {} s",
+            self.contact,
+            crate::present::num(self.t)
+        )
     }
 }
 
@@ -224,10 +233,9 @@ impl ContactFigures {
     /// "f_n 76.5 N, |f_t|/f_n 0.018 of μ = 0.8" (and the centre-of-pressure margin).
     pub(crate) fn rest_text(&self) -> String {
         use crate::present::num;
-        let cop = self
-            .rest
-            .cop_margin
-            .map_or_else(String::new, |m| format!(", centre of pressure {} mm inside the sole", num(1e3 * m)));
+        let cop = self.rest.cop_margin.map_or_else(String::new, |m| {
+            format!(", centre of pressure {} mm inside the sole", num(1e3 * m))
+        });
         format!(
             "f_n {} N, abs f_t / f_n {} of μ = {}{cop}",
             num(self.rest.normal),
@@ -536,7 +544,11 @@ pub(crate) fn readme_section(
         s.push('\n');
     }
     for c in &f.contacts {
-        s.push_str(&format!("| `{}` standing at q₀ | {} |\n", c.name, c.rest_text()));
+        s.push_str(&format!(
+            "| `{}` standing at q₀ | {} |\n",
+            c.name,
+            c.rest_text()
+        ));
     }
     if let Some(row) = f.smallest_roa_row() {
         s.push_str(&row);

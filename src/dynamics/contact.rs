@@ -122,7 +122,8 @@ impl GroundPoint {
             Some(ViolationKind::LiftOff)
         } else if cop_margin.is_some_and(|c| c < 0.0) {
             Some(ViolationKind::Tip)
-        } else if tangential > self.friction * fnorm || torsion.abs() > torsion_limit + 1e-12 * fnorm
+        } else if tangential > self.friction * fnorm
+            || torsion.abs() > torsion_limit + 1e-12 * fnorm
         {
             Some(ViolationKind::Slip)
         } else {
@@ -162,7 +163,10 @@ mod tests {
         let g = point(None);
         let (rot, p, o) = (Matrix3::identity(), Vector3::zeros(), Vector3::zeros());
         let s = g.state(&[3.0, 4.0, 20.0, 0.0, 0.0, 0.0], &rot, &p, &o);
-        assert_eq!((s.normal, s.tangential, s.friction_ratio), (20.0, 5.0, 0.25));
+        assert_eq!(
+            (s.normal, s.tangential, s.friction_ratio),
+            (20.0, 5.0, 0.25)
+        );
         assert_eq!(s.violation, None);
         let s = g.state(&[6.0, 8.0, 19.9, 0.0, 0.0, 0.0], &rot, &p, &o);
         assert_eq!(s.violation, Some(ViolationKind::Slip));

@@ -35,8 +35,8 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix3xX, Vector3};
 
 pub use baumgarte::Baumgarte;
 pub use configuration::{difference, integrate, normalize, qdot_from_v};
-pub use contact::{ContactState, GroundPoint, ViolationKind};
 pub use constrained::{constrained_forward_dynamics, ConstrainedSolution, DEFAULT_RANK_TOLERANCE};
+pub use contact::{ContactState, GroundPoint, ViolationKind};
 pub use forces::{coordinate_force, joint_damping_torque};
 pub use plant::ConstrainedPlant;
 pub use robot::{orientation_rate_map, orientation_residual, RobotPlant, Row};

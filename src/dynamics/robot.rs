@@ -620,9 +620,7 @@ fn ground_point(
         match row {
             Row::Point { axis, .. } => force_rows[*axis] = Some(i),
             Row::Orientation {
-                axis,
-                reference: r,
-                ..
+                axis, reference: r, ..
             } => {
                 moment_rows[*axis] = Some(i);
                 reference = *r;

@@ -10,6 +10,7 @@
 //! | `poles.svg` | closed-loop poles: all, the slow ones, and the discrete ones when given |
 //! | `sigma.svg` | singular values of the closed loop w → z over log ω, γ and the verified ‖T_wz‖∞ |
 //! | `push.svg` | the nonlinear loop's ‖q ⊖ q₀‖∞ after pushes at three amplitudes, the sampled linear prediction overlaid (when simulated) |
+//! | `contacts.svg` | each ground contact's normal force and friction ratio during the pushes at ½ and 1 × the floor limit, μ drawn (when simulated with ground contacts) |
 //! | `roa.svg` | the region of attraction per coordinate and sign, with its bracket (when simulated) |
 //!
 //! Every number comes from the [`Design`] and the analysis stage; nothing is re-solved.
@@ -57,6 +58,10 @@ pub const FILES: [&str; 6] = [
 /// The plots of the section "Nonlinear closed loop", written after [`FILES`] when the
 /// simulation ran ([`ReportOptions::simulation`]).
 pub(crate) const SIMULATION_FILES: [&str; 2] = ["push.svg", "roa.svg"];
+
+/// The plot of the ground contacts' forces during the pushes (when some constraint is a
+/// ground contact and a push was traced).
+pub(crate) const CONTACTS_FILE: &str = "contacts.svg";
 
 /// Why a report could not be produced.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -139,6 +144,9 @@ pub fn render(
     if let Some(sim) = opts.simulation {
         files.push((SIMULATION_FILES[0].to_string(), plots::push(sim)?));
         files.push((SIMULATION_FILES[1].to_string(), plots::roa(sim)?));
+        if let Some(svg) = plots::contacts(sim)? {
+            files.push((CONTACTS_FILE.to_string(), svg));
+        }
     }
     Ok(Report { files, data })
 }

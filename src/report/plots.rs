@@ -712,6 +712,127 @@ pub fn push(s: &super::data::SimulationData) -> Result<String, ReportError> {
     })
 }
 
+/// contacts.svg (with ground contacts): each foot's normal force (top) and friction ratio
+/// abs f_t / f_n (bottom) during the traced pushes at ½ and 1 × the floor push limit, the
+/// cone's limit μ drawn dashed; the first 4 s (the push decays as e^(−t)).
+pub fn contacts(s: &super::data::SimulationData) -> Result<Option<String>, ReportError> {
+    let traces: Vec<&crate::simulate::PushTrace> = s
+        .traces
+        .iter()
+        .filter(|t| !t.contacts.is_empty())
+        .rev()
+        .take(2)
+        .collect();
+    if traces.is_empty() {
+        return Ok(None);
+    }
+    let plot = Plot {
+        name: "contacts.svg",
+    };
+    let e = plot.err();
+    let t_end = traces
+        .iter()
+        .filter_map(|t| t.t.last().copied())
+        .fold(0.0_f64, f64::max)
+        .clamp(0.1, 4.0);
+    let within = |t: &f64| *t <= t_end;
+    let unit = s.disturbance_unit(&traces[0].disturbance);
+    let svg = plot.page(
+        (SIZE.0, 640),
+        Some("Ground contacts during the pushes at 1/2 and 1 x the floor limit"),
+        |root| {
+            let areas = root.split_evenly((2, 1));
+            let frame = Frame {
+                caption: 16,
+                margin: 10,
+                x_labels: 36,
+                ..PAGE
+            };
+            let (_, fmax) = min_max(
+                traces
+                    .iter()
+                    .flat_map(|t| t.contacts.iter().flat_map(|c| c.normal.iter().copied())),
+            );
+            let (fmin, _) = min_max(
+                traces
+                    .iter()
+                    .flat_map(|t| t.contacts.iter().flat_map(|c| c.normal.iter().copied())),
+            );
+            let (lo, hi) = padded(fmin.min(0.0), fmax.max(0.0));
+            let mut top = plot.chart(
+                &areas[0],
+                "normal force f_n (N): below 0 the foot lifts off",
+                &frame,
+                0.0..t_end,
+                lo..hi,
+            )?;
+            axes(&mut top, "t (s)", "f_n (N)").draw().map_err(&e)?;
+            let mu_max = traces
+                .iter()
+                .flat_map(|t| t.contacts.iter().map(|c| c.friction))
+                .fold(0.0_f64, f64::max);
+            let (_, rmax) = min_max(traces.iter().flat_map(|t| {
+                t.contacts
+                    .iter()
+                    .flat_map(|c| c.friction_ratio.iter().copied())
+            }));
+            let rtop = 1.15 * rmax.min(3.0 * mu_max).max(mu_max);
+            let mut bottom = plot.chart(
+                &areas[1],
+                "friction ratio abs f_t / f_n: above mu the foot slips",
+                &frame,
+                0.0..t_end,
+                0.0..rtop,
+            )?;
+            axes(&mut bottom, "t (s)", "abs f_t / f_n")
+                .draw()
+                .map_err(&e)?;
+            for (j, tr) in traces.iter().rev().enumerate() {
+                let width = if j == 0 { 1 } else { 2 };
+                for (i, c) in tr.contacts.iter().enumerate() {
+                    let label = format!(
+                        "{} at A = {} {unit}",
+                        c.name,
+                        crate::present::num(tr.amplitude)
+                    );
+                    let t = tr.t.iter().copied();
+                    let f = t
+                        .clone()
+                        .zip(c.normal.iter().copied())
+                        .filter(|p| within(&p.0));
+                    plot.line(&mut top, f, series_colour(i), width, label.clone())?;
+                    let r = t
+                        .zip(c.friction_ratio.iter().copied())
+                        .filter(|p| within(&p.0))
+                        .map(|(t, r)| (t, r.min(rtop)));
+                    plot.line(&mut bottom, r, series_colour(i), width, label)?;
+                }
+            }
+            let mus: Vec<f64> = {
+                let mut v: Vec<f64> = traces[0].contacts.iter().map(|c| c.friction).collect();
+                v.sort_by(f64::total_cmp);
+                v.dedup();
+                v
+            };
+            for mu in mus {
+                bottom
+                    .draw_series(DashedLineSeries::new(
+                        [(0.0, mu), (t_end, mu)],
+                        6,
+                        4,
+                        BLACK.stroke_width(1),
+                    ))
+                    .map_err(&e)?
+                    .label(format!("mu = {}", crate::present::num(mu)))
+                    .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK));
+            }
+            plot.legend(&mut top, SeriesLabelPosition::UpperRight)?;
+            plot.legend(&mut bottom, SeriesLabelPosition::UpperRight)
+        },
+    )?;
+    Ok(Some(svg))
+}
+
 /// roa.svg: per coordinate, a bar from −(largest negative offset that converged) to
 /// +(largest positive one), and beyond each end the bracket up to the smallest offset
 /// that failed (none drawn when nothing failed up to the largest tried).
@@ -738,13 +859,22 @@ pub fn roa(s: &super::data::SimulationData) -> Result<String, ReportError> {
             y_labels: 140,
             ..PAGE
         };
+        // one empty row above the bars: the legend's, so that it covers none of them
         let mut chart = plot.chart(
             root,
             "Region of attraction per coordinate (offset from q0 that converges)",
             &frame,
             -reach..reach,
-            -0.5..(n as f64 - 0.5),
+            -0.5..(n as f64 + 0.5),
         )?;
+        // the tick at the middle is computed as a rounding error (−2.22e-16): label it 0
+        let x_label = |v: &f64| -> String {
+            if v.abs() < 1e-9 * reach {
+                "0".to_string()
+            } else {
+                tick(*v)
+            }
+        };
         let label = |v: &f64| -> String {
             let i = v.round();
             if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
@@ -754,8 +884,9 @@ pub fn roa(s: &super::data::SimulationData) -> Result<String, ReportError> {
             }
         };
         axes(&mut chart, "offset (rad or m)", "")
+            .x_label_formatter(&x_label)
             .disable_y_mesh()
-            .y_labels(2 * n + 1)
+            .y_labels(2 * n + 3)
             .y_label_formatter(&label)
             .draw()
             .map_err(&e)?;

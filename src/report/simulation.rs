@@ -59,6 +59,11 @@ pub fn section(out: &mut String, sim: Option<&SimulationData>, urdf: &str, spec:
     if f.roa.is_some() {
         out.push_str("![region of attraction per coordinate](roa.svg)\n\n");
     }
+    if f.on_floor() && s.traces.iter().any(|t| !t.contacts.is_empty()) {
+        out.push_str(
+            "![ground contacts during the pushes at ½ and 1 × the floor limit](contacts.svg)\n\n",
+        );
+    }
 }
 
 fn summary(out: &mut String, s: &SimulationData) {
@@ -69,7 +74,11 @@ fn summary(out: &mut String, s: &SimulationData) {
             .runs
             .first()
             .map_or("", |r| s.disturbance_unit(&r.disturbance));
-        let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
         if let Some(text) = f.push_limit_text(&unit) {
             let _ = writeln!(out, "| push limit, w = A·e^(−t) | {text} |");
         }

@@ -201,11 +201,13 @@ impl GateResult {
     /// "; standing on the floor: least f_n 6.13 N (`FL`), most friction used 0.327 of
     /// μ = 0.8 (`FR`)" (empty without ground contacts).
     fn standing_summary(&self) -> String {
-        let least = self.standing.iter().min_by(|a, b| a.normal.total_cmp(&b.normal));
-        let most = self
+        let least = self
             .standing
             .iter()
-            .max_by(|a, b| (a.friction_ratio / a.friction).total_cmp(&(b.friction_ratio / b.friction)));
+            .min_by(|a, b| a.normal.total_cmp(&b.normal));
+        let most = self.standing.iter().max_by(|a, b| {
+            (a.friction_ratio / a.friction).total_cmp(&(b.friction_ratio / b.friction))
+        });
         match (least, most) {
             (Some(l), Some(m)) => format!(
                 "; standing on the floor: least f_n {:.4} N (`{}`), most friction used abs f_t/f_n = {:.3} of μ = {} (`{}`)",
@@ -364,12 +366,15 @@ pub fn gate(
         .iter()
         .zip(&standing)
         .filter(|(c, s)| {
-            let half = c
-                .sole
-                .map(|s| 0.5 * (s.x[1] - s.x[0]).min(s.y[1] - s.y[0]));
+            let half = c.sole.map(|s| 0.5 * (s.x[1] - s.x[0]).min(s.y[1] - s.y[0]));
             s.thin(half)
         })
-        .map(|(_, s)| format!("the floor holds the robot at rest with little to spare: {}", s.describe()))
+        .map(|(_, s)| {
+            format!(
+                "the floor holds the robot at rest with little to spare: {}",
+                s.describe()
+            )
+        })
         .collect();
     let verdict = match (standing.iter().find(|s| s.violation.is_some()), left) {
         (Some(c), _) => GateVerdict::FootLeavesFloor { contact: c.clone() },

@@ -139,6 +139,8 @@ pub struct Run {
     pub contacts: Vec<ContactExtremes>,
     /// The first sample at which a ground contact was asked for what the floor cannot give.
     pub contact_violation: Option<ContactViolation>,
+    /// At each recorded instant ([`Run::t`]), per ground contact: (f_n in N, abs f_t / f_n).
+    pub contact_trace: Vec<Vec<(f64, f64)>>,
     /// Why the run stopped early (dynamics failure, non-finite state, or a fall beyond
     /// the abort deviation), with the time (s).
     pub failure: Option<(f64, RunFailure)>,
@@ -256,8 +258,10 @@ pub fn simulate(
             .map(|c| ContactExtremes::new(c.sole.is_some()))
             .collect(),
         contact_violation: None,
+        contact_trace: Vec::new(),
         failure: None,
     };
+    let mut now: Vec<(f64, f64)> = Vec::new();
     let mut tau = design.u0.clone();
     for k in 0..=samples {
         let t = k as f64 * dt;
@@ -307,6 +311,10 @@ pub fn simulate(
             match plant.acceleration_and_contacts(&q, &v, &tau_now, &w_now) {
                 Ok((a1, states)) => {
                     first_stage = Some(a1);
+                    now = states
+                        .iter()
+                        .map(|s| (s.normal, s.friction_ratio))
+                        .collect();
                     for (i, (e, st)) in run.contacts.iter_mut().zip(&states).enumerate() {
                         e.add(st);
                         if let (None, Some(kind)) = (&run.contact_violation, st.violation) {
@@ -332,6 +340,9 @@ pub fn simulate(
             run.q.push(q.as_slice().to_vec());
             run.v.push(v.as_slice().to_vec());
             run.u.push(tau.clone());
+            if !plant.contacts.is_empty() {
+                run.contact_trace.push(now.clone());
+            }
         }
         if k == samples {
             break;

@@ -29,6 +29,18 @@ pub struct PushTrace {
     pub linear: Vec<f64>,
     /// Whether the nonlinear run ended without a fall (it stops at the fall).
     pub completed: bool,
+    /// Per ground contact of the plant: its name, μ, and at each time of `t` its normal
+    /// force (N) and abs f_t / f_n.
+    pub contacts: Vec<ContactTrace>,
+}
+
+/// One foot's forces during a traced push.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactTrace {
+    pub name: String,
+    pub friction: f64,
+    pub normal: Vec<f64>,
+    pub friction_ratio: Vec<f64>,
 }
 
 /// The amplitudes of the plot: a tenth of the push limit, half of it, and the limit (when
@@ -76,6 +88,7 @@ fn one(ctx: &Context<'_>, a: f64) -> Result<PushTrace, SimError> {
     s.abort_deviation = ctx.opts.abort_deviation;
     s.push[0] = a;
     s.feedthrough = false;
+    s.record_every = TRACE_EVERY;
     let r = ctx.run(&plant, &s)?;
     let mut w = vec![0.0; d.disturbance_names.len()];
     w[0] = a;
@@ -99,6 +112,17 @@ fn one(ctx: &Context<'_>, a: f64) -> Result<PushTrace, SimError> {
         nonlinear: Vec::new(),
         linear: Vec::new(),
         completed: r.failure.is_none(),
+        contacts: plant
+            .contacts
+            .iter()
+            .enumerate()
+            .map(|(i, c)| ContactTrace {
+                name: c.name.clone(),
+                friction: c.friction,
+                normal: r.contact_trace.iter().map(|s| s[i].0).collect(),
+                friction_ratio: r.contact_trace.iter().map(|s| s[i].1).collect(),
+            })
+            .collect(),
     };
     for (k, dev) in r.deviation.iter().enumerate().step_by(TRACE_EVERY) {
         out.t.push(k as f64 * r.dt);

@@ -39,7 +39,11 @@ fn refused(robot: &str, edit: impl Fn(String) -> String, on_line: &str, msg: &st
     let errs = spec_errors(robot, edit);
     // one problem (each contact the edit touched may report it)
     let e = errs.iter().next().unwrap();
-    assert!(errs.iter().all(|x| x.message() == e.message() || x.message().contains(msg)), "{errs}");
+    assert!(
+        errs.iter()
+            .all(|x| x.message() == e.message() || x.message().contains(msg)),
+        "{errs}"
+    );
     let line = t.lines().nth(e.line() - 1).unwrap_or("");
     assert!(line.contains(on_line), "line {} is {line:?}: {e}", e.line());
     assert!(e.message().contains(msg), "{}", e.message());
@@ -86,7 +90,13 @@ fn each_contact_key_is_checked_where_it_is_written() {
     );
     refused(
         "quadruped",
-        |t| t.replacen("contact = \"ground\"", "contact = \"bilateral\"\nfriction = 0.5", 1),
+        |t| {
+            t.replacen(
+                "contact = \"ground\"",
+                "contact = \"bilateral\"\nfriction = 0.5",
+                1,
+            )
+        },
         "friction = 0.5",
         "`friction` does not apply to a bilateral constraint",
         "",
@@ -100,7 +110,12 @@ fn each_contact_key_is_checked_where_it_is_written() {
     );
     refused(
         "bolt",
-        |t| t.replace("sole = { x = [-0.0077, 0.0077], y = [-0.003, 0.003] }\n", ""),
+        |t| {
+            t.replace(
+                "sole = { x = [-0.0077, 0.0077], y = [-0.003, 0.003] }\n",
+                "",
+            )
+        },
         "contact = \"ground\"",
         "needs its `sole`",
         "hinfgen check",
@@ -123,7 +138,10 @@ fn a_tie_is_never_a_ground_contact_and_the_normal_follows_gravity() {
     };
     // the normal is now +y, which neither pin holds
     assert_eq!(errs.len(), 2, "{errs}");
-    assert!(errs.iter().all(|e| e.message().contains("[0, 1, 0]")), "{errs}");
+    assert!(
+        errs.iter().all(|e| e.message().contains("[0, 1, 0]")),
+        "{errs}"
+    );
     let spec = Spec::from_toml("q.toml", &text("quadruped")).unwrap();
     let Contact::Ground(g) = &spec.constraints[0].contact else {
         panic!("ground")
@@ -179,13 +197,17 @@ fn weight_is_carried(robot: &str) {
     let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
     for c in &plant.contacts {
         let f = Vector3::from_fn(|i, _| c.force_rows[i].map_or(0.0, |r| lambda[r]));
-        let p = hinfgen::dynamics::frame_placement(model, &q0, c.frame).unwrap() * nalgebra::Point3::from(c.point);
+        let p = hinfgen::dynamics::frame_placement(model, &q0, c.frame).unwrap()
+            * nalgebra::Point3::from(c.point);
         force += f;
         moment += (p.coords - com).cross(&f);
     }
     let weight = mass * 9.81;
     eprintln!("{robot}: feet carry {force:?} for a weight of {weight} N, moment {moment:?}");
-    assert!((force.z - weight).abs() < 1e-6 * weight, "{force:?} vs {weight}");
+    assert!(
+        (force.z - weight).abs() < 1e-6 * weight,
+        "{force:?} vs {weight}"
+    );
     assert!(force.x.abs() < 1e-6 * weight && force.y.abs() < 1e-6 * weight);
     assert!(moment.norm() < 1e-6 * weight, "{moment:?}");
     let st = states(&inputs);
@@ -214,7 +236,10 @@ fn solo12_s_feet_carry_its_weight_and_its_u0_pushes_them_sideways() {
 fn a_floor_without_enough_friction_makes_every_foot_slip_at_rest() {
     let inputs = inputs_with("solo12", |t| t.replace("friction = 0.8", "friction = 0.3"));
     let st = states(&inputs);
-    assert!(st.iter().all(|s| s.violation == Some(ViolationKind::Slip)), "{st:?}");
+    assert!(
+        st.iter().all(|s| s.violation == Some(ViolationKind::Slip)),
+        "{st:?}"
+    );
 }
 
 #[test]
@@ -225,7 +250,10 @@ fn a_foot_the_weight_leans_away_from_lifts_off() {
     let inputs = inputs_with("quadruped", |t| {
         t.replace("gravity = [0, 0, -9.81]", "gravity = [-9, 0, -9.81]")
             .replace("friction = 0.8", "friction = 10.0")
-            .replace("contact = \"ground\"", "contact = \"ground\"\nnormal = [0, 0, 1]")
+            .replace(
+                "contact = \"ground\"",
+                "contact = \"ground\"\nnormal = [0, 0, 1]",
+            )
     });
     let st = states(&inputs);
     eprintln!("{st:?}");
@@ -255,7 +283,9 @@ fn a_bilateral_constraint_is_never_judged() {
     let (plant, q0, u0) = standing(&inputs);
     assert!(plant.contacts.is_empty());
     let v = DVector::zeros(plant.model.nv);
-    let lambda = plant.row_forces(&q0, &v, &u0, &DVector::zeros(plant.nw())).unwrap();
+    let lambda = plant
+        .row_forces(&q0, &v, &u0, &DVector::zeros(plant.nw()))
+        .unwrap();
     assert!(lambda.iter().any(|l| *l < 0.0), "the pin pulls: {lambda}");
     let d = hinfgen::config::load_design(&root().join("generated/three_link_paper/design.json"))
         .unwrap();
@@ -263,6 +293,8 @@ fn a_bilateral_constraint_is_never_judged() {
     let push = sim.push.as_ref().unwrap();
     assert!(sim.contacts.is_empty());
     assert_eq!(push.limit, push.bolted_limit);
-    assert!(push.runs.iter().all(|r| r.contact_violation.is_none() && Some(r.recovered) == r.bolted_recovered));
+    assert!(push
+        .runs
+        .iter()
+        .all(|r| r.contact_violation.is_none() && Some(r.recovered) == r.bolted_recovered));
 }
-

@@ -467,17 +467,33 @@ fn the_shipped_bolt_stands_on_its_flat_feet() {
     .unwrap();
     let sim = stored.simulation.as_ref().expect("simulated");
     let p = sim.push.as_ref().unwrap();
-    assert!(p.bolted_limit >= 5.0, "bolted push limit {} N", p.bolted_limit);
-    assert!(p.limit > 0.0 && p.limit < p.bolted_limit, "{} vs {}", p.limit, p.bolted_limit);
+    assert!(
+        p.bolted_limit >= 5.0,
+        "bolted push limit {} N",
+        p.bolted_limit
+    );
+    assert!(
+        p.limit > 0.0 && p.limit < p.bolted_limit,
+        "{} vs {}",
+        p.limit,
+        p.bolted_limit
+    );
     let m = sim.model_error.as_ref().unwrap();
-    assert!(m.bolted_limit_down >= 0.05 && m.bolted_limit_up >= 0.05, "{m:?}");
+    assert!(
+        m.bolted_limit_down >= 0.05 && m.bolted_limit_up >= 0.05,
+        "{m:?}"
+    );
     assert!(stored.figures.spectral_abscissa <= -1.0);
     assert!(sim.constraint_residual_max <= 1e-4);
     let opts = ExperimentOptions::default();
     let robot = hinfgen::simulate::simulation_plant(&inp.urdf.model, &inp.spec, &stored).unwrap();
     let ctx = Context::new(&robot, &stored, &opts);
     let run = push_one(&ctx, &ctx.plant(), 0, p.bolted_limit, false).unwrap();
-    assert!(run.bolted_recovered == Some(true) && run.peak > 0.01, "push {}: {run:?}", p.bolted_limit);
+    assert!(
+        run.bolted_recovered == Some(true) && run.peak > 0.01,
+        "push {}: {run:?}",
+        p.bolted_limit
+    );
     assert!(!run.recovered && run.contact_violation.is_some(), "{run:?}");
     let run = push_one(&ctx, &ctx.plant(), 0, p.limit, false).unwrap();
     assert!(run.recovered && run.contact_violation.is_none(), "{run:?}");

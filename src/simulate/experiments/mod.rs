@@ -546,8 +546,7 @@ pub fn standing_forces(
     let v = DVector::zeros(p.model.nv);
     let u0 = DVector::from_column_slice(&design.u0);
     let w = DVector::zeros(design.disturbance_names.len());
-    p.contact_states(&q0, &v, &u0, &w)
-        .map_err(SimError::Plant)
+    p.contact_states(&q0, &v, &u0, &w).map_err(SimError::Plant)
 }
 
 /// Wall-clock time per experiment (s, summed over its parallel tasks, so the parts may

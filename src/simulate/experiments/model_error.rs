@@ -44,11 +44,17 @@ pub fn model_direction(
     let max = if up { o.model_max_up } else { o.model_max_down };
     let mut runs = Vec::new();
     let on_floor = !ctx.plant().contacts.is_empty();
-    let (floor, bolted) = bracket_both(0.1_f64.min(max), max, o.model_bisections, on_floor, |e, stop| {
-        let r = model_one(ctx, if up { 1.0 + e } else { 1.0 - e }, stop)?;
-        let v = (r.bolted_held, r.held);
-        runs.push(r);
-        Ok(v)
-    })?;
+    let (floor, bolted) = bracket_both(
+        0.1_f64.min(max),
+        max,
+        o.model_bisections,
+        on_floor,
+        |e, stop| {
+            let r = model_one(ctx, if up { 1.0 + e } else { 1.0 - e }, stop)?;
+            let v = (r.bolted_held, r.held);
+            runs.push(r);
+            Ok(v)
+        },
+    )?;
     Ok(((floor.0, bolted.0), runs))
 }

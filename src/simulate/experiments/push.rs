@@ -47,16 +47,25 @@ pub struct ChannelLimits {
 
 /// Push recovery on channel `k`: bisections for the largest amplitude that recovers (both
 /// verdicts from the same runs).
-pub fn push_channel(ctx: &Context<'_>, k: usize) -> Result<(ChannelLimits, Vec<PushRun>), SimError> {
+pub fn push_channel(
+    ctx: &Context<'_>,
+    k: usize,
+) -> Result<(ChannelLimits, Vec<PushRun>), SimError> {
     let o = ctx.opts;
     let plant = ctx.plant();
     let mut runs = Vec::new();
     let on_floor = !plant.contacts.is_empty();
-    let (floor, bolted) = bracket_both(o.push_initial, o.push_max, o.push_bisections, on_floor, |a, stop| {
-        let r = push_one(ctx, &plant, k, a, stop)?;
-        let v = (r.bolted_recovered, r.recovered);
-        runs.push(r);
-        Ok(v)
-    })?;
+    let (floor, bolted) = bracket_both(
+        o.push_initial,
+        o.push_max,
+        o.push_bisections,
+        on_floor,
+        |a, stop| {
+            let r = push_one(ctx, &plant, k, a, stop)?;
+            let v = (r.bolted_recovered, r.recovered);
+            runs.push(r);
+            Ok(v)
+        },
+    )?;
     Ok((ChannelLimits { floor, bolted }, runs))
 }

@@ -66,29 +66,38 @@ pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimEr
     let model = ctx.model;
     let plant = ctx.plant();
     let on_floor = !plant.contacts.is_empty();
-    let (floor, bolted) = bracket_both(o.roa_initial, o.roa_max, o.roa_bisections, on_floor, |a, stop| {
-        let mut dq = DVector::zeros(model.nv);
-        dq[c] = sign * a;
-        let Ok(q) = dynamics::integrate(model, &ctx.q0, &dq, 1.0) else {
-            return Ok((Some(false), false));
-        };
-        let Some(q) = plant.project_position(&q, Some(c)) else {
-            return Ok((Some(false), false));
-        };
-        let start = dynamics::difference(model, &ctx.q0, &q)
-            .map(|d| d.amax())
-            .unwrap_or(f64::NAN);
-        let mut s = ctx.scenario(q, o.roa_duration);
-        s.abort_deviation = o.abort_deviation.max(4.0 * start);
-        // Halfway inside the 2 % band and nearly at rest: the loop is in its (stable) linear
-        // regime there and its slowest mode only decays further.
-        s.converged_below = 0.01 * start;
-        s.stop_at_violation = stop;
-        let r = ctx.run(&plant, &s)?;
-        let bolted = r.failure.is_none() && r.final_deviation() <= 0.02 * start;
-        let stopped = stop && r.contact_violation.is_some();
-        Ok(((!stopped).then_some(bolted), bolted && r.contact_violation.is_none()))
-    })?;
+    let (floor, bolted) = bracket_both(
+        o.roa_initial,
+        o.roa_max,
+        o.roa_bisections,
+        on_floor,
+        |a, stop| {
+            let mut dq = DVector::zeros(model.nv);
+            dq[c] = sign * a;
+            let Ok(q) = dynamics::integrate(model, &ctx.q0, &dq, 1.0) else {
+                return Ok((Some(false), false));
+            };
+            let Some(q) = plant.project_position(&q, Some(c)) else {
+                return Ok((Some(false), false));
+            };
+            let start = dynamics::difference(model, &ctx.q0, &q)
+                .map(|d| d.amax())
+                .unwrap_or(f64::NAN);
+            let mut s = ctx.scenario(q, o.roa_duration);
+            s.abort_deviation = o.abort_deviation.max(4.0 * start);
+            // Halfway inside the 2 % band and nearly at rest: the loop is in its (stable) linear
+            // regime there and its slowest mode only decays further.
+            s.converged_below = 0.01 * start;
+            s.stop_at_violation = stop;
+            let r = ctx.run(&plant, &s)?;
+            let bolted = r.failure.is_none() && r.final_deviation() <= 0.02 * start;
+            let stopped = stop && r.contact_violation.is_some();
+            Ok((
+                (!stopped).then_some(bolted),
+                bolted && r.contact_violation.is_none(),
+            ))
+        },
+    )?;
     Ok(RoaEntry {
         coordinate: model.tangent_names()[c].clone(),
         sign: if sign > 0.0 { 1 } else { -1 },

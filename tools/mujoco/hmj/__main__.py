@@ -257,18 +257,32 @@ def _task(t):
 # hinfgen's own figures (design.json `simulation`)
 # ---------------------------------------------------------------------------------------
 
-def hinfgen_figures(design) -> dict:
+def hinfgen_figures(design, floor: bool = False) -> dict:
+    """hinfgen's push and mass brackets from design.json: those with the feet bolted (what
+    the pins scene reproduces; `bolted_*` keys, or the plain ones of a design made before
+    hinfgen judged ground contacts or with every constraint bilateral), or with `floor`
+    those with the feet on the floor."""
     s = design.get("simulation") or {}
     out = {}
     p = s.get("push")
     if p:
-        out["push"] = {"limit": p["limit"], "fails": p.get("fails")}
+        if floor:
+            out["push"] = {"limit": p["limit"], "fails": p.get("fails")}
+        else:
+            lim = p.get("bolted_limit")
+            out["push"] = ({"limit": lim, "fails": p.get("bolted_fails")} if lim is not None
+                           else {"limit": p["limit"], "fails": p.get("fails")})
     me = s.get("model_error")
     if me:
         runs = me.get("runs", [])
-        up, down = me["limit_up"], me["limit_down"]
-        fu = [r["scale"] - 1 for r in runs if not r["held"] and r["scale"] > 1 + up]
-        fd = [1 - r["scale"] for r in runs if not r["held"] and r["scale"] < 1 - down]
+        if floor:
+            up, down, held = me["limit_up"], me["limit_down"], (lambda r: r["held"])
+        else:
+            up = me.get("bolted_limit_up", me["limit_up"])
+            down = me.get("bolted_limit_down", me["limit_down"])
+            held = (lambda r: r.get("bolted_held", r["held"]))
+        fu = [r["scale"] - 1 for r in runs if held(r) is False and r["scale"] > 1 + up]
+        fd = [1 - r["scale"] for r in runs if held(r) is False and r["scale"] < 1 - down]
         out["model_up"] = {"limit": up, "fails": min(fu) if fu else None}
         out["model_down"] = {"limit": down, "fails": min(fd) if fd else None}
     return out
@@ -395,8 +409,8 @@ def report_text(res) -> str:
     hdr = ["figure", "hinfgen (bolted, design.json)", "mujoco pins"]
     cols = [res["hinfgen"], res.get("pins")]
     if res.get("floor") is not None:
-        hdr.append(f"mujoco floor")
-        cols.append(res["floor"])
+        hdr += ["hinfgen (floor, design.json)", "mujoco floor"]
+        cols += [res.get("hinfgen_floor") or {}, res["floor"]]
     rows = []
     for key, label, f in (("push", "push A·e^(−t) recovered up to", None),
                           ("model_down", "mass error held, down", -1),
@@ -407,12 +421,12 @@ def report_text(res) -> str:
             v = None if c is None else c.get(key)
             present |= v is not None
             if key == "push":
-                if i == 0 and v is not None:
+                if i in (0, 2) and v is not None:
                     r.append(f"{fmt_num(v['limit'])} {fmt_fails(v)}")
                 else:
                     r.append(fmt_push(v))
             else:
-                if i == 0 and v is not None:
+                if i in (0, 2) and v is not None:
                     r.append(f"{fmt_pct(v['limit'], f)} {fmt_fails(v, f)}")
                 else:
                     r.append(fmt_model(v, f))
@@ -634,6 +648,7 @@ def main(argv=None):
         "notes": notes,
         "rank_check": rc,
         "hinfgen": hin,
+        "hinfgen_floor": hinfgen_figures(inp.design, floor=True),
         "pins": out.get("pins"),
         "floor": out.get("floor"),
         "timings": {"total_s": time.time() - t_start, "build_s": t_build, "tasks_s": tasks_s, "runs": nruns,
