@@ -277,11 +277,10 @@ fn the_coordinates_held_by_the_contacts_are_those_no_tangent_direction_moves() {
                 );
             }
         }
-        let expect: &[&str] = if robot == "bolt" {
-            &["root_joint.y"]
-        } else {
-            &[]
-        };
+        // bolt's base y was held while its welds held the foot frames; held at the pads'
+        // lowest points, 16 mm below them, a sideways sway of the base rolls the legs about
+        // those points, so no shipped robot has a coordinate its contacts hold
+        let expect: &[&str] = &[];
         assert_eq!(held_names, expect, "generated/{robot}");
     }
 }

@@ -130,7 +130,7 @@ fn each_contact_key_is_checked_where_it_is_written() {
 }
 
 #[test]
-fn a_tie_is_never_a_ground_contact_and_the_normal_follows_gravity() {
+fn the_normal_follows_gravity_and_must_be_held() {
     let t = text("quadruped").replacen("gravity = [0, 0, -9.81]", "gravity = [0, -9.81, 0]", 1);
     let errs = match Spec::from_toml("edited.toml", &t) {
         Err(e) => e,
@@ -297,4 +297,88 @@ fn a_bilateral_constraint_is_never_judged() {
         .runs
         .iter()
         .all(|r| r.contact_violation.is_none() && Some(r.recovered) == r.bolted_recovered));
+}
+
+/// The main job refuses a design whose standing forces the floor cannot give, naming the
+/// foot, the force and the fix, before any crate is written (and `allow_falling` lets it
+/// through with the verdict as a warning).
+#[test]
+fn the_gate_refuses_a_stance_the_floor_cannot_hold() {
+    use hinfgen::job::{JobError, Silent};
+    use hinfgen::simulate::GateVerdict;
+    // the quadruped's standing forces need abs f_t / f_n = 0.018 at the back foot
+    let inputs = inputs_with("quadruped", |t| {
+        t.replace("friction = 0.8", "friction = 0.01")
+    });
+    let err = hinfgen::MainJob::new()
+        .simulate(false)
+        .run(&inputs, &Silent)
+        .err()
+        .expect("refused");
+    let JobError::Falls(f) = &err else {
+        panic!("{err:?}")
+    };
+    let GateVerdict::FootLeavesFloor { contact } = &f.gate.verdict else {
+        panic!("{:?}", f.gate.verdict)
+    };
+    assert_eq!(contact.violation, Some(ViolationKind::Slip));
+    assert!(
+        (contact.friction_ratio - 0.0178).abs() < 5e-4,
+        "{contact:?}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.contains("needs friction abs f_t/f_n") || text.contains("needs friction"),
+        "{text}"
+    );
+    assert!(f.fix().contains("raise `friction`"), "{}", f.fix());
+    let out = hinfgen::MainJob::new()
+        .simulate(false)
+        .allow_falling(true)
+        .run(&inputs, &Silent)
+        .expect("allowed");
+    assert!(
+        out.warnings.iter().any(|w| w.contains("needs friction")),
+        "{:?}",
+        out.warnings
+    );
+}
+
+/// A push the pins hold but the floor does not: the quadruped's back foot slips at 40 N
+/// (the run goes on, bolted, and recovers); at 20 N nothing leaves the floor.
+#[test]
+fn a_push_beyond_the_floor_limit_slips_a_foot_the_pins_hold() {
+    use hinfgen::simulate::experiments::{push_one, Context};
+    use hinfgen::simulate::ExperimentOptions;
+    let inputs = inputs_with("quadruped", |t| t);
+    let stored =
+        hinfgen::codegen::StoredDesign::read(&root().join("generated/quadruped/design.json"))
+            .unwrap();
+    let plant =
+        hinfgen::simulate::simulation_plant(&inputs.urdf.model, &inputs.spec, &stored).unwrap();
+    let opts = ExperimentOptions::default();
+    let ctx = Context::new(&plant, &stored, &opts);
+    let slips = push_one(&ctx, &ctx.plant(), 0, 40.0, false).unwrap();
+    let v = slips.contact_violation.as_ref().expect("a violation");
+    assert_eq!(
+        (v.contact.as_str(), v.kind),
+        ("back_foot", ViolationKind::Slip)
+    );
+    assert!(v.t > 0.0 && v.t < 1.0, "{v:?}");
+    assert_eq!(slips.bolted_recovered, Some(true));
+    assert!(!slips.recovered);
+    // stopped at the violation: no bolted verdict, the same violation
+    let stopped = push_one(&ctx, &ctx.plant(), 0, 40.0, true).unwrap();
+    assert_eq!(stopped.bolted_recovered, None);
+    assert_eq!(stopped.contact_violation, slips.contact_violation);
+    let holds = push_one(&ctx, &ctx.plant(), 0, 20.0, false).unwrap();
+    assert!(
+        holds.recovered && holds.contact_violation.is_none(),
+        "{holds:?}"
+    );
+    let back = holds.contacts[0];
+    assert!(
+        back.min_normal > 0.0 && back.max_friction_ratio < 0.8,
+        "{back:?}"
+    );
 }
