@@ -129,6 +129,17 @@ impl Layout {
     }
 }
 
+/// How [`Lmi::term`] adds `L X R` to its block.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Form {
+    /// `L X R` as it is.
+    Plain,
+    /// `L X R + (L X R)ᵀ`, for a diagonal block.
+    Symmetrized,
+    /// `L Xᵀ R` (e.g. Uᵀ D₁₂ᵀ, where only U is a variable).
+    Transposed,
+}
+
 /// One LMI F(x) ⪯ 0 with a block structure.
 #[derive(Debug, Clone)]
 pub struct Lmi {
@@ -185,8 +196,7 @@ impl Lmi {
         }
     }
 
-    /// Adds `L X R` to block (bi, bj); with `symmetrize` also its transpose (for a
-    /// diagonal block written as `L X R + (L X R)ᵀ`).
+    /// Adds `L X R` to block (bi, bj), or its `form` (see [`Form`]).
     pub fn term(
         &mut self,
         bi: usize,
@@ -194,34 +204,10 @@ impl Lmi {
         l: &DMatrix<f64>,
         x: Var,
         r: &DMatrix<f64>,
-        symmetrize: bool,
+        form: Form,
     ) {
-        self.add_term(bi, bj, l, x, r, symmetrize, false);
-    }
-
-    /// Adds `L Xᵀ R` to block (bi, bj) (e.g. Uᵀ D₁₂ᵀ, where only U is a variable).
-    pub(crate) fn term_transposed(
-        &mut self,
-        bi: usize,
-        bj: usize,
-        l: &DMatrix<f64>,
-        x: Var,
-        r: &DMatrix<f64>,
-    ) {
-        self.add_term(bi, bj, l, x, r, false, true);
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn add_term(
-        &mut self,
-        bi: usize,
-        bj: usize,
-        l: &DMatrix<f64>,
-        x: Var,
-        r: &DMatrix<f64>,
-        symmetrize: bool,
-        transpose: bool,
-    ) {
+        let symmetrize = form == Form::Symmetrized;
+        let transpose = form == Form::Transposed;
         let (rows, cols) = (l.nrows(), r.ncols());
         for (k, a, b, both) in x.elements() {
             // Xᵀ's unit direction for this scalar is (b, a).
@@ -399,8 +385,8 @@ mod tests {
         let id = DMatrix::identity(2, 2);
         let one = DMatrix::identity(1, 1);
         let mut lmi = Lmi::new(&[2, 1]);
-        lmi.term(0, 0, &a, p, &id, true);
-        lmi.term(0, 1, &id, p, &cvec, false);
+        lmi.term(0, 0, &a, p, &id, Form::Symmetrized);
+        lmi.term(0, 1, &id, p, &cvec, Form::Plain);
         lmi.scalar_identity(1, g, -1.0);
         lmi.constant(1, 1, &(one * 0.25));
         let x = [0.3, -0.2, 1.7, 2.0]; // p00, p01, p11, g
@@ -433,8 +419,8 @@ mod tests {
         let a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, -3.0, 0.5]);
         let cvec = DMatrix::from_row_slice(2, 1, &[0.7, -1.1]);
         let mut lmi = Lmi::new(&[2, 1]);
-        lmi.term(0, 0, &a, p, &DMatrix::identity(2, 2), true);
-        lmi.term(0, 1, &DMatrix::identity(2, 2), p, &cvec, false);
+        lmi.term(0, 0, &a, p, &DMatrix::identity(2, 2), Form::Symmetrized);
+        lmi.term(0, 1, &DMatrix::identity(2, 2), p, &cvec, Form::Plain);
         lmi.scalar_identity(1, g, -1.0);
         lmi.constant(0, 1, &cvec);
         lmi.constant(1, 1, &DMatrix::from_element(1, 1, 0.25));
@@ -471,7 +457,7 @@ mod tests {
         let l = DMatrix::from_row_slice(3, 3, &[1.0, 0.5, 0.0, -2.0, 1.0, 3.0, 0.0, 0.25, 1.0]);
         let r = DMatrix::from_row_slice(2, 1, &[0.7, -1.3]);
         let mut lmi = Lmi::new(&[3, 1]);
-        lmi.term_transposed(0, 1, &l, u, &r);
+        lmi.term(0, 1, &l, u, &r, Form::Transposed);
         let x = [0.3, -0.2, 1.7, 2.0, -0.9, 0.4];
         let um = DMatrix::from_column_slice(2, 3, &x);
         let want = &l * um.transpose() * &r;
@@ -493,7 +479,7 @@ mod tests {
             &DMatrix::identity(2, 2),
             p,
             &DMatrix::identity(2, 2),
-            false,
+            Form::Plain,
         );
         let data = conic_data(&[lmi], layout.len());
         // s = −svec(P): diagonal coefficient 1, off-diagonal √2.

@@ -32,7 +32,7 @@ use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverSt
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use super::lmi::{conic_data, Layout, Lmi, Var};
+use super::lmi::{conic_data, Form, Layout, Lmi, Var};
 use crate::linearize::LinearModel;
 
 /// Relative back-off of the gain bounds inside the LMI (see [`assemble`]).
@@ -359,12 +359,12 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     let (r, e, w, z, a, b) = (0, 1, 2, 3, 4, 5);
     let mut m = Lmi::new(&[nr, n, nw, nz, nr, nr]);
     // (r,r)
-    m.term(r, r, &a_r, p1, &id(nr), true);
-    m.term(r, r, &b_u, u, &id(nr), true);
+    m.term(r, r, &a_r, p1, &id(nr), Form::Symmetrized);
+    m.term(r, r, &b_u, u, &id(nr), Form::Symmetrized);
     m.constant(r, r, &(&bk * bk.transpose() * epsilon));
     // (e,e)
-    m.term(e, e, &a_c.transpose(), q2, &id(n), true);
-    m.term(e, e, &(-id(n)), v, &ce, true);
+    m.term(e, e, &a_c.transpose(), q2, &id(n), Form::Symmetrized);
+    m.term(e, e, &(-id(n)), v, &ce, Form::Symmetrized);
     let mut rho_corner = DMatrix::zeros(n, n);
     for i in nr..n {
         rho_corner[(i, i)] = 1.0 / epsilon;
@@ -372,25 +372,25 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     m.constant(e, e, &rho_corner);
     // off-diagonal blocks
     m.constant(r, w, &model.d1);
-    m.term(r, z, &id(nr), p1, &model.c1.transpose(), false);
-    m.term(r, a, &b_u, u, &id(nr), false);
-    m.term(e, w, &id(n), q2, &(&s * &model.d1), false);
-    m.term(e, w, &(-id(n)), v, &d2, false);
+    m.term(r, z, &id(nr), p1, &model.c1.transpose(), Form::Plain);
+    m.term(r, a, &b_u, u, &id(nr), Form::Plain);
+    m.term(e, w, &id(n), q2, &(&s * &model.d1), Form::Plain);
+    m.term(e, w, &(-id(n)), v, &d2, Form::Plain);
     m.constant(e, z, &model.c2.transpose());
     m.constant(e, b, &s);
     m.scalar_identity(w, gamma, -1.0);
     m.constant(w, z, &model.d3.transpose());
     m.scalar_identity(z, gamma, -1.0);
-    m.term(a, a, &(id(nr) * (-1.0 / epsilon)), p1, &id(nr), false);
-    m.term(b, b, &id(nr), p1, &(id(nr) * -epsilon), false);
+    m.term(a, a, &(id(nr) * (-1.0 / epsilon)), p1, &id(nr), Form::Plain);
+    m.term(b, b, &id(nr), p1, &(id(nr) * -epsilon), Form::Plain);
     // Effort term z ∋ D₁₂ u (docs/method.md §5c): the z-column's r-rows gain Uᵀ D₁₂ᵀ, the
     // coupling −D₁₂ K e joins −B K e in the Young step, so the a-column gains D₁₂ U in the
     // z-rows and the eliminated K_ρ part adds ε (B K_ρ)(D₁₂ K_ρ)ᵀ and ε (D₁₂ K_ρ)(D₁₂ K_ρ)ᵀ.
     // Nothing is added without an effort term, so the default LMI is unchanged.
     if model.has_effort() {
         let dk = &model.d12 * &k_rho;
-        m.term_transposed(r, z, &id(nr), u, &d12_u.transpose());
-        m.term(z, a, &d12_u, u, &id(nr), false);
+        m.term(r, z, &id(nr), u, &d12_u.transpose(), Form::Transposed);
+        m.term(z, a, &d12_u, u, &id(nr), Form::Plain);
         m.constant(r, z, &(&bk * dk.transpose() * epsilon));
         m.constant(z, z, &(&dk * dk.transpose() * epsilon));
     }
@@ -429,7 +429,7 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
             }
             _ => {
                 let mut pos = Lmi::new(&[k]);
-                pos.term(0, 0, &(-id(k)), x, &id(k), false);
+                pos.term(0, 0, &(-id(k)), x, &id(k), Form::Plain);
                 pos.shift(opts.margin);
                 lmis.push((pos, q_side));
             }
@@ -476,12 +476,12 @@ fn gain_bound(x: Var, y: Var, s: Var, k: f64, n: usize) -> Vec<Lmi> {
     // s I − X ⪯ 0
     let mut first = Lmi::new(&[n]);
     first.scalar_identity(0, s, 1.0);
-    first.term(0, 0, &(-id(n)), x, &id(n), false);
+    first.term(0, 0, &(-id(n)), x, &id(n), Form::Plain);
     // −[k s I, Y; Yᵀ, k s I] ⪯ 0; also s ≥ 0 is implied by the diagonal.
     let mut second = Lmi::new(&[rows, cols]);
     second.scalar_identity(0, s, -k);
     second.scalar_identity(1, s, -k);
-    second.term(0, 1, &(-id(rows)), y, &id(cols), false);
+    second.term(0, 1, &(-id(rows)), y, &id(cols), Form::Plain);
     vec![first, second]
 }
 
