@@ -114,28 +114,19 @@ impl Config {
         self
     }
 
-    /// Whether [`Config::compile`] runs the nonlinear experiments of `hinfgen simulate` on
-    /// the design (default: yes; seconds to tens of seconds). Their figures are in
-    /// [`Generated::design`]`.simulation`; a run whose small-push response departs from
-    /// the linear model by more than 2 % is a warning.
-    pub fn simulate(&mut self, on: bool) -> &mut Config {
-        self.job = self.job.clone().simulate(on);
-        self
-    }
-
-    /// Whether [`Config::compile`] emits a controller that lets the nonlinear robot leave
-    /// x₀ at rest or after a small push (default: no, the build fails with the gate's
-    /// verdict, as the CLI's main job does).
-    pub fn allow_falling(&mut self, on: bool) -> &mut Config {
-        self.job = self.job.clone().allow_falling(on);
-        self
-    }
-
-    /// Whether [`Config::compile`] emits a design whose sampled loop exceeds the certified
-    /// γ (default: no; with it, the sampled norm is a warning).
-    pub fn allow_sampled_excess(&mut self, on: bool) -> &mut Config {
-        self.job = self.job.clone().allow_sampled_excess(on);
-        self
+    crate::job::switches! { via job:
+        /// Whether [`Config::compile`] runs the nonlinear experiments of `hinfgen simulate` on
+        /// the design (default: yes; seconds to tens of seconds). Their figures are in
+        /// [`Generated::design`]`.simulation`; a run whose small-push response departs from
+        /// the linear model by more than 2 % is a warning.
+        simulate,
+        /// Whether [`Config::compile`] emits a controller that lets the nonlinear robot leave
+        /// x₀ at rest or after a small push (default: no, the build fails with the gate's
+        /// verdict, as the CLI's main job does).
+        allow_falling,
+        /// Whether [`Config::compile`] emits a design whose sampled loop exceeds the certified
+        /// γ (default: no; with it, the sampled norm is a warning).
+        allow_sampled_excess,
     }
 
     fn cargo(&self) -> bool {

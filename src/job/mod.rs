@@ -164,6 +164,27 @@ impl Falls {
     }
 }
 
+/// Builder methods that each turn one of [`MainJob`]'s options on or off: by value on
+/// `MainJob` itself, or, with `via field`, by `&mut` on a builder holding its `MainJob` in
+/// `field` ([`crate::Config`]), through `MainJob`'s own method of the same name.
+macro_rules! switches {
+    ($($(#[$m:meta])* $name:ident),* $(,)?) => {$(
+        $(#[$m])*
+        pub fn $name(mut self, on: bool) -> MainJob {
+            self.$name = on;
+            self
+        }
+    )*};
+    (via $job:ident: $($(#[$m:meta])* $name:ident),* $(,)?) => {$(
+        $(#[$m])*
+        pub fn $name(&mut self, on: bool) -> &mut Self {
+            self.$job = std::mem::take(&mut self.$job).$name(on);
+            self
+        }
+    )*};
+}
+pub(crate) use switches;
+
 /// The main job's options, built once (as Clarabel's settings are), then [`MainJob::run`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct MainJob {
@@ -190,30 +211,17 @@ impl MainJob {
         MainJob::default()
     }
 
-    /// Move q₀ onto the constraint manifold first (Gauss–Newton, joint limits kept).
-    pub fn project(mut self, on: bool) -> MainJob {
-        self.project = on;
-        self
-    }
-
-    /// Accept a design whose sampled loop (at the crate's rate) exceeds the certified γ
-    /// (the sampled norm is then stated as a warning).
-    pub fn allow_sampled_excess(mut self, on: bool) -> MainJob {
-        self.allow_sampled_excess = on;
-        self
-    }
-
-    /// Accept a controller that lets the nonlinear robot leave x₀ at rest or after a small
-    /// push (the verdict is then a warning).
-    pub fn allow_falling(mut self, on: bool) -> MainJob {
-        self.allow_falling = on;
-        self
-    }
-
-    /// Run the nonlinear experiments and the baseline (default: yes).
-    pub fn simulate(mut self, on: bool) -> MainJob {
-        self.simulate = on;
-        self
+    switches! {
+        /// Move q₀ onto the constraint manifold first (Gauss–Newton, joint limits kept).
+        project,
+        /// Accept a design whose sampled loop (at the crate's rate) exceeds the certified γ
+        /// (the sampled norm is then stated as a warning).
+        allow_sampled_excess,
+        /// Accept a controller that lets the nonlinear robot leave x₀ at rest or after a small
+        /// push (the verdict is then a warning).
+        allow_falling,
+        /// Run the nonlinear experiments and the baseline (default: yes).
+        simulate,
     }
 
     /// The design options this job uses for `inputs`.
