@@ -86,6 +86,24 @@ pub enum Unestimated {
     },
 }
 
+impl Unestimated {
+    /// The warning that the combination `load` is not estimated, and why.
+    pub(crate) fn warning(&self, load: &Direction) -> String {
+        match self {
+            Unestimated::Absorbed => format!(
+                "the load combination {load} is not estimated: the constraints absorb it (it moves nothing, \
+                 e.g. the feet squeezing the ground between them), so no sensor can see it and the \
+                 controller need not cancel it"
+            ),
+            Unestimated::Invisible { shift, fix } => format!(
+                "the load combination {load} is not estimated: the equilibrium it shifts the robot to \
+                 ({shift}) is invisible to the sensors, so a constant load of this kind leaves a steady \
+                 offset; {fix}"
+            ),
+        }
+    }
+}
+
 /// Classifies a removed invisible equilibrium direction `x` of the extended physical
 /// state ((2n_v + n_d) entries): `None` when it has no load part, else the load
 /// combination named and why it is not estimated. `m` and `e` are the unreduced model and
@@ -156,30 +174,6 @@ pub(crate) fn classify(
             fix,
         },
     ))
-}
-
-/// The warning for a removed direction with a load part (nothing otherwise).
-pub(crate) fn unestimated_warning(
-    m: &LinearModel,
-    e: &DMatrix<f64>,
-    names: &[String],
-    x: &DVector<f64>,
-    c_physical: &DMatrix<f64>,
-    warnings: &mut Vec<String>,
-) {
-    match classify(m, e, names, x, c_physical) {
-        None => {}
-        Some((load, Unestimated::Absorbed)) => warnings.push(format!(
-            "the load combination {load} is not estimated: the constraints absorb it (it moves nothing, \
-             e.g. the feet squeezing the ground between them), so no sensor can see it and the \
-             controller need not cancel it"
-        )),
-        Some((load, Unestimated::Invisible { shift, fix })) => warnings.push(format!(
-            "the load combination {load} is not estimated: the equilibrium it shifts the robot to \
-             ({shift}) is invisible to the sensors, so a constant load of this kind leaves a steady \
-             offset; {fix}"
-        )),
-    }
 }
 
 #[cfg(test)]

@@ -461,14 +461,11 @@ pub fn linearize(
             let phys = &e_full * &red.family;
             for x in canonical_directions(&phys) {
                 if n_d > 0 {
-                    super::loads::unestimated_warning(
-                        &linear,
-                        &e_full,
-                        &names_ext,
-                        &x,
-                        &c_physical,
-                        &mut warnings,
-                    );
+                    let classified =
+                        super::loads::classify(&linear, &e_full, &names_ext, &x, &c_physical);
+                    if let Some((load, why)) = classified {
+                        warnings.push(why.warning(&load));
+                    }
                 }
                 removed.push(RemovedFamily {
                     direction: Direction::new(&x, &names_ext),
