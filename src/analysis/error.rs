@@ -114,14 +114,7 @@ pub(crate) fn check_finite(what: &str, m: &nalgebra::DMatrix<f64>) -> Result<()>
 
 /// B has as many rows as A (n).
 pub(crate) fn check_b_rows(a: &nalgebra::DMatrix<f64>, b: &nalgebra::DMatrix<f64>) -> Result<()> {
-    if b.nrows() != a.nrows() {
-        return Err(dim_err(
-            "B rows vs A",
-            format!("{} rows", a.nrows()),
-            format!("{} rows", b.nrows()),
-        ));
-    }
-    Ok(())
+    check_count("B rows vs A", "rows", a.nrows(), b.nrows())
 }
 
 /// C has as many columns as A has rows (n).
@@ -129,11 +122,16 @@ pub(crate) fn check_c_columns(
     a: &nalgebra::DMatrix<f64>,
     c: &nalgebra::DMatrix<f64>,
 ) -> Result<()> {
-    if c.ncols() != a.nrows() {
+    check_count("C columns vs A", "columns", a.nrows(), c.ncols())
+}
+
+/// `got` `unit` (rows, columns) where `want` are required.
+fn check_count(context: &str, unit: &str, want: usize, got: usize) -> Result<()> {
+    if got != want {
         return Err(dim_err(
-            "C columns vs A",
-            format!("{} columns", a.nrows()),
-            format!("{} columns", c.ncols()),
+            context,
+            format!("{want} {unit}"),
+            format!("{got} {unit}"),
         ));
     }
     Ok(())
