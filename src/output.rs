@@ -358,6 +358,19 @@ pub fn write_if_changed(path: &Path, text: &str) -> Result<bool, OutputError> {
 mod tests {
     use super::*;
 
+    /// The text of `name` in `dir`.
+    fn read(dir: &Path, name: &str) -> String {
+        std::fs::read_to_string(dir.join(name)).unwrap()
+    }
+
+    /// A new folder `name` in `tmp` holding one file hinfgen did not write.
+    fn foreign_folder(tmp: &Path, name: &str, file: &str, text: &str) -> PathBuf {
+        let dir = tmp.join(name);
+        std::fs::create_dir(&dir).unwrap();
+        std::fs::write(dir.join(file), text).unwrap();
+        dir
+    }
+
     fn set(pairs: &[(&str, &str)]) -> BTreeMap<String, String> {
         pairs
             .iter()
@@ -368,9 +381,7 @@ mod tests {
     #[test]
     fn a_folder_of_someone_else_is_refused_and_untouched() {
         let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path().join("robots");
-        std::fs::create_dir(&dir).unwrap();
-        std::fs::write(dir.join("arm.urdf"), "<robot/>").unwrap();
+        let dir = foreign_folder(tmp.path(), "robots", "arm.urdf", "<robot/>");
         let err = write_folder(&dir, &set(&[("Cargo.toml", "x")]), Mode::Replace).unwrap_err();
         assert!(matches!(err, OutputError::ForeignFolder { .. }), "{err}");
         assert!(err.to_string().contains("arm.urdf"));
@@ -407,40 +418,26 @@ mod tests {
         )
         .unwrap());
         assert!(write_folder(&dir, &set(&[("a.txt", "3")]), Mode::Replace).unwrap());
-        assert_eq!(std::fs::read_to_string(dir.join("a.txt")).unwrap(), "3");
+        assert_eq!(read(&dir, "a.txt"), "3");
         assert!(
             !dir.join("sub").exists(),
             "hinfgen's stale file and its empty folder go"
         );
-        assert_eq!(
-            std::fs::read_to_string(dir.join("Cargo.lock")).unwrap(),
-            "user's"
-        );
+        assert_eq!(read(&dir, "Cargo.lock"), "user's");
         // A file hinfgen never wrote is never overwritten, even in its own folder.
         let err = write_folder(&dir, &set(&[("Cargo.lock", "mine")]), Mode::Update).unwrap_err();
         assert!(matches!(err, OutputError::ForeignFile { .. }));
-        assert_eq!(
-            std::fs::read_to_string(dir.join("Cargo.lock")).unwrap(),
-            "user's"
-        );
+        assert_eq!(read(&dir, "Cargo.lock"), "user's");
     }
 
     #[test]
     fn update_adds_beside_other_files() {
         let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path().join("docs");
-        std::fs::create_dir(&dir).unwrap();
-        std::fs::write(dir.join("index.md"), "mine").unwrap();
+        let dir = foreign_folder(tmp.path(), "docs", "index.md", "mine");
         assert!(write_folder(&dir, &set(&[("REPORT.md", "r")]), Mode::Update).unwrap());
         assert!(write_folder(&dir, &set(&[("REPORT.md", "r2")]), Mode::Update).unwrap());
-        assert_eq!(
-            std::fs::read_to_string(dir.join("index.md")).unwrap(),
-            "mine"
-        );
-        assert_eq!(
-            std::fs::read_to_string(dir.join("REPORT.md")).unwrap(),
-            "r2"
-        );
+        assert_eq!(read(&dir, "index.md"), "mine");
+        assert_eq!(read(&dir, "REPORT.md"), "r2");
         let err = write_folder(&dir, &set(&[("index.md", "x")]), Mode::Update).unwrap_err();
         assert!(matches!(err, OutputError::ForeignFile { .. }));
     }
@@ -450,7 +447,7 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("out");
         write_folder(&dir, &set(&[("a.txt", "1")]), Mode::Replace).unwrap();
-        let before = std::fs::read_to_string(dir.join(MANIFEST)).unwrap();
+        let before = read(&dir, MANIFEST);
         // A file where a folder must go: refused before anything is written.
         let err = write_folder(
             &dir,
@@ -462,9 +459,9 @@ mod tests {
             err,
             OutputError::ForeignFile { .. } | OutputError::Io { .. }
         ));
-        assert_eq!(std::fs::read_to_string(dir.join("a.txt")).unwrap(), "1");
+        assert_eq!(read(&dir, "a.txt"), "1");
         assert!(!dir.join("c.txt").exists());
-        assert_eq!(std::fs::read_to_string(dir.join(MANIFEST)).unwrap(), before);
+        assert_eq!(read(&dir, MANIFEST), before);
         let names: Vec<String> = std::fs::read_dir(&dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
