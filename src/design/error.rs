@@ -2,6 +2,8 @@
 //! the structural checks (ill posed), no accepted solve, an infeasible decay rate, a
 //! barely controllable mode ([`weak_control_note`]), a sampled loop over its bound.
 
+use std::ops::Range;
+
 use crate::analysis::sampled::SampledError;
 use crate::analysis::LinearModel;
 use crate::linearize::{self, Linearization, LinearizeError};
@@ -203,38 +205,47 @@ pub(super) fn ill_posed(spec: &CheckedSpec, lin: &Linearization) -> DesignError 
         at = s.key_span("gravity");
         label = "implausible gravity".into();
     }
-    if !c.stabilizable {
-        findings.push(format!(
-            "(A_r, B) is not stabilizable: {}",
-            crate::linearize::findings::texts(&c.uncontrollable_modes).join("; ")
-        ));
-        if g <= crate::spec::IMPLAUSIBLE_GRAVITY {
-            help.push("actuate more joints (`actuated` in the spec)".to_string());
+    // A failed check adds its finding, and its fix and where to point at only with a
+    // plausible gravity (else fixing gravity comes first, and is pointed at already).
+    let plausible = g <= crate::spec::IMPLAUSIBLE_GRAVITY;
+    let mut failed = |finding: String, fix: String, point: Option<Range<usize>>, why: &str| {
+        findings.push(finding);
+        if plausible {
+            help.push(fix);
             if at.is_none() {
-                at = span_of(s.actuated.iter().map(|n| n.span.clone()));
-                label = "add the joint that moves the named direction".into();
+                at = point;
+                label = why.into();
             }
         }
+    };
+    if !c.stabilizable {
+        failed(
+            format!(
+                "(A_r, B) is not stabilizable: {}",
+                crate::linearize::findings::texts(&c.uncontrollable_modes).join("; ")
+            ),
+            "actuate more joints (`actuated` in the spec)".to_string(),
+            span_of(s.actuated.iter().map(|n| n.span.clone())),
+            "add the joint that moves the named direction",
+        );
     }
     if !c.detectable {
-        findings.push(format!(
-            "(A_c, C E) is not detectable: {}",
-            crate::linearize::findings::texts(&c.undetectable_modes).join("; ")
-        ));
-        if g <= crate::spec::IMPLAUSIBLE_GRAVITY {
-            help.push(match lin.static_model {
+        failed(
+            format!(
+                "(A_c, C E) is not detectable: {}",
+                crate::linearize::findings::texts(&c.undetectable_modes).join("; ")
+            ),
+            match lin.static_model {
                 linearize::StaticModel::Position => {
                     "add a [[sensor]] that sees the named direction".to_string()
                 }
                 _ => "add a [[sensor]] that sees the named direction, or use static_states = \"position\" \
                       (velocity static states are often invisible)"
                     .to_string(),
-            });
-            if at.is_none() {
-                at = s.sensors.last().map(|x| x.span.clone());
-                label = "add a sensor after this one".into();
-            }
-        }
+            },
+            s.sensors.last().map(|x| x.span.clone()),
+            "add a sensor after this one",
+        );
     }
     DesignError::IllPosed(Box::new(IllPosed {
         findings: findings.join("; "),
@@ -246,7 +257,7 @@ pub(super) fn ill_posed(spec: &CheckedSpec, lin: &Linearization) -> DesignError 
 }
 
 /// The span from the first to the last of `spans`.
-fn span_of(spans: impl Iterator<Item = std::ops::Range<usize>>) -> Option<std::ops::Range<usize>> {
+fn span_of(spans: impl Iterator<Item = Range<usize>>) -> Option<Range<usize>> {
     spans.reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
 }
 
