@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::ops::Range;
 
-use miette::LabeledSpan;
+use miette::{LabeledSpan, SourceSpan};
 use roxmltree::{Document, Node};
 
 use super::error::{Src, UrdfError, UrdfWarning};
@@ -139,6 +139,16 @@ impl<'f> Cx<'f> {
     fn warn(&mut self, offset: usize, w: UrdfWarning) {
         self.warnings.push((offset, w));
     }
+    /// Reports the error `make` builds from what every located error carries: where
+    /// `range` starts, the file, and `range` as the labelled span.
+    fn error_at(
+        &mut self,
+        range: Range<usize>,
+        make: impl FnOnce(Location, Src, SourceSpan) -> UrdfError,
+    ) {
+        let e = make(self.at(range.start), self.src(), span(range.clone()));
+        self.error(range.start, e);
+    }
 
     /// The start tag of an element.
     fn tag(&self, node: Node<'_, '_>) -> Range<usize> {
@@ -155,16 +165,13 @@ impl<'f> Cx<'f> {
             });
         }
         let tag = self.tag(node);
-        self.error(
-            tag.start,
-            UrdfError::MissingAttribute {
-                at: self.at(tag.start),
-                element: node.tag_name().name().to_string(),
-                attribute: attr.to_string(),
-                src: self.src(),
-                span: span(tag),
-            },
-        );
+        self.error_at(tag, |at, src, span| UrdfError::MissingAttribute {
+            at,
+            element: node.tag_name().name().to_string(),
+            attribute: attr.to_string(),
+            src,
+            span,
+        });
         None
     }
 
@@ -174,16 +181,13 @@ impl<'f> Cx<'f> {
             return Some(c);
         }
         let tag = self.tag(node);
-        self.error(
-            tag.start,
-            UrdfError::MissingElement {
-                at: self.at(tag.start),
-                parent: node.tag_name().name().to_string(),
-                element: name.to_string(),
-                src: self.src(),
-                span: span(tag),
-            },
-        );
+        self.error_at(tag, |at, src, span| UrdfError::MissingElement {
+            at,
+            parent: node.tag_name().name().to_string(),
+            element: name.to_string(),
+            src,
+            span,
+        });
         None
     }
 
@@ -241,33 +245,27 @@ impl<'f> Cx<'f> {
         expected: &'static str,
         example: &'static str,
     ) {
-        self.error(
-            range.start,
-            UrdfError::InvalidNumber {
-                at: self.at(range.start),
-                element: node.tag_name().name().to_string(),
-                attribute: attr.to_string(),
-                value: value.to_string(),
-                expected,
-                example,
-                src: self.src(),
-                span: span(range),
-            },
-        );
+        self.error_at(range, |at, src, span| UrdfError::InvalidNumber {
+            at,
+            element: node.tag_name().name().to_string(),
+            attribute: attr.to_string(),
+            value: value.to_string(),
+            expected,
+            example,
+            src,
+            span,
+        });
     }
 
     fn non_finite(&mut self, node: Node<'_, '_>, attr: &str, value: &str, range: Range<usize>) {
-        self.error(
-            range.start,
-            UrdfError::NonFinite {
-                at: self.at(range.start),
-                element: node.tag_name().name().to_string(),
-                attribute: attr.to_string(),
-                value: value.to_string(),
-                src: self.src(),
-                span: span(range),
-            },
-        );
+        self.error_at(range, |at, src, span| UrdfError::NonFinite {
+            at,
+            element: node.tag_name().name().to_string(),
+            attribute: attr.to_string(),
+            value: value.to_string(),
+            src,
+            span,
+        });
     }
 
     /// `<origin xyz rpy>` of `node`, if any: only checked.
@@ -322,15 +320,12 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
     let robot = doc.root_element();
     let robot_tag = cx.tag(robot);
     if robot.tag_name().name() != "robot" {
-        cx.error(
-            robot_tag.start,
-            UrdfError::NotRobot {
-                at: cx.at(robot_tag.start),
-                found: robot.tag_name().name().to_string(),
-                src: cx.src(),
-                span: span(robot_tag.clone()),
-            },
-        );
+        cx.error_at(robot_tag.clone(), |at, src, span| UrdfError::NotRobot {
+            at,
+            found: robot.tag_name().name().to_string(),
+            src,
+            span,
+        });
         return finish(cx, SourceMap::default(), robot_tag, Vec::new());
     }
     let version = version(robot);
@@ -349,17 +344,17 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
                 let Some(named) = named else { continue };
                 if let Some(&first) = link_index.get(named.name) {
                     let f: &Named<'_> = &links[first];
-                    cx.error(
-                        named.value.start,
+                    let (first_line, first) = (cx.at(f.value.start).line, span(f.value.clone()));
+                    cx.error_at(named.value.clone(), |at, src, span| {
                         UrdfError::DuplicateLink {
-                            at: cx.at(named.value.start),
+                            at,
                             name: named.name.to_string(),
-                            first_line: cx.at(f.value.start).line,
-                            src: cx.src(),
-                            span: span(named.value.clone()),
-                            first: span(f.value.clone()),
-                        },
-                    );
+                            first_line,
+                            src,
+                            span,
+                            first,
+                        }
+                    });
                     continue;
                 }
                 link_index.insert(named.name, links.len());
@@ -372,17 +367,17 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
                 };
                 if let Some(&first) = joint_index.get(info.named.name) {
                     let f = &joints[first].named;
-                    cx.error(
-                        info.named.value.start,
+                    let (first_line, first) = (cx.at(f.value.start).line, span(f.value.clone()));
+                    cx.error_at(info.named.value.clone(), |at, src, span| {
                         UrdfError::DuplicateJoint {
-                            at: cx.at(info.named.value.start),
+                            at,
                             name: info.named.name.to_string(),
-                            first_line: cx.at(f.value.start).line,
-                            src: cx.src(),
-                            span: span(info.named.value.clone()),
-                            first: span(f.value.clone()),
-                        },
-                    );
+                            first_line,
+                            src,
+                            span,
+                            first,
+                        }
+                    });
                 } else {
                     joint_index.insert(info.named.name, joints.len());
                 }
@@ -531,16 +526,13 @@ fn check_link<'a>(cx: &mut Cx<'_>, node: Node<'a, '_>) -> Option<Named<'a>> {
             if cx.required(mass, "value").is_some() {
                 if let Some((m, range)) = cx.number(mass, "value") {
                     if m < 0.0 {
-                        cx.error(
-                            range.start,
-                            UrdfError::NegativeMass {
-                                at: cx.at(range.start),
-                                link: link_name.to_string(),
-                                mass: m,
-                                src: cx.src(),
-                                span: span(range),
-                            },
-                        );
+                        cx.error_at(range, |at, src, span| UrdfError::NegativeMass {
+                            at,
+                            link: link_name.to_string(),
+                            mass: m,
+                            src,
+                            span,
+                        });
                     } else {
                         link_mass = Some(m);
                         cx.total_mass += m;
@@ -600,16 +592,13 @@ fn check_joint<'a>(
         Some(t) => match Kind::parse(t.name) {
             Some(k) => Some(k),
             None if t.name == "spherical" => {
-                cx.error(
-                    t.value.start,
-                    UrdfError::UnsupportedJointType {
-                        at: cx.at(t.value.start),
-                        joint: joint_name.clone(),
-                        kind: t.name.to_string(),
-                        src: cx.src(),
-                        span: span(t.value),
-                    },
-                );
+                cx.error_at(t.value, |at, src, span| UrdfError::UnsupportedJointType {
+                    at,
+                    joint: joint_name.clone(),
+                    kind: t.name.to_string(),
+                    src,
+                    span,
+                });
                 None
             }
             None => {
@@ -617,17 +606,14 @@ fn check_joint<'a>(
                 if let Some(s) = did_you_mean(t.name, KNOWN_TYPES) {
                     help = format!("did you mean `{s}`? ({help})");
                 }
-                cx.error(
-                    t.value.start,
-                    UrdfError::UnknownJointType {
-                        at: cx.at(t.value.start),
-                        joint: joint_name.clone(),
-                        found: t.name.to_string(),
-                        help,
-                        src: cx.src(),
-                        span: span(t.value),
-                    },
-                );
+                cx.error_at(t.value, |at, src, span| UrdfError::UnknownJointType {
+                    at,
+                    joint: joint_name.clone(),
+                    found: t.name.to_string(),
+                    help,
+                    src,
+                    span,
+                });
                 None
             }
         },
@@ -643,16 +629,13 @@ fn check_joint<'a>(
         if let Some((v, range)) = cx.vec3(axis, "xyz") {
             let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
             if let Some(k) = kind.filter(|k| k.needs_axis() && norm <= 1e-12) {
-                cx.error(
-                    range.start,
-                    UrdfError::ZeroAxis {
-                        at: cx.at(range.start),
-                        joint: joint_name.clone(),
-                        kind: k.name().to_string(),
-                        src: cx.src(),
-                        span: span(range),
-                    },
-                );
+                cx.error_at(range, |at, src, span| UrdfError::ZeroAxis {
+                    at,
+                    joint: joint_name.clone(),
+                    kind: k.name().to_string(),
+                    src,
+                    span,
+                });
             }
         }
     }
@@ -670,18 +653,16 @@ fn check_joint<'a>(
         }
         if let (Some((lo, lr)), Some((hi, hr))) = (lower, upper) {
             if lo > hi {
-                cx.error(
-                    lr.start,
-                    UrdfError::LimitOrder {
-                        at: cx.at(lr.start),
-                        joint: joint_name.clone(),
-                        lower: lo,
-                        upper: hi,
-                        src: cx.src(),
-                        span: span(lr),
-                        upper_span: span(hr),
-                    },
-                );
+                let upper_span = span(hr);
+                cx.error_at(lr, |at, src, span| UrdfError::LimitOrder {
+                    at,
+                    joint: joint_name.clone(),
+                    lower: lo,
+                    upper: hi,
+                    src,
+                    span,
+                    upper_span,
+                });
             }
         }
     }
@@ -734,14 +715,11 @@ fn check_tree(
     joints: &[JointInfo<'_>],
 ) {
     if links.is_empty() {
-        cx.error(
-            robot_tag.start,
-            UrdfError::NoLinks {
-                at: cx.at(robot_tag.start),
-                src: cx.src(),
-                span: span(robot_tag.clone()),
-            },
-        );
+        cx.error_at(robot_tag.clone(), |at, src, span| UrdfError::NoLinks {
+            at,
+            src,
+            span,
+        });
         return;
     }
     let missing = |cx: &mut Cx<'_>, joint: &str, role: &'static str, r: &Ref<'_>| {
@@ -755,18 +733,15 @@ fn check_tree(
                 r.name
             ),
         };
-        cx.error(
-            r.value.start,
-            UrdfError::MissingLink {
-                at: cx.at(r.value.start),
-                joint: joint.to_string(),
-                role,
-                link: r.name.to_string(),
-                help,
-                src: cx.src(),
-                span: span(r.value.clone()),
-            },
-        );
+        cx.error_at(r.value.clone(), |at, src, span| UrdfError::MissingLink {
+            at,
+            joint: joint.to_string(),
+            role,
+            link: r.name.to_string(),
+            help,
+            src,
+            span,
+        });
     };
     // parent_of[child link] = (parent link if it exists, joint index)
     let mut parent_of: Vec<Option<(Option<usize>, usize)>> = vec![None; links.len()];
@@ -892,15 +867,12 @@ fn report_cycle(
         .max_by_key(|&j| joints[j].named.tag.start);
     let Some(j) = closing else { return };
     let tag = joints[j].named.tag.clone();
-    cx.error(
-        tag.start,
-        UrdfError::Cycle {
-            at: cx.at(tag.start),
-            path: names.join(" → "),
-            src: cx.src(),
-            span: span(tag),
-        },
-    );
+    cx.error_at(tag, |at, src, span| UrdfError::Cycle {
+        at,
+        path: names.join(" → "),
+        src,
+        span,
+    });
 }
 
 /// Mimics name existing, movable joints; a mimic on a fixed joint is only a warning.
@@ -915,17 +887,16 @@ fn check_mimics(cx: &mut Cx<'_>, joints: &[JointInfo<'_>], joint_index: &BTreeMa
                 Some(s) => format!("did you mean `{s}`?"),
                 None => "name an existing movable joint in `<mimic joint=\"…\">`".to_string(),
             };
-            cx.error(
-                target.value.start,
+            cx.error_at(target.value.clone(), |at, src, span| {
                 UrdfError::MimicUnknownJoint {
-                    at: cx.at(target.value.start),
+                    at,
                     joint: name,
                     target: target.name.to_string(),
                     help,
-                    src: cx.src(),
-                    span: span(target.value.clone()),
-                },
-            );
+                    src,
+                    span,
+                }
+            });
             continue;
         };
         if joint.kind == Some(Kind::Fixed) {
@@ -940,16 +911,15 @@ fn check_mimics(cx: &mut Cx<'_>, joints: &[JointInfo<'_>], joint_index: &BTreeMa
                 },
             );
         } else if joint.kind.is_some() && joints[t].kind == Some(Kind::Fixed) {
-            cx.error(
-                target.value.start,
+            cx.error_at(target.value.clone(), |at, src, span| {
                 UrdfError::MimicFixedSource {
-                    at: cx.at(target.value.start),
+                    at,
                     joint: name,
                     target: target.name.to_string(),
-                    src: cx.src(),
-                    span: span(target.value.clone()),
-                },
-            );
+                    src,
+                    span,
+                }
+            });
         }
     }
 }
