@@ -272,25 +272,24 @@ impl Graph {
 
     /// `sin a`.
     pub fn sin(&mut self, a: Expr) -> Expr {
-        match self.value(a) {
-            Some(x) => self.constant(x.sin()),
-            None => self.intern(Node::Sin(a)),
-        }
+        self.unary(a, f64::sin, Node::Sin)
     }
 
     /// `cos a`.
     pub fn cos(&mut self, a: Expr) -> Expr {
-        match self.value(a) {
-            Some(x) => self.constant(x.cos()),
-            None => self.intern(Node::Cos(a)),
-        }
+        self.unary(a, f64::cos, Node::Cos)
     }
 
     /// `√a`.
     pub fn sqrt(&mut self, a: Expr) -> Expr {
+        self.unary(a, f64::sqrt, Node::Sqrt)
+    }
+
+    /// `f(a)`: folded to a constant when `a` is one, else the node `node(a)`.
+    fn unary(&mut self, a: Expr, f: fn(f64) -> f64, node: fn(Expr) -> Node) -> Expr {
         match self.value(a) {
-            Some(x) => self.constant(x.sqrt()),
-            None => self.intern(Node::Sqrt(a)),
+            Some(x) => self.constant(f(x)),
+            None => self.intern(node(a)),
         }
     }
 
