@@ -336,51 +336,23 @@ pub(crate) fn print_snapshot(
     snap: &hinfgen::dynamics::DynamicsSnapshot,
 ) {
     let names = model.coordinate_names();
-    let col = |x: &[f64]| DMatrix::from_column_slice(x.len(), 1, x);
-    let one = vec!["".to_string()];
     let mm = DMatrix::from_fn(model.nv, model.nv, |i, j| snap.mass_matrix[i][j]);
     println!("{}", matrix("mass matrix H(q)", &mm, &names, &names));
-    println!(
-        "{}",
-        matrix(
-            "nonlinear effects C(q,v)v + g(q)",
-            &col(&snap.nonlinear_effects),
-            &names,
-            &one
-        )
-    );
-    println!(
-        "{}",
-        matrix(
-            "gravity torque g(q)",
-            &col(&snap.gravity_torque),
-            &names,
-            &one
-        )
-    );
+    // The other quantities are one value per coordinate: a column with an empty header.
+    let one = vec!["".to_string()];
+    let column = |title: &str, x: &[f64]| {
+        let m = DMatrix::from_column_slice(x.len(), 1, x);
+        println!("{}", matrix(title, &m, &names, &one));
+    };
+    column("nonlinear effects C(q,v)v + g(q)", &snap.nonlinear_effects);
+    column("gravity torque g(q)", &snap.gravity_torque);
     if let Some(fd) = &snap.forward_dynamics {
-        println!(
-            "{}",
-            matrix("forward dynamics q̈ for τ", &col(fd), &names, &one)
-        );
+        column("forward dynamics q̈ for τ", fd);
     }
-    println!(
-        "{}",
-        matrix(
-            "inverse dynamics τ for a",
-            &col(&snap.inverse_dynamics),
-            &names,
-            &one
-        )
-    );
-    println!(
-        "{}",
-        matrix(
-            "joint damping torque −d·v (in none of the above)",
-            &col(&snap.joint_damping_torque),
-            &names,
-            &one
-        )
+    column("inverse dynamics τ for a", &snap.inverse_dynamics);
+    column(
+        "joint damping torque −d·v (in none of the above)",
+        &snap.joint_damping_torque,
     );
     println!("frame positions (world, m)");
     for (name, f) in &snap.frames {
