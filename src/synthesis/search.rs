@@ -286,10 +286,7 @@ where
     R: Fn(&[f64], usize) -> Vec<(SolveOutcome, Option<f64>)>,
 {
     for round in 0..40 {
-        known.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let b = (0..known.len())
-            .min_by(|&i, &j| known[i].1.total_cmp(&known[j].1))
-            .unwrap_or(0);
+        let b = sort_and_best(known);
         let (x, g) = known[b];
         let left = b.checked_sub(1).map(|k| known[k]);
         let right = known.get(b + 1).copied();
@@ -323,10 +320,7 @@ where
             known.push((next[k], gamma.unwrap_or(f64::INFINITY)));
         }
         // Only the best's neighbourhood matters from here on.
-        known.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let b = (0..known.len())
-            .min_by(|&i, &j| known[i].1.total_cmp(&known[j].1))
-            .unwrap_or(0);
+        let b = sort_and_best(known);
         // At an end, two points beyond it are kept (for the rising test above).
         let keep = if b == 0 {
             0..3.min(known.len())
@@ -337,6 +331,15 @@ where
         };
         *known = known[keep].to_vec();
     }
+}
+
+/// Sorts the (log ε, γ) points by log ε and returns the index of the lowest γ (the first
+/// of equals; 0 for none).
+fn sort_and_best(known: &mut [(f64, f64)]) -> usize {
+    known.sort_by(|a, b| a.0.total_cmp(&b.0));
+    (0..known.len())
+        .min_by(|&i, &j| known[i].1.total_cmp(&known[j].1))
+        .unwrap_or(0)
 }
 
 #[cfg(test)]
