@@ -150,7 +150,7 @@ pub struct RobotPlant<'m> {
     /// [`RobotPlant::actuated`]), +∞ when the URDF gives none; see [`RobotPlant::clamp`].
     pub effort_limits: Vec<f64>,
     /// The constraints that are feet on the ground, in spec order: which rows hold them
-    /// and what the floor allows (see [`RobotPlant::contact_states`]).
+    /// and what the floor allows (see [`RobotPlant::acceleration_and_contacts`]).
     pub contacts: Vec<GroundPoint>,
     ws: RefCell<Workspace>,
 }
@@ -773,30 +773,22 @@ impl RobotPlant<'_> {
         w: &DVector<f64>,
     ) -> Result<DVector<f64>, DynamicsError> {
         let sol = self.solve(q, v, u, w)?;
-        Ok(match &self.row_basis {
-            Some(t) => t.transpose() * sol.lambda,
-            None => sol.lambda,
-        })
+        Ok(self.rows_lambda(&sol))
     }
 
-    /// The state of each ground contact ([`RobotPlant::contacts`]) at (q, v, u, w): its
-    /// wrench from [`RobotPlant::row_forces`] and what the floor makes of it.
-    ///
-    /// # Errors
-    /// As the acceleration.
-    pub fn contact_states(
-        &self,
-        q: &DVector<f64>,
-        v: &DVector<f64>,
-        u: &DVector<f64>,
-        w: &DVector<f64>,
-    ) -> Result<Vec<ContactState>, DynamicsError> {
-        Ok(self.acceleration_and_contacts(q, v, u, w)?.1)
+    /// The per-row multipliers of a solve on the independent rows.
+    fn rows_lambda(&self, sol: &super::ConstrainedSolution) -> DVector<f64> {
+        match &self.row_basis {
+            Some(t) => t.transpose() * &sol.lambda,
+            None => sol.lambda.clone(),
+        }
     }
 
-    /// The acceleration (bit for bit [`ConstrainedPlant::acceleration`]) and the contact
-    /// states of the same solve: a simulator judges the contacts at each sample from its
-    /// first RK4 stage, at no extra cost.
+    /// The acceleration (bit for bit [`ConstrainedPlant::acceleration`]) and the state of
+    /// each ground contact ([`RobotPlant::contacts`]) from the same solve: its wrench from
+    /// the multipliers ([`RobotPlant::row_forces`]) and what the floor makes of it. A
+    /// simulator judges the contacts at each sample from its first RK4 stage, at no extra
+    /// cost.
     ///
     /// # Errors
     /// As the acceleration.
@@ -811,10 +803,7 @@ impl RobotPlant<'_> {
         if self.contacts.is_empty() {
             return Ok((sol.qdd, Vec::new()));
         }
-        let lambda = match &self.row_basis {
-            Some(t) => t.transpose() * &sol.lambda,
-            None => sol.lambda.clone(),
-        };
+        let lambda = self.rows_lambda(&sol);
         // the solve left the kinematics at q
         let ws = self.ws.borrow();
         let states = self

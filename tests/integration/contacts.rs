@@ -161,7 +161,10 @@ fn states(inputs: &Inputs) -> Vec<ContactState> {
     let (plant, q0, u0) = standing(inputs);
     let v = DVector::zeros(plant.model.nv);
     let w = DVector::zeros(plant.nw());
-    plant.contact_states(&q0, &v, &u0, &w).expect("forces")
+    plant
+        .acceleration_and_contacts(&q0, &v, &u0, &w)
+        .expect("forces")
+        .1
 }
 
 /// Σ m_b p_b / Σ m_b from each body's link frame and its centre of mass.

@@ -247,42 +247,33 @@ fn bracket(
     bisections: usize,
     mut ok: impl FnMut(f64) -> Result<bool, SimError>,
 ) -> Result<(f64, Option<f64>), SimError> {
-    let (mut lo, mut a) = (0.0, initial);
-    if !ok(a)? {
-        let mut hi = a;
-        for _ in 0..HALVINGS {
-            let half = 0.5 * hi;
-            if ok(half)? {
-                lo = half;
+    let (mut lo, mut hi) = (0.0, initial);
+    if ok(initial)? {
+        // doubling up to the first failure
+        lo = initial;
+        loop {
+            if lo >= max {
+                return Ok((lo, None));
+            }
+            hi = (2.0 * lo).min(max);
+            if !ok(hi)? {
                 break;
             }
-            hi = half;
+            lo = hi;
+        }
+    } else {
+        // halving down to the first success
+        for _ in 0..HALVINGS {
+            if ok(0.5 * hi)? {
+                lo = 0.5 * hi;
+                break;
+            }
+            hi *= 0.5;
         }
         if lo == 0.0 {
             return Ok((0.0, Some(hi)));
         }
-        for _ in 0..bisections {
-            let mid = 0.5 * (lo + hi);
-            if ok(mid)? {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        return Ok((lo, Some(hi)));
     }
-    let hi = loop {
-        if ok(a)? {
-            lo = a;
-            if a >= max {
-                return Ok((lo, None));
-            }
-            a = (2.0 * a).min(max);
-        } else {
-            break a;
-        }
-    };
-    let mut hi = hi;
     for _ in 0..bisections {
         let mid = 0.5 * (lo + hi);
         if ok(mid)? {
@@ -546,7 +537,9 @@ pub fn standing_forces(
     let v = DVector::zeros(p.model.nv);
     let u0 = DVector::from_column_slice(&design.u0);
     let w = DVector::zeros(design.disturbance_names.len());
-    p.contact_states(&q0, &v, &u0, &w).map_err(SimError::Plant)
+    p.acceleration_and_contacts(&q0, &v, &u0, &w)
+        .map(|(_, states)| states)
+        .map_err(SimError::Plant)
 }
 
 /// Wall-clock time per experiment (s, summed over its parallel tasks, so the parts may
