@@ -77,14 +77,11 @@ pub struct ContactState {
 
 impl GroundPoint {
     /// The state of this contact for the plant's per-row multipliers `lambda` at a
-    /// configuration where the frame is at `rotation` and the point at `position` (world).
-    pub fn state(
-        &self,
-        lambda: &[f64],
-        rotation: &Matrix3<f64>,
-        position: &Vector3<f64>,
-        origin: &Vector3<f64>,
-    ) -> ContactState {
+    /// configuration where the frame is at `rotation` (world). The sole is measured from the
+    /// held point along the frame's x and y axes laid flat on the ground (x: the frame's x
+    /// axis projected on the ground plane; y = n × x), so a foot frame that is tilted (a
+    /// shank-fixed frame with the knee bent) still has its sole on the floor.
+    pub fn state(&self, lambda: &[f64], rotation: &Matrix3<f64>) -> ContactState {
         let n = self.normal;
         let pick = |rows: &[Option<usize>; 3]| {
             Vector3::from_fn(|i, _| rows[i].and_then(|r| lambda.get(r).copied()).unwrap_or(0.0))
@@ -109,8 +106,8 @@ impl GroundPoint {
         };
         let cop_margin = self.sole.map(|s| {
             if fnorm > 0.0 {
-                let c = rotation.transpose() * (position + r - origin);
-                s.margin(c[0], c[1])
+                let (ex, ey) = ground_axes(rotation, &n);
+                s.margin(r.dot(&ex), r.dot(&ey))
             } else {
                 f64::NEG_INFINITY
             }
@@ -140,6 +137,19 @@ impl GroundPoint {
     }
 }
 
+/// The frame's x axis projected on the ground plane (its y axis when x is along the
+/// normal), and n × that: the sole's axes on the floor.
+fn ground_axes(rotation: &Matrix3<f64>, n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let flat = |a: Vector3<f64>| a - n * a.dot(n);
+    let x = flat(rotation.column(0).into_owned());
+    let x = if x.norm() > 1e-6 {
+        x.normalize()
+    } else {
+        flat(rotation.column(1).into_owned()).normalize()
+    };
+    (x, n.cross(&x))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,16 +171,16 @@ mod tests {
     #[test]
     fn a_point_foot_lifts_and_slips_where_coulomb_says() {
         let g = point(None);
-        let (rot, p, o) = (Matrix3::identity(), Vector3::zeros(), Vector3::zeros());
-        let s = g.state(&[3.0, 4.0, 20.0, 0.0, 0.0, 0.0], &rot, &p, &o);
+        let rot = Matrix3::identity();
+        let s = g.state(&[3.0, 4.0, 20.0, 0.0, 0.0, 0.0], &rot);
         assert_eq!(
             (s.normal, s.tangential, s.friction_ratio),
             (20.0, 5.0, 0.25)
         );
         assert_eq!(s.violation, None);
-        let s = g.state(&[6.0, 8.0, 19.9, 0.0, 0.0, 0.0], &rot, &p, &o);
+        let s = g.state(&[6.0, 8.0, 19.9, 0.0, 0.0, 0.0], &rot);
         assert_eq!(s.violation, Some(ViolationKind::Slip));
-        let s = g.state(&[0.0, 0.0, -1.0, 0.0, 0.0, 0.0], &rot, &p, &o);
+        let s = g.state(&[0.0, 0.0, -1.0, 0.0, 0.0, 0.0], &rot);
         assert_eq!(s.violation, Some(ViolationKind::LiftOff));
         assert!(s.friction_ratio.is_infinite());
     }
@@ -184,14 +194,33 @@ mod tests {
             y: [-0.02, 0.02],
         };
         let g = point(Some(sole));
-        let (rot, p, o) = (Matrix3::identity(), Vector3::zeros(), Vector3::zeros());
-        let s = g.state(&[0.0, 0.0, 10.0, 0.0, 0.3, 0.0], &rot, &p, &o);
+        let rot = Matrix3::identity();
+        let s = g.state(&[0.0, 0.0, 10.0, 0.0, 0.3, 0.0], &rot);
         assert!((s.cop_margin.unwrap() - 0.02).abs() < 1e-12, "{s:?}");
         assert_eq!(s.violation, None);
         // past the heel: 0.6 N·m → x = −0.06, 1 cm beyond the edge
-        let s = g.state(&[0.0, 0.0, 10.0, 0.0, 0.6, 0.0], &rot, &p, &o);
+        let s = g.state(&[0.0, 0.0, 10.0, 0.0, 0.6, 0.0], &rot);
         assert!((s.cop_margin.unwrap() + 0.01).abs() < 1e-12);
         assert_eq!(s.violation, Some(ViolationKind::Tip));
+    }
+
+    #[test]
+    fn a_tilted_foot_frame_measures_its_sole_on_the_floor() {
+        // the frame pitched by 0.36 rad (a shank-fixed foot frame, knee bent): the centre of
+        // pressure 3 cm behind the point along the floor is still 3 cm behind, not 2.8
+        let sole = Sole {
+            x: [-0.05, 0.05],
+            y: [-0.02, 0.02],
+        };
+        let g = point(Some(sole));
+        let rot = *nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), -0.36).matrix();
+        // the moment rows are at R₀ = rot, so A(M) = I and m = λ_rot
+        let g = GroundPoint {
+            reference: rot,
+            ..g
+        };
+        let s = g.state(&[0.0, 0.0, 10.0, 0.0, 0.3, 0.0], &rot);
+        assert!((s.cop_margin.unwrap() - 0.02).abs() < 1e-12, "{s:?}");
     }
 
     #[test]
@@ -205,9 +234,9 @@ mod tests {
         assert!((sole.torsion_radius() - closed).abs() < 1e-3 * closed);
         let g = point(Some(sole));
         let limit = 0.5 * 10.0 * sole.torsion_radius();
-        let (rot, p, o) = (Matrix3::identity(), Vector3::zeros(), Vector3::zeros());
-        let under = g.state(&[0.0, 0.0, 10.0, 0.0, 0.0, 0.99 * limit], &rot, &p, &o);
-        let over = g.state(&[0.0, 0.0, 10.0, 0.0, 0.0, 1.01 * limit], &rot, &p, &o);
+        let rot = Matrix3::identity();
+        let under = g.state(&[0.0, 0.0, 10.0, 0.0, 0.0, 0.99 * limit], &rot);
+        let over = g.state(&[0.0, 0.0, 10.0, 0.0, 0.0, 1.01 * limit], &rot);
         assert_eq!(under.violation, None);
         assert_eq!(over.violation, Some(ViolationKind::Slip));
     }

@@ -811,9 +811,7 @@ impl RobotPlant<'_> {
             .iter()
             .map(|c| {
                 let rot = ws.frame_rotation(self.model, c.frame)?;
-                let p = ws.frame_point(self.model, c.frame, &c.point)?;
-                let o = ws.frame_point(self.model, c.frame, &Vector3::zeros())?;
-                Ok(c.state(lambda.as_slice(), &rot, &p, &o))
+                Ok(c.state(lambda.as_slice(), &rot))
             })
             .collect::<Result<Vec<_>, DynamicsError>>()?;
         Ok((sol.qdd, states))

@@ -218,14 +218,16 @@ pub struct GroundContact {
     /// The ground's unit normal in world axes, pointing out of the ground (`normal`, or
     /// −gravity/|gravity|).
     pub normal: [f64; 3],
-    /// The support rectangle of a flat foot (`sole`, a weld only), in the link's x–y axes.
+    /// The support rectangle of a flat foot (`sole`, a weld only), measured from the held
+    /// point along the link's x and y axes laid flat on the ground.
     pub sole: Option<Sole>,
     /// Where `contact = "ground"` is written.
     pub span: Span,
 }
 
-/// A flat foot's support rectangle in the link's frame (m): the centre of pressure must
-/// stay in x ∈ \[x₀, x₁\], y ∈ \[y₀, y₁\]. Torsional friction is that of a uniform
+/// A flat foot's support rectangle (m), measured on the ground from the held point along
+/// the link's x axis projected on the ground and the axis across it: the centre of pressure
+/// must stay in x ∈ \[x₀, x₁\], y ∈ \[y₀, y₁\]. Torsional friction is that of a uniform
 /// pressure over it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sole {
