@@ -272,6 +272,20 @@ pub(crate) fn main_job(args: &MainArgs, urdf: &Path) -> Result<(), Failure> {
         );
     }
     print::print_baseline(&out.artifact, &out.baseline_without);
+    // the job's own findings (the gate, the contacts' margins, the linear agreement); those
+    // of the URDF, the spec, the linearization and the sampled loop are printed already
+    let printed: Vec<String> = inputs
+        .urdf
+        .warnings
+        .iter()
+        .map(ToString::to_string)
+        .chain(inputs.spec.notes.iter().cloned())
+        .chain(out.design.linearization.warnings.iter().cloned())
+        .chain(out.artifact.figures.sampled.warnings.iter().cloned())
+        .collect();
+    for w in out.warnings.iter().filter(|w| !printed.contains(w)) {
+        println!("warning: {w}");
+    }
     let t3 = std::time::Instant::now();
     let files = out.crate_files(&inputs)?;
     let changed = hinfgen::codegen::write_crate(&dir, &files)?;

@@ -304,6 +304,7 @@ impl MainJob {
             })?;
             observer.finished(Stage::Experiments);
             observer.simulated(&s);
+            warnings.extend(floor_margin_warning(inputs, &s.report.figures));
             if let Some(a) = &s.report.figures.linear_agreement {
                 if !a.within_2_percent {
                     warnings.push(format!(
@@ -361,6 +362,35 @@ impl JobOutput {
         files.extend(report.files);
         Ok(files)
     }
+}
+
+/// A push limit on the floor below this fraction of the robot's weight is a thin margin:
+/// the robot stands, but a touch knocks it over.
+const THIN_PUSH_FRACTION: f64 = 0.05;
+
+/// The warning when the ground contacts leave the loop almost no margin: the floor push
+/// limit below [`THIN_PUSH_FRACTION`] of the robot's weight (bolt on its 15 × 6 mm pads:
+/// 0.09 N, 0.7 %).
+fn floor_margin_warning(inputs: &Inputs, f: &SimulationFigures) -> Option<String> {
+    let p = f.push.as_ref().filter(|_| f.on_floor())?;
+    let g = inputs.spec.spec.gravity;
+    let weight = inputs.urdf.model.total_mass() * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+    if !(p.limit < THIN_PUSH_FRACTION * weight) {
+        return None;
+    }
+    let why = p
+        .fails
+        .and_then(|a| p.runs.iter().find(|r| r.amplitude == a))
+        .and_then(|r| r.contact_violation.as_ref())
+        .map(|v| format!(" ({})", v.describe()))
+        .unwrap_or_default();
+    Some(format!(
+        "on the floor the controller holds pushes only up to {} ({:.2} % of the robot's weight, {} N; bolted: {}): the ground contacts leave it almost no margin{why}; a foot's real sole, or a stance with the feet wider apart, is what widens it",
+        crate::present::num(p.limit),
+        100.0 * p.limit / weight,
+        crate::present::num(weight),
+        crate::present::num(p.bolted_limit)
+    ))
 }
 
 /// The folder a robot's crate goes to unless the caller names one: `generated/<robot>/`,

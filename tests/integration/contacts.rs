@@ -385,4 +385,3 @@ fn a_push_beyond_the_floor_limit_slips_a_foot_the_pins_hold() {
         "{back:?}"
     );
 }
-
