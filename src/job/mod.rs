@@ -375,7 +375,8 @@ fn floor_margin_warning(inputs: &Inputs, f: &SimulationFigures) -> Option<String
     let p = f.push.as_ref().filter(|_| f.on_floor())?;
     let g = inputs.spec.spec.gravity;
     let weight = inputs.urdf.model.total_mass() * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-    if !(p.limit < THIN_PUSH_FRACTION * weight) {
+    // a NaN limit (no push run) is no finding
+    if p.limit.is_nan() || p.limit >= THIN_PUSH_FRACTION * weight {
         return None;
     }
     let why = p

@@ -385,3 +385,105 @@ fn a_push_beyond_the_floor_limit_slips_a_foot_the_pins_hold() {
         "{back:?}"
     );
 }
+
+/// The gate refuses a stance that lifts a foot off or tips one too, each with its kind.
+#[test]
+fn the_gate_names_a_lift_off_and_a_tip() {
+    use hinfgen::job::{JobError, Silent};
+    use hinfgen::simulate::GateVerdict;
+    let lifts = inputs_with("quadruped", |t| {
+        t.replace("gravity = [0, 0, -9.81]", "gravity = [-9, 0, -9.81]")
+            .replace("friction = 0.8", "friction = 10.0")
+            .replace(
+                "contact = \"ground\"",
+                "contact = \"ground\"\nnormal = [0, 0, 1]",
+            )
+    });
+    let tips = inputs_with("bolt", |t| {
+        t.replacen("x = [-0.0077, 0.0077]", "x = [0.02, 0.03]", 1)
+    });
+    for (inputs, kind, name) in [
+        (lifts, ViolationKind::LiftOff, "front_foot"),
+        (tips, ViolationKind::Tip, "FL_FOOT"),
+    ] {
+        let err = hinfgen::MainJob::new()
+            .simulate(false)
+            .run(&inputs, &Silent)
+            .err();
+        let Some(JobError::Falls(f)) = &err else {
+            panic!("{name}: {err:?}")
+        };
+        let GateVerdict::FootLeavesFloor { contact } = &f.gate.verdict else {
+            panic!("{:?}", f.gate.verdict)
+        };
+        assert_eq!(
+            (contact.name.as_str(), contact.violation),
+            (name, Some(kind))
+        );
+        assert!(!contact.fix().is_empty());
+    }
+}
+
+/// Every shipped design.json holds the floor and the bolted figures under the keys users'
+/// scripts read.
+#[test]
+fn every_shipped_design_has_the_floor_keys() {
+    for robot in [
+        "quadruped",
+        "solo12",
+        "bolt",
+        "three_link",
+        "three_link_paper",
+    ] {
+        let text =
+            std::fs::read_to_string(root().join(format!("generated/{robot}/design.json"))).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let sim = &v["simulation"];
+        for key in ["limit", "fails", "bolted_limit", "bolted_fails", "runs"] {
+            assert!(
+                sim["push"].get(key).is_some(),
+                "{robot}: simulation.push.{key}"
+            );
+        }
+        for key in [
+            "limit_up",
+            "limit_down",
+            "bolted_limit_up",
+            "bolted_limit_down",
+        ] {
+            assert!(
+                sim["model_error"].get(key).is_some(),
+                "{robot}: simulation.model_error.{key}"
+            );
+        }
+        assert!(
+            sim["roa"][0].get("converges").is_some()
+                && sim["roa"][0].get("bolted_converges").is_some()
+        );
+        assert!(sim["push"]["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|r| r.get("contact_violation").is_some()));
+        let contacts = sim["contacts"].as_array().expect("simulation.contacts");
+        let ground = !matches!(robot, "three_link" | "three_link_paper");
+        assert_eq!(!contacts.is_empty(), ground, "{robot}");
+        for c in contacts {
+            for key in ["name", "kind", "friction", "rest", "at_push_limit"] {
+                assert!(c.get(key).is_some(), "{robot}: contacts[].{key}");
+            }
+            for key in ["normal", "friction_ratio", "cop_margin"] {
+                assert!(c["rest"].get(key).is_some(), "{robot}: rest.{key}");
+            }
+            for key in ["min_normal", "max_friction_ratio", "min_cop_margin"] {
+                assert!(
+                    c["at_push_limit"].get(key).is_some(),
+                    "{robot}: at_push_limit.{key}"
+                );
+            }
+        }
+        if !ground {
+            assert_eq!(sim["push"]["limit"], sim["push"]["bolted_limit"], "{robot}");
+        }
+    }
+}

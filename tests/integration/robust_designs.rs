@@ -98,20 +98,35 @@ fn settling_time_agrees_with_rk4_on_a_non_normal_system() {
     );
 }
 
-/// Issue 15's targets for the quadruped, as the committed design.json records them from
-/// `hinfgen simulate`'s default experiments (the main job that wrote it ran them): mass
-/// errors of ±20 % held, 100 N pushes recovered, a pitch region of attraction of 0.35 rad
-/// either way, and the crate's 1 kHz loop within 1 % of the continuous ‖T_wz‖∞.
+/// Issue 15's targets for the quadruped, set for its feet bolted to the ground, as the
+/// committed design.json records them from `hinfgen simulate`'s default experiments (the
+/// main job that wrote it ran them): mass errors of ±20 % held, 100 N pushes recovered, a
+/// pitch region of attraction of 0.35 rad either way (all bolted), and the crate's 1 kHz
+/// loop within 1 % of the continuous ‖T_wz‖∞. On the floor the same design holds ±20 %
+/// masses too, but its back foot slips under pushes above 27.5 N.
 #[test]
 fn the_shipped_quadruped_meets_its_robustness_targets() {
     let d = committed("quadruped");
     let sim = d.simulation.as_ref().expect("simulated");
     let m = sim.model_error.as_ref().unwrap();
-    assert!(m.limit_down >= 0.2 && m.limit_up >= 0.2, "{m:?}");
-    assert!(sim.push.as_ref().unwrap().limit >= 100.0);
+    assert!(
+        m.bolted_limit_down >= 0.2 && m.bolted_limit_up >= 0.2,
+        "{m:?}"
+    );
+    assert!(
+        m.limit_down >= 0.2 && m.limit_up >= 0.2,
+        "on the floor: {m:?}"
+    );
+    let p = sim.push.as_ref().unwrap();
+    assert!(p.bolted_limit >= 100.0);
+    assert!(
+        p.limit >= 25.0 && p.limit < p.bolted_limit,
+        "on the floor: {}",
+        p.limit
+    );
     for e in sim.roa.as_ref().unwrap() {
         if e.coordinate == "base_pitch" {
-            assert!(e.converges >= 0.35, "{e:?}");
+            assert!(e.bolted_converges >= 0.35, "{e:?}");
         }
     }
     let f = &d.figures;

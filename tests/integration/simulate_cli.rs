@@ -42,6 +42,7 @@ fn json_has_exactly_the_stable_keys() {
         keys,
         [
             "constraint_residual_max",
+            "contacts",
             "linear_agreement",
             "model_error",
             "noise",

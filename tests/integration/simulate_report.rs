@@ -120,6 +120,7 @@ fn the_main_job_stores_the_figures_and_the_report_prints_them() {
         keys,
         [
             "constraint_residual_max",
+            "contacts",
             "linear_agreement",
             "model_error",
             "noise",
@@ -147,9 +148,13 @@ fn the_main_job_stores_the_figures_and_the_report_prints_them() {
     for (row, r) in rows.iter().zip(&push.runs) {
         same(&row[1], r.amplitude);
         assert_eq!(row[2], if r.recovered { "yes" } else { "no" });
-        same(&row[3], r.peak);
-        same(&row[4], r.peak_torque);
-        same(&row[5], r.settle_s);
+        let bolted = r
+            .bolted_recovered
+            .map_or("—", |b| if b { "yes" } else { "no" });
+        assert_eq!(row[3], bolted);
+        same(&row[5], r.peak);
+        same(&row[6], r.peak_torque);
+        same(&row[7], r.settle_s);
     }
     // The limit is the largest amplitude tried that recovered, the bracket the smallest
     // that failed: an invariant of the runs themselves.
@@ -169,7 +174,8 @@ fn the_main_job_stores_the_figures_and_the_report_prints_them() {
             .clone()
     };
     let limit = cell("push limit");
-    same(limit.split_whitespace().next().unwrap(), push.limit);
+    let after = limit.strip_prefix("A = ").expect("A = …");
+    same(after.split_whitespace().next().unwrap(), push.limit);
     let m = f.model_error.as_ref().expect("model error");
     let held = cell("mass and inertia error held");
     let nums: Vec<&str> = held
@@ -183,7 +189,7 @@ fn the_main_job_stores_the_figures_and_the_report_prints_them() {
     assert_eq!(rows.len(), m.runs.len());
     for (row, r) in rows.iter().zip(&m.runs) {
         same(&row[0], r.scale);
-        same(&row[2], r.offset);
+        same(&row[4], r.offset);
     }
     let a = f.linear_agreement.as_ref().expect("agreement");
     assert!(a.within_2_percent, "{a:?}");
