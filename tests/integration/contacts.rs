@@ -316,8 +316,7 @@ fn the_gate_refuses_a_stance_the_floor_cannot_hold() {
     let err = hinfgen::MainJob::new()
         .simulate(false)
         .run(&inputs, &Silent)
-        .err()
-        .expect("refused");
+        .expect_err("refused");
     let JobError::Falls(f) = &err else {
         panic!("{err:?}")
     };
