@@ -96,6 +96,63 @@ pub enum Row {
     },
 }
 
+/// A `Point` or `Relative` row: component `axis` of the world position of `a`, less that
+/// of `b` when there is one, minus `target`. Each quantity of such a row is the same
+/// quantity of `a`'s point, less `b`'s, so the numeric and symbolic rows unpack both
+/// variants once here.
+pub(crate) struct PointRow<'r> {
+    pub(crate) a: (usize, &'r Vector3<f64>),
+    pub(crate) b: Option<(usize, &'r Vector3<f64>)>,
+    pub(crate) axis: usize,
+    pub(crate) target: f64,
+}
+
+impl PointRow<'_> {
+    /// The row's points, when it is a `Point` or `Relative` row.
+    pub(crate) fn of(row: &Row) -> Option<PointRow<'_>> {
+        match row {
+            Row::Point {
+                frame,
+                point,
+                axis,
+                target,
+            } => Some(PointRow {
+                a: (*frame, point),
+                b: None,
+                axis: *axis,
+                target: *target,
+            }),
+            Row::Relative {
+                frame,
+                point,
+                other,
+                other_point,
+                axis,
+                target,
+            } => Some(PointRow {
+                a: (*frame, point),
+                b: Some((*other, other_point)),
+                axis: *axis,
+                target: *target,
+            }),
+            _ => None,
+        }
+    }
+
+    /// `quantity` at `a`, then at `b` when there is one (the first error wins).
+    pub(crate) fn at<T, E>(
+        &self,
+        mut quantity: impl FnMut(usize, &Vector3<f64>) -> Result<T, E>,
+    ) -> Result<(T, Option<T>), E> {
+        let a = quantity(self.a.0, self.a.1)?;
+        let b = match self.b {
+            Some((frame, point)) => Some(quantity(frame, point)?),
+            None => None,
+        };
+        Ok((a, b))
+    }
+}
+
 /// Where a disturbance acts, resolved to a frame point.
 #[derive(Debug, Clone, PartialEq)]
 enum Push {
@@ -385,32 +442,22 @@ impl<'m> RobotPlant<'m> {
         let mut jac = DMatrix::zeros(m, nv);
         let mut jdv = DVector::zeros(m);
         for (i, row) in self.rows.iter().enumerate() {
+            if let Some(p) = PointRow::of(row) {
+                let (a, b) = p.at(|f, pt| ws.frame_jacobian_linear(self.model, f, pt))?;
+                match b {
+                    Some(b) => jac.row_mut(i).copy_from(&(a.row(p.axis) - b.row(p.axis))),
+                    None => jac.row_mut(i).copy_from(&a.row(p.axis)),
+                }
+                if want_jdot.is_some() {
+                    let (a, b) = p.at(|f, pt| ws.frame_jdot_v_linear(self.model, f, pt))?;
+                    jdv[i] = match b {
+                        Some(b) => a[p.axis] - b[p.axis],
+                        None => a[p.axis],
+                    };
+                }
+                continue;
+            }
             match row {
-                Row::Point {
-                    frame, point, axis, ..
-                } => {
-                    let jl = ws.frame_jacobian_linear(self.model, *frame, point)?;
-                    jac.row_mut(i).copy_from(&jl.row(*axis));
-                    if want_jdot.is_some() {
-                        jdv[i] = ws.frame_jdot_v_linear(self.model, *frame, point)?[*axis];
-                    }
-                }
-                Row::Relative {
-                    frame,
-                    point,
-                    other,
-                    other_point,
-                    axis,
-                    ..
-                } => {
-                    let a = ws.frame_jacobian_linear(self.model, *frame, point)?;
-                    let b = ws.frame_jacobian_linear(self.model, *other, other_point)?;
-                    jac.row_mut(i).copy_from(&(a.row(*axis) - b.row(*axis)));
-                    if want_jdot.is_some() {
-                        jdv[i] = ws.frame_jdot_v_linear(self.model, *frame, point)?[*axis]
-                            - ws.frame_jdot_v_linear(self.model, *other, other_point)?[*axis];
-                    }
-                }
                 Row::Orientation {
                     frame,
                     axis,
@@ -439,6 +486,7 @@ impl<'m> RobotPlant<'m> {
                     jac[(i, *v_joint)] += 1.0;
                     jac[(i, *v_source)] -= multiplier;
                 }
+                Row::Point { .. } | Row::Relative { .. } => unreachable!("a point row"),
             }
         }
         Ok((jac, jdv))
@@ -676,29 +724,15 @@ impl ConstrainedPlant for RobotPlant<'_> {
         }
         let ws = self.ws.borrow();
         for (i, row) in self.rows.iter().enumerate() {
+            if let Some(p) = PointRow::of(row) {
+                h[i] = match p.at(|f, pt| ws.frame_point(self.model, f, pt)) {
+                    Ok((a, Some(b))) => a[p.axis] - b[p.axis] - p.target,
+                    Ok((a, None)) => a[p.axis] - p.target,
+                    Err(_) => f64::NAN,
+                };
+                continue;
+            }
             h[i] = match row {
-                Row::Point {
-                    frame,
-                    point,
-                    axis,
-                    target,
-                } => ws
-                    .frame_point(self.model, *frame, point)
-                    .map_or(f64::NAN, |p| p[*axis] - target),
-                Row::Relative {
-                    frame,
-                    point,
-                    other,
-                    other_point,
-                    axis,
-                    target,
-                } => match (
-                    ws.frame_point(self.model, *frame, point),
-                    ws.frame_point(self.model, *other, other_point),
-                ) {
-                    (Ok(a), Ok(b)) => a[*axis] - b[*axis] - target,
-                    _ => f64::NAN,
-                },
                 Row::Orientation {
                     frame,
                     axis,
@@ -717,6 +751,7 @@ impl ConstrainedPlant for RobotPlant<'_> {
                     offset,
                     ..
                 } => q[*q_joint] - multiplier * q[*q_source] - offset,
+                Row::Point { .. } | Row::Relative { .. } => unreachable!("a point row"),
             };
         }
         h

@@ -6,51 +6,10 @@ use nalgebra::Vector3;
 use super::kinematics::support;
 use super::spatial::{cross, dot, rate_map, skew_part, V3};
 use super::SymbolicModel;
+use crate::dynamics::robot::PointRow;
 use crate::dynamics::Row;
 use crate::symbolic::graph::Expr;
 use crate::symbolic::SymbolicError;
-
-/// A `Point` or `Relative` row: component `axis` of the world position of `a`, less that
-/// of `b` when there is one, minus `target`. Each quantity of such a row is the same
-/// quantity of `a`'s point, less `b`'s.
-struct PointRow<'r> {
-    a: (usize, &'r Vector3<f64>),
-    b: Option<(usize, &'r Vector3<f64>)>,
-    axis: usize,
-    target: f64,
-}
-
-impl PointRow<'_> {
-    fn of(row: &Row) -> Option<PointRow<'_>> {
-        match row {
-            Row::Point {
-                frame,
-                point,
-                axis,
-                target,
-            } => Some(PointRow {
-                a: (*frame, point),
-                b: None,
-                axis: *axis,
-                target: *target,
-            }),
-            Row::Relative {
-                frame,
-                point,
-                other,
-                other_point,
-                axis,
-                target,
-            } => Some(PointRow {
-                a: (*frame, point),
-                b: Some((*other, other_point)),
-                axis: *axis,
-                target: *target,
-            }),
-            _ => None,
-        }
-    }
-}
 
 impl SymbolicModel<'_> {
     fn check_row(&self, row: &Row) -> Result<(), SymbolicError> {
@@ -103,12 +62,7 @@ impl SymbolicModel<'_> {
         p: &PointRow<'_>,
         quantity: fn(&mut Self, usize, &Vector3<f64>) -> Result<T, SymbolicError>,
     ) -> Result<(T, Option<T>), SymbolicError> {
-        let a = quantity(self, p.a.0, p.a.1)?;
-        let b = match p.b {
-            Some((frame, point)) => Some(quantity(self, frame, point)?),
-            None => None,
-        };
-        Ok((a, b))
+        p.at(|frame, point| quantity(self, frame, point))
     }
 
     /// x − y, or x when there is no y.
