@@ -291,15 +291,16 @@ fn bracket(
 /// doubling is the same). An amplitude only the floor's bracket asks for is run with
 /// `stop` set: it may end at its first contact violation, which decides it (its bolted
 /// verdict is then `None`). Returns (floor, bolted), each (largest ok, smallest failing);
-/// with no ground contact (`floor` false) the two are the same.
+/// with no ground contact on `ctx`'s plant the two are the same.
 #[allow(clippy::type_complexity)]
 fn bracket_both(
+    ctx: &Context<'_>,
     initial: f64,
     max: f64,
     bisections: usize,
-    floor: bool,
     mut run: impl FnMut(f64, bool) -> Result<(Option<bool>, bool), SimError>,
 ) -> Result<((f64, Option<f64>), (f64, Option<f64>)), SimError> {
+    let floor = !ctx.plant().contacts.is_empty();
     let mut seen: Vec<(f64, bool)> = Vec::new();
     let bolted = bracket(initial, max, bisections, |a| {
         let (b, f) = run(a, false)?;
@@ -317,6 +318,27 @@ fn bracket_both(
         bolted
     };
     Ok((on_floor, bolted))
+}
+
+/// [`bracket_both`] keeping every run: `run(a, stop)` makes one and `verdicts` reads its
+/// (bolted, floor) verdicts. Returns (floor, bolted) and the runs in the order made.
+#[allow(clippy::type_complexity)]
+fn bracket_both_runs<R>(
+    ctx: &Context<'_>,
+    initial: f64,
+    max: f64,
+    bisections: usize,
+    mut run: impl FnMut(f64, bool) -> Result<R, SimError>,
+    verdicts: impl Fn(&R) -> (Option<bool>, bool),
+) -> Result<(((f64, Option<f64>), (f64, Option<f64>)), Vec<R>), SimError> {
+    let mut runs = Vec::new();
+    let limits = bracket_both(ctx, initial, max, bisections, |a, stop| {
+        let r = run(a, stop)?;
+        let v = verdicts(&r);
+        runs.push(r);
+        Ok(v)
+    })?;
+    Ok((limits, runs))
 }
 
 /// One independent job of the experiment set.

@@ -1,7 +1,7 @@
 //! Model error: masses and inertias scaled (all links or the chosen ones), the controller
 //! unchanged; the largest relative error up and down that the loop still holds.
 
-use super::{bracket_both, Context, ModelRun};
+use super::{bracket_both_runs, Context, ModelRun};
 use crate::simulate::plant::scaled_model;
 use crate::simulate::SimError;
 
@@ -42,19 +42,13 @@ pub fn model_direction(
 ) -> Result<((f64, f64), Vec<ModelRun>), SimError> {
     let o = ctx.opts;
     let max = if up { o.model_max_up } else { o.model_max_down };
-    let mut runs = Vec::new();
-    let on_floor = !ctx.plant().contacts.is_empty();
-    let (floor, bolted) = bracket_both(
+    let ((floor, bolted), runs) = bracket_both_runs(
+        ctx,
         0.1_f64.min(max),
         max,
         o.model_bisections,
-        on_floor,
-        |e, stop| {
-            let r = model_one(ctx, if up { 1.0 + e } else { 1.0 - e }, stop)?;
-            let v = (r.bolted_held, r.held);
-            runs.push(r);
-            Ok(v)
-        },
+        |e, stop| model_one(ctx, if up { 1.0 + e } else { 1.0 - e }, stop),
+        |r| (r.bolted_held, r.held),
     )?;
     Ok(((floor.0, bolted.0), runs))
 }

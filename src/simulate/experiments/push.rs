@@ -2,7 +2,7 @@
 //! the design's sensor channel, is left out), the largest A that recovers, with the feet on
 //! the floor and with them bolted.
 
-use super::{bracket_both, Context, PushRun};
+use super::{bracket_both_runs, Context, PushRun};
 use crate::dynamics::RobotPlant;
 use crate::simulate::SimError;
 
@@ -53,19 +53,13 @@ pub fn push_channel(
 ) -> Result<(ChannelLimits, Vec<PushRun>), SimError> {
     let o = ctx.opts;
     let plant = ctx.plant();
-    let mut runs = Vec::new();
-    let on_floor = !plant.contacts.is_empty();
-    let (floor, bolted) = bracket_both(
+    let ((floor, bolted), runs) = bracket_both_runs(
+        ctx,
         o.push_initial,
         o.push_max,
         o.push_bisections,
-        on_floor,
-        |a, stop| {
-            let r = push_one(ctx, &plant, k, a, stop)?;
-            let v = (r.bolted_recovered, r.recovered);
-            runs.push(r);
-            Ok(v)
-        },
+        |a, stop| push_one(ctx, &plant, k, a, stop),
+        |r| (r.bolted_recovered, r.recovered),
     )?;
     Ok((ChannelLimits { floor, bolted }, runs))
 }

@@ -65,12 +65,11 @@ pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimEr
     let o = ctx.opts;
     let model = ctx.model;
     let plant = ctx.plant();
-    let on_floor = !plant.contacts.is_empty();
     let (floor, bolted) = bracket_both(
+        ctx,
         o.roa_initial,
         o.roa_max,
         o.roa_bisections,
-        on_floor,
         |a, stop| {
             let mut dq = DVector::zeros(model.nv);
             dq[c] = sign * a;
