@@ -23,6 +23,14 @@ fn opt(x: Option<f64>) -> String {
     x.map_or_else(|| "—".to_string(), num)
 }
 
+/// One Markdown table row, `| a | b | … |`: every table below writes its rows so.
+fn row(out: &mut String, cells: &[&dyn std::fmt::Display]) {
+    for c in cells {
+        let _ = write!(out, "| {c} ");
+    }
+    out.push_str("|\n");
+}
+
 /// Appends the section. `urdf` and `spec` are the file names for the command that runs
 /// the simulation when it was not run.
 pub fn section(out: &mut String, sim: Option<&SimulationData>, urdf: &str, spec: &str) {
@@ -136,18 +144,19 @@ fn contacts(out: &mut String, s: &SimulationData) {
     let mm = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |m| num(1e3 * m));
     for c in &f.contacts {
         let at = c.at_push_limit;
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            c.name,
-            c.kind,
-            num(c.friction),
-            num(c.rest.normal),
-            num(c.rest.friction_ratio),
-            mm(c.rest.cop_margin),
-            at.map_or_else(|| "—".to_string(), |a| num(a.min_normal)),
-            at.map_or_else(|| "—".to_string(), |a| num(a.max_friction_ratio)),
-            mm(at.and_then(|a| a.min_cop_margin)),
+            &[
+                &c.name,
+                &c.kind,
+                &num(c.friction),
+                &num(c.rest.normal),
+                &num(c.rest.friction_ratio),
+                &mm(c.rest.cop_margin),
+                &at.map_or_else(|| "—".to_string(), |a| num(a.min_normal)),
+                &at.map_or_else(|| "—".to_string(), |a| num(a.max_friction_ratio)),
+                &mm(at.and_then(|a| a.min_cop_margin)),
+            ],
         );
     }
     out.push('\n');
@@ -169,18 +178,19 @@ fn push(out: &mut String, s: &SimulationData) {
          | --- | ---: | --- | --- | --- | ---: | ---: | ---: | --- |\n",
     );
     for r in &p.runs {
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            r.disturbance,
-            num(r.amplitude),
-            yes(r.recovered),
-            r.bolted_recovered.map_or("—", yes),
-            violation(r.contact_violation.as_ref()),
-            num(r.peak),
-            num(r.peak_torque),
-            num(r.settle_s),
-            yes(r.limit_hit)
+            &[
+                &r.disturbance,
+                &num(r.amplitude),
+                &yes(r.recovered),
+                &r.bolted_recovered.map_or("—", yes),
+                &violation(r.contact_violation.as_ref()),
+                &num(r.peak),
+                &num(r.peak_torque),
+                &num(r.settle_s),
+                &yes(r.limit_hit),
+            ],
         );
     }
     out.push('\n');
@@ -197,16 +207,17 @@ fn roa(out: &mut String, s: &SimulationData) {
          | coordinate | sign | converges | fails | bolted: converges | fails | unit |\n| --- | --- | ---: | ---: | ---: | ---: | --- |\n",
     );
     for r in roa {
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            r.coordinate,
-            r.sign_symbol(),
-            num(r.converges),
-            opt(r.fails),
-            num(r.bolted_converges),
-            opt(r.bolted_fails),
-            s.coordinate_unit(&r.coordinate)
+            &[
+                &r.coordinate,
+                &r.sign_symbol(),
+                &num(r.converges),
+                &opt(r.fails),
+                &num(r.bolted_converges),
+                &opt(r.bolted_fails),
+                &s.coordinate_unit(&r.coordinate),
+            ],
         );
     }
     out.push('\n');
@@ -227,16 +238,17 @@ fn model_error(out: &mut String, s: &SimulationData) {
          | scale | held | bolted | contact violation | steady offset | peak abs τ | effort limit |\n| ---: | --- | --- | --- | ---: | ---: | --- |\n",
     );
     for r in &m.runs {
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            num(r.scale),
-            yes(r.held),
-            r.bolted_held.map_or("—", yes),
-            violation(r.contact_violation.as_ref()),
-            num(r.offset),
-            num(r.peak_torque),
-            yes(r.limit_hit)
+            &[
+                &num(r.scale),
+                &yes(r.held),
+                &r.bolted_held.map_or("—", yes),
+                &violation(r.contact_violation.as_ref()),
+                &num(r.offset),
+                &num(r.peak_torque),
+                &yes(r.limit_hit),
+            ],
         );
     }
     out.push('\n');
@@ -252,16 +264,17 @@ fn offsets(out: &mut String, s: &SimulationData) {
     );
     for e in off {
         let dt: Vec<String> = e.torque_change.iter().map(|t| num(*t)).collect();
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            e.row,
-            num(e.offset),
-            yes(e.settled),
-            violation(e.contact_violation.as_ref()),
-            num(e.steady_deviation),
-            dt.join(", "),
-            yes(e.limit_hit)
+            &[
+                &e.row,
+                &num(e.offset),
+                &yes(e.settled),
+                &violation(e.contact_violation.as_ref()),
+                &num(e.steady_deviation),
+                &dt.join(", "),
+                &yes(e.limit_hit),
+            ],
         );
     }
     out.push('\n');
