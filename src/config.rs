@@ -23,24 +23,19 @@ use crate::codegen::{self, CodegenError};
 use crate::inputs::{self, InputError};
 use crate::job::{JobError, MainJob, Silent};
 
+crate::error_enum::error_enum! {
 /// Why a build-script run failed.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum ConfigError {
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Inputs(#[from] InputError),
-    /// The main job failed: no design, or one that does not hold.
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Job(#[from] JobError),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Codegen(#[from] CodegenError),
-    /// A stored design that cannot be read, or an input that cannot be hashed.
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Artifact(#[from] ArtifactError),
+    transparent {
+        Inputs(InputError),
+        /// The main job failed: no design, or one that does not hold.
+        Job(JobError),
+        Codegen(CodegenError),
+        /// A stored design that cannot be read, or an input that cannot be hashed.
+        Artifact(ArtifactError),
+    }
     #[error(
         "no output folder: OUT_DIR is not set (not in a build script) and no out_dir was given"
     )]
@@ -55,6 +50,7 @@ pub enum ConfigError {
         help("use .compile(urdf) to run the whole pipeline")
     )]
     NoDesign,
+}
 }
 
 /// What a run produced.

@@ -16,23 +16,23 @@ pub struct Inputs {
     pub spec: CheckedSpec,
 }
 
+crate::error_enum::error_enum! {
 /// Why the inputs could not be loaded. Each variant renders the underlying diagnostics
 /// (file:line:column, labelled spans).
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum InputError {
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Urdf(#[from] UrdfErrors),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Spec(#[from] SpecErrors),
+    transparent {
+        Urdf(UrdfErrors),
+        Spec(SpecErrors),
+    }
     #[error("cannot read the spec {path}: {message}")]
     #[diagnostic(
         code(hinfgen::inputs::spec_missing),
         help("write a constraint spec beside the URDF (same name, .toml) or name it with {}; see docs/spec.md", Lever::Spec)
     )]
     SpecIo { path: String, message: String },
+}
 }
 
 /// The spec path for a URDF: `--spec` if given, else the URDF's path with `.toml`.

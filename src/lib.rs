@@ -29,6 +29,7 @@ pub mod codegen;
 pub mod config;
 pub mod design;
 pub mod dynamics;
+mod error_enum;
 pub mod inputs;
 pub mod job;
 pub mod lever;

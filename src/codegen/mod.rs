@@ -37,19 +37,16 @@ pub fn store(
 
 use crate::analysis::sampled::SampledError;
 
+crate::error_enum::error_enum! {
 /// Why no crate was generated. A failure leaves any previous output untouched.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum CodegenError {
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Sampled(#[from] SampledError),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Output(#[from] crate::output::OutputError),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Artifact(#[from] crate::artifact::ArtifactError),
+    transparent {
+        Sampled(SampledError),
+        Output(crate::output::OutputError),
+        Artifact(crate::artifact::ArtifactError),
+    }
     /// The symbolic dynamics could not be emitted.
     #[error("emitting the model module failed")]
     #[diagnostic(code(hinfgen::codegen::symbolic))]
@@ -67,4 +64,5 @@ pub enum CodegenError {
         help("check that the folder exists and is writable")
     )]
     Io { path: String, message: String },
+}
 }

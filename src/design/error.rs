@@ -13,13 +13,15 @@ use crate::synthesis::search::{kappa_grid_len, SearchOptions, SearchResult, MAX_
 use super::decay_limit;
 use super::options::DesignOptions;
 
+crate::error_enum::error_enum! {
 /// Why no design came out; every message carries the numbers and what to change.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum DesignError {
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Linearize(#[from] LinearizeError),
+    transparent {
+        Linearize(LinearizeError),
+        Sampled(SampledError),
+    }
     #[error(transparent)]
     #[diagnostic(transparent)]
     IllPosed(Box<IllPosed>),
@@ -55,9 +57,6 @@ pub enum DesignError {
         max: usize,
         paper: usize,
     },
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Sampled(#[from] SampledError),
     #[error(
         "the controller as it runs, sampled at {rate_hz} Hz, breaks the certified bound: its H∞ norm \
          {norm:.4e} is {:.2} % above γ = {gamma:.4e} (fastest closed-loop pole |λ| = {fastest_pole:.4e} rad/s)",
@@ -73,6 +72,7 @@ pub enum DesignError {
         rate_needed_hz: Option<f64>,
         help: String,
     },
+}
 }
 
 /// The structural checks failed: nothing an SDP could fix (boxed in [`DesignError`]: it

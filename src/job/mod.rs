@@ -99,37 +99,27 @@ pub struct JobOutput {
     pub timings: Timings,
 }
 
+crate::error_enum::error_enum! {
 /// Why a job stopped. A failure leaves every earlier output untouched: the job writes
 /// nothing itself.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum JobError {
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Inputs(#[from] InputError),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Design(#[from] DesignError),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Artifact(#[from] crate::artifact::ArtifactError),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Codegen(#[from] CodegenError),
+    transparent {
+        Inputs(InputError),
+        Design(DesignError),
+        Artifact(crate::artifact::ArtifactError),
+        Codegen(CodegenError),
+        Simulate(SimError),
+        Report(crate::report::ReportError),
+        /// The crate's controller does not hold the nonlinear robot.
+        Falls(Falls),
+    }
     /// The robot's plant could not be built at q₀.
     #[error("cannot build the robot's plant at q₀")]
     #[diagnostic(code(hinfgen::job::plant))]
     Plant(#[from] crate::dynamics::DynamicsError),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Simulate(#[from] SimError),
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Report(#[from] crate::report::ReportError),
-    /// The crate's controller does not hold the nonlinear robot.
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Falls(#[from] Falls),
+}
 }
 
 /// The gate's refusal: the verdict, and what fixes it.

@@ -41,15 +41,19 @@ use crate::inputs::Inputs;
 use crate::lever::Lever;
 use crate::linearize::LinearizeError;
 
+crate::error_enum::error_enum! {
 /// Why a simulation could not be set up. (A run that fails — the robot falls, the
 /// dynamics become singular — is a result, not an error.)
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
 #[non_exhaustive]
 pub enum SimError {
-    /// The design file is unreadable or not a design.
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Artifact(#[from] crate::artifact::ArtifactError),
+    transparent {
+        /// The design file is unreadable or not a design.
+        Artifact(crate::artifact::ArtifactError),
+        /// The drift or the equilibrium input at the operating point could not be evaluated
+        /// (the gate of a stored design, [`RestPoint::evaluate`]).
+        Linearize(LinearizeError),
+    }
     /// The plant could not be built at q₀ (the dynamics' error, with its code and help,
     /// is the source).
     #[error("cannot build the plant")]
@@ -67,11 +71,6 @@ pub enum SimError {
         #[diagnostic_source]
         DynamicsError,
     ),
-    /// The drift or the equilibrium input at the operating point could not be evaluated
-    /// (the gate of a stored design, [`RestPoint::evaluate`]).
-    #[error(transparent)]
-    #[diagnostic(transparent)]
-    Linearize(#[from] LinearizeError),
     /// The design was not made for this robot and spec.
     #[error("the design does not fit this robot: {0}")]
     #[diagnostic(
@@ -92,6 +91,7 @@ pub enum SimError {
     #[error("invalid simulation option: {0}")]
     #[diagnostic(code(hinfgen::simulate::options))]
     Options(String),
+}
 }
 
 /// Checks that `design` was made for `inputs` (dimensions and names of u, y, w, q₀).
