@@ -7,8 +7,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Modules every stage may import: dense linear algebra, the output writer, the levers
-/// messages name and the option enums' names, none of which knows anything of the crate.
-const FOUNDATION: &[&str] = &["linalg", "output", "lever", "names"];
+/// messages name, the option enums' names and the error-enum macro, none of which knows
+/// anything of the crate.
+const FOUNDATION: &[&str] = &["linalg", "output", "lever", "names", "error_enum"];
 
 /// Each top-level module and the modules it may import (the stages before it).
 const ALLOWED: &[(&str, &[&str])] = &[
@@ -16,6 +17,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("output", &[]),
     ("lever", &[]),
     ("names", &[]),
+    ("error_enum", &[]),
     ("present", &[]),
     ("model", &[]),
     ("urdf", &["model"]),
