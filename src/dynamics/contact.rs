@@ -168,6 +168,14 @@ mod tests {
         }
     }
 
+    /// A foot on a sole 0.1 m long (x) and 0.04 m wide (y), centred on the point.
+    fn long_sole() -> GroundPoint {
+        point(Some(Sole {
+            x: [-0.05, 0.05],
+            y: [-0.02, 0.02],
+        }))
+    }
+
     #[test]
     fn a_point_foot_lifts_and_slips_where_coulomb_says() {
         let g = point(None);
@@ -189,11 +197,7 @@ mod tests {
     fn the_centre_of_pressure_balances_the_moment() {
         // 10 N down on a sole 0.1 m long; a moment of 0.3 N·m about y puts the centre of
         // pressure 3 cm behind the point (m_y = z·f_x − x·f_z = −x·10 → x = −0.03).
-        let sole = Sole {
-            x: [-0.05, 0.05],
-            y: [-0.02, 0.02],
-        };
-        let g = point(Some(sole));
+        let g = long_sole();
         let rot = Matrix3::identity();
         let s = g.state(&[0.0, 0.0, 10.0, 0.0, 0.3, 0.0], &rot);
         assert!((s.cop_margin.unwrap() - 0.02).abs() < 1e-12, "{s:?}");
@@ -208,11 +212,7 @@ mod tests {
     fn a_tilted_foot_frame_measures_its_sole_on_the_floor() {
         // the frame pitched by 0.36 rad (a shank-fixed foot frame, knee bent): the centre of
         // pressure 3 cm behind the point along the floor is still 3 cm behind, not 2.8
-        let sole = Sole {
-            x: [-0.05, 0.05],
-            y: [-0.02, 0.02],
-        };
-        let g = point(Some(sole));
+        let g = long_sole();
         let rot = *nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), -0.36).matrix();
         // the moment rows are at R₀ = rot, so A(M) = I and m = λ_rot
         let g = GroundPoint {
