@@ -468,13 +468,19 @@ impl ModelErrorReport {
     pub(crate) fn held_row(&self, on_floor: bool) -> String {
         format!(
             "| mass and inertia error held ({}) | {} |",
-            if self.links.is_empty() {
-                "all links".to_string()
-            } else {
-                self.links.join(", ")
-            },
+            self.links_text(),
             self.held_text(on_floor)
         )
+    }
+
+    /// The links scaled, "a, b", or "all links" when the experiment scaled every one
+    /// (the summary line and the table row both name them so).
+    pub(crate) fn links_text(&self) -> String {
+        if self.links.is_empty() {
+            "all links".to_string()
+        } else {
+            self.links.join(", ")
+        }
     }
 }
 

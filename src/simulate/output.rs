@@ -134,11 +134,7 @@ impl SimulationReport {
                 &mut s,
                 format!(
                     "model error (masses and inertias of {} scaled): held from −{:.1} % to +{:.1} %",
-                    if m.links.is_empty() {
-                        "all links".to_string()
-                    } else {
-                        m.links.join(", ")
-                    },
+                    m.links_text(),
                     100.0 * m.limit_down,
                     100.0 * m.limit_up
                 ),
