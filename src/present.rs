@@ -21,6 +21,11 @@ pub fn num(x: f64) -> String {
     significant(x, 1e-3..1e6, 6, 8, 5)
 }
 
+/// [`num`] of a figure that may be missing, "—" when it is (the tables' empty cell).
+pub fn num_or_dash(x: Option<f64>) -> String {
+    x.map_or_else(|| "—".to_string(), num)
+}
+
 /// `x` (finite, nonzero) in fixed point with `digits` significant digits (at most
 /// `max_decimals` decimals) when |x| is in `fixed`, otherwise in scientific notation with
 /// `mantissa_decimals` decimals; trailing zeros dropped.

@@ -101,14 +101,14 @@ impl SimulationFigures {
     /// The summary tables' row for [`SimulationFigures::smallest_roa`] (REPORT.md and the
     /// crate's README).
     pub(crate) fn smallest_roa_row(&self) -> Option<String> {
-        use crate::present::num;
+        use crate::present::{num, num_or_dash};
         self.smallest_roa().map(|r| {
             format!(
                 "| smallest region of attraction | {} {}{} (fails at {}) |",
                 r.coordinate,
                 r.sign_symbol(),
                 num(r.converges),
-                r.fails.map_or_else(|| "—".to_string(), num)
+                num_or_dash(r.fails)
             )
         })
     }

@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::data::SimulationData;
 use crate::design::Design;
-use crate::present::num;
+use crate::present::{num, num_or_dash};
 
 /// The heading the section starts with (the tests find it by this).
 pub const HEADING: &str = "## Design options";
@@ -158,7 +158,7 @@ pub fn section(
              for, and the observer's 2 % settling time for a unit error in it (the linear \
              error dynamics ė = (A_c − L C E) e, measured on the load part). Detectability \
              of the static and load states together (PBH at λ = 0, σ_min/σ₁): {}.\n",
-            pbh.map_or_else(|| "—".to_string(), num)
+            num_or_dash(pbh)
         );
         out.push_str(
             "| state | load (N·m or N per unit) | 2 % settling (s) |\n| --- | --- | --- |\n",
@@ -201,12 +201,16 @@ fn before_after(out: &mut String, design: &Design, sim: Option<&SimulationData>)
     out.push_str(&format!(
         "| figure | without {without} | this design |\n| --- | --- | --- |\n"
     ));
-    let opt = |x: Option<f64>| x.map_or_else(|| "—".to_string(), num);
-    let _ = writeln!(out, "| γ | {} | {} |", opt(b.gamma), num(design.gamma()));
+    let _ = writeln!(
+        out,
+        "| γ | {} | {} |",
+        num_or_dash(b.gamma),
+        num(design.gamma())
+    );
     let _ = writeln!(
         out,
         "| slowest pole max Re λ (rad/s) | {} | {} |",
-        opt(b.spectral_abscissa),
+        num_or_dash(b.spectral_abscissa),
         num(design.verification.spectral_abscissa)
     );
     if let (Some(p0), Some(p1)) = (&b.push, &f.push) {

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use super::data::SimulationData;
-use crate::present::num;
+use crate::present::{num, num_or_dash};
 
 /// The heading the section starts with (the tests find it by this).
 pub const HEADING: &str = "## Nonlinear closed loop";
@@ -17,10 +17,6 @@ fn yes(b: bool) -> &'static str {
     } else {
         "no"
     }
-}
-
-fn opt(x: Option<f64>) -> String {
-    x.map_or_else(|| "—".to_string(), num)
 }
 
 /// One Markdown table row, `| a | b | … |`: every table below writes its rows so.
@@ -141,7 +137,7 @@ fn contacts(out: &mut String, s: &SimulationData) {
          | contact | kind | μ | standing f_n (N) | standing abs f_t / f_n | standing CoP margin (mm) | push limit: min f_n (N) | max abs f_t / f_n | min CoP margin (mm) |\n\
          | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
-    let mm = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |m| num(1e3 * m));
+    let mm = |x: Option<f64>| num_or_dash(x.map(|m| 1e3 * m));
     for c in &f.contacts {
         let at = c.at_push_limit;
         row(
@@ -153,8 +149,8 @@ fn contacts(out: &mut String, s: &SimulationData) {
                 &num(c.rest.normal),
                 &num(c.rest.friction_ratio),
                 &mm(c.rest.cop_margin),
-                &at.map_or_else(|| "—".to_string(), |a| num(a.min_normal)),
-                &at.map_or_else(|| "—".to_string(), |a| num(a.max_friction_ratio)),
+                &num_or_dash(at.map(|a| a.min_normal)),
+                &num_or_dash(at.map(|a| a.max_friction_ratio)),
                 &mm(at.and_then(|a| a.min_cop_margin)),
             ],
         );
@@ -213,9 +209,9 @@ fn roa(out: &mut String, s: &SimulationData) {
                 &r.coordinate,
                 &r.sign_symbol(),
                 &num(r.converges),
-                &opt(r.fails),
+                &num_or_dash(r.fails),
                 &num(r.bolted_converges),
-                &opt(r.bolted_fails),
+                &num_or_dash(r.bolted_fails),
                 &s.coordinate_unit(&r.coordinate),
             ],
         );
