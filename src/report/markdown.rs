@@ -7,14 +7,14 @@ use nalgebra::DMatrix;
 
 use super::data::{PlotData, RESPONSE_SAMPLES, ZOOM_FACTOR};
 use super::plots::log_floor;
-use super::{ReportError, ReportOptions};
+use super::{row, ReportError, ReportOptions};
 use crate::analysis::verify::GAMMA_SLACK;
 use crate::design::Design;
 use crate::inputs::Inputs;
 use crate::linearize::pipeline::MANIFOLD_TOLERANCE;
 use crate::linearize::StaticModel;
-use crate::present::num;
 use crate::present::numbered;
+use crate::present::{num, num_or_dash};
 use crate::spec::{InputPoint, Search};
 use crate::synthesis::search::kappa_of;
 
@@ -591,15 +591,7 @@ fn section_poles(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
     for (i, (re, im)) in v.poles.iter().enumerate() {
         let a = re.hypot(*im);
         let zeta = if a > 0.0 { -re / a } else { f64::NAN };
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {} | {} |",
-            i + 1,
-            num(*re),
-            num(*im),
-            num(a),
-            num(zeta)
-        );
+        row(out, &[&(i + 1), &num(*re), &num(*im), &num(a), &num(zeta)]);
     }
     out.push('\n');
     if let Some(z) = &data.discrete_poles {
@@ -609,14 +601,7 @@ fn section_poles(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
             num(c.design.sampled.verification.dt)
         );
         for (i, (re, im)) in z.iter().enumerate() {
-            let _ = writeln!(
-                out,
-                "| {} | {} | {} | {} |",
-                i + 1,
-                num(*re),
-                num(*im),
-                num(re.hypot(*im))
-            );
+            row(out, &[&(i + 1), &num(*re), &num(*im), &num(re.hypot(*im))]);
         }
         out.push('\n');
     }
@@ -868,7 +853,7 @@ fn section_solver(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
         out.push_str("| # | ε | κ | status | γ |\n| ---: | ---: | ---: | --- | ---: |\n");
     }
     for (i, t) in st.trials.iter().enumerate() {
-        let g = t.gamma.map_or("—".into(), num);
+        let g = num_or_dash(t.gamma);
         let _ = write!(
             out,
             "| {} | {} | {} | {} | {g} |",

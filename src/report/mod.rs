@@ -179,6 +179,15 @@ pub fn write_report_with(
     })
 }
 
+/// One Markdown table row, `| a | b | … |`, the way the report's tables write theirs.
+fn row(out: &mut String, cells: &[&dyn std::fmt::Display]) {
+    use std::fmt::Write as _;
+    for c in cells {
+        let _ = write!(out, "| {c} ");
+    }
+    out.push_str("|\n");
+}
+
 /// Adds the report's files to `dir` (created if missing) through [`crate::output`]:
 /// other files there stay, a file hinfgen did not write is never overwritten.
 fn write_files(dir: &Path, files: &[(String, String)]) -> Result<(), ReportError> {

@@ -6,6 +6,7 @@
 use std::fmt::Write as _;
 
 use super::data::SimulationData;
+use super::row;
 use crate::present::{num, num_or_dash};
 
 /// The heading the section starts with (the tests find it by this).
@@ -17,14 +18,6 @@ fn yes(b: bool) -> &'static str {
     } else {
         "no"
     }
-}
-
-/// One Markdown table row, `| a | b | … |`: every table below writes its rows so.
-fn row(out: &mut String, cells: &[&dyn std::fmt::Display]) {
-    for c in cells {
-        let _ = write!(out, "| {c} ");
-    }
-    out.push_str("|\n");
 }
 
 /// Appends the section. `urdf` and `spec` are the file names for the command that runs
