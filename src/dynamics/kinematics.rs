@@ -201,6 +201,21 @@ impl Workspace {
         Ok(out)
     }
 
+    /// The world position of `point` on frame `frame`, with the spatial velocity and the
+    /// q̈ = 0 acceleration of the body carrying it: what every point-velocity query reads.
+    /// Needs the velocity stage.
+    fn moving_point(
+        &self,
+        model: &Model,
+        frame: usize,
+        point: &Vector3<f64>,
+    ) -> Result<(Vector3<f64>, &Motion, &Motion), DynamicsError> {
+        self.need(Stage::Velocity)?;
+        let p = self.frame_point(model, frame, point)?;
+        let body = model.frames[frame].body;
+        Ok((p, &self.velocity[body], &self.bias_acc[body]))
+    }
+
     /// J̇v for the point with coordinates `point` in frame `frame`: the point's classical
     /// acceleration (world axes, m/s²) when q̈ = 0 and there is no gravity, i.e.
     /// `p̈ = J q̈ + J̇v` with the ω × ṗ term included. Equals Pinocchio's classical frame
@@ -211,11 +226,7 @@ impl Workspace {
         frame: usize,
         point: &Vector3<f64>,
     ) -> Result<Vector3<f64>, DynamicsError> {
-        self.need(Stage::Velocity)?;
-        let p = self.frame_point(model, frame, point)?;
-        let body = model.frames[frame].body;
-        let vel = &self.velocity[body];
-        let acc = &self.bias_acc[body];
+        let (p, vel, acc) = self.moving_point(model, frame, point)?;
         Ok(acc.point_linear(&p) + vel.ang.cross(&vel.point_linear(&p)))
     }
 
@@ -238,8 +249,7 @@ impl Workspace {
         frame: usize,
         point: &Vector3<f64>,
     ) -> Result<Vector3<f64>, DynamicsError> {
-        self.need(Stage::Velocity)?;
-        let p = self.frame_point(model, frame, point)?;
-        Ok(self.velocity[model.frames[frame].body].point_linear(&p))
+        let (p, vel, _) = self.moving_point(model, frame, point)?;
+        Ok(vel.point_linear(&p))
     }
 }
