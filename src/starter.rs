@@ -463,28 +463,32 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
         }
     }
 
-    if floating {
-        let _ = writeln!(
-            s,
-            "# w: a horizontal push on the base's centre of mass (N per unit of w)."
-        );
-        let _ = writeln!(s, "[[disturbance]]");
-        let _ = writeln!(s, "name = \"push\"");
-        let _ = writeln!(s, "kind = \"force\"");
-        let _ = writeln!(s, "link = {}", toml_str(&root_link));
-        let _ = writeln!(s, "point = \"com\"");
-        let _ = writeln!(s, "direction = [1, 0, 0]");
+    // One disturbance channel, the same table either way: a push on a floating base,
+    // else a generalized force on the first actuated joint.
+    let (about, name, kind, at) = if floating {
+        (
+            "a horizontal push on the base's centre of mass (N per unit of w)".to_string(),
+            "push",
+            "force",
+            format!(
+                "link = {}\npoint = \"com\"\ndirection = [1, 0, 0]",
+                toml_str(&root_link)
+            ),
+        )
     } else {
         let first = names.first().cloned().unwrap_or_default();
-        let _ = writeln!(
-            s,
-            "# w: a generalized force on `{first}` (N·m or N per unit of w)."
-        );
-        let _ = writeln!(s, "[[disturbance]]");
-        let _ = writeln!(s, "name = \"disturbance\"");
-        let _ = writeln!(s, "kind = \"joint\"");
-        let _ = writeln!(s, "joint = {}", toml_str(&first));
-    }
+        (
+            format!("a generalized force on `{first}` (N·m or N per unit of w)"),
+            "disturbance",
+            "joint",
+            format!("joint = {}", toml_str(&first)),
+        )
+    };
+    let _ = writeln!(s, "# w: {about}.");
+    let _ = writeln!(s, "[[disturbance]]");
+    let _ = writeln!(s, "name = \"{name}\"");
+    let _ = writeln!(s, "kind = \"{kind}\"");
+    let _ = writeln!(s, "{at}");
     let _ = writeln!(s);
     let _ = writeln!(s, "[output]");
     let _ = writeln!(s, "C1 = \"ones\"");
