@@ -101,14 +101,14 @@ impl SimulationFigures {
     /// The summary tables' row for [`SimulationFigures::smallest_roa`] (REPORT.md and the
     /// crate's README).
     pub(crate) fn smallest_roa_row(&self) -> Option<String> {
-        use crate::present::num;
+        use crate::present::{num, num_or_dash};
         self.smallest_roa().map(|r| {
             format!(
                 "| smallest region of attraction | {} {}{} (fails at {}) |",
                 r.coordinate,
                 r.sign_symbol(),
                 num(r.converges),
-                r.fails.map_or_else(|| "—".to_string(), num)
+                num_or_dash(r.fails)
             )
         })
     }
@@ -468,13 +468,19 @@ impl ModelErrorReport {
     pub(crate) fn held_row(&self, on_floor: bool) -> String {
         format!(
             "| mass and inertia error held ({}) | {} |",
-            if self.links.is_empty() {
-                "all links".to_string()
-            } else {
-                self.links.join(", ")
-            },
+            self.links_text(),
             self.held_text(on_floor)
         )
+    }
+
+    /// The links scaled, "a, b", or "all links" when the experiment scaled every one
+    /// (the summary line and the table row both name them so).
+    pub(crate) fn links_text(&self) -> String {
+        if self.links.is_empty() {
+            "all links".to_string()
+        } else {
+            self.links.join(", ")
+        }
     }
 }
 

@@ -6,7 +6,8 @@
 use std::fmt::Write as _;
 
 use super::data::SimulationData;
-use crate::present::num;
+use super::row;
+use crate::present::{num, num_or_dash};
 
 /// The heading the section starts with (the tests find it by this).
 pub const HEADING: &str = "## Nonlinear closed loop";
@@ -17,10 +18,6 @@ fn yes(b: bool) -> &'static str {
     } else {
         "no"
     }
-}
-
-fn opt(x: Option<f64>) -> String {
-    x.map_or_else(|| "—".to_string(), num)
 }
 
 /// Appends the section. `urdf` and `spec` are the file names for the command that runs
@@ -133,21 +130,22 @@ fn contacts(out: &mut String, s: &SimulationData) {
          | contact | kind | μ | standing f_n (N) | standing abs f_t / f_n | standing CoP margin (mm) | push limit: min f_n (N) | max abs f_t / f_n | min CoP margin (mm) |\n\
          | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
-    let mm = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |m| num(1e3 * m));
+    let mm = |x: Option<f64>| num_or_dash(x.map(|m| 1e3 * m));
     for c in &f.contacts {
         let at = c.at_push_limit;
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            c.name,
-            c.kind,
-            num(c.friction),
-            num(c.rest.normal),
-            num(c.rest.friction_ratio),
-            mm(c.rest.cop_margin),
-            at.map_or_else(|| "—".to_string(), |a| num(a.min_normal)),
-            at.map_or_else(|| "—".to_string(), |a| num(a.max_friction_ratio)),
-            mm(at.and_then(|a| a.min_cop_margin)),
+            &[
+                &c.name,
+                &c.kind,
+                &num(c.friction),
+                &num(c.rest.normal),
+                &num(c.rest.friction_ratio),
+                &mm(c.rest.cop_margin),
+                &num_or_dash(at.map(|a| a.min_normal)),
+                &num_or_dash(at.map(|a| a.max_friction_ratio)),
+                &mm(at.and_then(|a| a.min_cop_margin)),
+            ],
         );
     }
     out.push('\n');
@@ -169,18 +167,19 @@ fn push(out: &mut String, s: &SimulationData) {
          | --- | ---: | --- | --- | --- | ---: | ---: | ---: | --- |\n",
     );
     for r in &p.runs {
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            r.disturbance,
-            num(r.amplitude),
-            yes(r.recovered),
-            r.bolted_recovered.map_or("—", yes),
-            violation(r.contact_violation.as_ref()),
-            num(r.peak),
-            num(r.peak_torque),
-            num(r.settle_s),
-            yes(r.limit_hit)
+            &[
+                &r.disturbance,
+                &num(r.amplitude),
+                &yes(r.recovered),
+                &r.bolted_recovered.map_or("—", yes),
+                &violation(r.contact_violation.as_ref()),
+                &num(r.peak),
+                &num(r.peak_torque),
+                &num(r.settle_s),
+                &yes(r.limit_hit),
+            ],
         );
     }
     out.push('\n');
@@ -197,16 +196,17 @@ fn roa(out: &mut String, s: &SimulationData) {
          | coordinate | sign | converges | fails | bolted: converges | fails | unit |\n| --- | --- | ---: | ---: | ---: | ---: | --- |\n",
     );
     for r in roa {
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            r.coordinate,
-            r.sign_symbol(),
-            num(r.converges),
-            opt(r.fails),
-            num(r.bolted_converges),
-            opt(r.bolted_fails),
-            s.coordinate_unit(&r.coordinate)
+            &[
+                &r.coordinate,
+                &r.sign_symbol(),
+                &num(r.converges),
+                &num_or_dash(r.fails),
+                &num(r.bolted_converges),
+                &num_or_dash(r.bolted_fails),
+                &s.coordinate_unit(&r.coordinate),
+            ],
         );
     }
     out.push('\n');
@@ -227,16 +227,17 @@ fn model_error(out: &mut String, s: &SimulationData) {
          | scale | held | bolted | contact violation | steady offset | peak abs τ | effort limit |\n| ---: | --- | --- | --- | ---: | ---: | --- |\n",
     );
     for r in &m.runs {
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            num(r.scale),
-            yes(r.held),
-            r.bolted_held.map_or("—", yes),
-            violation(r.contact_violation.as_ref()),
-            num(r.offset),
-            num(r.peak_torque),
-            yes(r.limit_hit)
+            &[
+                &num(r.scale),
+                &yes(r.held),
+                &r.bolted_held.map_or("—", yes),
+                &violation(r.contact_violation.as_ref()),
+                &num(r.offset),
+                &num(r.peak_torque),
+                &yes(r.limit_hit),
+            ],
         );
     }
     out.push('\n');
@@ -252,16 +253,17 @@ fn offsets(out: &mut String, s: &SimulationData) {
     );
     for e in off {
         let dt: Vec<String> = e.torque_change.iter().map(|t| num(*t)).collect();
-        let _ = writeln!(
+        row(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            e.row,
-            num(e.offset),
-            yes(e.settled),
-            violation(e.contact_violation.as_ref()),
-            num(e.steady_deviation),
-            dt.join(", "),
-            yes(e.limit_hit)
+            &[
+                &e.row,
+                &num(e.offset),
+                &yes(e.settled),
+                &violation(e.contact_violation.as_ref()),
+                &num(e.steady_deviation),
+                &dt.join(", "),
+                &yes(e.limit_hit),
+            ],
         );
     }
     out.push('\n');
