@@ -360,7 +360,8 @@ impl Checker<'_, '_> {
             &name.span,
             format!(
                 "{role} `{}` is not a link of robot `{}`",
-                name.name, self.model.name
+                suggest::shorten(&name.name),
+                self.model.name
             ),
             "unknown link",
             help,

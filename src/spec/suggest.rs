@@ -16,6 +16,12 @@ where
         if c == name {
             continue;
         }
+        // the distance is at least the difference in length: skip the O(n·m) distance
+        // when it cannot be within the limit (a 100 000-character typo took 20 s)
+        let clen = c.chars().count();
+        if clen.abs_diff(len) > limit && clen != len {
+            continue;
+        }
         let d = if c.to_lowercase() == lower {
             0
         } else {
@@ -47,13 +53,35 @@ where
                 .collect::<Vec<_>>()
                 .join(", ")
         )),
-        n => Some(format!("there are {n} {what}; none is close to `{name}`")),
+        n => Some(format!(
+            "there are {n} {what}; none is close to `{}`",
+            shorten(name)
+        )),
+    }
+}
+
+/// `name`, or its first 40 characters and `…` when longer: a message quotes the name it
+/// is about, the label shows where it is.
+pub(crate) fn shorten(name: &str) -> String {
+    match name.char_indices().nth(40) {
+        Some((i, _)) => format!("{}…", &name[..i]),
+        None => name.to_string(),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_huge_name_gets_a_short_answer() {
+        let huge = "b".repeat(100_000);
+        let links: Vec<String> = (0..20).map(|i| format!("link{i}")).collect();
+        assert_eq!(closest(&huge, links.iter().map(String::as_str)), None);
+        let help = help(&huge, links.iter().map(String::as_str), "the links").unwrap();
+        assert!(help.len() < 100, "{help}");
+        assert!(help.ends_with("bbbb…`"), "{help}");
+    }
 
     #[test]
     fn typos_are_found() {

@@ -15,10 +15,7 @@ use crate::spec::types::*;
 /// `s`, or its first 40 characters and `…` when longer (a message quotes the text it is
 /// about; the label shows the place).
 fn abbreviate(s: &str) -> String {
-    match s.char_indices().nth(40) {
-        Some((i, _)) => format!("{}…", &s[..i]),
-        None => s.to_string(),
-    }
+    crate::spec::suggest::shorten(s)
 }
 
 /// A name as written, with its span.
