@@ -101,6 +101,14 @@ fn each_contact_key_is_checked_where_it_is_written() {
         "`friction` does not apply to a bilateral constraint",
         "",
     );
+    // a number in quotes: the help writes it without them
+    refused(
+        "quadruped",
+        |t| t.replace("friction = 0.8\n", "friction = \"0.8\"\n"),
+        "friction = \"0.8\"",
+        "found string \"0.8\", expected a number",
+        "write the number without quotes: `0.8`",
+    );
     refused(
         "quadruped",
         |t| t.replacen("contact = \"ground\"", "contact = \"floor\"", 1),

@@ -157,14 +157,34 @@ pub(super) fn de_error(
     let (message, help) = if let Some(rest) = message.strip_prefix("invalid type: ") {
         let (found, expected) = rest.split_once(", expected ").unwrap_or((rest, "?"));
         let plain = |s: &str| {
-            s.replace("a sequence", "a list [...]")
+            let s = s
+                .replace("a sequence", "a list [...]")
                 .replace("sequence", "list")
-                .replace("a map", "a table")
+                .replace("a map", "a table");
+            // serde names Rust types; a spec's reader knows numbers, whole numbers, true/false
+            match s.as_str() {
+                "f64" | "f32" => "a number".to_string(),
+                "u64" | "u32" | "usize" | "i64" | "i32" => "a whole number".to_string(),
+                "a boolean" | "bool" => "true or false".to_string(),
+                _ => s,
+            }
         };
+        // a number written as a string ("1"): say so, with the number as it should be
+        let quoted_number = found
+            .strip_prefix("string \"")
+            .and_then(|f| f.strip_suffix('"'))
+            .filter(|f| f.trim().parse::<f64>().is_ok())
+            .map(str::to_string);
         let (found, expected) = (plain(found), plain(expected));
+        let help = match quoted_number {
+            Some(n) if expected.contains("number") => {
+                format!("write the number without quotes: `{}`", n.trim())
+            }
+            _ => format!("write {expected} here"),
+        };
         (
             format!("wrong type in {context}: found {found}, expected {expected}"),
-            Some(format!("write {expected} here")),
+            Some(help),
         )
     } else if let Some(rest) = message.strip_prefix("wanted ") {
         (
