@@ -29,6 +29,25 @@ pub enum UrdfError {
         message: String,
     },
 
+    /// The file's bytes are not UTF-8 (a URDF saved as Latin-1, say): no XML parser reads it.
+    #[error("{at}: the file is not UTF-8: byte 0x{byte:02X} here starts no UTF-8 character")]
+    #[diagnostic(
+        code(hinfgen::urdf::encoding),
+        help("save the URDF as UTF-8 (e.g. `iconv -f latin1 -t utf-8 in.urdf > out.urdf`); an accented letter in a comment or a name is the usual cause")
+    )]
+    NotUtf8 {
+        /// Where the first byte that is not UTF-8 is.
+        at: Location,
+        /// That byte.
+        byte: u8,
+        /// The URDF text (invalid bytes shown as U+FFFD).
+        #[source_code]
+        src: Src,
+        /// The byte's position.
+        #[label("not UTF-8")]
+        span: SourceSpan,
+    },
+
     /// The text is not well-formed XML.
     #[error("{at}: malformed XML: {message}")]
     #[diagnostic(
@@ -622,6 +641,7 @@ impl UrdfError {
         match self {
             Io { .. } => None,
             Xml { at, .. }
+            | NotUtf8 { at, .. }
             | TooDeep { at, .. }
             | NotRobot { at, .. }
             | Xacro { at, .. }

@@ -176,11 +176,12 @@ pub fn load_file(path: impl AsRef<Path>) -> Result<LoadedUrdf, UrdfErrors> {
         Ok(text) => load_source(SourceFile::new(name, text)),
         Err(e) => {
             let valid = e.utf8_error().valid_up_to();
+            let byte = e.as_bytes().get(valid).copied().unwrap_or(0);
             let file = SourceFile::new(name, String::from_utf8_lossy(e.as_bytes()).into_owned());
             // the lossy text has the same bytes up to the first invalid one
-            let err = UrdfError::Xml {
+            let err = UrdfError::NotUtf8 {
                 at: file.location(valid),
-                message: "the file is not valid UTF-8".into(),
+                byte,
                 src: file.named_source(),
                 span: span(valid..valid),
             };

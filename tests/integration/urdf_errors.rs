@@ -347,3 +347,28 @@ proptest::proptest! {
         let _ = load_str("any.urdf", &text);
     }
 }
+
+/// A URDF saved as Latin-1 (an accented letter in a comment): the error says the file is
+/// not UTF-8, names the byte and its place, and how to re-save it; not "fix the XML".
+#[test]
+fn a_file_that_is_not_utf8_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("latin1.urdf");
+    std::fs::write(
+        &path,
+        b"<robot name=\"r\">\n  <!-- caf\xe9 -->\n  <link name=\"a\"/>\n</robot>\n",
+    )
+    .unwrap();
+    let errors = load_file(&path).unwrap_err();
+    assert_eq!(errors.errors.len(), 1, "{errors}");
+    let e = &errors.errors[0];
+    assert_eq!(e.code().unwrap().to_string(), "hinfgen::urdf::encoding");
+    let at = e.location().unwrap();
+    assert_eq!((at.line, at.column), (2, 11), "{e}");
+    assert!(e.to_string().contains("byte 0xE9"), "{e}");
+    let help = e.help().unwrap().to_string();
+    assert!(
+        help.contains("UTF-8") && !help.contains("closing tag"),
+        "{help}"
+    );
+}
