@@ -328,3 +328,19 @@ fn arm_returns_to_its_set_point_under_a_constant_motor_load() {
     assert!(without > 1e-3, "{without}");
     assert!(with < 0.02 * without, "{with} vs {without}");
 }
+
+/// A `[[load]]` on a coordinate that also gives a `link` is told so once, as a load (it
+/// was also told "`link` does not apply to a `joint` disturbance", a section it never wrote).
+#[test]
+fn a_load_key_of_the_other_kind_is_reported_once_as_a_load() {
+    let text = std::fs::read_to_string(root().join("robots/quadruped.toml")).unwrap()
+        + "\n[[load]]\nname = \"extra\"\ncoordinate = \"back_hip\"\nlink = \"body\"\n";
+    let err = hinfgen::spec::Spec::from_toml("edited.toml", &text).expect_err("refused");
+    let messages: Vec<String> = err.iter().map(|e| e.message().to_string()).collect();
+    assert_eq!(messages.len(), 1, "{messages:?}");
+    assert!(
+        messages[0].contains("a load on a `coordinate`"),
+        "{messages:?}"
+    );
+    assert!(!messages[0].contains("disturbance"), "{messages:?}");
+}

@@ -59,13 +59,16 @@ impl Parser<'_> {
             .clone()
             .or_else(|| raw.coordinate.clone())
             .or_else(|| raw.link.clone());
+        // keys the load's own kind refused above are reported once, as a load's (not again
+        // as "a `joint` disturbance")
+        let on_coordinate = kind == RawDisturbanceKind::Joint;
         let d = self.disturbance(
             RawDisturbance {
                 name,
                 kind: Some(Spanned::new(span.clone(), kind)),
-                link: raw.link,
-                point: raw.point,
-                direction: raw.direction,
+                link: raw.link.filter(|_| !on_coordinate),
+                point: raw.point.filter(|_| !on_coordinate),
+                direction: raw.direction.filter(|_| !on_coordinate),
                 joint: raw.coordinate,
             },
             span,
