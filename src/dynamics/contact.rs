@@ -49,6 +49,9 @@ pub struct GroundPoint {
     pub point: Vector3<f64>,
     /// The support rectangle (welds that hold a tilt).
     pub sole: Option<Sole>,
+    /// [`Sole::torsion_radius`] of `sole` (0 without one), computed once: the check runs
+    /// at every sample of every run.
+    pub torsion_radius: f64,
     /// The plant row holding each world axis of the point's position, if any.
     pub force_rows: [Option<usize>; 3],
     /// The plant row holding the rotation about each world axis, if any.
@@ -114,7 +117,7 @@ impl GroundPoint {
         });
         let torsion_limit = self
             .sole
-            .map_or(0.0, |s| self.friction * fnorm * s.torsion_radius());
+            .map_or(0.0, |_| self.friction * fnorm * self.torsion_radius);
         let violation = if fnorm <= 0.0 {
             Some(ViolationKind::LiftOff)
         } else if cop_margin.is_some_and(|c| c < 0.0) {
@@ -162,6 +165,7 @@ mod tests {
             frame: 0,
             point: Vector3::zeros(),
             sole,
+            torsion_radius: sole.map_or(0.0, |s| s.torsion_radius()),
             force_rows: [Some(0), Some(1), Some(2)],
             moment_rows: [Some(3), Some(4), Some(5)],
             reference: Matrix3::identity(),

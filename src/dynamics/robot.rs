@@ -683,6 +683,7 @@ fn ground_point(
         frame,
         point,
         sole: g.sole,
+        torsion_radius: g.sole.map_or(0.0, |s| s.torsion_radius()),
         force_rows,
         moment_rows,
         reference,
