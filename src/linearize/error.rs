@@ -57,6 +57,55 @@ pub enum LinearizeError {
     #[error("[output] {0}")]
     #[diagnostic(code(hinfgen::linearize::output))]
     Output(String),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    NoStandingTorque(Box<NoStandingTorque>),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    StandingSolve(Box<StandingSolve>),
+}
+
+/// `u0 = "equilibrium"` found no torque within the effort limits that holds the robot at
+/// q₀ with every ground contact on the floor (boxed in [`LinearizeError`]: it carries the
+/// spec's text for its label).
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error("no torque holds the robot at q₀ with every foot on the floor: {reason}")]
+#[diagnostic(code(hinfgen::linearize::no_standing_torque), help("{help}"))]
+pub struct NoStandingTorque {
+    /// The best smallest contact margin (N; ≤ 0), NaN when no holding torque is within the
+    /// effort limits at all.
+    pub margin_n: f64,
+    /// What limits it.
+    pub kind: super::equilibrium::MarginKind,
+    /// The contact (or, for an effort limit, the actuator) that limits it.
+    pub limiting: String,
+    /// What the best torque asks, in one sentence.
+    pub reason: String,
+    /// The lever.
+    pub help: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// The spec's `u0` (or its `[operating_point]`).
+    #[label("u0 = \"equilibrium\": the torque with the most contact margin")]
+    pub at: Option<miette::SourceSpan>,
+}
+
+/// The program of `u0 = "equilibrium"` did not solve, or its answer failed the check
+/// after the solve: a numerical failure, not the spec's.
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error("the equilibrium torque with the most contact margin could not be computed: {detail}")]
+#[diagnostic(
+    code(hinfgen::linearize::standing_solve),
+    help("a numerical failure of hinfgen's standing-torque program, not of the spec (please report it); `u0 = \"minimum_norm\"` takes the minimum-norm holding torque instead")
+)]
+pub struct StandingSolve {
+    /// What failed.
+    pub detail: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// The spec's `u0` (or its `[operating_point]`).
+    #[label("u0")]
+    pub at: Option<miette::SourceSpan>,
 }
 
 /// The operating point is off the constraint manifold (boxed in [`LinearizeError`]: it

@@ -2,6 +2,7 @@
 //! linear model on the tangent space of the constraint manifold (docs/method.md §2–§3).
 
 pub mod decompose;
+pub mod equilibrium;
 pub mod error;
 pub mod exact;
 pub mod findings;
@@ -13,6 +14,7 @@ pub mod scheme;
 pub use crate::analysis::LinearModel;
 pub use crate::dynamics::ConstrainedPlant;
 pub use decompose::{decompose, Decomposition, StaticModel};
+pub use equilibrium::{ContactChoice, Holding, StandingChoice, StandingForces};
 pub use error::LinearizeError;
 pub use findings::Checks;
 pub use pipeline::{linearize, Linearization, LinearizeOptions, Unreduced};

@@ -32,10 +32,16 @@ pub struct Linearization {
     pub q0: DVector<f64>,
     pub v0: DVector<f64>,
     pub u0: DVector<f64>,
-    /// The least-squares equilibrium input ([`scheme::equilibrium_input`], N·m or N): u₀
-    /// itself with the spec's u0 = "equilibrium"; with u0 = "zero", the holding torque the
-    /// design does not supply (the gate names u_eq − u₀ when the robot falls).
+    /// The torque that holds the robot at x₀ (N·m or N, [`super::equilibrium`]): u₀ itself
+    /// with the spec's u0 = "equilibrium" (the most contact margin) or "minimum_norm";
+    /// with u0 = "zero", the holding torque "equilibrium" would choose, which the design
+    /// does not supply (the gate names u_eq − u₀ when the robot falls).
     pub u_eq: DVector<f64>,
+    /// The minimum-norm holding torque ([`scheme::equilibrium_input`]), whatever u₀ is.
+    pub u_minimum_norm: DVector<f64>,
+    /// The ground contacts' standing forces under the minimum-norm torque and under u_eq,
+    /// with the smallest margin of each (`None` without ground contacts).
+    pub standing: Option<super::equilibrium::StandingChoice>,
     /// Nᵀφ(x₀, u₀, 0), what the linear model drops.
     pub drift: DVector<f64>,
     pub decomposition: Decomposition,
@@ -317,8 +323,24 @@ pub fn linearize(
         v: v0.clone(),
         u: DVector::zeros(plant.nu()),
     };
-    let u_eq = scheme::equilibrium_input(&plant, &op, &null_basis)?;
-    if spec.spec.operating_point.u0 == InputPoint::Equilibrium {
+    // The holding torque: the spec's rule; with u0 = "zero", the one "equilibrium" would
+    // choose (the gate names what is missing), the minimum-norm one when none stands.
+    let rule = spec.spec.operating_point.u0;
+    let choose = match rule {
+        InputPoint::Zero => InputPoint::Equilibrium,
+        r => r,
+    };
+    let holding = match super::equilibrium::holding_torque(&plant, &op, &null_basis, choose) {
+        Ok(h) => h,
+        Err(super::equilibrium::Refusal::Failed(e)) => return Err(e),
+        Err(refusal) if rule != InputPoint::Zero => return Err(refusal.into_error(spec)),
+        Err(_) => {
+            super::equilibrium::holding_torque(&plant, &op, &null_basis, InputPoint::MinimumNorm)
+                .map_err(|r| r.into_error(spec))?
+        }
+    };
+    let u_eq = holding.u.clone();
+    if rule != InputPoint::Zero {
         op.u = u_eq.clone();
     }
     let drift = scheme::drift(&plant, &op, &null_basis)?;
@@ -521,6 +543,8 @@ pub fn linearize(
         v0,
         u0: op.u,
         u_eq,
+        u_minimum_norm: holding.minimum_norm,
+        standing: holding.standing,
         drift,
         decomposition,
         null_basis,

@@ -160,7 +160,7 @@ pub(crate) const B_RANK_TOLERANCE: f64 = 1e-7;
 /// The least-squares equilibrium input: ψ is affine in u, so u₀ = u − B⁺·drift(u) makes
 /// the drift as small as the actuators allow (minimum-norm change where B is rank
 /// deficient, e.g. legs that can squeeze the ground between them).
-pub(crate) fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
+pub fn equilibrium_input<P: ConstrainedPlant + ?Sized>(
     plant: &P,
     op: &OperatingPoint,
     null_basis: &DMatrix<f64>,

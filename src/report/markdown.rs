@@ -445,7 +445,9 @@ fn section_operating_point(out: &mut String, c: &Ctx) -> Result<(), ReportError>
             .map_or(String::new(), |d| format!("; q₀ was projected onto the manifold, moved by ‖δq‖ = {}", num(d))),
         match spec.operating_point.u0 {
             InputPoint::Zero => "0 (spec: u0 = \"zero\")",
-            InputPoint::Equilibrium => "the least-squares equilibrium torque (spec: u0 = \"equilibrium\")",
+            InputPoint::Equilibrium if lin.standing.is_none() => "the least-squares equilibrium torque (spec: u0 = \"equilibrium\")",
+            InputPoint::Equilibrium => "the holding torque with the most contact margin (spec: u0 = \"equilibrium\")",
+            InputPoint::MinimumNorm => "the minimum-norm (least-squares) holding torque (spec: u0 = \"minimum_norm\")",
         },
         num(lin.drift.norm())
     );

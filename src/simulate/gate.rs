@@ -4,8 +4,8 @@
 //! push (w = A·e^(−t) on every channel, a force only). When the plant does not stay, the
 //! result names the physical reason: the drift Nᵀφ(x₀, u₀, 0) of the constrained dynamics
 //! at the operating point (nonzero exactly when u₀ is not a holding torque, e.g. the
-//! paper's u0 = "zero") and the torque that is missing, u_eq − u₀, with u_eq the
-//! least-squares equilibrium input of [`crate::linearize::scheme::equilibrium_input`].
+//! paper's u0 = "zero") and the torque that is missing, u_eq − u₀, with u_eq the holding
+//! torque the design would have chosen (`u0 = "equilibrium"`'s, [`crate::linearize::equilibrium`]).
 //!
 //! Before either run counts, the ground contacts are judged standing at (q₀, u₀): a foot
 //! the standing forces would lift, slide or tip refuses the design whatever the runs do
@@ -19,6 +19,7 @@ use super::run::RunFailure;
 use super::SimError;
 use crate::artifact::StoredDesign;
 use crate::dynamics::{RobotPlant, ViolationKind};
+use crate::linearize::equilibrium;
 use crate::linearize::scheme::{self, OperatingPoint};
 use crate::linearize::Linearization;
 
@@ -243,13 +244,13 @@ fn describe_reason(r: &FallReason) -> String {
 }
 
 /// Where the gate judges the plant: the drift Nᵀφ(x₀, u₀, 0) of the constrained dynamics at
-/// the operating point and the least-squares equilibrium input u_eq there, as the design's
-/// linearization computed them ([`RestPoint::of`]); the gate recomputes neither.
+/// the operating point and the holding torque u_eq there, as the design's linearization
+/// computed them ([`RestPoint::of`]); the gate recomputes neither.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RestPoint {
     /// Nᵀφ(x₀, u₀, 0) (n_r): zero exactly when u₀ holds the robot at x₀.
     pub drift: DVector<f64>,
-    /// The least-squares equilibrium input (n_u, N·m or N).
+    /// The holding torque (n_u, N·m or N): [`Linearization::u_eq`].
     pub u_eq: DVector<f64>,
 }
 
@@ -266,7 +267,8 @@ impl RestPoint {
     /// For a stored design alone (`hinfgen simulate` reads `design.json`, which holds
     /// neither): the drift and u_eq evaluated once on the job's `plant` at the design's
     /// operating point with its N, as the linearization evaluates them (no corrector, no
-    /// load).
+    /// load): u_eq is the design's u₀ refined, or for a design with u₀ = 0 the torque
+    /// `u0 = "equilibrium"` would have chosen ([`equilibrium::rest_torque`]).
     ///
     /// # Errors
     /// [`SimError::Mismatch`] when N is not 2n_v rows; [`SimError::Linearize`] when the
@@ -293,7 +295,7 @@ impl RestPoint {
         robot.load.fill(0.0);
         Ok(RestPoint {
             drift: scheme::drift(&robot, &op, &nb)?,
-            u_eq: scheme::equilibrium_input(&robot, &op, &nb)?,
+            u_eq: equilibrium::rest_torque(&robot, &op, &nb)?,
         })
     }
 }

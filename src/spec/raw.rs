@@ -9,7 +9,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::types::{LinearizationMethod, LoadEstimate, Search, StaticStates};
+use super::types::{InputPoint, LinearizationMethod, LoadEstimate, Search, StaticStates};
 
 /// `impl Deserialize for $ty` by a visitor that takes what its arms name: a number
 /// (`number: |v| …`, `v: f64`; an integer is read as `v as f64`), a string
@@ -216,21 +216,13 @@ pub struct RawSole {
     pub y: Option<Spanned<Vec<f64>>>,
 }
 
-/// `u0`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RawInputPoint {
-    Zero,
-    Equilibrium,
-}
-
 /// `[operating_point]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawOperatingPoint {
     pub q: Option<NameMap>,
     pub v: Option<NameMap>,
-    pub u0: Option<Spanned<RawInputPoint>>,
+    pub u0: Option<Spanned<InputPoint>>,
 }
 
 /// `kind` of a sensor.

@@ -321,15 +321,24 @@ pub enum ConstraintKind {
     },
 }
 
-/// How the operating-point input u₀ is chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How the operating-point input u₀ is chosen (`[operating_point] u0`): the one enum of
+/// this option, from the spec through the report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum InputPoint {
     /// u₀ = 0 (what the paper does; the drift Nᵀφ(x₀, 0, 0) is then dropped).
     Zero,
-    /// u₀ = the least-squares equilibrium torque (the default).
+    /// u₀ = the torque that holds x₀ with the most margin at every ground contact, within
+    /// the effort limits (the default; docs/method.md §3c). Without ground contacts, or
+    /// when only one torque holds x₀, the minimum-norm one.
     #[default]
     Equilibrium,
+    /// u₀ = the least-squares (minimum-norm) equilibrium torque, whatever it asks of the
+    /// floor.
+    MinimumNorm,
 }
+
+crate::names::serde_names!(InputPoint);
 
 /// The linearization point (`[operating_point]`).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -342,6 +351,8 @@ pub struct OperatingPoint {
     pub v: Vec<(Name, Number)>,
     /// How u₀ is chosen.
     pub u0: InputPoint,
+    /// Where `u0` is written, if it is (for the diagnostics of the linearization).
+    pub u0_span: Option<Span>,
 }
 
 impl OperatingPoint {
@@ -760,5 +771,6 @@ mod tests {
         crate::names::assert_serde_names!(LinearizationMethod, ["paper", "central", "exact"]);
         crate::names::assert_serde_names!(StaticStates, ["position", "full"]);
         crate::names::assert_serde_names!(Search, ["auto", "grid"]);
+        crate::names::assert_serde_names!(InputPoint, ["zero", "equilibrium", "minimum_norm"]);
     }
 }

@@ -17,6 +17,7 @@ mod common;
 mod dynamics_floating;
 mod dynamics_pinocchio;
 mod dynamics_properties;
+mod equilibrium;
 mod linearize_robots;
 mod loads;
 mod model_build;

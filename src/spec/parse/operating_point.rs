@@ -2,7 +2,7 @@
 
 use super::values::name_of;
 use super::Parser;
-use crate::spec::raw::{NameMap, RawInputPoint, RawOperatingPoint};
+use crate::spec::raw::{NameMap, RawOperatingPoint};
 use crate::spec::types::*;
 
 impl Parser<'_> {
@@ -14,10 +14,8 @@ impl Parser<'_> {
             self.spec.operating_point.v = self.name_map(v, "[operating_point] v");
         }
         if let Some(u0) = raw.u0 {
-            self.spec.operating_point.u0 = match u0.get_ref() {
-                RawInputPoint::Zero => InputPoint::Zero,
-                RawInputPoint::Equilibrium => InputPoint::Equilibrium,
-            };
+            self.spec.operating_point.u0 = *u0.get_ref();
+            self.spec.operating_point.u0_span = Some(u0.span());
         }
     }
 
