@@ -218,7 +218,7 @@ pub fn holding_torque(
         });
     }
     let family = Family::at(plant, op, null_basis, &u_mn)?;
-    let rows = MarginRows::of(plant, &family.axes);
+    let rows = MarginRows::of(plant, &family.axes, 1.0);
     let states_mn = states(plant, op, &u_mn)?;
     let margin_mn = rows.margin(&family.w0);
     let summary = |chosen: InputPoint, margin_n: f64, states: &[ContactState]| StandingChoice {
@@ -509,13 +509,15 @@ fn six(f: Vector3<f64>, m: Vector3<f64>) -> [f64; 6] {
 }
 
 impl MarginRows {
-    fn of(plant: &RobotPlant<'_>, axes: &[Axes]) -> MarginRows {
+    /// The rows of every contact of `plant`, with its friction coefficients scaled by
+    /// `friction_scale` (1: as the spec gives them).
+    fn of(plant: &RobotPlant<'_>, axes: &[Axes], friction_scale: f64) -> MarginRows {
         let mut rows = Vec::new();
         let mut cones = Vec::new();
         let mut zero = Vec::new();
         let o = Vector3::zeros();
         for (i, (c, a)) in plant.contacts.iter().zip(axes).enumerate() {
-            let (n, mu) = (a.n, c.friction);
+            let (n, mu) = (a.n, c.friction * friction_scale);
             cones.push([n * mu, a.ex, a.ey]);
             let mut push = |kind, f, m| {
                 rows.push(Row {
@@ -601,6 +603,7 @@ struct Affine {
 
 /// The conic program in the scaled variables ξ = s_u ξ̂, t = m g · t̂.
 struct Program<'a> {
+    plant: &'a RobotPlant<'a>,
     family: &'a Family,
     rows: &'a MarginRows,
     contact_names: Vec<String>,
@@ -624,7 +627,7 @@ enum Stage {
 }
 
 impl<'a> Program<'a> {
-    fn new(plant: &RobotPlant<'_>, family: &'a Family, rows: &'a MarginRows) -> Program<'a> {
+    fn new(plant: &'a RobotPlant<'a>, family: &'a Family, rows: &'a MarginRows) -> Program<'a> {
         let wz = &family.w_u * &family.z;
         let nc = plant.contacts.len();
         // the largest contact force a unit ξ moves (N per N·m)
@@ -638,6 +641,7 @@ impl<'a> Program<'a> {
             .fold(0.0, f64::max);
         let s_u = family.weight / per_unit;
         Program {
+            plant,
             family,
             rows,
             contact_names: plant.contacts.iter().map(|c| c.name.clone()).collect(),
@@ -849,21 +853,27 @@ impl<'a> Program<'a> {
             Ok((SolverStatus::Solved | SolverStatus::AlmostSolved, x)) => self.torque(&x[..k]),
             _ => self.family.u_mn.clone(),
         };
-        let (i, ratio) = self.worst_effort(&nearest);
-        if ratio.is_finite() && ratio > 1.0 {
-            let name = &self.actuator_names[i];
-            return Refusal::NoStanding(Box::new(Shortfall {
-                margin_n: f64::NAN,
-                kind: MarginKind::Effort,
-                at: name.clone(),
-                reason: format!(
-                    "every torque that holds q₀ exceeds the URDF effort limits: the nearest asks `{name}` for {:.4} N·m (or N), {ratio:.3}× its limit {}",
-                    nearest[i], self.limits[i]
-                ),
-                help: format!(
-                    "raise the effort limit of `{name}` in the URDF (<limit effort=\"…\">), or move q₀ so holding it takes less torque (change [operating_point] q)"
-                ),
-            }));
+        if let Some((i, ratio, ties)) = self.worst_effort(&nearest) {
+            if ratio > 1.0 {
+                let name = &self.actuator_names[i];
+                let others = match ties {
+                    0 => String::new(),
+                    1 => " (and one other actuator as far)".to_string(),
+                    t => format!(" (and {t} other actuators as far)"),
+                };
+                return Refusal::NoStanding(Box::new(Shortfall {
+                    margin_n: f64::NAN,
+                    kind: MarginKind::Effort,
+                    at: name.clone(),
+                    reason: format!(
+                        "every torque that holds q₀ exceeds the URDF effort limits: the nearest asks `{name}` for {} N·m (or N), {}× its limit {}{others}",
+                        num(nearest[i]),
+                        num(ratio),
+                        num(self.limits[i])
+                    ),
+                    help: effort_help(name),
+                }));
+            }
         }
         // not the limits: a sole-less foot whose rows hold a moment along the normal
         let at = self
@@ -884,18 +894,72 @@ impl<'a> Program<'a> {
         }))
     }
 
-    /// The actuator furthest beyond (or nearest) its limit at `u`, and |u_i|/limit_i.
-    fn worst_effort(&self, u: &DVector<f64>) -> (usize, f64) {
-        let mut best = (0, f64::NEG_INFINITY);
-        for (i, &l) in self.limits.iter().enumerate() {
-            if l.is_finite() && l > 0.0 {
-                let r = u[i].abs() / l;
-                if r > best.1 {
-                    best = (i, r);
+    /// The actuator furthest beyond (or nearest) its limit at `u`: the first of those
+    /// within 1e-6 of the largest |u_i|/limit_i, that ratio, and how many others tie.
+    fn worst_effort(&self, u: &DVector<f64>) -> Option<(usize, f64, usize)> {
+        let ratios: Vec<(usize, f64)> = self
+            .limits
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.is_finite() && **l > 0.0)
+            .map(|(i, l)| (i, u[i].abs() / l))
+            .collect();
+        let max = ratios.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
+        let tied: Vec<usize> = ratios
+            .iter()
+            .filter(|r| r.1 >= max * (1.0 - 1e-6))
+            .map(|r| r.0)
+            .collect();
+        tied.first().map(|&i| (i, max, tied.len() - 1))
+    }
+
+    /// This program with every friction coefficient scaled by `scale`.
+    fn scaled_friction<'b>(&self, rows: &'b MarginRows) -> Program<'b>
+    where
+        'a: 'b,
+    {
+        Program {
+            plant: self.plant,
+            family: self.family,
+            rows,
+            contact_names: self.contact_names.clone(),
+            actuator_names: self.actuator_names.clone(),
+            s_u: self.s_u,
+            w_xi: self.w_xi.clone(),
+            limits: self.limits.clone(),
+        }
+    }
+
+    /// The smallest factor on every friction coefficient that lets a torque stand (by
+    /// bisection on the margin program, to 0.1 %), if one up to 1000 does.
+    fn friction_needed(&self) -> Option<f64> {
+        let k = self.k();
+        let stands = |scale: f64| -> bool {
+            let rows = MarginRows::of(self.plant, &self.family.axes, scale);
+            let p = self.scaled_friction(&rows);
+            match p.run(Stage::Best { effort: true }) {
+                Ok((SolverStatus::Solved | SolverStatus::AlmostSolved, x)) => {
+                    p.margin_at(&x[..k]) > 0.0
                 }
+                _ => false,
+            }
+        };
+        let (mut lo, mut hi) = (1.0, 2.0);
+        while !stands(hi) {
+            (lo, hi) = (hi, 2.0 * hi);
+            if hi > 1e3 {
+                return None;
             }
         }
-        best
+        while hi - lo > 1e-3 * lo {
+            let mid = 0.5 * (lo + hi);
+            if stands(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some(hi)
     }
 
     /// The best margin `best` ≤ 0 at ξ̂: what limits it and the lever.
@@ -911,60 +975,92 @@ impl<'a> Program<'a> {
             {
                 let free = self.margin_at(&x[..k]);
                 if free > CHECK_TOLERANCE * weight {
-                    let (i, ratio) = self.worst_effort(&u);
-                    let name = &self.actuator_names[i];
-                    return Refusal::NoStanding(Box::new(Shortfall {
-                        margin_n: best,
-                        kind: MarginKind::Effort,
-                        at: name.clone(),
-                        reason: format!(
-                            "within the URDF effort limits the best torque leaves a contact margin of {best:.4} N; without them it would be {free:.4} N: `{name}` is at {:.0} % of its limit {}",
-                            100.0 * ratio,
-                            self.limits[i]
-                        ),
-                        help: format!(
-                            "raise the effort limit of `{name}` in the URDF (<limit effort=\"…\">), or move q₀ so holding it takes less torque (change [operating_point] q)"
-                        ),
-                    }));
+                    if let Some((i, ratio, _)) = self.worst_effort(&u) {
+                        let name = &self.actuator_names[i];
+                        return Refusal::NoStanding(Box::new(Shortfall {
+                            margin_n: best,
+                            kind: MarginKind::Effort,
+                            at: name.clone(),
+                            reason: format!(
+                                "within the URDF effort limits the best torque leaves a contact margin of {} N, without them it would be {} N: `{name}` is at {} % of its limit {}",
+                                num(best),
+                                num(free),
+                                num(100.0 * ratio),
+                                num(self.limits[i])
+                            ),
+                            help: effort_help(name),
+                        }));
+                    }
                 }
             }
         }
+        // the first way the floor fails at the best torque, in the order the contact
+        // states judge it: a foot that pulls, then a centre of pressure off its sole, then
+        // a slip, then a twist
         let w = self.family.wrench(&u);
-        let values = self.rows.values(&w);
-        let (ci, kind, _) = values
-            .iter()
-            .copied()
-            .find(|v| v.2 <= best + CHECK_TOLERANCE * weight)
-            .unwrap_or((0, MarginKind::Normal, best));
+        let nc = self.contact_names.len();
+        let normal = |i: usize| self.family.axes[i].n.dot(&w.fixed_rows::<3>(6 * i));
+        // the first contact within rounding of the smallest (the best torque often puts
+        // several at the same margin)
+        let worst = |kind: MarginKind, value: &dyn Fn(usize) -> f64| {
+            let values: Vec<f64> = (0..nc).map(value).collect();
+            let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+            (min <= CHECK_TOLERANCE * weight)
+                .then(|| {
+                    values
+                        .iter()
+                        .position(|v| *v <= min + CHECK_TOLERANCE * weight)
+                })
+                .flatten()
+                .map(|i| (i, kind, values[i]))
+        };
+        let found = worst(MarginKind::Normal, &normal)
+            .or_else(|| {
+                worst(MarginKind::CentreOfPressure, &|i| {
+                    self.rows.contact_min(i, MarginKind::CentreOfPressure, &w)
+                })
+            })
+            .or_else(|| worst(MarginKind::Friction, &|i| self.rows.cone_value(i, &w)))
+            .or_else(|| {
+                worst(MarginKind::Torsion, &|i| {
+                    self.rows.contact_min(i, MarginKind::Torsion, &w)
+                })
+            });
+        let (ci, kind, _) = found.unwrap_or((0, MarginKind::Friction, best));
         let name = &self.contact_names[ci];
         let a = &self.family.axes[ci];
         let f = w.fixed_rows::<3>(6 * ci).into_owned();
         let fnorm = a.n.dot(&f);
+        let mu = self.plant.contacts[ci].friction;
         let (reason, help) = match kind {
             MarginKind::Friction => {
-                // the friction every contact would need for this torque to stand
-                let need = (0..self.contact_names.len())
-                    .map(|i| {
-                        let f = w.fixed_rows::<3>(6 * i).into_owned();
-                        let n = self.family.axes[i].n;
-                        let fn_ = n.dot(&f);
-                        (f - n * fn_).norm() / fn_
-                    })
-                    .fold(0.0, f64::max);
+                let raise = match self.friction_needed() {
+                    Some(s) => {
+                        let mus: Vec<f64> = self.plant.contacts.iter().map(|c| c.friction).collect();
+                        if mus.iter().all(|m| *m == mus[0]) {
+                            format!("raise `friction` to at least {}", num(s * mus[0]))
+                        } else {
+                            format!("raise every contact's `friction` by a factor of at least {}", num(s))
+                        }
+                    }
+                    None => "raise `friction`".to_string(),
+                };
                 (
                     format!(
-                        "even the torque with the most margin asks `{name}` for |f_t|/f_n = {:.3} where μ = {} (margin {best:.4} N)",
-                        (f - a.n * fnorm).norm() / fnorm,
-                        self.rows.cones[ci][0].norm()
+                        "even the torque with the most margin asks `{name}` for |f_t|/f_n = {} where μ = {} (margin {} N)",
+                        num((f - a.n * fnorm).norm() / fnorm),
+                        num(mu),
+                        num(best)
                     ),
                     format!(
-                        "raise `friction` (at least {need:.3} lets this torque stand), or move q₀ so the feet push more nearly straight down (change [operating_point] q)"
+                        "{raise}, or move q₀ so the feet push more nearly straight down (change [operating_point] q)"
                     ),
                 )
             }
             MarginKind::Normal => (
                 format!(
-                    "even the torque with the most margin leaves `{name}` with a normal force of {fnorm:.4} N (it would pull on the floor)"
+                    "even the torque with the most margin leaves `{name}` with a normal force of {} N: it would pull on the floor",
+                    num(fnorm)
                 ),
                 format!(
                     "move q₀ so the centre of mass is over the feet (change [operating_point] q), or make `{name}` `contact = \"bilateral\"` if it really can pull"
@@ -972,13 +1068,16 @@ impl<'a> Program<'a> {
             ),
             MarginKind::CentreOfPressure => (
                 format!(
-                    "even the torque with the most margin puts the centre of pressure of `{name}` at its sole's edge or beyond (margin {best:.4} N)"
+                    "even the torque with the most margin puts the centre of pressure of `{name}` {} mm outside its sole (margin {} N)",
+                    num(-1e3 * self.rows.contact_min(ci, kind, &w) * self.plant.contacts[ci].sole.map_or(f64::NAN, |s| inradius(&s)) / fnorm),
+                    num(best)
                 ),
                 "move q₀ so the centre of mass is over the feet (change [operating_point] q), or give the sole its real size (`sole`)".to_string(),
             ),
             MarginKind::Torsion | MarginKind::Effort => (
                 format!(
-                    "even the torque with the most margin twists `{name}` beyond what friction holds on its sole (margin {best:.4} N)"
+                    "even the torque with the most margin twists `{name}` beyond what friction holds on its sole (margin {} N)",
+                    num(best)
                 ),
                 "raise `friction`, or give the sole its real size (`sole`)".to_string(),
             ),
@@ -991,6 +1090,27 @@ impl<'a> Program<'a> {
             help,
         }))
     }
+}
+
+/// `x` to four significant digits, trailing zeros dropped (`0.229`, `76.52`, `-9.171`).
+fn num(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// The lever of an effort limit.
+fn effort_help(name: &str) -> String {
+    format!(
+        "raise the effort limit of `{name}` in the URDF (<limit effort=\"…\">), or move q₀ so holding it takes less torque (change [operating_point] q)"
+    )
 }
 
 /// A dense matrix as Clarabel's compressed columns (exact zeros left out).

@@ -24,6 +24,14 @@ fn inputs_with(robot: &str, edit: impl Fn(String) -> String) -> Inputs {
         .unwrap_or_else(|e| panic!("{robot}: {e:?}"))
 }
 
+/// The spec's u₀ the minimum-norm holding torque (`u0 = "minimum_norm"`): what the states
+/// and the gate judge below, whatever it asks of the floor (`u0 = "equilibrium"`, the
+/// shipped specs', takes the torque with the most margin, tests/integration/equilibrium.rs).
+fn minimum_norm(t: String) -> String {
+    assert!(t.contains("u0 = \"equilibrium\""));
+    t.replace("u0 = \"equilibrium\"", "u0 = \"minimum_norm\"")
+}
+
 fn spec_errors(robot: &str, edit: impl Fn(String) -> String) -> SpecErrors {
     let t = edit(text(robot));
     match Spec::from_toml("edited.toml", &t) {
@@ -234,23 +242,30 @@ fn the_quadruped_s_feet_carry_its_weight() {
 }
 
 #[test]
-fn solo12_s_feet_carry_its_weight_and_its_u0_pushes_them_sideways() {
+fn solo12_s_feet_carry_its_weight_and_its_minimum_norm_u0_pushes_them_sideways() {
     weight_is_carried("solo12");
     // the minimum-norm u₀ spreads every foot at a third of its normal force (what MuJoCo
-    // measured with the shipped crate: |f_t|/f_n = 0.33 at each foot)
-    for s in states(&inputs_with("solo12", |t| t)) {
+    // measured with the crate made from it: |f_t|/f_n = 0.33 at each foot)
+    for s in states(&inputs_with("solo12", minimum_norm)) {
         assert!((s.friction_ratio - 0.327).abs() < 0.005, "{s:?}");
+    }
+    // the torque with the most margin pushes them straight down
+    for s in states(&inputs_with("solo12", |t| t)) {
+        assert!(s.friction_ratio < 1e-3, "{s:?}");
     }
 }
 
 #[test]
 fn a_floor_without_enough_friction_makes_every_foot_slip_at_rest() {
-    let inputs = inputs_with("solo12", |t| t.replace("friction = 0.8", "friction = 0.3"));
-    let st = states(&inputs);
+    let edit = |t: String| t.replace("friction = 0.8", "friction = 0.3");
+    let st = states(&inputs_with("solo12", |t| minimum_norm(edit(t))));
     assert!(
         st.iter().all(|s| s.violation == Some(ViolationKind::Slip)),
         "{st:?}"
     );
+    // μ = 0.3 is plenty for the torque that pushes the feet straight down
+    let st = states(&inputs_with("solo12", edit));
+    assert!(st.iter().all(|s| s.violation.is_none()), "{st:?}");
 }
 
 #[test]
@@ -259,7 +274,8 @@ fn a_foot_the_weight_leans_away_from_lifts_off() {
     // the weight's line passes behind the back foot, so the front one would have to pull;
     // the floor stays level (`normal`) and grips (μ = 10) so that nothing slips first
     let inputs = inputs_with("quadruped", |t| {
-        t.replace("gravity = [0, 0, -9.81]", "gravity = [-9, 0, -9.81]")
+        minimum_norm(t)
+            .replace("gravity = [0, 0, -9.81]", "gravity = [-9, 0, -9.81]")
             .replace("friction = 0.8", "friction = 10.0")
             .replace(
                 "contact = \"ground\"",
@@ -278,7 +294,7 @@ fn a_sole_too_small_for_the_standing_moment_tips() {
     // the left sole moved 2 cm forward of the pad: the standing centre of pressure (1 mm
     // behind the pad's middle) is 21 mm behind the sole's heel
     let inputs = inputs_with("bolt", |t| {
-        t.replacen("x = [-0.0077, 0.0077]", "x = [0.02, 0.03]", 1)
+        minimum_norm(t).replacen("x = [-0.0077, 0.0077]", "x = [0.02, 0.03]", 1)
     });
     let st = states(&inputs);
     eprintln!("{st:?}");
@@ -317,9 +333,10 @@ fn a_bilateral_constraint_is_never_judged() {
 fn the_gate_refuses_a_stance_the_floor_cannot_hold() {
     use hinfgen::job::{JobError, Silent};
     use hinfgen::simulate::GateVerdict;
-    // the quadruped's standing forces need abs f_t / f_n = 0.018 at the back foot
+    // the quadruped's minimum-norm standing forces need abs f_t / f_n = 0.018 at the back
+    // foot (the torque with the most margin needs none)
     let inputs = inputs_with("quadruped", |t| {
-        t.replace("friction = 0.8", "friction = 0.01")
+        minimum_norm(t).replace("friction = 0.8", "friction = 0.01")
     });
     let err = hinfgen::MainJob::new()
         .simulate(false)
@@ -393,13 +410,16 @@ fn a_push_beyond_the_floor_limit_slips_a_foot_the_pins_hold() {
     );
 }
 
-/// The gate refuses a stance that lifts a foot off or tips one too, each with its kind.
+/// The gate refuses a stance that lifts a foot off or tips one too, each with its kind (on
+/// the minimum-norm torque: with `u0 = "equilibrium"` the linearization refuses both
+/// already, `hinfgen::linearize::no_standing_torque`).
 #[test]
 fn the_gate_names_a_lift_off_and_a_tip() {
     use hinfgen::job::{JobError, Silent};
     use hinfgen::simulate::GateVerdict;
     let lifts = inputs_with("quadruped", |t| {
-        t.replace("gravity = [0, 0, -9.81]", "gravity = [-9, 0, -9.81]")
+        minimum_norm(t)
+            .replace("gravity = [0, 0, -9.81]", "gravity = [-9, 0, -9.81]")
             .replace("friction = 0.8", "friction = 10.0")
             .replace(
                 "contact = \"ground\"",
@@ -407,7 +427,7 @@ fn the_gate_names_a_lift_off_and_a_tip() {
             )
     });
     let tips = inputs_with("bolt", |t| {
-        t.replacen("x = [-0.0077, 0.0077]", "x = [0.02, 0.03]", 1)
+        minimum_norm(t).replacen("x = [-0.0077, 0.0077]", "x = [0.02, 0.03]", 1)
     });
     for (inputs, kind, name) in [
         (lifts, ViolationKind::LiftOff, "front_foot"),

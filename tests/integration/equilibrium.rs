@@ -108,3 +108,292 @@ fn solo12_stands_without_pushing_its_feet_sideways() {
     assert!((m - s.margin_n).abs() < 1e-6 * w, "{m} vs {}", s.margin_n);
     assert!(s.margin_n > s.minimum_norm_margin_n);
 }
+
+/// An orthonormal basis of null(B) of the linear model (B's own rank cut, 1e-7 relative).
+fn family(l: &Linearization) -> DMatrix<f64> {
+    let b = &l.model.b;
+    let svd = hinfgen::linalg::jacobi_svd(b).unwrap();
+    let cut = 1e-7 * svd.sigma.max();
+    let cols: Vec<usize> = (0..b.ncols()).filter(|&k| svd.sigma[k] <= cut).collect();
+    DMatrix::from_fn(b.ncols(), cols.len(), |i, j| svd.v[(i, cols[j])])
+}
+
+/// Deterministic numbers in [−1, 1).
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+/// No torque of the family near the chosen one stands with more margin, by the contact
+/// states alone (the program's matrices play no part).
+#[test]
+fn no_holding_torque_beside_solo12_s_has_more_margin() {
+    let inputs = with_u0("solo12", "equilibrium");
+    let l = lin(&inputs);
+    let z = family(&l);
+    assert_eq!(z.ncols(), 6);
+    let w = weight(&inputs);
+    let best = point_margin(&inputs, &l.q0, &l.u0);
+    let mut seed = 25;
+    let mut seen = 0;
+    for scale in [1e-3, 1e-2, 1e-1] {
+        for _ in 0..40 {
+            let eta = DVector::from_fn(z.ncols(), |_, _| lcg(&mut seed));
+            let u = &l.u0 + &z * eta.normalize() * scale;
+            // still holds q₀ (the family is exact: d is affine in u)
+            assert!(drift(&inputs, &l, &u) < 1e-6, "{}", drift(&inputs, &l, &u));
+            let m = point_margin(&inputs, &l.q0, &u);
+            assert!(m <= best + 2e-6 * w, "{m} > {best} at scale {scale}");
+            seen += 1;
+        }
+    }
+    assert_eq!(seen, 120);
+    // and the minimum-norm torque has less
+    assert!(point_margin(&inputs, &l.q0, &l.u_minimum_norm) < best - 0.1 * w / 4.0);
+}
+
+#[test]
+fn the_quadruped_stands_on_its_feet_without_squeezing_the_ground() {
+    let inputs = with_u0("quadruped", "equilibrium");
+    let l = lin(&inputs);
+    let s = l.standing.as_ref().expect("ground contacts");
+    eprintln!("quadruped: {s:#?}");
+    assert_eq!(s.family_dimension, 1);
+    assert!(drift(&inputs, &l, &l.u0) < 1e-9);
+    let st = states(&inputs, &l.q0, &l.u0);
+    let w = weight(&inputs);
+    let total: f64 = st.iter().map(|s| s.normal).sum();
+    assert!((total - w).abs() < 1e-6 * w);
+    // the minimum-norm torque pushes the back foot at 0.018 of its normal force
+    assert!((s.contacts[0].minimum_norm.friction_ratio - 0.0178).abs() < 5e-4);
+    for c in &s.contacts {
+        assert!(c.chosen.friction_ratio < 1e-4, "{c:?}");
+        // the two feet share the weight as statics says: the family cannot move it
+        assert!((c.chosen.normal - c.minimum_norm.normal).abs() < 1e-6 * w);
+    }
+    let m = point_margin(&inputs, &l.q0, &l.u0);
+    assert!((m - s.margin_n).abs() < 1e-6 * w);
+    // one direction: both ways along it lose margin
+    let z = family(&l);
+    for sign in [1.0, -1.0] {
+        let u = &l.u0 + z.column(0) * (sign * 0.05);
+        assert!(point_margin(&inputs, &l.q0, &u) < m);
+    }
+}
+
+/// `u0 = "minimum_norm"` is the minimum-norm torque of before, bit for bit, and so is
+/// "equilibrium" where nothing stands on the ground.
+#[test]
+fn minimum_norm_is_the_old_torque_bit_for_bit() {
+    for robot in ["solo12", "quadruped"] {
+        let inputs = with_u0(robot, "minimum_norm");
+        let l = lin(&inputs);
+        let plant = RobotPlant::new(&inputs.urdf.model, &inputs.spec, &l.q0).unwrap();
+        let op = OperatingPoint {
+            q: l.q0.clone(),
+            v: l.v0.clone(),
+            u: DVector::zeros(plant.nu()),
+        };
+        let old = scheme::equilibrium_input(&plant, &op, &l.null_basis).unwrap();
+        assert_eq!(l.u0, old, "{robot}");
+        assert_eq!(l.u_minimum_norm, old, "{robot}");
+        let s = l.standing.as_ref().unwrap();
+        assert_eq!(s.chosen, InputPoint::MinimumNorm);
+        assert_eq!(s.margin_n, s.minimum_norm_margin_n);
+        let chosen = lin(&with_u0(robot, "equilibrium"));
+        assert_eq!(chosen.u_minimum_norm, old, "{robot}");
+    }
+    // the arms: no ground contact, so "equilibrium" is the torque their design.json holds
+    for robot in ["three_link", "three_link_paper"] {
+        let inputs = with_u0(robot, "equilibrium");
+        let l = lin(&inputs);
+        assert!(l.standing.is_none());
+        assert_eq!(l.u0, l.u_minimum_norm);
+        assert_eq!(l.u0, lin(&with_u0(robot, "minimum_norm")).u0, "{robot}");
+        let d = hinfgen::codegen::StoredDesign::read(
+            &root().join(format!("generated/{robot}/design.json")),
+        )
+        .unwrap();
+        assert_eq!(l.u0.as_slice(), &d.u0[..], "{robot}");
+    }
+}
+
+/// Bilateral pins (the profiling fixture's solo12 holds its feet without `contact =
+/// "ground"`): a family of holding torques, but no floor to judge them by.
+#[test]
+fn without_ground_contacts_equilibrium_is_the_minimum_norm_torque() {
+    let inputs = hinfgen::inputs::load(
+        &root().join("robots/solo12.urdf"),
+        Some(&root().join("tests/fixtures/specs/solo12_floating.toml")),
+    )
+    .unwrap();
+    assert_eq!(inputs.spec.spec.operating_point.u0, InputPoint::Equilibrium);
+    let l = lin(&inputs);
+    assert!(l.standing.is_none());
+    assert_eq!(family(&l).ncols(), 6);
+    assert_eq!(l.u0, l.u_minimum_norm);
+    let edited = hinfgen::inputs::load(&root().join("robots/solo12.urdf"), {
+        let dir = tempfile::tempdir().unwrap().keep();
+        let p = dir.join("solo12_floating.toml");
+        let t = std::fs::read_to_string(root().join("tests/fixtures/specs/solo12_floating.toml"))
+            .unwrap()
+            .replace("u0 = \"equilibrium\"", "u0 = \"minimum_norm\"");
+        std::fs::write(&p, t).unwrap();
+        Some(&p.clone())
+    })
+    .unwrap();
+    assert_eq!(l.u0, lin(&edited).u0);
+}
+
+/// The error of a stance no torque holds: its code, the contact and the lever, at the
+/// spec's `u0` line.
+fn refused(inputs: &Inputs, expect_at: &str, help: &str) -> String {
+    let err = linearize(
+        &inputs.urdf.model,
+        &inputs.spec,
+        &LinearizeOptions::default(),
+    )
+    .expect_err("no torque stands");
+    let LinearizeError::NoStandingTorque(e) = &err else {
+        panic!("{err:?}")
+    };
+    use miette::Diagnostic;
+    assert_eq!(
+        err.code().unwrap().to_string(),
+        "hinfgen::linearize::no_standing_torque"
+    );
+    let h = err.help().unwrap().to_string();
+    eprintln!("{err}\n  help: {h}");
+    assert_eq!(e.limiting, expect_at);
+    assert!(h.contains(help), "help: {h}");
+    let label = err.labels().unwrap().next().expect("a label");
+    let text = inputs.spec.spec.source.text();
+    let line = text[..label.offset()].lines().count();
+    let at = text.lines().nth(line.max(1) - 1).unwrap();
+    assert!(at.contains("u0 = \"equilibrium\""), "labelled {at:?}");
+    err.to_string()
+}
+
+#[test]
+fn a_stance_that_needs_more_friction_than_the_floor_gives_is_refused() {
+    // gravity tilted forward on a level floor: the feet must hold 0.2 m g along it,
+    // with μ = 0.1
+    let inputs = inputs_with(
+        "quadruped",
+        |t| {
+            t.replace("gravity = [0, 0, -9.81]", "gravity = [-2, 0, -9.81]")
+                .replace("friction = 0.8", "friction = 0.1")
+                .replace(
+                    "contact = \"ground\"",
+                    "contact = \"ground\"\nnormal = [0, 0, 1]",
+                )
+        },
+        |t| t,
+    );
+    // the friction that lets a torque stand is the tilt's 2/9.81 (both feet then push
+    // along the same line); the torque with the most margin at μ = 0.1 leaves both feet
+    // at the same (negative) margin, the first is named
+    let msg = refused(&inputs, "back_foot", "raise `friction` to at least 0.2039");
+    assert!(msg.contains("where μ = 0.1"), "{msg}");
+    // the same stance on the minimum-norm torque linearizes (the gate judges it)
+    let ok = inputs_with(
+        "quadruped",
+        |t| {
+            t.replace("gravity = [0, 0, -9.81]", "gravity = [-2, 0, -9.81]")
+                .replace("friction = 0.8", "friction = 0.1")
+                .replace("u0 = \"equilibrium\"", "u0 = \"minimum_norm\"")
+                .replace(
+                    "contact = \"ground\"",
+                    "contact = \"ground\"\nnormal = [0, 0, 1]",
+                )
+        },
+        |t| t,
+    );
+    lin(&ok);
+}
+
+#[test]
+fn a_foot_that_would_have_to_pull_is_refused() {
+    // the weight's line behind the back foot: the front one would pull whatever the torque
+    let inputs = inputs_with(
+        "quadruped",
+        |t| {
+            t.replace("gravity = [0, 0, -9.81]", "gravity = [-9, 0, -9.81]")
+                .replace("friction = 0.8", "friction = 10.0")
+                .replace(
+                    "contact = \"ground\"",
+                    "contact = \"ground\"\nnormal = [0, 0, 1]",
+                )
+        },
+        |t| t,
+    );
+    refused(&inputs, "front_foot", "centre of mass is over the feet");
+}
+
+#[test]
+fn effort_limits_too_small_to_hold_the_stance_are_refused() {
+    let inputs = inputs_with(
+        "solo12",
+        |t| t,
+        |t| t.replace("effort=\"1000\"", "effort=\"0.2\""),
+    );
+    // every holding torque asks a hip or knee for about 0.42 N·m
+    let msg = refused(&inputs, "FL_HFE", "effort limit of `FL_HFE`");
+    assert!(msg.contains("exceeds the URDF effort limits"), "{msg}");
+}
+
+/// With u0 = "zero" the holding torque the design lacks (the gate's missing torque) is
+/// the one "equilibrium" would choose, and a stored design alone gives it again.
+#[test]
+fn the_missing_torque_of_u0_zero_is_the_chosen_one() {
+    let inputs = with_u0("quadruped", "zero");
+    let l = lin(&inputs);
+    assert!(l.u0.iter().all(|u| *u == 0.0));
+    let chosen = lin(&with_u0("quadruped", "equilibrium"));
+    assert_eq!(l.u_eq, chosen.u0);
+    let plant = RobotPlant::new(&inputs.urdf.model, &inputs.spec, &l.q0).unwrap();
+    let op = OperatingPoint {
+        q: l.q0.clone(),
+        v: l.v0.clone(),
+        u: l.u0.clone(),
+    };
+    let again = hinfgen::linearize::equilibrium::rest_torque(&plant, &op, &l.null_basis).unwrap();
+    assert_eq!(again, l.u_eq);
+}
+
+/// Bolt's soles: the chosen torque keeps the centres of pressure where they were and
+/// takes the sideways force off both feet; a sole moved off the standing centre of
+/// pressure is refused with the foot and the lever.
+#[test]
+fn bolt_stands_on_its_soles_without_pushing_them_sideways() {
+    let inputs = with_u0("bolt", "equilibrium");
+    let l = lin(&inputs);
+    let s = l.standing.as_ref().expect("ground contacts");
+    assert_eq!(s.family_dimension, 3);
+    assert!(drift(&inputs, &l, &l.u0) < 1e-9);
+    let w = weight(&inputs);
+    let st = states(&inputs, &l.q0, &l.u0);
+    for (c, x) in s.contacts.iter().zip(&st) {
+        assert!(c.minimum_norm.friction_ratio > 0.1, "{c:?}");
+        assert!(c.chosen.friction_ratio < 1e-4, "{c:?}");
+        assert!(c.chosen.cop_margin.unwrap() >= c.minimum_norm.cop_margin.unwrap() - 1e-9);
+        assert_eq!(x.violation, None);
+        // friction limits it: μ f_n at the least loaded foot
+        assert!(s.margin_n <= 0.8 * x.normal + 1e-6 * w);
+    }
+    let least = st.iter().map(|x| x.normal).fold(f64::INFINITY, f64::min);
+    assert!(
+        (s.margin_n - 0.8 * least).abs() < 1e-5 * w,
+        "{}",
+        s.margin_n
+    );
+    let tips = inputs_with(
+        "bolt",
+        |t| t.replacen("x = [-0.0077, 0.0077]", "x = [0.02, 0.03]", 1),
+        |t| t,
+    );
+    let msg = refused(&tips, "FL_FOOT", "give the sole its real size");
+    assert!(msg.contains("outside its sole"), "{msg}");
+}
