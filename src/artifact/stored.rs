@@ -125,6 +125,68 @@ pub struct StoredNonlinear {
     pub checks: Vec<ModelCheck>,
 }
 
+/// `operating_point` of `design.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredOperatingPoint {
+    pub standing: StoredStanding,
+}
+
+/// `operating_point.standing`: the standing forces of every ground contact under the
+/// minimum-norm holding torque and under the chosen one ([`crate::linearize::StandingChoice`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredStanding {
+    /// The rule that gave the holding torque: `equilibrium` (the most contact margin) or
+    /// `minimum_norm`.
+    pub chosen: crate::spec::InputPoint,
+    /// The smallest contact margin at the chosen torque and at the minimum-norm one (N).
+    #[serde(deserialize_with = "super::simulation::number")]
+    pub margin_n: f64,
+    #[serde(deserialize_with = "super::simulation::number")]
+    pub minimum_norm_margin_n: f64,
+    /// The dimension of the family of holding torques (0: only one holds q₀).
+    pub family_dimension: usize,
+    pub contacts: Vec<StoredStandingContact>,
+}
+
+/// One ground contact of `operating_point.standing.contacts[]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredStandingContact {
+    /// The constraint's name.
+    pub name: String,
+    /// μ.
+    #[serde(deserialize_with = "super::simulation::number")]
+    pub friction: f64,
+    /// f_n (N), |f_t|/f_n and the centre-of-pressure margin (m) under each torque.
+    pub minimum_norm: super::simulation::RestContact,
+    pub chosen: super::simulation::RestContact,
+}
+
+impl From<&crate::linearize::StandingChoice> for StoredStanding {
+    fn from(s: &crate::linearize::StandingChoice) -> Self {
+        let rest = |f: &crate::linearize::StandingForces| super::simulation::RestContact {
+            normal: f.normal,
+            friction_ratio: f.friction_ratio,
+            cop_margin: f.cop_margin,
+        };
+        StoredStanding {
+            chosen: s.chosen,
+            margin_n: s.margin_n,
+            minimum_norm_margin_n: s.minimum_norm_margin_n,
+            family_dimension: s.family_dimension,
+            contacts: s
+                .contacts
+                .iter()
+                .map(|c| StoredStandingContact {
+                    name: c.name.clone(),
+                    friction: c.friction,
+                    minimum_norm: rest(&c.minimum_norm),
+                    chosen: rest(&c.chosen),
+                })
+                .collect(),
+        }
+    }
+}
+
 /// The content of `design.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StoredDesign {
@@ -154,6 +216,10 @@ pub struct StoredDesign {
     pub u0: Vec<f64>,
     /// URDF effort limit of each actuated coordinate (N·m or N), `None` when absent.
     pub effort_limits: Vec<Option<f64>>,
+    /// What u₀ asks of the ground contacts, against the minimum-norm torque (absent
+    /// without ground contacts, and in files written before it was stored).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operating_point: Option<StoredOperatingPoint>,
     pub figures: StoredFigures,
     pub gains: StoredGains,
     pub model: StoredModel,
@@ -337,6 +403,10 @@ pub fn assemble(inputs: &Inputs, design: &Design) -> Result<StoredDesign, Artifa
         y_op,
         u0: lin.u0.iter().copied().map(clean).collect(),
         effort_limits,
+        operating_point: lin
+            .standing
+            .as_ref()
+            .map(|s| StoredOperatingPoint { standing: s.into() }),
         figures: StoredFigures {
             gamma,
             epsilon: design.chosen.epsilon,

@@ -13,7 +13,7 @@
 //! * a sole's centre of pressure r = (n × m)/f_n: f_n·(distance of r to each edge)/h ≥ t,
 //!   h the distance from the sole's centre to its nearest edge (linear in the wrench, and
 //!   f_n at the centre); so the smallest of the four is f_n·cop_margin/h, the margin
-//!   [`crate::dynamics::GroundPoint::state`] reports, in newtons;
+//!   [`GroundPoint::state`] reports, in newtons;
 //! * a sole's torsion: μ f_n ∓ (m·n)/ρ̄ ≥ t. This is the torsion about the held point, not
 //!   about the centre of pressure (τ = m·n − (r × f_t)·n is not linear in the wrench): the
 //!   two agree when the chosen tangential force vanishes, and the check after the solve
@@ -25,7 +25,7 @@
 //! torque that moves a contact force by m g (ξ). Then the same two Newton steps as
 //! [`scheme::equilibrium_input`] (B⁺ moves u only across null(B), never ξ) and an
 //! independent check: the drift at the chosen u by [`scheme::drift`], and every contact
-//! read by [`crate::dynamics::GroundPoint::state`] (through [`RobotPlant::acceleration_and_contacts`]) against
+//! read by [`GroundPoint::state`] (through [`RobotPlant::acceleration_and_contacts`]) against
 //! what the program predicted.
 
 use clarabel::algebra::CscMatrix;
@@ -37,20 +37,20 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{LinearizeError, NoStandingTorque, StandingSolve};
 use super::scheme::{self, OperatingPoint, B_RANK_TOLERANCE};
-use crate::dynamics::{ConstrainedPlant, ContactState, RobotPlant};
+use crate::dynamics::{ConstrainedPlant, ContactState, GroundPoint, RobotPlant};
 use crate::spec::{CheckedSpec, InputPoint};
 
 /// Relative drift (of the drift the torque cancels) below which a torque holds x₀.
 const HOLDS: f64 = 1e-9;
 
 /// How far below the best margin the second solve may go (relative to m g).
-const SECOND_STAGE_SLACK: f64 = 1e-6;
+const SECOND_STAGE_SLACK: f64 = 1e-8;
 
 /// How closely the contact states read after the solve must match the program's
 /// prediction (relative to m g).
 const CHECK_TOLERANCE: f64 = 1e-6;
 
-/// One ground contact's standing forces at a torque, as [`crate::dynamics::GroundPoint::state`] reads them.
+/// One ground contact's standing forces at a torque, as [`GroundPoint::state`] reads them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StandingForces {
     /// f_n (N).
@@ -218,7 +218,7 @@ pub fn holding_torque(
         });
     }
     let family = Family::at(plant, op, null_basis, &u_mn)?;
-    let rows = MarginRows::of(plant, &family.axes, 1.0);
+    let rows = MarginRows::of(&plant.contacts, &family.axes, 1.0);
     let states_mn = states(plant, op, &u_mn)?;
     let margin_mn = rows.margin(&family.w0);
     let summary = |chosen: InputPoint, margin_n: f64, states: &[ContactState]| StandingChoice {
@@ -410,7 +410,7 @@ impl Family {
     }
 
     /// The independent check of the chosen torque: it holds x₀ (drift by
-    /// [`scheme::drift`]) and every contact, read by [`crate::dynamics::GroundPoint::state`], has the forces
+    /// [`scheme::drift`]) and every contact, read by [`GroundPoint::state`], has the forces
     /// the program predicted and stands. Returns the states.
     fn check(
         &self,
@@ -509,14 +509,14 @@ fn six(f: Vector3<f64>, m: Vector3<f64>) -> [f64; 6] {
 }
 
 impl MarginRows {
-    /// The rows of every contact of `plant`, with its friction coefficients scaled by
-    /// `friction_scale` (1: as the spec gives them).
-    fn of(plant: &RobotPlant<'_>, axes: &[Axes], friction_scale: f64) -> MarginRows {
+    /// The rows of `contacts` (with their floor axes at q₀), friction coefficients scaled
+    /// by `friction_scale` (1: as the spec gives them).
+    fn of(contacts: &[GroundPoint], axes: &[Axes], friction_scale: f64) -> MarginRows {
         let mut rows = Vec::new();
         let mut cones = Vec::new();
         let mut zero = Vec::new();
         let o = Vector3::zeros();
-        for (i, (c, a)) in plant.contacts.iter().zip(axes).enumerate() {
+        for (i, (c, a)) in contacts.iter().zip(axes).enumerate() {
             let (n, mu) = (a.n, c.friction * friction_scale);
             cones.push([n * mu, a.ex, a.ey]);
             let mut push = |kind, f, m| {
@@ -935,7 +935,7 @@ impl<'a> Program<'a> {
     fn friction_needed(&self) -> Option<f64> {
         let k = self.k();
         let stands = |scale: f64| -> bool {
-            let rows = MarginRows::of(self.plant, &self.family.axes, scale);
+            let rows = MarginRows::of(&self.plant.contacts, &self.family.axes, scale);
             let p = self.scaled_friction(&rows);
             match p.run(Stage::Best { effort: true }) {
                 Ok((SolverStatus::Solved | SolverStatus::AlmostSolved, x)) => {
@@ -1153,4 +1153,140 @@ pub fn rest_torque(
         }
     }
     scheme::equilibrium_input(plant, op, null_basis)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::Sole;
+    use nalgebra::Matrix3;
+
+    fn foot(sole: Option<Sole>) -> GroundPoint {
+        GroundPoint {
+            name: "foot".into(),
+            friction: 0.5,
+            normal: Vector3::z(),
+            frame: 0,
+            point: Vector3::zeros(),
+            sole,
+            torsion_radius: sole.map_or(0.0, |s| s.torsion_radius()),
+            force_rows: [Some(0), Some(1), Some(2)],
+            moment_rows: [Some(3), Some(4), Some(5)],
+            reference: Matrix3::identity(),
+        }
+    }
+
+    fn flat() -> Axes {
+        Axes {
+            n: Vector3::z(),
+            ex: Vector3::x(),
+            ey: Vector3::y(),
+        }
+    }
+
+    /// The program's margins of a sole, linear in the wrench, are what the contact state
+    /// reports: f_n·cop_margin/h for the centre of pressure, μ f_n − |f_t| for friction
+    /// (torsion about the held point equals the state's when f_t = 0).
+    #[test]
+    fn the_margin_rows_read_what_the_contact_state_reads() {
+        let sole = Sole {
+            x: [-0.05, 0.07],
+            y: [-0.02, 0.03],
+        };
+        let g = foot(Some(sole));
+        let rows = MarginRows::of(std::slice::from_ref(&g), &[flat()], 1.0);
+        let h = inradius(&sole);
+        assert_eq!(h, 0.025);
+        for lambda in [
+            [0.0, 0.0, 10.0, 0.1, 0.3, 0.0],
+            [1.0, -2.0, 20.0, -0.2, 0.1, 0.05],
+            [0.0, 0.0, 8.0, 0.0, -0.3, -0.01],
+        ] {
+            let st = g.state(&lambda, &Matrix3::identity());
+            let w = DVector::from_column_slice(&lambda);
+            let cop = rows.contact_min(0, MarginKind::CentreOfPressure, &w);
+            assert!(
+                (cop - st.normal * st.cop_margin.unwrap() / h).abs() < 1e-12,
+                "{cop} {st:?}"
+            );
+            let fr = rows.cone_value(0, &w);
+            assert!((fr - (0.5 * st.normal - st.tangential)).abs() < 1e-12);
+            assert_eq!(rows.contact_min(0, MarginKind::Normal, &w), st.normal);
+            if lambda[0] == 0.0 && lambda[1] == 0.0 {
+                let t = rows.contact_min(0, MarginKind::Torsion, &w);
+                let exact = 0.5 * st.normal - st.torsion.abs() / g.torsion_radius;
+                assert!((t - exact).abs() < 1e-12, "{t} {exact}");
+            }
+        }
+        // the centre of pressure r = n × m / f_n = (−m_y, m_x)/f_n at the sole's centre
+        // (0.01, 0.005): the margin is f_n
+        let w = DVector::from_column_slice(&[0.0, 0.0, 10.0, 0.05, -0.1, 0.0]);
+        assert!((rows.contact_min(0, MarginKind::CentreOfPressure, &w) - 10.0).abs() < 1e-12);
+    }
+
+    /// A point foot has a friction cone and a normal row only; a sole-less foot holding a
+    /// moment gives no torsion (an equality).
+    #[test]
+    fn point_feet_and_sole_less_welds() {
+        let mut g = foot(None);
+        g.moment_rows = [None; 3];
+        let rows = MarginRows::of(std::slice::from_ref(&g), &[flat()], 2.0);
+        assert_eq!(rows.rows.len(), 1);
+        assert!(rows.zero.is_empty());
+        let w = DVector::from_column_slice(&[3.0, 4.0, 20.0, 0.0, 0.0, 0.0]);
+        // μ scaled by 2: 1.0·20 − 5
+        assert_eq!(rows.margin(&w), 15.0);
+        let welded = foot(None);
+        let rows = MarginRows::of(std::slice::from_ref(&welded), &[flat()], 1.0);
+        assert_eq!(rows.zero.len(), 1);
+    }
+
+    #[test]
+    fn null_space_is_orthonormal_and_annihilated() {
+        // rank 2 in ℝ⁴, the third row a combination and a 1e-9 perturbation below the cut
+        let b = DMatrix::from_row_slice(
+            3,
+            4,
+            &[
+                1.0,
+                2.0,
+                0.0,
+                1.0,
+                0.0,
+                1.0,
+                1.0,
+                0.0,
+                1.0,
+                3.0,
+                1.0,
+                1.0 + 1e-9,
+            ],
+        );
+        let z = null_space(&b, 1e-7);
+        assert_eq!(z.ncols(), 2);
+        assert!((z.transpose() * &z - DMatrix::identity(2, 2)).amax() < 1e-12);
+        assert!((&b * &z).amax() < 1e-8);
+        assert_eq!(null_space(&DMatrix::zeros(2, 3), 1e-7).ncols(), 3);
+        assert_eq!(null_space(&DMatrix::identity(3, 3), 1e-7).ncols(), 0);
+    }
+
+    #[test]
+    fn dense_to_compressed_columns() {
+        let m = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 2.0, 0.0, 3.0, 4.0]);
+        let c = csc(&m);
+        assert_eq!((c.m, c.n), (2, 3));
+        assert_eq!(c.colptr, vec![0, 1, 2, 4]);
+        assert_eq!(c.rowval, vec![0, 1, 0, 1]);
+        assert_eq!(c.nzval, vec![1.0, 3.0, 2.0, 4.0]);
+    }
+
+    #[test]
+    fn numbers_in_messages() {
+        assert_eq!(num(0.20387), "0.2039");
+        assert_eq!(num(76.518), "76.52");
+        assert_eq!(num(-9.17104), "-9.171");
+        assert_eq!(num(2.0), "2");
+        assert_eq!(num(1000.0), "1000");
+        assert_eq!(num(f64::NAN), "NaN");
+    }
 }

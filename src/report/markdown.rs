@@ -480,7 +480,66 @@ fn section_operating_point(out: &mut String, c: &Ctx) -> Result<(), ReportError>
         &lin.input_names,
         &["value".into()],
     );
+    if let Some(s) = &lin.standing {
+        standing_forces(out, s, spec.operating_point.u0);
+    }
     Ok(())
+}
+
+/// How the chosen torque was chosen, for a family of holding torques of dimension `k`.
+fn most_margin(k: usize) -> String {
+    if k == 0 {
+        "only one torque holds q₀, the minimum-norm one".to_string()
+    } else {
+        format!(
+            "of the torques that hold q₀ within the effort limits (a family of dimension {k}: the feet can squeeze or spread the ground), the one whose smallest contact margin is largest"
+        )
+    }
+}
+
+/// "Standing forces": every ground contact under the minimum-norm holding torque and under
+/// the chosen one, and the smallest margin of each (docs/method.md §3c).
+fn standing_forces(out: &mut String, s: &crate::linearize::StandingChoice, u0: InputPoint) {
+    let chosen = match (u0, s.chosen) {
+        (InputPoint::Zero, InputPoint::Equilibrium) => format!(
+            "the holding torque u0 = \"equilibrium\" would supply (u₀ = 0 supplies none): {}",
+            most_margin(s.family_dimension)
+        ),
+        (InputPoint::Zero, _) => "the holding torque u₀ = 0 does not supply, the minimum-norm one (none of the family stands)".to_string(),
+        (_, InputPoint::Equilibrium) => format!("u₀: {}", most_margin(s.family_dimension)),
+        _ => "u₀, the minimum-norm holding torque itself (spec: u0 = \"minimum_norm\")".to_string(),
+    };
+    let _ = writeln!(
+        out,
+        "#### Standing forces\n\nMinimum-norm torque vs the equilibrium chosen, each ground contact at rest at q₀. Chosen: \
+         {chosen}. A contact's margin is the least of μ f_n − abs f_t, f_n and, for a sole, f_n times the distance of the \
+         centre of pressure to the sole's nearest edge over that of the sole's centre (N, docs/method.md §3c). The \
+         smallest over the contacts: {} N under the minimum-norm torque, {} N under the chosen one.\n",
+        num(s.minimum_norm_margin_n),
+        num(s.margin_n)
+    );
+    out.push_str(
+        "| contact | μ | f_n (N), minimum-norm | f_n (N), chosen | abs f_t / f_n, minimum-norm | abs f_t / f_n, chosen | CoP margin (mm), minimum-norm | CoP margin (mm), chosen |\n\
+         | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+    );
+    let mm = |x: Option<f64>| num_or_dash(x.map(|m| 1e3 * m));
+    for c in &s.contacts {
+        let (a, b) = (&c.minimum_norm, &c.chosen);
+        row(
+            out,
+            &[
+                &c.name,
+                &num(c.friction),
+                &num(a.normal),
+                &num(b.normal),
+                &num(a.friction_ratio),
+                &num(b.friction_ratio),
+                &mm(a.cop_margin),
+                &mm(b.cop_margin),
+            ],
+        );
+    }
+    out.push('\n');
 }
 
 /// The report's "matrices" section.

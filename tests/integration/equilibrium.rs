@@ -397,3 +397,68 @@ fn bolt_stands_on_its_soles_without_pushing_them_sideways() {
     let msg = refused(&tips, "FL_FOOT", "give the sole its real size");
     assert!(msg.contains("outside its sole"), "{msg}");
 }
+
+/// design.json holds the before and after under `operating_point.standing`, and REPORT.md
+/// shows them in its operating-point section; a robot without ground contacts has neither.
+#[test]
+fn design_json_and_the_report_show_the_standing_forces_before_and_after() {
+    use hinfgen::report::{self, ReportOptions};
+    let inputs = with_u0("quadruped", "equilibrium");
+    let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
+    let d = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})
+        .expect("designs");
+    let stored = hinfgen::codegen::store(&inputs, &d).expect("stored");
+    let json: serde_json::Value = serde_json::from_str(&stored.to_json().unwrap()).unwrap();
+    let s = &json["operating_point"]["standing"];
+    assert_eq!(s["chosen"], "equilibrium");
+    assert_eq!(s["family_dimension"], 1);
+    let margin = s["margin_n"].as_f64().unwrap();
+    assert!(margin > s["minimum_norm_margin_n"].as_f64().unwrap());
+    let contacts = s["contacts"].as_array().unwrap();
+    assert_eq!(contacts.len(), 2);
+    for c in contacts {
+        for key in ["name", "friction", "minimum_norm", "chosen"] {
+            assert!(c.get(key).is_some(), "contacts[].{key}");
+        }
+        for key in ["normal", "friction_ratio", "cop_margin"] {
+            assert!(c["minimum_norm"].get(key).is_some(), "minimum_norm.{key}");
+            assert!(c["chosen"].get(key).is_some(), "chosen.{key}");
+        }
+    }
+    // and it reads back
+    let back = hinfgen::codegen::StoredDesign::from_json("design.json", &stored.to_json().unwrap())
+        .unwrap();
+    assert_eq!(back, stored);
+    let md = &report::render(
+        &d,
+        &inputs,
+        &ReportOptions {
+            timings: false,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .files[0]
+        .1;
+    let at = md.find("#### Standing forces").expect("the table");
+    let table: Vec<&str> = md[at..]
+        .lines()
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'))
+        .collect();
+    assert_eq!(table.len(), 4, "{table:?}");
+    assert!(
+        table[2].starts_with("| back_foot | 0.8 | 76.518 | 76.518 | 0.0177646 |"),
+        "{}",
+        table[2]
+    );
+    assert!(md[at..].contains("minimum-norm torque"));
+    eprintln!("{}", &md[at..at + 1200.min(md.len() - at)]);
+    // the arm: no ground contact, no key, no table
+    let arm = with_u0("three_link", "equilibrium");
+    let opts = hinfgen::design::DesignOptions::from_spec(&arm.spec);
+    let d = hinfgen::design::design(&arm.urdf.model, &arm.spec, &opts, |_, _| {}).unwrap();
+    let stored = hinfgen::codegen::store(&arm, &d).unwrap();
+    assert!(stored.operating_point.is_none());
+    assert!(!stored.to_json().unwrap().contains("\"operating_point\""));
+}
