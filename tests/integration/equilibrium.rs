@@ -453,7 +453,6 @@ fn design_json_and_the_report_show_the_standing_forces_before_and_after() {
         table[2]
     );
     assert!(md[at..].contains("minimum-norm torque"));
-    eprintln!("{}", &md[at..at + 1200.min(md.len() - at)]);
     // the arm: no ground contact, no key, no table
     let arm = with_u0("three_link", "equilibrium");
     let opts = hinfgen::design::DesignOptions::from_spec(&arm.spec);
