@@ -461,3 +461,35 @@ fn design_json_and_the_report_show_the_standing_forces_before_and_after() {
     assert!(stored.operating_point.is_none());
     assert!(!stored.to_json().unwrap().contains("\"operating_point\""));
 }
+
+/// The three words of `u0`, and a misspelt one.
+#[test]
+fn u0_takes_three_words() {
+    for (word, value) in [
+        ("zero", InputPoint::Zero),
+        ("equilibrium", InputPoint::Equilibrium),
+        ("minimum_norm", InputPoint::MinimumNorm),
+    ] {
+        let t = text("quadruped").replace("u0 = \"equilibrium\"", &format!("u0 = \"{word}\""));
+        let s = hinfgen::spec::Spec::from_toml("q.toml", &t).unwrap();
+        assert_eq!(s.operating_point.u0, value);
+        assert_eq!(value.name(), word);
+        let at = s.operating_point.u0_span.clone().unwrap();
+        assert_eq!(&t[at], format!("\"{word}\""));
+    }
+    let t = text("quadruped").replace("u0 = \"equilibrium\"", "u0 = \"minimum-norm\"");
+    let errs = hinfgen::spec::Spec::from_toml("q.toml", &t).unwrap_err();
+    let e = errs.iter().next().unwrap();
+    eprintln!("{e}: {:?} / {:?}", e.help_text(), errs);
+    assert!(
+        e.message().contains("unknown value `minimum-norm`"),
+        "{}",
+        e.message()
+    );
+    let shown = format!("{errs:?}");
+    assert!(
+        shown.contains("`zero`, `equilibrium`, `minimum_norm`"),
+        "{shown}"
+    );
+    assert!(e.help_text().unwrap_or_default().contains("minimum_norm"));
+}
