@@ -29,7 +29,27 @@ pub(crate) fn print_linearization(lin: &linearize::Linearization) {
     );
     let u = DMatrix::from_column_slice(lin.u0.len(), 1, lin.u0.as_slice());
     println!("{}", matrix("u₀", &u, &lin.input_names, &["".into()]));
-    println!("  drift ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e}\n", lin.drift.norm());
+    println!("  drift ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e}", lin.drift.norm());
+    if let Some(s) = &lin.standing {
+        println!(
+            "  standing (u₀: {}): smallest contact margin {} N (minimum-norm torque: {} N)",
+            s.chosen.name(),
+            num(s.margin_n),
+            num(s.minimum_norm_margin_n)
+        );
+        for c in &s.contacts {
+            println!(
+                "    {}: f_n {} N, |f_t|/f_n {} (minimum-norm: {} N, {}; μ = {})",
+                c.name,
+                num(c.chosen.normal),
+                num(c.chosen.friction_ratio),
+                num(c.minimum_norm.normal),
+                num(c.minimum_norm.friction_ratio),
+                num(c.friction)
+            );
+        }
+    }
+    println!();
     println!(
         "{}",
         matrix(

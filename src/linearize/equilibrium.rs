@@ -33,8 +33,9 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use nalgebra::{DMatrix, DVector, Vector3};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
+pub use super::error::MarginKind;
 use super::error::{LinearizeError, NoStandingTorque, StandingSolve};
 use super::scheme::{self, OperatingPoint, B_RANK_TOLERANCE};
 use crate::dynamics::{ConstrainedPlant, ContactState, GroundPoint, RobotPlant};
@@ -109,20 +110,6 @@ pub struct Holding {
     /// The standing forces under both (`None` without ground contacts).
     pub standing: Option<StandingChoice>,
 }
-
-/// What limits the standing margin when no torque stands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MarginKind {
-    Friction,
-    Normal,
-    CentreOfPressure,
-    Torsion,
-    /// A URDF effort limit.
-    Effort,
-}
-
-crate::names::serde_names!(MarginKind);
 
 /// Why no holding torque was chosen (the pipeline turns it into a [`LinearizeError`]
 /// pointing at the spec's `u0`, [`Refusal::into_error`]).
@@ -1278,6 +1265,20 @@ mod tests {
         assert_eq!(c.colptr, vec![0, 1, 2, 4]);
         assert_eq!(c.rowval, vec![0, 1, 0, 1]);
         assert_eq!(c.nzval, vec![1.0, 3.0, 2.0, 4.0]);
+    }
+
+    #[test]
+    fn margin_kinds_are_their_serde_names() {
+        crate::names::assert_serde_names!(
+            MarginKind,
+            [
+                "friction",
+                "normal",
+                "centre_of_pressure",
+                "torsion",
+                "effort"
+            ]
+        );
     }
 
     #[test]

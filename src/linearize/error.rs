@@ -65,6 +65,25 @@ pub enum LinearizeError {
     StandingSolve(Box<StandingSolve>),
 }
 
+/// What limits the standing margin of `u0 = "equilibrium"` when no torque stands
+/// ([`NoStandingTorque`], `super::equilibrium`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MarginKind {
+    /// μ f_n − ‖f_t‖: a foot would slip.
+    Friction,
+    /// f_n: a foot would pull on the floor.
+    Normal,
+    /// The centre of pressure off its sole: a foot would tip.
+    CentreOfPressure,
+    /// The torsion of a sole (or of a foot without one).
+    Torsion,
+    /// A URDF effort limit.
+    Effort,
+}
+
+crate::names::serde_names!(MarginKind);
+
 /// `u0 = "equilibrium"` found no torque within the effort limits that holds the robot at
 /// q₀ with every ground contact on the floor (boxed in [`LinearizeError`]: it carries the
 /// spec's text for its label).
@@ -76,7 +95,7 @@ pub struct NoStandingTorque {
     /// effort limits at all.
     pub margin_n: f64,
     /// What limits it.
-    pub kind: super::equilibrium::MarginKind,
+    pub kind: MarginKind,
     /// The contact (or, for an effort limit, the actuator) that limits it.
     pub limiting: String,
     /// What the best torque asks, in one sentence.
