@@ -314,6 +314,59 @@ fn a_stance_that_needs_more_friction_than_the_floor_gives_is_refused() {
     lin(&ok);
 }
 
+/// The command line: a non-zero exit with the code, the foot and the lever; and
+/// `hinfgen linearize` prints the standing forces of a stance that holds.
+#[test]
+fn the_cli_refuses_it_and_prints_the_standing_forces() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("quadruped.toml");
+    std::fs::write(
+        &spec,
+        text("quadruped")
+            .replace("gravity = [0, 0, -9.81]", "gravity = [-2, 0, -9.81]")
+            .replace("friction = 0.8", "friction = 0.1")
+            .replace(
+                "contact = \"ground\"",
+                "contact = \"ground\"\nnormal = [0, 0, 1]",
+            ),
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+            .args(args)
+            .current_dir(root())
+            .output()
+            .unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, _, err) = run(&[
+        "linearize",
+        "robots/quadruped.urdf",
+        "--spec",
+        spec.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    for part in [
+        "hinfgen::linearize::no_standing_torque",
+        "`back_foot`",
+        "raise `friction` to at least 0.2039",
+        "u0 = \"equilibrium\"",
+    ] {
+        assert!(err.contains(part), "{part}: {err}");
+    }
+    let (code, out, err) = run(&["linearize", "robots/quadruped.urdf"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("standing (u₀: equilibrium): smallest contact margin 61.21"),
+        "{out}"
+    );
+    assert!(out.contains("back_foot: f_n 76.518 N"), "{out}");
+}
+
 #[test]
 fn a_foot_that_would_have_to_pull_is_refused() {
     // the weight's line behind the back foot: the front one would pull whatever the torque
