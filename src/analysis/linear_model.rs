@@ -37,6 +37,11 @@ pub struct LinearModel {
     /// `[output] effort`, and then left out of the serialized form.
     #[serde(skip_serializing_if = "all_zero")]
     pub d12: DMatrix<f64>,
+    /// The part of K_ρ in null(B) (n_u × n_ρ): torques that cancel nothing the active
+    /// states feel but redistribute the ground contacts' forces (docs/method.md §5e).
+    /// `None`: K_ρ = −B⁺A_ρ, the paper's; left out of the serialized form then.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k_rho_null: Option<DMatrix<f64>>,
 }
 
 fn all_zero(m: &DMatrix<f64>) -> bool {
@@ -99,9 +104,14 @@ impl LinearModel {
         b
     }
 
-    /// K_ρ = −B⁺ A_ρ: the static-state feedback that cancels ρ where range(A_ρ) ⊆ range(B).
+    /// K_ρ = −B⁺ A_ρ (+ [`LinearModel::k_rho_null`]): the static-state feedback that
+    /// cancels ρ where range(A_ρ) ⊆ range(B).
     pub fn k_rho(&self) -> DMatrix<f64> {
-        -pinv(&self.b) * &self.a_rho
+        let k = -pinv(&self.b) * &self.a_rho;
+        match &self.k_rho_null {
+            Some(z) => k + z,
+            None => k,
+        }
     }
 
     /// ‖(I − B B⁺) A_ρ‖₂: how much of A_ρ's effect K_ρ cannot cancel (0 when exact).

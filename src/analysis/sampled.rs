@@ -393,6 +393,7 @@ mod tests {
             c2: DMatrix::from_element(1, 1, 1.0),
             d3: DMatrix::zeros(1, 1),
             d12: DMatrix::zeros(1, 1),
+            k_rho_null: None,
         };
         let k_r = DMatrix::from_element(1, 1, kr);
         let k_rho = DMatrix::zeros(1, 0);

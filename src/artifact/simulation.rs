@@ -516,11 +516,20 @@ pub struct LinearAgreement {
 /// `spec_file`) that computes them.
 pub(crate) fn readme_section(
     figures: Option<&SimulationFigures>,
+    certified: Option<&crate::design::contact_margin::ContactMargin>,
     urdf_file: &str,
     spec_file: &str,
 ) -> String {
     use crate::present::num;
     let mut s = String::from("## On the nonlinear robot\n\n");
+    let certified_rows = |s: &mut String| {
+        if let Some(cm) = certified {
+            for r in certified_rows(cm, |_| String::new()) {
+                s.push_str(&r);
+                s.push('\n');
+            }
+        }
+    };
     let Some(f) = figures else {
         s.push_str(&format!(
             "Not simulated: this crate was generated with `--no-simulate`, so its controller was \
@@ -545,6 +554,7 @@ pub(crate) fn readme_section(
             "| push w = A·e^(−t) on `{name}` recovered up to | {text} |\n"
         ));
     }
+    certified_rows(&mut s);
     if let Some(m) = &f.model_error {
         s.push_str(&m.held_row(f.on_floor()));
         s.push('\n');
@@ -596,4 +606,39 @@ pub struct Baseline {
     pub push: Option<PushReport>,
     #[serde(default)]
     pub model_error: Option<ModelErrorReport>,
+}
+
+/// The certified contact margin as rows of a `| figure | value |` table (REPORT.md, the
+/// crate's README): one per disturbance channel, `unit_of` its unit.
+pub(crate) fn certified_rows(
+    cm: &crate::design::contact_margin::ContactMargin,
+    unit_of: impl Fn(&str) -> String,
+) -> Vec<String> {
+    use crate::present::num;
+    cm.pushes
+        .iter()
+        .map(|p| {
+            let unit = unit_of(&p.disturbance);
+            let unit = if unit.is_empty() { unit } else { format!(" {unit}") };
+            let text = match (p.amplitude, &p.contact, p.margin, p.t) {
+                (Some(a), Some(c), Some(k), Some(t)) => format!(
+                    "pushes up to A = {}{unit} keep every foot on the floor (linear model); beyond, `{c}` reaches its {} \
+                     margin first, at t = {} s",
+                    num(a),
+                    k.name(),
+                    num(t)
+                ),
+                _ => "no push moves a foot toward its limits (linear model)".to_string(),
+            };
+            let energy = match (p.energy, &p.energy_contact) {
+                (Some(e), Some(c)) => format!(
+                    "; any push of energy ∫w² dt ≤ {}{} keeps every margin a push does not move at once (first: `{c}`)",
+                    num(e),
+                    if unit.is_empty() { String::new() } else { format!("{unit}²·s") }
+                ),
+                _ => String::new(),
+            };
+            format!("| certified contact margin, `{}` | {text}{energy} |", p.disturbance)
+        })
+        .collect()
 }

@@ -92,6 +92,10 @@ pub struct StoredFigures {
     pub spectral_abscissa: f64,
     /// The sampled-data re-verification.
     pub sampled: SampledVerification,
+    /// The largest pushes the sampled linear loop keeps every foot on the floor under
+    /// (ground contacts only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_margin: Option<crate::design::contact_margin::ContactMargin>,
 }
 
 /// One state (q, v) and what the numeric dynamics stage gives there: the reference values
@@ -345,6 +349,7 @@ pub fn assemble(inputs: &Inputs, design: &Design) -> Result<StoredDesign, Artifa
             poles: v.poles.clone(),
             spectral_abscissa: v.spectral_abscissa,
             sampled: sampled_v,
+            contact_margin: design.contact_margin.clone(),
         },
         gains: StoredGains {
             K_r: mat(&design.gains.k_r),

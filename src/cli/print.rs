@@ -182,6 +182,34 @@ pub(crate) fn print_design(d: &hinfgen::design::Design) {
         num(v.fastest_pole),
         v.rho_residual
     );
+    if let Some(cm) = &d.contact_margin {
+        for p in &cm.pushes {
+            let at = match (&p.contact, p.margin, p.t) {
+                (Some(c), Some(k), Some(t)) => format!(
+                    " (then `{c}` reaches its {} margin at t = {t:.3} s)",
+                    k.name()
+                ),
+                _ => String::new(),
+            };
+            match p.amplitude {
+                Some(a) => println!(
+                    "  certified contact margin: pushes `{}` up to A = {} keep every foot on the floor (linear model){at}",
+                    p.disturbance,
+                    num(a)
+                ),
+                None => println!(
+                    "  certified contact margin: no push `{}` moves a foot toward its limits (linear model)",
+                    p.disturbance
+                ),
+            }
+            if let (Some(e), Some(c)) = (p.energy, &p.energy_contact) {
+                println!(
+                    "    any push of energy ∫w² dt ≤ {} keeps the margins without a direct term (first: `{c}`)",
+                    num(e)
+                );
+            }
+        }
+    }
     let statuses: Vec<String> = d
         .search
         .statuses_by_name()

@@ -355,6 +355,7 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                 model_states: nonlinear_of(d)?.checks.len(),
                 simulation_text: crate::artifact::simulation::readme_section(
                     d.simulation.as_ref(),
+                    d.figures.contact_margin.as_ref(),
                     &d.urdf_file,
                     &d.spec_file,
                 ),

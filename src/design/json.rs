@@ -40,6 +40,9 @@ pub struct DesignJson {
     pub removed: Vec<String>,
     pub trials: Vec<[f64; 2]>,
     pub timings: TimingsJson,
+    /// The certified contact margin (ground contacts only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_margin: Option<super::contact_margin::ContactMargin>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -115,6 +118,7 @@ impl Design {
                 per_solve_ms: self.search.per_solve_ms(),
                 search_ms: self.search.search_ms,
             },
+            contact_margin: self.contact_margin.clone(),
         }
     }
 }

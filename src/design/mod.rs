@@ -17,6 +17,7 @@ use crate::synthesis::search::{search, SearchResult};
 use crate::synthesis::{solve, SolveOutcome};
 
 mod acceptance;
+pub mod contact_margin;
 mod decay_limit;
 mod error;
 mod json;
@@ -44,6 +45,9 @@ pub struct Design {
     pub sampled: SampledDesign,
     /// Candidates with a smaller γ that were not taken, in the order tried.
     pub rejected: Vec<Rejected>,
+    /// The largest pushes the sampled linear loop keeps every foot on the floor under
+    /// ([`contact_margin::contact_margin`]); `None` without ground contacts.
+    pub contact_margin: Option<contact_margin::ContactMargin>,
 }
 
 /// The design sampled at the crate's rate.
@@ -82,7 +86,10 @@ pub fn design<P: Fn(usize, usize) + Sync>(
     let (chosen, rejected) = acceptance::choose(m, &result, &opts.solve);
     if let Some(c) = chosen {
         let sampled = acceptance::sampled_design(m, design_gains(c.gains), c.gamma, opts)?;
+        let contact_margin =
+            contact_margin::contact_margin(&lin, &sampled, contact_margin::HORIZON_S);
         return Ok(Design {
+            contact_margin,
             gains: c.gains.clone(),
             chosen: c.outcome.clone(),
             verification: c.verification,

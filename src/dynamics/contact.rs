@@ -86,13 +86,7 @@ impl GroundPoint {
     /// shank-fixed frame with the knee bent) still has its sole on the floor.
     pub fn state(&self, lambda: &[f64], rotation: &Matrix3<f64>) -> ContactState {
         let n = self.normal;
-        let pick = |rows: &[Option<usize>; 3]| {
-            Vector3::from_fn(|i, _| rows[i].and_then(|r| lambda.get(r).copied()).unwrap_or(0.0))
-        };
-        let f = pick(&self.force_rows);
-        let lambda_rot = pick(&self.moment_rows);
-        let m = super::orientation_rate_map(&(rotation * self.reference.transpose())).transpose()
-            * lambda_rot;
+        let (f, m) = self.wrench(lambda, rotation);
         let fnorm = f.dot(&n);
         let ft = f - n * fnorm;
         let tangential = ft.norm();
@@ -137,6 +131,28 @@ impl GroundPoint {
             cop_margin,
             violation,
         }
+    }
+}
+
+impl GroundPoint {
+    /// The wrench (f, m) the floor applies at the held point (world axes; N, N·m) for the
+    /// plant's per-row multipliers `lambda`, the frame at `rotation`: f from the point rows,
+    /// m = A(M)ᵀ λ_rot from the rotation rows (zero for what no row holds).
+    pub fn wrench(&self, lambda: &[f64], rotation: &Matrix3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let pick = |rows: &[Option<usize>; 3]| {
+            Vector3::from_fn(|i, _| rows[i].and_then(|r| lambda.get(r).copied()).unwrap_or(0.0))
+        };
+        let f = pick(&self.force_rows);
+        let lambda_rot = pick(&self.moment_rows);
+        let m = super::orientation_rate_map(&(rotation * self.reference.transpose())).transpose()
+            * lambda_rot;
+        (f, m)
+    }
+
+    /// The sole's axes on the floor at `rotation` (see [`GroundPoint::state`]): (e_x, e_y)
+    /// with (e_x, e_y, n) right-handed.
+    pub fn floor_axes(&self, rotation: &Matrix3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        ground_axes(rotation, &self.normal)
     }
 }
 

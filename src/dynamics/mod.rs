@@ -39,7 +39,7 @@ pub use constrained::{constrained_forward_dynamics, ConstrainedSolution, DEFAULT
 pub use contact::{ContactState, GroundPoint, ViolationKind};
 pub use forces::{coordinate_force, joint_damping_torque};
 pub use plant::ConstrainedPlant;
-pub use robot::{orientation_rate_map, orientation_residual, RobotPlant, Row};
+pub use robot::{orientation_rate_map, orientation_residual, ContactWrench, RobotPlant, Row};
 pub use snapshot::{snapshot, DynamicsSnapshot, FrameSnapshot};
 pub use workspace::{validate_model, Stage, Workspace};
 

@@ -212,6 +212,19 @@ pub struct RobotPlant<'m> {
     ws: RefCell<Workspace>,
 }
 
+/// The wrench one ground contact applies ([`RobotPlant::contact_wrenches`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactWrench {
+    /// Force on the foot at the held point (world axes, N).
+    pub force: Vector3<f64>,
+    /// Moment on the foot about the held point (world axes, N·m).
+    pub moment: Vector3<f64>,
+    /// The sole's x axis on the floor (unit, world).
+    pub ex: Vector3<f64>,
+    /// The sole's y axis on the floor, n × e_x (unit, world).
+    pub ey: Vector3<f64>,
+}
+
 fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
@@ -851,6 +864,40 @@ impl RobotPlant<'_> {
             })
             .collect::<Result<Vec<_>, DynamicsError>>()?;
         Ok((sol.qdd, states))
+    }
+
+    /// The wrench of each ground contact ([`RobotPlant::contacts`]) at (q, v) under `u` and
+    /// `w`, from the solve of [`RobotPlant::row_forces`]: per contact the force and moment at
+    /// the held point (world axes, [`GroundPoint::wrench`]) and the sole's axes on the floor
+    /// (e_x, e_y) ([`GroundPoint::floor_axes`]). What the equilibrium torque and the
+    /// contact outputs of z are built from.
+    ///
+    /// # Errors
+    /// As the acceleration.
+    pub fn contact_wrenches(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        u: &DVector<f64>,
+        w: &DVector<f64>,
+    ) -> Result<Vec<ContactWrench>, DynamicsError> {
+        let sol = self.solve(q, v, u, w)?;
+        let lambda = self.rows_lambda(&sol);
+        let ws = self.ws.borrow();
+        self.contacts
+            .iter()
+            .map(|c| {
+                let rot = ws.frame_rotation(self.model, c.frame)?;
+                let (force, moment) = c.wrench(lambda.as_slice(), &rot);
+                let (ex, ey) = c.floor_axes(&rot);
+                Ok(ContactWrench {
+                    force,
+                    moment,
+                    ex,
+                    ey,
+                })
+            })
+            .collect()
     }
 
     /// The KKT solve of [`ConstrainedPlant::acceleration`]: q̈ and the multipliers of the

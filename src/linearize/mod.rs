@@ -1,10 +1,12 @@
 //! Stage `linearize`: the orthogonal decomposition into active and static states and the
 //! linear model on the tangent space of the constraint manifold (docs/method.md §2–§3).
 
+pub mod contact_forces;
 pub mod decompose;
 pub mod error;
 pub mod exact;
 pub mod findings;
+pub mod internal_forces;
 pub mod loads;
 pub mod pipeline;
 pub mod reduce;

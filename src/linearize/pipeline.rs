@@ -64,6 +64,12 @@ pub struct Linearization {
     /// The model before the invisible equilibrium families were removed (when any were):
     /// what the paper's method works on, with its own checks (docs/method.md §7's diagnosis).
     pub unreduced: Option<Unreduced>,
+    /// Each ground contact's force quantities at the operating point and their Jacobians
+    /// (empty without ground contacts).
+    pub contact_forces: Vec<super::contact_forces::ContactForces>,
+    /// Names of the z rows `[output] contact` appended (after the effort rows), e.g.
+    /// `FL.f_n`; empty without.
+    pub contact_output_rows: Vec<String>,
     pub warnings: Vec<String>,
 }
 
@@ -424,6 +430,33 @@ pub fn linearize(
     let c2 = block(&out.c2, nz, n, "C2")?;
     let d3 = block(&out.d3, nz, plant.nw(), "D3")?;
     let (c1, c2, d3, d12) = effort_rows(c1, c2, d3, &spec.output_effort);
+    // The ground contacts' forces at (q₀, v₀, u₀): the contact rows of z, and what the
+    // certified contact margin is measured on.
+    let contact_forces = super::contact_forces::contact_forces(&plant, &q0, &v0, &op.u)?;
+    let (contact_output_rows, c1, c2, d3, d12) = if spec.output_contact.iter().any(|&w| w != 0.0) {
+        let super::contact_forces::ContactRows {
+            names,
+            on_state: g_x,
+            on_input: g_u,
+            on_push: g_w,
+        } = super::contact_forces::contact_rows(&contact_forces, &spec.output_contact)?;
+        let (nz, k) = (c1.nrows(), names.len());
+        let grow = |m: DMatrix<f64>, rows: DMatrix<f64>| {
+            let mut m = m.resize_vertically(nz + k, 0.0);
+            m.view_mut((nz, 0), (k, rows.ncols())).copy_from(&rows);
+            m
+        };
+        let c2_cols = c2.ncols();
+        (
+            names,
+            grow(c1, g_x * &null_basis),
+            grow(c2, DMatrix::zeros(k, c2_cols)),
+            grow(d3, g_w),
+            grow(d12, g_u),
+        )
+    } else {
+        (Vec::new(), c1, c2, d3, d12)
+    };
     let linear = LinearModel {
         a_r: projected.a_r,
         a_rho: super::loads::append_columns(&projected.a_rho, &a_d),
@@ -435,6 +468,7 @@ pub fn linearize(
         c2,
         d3,
         d12,
+        k_rho_null: None,
     };
     degenerate_signal_warnings(&linear, &c_physical, spec, &mut warnings);
     // Remove the equilibrium families the sensors cannot see (see `reduce`).
@@ -482,6 +516,9 @@ pub fn linearize(
         }
         None => (linear, static_ext),
     };
+    // K_ρ's free part in null(B), chosen for the feet (see `internal_forces`).
+    let mut linear = linear;
+    linear.k_rho_null = super::internal_forces::null_space_k_rho(&linear, &contact_forces, &op.u);
     let e = super::loads::extended_e(&null_basis, &static_ext);
     let static_basis = static_ext.rows(0, 2 * nv).into_owned();
     let load_basis = static_ext.rows(2 * nv, n_d).into_owned();
@@ -535,6 +572,8 @@ pub fn linearize(
         projected_by,
         checks,
         unreduced,
+        contact_forces,
+        contact_output_rows,
         warnings,
     })
 }

@@ -151,6 +151,7 @@ pub fn reduce(m: &LinearModel) -> Option<(LinearModel, Reduction)> {
         c2,
         d3: m.d3.clone(),
         d12: m.d12.clone(),
+        k_rho_null: m.k_rho_null.as_ref().map(|z| z * &kept),
     };
     Some((
         reduced,
@@ -187,6 +188,7 @@ mod tests {
             c2: DMatrix::from_element(1, 4, 1.0),
             d3: DMatrix::zeros(1, 1),
             d12: DMatrix::zeros(1, 1),
+            k_rho_null: None,
         };
         let (reduced, red) = reduce(&m).expect("ρ₂ is removed");
         assert_eq!(reduced.n_rho(), 1);

@@ -162,6 +162,7 @@ pub fn render(
     super::simulation::section(
         &mut out,
         opts.simulation,
+        design.contact_margin.as_ref(),
         &file_name(inputs.urdf.name()),
         &file_name(c.spec.file_name()),
     );

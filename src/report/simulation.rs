@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 
 use super::data::SimulationData;
 use super::row;
+use crate::design::contact_margin::ContactMargin;
 use crate::present::{num, num_or_dash};
 
 /// The heading the section starts with (the tests find it by this).
@@ -22,7 +23,13 @@ fn yes(b: bool) -> &'static str {
 
 /// Appends the section. `urdf` and `spec` are the file names for the command that runs
 /// the simulation when it was not run.
-pub fn section(out: &mut String, sim: Option<&SimulationData>, urdf: &str, spec: &str) {
+pub fn section(
+    out: &mut String,
+    sim: Option<&SimulationData>,
+    certified: Option<&ContactMargin>,
+    urdf: &str,
+    spec: &str,
+) {
     let _ = writeln!(out, "{HEADING}\n");
     let Some(s) = sim else {
         let _ = writeln!(
@@ -34,6 +41,13 @@ pub fn section(out: &mut String, sim: Option<&SimulationData>, urdf: &str, spec:
              model error) on the stored design; the main job runs them unless `--no-simulate` is \
              given.\n"
         );
+        if let Some(cm) = certified {
+            out.push_str("| figure | value |\n| --- | --- |\n");
+            for r in crate::artifact::simulation::certified_rows(cm, |_| String::new()) {
+                let _ = writeln!(out, "{r}");
+            }
+            out.push('\n');
+        }
         return;
     };
     let f = &s.figures;
@@ -43,7 +57,7 @@ pub fn section(out: &mut String, sim: Option<&SimulationData>, urdf: &str, spec:
          sample, the torque clamped at the effort limits and held over each sample. \
          Deviations are max |q − q₀| over all coordinates (rad, or m for translations).\n\n",
     );
-    summary(out, s);
+    summary(out, s, certified);
     contacts(out, s);
     push(out, s);
     roa(out, s);
@@ -63,7 +77,7 @@ pub fn section(out: &mut String, sim: Option<&SimulationData>, urdf: &str, spec:
     }
 }
 
-fn summary(out: &mut String, s: &SimulationData) {
+fn summary(out: &mut String, s: &SimulationData, certified: Option<&ContactMargin>) {
     let f = &s.figures;
     out.push_str("| figure | value |\n| --- | --- |\n");
     if let Some(p) = &f.push {
@@ -78,6 +92,13 @@ fn summary(out: &mut String, s: &SimulationData) {
         };
         if let Some(text) = f.push_limit_text(&unit) {
             let _ = writeln!(out, "| push limit, w = A·e^(−t) | {text} |");
+        }
+    }
+    if let Some(cm) = certified {
+        for r in
+            crate::artifact::simulation::certified_rows(cm, |d| s.disturbance_unit(d).to_string())
+        {
+            let _ = writeln!(out, "{r}");
         }
     }
     if let Some(m) = &f.model_error {

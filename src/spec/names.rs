@@ -241,6 +241,9 @@ pub struct CheckedSpec {
     pub output_weights: Option<Vec<Vec<StateTerm>>>,
     /// `[output] effort`: the weight on each input u_k, in the order of u (all 0: no term).
     pub output_effort: Vec<f64>,
+    /// `[output] contact`: the weight on each ground contact's force deviations, in the
+    /// order of the ground contacts among the constraints (all 0: no term).
+    pub output_contact: Vec<f64>,
     /// Non-fatal findings (e.g. an operating point outside the URDF limits).
     pub notes: Vec<String>,
 }
@@ -327,6 +330,7 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         ActiveOutput::Block(_) => None,
     };
     let output_effort = c.effort(spec);
+    let output_contact = c.contact_weights(spec);
     c.dimensions(spec);
     c.limits(&spec.operating_point, &mut notes);
     let Checker { sink, .. } = c;
@@ -341,6 +345,7 @@ pub fn check(spec: &Spec, model: &Model) -> Result<CheckedSpec, SpecErrors> {
         loads,
         output_weights,
         output_effort,
+        output_contact,
         notes,
     })
 }
@@ -446,6 +451,75 @@ impl Checker<'_, '_> {
                     }
                 }
             }
+        }
+        w
+    }
+
+    /// The contact weights in the order of the ground contacts; a table's names must be
+    /// ground contacts, and a weight needs at least one.
+    fn contact_weights(&mut self, spec: &Spec) -> Vec<f64> {
+        let ground: Vec<&str> = spec
+            .constraints
+            .iter()
+            .filter(|c| c.contact.ground().is_some())
+            .map(|c| c.name.name.as_str())
+            .collect();
+        let mut w = vec![0.0; ground.len()];
+        let span = match &spec.output.contact {
+            RowWeights::None => return w,
+            RowWeights::All(x) => {
+                w.iter_mut().for_each(|v| *v = *x);
+                spec.output.contact_span.clone()
+            }
+            RowWeights::Each(each) => {
+                for (name, x) in each {
+                    match ground.iter().position(|g| *g == name.name) {
+                        Some(k) => w[k] = *x,
+                        None => {
+                            let help = suggest::help(
+                                &name.name,
+                                ground.iter().copied(),
+                                "the ground contacts",
+                            );
+                            let bilateral =
+                                spec.constraints.iter().any(|c| c.name.name == name.name);
+                            let (what, help) = if bilateral {
+                                (
+                                    "is a bilateral constraint, not a ground contact",
+                                    Some(format!(
+                                        "contact outputs weigh the forces of feet on the floor: write `contact = \"ground\"` \
+                                         (and a `friction`) in the [[constraint]] `{}`, or remove it here",
+                                        name.name
+                                    )),
+                                )
+                            } else {
+                                ("is not a ground contact", help)
+                            };
+                            self.sink.push(
+                                ErrorKind::UnknownName,
+                                &name.span,
+                                format!("[output] `contact`: `{}` {what}", name.name),
+                                "not a ground contact",
+                                help,
+                            );
+                        }
+                    }
+                }
+                return w;
+            }
+        };
+        if ground.is_empty() {
+            self.sink.push(
+                ErrorKind::InvalidValue,
+                &span,
+                "[output] `contact` weighs the ground contacts, but no [[constraint]] is one",
+                "no ground contact",
+                Some(
+                    "write `contact = \"ground\"` and a `friction` in the [[constraint]] of each foot on the floor, \
+                     or remove `contact` from [output]"
+                        .into(),
+                ),
+            );
         }
         w
     }

@@ -149,6 +149,17 @@ deserialize_any!(
     map<Spanned<String>, Spanned<f64>>: |v| RawEffort::Each(v)
 );
 
+/// `[output] contact`: one weight for every ground contact, or a table contact → weight.
+#[derive(Debug, Clone)]
+pub struct RawContactWeight(pub RawEffort);
+
+deserialize_any!(
+    RawContactWeight,
+    "a number, or a table { contact_name = weight, … }",
+    number: |v| RawContactWeight(RawEffort::All(v)),
+    map<Spanned<String>, Spanned<f64>>: |v| RawContactWeight(RawEffort::Each(v))
+);
+
 /// A world axis as written.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -319,6 +330,7 @@ pub struct RawOutput {
     pub d3: Option<Spanned<RawBlock>>,
     pub weights: Option<Spanned<RawWeights>>,
     pub effort: Option<Spanned<RawEffort>>,
+    pub contact: Option<Spanned<RawContactWeight>>,
 }
 
 /// `[linearization]`.

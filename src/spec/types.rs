@@ -575,17 +575,21 @@ pub enum ActiveOutput {
     Weights(Vec<Vec<Term>>),
 }
 
-/// `[output] effort`: the control-effort weight (rows D₁₂ u appended to z).
+/// Weights on a family of named things appended to z: `[output] effort` (the actuators,
+/// rows D₁₂ u) and `[output] contact` (the ground contacts' forces).
 #[derive(Debug, Clone, PartialEq, Default)]
-pub enum Effort {
-    /// No effort term (the default; also `effort = 0`).
+pub enum RowWeights {
+    /// No term (the default; also a weight 0).
     #[default]
     None,
-    /// The same weight ρ > 0 on every actuator.
+    /// The same weight > 0 on every member.
     All(f64),
-    /// Weights ≥ 0 on named actuated coordinates (the others 0).
+    /// Weights ≥ 0 on named members (the others 0).
     Each(Vec<(Name, f64)>),
 }
+
+/// `[output] effort`: the control-effort weight on each actuator.
+pub type Effort = RowWeights;
 
 /// The performance output z = C₁ r + C₂ e + D₃ w (`[output]`).
 #[derive(Debug, Clone, PartialEq)]
@@ -598,6 +602,11 @@ pub struct Output {
     pub d3: Block,
     /// The effort weight; default none.
     pub effort: Effort,
+    /// The weight on each ground contact's force deviations (`[output] contact`); default
+    /// none.
+    pub contact: RowWeights,
+    /// Where `contact` is written (empty when it is not).
+    pub contact_span: Span,
     /// Span of the `[output]` table (or of the file start when absent).
     pub span: Span,
 }
@@ -609,6 +618,8 @@ impl Default for Output {
             c2: Block::Ones,
             d3: Block::Zero,
             effort: Effort::None,
+            contact: RowWeights::None,
+            contact_span: 0..0,
             span: 0..0,
         }
     }

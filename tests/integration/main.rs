@@ -10,6 +10,7 @@ mod cli;
 mod codegen_generated;
 mod codegen_pipeline;
 mod config_build_script;
+mod contact_outputs;
 mod contacts;
 mod degenerate;
 

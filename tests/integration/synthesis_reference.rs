@@ -25,6 +25,7 @@ fn model(m: &serde_json::Value) -> LinearModel {
         c2: mat(&m["C2"]),
         d3: mat(&m["D3"]),
         d12: DMatrix::zeros(mat(&m["C1"]).nrows(), mat(&m["B"]).ncols()),
+        k_rho_null: None,
     }
 }
 

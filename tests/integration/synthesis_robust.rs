@@ -165,6 +165,7 @@ fn toy(effort: f64) -> LinearModel {
         c2: DMatrix::zeros(2, 2),
         d3: DMatrix::zeros(2, 1),
         d12: DMatrix::from_row_slice(2, 1, &[0.0, effort]),
+        k_rho_null: None,
     }
 }
 

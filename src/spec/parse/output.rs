@@ -87,7 +87,11 @@ impl Parser<'_> {
             }
         }
         if let Some(e) = &raw.effort {
-            out.effort = self.effort(e);
+            out.effort = self.row_weights(e.get_ref(), &e.span(), "effort");
+        }
+        if let Some(c) = &raw.contact {
+            out.contact = self.row_weights(&c.get_ref().0, &c.span(), "contact");
+            out.contact_span = c.span();
         }
         // Row counts of explicit blocks must agree.
         let mut rows: Vec<(&str, usize, Span)> = Vec::new();
@@ -157,17 +161,18 @@ impl Parser<'_> {
         ok.then_some(rows)
     }
 
-    /// `[output] effort`: weights must be finite and ≥ 0; `0` (or all zeros) is no term.
-    fn effort(&mut self, e: &Spanned<RawEffort>) -> Effort {
-        match e.get_ref() {
+    /// `[output] effort` or `contact`: weights must be finite and ≥ 0; `0` (or all zeros)
+    /// is no term.
+    fn row_weights(&mut self, e: &RawEffort, span: &Span, key: &str) -> RowWeights {
+        match e {
             RawEffort::All(x) => {
                 if !(x.is_finite() && *x >= 0.0) {
-                    self.effort_invalid(&e.span(), *x, "");
-                    Effort::None
+                    self.weight_invalid(span, *x, key, "");
+                    RowWeights::None
                 } else if *x == 0.0 {
-                    Effort::None
+                    RowWeights::None
                 } else {
-                    Effort::All(*x)
+                    RowWeights::All(*x)
                 }
             }
             RawEffort::Each(m) => {
@@ -175,27 +180,32 @@ impl Parser<'_> {
                 for (k, v) in m {
                     let x = *v.get_ref();
                     if !(x.is_finite() && x >= 0.0) {
-                        self.effort_invalid(&v.span(), x, &format!(" for `{}`", k.get_ref()));
+                        self.weight_invalid(&v.span(), x, key, &format!(" for `{}`", k.get_ref()));
                         continue;
                     }
                     each.push((name_of(k), x));
                 }
                 if each.iter().all(|(_, x)| *x == 0.0) {
-                    Effort::None
+                    RowWeights::None
                 } else {
-                    Effort::Each(each)
+                    RowWeights::Each(each)
                 }
             }
         }
     }
 
-    fn effort_invalid(&mut self, span: &Span, x: f64, what: &str) {
+    fn weight_invalid(&mut self, span: &Span, x: f64, key: &str, what: &str) {
+        let help = if key == "contact" {
+            "a weight ≥ 0 on the ground contacts' force deviations in z, e.g. `contact = 1`"
+        } else {
+            "a weight ρ ≥ 0 on the actuator torque in z, e.g. `effort = 0.01`"
+        };
         self.sink.push(
             ErrorKind::InvalidValue,
             span,
-            format!("[output] `effort`{what} must be a finite number ≥ 0, found {x}"),
+            format!("[output] `{key}`{what} must be a finite number ≥ 0, found {x}"),
             "must be ≥ 0",
-            Some("a weight ρ ≥ 0 on the actuator torque in z, e.g. `effort = 0.01`".into()),
+            Some(help.into()),
         );
     }
 
