@@ -29,7 +29,36 @@ pub(crate) fn print_linearization(lin: &linearize::Linearization) {
     );
     let u = DMatrix::from_column_slice(lin.u0.len(), 1, lin.u0.as_slice());
     println!("{}", matrix("u₀", &u, &lin.input_names, &["".into()]));
-    println!("  drift ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e}\n", lin.drift.norm());
+    println!("  drift ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e}", lin.drift.norm());
+    for c in &lin.contact_forces {
+        let cop = c
+            .cop_margins()
+            .map(|[x, y]| {
+                format!(
+                    ", CoP {} mm from the sole's x edges, {} mm from its y edges",
+                    num(1e3 * x),
+                    num(1e3 * y)
+                )
+            })
+            .unwrap_or_default();
+        println!(
+            "  ground contact `{}` standing: f_n = {} N, |f_t| = {} N (friction margin μ f_n − |f_t| = {} N){cop}",
+            c.name,
+            num(c.normal()),
+            num(c.tangential()),
+            num(c.friction_margin())
+        );
+    }
+    if !lin.contact_output_rows.is_empty() {
+        let first = m.n_z() - lin.contact_output_rows.len();
+        println!(
+            "  z rows {}–{} ([output] contact): {}",
+            first + 1,
+            m.n_z(),
+            lin.contact_output_rows.join(", ")
+        );
+    }
+    println!();
     println!(
         "{}",
         matrix(
