@@ -30,6 +30,34 @@ pub(crate) fn print_linearization(lin: &linearize::Linearization) {
     let u = DMatrix::from_column_slice(lin.u0.len(), 1, lin.u0.as_slice());
     println!("{}", matrix("u₀", &u, &lin.input_names, &["".into()]));
     println!("  drift ‖Nᵀφ(x₀, u₀, 0)‖ = {:.3e}", lin.drift.norm());
+    for c in &lin.contact_forces {
+        let cop = c
+            .cop_margins()
+            .map(|[x, y]| {
+                format!(
+                    ", CoP {} mm from the sole's x edges, {} mm from its y edges",
+                    num(1e3 * x),
+                    num(1e3 * y)
+                )
+            })
+            .unwrap_or_default();
+        println!(
+            "  ground contact `{}` standing: f_n = {} N, |f_t| = {} N (friction margin μ f_n − |f_t| = {} N){cop}",
+            c.name,
+            num(c.normal()),
+            num(c.tangential()),
+            num(c.friction_margin())
+        );
+    }
+    if !lin.contact_output_rows.is_empty() {
+        let first = m.n_z() - lin.contact_output_rows.len();
+        println!(
+            "  z rows {}–{} ([output] contact): {}",
+            first + 1,
+            m.n_z(),
+            lin.contact_output_rows.join(", ")
+        );
+    }
     if let Some(s) = &lin.standing {
         println!(
             "  standing (u₀: {}): smallest contact margin {} N (minimum-norm torque: {} N)",
@@ -202,6 +230,34 @@ pub(crate) fn print_design(d: &hinfgen::design::Design) {
         num(v.fastest_pole),
         v.rho_residual
     );
+    if let Some(cm) = &d.contact_margin {
+        for p in &cm.pushes {
+            let at = match (&p.contact, p.margin, p.t) {
+                (Some(c), Some(k), Some(t)) => format!(
+                    " (then `{c}` reaches its {} margin at t = {t:.3} s)",
+                    k.name()
+                ),
+                _ => String::new(),
+            };
+            match p.amplitude {
+                Some(a) => println!(
+                    "  certified contact margin: pushes `{}` up to A = {} keep every foot on the floor (linear model){at}",
+                    p.disturbance,
+                    num(a)
+                ),
+                None => println!(
+                    "  certified contact margin: no push `{}` moves a foot toward its limits (linear model)",
+                    p.disturbance
+                ),
+            }
+            if let (Some(e), Some(c)) = (p.energy, &p.energy_contact) {
+                println!(
+                    "    any push of energy ∫w² dt ≤ {} keeps the margins without a direct term (first: `{c}`)",
+                    num(e)
+                );
+            }
+        }
+    }
     let statuses: Vec<String> = d
         .search
         .statuses_by_name()
