@@ -49,6 +49,13 @@ pub(crate) fn print_linearization(lin: &linearize::Linearization) {
             num(c.friction_margin())
         );
     }
+    if let Some(z) = &m.k_rho_null {
+        println!(
+            "  K_ρ = −B⁺A_ρ + ZΞ with its null(B) part chosen for the feet: ‖ZΞ‖ = {}, ‖−B⁺A_ρ‖ = {}",
+            num(hinfgen::linalg::spectral_norm(z)),
+            num(hinfgen::linalg::spectral_norm(&(m.k_rho() - z)))
+        );
+    }
     if !lin.contact_output_rows.is_empty() {
         let first = m.n_z() - lin.contact_output_rows.len();
         println!(

@@ -169,23 +169,30 @@ fn ground_axes(rotation: &Matrix3<f64>, n: &Vector3<f64>) -> (Vector3<f64>, Vect
     (x, n.cross(&x))
 }
 
+/// A foot at the origin of frame 0 on a level floor, rows 0–2 its force and 3–5 its
+/// moment, μ = 0.5: the unit tests' contact.
+#[cfg(test)]
+pub(crate) fn test_point(sole: Option<Sole>) -> GroundPoint {
+    GroundPoint {
+        name: "foot".into(),
+        friction: 0.5,
+        normal: Vector3::z(),
+        frame: 0,
+        point: Vector3::zeros(),
+        sole,
+        torsion_radius: sole.map_or(0.0, |s| s.torsion_radius()),
+        force_rows: [Some(0), Some(1), Some(2)],
+        moment_rows: [Some(3), Some(4), Some(5)],
+        reference: Matrix3::identity(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn point(sole: Option<Sole>) -> GroundPoint {
-        GroundPoint {
-            name: "foot".into(),
-            friction: 0.5,
-            normal: Vector3::z(),
-            frame: 0,
-            point: Vector3::zeros(),
-            sole,
-            torsion_radius: sole.map_or(0.0, |s| s.torsion_radius()),
-            force_rows: [Some(0), Some(1), Some(2)],
-            moment_rows: [Some(3), Some(4), Some(5)],
-            reference: Matrix3::identity(),
-        }
+        test_point(sole)
     }
 
     /// A foot on a sole 0.1 m long (x) and 0.04 m wide (y), centred on the point.

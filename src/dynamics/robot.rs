@@ -853,17 +853,23 @@ impl RobotPlant<'_> {
             return Ok((sol.qdd, Vec::new()));
         }
         let lambda = self.rows_lambda(&sol);
-        // the solve left the kinematics at q
-        let ws = self.ws.borrow();
         let states = self
             .contacts
             .iter()
-            .map(|c| {
-                let rot = ws.frame_rotation(self.model, c.frame)?;
-                Ok(c.state(lambda.as_slice(), &rot))
-            })
-            .collect::<Result<Vec<_>, DynamicsError>>()?;
+            .zip(self.contact_rotations()?)
+            .map(|(c, rot)| c.state(lambda.as_slice(), &rot))
+            .collect();
         Ok((sol.qdd, states))
+    }
+
+    /// Each ground contact's frame rotation at the configuration of the last solve (the
+    /// solve leaves the kinematics at its q).
+    fn contact_rotations(&self) -> Result<Vec<Matrix3<f64>>, DynamicsError> {
+        let ws = self.ws.borrow();
+        self.contacts
+            .iter()
+            .map(|c| ws.frame_rotation(self.model, c.frame))
+            .collect()
     }
 
     /// The wrench of each ground contact ([`RobotPlant::contacts`]) at (q, v) under `u` and
@@ -883,21 +889,21 @@ impl RobotPlant<'_> {
     ) -> Result<Vec<ContactWrench>, DynamicsError> {
         let sol = self.solve(q, v, u, w)?;
         let lambda = self.rows_lambda(&sol);
-        let ws = self.ws.borrow();
-        self.contacts
+        Ok(self
+            .contacts
             .iter()
-            .map(|c| {
-                let rot = ws.frame_rotation(self.model, c.frame)?;
+            .zip(self.contact_rotations()?)
+            .map(|(c, rot)| {
                 let (force, moment) = c.wrench(lambda.as_slice(), &rot);
                 let (ex, ey) = c.floor_axes(&rot);
-                Ok(ContactWrench {
+                ContactWrench {
                     force,
                     moment,
                     ex,
                     ey,
-                })
+                }
             })
-            .collect()
+            .collect())
     }
 
     /// The KKT solve of [`ConstrainedPlant::acceleration`]: q̈ and the multipliers of the

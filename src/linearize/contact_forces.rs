@@ -284,6 +284,8 @@ pub struct ContactRows {
     pub on_input: DMatrix<f64>,
     /// On w (rows × n_w).
     pub on_push: DMatrix<f64>,
+    /// Margins that were not positive at the operating point, named.
+    pub warnings: Vec<String>,
 }
 
 /// Faces of the inner friction polygon in the rows of z: four (a square inside the cone)
@@ -304,16 +306,29 @@ pub const OUTPUT_CONE_FACES: usize = 4;
 ///
 /// Returns the rows and their names.
 ///
+/// A margin that is not positive at the operating point has no standing value to scale by:
+/// its row is scaled by the weight per foot, and a warning says so (the gate then refuses
+/// the design, naming the foot).
+///
 /// # Errors
-/// A weighted contact with a margin that is not positive at the operating point: the
-/// ratio is undefined (the gate refuses such a design anyway).
+/// None today; kept for the stage's signature.
 pub fn contact_rows(
     contacts: &[ContactForces],
     weights: &[f64],
 ) -> Result<ContactRows, LinearizeError> {
     let mut names = Vec::new();
+    let mut warnings = Vec::new();
     let mut rows: Vec<[DVector<f64>; 3]> = Vec::new();
     let all = margins(contacts, OUTPUT_CONE_FACES);
+    // The weight each foot carries on average (N), the scale of a margin that is not positive.
+    let share = {
+        let total: f64 = contacts.iter().map(|c| c.normal().abs()).sum();
+        if total > 0.0 {
+            total / contacts.len() as f64
+        } else {
+            1.0
+        }
+    };
     for (i, (c, &wt)) in contacts.iter().zip(weights).enumerate() {
         if wt == 0.0 {
             continue;
@@ -321,19 +336,25 @@ pub fn contact_rows(
         let mine: Vec<&Margin> = all.iter().filter(|m| m.contact == i).collect();
         let mut face = 0;
         for (k, m) in mine.iter().enumerate() {
-            if m.standing.is_nan() || m.standing <= 0.0 {
+            // A margin used up standing (a foot that slips or lifts at q₀): the gate refuses
+            // the design with the physical reason; its row is scaled by the foot's share of
+            // the weight meanwhile, so that the design still runs to that verdict.
+            let standing = if m.standing > 0.0 {
+                m.standing
+            } else {
                 let why = match m.kind {
                     MarginKind::Normal => "it does not push on the floor",
                     MarginKind::Friction => "it needs more friction than μ gives",
                     MarginKind::CentreOfPressure => "its centre of pressure is not on its sole",
                 };
-                return Err(LinearizeError::Output(format!(
-                    "`contact`: the foot `{}` has no {} margin at the operating point ({why}): there is \
-                     nothing to scale its row by; use u0 = \"equilibrium\", raise `friction`, or move q₀",
+                warnings.push(format!(
+                    "[output] `contact`: the foot `{}` has no {} margin at the operating point ({why}); its row \
+                     is scaled by the robot's weight per foot instead",
                     c.name,
                     m.kind.name()
-                )));
-            }
+                ));
+                share
+            };
             let what = match m.kind {
                 MarginKind::Normal => "normal".to_string(),
                 MarginKind::Friction => {
@@ -357,7 +378,7 @@ pub fn contact_rows(
                     format!("cop_{axis}")
                 }
             };
-            let scale = wt / m.standing;
+            let scale = wt / standing;
             let row = [
                 c.d_state.transpose() * &m.a * scale,
                 c.d_input.transpose() * &m.a * scale,
@@ -376,6 +397,7 @@ pub fn contact_rows(
     let cols = |pick: fn(&ContactForces) -> usize| contacts.first().map_or(0, pick);
     Ok(ContactRows {
         names,
+        warnings,
         on_state: stack(0, cols(|c| c.d_state.ncols())),
         on_input: stack(1, cols(|c| c.d_input.ncols())),
         on_push: stack(2, cols(|c| c.d_push.ncols())),

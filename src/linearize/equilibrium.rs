@@ -1149,18 +1149,7 @@ mod tests {
     use nalgebra::Matrix3;
 
     fn foot(sole: Option<Sole>) -> GroundPoint {
-        GroundPoint {
-            name: "foot".into(),
-            friction: 0.5,
-            normal: Vector3::z(),
-            frame: 0,
-            point: Vector3::zeros(),
-            sole,
-            torsion_radius: sole.map_or(0.0, |s| s.torsion_radius()),
-            force_rows: [Some(0), Some(1), Some(2)],
-            moment_rows: [Some(3), Some(4), Some(5)],
-            reference: Matrix3::identity(),
-        }
+        crate::dynamics::contact::test_point(sole)
     }
 
     fn flat() -> Axes {

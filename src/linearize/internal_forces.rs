@@ -30,6 +30,9 @@ use super::scheme::B_RANK_TOLERANCE;
 use crate::analysis::LinearModel;
 use crate::linalg::{jacobi_svd, pinv, pinv_relative};
 
+/// Relative cut of the least-squares pseudoinverses (see [`null_space_k_rho`]).
+const CUT: f64 = 1e-2;
+
 /// The mass error the steady-state criterion weighs: 10 % heavier.
 pub const MASS_ERROR: f64 = 0.1;
 
@@ -119,7 +122,11 @@ pub fn null_space_k_rho(
     }
     let r = DMatrix::from_columns(&rhos);
     let c = DMatrix::from_columns(&cs);
-    let xi = -pinv(&p) * c * pinv(&r);
+    // Scenarios whose ρ̂ nearly coincide (a push the observer explains as the mass error's
+    // load) and torque directions the margins barely feel would each be inverted into a
+    // huge Ξ: both pseudoinverses drop what is below a hundredth of their largest
+    // singular value (bolt: ‖Z Ξ‖ 1.4e4 without, γ 29.7 instead of 1.48).
+    let xi = -pinv_relative(&p, CUT) * c * pinv_relative(&r, CUT);
     let out = &z * xi;
     out.iter().all(|x| x.is_finite()).then_some(out)
 }

@@ -461,7 +461,9 @@ pub fn linearize(
             on_state: g_x,
             on_input: g_u,
             on_push: g_w,
+            warnings: row_warnings,
         } = super::contact_forces::contact_rows(&contact_forces, &spec.output_contact)?;
+        warnings.extend(row_warnings);
         let (nz, k) = (c1.nrows(), names.len());
         let grow = |m: DMatrix<f64>, rows: DMatrix<f64>| {
             let mut m = m.resize_vertically(nz + k, 0.0);

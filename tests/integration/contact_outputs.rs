@@ -25,9 +25,15 @@ fn load(robot: &str, spec_text: &str) -> Result<Inputs, String> {
         .map_err(|e| format!("{e:?}"))
 }
 
-/// The quadruped with `line` added to its `[output]` table.
+/// The quadruped with `line` instead of its `[output]` table's `contact = 1` (an empty
+/// `line`: no contact rows).
 fn quadruped_with_output(line: &str) -> String {
-    text("quadruped").replacen("[output]\n", &format!("[output]\n{line}\n"), 1)
+    let t = text("quadruped");
+    assert!(
+        t.contains("[output]\ncontact = 1\n"),
+        "the shipped spec weighs its contacts"
+    );
+    t.replacen("[output]\ncontact = 1\n", &format!("[output]\n{line}\n"), 1)
 }
 
 fn designed(i: &Inputs) -> Design {
@@ -122,7 +128,7 @@ fn the_linear_contact_forces_match_the_plant_s_contact_states() {
 /// over its standing value.
 #[test]
 fn contact_rows_are_the_margins_over_their_standing_values() {
-    let plain = load("quadruped", &text("quadruped")).unwrap();
+    let plain = load("quadruped", &quadruped_with_output("")).unwrap();
     let weighted = load("quadruped", &quadruped_with_output("contact = 2")).unwrap();
     let a = linearize(&plain.urdf.model, &plain.spec, &LinearizeOptions::default()).unwrap();
     let b = linearize(

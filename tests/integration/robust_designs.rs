@@ -166,10 +166,21 @@ fn the_shipped_three_link_meets_its_robustness_targets() {
 fn the_baseline_is_the_spec_without_loads_and_decay_rate() {
     let stored = committed("quadruped");
     let b = stored.baseline.as_ref().unwrap();
-    let (_, plain) = designed(
-        "robots/quadruped.urdf",
-        Some("tests/fixtures/specs/quadruped_physical.toml"),
-    );
+    // the shipped spec written out without [loads] and min_decay_rate
+    let shipped = std::fs::read_to_string(root().join("robots/quadruped.toml")).unwrap();
+    let cut = shipped
+        .find("\n[loads]")
+        .expect("the shipped spec estimates loads");
+    let without: String = shipped[..cut]
+        .lines()
+        .filter(|l| !l.starts_with("min_decay_rate"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(!without.contains("estimate = ") && shipped.contains("\nmin_decay_rate"));
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("quadruped.toml");
+    std::fs::write(&spec, without).unwrap();
+    let (_, plain) = designed("robots/quadruped.urdf", Some(spec.to_str().unwrap()));
     let g = b.gamma.unwrap();
     assert!(
         (plain.gamma() - g).abs() <= 1e-9 * g,
@@ -181,8 +192,10 @@ fn the_baseline_is_the_spec_without_loads_and_decay_rate() {
     assert!((fresh - a).abs() <= 1e-9 * a.abs(), "{fresh} vs {a}");
 }
 
-/// K_ρ = −B⁺A_ρ cancels a load on the actuated coordinates exactly: a load state's column
-/// of A_ρ is B times its load part Λ, so its column of K_ρ is −Λ (B has full column rank).
+/// K_ρ cancels a load on the actuated coordinates exactly: a load state's column of A_ρ
+/// is B times its load part Λ, so B times its column of K_ρ is −BΛ; what K_ρ adds to −Λ is
+/// a torque in null(B) (the feet squeezing the ground, chosen for the contact margins,
+/// docs/method.md §5e), which moves nothing.
 #[test]
 fn k_rho_cancels_each_estimated_load_exactly() {
     let (_, d) = quadruped();
@@ -196,8 +209,9 @@ fn k_rho_cancels_each_estimated_load_exactly() {
             continue;
         }
         load_states += 1;
-        let err = (k_rho.column(j) + col).amax() / col.amax();
-        assert!(err < 1e-6, "ρ{}: K_ρ + Λ = {err:e}", j + 1);
+        let b = &lin.model.b;
+        let err = (b * (k_rho.column(j) + col)).amax() / (b * col).amax();
+        assert!(err < 1e-6, "ρ{}: B (K_ρ + Λ) = {err:e}", j + 1);
     }
     assert_eq!(
         load_states, 3,

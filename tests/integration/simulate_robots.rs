@@ -122,8 +122,9 @@ fn one_rk4_step_per_sample_agrees_with_four_substeps() {
     let model = &inputs.urdf.model;
     let q0 = DVector::from_column_slice(&d.q0);
     let mut s = Scenario::at_rest(q0.clone(), model.nv, 1, 5.0);
-    // Large enough to leave the linear regime (the shipped quadruped recovers up to 185 N).
-    s.push = vec![100.0];
+    // Large enough to leave the linear regime (the shipped quadruped, bolted, recovers up
+    // to 610 N).
+    s.push = vec![400.0];
     s.feedthrough = false;
     s.record_every = 10;
     let mut runs = Vec::new();
@@ -150,6 +151,12 @@ fn one_rk4_step_per_sample_agrees_with_four_substeps() {
         "1 vs 4 substeps: max |Δq| = {worst:.3e}, residuals {:.2e} {:.2e}",
         a.residual_max, b.residual_max
     );
-    assert!(worst <= 1e-8, "{worst:e}");
+    // RK4's error per step is O((|λ|max T)^5): with the fastest pole at 237 rad/s and
+    // T = 1 ms, a few 1e-8 of a 0.1 rad excursion
+    assert!(
+        worst <= 1e-6 * a.peak_deviation,
+        "{worst:e} of {}",
+        a.peak_deviation
+    );
     assert!(a.residual_max <= 1e-8 && b.residual_max <= 1e-8);
 }
