@@ -131,6 +131,19 @@ pub(crate) fn discretize_plant(m: &LinearModel, dt: f64) -> Result<DiscretePlant
     })
 }
 
+/// The state matrix of the sampled loop in (r, x̂): [Φ_p, Γ_u K; Γ C_r, Φ].
+pub(crate) fn sampled_loop_a(plant: &DiscretePlant, ctrl: &DiscreteController) -> DMatrix<f64> {
+    let (nr, n) = (plant.phi.nrows(), ctrl.phi.nrows());
+    let mut a = DMatrix::zeros(nr + n, nr + n);
+    a.view_mut((0, 0), (nr, nr)).copy_from(&plant.phi);
+    a.view_mut((0, nr), (nr, n))
+        .copy_from(&(&plant.gamma_u * &ctrl.k));
+    a.view_mut((nr, 0), (n, nr))
+        .copy_from(&(&ctrl.gamma * &plant.c));
+    a.view_mut((nr, nr), (n, n)).copy_from(&ctrl.phi);
+    a
+}
+
 /// The sampled loop w → z with state (r, x̂):
 ///
 /// ```text
@@ -146,13 +159,7 @@ pub(crate) fn sampled_closed_loop(
     ctrl: &DiscreteController,
 ) -> Result<DiscreteStateSpace, AnalysisError> {
     let (nr, n, nw) = (m.n_r(), m.n(), m.n_w());
-    let mut a = DMatrix::zeros(nr + n, nr + n);
-    a.view_mut((0, 0), (nr, nr)).copy_from(&plant.phi);
-    a.view_mut((0, nr), (nr, n))
-        .copy_from(&(&plant.gamma_u * &ctrl.k));
-    a.view_mut((nr, 0), (n, nr))
-        .copy_from(&(&ctrl.gamma * &plant.c));
-    a.view_mut((nr, nr), (n, n)).copy_from(&ctrl.phi);
+    let a = sampled_loop_a(plant, ctrl);
     let mut b = DMatrix::zeros(nr + n, nw);
     b.view_mut((0, 0), (nr, nw)).copy_from(&plant.gamma_w);
     b.view_mut((nr, 0), (n, nw))

@@ -70,11 +70,7 @@ fn margin_loop(
     let (p, c) = (&sampled.plant, &sampled.controller);
     let (nr, n) = (p.phi.nrows(), c.phi.nrows());
     let nw = p.gamma_w.ncols();
-    let mut a = DMatrix::zeros(nr + n, nr + n);
-    a.view_mut((0, 0), (nr, nr)).copy_from(&p.phi);
-    a.view_mut((0, nr), (nr, n)).copy_from(&(&p.gamma_u * &c.k));
-    a.view_mut((nr, 0), (n, nr)).copy_from(&(&c.gamma * &p.c));
-    a.view_mut((nr, nr), (n, n)).copy_from(&c.phi);
+    let a = crate::analysis::sampled::sampled_loop_a(p, c);
     // A push is a force: it does not enter the sensors (D₂ w is the design's noise
     // model), as in the push experiment.
     let mut b = DMatrix::zeros(nr + n, nw);
