@@ -309,13 +309,7 @@ pub const OUTPUT_CONE_FACES: usize = 4;
 /// A margin that is not positive at the operating point has no standing value to scale by:
 /// its row is scaled by the weight per foot, and a warning says so (the gate then refuses
 /// the design, naming the foot).
-///
-/// # Errors
-/// None today; kept for the stage's signature.
-pub fn contact_rows(
-    contacts: &[ContactForces],
-    weights: &[f64],
-) -> Result<ContactRows, LinearizeError> {
+pub fn contact_rows(contacts: &[ContactForces], weights: &[f64]) -> ContactRows {
     let mut names = Vec::new();
     let mut warnings = Vec::new();
     let mut rows: Vec<[DVector<f64>; 3]> = Vec::new();
@@ -395,11 +389,11 @@ pub fn contact_rows(
     let stack =
         |part: usize, cols: usize| DMatrix::from_fn(rows.len(), cols, |i, j| rows[i][part][j]);
     let cols = |pick: fn(&ContactForces) -> usize| contacts.first().map_or(0, pick);
-    Ok(ContactRows {
+    ContactRows {
         names,
         warnings,
         on_state: stack(0, cols(|c| c.d_state.ncols())),
         on_input: stack(1, cols(|c| c.d_input.ncols())),
         on_push: stack(2, cols(|c| c.d_push.ncols())),
-    })
+    }
 }

@@ -74,7 +74,7 @@ pub struct Linearization {
     /// (empty without ground contacts).
     pub contact_forces: Vec<super::contact_forces::ContactForces>,
     /// Names of the z rows `[output] contact` appended (after the effort rows), e.g.
-    /// `FL.f_n`; empty without.
+    /// `FL.normal` or `FL.friction2`; empty without.
     pub contact_output_rows: Vec<String>,
     pub warnings: Vec<String>,
 }
@@ -462,7 +462,7 @@ pub fn linearize(
             on_input: g_u,
             on_push: g_w,
             warnings: row_warnings,
-        } = super::contact_forces::contact_rows(&contact_forces, &spec.output_contact)?;
+        } = super::contact_forces::contact_rows(&contact_forces, &spec.output_contact);
         warnings.extend(row_warnings);
         let (nz, k) = (c1.nrows(), names.len());
         let grow = |m: DMatrix<f64>, rows: DMatrix<f64>| {
