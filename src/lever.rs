@@ -35,6 +35,8 @@ pub enum Lever {
     Noise,
     /// The links the model-error experiment scales.
     ModelLinks,
+    /// Replace files of an output folder that the user edited since hinfgen wrote them.
+    OverwriteEdits,
 }
 
 impl Lever {
@@ -53,6 +55,7 @@ impl Lever {
             Lever::Substeps => "the RK4 substeps",
             Lever::Noise => "the noise σ",
             Lever::ModelLinks => "the list of links scaled",
+            Lever::OverwriteEdits => "Edits::Overwrite (output::Edits)",
         }
     }
 }

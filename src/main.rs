@@ -43,7 +43,14 @@ fn main() -> ExitCode {
             spec,
             out,
             no_timings,
-        }) => commands::report(&urdf, spec.as_deref(), out.as_deref(), !no_timings),
+            overwrite_edits,
+        }) => commands::report(
+            &urdf,
+            spec.as_deref(),
+            out.as_deref(),
+            !no_timings,
+            commands::edits(overwrite_edits),
+        ),
         Some(Command::Simulate {
             urdf,
             spec,

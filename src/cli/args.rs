@@ -55,6 +55,10 @@ pub(crate) struct MainArgs {
     /// were not run and how to run them (`hinfgen simulate`).
     #[arg(long)]
     pub(crate) no_simulate: bool,
+    /// Replace files of the output folder that you edited since hinfgen wrote them
+    /// (without it, such a file stops the run before the design, named).
+    #[arg(long)]
+    pub(crate) overwrite_edits: bool,
 }
 
 #[derive(Subcommand)]
@@ -135,6 +139,9 @@ pub(crate) enum Command {
         /// Leave out the solver's wall-clock timings, so that re-running gives the same bytes.
         #[arg(long)]
         no_timings: bool,
+        /// Replace report files that you edited since hinfgen wrote them.
+        #[arg(long)]
+        overwrite_edits: bool,
     },
     /// Run the controller in closed loop with the nonlinear constrained plant.
     Simulate {

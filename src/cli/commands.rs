@@ -154,18 +154,31 @@ pub(crate) fn synthesize(
     Ok(())
 }
 
+/// The writer's treatment of edited files for a `--overwrite-edits` switch.
+pub(crate) fn edits(overwrite: bool) -> hinfgen::output::Edits {
+    if overwrite {
+        hinfgen::output::Edits::Overwrite
+    } else {
+        hinfgen::output::Edits::Keep
+    }
+}
+
 pub(crate) fn report(
     urdf: &Path,
     spec: Option<&Path>,
     out: Option<&Path>,
     timings: bool,
+    edits: hinfgen::output::Edits,
 ) -> Result<(), Failure> {
     let inputs = inputs::load(urdf, spec)?;
+    let dir = out.map_or_else(|| hinfgen::job::default_out_dir(&inputs), Path::to_path_buf);
+    // an edited report file stops the run before the design, not after it
+    hinfgen::output::preflight(&dir, hinfgen::output::Mode::Update, edits)?;
     let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
     let design = design_with_progress(&inputs, &opts, true)?;
-    let dir = out.map_or_else(|| hinfgen::job::default_out_dir(&inputs), Path::to_path_buf);
     let report_opts = hinfgen::report::ReportOptions {
         timings,
+        edits,
         ..Default::default()
     };
     let files = hinfgen::report::write_report_with(&design, &inputs, &dir, &report_opts)?;
@@ -248,7 +261,8 @@ pub(crate) fn main_job(args: &MainArgs, urdf: &Path) -> Result<(), Failure> {
         .out
         .clone()
         .unwrap_or_else(|| hinfgen::job::default_out_dir(&inputs));
-    hinfgen::output::preflight(&dir, hinfgen::output::Mode::Replace)?;
+    let edits = self::edits(args.overwrite_edits);
+    hinfgen::output::preflight(&dir, hinfgen::output::Mode::Replace, edits)?;
     let job = MainJob::new()
         .project(args.project)
         .allow_sampled_excess(args.allow_sampled_excess)
@@ -288,7 +302,7 @@ pub(crate) fn main_job(args: &MainArgs, urdf: &Path) -> Result<(), Failure> {
     }
     let t3 = std::time::Instant::now();
     let files = out.crate_files(&inputs)?;
-    let changed = hinfgen::codegen::write_crate(&dir, &files)?;
+    let changed = hinfgen::codegen::write_crate(&dir, &files, edits)?;
     let t_codegen = t3.elapsed();
     println!(
         "{} {} (crate `{}`): {}",

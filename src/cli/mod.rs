@@ -35,6 +35,7 @@ pub(crate) fn flag(lever: hinfgen::lever::Lever) -> &'static str {
         Lever::Substeps => "--substeps",
         Lever::Noise => "--noise",
         Lever::ModelLinks => "--model-links",
+        Lever::OverwriteEdits => "--overwrite-edits",
         _ => lever.library_name(),
     }
 }

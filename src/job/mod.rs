@@ -347,6 +347,7 @@ impl JobOutput {
             &crate::report::ReportOptions {
                 timings: false,
                 simulation: data.as_ref(),
+                ..Default::default()
             },
         )?;
         files.extend(report.files);

@@ -92,6 +92,9 @@ pub struct ReportOptions<'a> {
     /// The nonlinear closed loop's figures and trajectories (`None`: not simulated, and
     /// the section "Nonlinear closed loop" says so and how to run it).
     pub simulation: Option<&'a SimulationData>,
+    /// Whether the report's files replace a copy the user edited (default: no, the write
+    /// is refused naming the file).
+    pub edits: crate::output::Edits,
 }
 
 impl Default for ReportOptions<'_> {
@@ -99,6 +102,7 @@ impl Default for ReportOptions<'_> {
         ReportOptions {
             timings: true,
             simulation: None,
+            edits: crate::output::Edits::Keep,
         }
     }
 }
@@ -169,7 +173,7 @@ pub fn write_report_with(
     opts: &ReportOptions,
 ) -> Result<ReportFiles, ReportError> {
     let report = render(design, inputs, opts)?;
-    write_files(dir, &report.files)?;
+    write_files(dir, &report.files, opts.edits)?;
     let mut paths = report.files.iter().map(|(name, _)| dir.join(name));
     let first = paths.next().unwrap_or_else(|| dir.join(FILES[0]));
     Ok(ReportFiles {
@@ -190,8 +194,12 @@ fn row(out: &mut String, cells: &[&dyn std::fmt::Display]) {
 
 /// Adds the report's files to `dir` (created if missing) through [`crate::output`]:
 /// other files there stay, a file hinfgen did not write is never overwritten.
-fn write_files(dir: &Path, files: &[(String, String)]) -> Result<(), ReportError> {
+fn write_files(
+    dir: &Path,
+    files: &[(String, String)],
+    edits: crate::output::Edits,
+) -> Result<(), ReportError> {
     let set = files.iter().cloned().collect();
-    crate::output::write_folder(dir, &set, crate::output::Mode::Update)?;
+    crate::output::write_folder(dir, &set, crate::output::Mode::Update, edits)?;
     Ok(())
 }

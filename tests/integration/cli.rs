@@ -289,3 +289,114 @@ fn the_main_job_never_writes_over_a_folder_or_file_it_did_not_generate() {
         "mine"
     );
 }
+
+/// miette's message as one line: its wrapping (at 80 columns, hyphens kept) undone.
+fn flat(err: &str) -> String {
+    let mut out = String::new();
+    for line in err.lines() {
+        let l = line.trim_start_matches([' ', '│', '×']).trim_end();
+        if !(out.is_empty() || out.ends_with('-')) {
+            out.push(' ');
+        }
+        out.push_str(l);
+    }
+    out
+}
+
+/// Issue 26: a generated file the user edited is never reverted by the next run: the
+/// run stops before the design, naming the files and the flag; with the flag the new
+/// output replaces them. A `src/` that is a link to the user's folder is never written
+/// through, and a user's folder holding a copy of a design.json is not taken for a
+/// generated one.
+#[test]
+fn the_main_job_never_reverts_an_edit_nor_writes_through_a_link() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path();
+    let urdf = format!("{ROOT}/robots/three_link.urdf");
+    let out = dir.join("crate");
+    let o = out.display().to_string();
+    let (code, _, err) = hinfgen(&[&urdf, "--out", &o, "--no-simulate"]);
+    assert_eq!(code, 0, "{err}");
+    let generated_lib = std::fs::read_to_string(out.join("src/lib.rs")).expect("lib.rs");
+
+    // an edit of two generated files
+    let my_lib = format!("{generated_lib}\n// my tuning note\n");
+    std::fs::write(out.join("src/lib.rs"), &my_lib).expect("edit");
+    std::fs::write(out.join("README.md"), "my readme").expect("edit");
+    let manifest = std::fs::read_to_string(out.join(hinfgen::output::MANIFEST)).expect("m");
+    let (code, stdout, err) = hinfgen(&[&urdf, "--out", &o, "--no-simulate"]);
+    let err = flat(&err);
+    assert_ne!(code, 0, "{stdout}");
+    assert!(
+        err.contains("src/lib.rs") && err.contains("README.md") && err.contains("were edited"),
+        "{err}"
+    );
+    assert!(err.contains("--overwrite-edits"), "names the flag: {err}");
+    assert!(
+        !stdout.contains("verified"),
+        "refused before the design: {stdout}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("src/lib.rs")).unwrap(),
+        my_lib
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("README.md")).unwrap(),
+        "my readme"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join(hinfgen::output::MANIFEST)).unwrap(),
+        manifest
+    );
+    let (code, stdout, err) = hinfgen(&[&urdf, "--out", &o, "--no-simulate", "--overwrite-edits"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("wrote"), "{stdout}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("src/lib.rs")).unwrap(),
+        generated_lib
+    );
+
+    // src/ replaced by a link to the user's own sources
+    let mine = dir.join("my_src");
+    std::fs::create_dir(&mine).expect("mkdir");
+    std::fs::write(mine.join("lib.rs"), "// my own crate").expect("write");
+    std::fs::remove_dir_all(out.join("src")).expect("rm");
+    std::os::unix::fs::symlink(&mine, out.join("src")).expect("link");
+    for extra in [None, Some("--overwrite-edits")] {
+        let mut args = vec![urdf.as_str(), "--out", &o, "--no-simulate"];
+        args.extend(extra);
+        let (code, _, err) = hinfgen(&args);
+        assert_ne!(code, 0, "{err}");
+        assert!(
+            err.contains("symbolic link") && err.contains("src"),
+            "{err}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(mine.join("lib.rs")).unwrap(),
+            "// my own crate"
+        );
+    }
+
+    // a user's folder with a copy of a design.json
+    let user = dir.join("user");
+    std::fs::create_dir_all(user.join("src")).expect("mkdir");
+    std::fs::copy(out.join("design.json"), user.join("design.json")).expect("copy");
+    for (f, text) in [
+        ("README.md", "mine"),
+        ("Cargo.toml", "[package]"),
+        ("src/lib.rs", "// mine"),
+    ] {
+        std::fs::write(user.join(f), text).expect("write");
+    }
+    let u = user.display().to_string();
+    let (code, _, err) = hinfgen(&[&urdf, "--out", &u, "--no-simulate", "--overwrite-edits"]);
+    assert_ne!(code, 0, "{err}");
+    assert!(err.contains("not a folder hinfgen generated"), "{err}");
+    for (f, text) in [
+        ("README.md", "mine"),
+        ("Cargo.toml", "[package]"),
+        ("src/lib.rs", "// mine"),
+    ] {
+        assert_eq!(std::fs::read_to_string(user.join(f)).unwrap(), text, "{f}");
+    }
+}

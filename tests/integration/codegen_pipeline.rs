@@ -65,11 +65,11 @@ fn two_runs_give_byte_identical_crates() {
     assert_eq!(a, b);
     let tmp = tempfile::tempdir().expect("tempdir");
     let (da, db) = (tmp.path().join("a"), tmp.path().join("b"));
-    assert!(codegen::write_crate(&da, &a).expect("writes"));
-    assert!(codegen::write_crate(&db, &b).expect("writes"));
+    assert!(codegen::write_crate(&da, &a, hinfgen::output::Edits::Keep).expect("writes"));
+    assert!(codegen::write_crate(&db, &b, hinfgen::output::Edits::Keep).expect("writes"));
     assert_eq!(read_tree(&da), read_tree(&db));
     // Rewriting identical bytes is a no-op.
-    assert!(!codegen::write_crate(&da, &a).expect("writes"));
+    assert!(!codegen::write_crate(&da, &a, hinfgen::output::Edits::Keep).expect("writes"));
 }
 
 #[test]
@@ -106,7 +106,12 @@ fn a_failed_run_leaves_the_previous_output_intact() {
     let (_, d) = stored();
     let tmp = tempfile::tempdir().expect("tempdir");
     let dir = tmp.path().join("crate");
-    codegen::write_crate(&dir, &codegen::crate_files(d).expect("renders")).expect("writes");
+    codegen::write_crate(
+        &dir,
+        &codegen::crate_files(d).expect("renders"),
+        hinfgen::output::Edits::Keep,
+    )
+    .expect("writes");
     let before = read_tree(&dir);
 
     // 1. The design fails (sample rate too slow) after a successful generation.
@@ -128,7 +133,7 @@ fn a_failed_run_leaves_the_previous_output_intact() {
     let mut bad = codegen::crate_files(d).expect("renders");
     bad.insert("src/lib.rs/oops.rs".into(), "x".into());
     bad.insert("zzz.txt".into(), "changed".into());
-    assert!(codegen::write_crate(&dir, &bad).is_err());
+    assert!(codegen::write_crate(&dir, &bad, hinfgen::output::Edits::Keep).is_err());
     assert_eq!(read_tree(&dir), before);
     let names: Vec<String> = std::fs::read_dir(tmp.path())
         .expect("readable")

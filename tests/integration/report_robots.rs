@@ -507,6 +507,7 @@ fn discrete_poles_are_drawn_and_tabled() {
     let opts = ReportOptions {
         timings: true,
         simulation: None,
+        ..Default::default()
     };
     let r = report::render(&d, &inputs, &opts).unwrap();
     let md = &r.files[0].1;
