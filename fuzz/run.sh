@@ -44,7 +44,7 @@ seed() {
   mkdir -p "$dir"
   case $t in
     urdf) cp -n tests/fixtures/urdf/*.urdf tests/fixtures/bad_urdf/*.urdf robots/*.urdf "$dir"/ ;;
-    spec) cp -n tests/fixtures/bad_spec/*.toml tests/fixtures/specs/*.toml robots/*.toml "$dir"/ ;;
+    spec) cp -n tests/fixtures/*/*.toml robots/*.toml "$dir"/ ;;
     expr) cp -n fuzz/seeds/expr/* "$dir"/ ;;
   esac
   # regression inputs of earlier findings (see README.md)

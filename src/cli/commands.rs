@@ -285,6 +285,9 @@ pub(crate) fn main_job(args: &MainArgs, urdf: &Path) -> Result<(), Failure> {
             urdf.display()
         );
     }
+    if let Some(t) = &out.tuning {
+        print::print_tuning(t);
+    }
     print::print_baseline(&out.artifact, &out.baseline_without);
     // the job's own findings (the gate, the contacts' margins, the linear agreement); those
     // of the URDF, the spec, the linearization and the sampled loop are printed already

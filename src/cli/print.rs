@@ -315,6 +315,31 @@ pub(crate) fn print_design(d: &hinfgen::design::Design) {
     println!("closed-loop poles: {}", text.join(", "));
 }
 
+/// What `tune = "auto"` chose, what stopped it, and every candidate it tried.
+pub(crate) fn print_tuning(t: &hinfgen::job::tune::Tuning) {
+    let bound = |b: Option<f64>| b.map_or_else(|| "none".to_string(), num);
+    println!(
+        "tune = \"auto\": min_decay_rate = {} rad/s, max_gain_kr = {}, max_gain_l = {} (limit: {}: {})",
+        num(t.chosen.min_decay_rate),
+        bound(t.chosen.max_gain_kr),
+        bound(t.chosen.max_gain_l),
+        t.limit,
+        t.reason
+    );
+    for c in &t.candidates {
+        println!(
+            "  tried α = {} rad/s, K_r ≤ {}, L ≤ {}: {}{} ({})",
+            num(c.knobs.min_decay_rate),
+            bound(c.knobs.max_gain_kr),
+            bound(c.knobs.max_gain_l),
+            c.verdict,
+            c.gamma
+                .map_or_else(String::new, |g| format!(", γ = {}", num(g))),
+            c.detail
+        );
+    }
+}
+
 /// One line comparing the design with the same spec designed without its options.
 pub(crate) fn print_baseline(stored: &hinfgen::codegen::StoredDesign, options: &[String]) {
     let Some(b) = &stored.baseline else { return };

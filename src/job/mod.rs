@@ -12,6 +12,7 @@
 //! an [`Observer`].
 
 mod simulate;
+pub mod tune;
 
 pub use simulate::{
     experiment_options, model_links, resolve_design, simulate_command, DesignSource,
@@ -97,6 +98,8 @@ pub struct JobOutput {
     /// Non-fatal findings, in the order found.
     pub warnings: Vec<String>,
     pub timings: Timings,
+    /// What `tune = "auto"` chose (None: the spec's values were used as written).
+    pub tuning: Option<tune::Tuning>,
 }
 
 crate::error_enum::error_enum! {
@@ -114,6 +117,8 @@ pub enum JobError {
         Report(crate::report::ReportError),
         /// The crate's controller does not hold the nonlinear robot.
         Falls(Falls),
+        /// `tune = "auto"` found no candidate that holds.
+        Untuned(tune::NoTuning),
     }
     /// The robot's plant could not be built at q₀.
     #[error("cannot build the robot's plant at q₀")]
@@ -245,9 +250,19 @@ impl MainJob {
         warnings.extend(inputs.spec.notes.iter().cloned());
         let t = Instant::now();
         let opts = self.design_options(inputs);
-        let design = design::design(&inputs.urdf.model, &inputs.spec, &opts, |d, n| {
-            observer.progress(Stage::Search, d, n)
-        })?;
+        let tuned_inputs;
+        let (design, tuning, inputs, opts) =
+            if inputs.spec.spec.synthesis.tune == crate::spec::Tune::Auto {
+                let (design, tuning) = self.tune(inputs, &opts, observer)?;
+                tuned_inputs = tune::resolved(inputs, &tuning.chosen);
+                let o = tune::with_knobs(&opts, &tuning.chosen);
+                (design, Some(tuning), &tuned_inputs, o)
+            } else {
+                let design = design::design(&inputs.urdf.model, &inputs.spec, &opts, |d, n| {
+                    observer.progress(Stage::Search, d, n)
+                })?;
+                (design, None, inputs, opts)
+            };
         observer.finished(Stage::Search);
         let lin = &design.linearization;
         // The job's one plant, at the design's operating point: the crate's model module
@@ -325,7 +340,54 @@ impl MainJob {
                 gate: t_gate,
                 experiments: t.elapsed(),
             },
+            tuning,
         })
+    }
+
+    /// `tune = "auto"`: every candidate designed, verified and gated (see [`tune`]).
+    fn tune(
+        &self,
+        inputs: &Inputs,
+        opts: &DesignOptions,
+        observer: &dyn Observer,
+    ) -> Result<(Design, tune::Tuning), JobError> {
+        let model = &inputs.urdf.model;
+        let lin = crate::linearize::linearize(model, &inputs.spec, &opts.linearize)
+            .map_err(DesignError::from)?;
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let attempt = |k: &tune::Knobs| -> Result<(tune::Attempt, Option<String>), JobError> {
+            let o = tune::with_knobs(opts, k);
+            let base = done.load(std::sync::atomic::Ordering::Relaxed);
+            let r = design::design(model, &inputs.spec, &o, |d, n| {
+                observer.progress(Stage::Search, base + d, base + n)
+            });
+            let a = tune::classify(r)?;
+            let tune::Attempt::Designed(d) = &a else {
+                return Ok((a, None));
+            };
+            done.fetch_add(d.search.solves(), std::sync::atomic::Ordering::Relaxed);
+            let resolved = tune::resolved(inputs, k);
+            let plant =
+                crate::dynamics::RobotPlant::new(model, &resolved.spec, &d.linearization.q0)?;
+            let artifact = codegen::with_model(
+                crate::artifact::assemble(&resolved, d)?,
+                &plant,
+                &d.linearization.q0,
+            )?;
+            let gate = sim::gate(
+                &plant,
+                &artifact,
+                &sim::RestPoint::of(&d.linearization),
+                &GateOptions::default(),
+            )?;
+            let falls = (!gate.holds()).then(|| gate.describe());
+            Ok((a, falls))
+        };
+        let largest = |k: &tune::Knobs| {
+            let o = tune::with_knobs(opts, k);
+            design::largest_decay_rate(&lin.model, &o, tune::ALPHA_CAP)
+        };
+        tune::tune(inputs, opts, attempt, largest)
     }
 }
 

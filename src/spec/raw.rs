@@ -9,7 +9,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::types::{InputPoint, LinearizationMethod, LoadEstimate, Search, StaticStates};
+use super::types::{InputPoint, LinearizationMethod, LoadEstimate, Search, StaticStates, Tune};
 
 /// `impl Deserialize for $ty` by a visitor that takes what its arms name: a number
 /// (`number: |v| …`, `v: f64`; an integer is read as `v as f64`), a string
@@ -347,6 +347,7 @@ pub struct RawSynthesis {
     pub max_gain_l: Option<Spanned<f64>>,
     pub margin: Option<Spanned<f64>>,
     pub min_decay_rate: Option<Spanned<f64>>,
+    pub tune: Option<Spanned<Tune>>,
 }
 
 /// `[codegen]`.

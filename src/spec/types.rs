@@ -713,6 +713,21 @@ pub enum Search {
 
 crate::names::serde_names!(Search);
 
+/// Whether the design stage picks the decay rate and the gain bounds (spec `tune`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Tune {
+    /// The spec's `min_decay_rate`, `max_gain_kr`, `max_gain_l` as written (default).
+    #[default]
+    Off,
+    /// The largest decay rate, with gain bounds, whose sampled loop meets its bound at the
+    /// crate's rate and whose controller holds the nonlinear robot; the values the spec
+    /// writes are kept.
+    Auto,
+}
+
+crate::names::serde_names!(Tune);
+
 /// `[synthesis]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Synthesis {
@@ -730,6 +745,10 @@ pub struct Synthesis {
     pub margin: Option<f64>,
     /// α (rad/s, ≥ 0): every closed-loop pole must have Re λ ≤ −α; default 0 (none).
     pub min_decay_rate: f64,
+    /// Whether `min_decay_rate` was written (a tuned design keeps it).
+    pub min_decay_rate_given: bool,
+    /// Default [`Tune::Off`].
+    pub tune: Tune,
 }
 
 impl Default for Synthesis {
@@ -742,6 +761,8 @@ impl Default for Synthesis {
             max_gain_l: None,
             margin: None,
             min_decay_rate: 0.0,
+            min_decay_rate_given: false,
+            tune: Tune::Off,
         }
     }
 }

@@ -235,6 +235,75 @@ fn solo12_starter_stands_on_its_feet() {
     assert!(checked.q0[2] > 0.1, "base height {}", checked.q0[2]);
 }
 
+/// Issue 27: `init` writes a posture the robot stands in, for every legged robot the
+/// project holds: every foot on z = 0 (forward kinematics here, not the writer's
+/// numbers), the knees bent, the feet's constraint rows of full rank (not a singular,
+/// straight-legged posture), and a holding torque with every foot pushing on the floor
+/// within friction (the linearization's `u0 = "equilibrium"` finds one, else it errors).
+#[test]
+fn init_postures_stand_on_the_floor() {
+    for (file, knees) in [
+        (
+            "urdf/solo12.urdf",
+            &["FL_KFE", "FR_KFE", "HL_KFE", "HR_KFE"][..],
+        ),
+        (
+            "urdf/a1.urdf",
+            &[
+                "FR_calf_joint",
+                "FL_calf_joint",
+                "RR_calf_joint",
+                "RL_calf_joint",
+            ][..],
+        ),
+    ] {
+        let loaded = urdf::load_file(fixture(file))
+            .unwrap()
+            .with_base(Base::Floating)
+            .unwrap();
+        let text = hinfgen::starter::starter_spec(&loaded, Base::Floating).unwrap();
+        assert!(
+            text.contains("A standing posture found by `hinfgen init`"),
+            "{file}: {text}"
+        );
+        let spec = Spec::from_toml("starter.toml", &text).unwrap();
+        let checked = spec.check(&loaded.model).unwrap();
+        let model = &loaded.model;
+        let q0 = DVector::from_vec(checked.q0.clone());
+        let mut ws = dynamics::Workspace::new(model).unwrap();
+        ws.forward_kinematics(model, &q0).unwrap();
+        for c in &checked.spec.constraints {
+            let hinfgen::spec::ConstraintKind::Pin { link, .. } = &c.kind else {
+                panic!("{file}: a foot is a pin");
+            };
+            let f = dynamics::frame_id(model, link.as_str()).unwrap();
+            let z = ws.frame_placement(model, f).unwrap().translation.z;
+            assert!(z.abs() < 1e-9, "{file}: {} at z = {z}", link.as_str());
+        }
+        for k in knees {
+            let j = &model.joints[model.joint_index(k).unwrap()];
+            assert!(
+                q0[j.idx_q].abs() > 0.8,
+                "{file}: knee {k} at {}",
+                q0[j.idx_q]
+            );
+        }
+        let plant = RobotPlant::new(model, &checked, &q0).unwrap();
+        let jac = plant.constraint_jacobian(&q0);
+        let sv = jac.clone().singular_values();
+        let rank = sv.iter().filter(|s| **s > 1e-6 * sv[0]).count();
+        assert_eq!(rank, jac.nrows(), "{file}: σ = {sv}");
+        let lin = hinfgen::linearize::linearize(
+            model,
+            &checked,
+            &hinfgen::linearize::LinearizeOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("{file}: {e}"));
+        let standing = lin.standing.as_ref().expect("ground contacts");
+        assert!(standing.margin_n > 0.0, "{file}: {standing:?}");
+    }
+}
+
 #[test]
 fn a_mimic_joint_follows_its_source_at_the_operating_point() {
     let inputs = hinfgen::inputs::load(

@@ -106,6 +106,8 @@ fn every_key() {
             max_gain_l: Some(1000.0),
             margin: Some(0.0),
             min_decay_rate: 0.0,
+            min_decay_rate_given: false,
+            tune: hinfgen::spec::Tune::Off,
         }
     );
     assert_eq!(

@@ -40,6 +40,10 @@ impl Parser<'_> {
             self.positive(&raw.min_decay_rate, "[synthesis] `min_decay_rate`", true)
         {
             self.spec.synthesis.min_decay_rate = x;
+            self.spec.synthesis.min_decay_rate_given = true;
+        }
+        if let Some(t) = raw.tune {
+            self.spec.synthesis.tune = *t.get_ref();
         }
     }
 }
