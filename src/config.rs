@@ -178,8 +178,10 @@ impl Config {
         })
     }
 
-    /// The whole pipeline for `urdf` (with [`Config::from_design`]: only checks that the
-    /// stored design was made from these inputs, warning when not, and regenerates from it).
+    /// The whole pipeline for `urdf` (with [`Config::from_design`]: regenerates from the
+    /// stored design after checking it against these inputs: a warning when they are other
+    /// bytes, an error when their names or dimensions differ, see
+    /// [`StoredDesign::check_inputs`]).
     ///
     /// # Errors
     /// Invalid inputs, no design, a sample rate too slow, or an I/O failure; inside a build
@@ -191,24 +193,7 @@ impl Config {
             self.rerun(urdf);
             self.rerun(&spec_path);
             if self.design.is_some() {
-                let mut g = self.generate_inner()?;
-                let hash = codegen::input_hash(
-                    &std::fs::read(urdf).map_err(|e| io(urdf, e))?,
-                    &std::fs::read(&spec_path).map_err(|e| io(&spec_path, e))?,
-                );
-                if hash != g.design.input_hash {
-                    let w = format!(
-                        "the stored design was made from other inputs than {} + {}; regenerate it with `hinfgen {}`",
-                        urdf.display(),
-                        spec_path.display(),
-                        urdf.display()
-                    );
-                    if self.cargo() {
-                        println!("cargo:warning=hinfgen: {w}");
-                    }
-                    g.warnings.push(w);
-                }
-                return Ok(g);
+                return self.generate_inner(Some((urdf, &spec_path)));
             }
             let inputs = inputs::load(urdf, Some(&spec_path))?;
             let out = self.job.run(&inputs, &Silent)?;
@@ -217,35 +202,37 @@ impl Config {
         self.finish(r)
     }
 
-    /// Regenerates from the stored design of [`Config::from_design`], solver-free.
+    /// Regenerates from the stored design of [`Config::from_design`], solver-free, once it
+    /// is found intact and its discrete loop re-verifies ([`StoredDesign::load`]).
     ///
     /// # Errors
-    /// [`ConfigError::NoDesign`] for a `Config::new()`; an unreadable or invalid design file.
+    /// [`ConfigError::NoDesign`] for a `Config::new()`; an unreadable or invalid design
+    /// file, one edited since it was written, or one whose loop does not re-verify.
     pub fn generate(&self) -> Result<Generated, ConfigError> {
-        let r = self.generate_inner();
+        let r = self.generate_inner(None);
         self.finish(r)
     }
 
-    fn generate_inner(&self) -> Result<Generated, ConfigError> {
+    /// `inputs`: the URDF and spec to check the design against (`compile`).
+    fn generate_inner(&self, inputs: Option<(&Path, &Path)>) -> Result<Generated, ConfigError> {
         let path = self.design.as_ref().ok_or(ConfigError::NoDesign)?;
         self.rerun(path);
-        let stored = load_design(path)?;
-        let warnings = stored.figures.sampled.warnings.clone();
+        let (stored, found) = StoredDesign::load(path)?;
+        let mut warnings = stored.figures.sampled.warnings.clone();
+        warnings.extend(found);
+        if let Some((urdf, spec)) = inputs {
+            let inputs = inputs::load(urdf, Some(spec))?;
+            warnings.extend(stored.check_inputs(&path.display().to_string(), &inputs)?);
+        }
         self.emit(stored, warnings)
     }
 }
 
-fn io(path: &Path, e: std::io::Error) -> ConfigError {
-    ConfigError::Artifact(ArtifactError::Io {
-        path: path.display().to_string(),
-        source: e,
-    })
-}
-
-/// Reads and checks a `design.json`.
+/// Reads, checks and re-verifies a `design.json` as [`Config::generate`] does (its
+/// warnings: [`StoredDesign::load`]).
 ///
 /// # Errors
-/// I/O and format errors naming the file.
+/// I/O and format errors naming the file, an edited file, a loop that does not re-verify.
 pub fn load_design(path: &Path) -> Result<StoredDesign, ConfigError> {
-    Ok(StoredDesign::read(path)?)
+    Ok(StoredDesign::load(path)?.0)
 }

@@ -8,7 +8,9 @@ use crate::inputs::input_hash;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::ArtifactError;
+use std::collections::BTreeMap;
+
+use super::{integrity, ArtifactError};
 use crate::analysis::sampled::SampledVerification;
 use crate::design::Design;
 use crate::inputs::Inputs;
@@ -16,8 +18,12 @@ use crate::linalg::rows;
 use crate::model::{JointKind, Model};
 use crate::spec::ResolvedMeasurement;
 
-/// Version of the `design.json` layout.
-pub(crate) const FORMAT: u32 = 3;
+/// Version of the `design.json` layout: 4 records each part's SHA-256 under `integrity`.
+pub(crate) const FORMAT: u32 = 4;
+
+/// The layout before `integrity`, still read: its readers warn and re-verify its loop
+/// ([`StoredDesign::load`]).
+pub(crate) const FORMAT_UNSEALED: u32 = 3;
 
 /// The continuous linear model (docs/method.md §3), as stored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -466,22 +472,32 @@ pub fn assemble(inputs: &Inputs, design: &Design) -> Result<StoredDesign, Artifa
 }
 
 impl StoredDesign {
-    /// Pretty JSON, with a trailing newline.
+    /// Pretty JSON, with a trailing newline, in the current format and sealed: `integrity`
+    /// (last) records the SHA-256 of each part as written.
     ///
     /// # Errors
-    /// When a number is not finite (JSON has no NaN).
+    /// When the design cannot be serialized.
     pub fn to_json(&self) -> Result<String, ArtifactError> {
-        let mut s = serde_json::to_string_pretty(self)
-            .map_err(|e| ArtifactError::Invalid(format!("design.json: {e}")))?;
+        #[derive(Serialize)]
+        struct Sealed<'a> {
+            #[serde(flatten)]
+            design: &'a StoredDesign,
+            integrity: BTreeMap<String, String>,
+        }
+        let invalid = |e: serde_json::Error| ArtifactError::Invalid(format!("design.json: {e}"));
+        let mut design = self.clone();
+        design.format = FORMAT;
+        let integrity = integrity::digests(&serde_json::to_value(&design).map_err(invalid)?);
+        let mut s = serde_json::to_string_pretty(&Sealed {
+            design: &design,
+            integrity,
+        })
+        .map_err(invalid)?;
         s.push('\n');
         Ok(s)
     }
 
-    /// Reads and checks a stored design.
-    ///
-    /// # Errors
-    /// Parse errors (with line and column), a wrong format version, inconsistent dimensions.
-    /// Reads and checks a `design.json` file.
+    /// Reads and checks a `design.json` file (see [`StoredDesign::from_json`]).
     ///
     /// # Errors
     /// I/O and format errors naming the file.
@@ -493,19 +509,60 @@ impl StoredDesign {
         StoredDesign::from_json(&path.display().to_string(), &text)
     }
 
+    /// Parses and checks a stored design: its format, each part against the SHA-256 its
+    /// `integrity` records (a format-3 file has none and is taken as it is: see
+    /// [`StoredDesign::load`]), the shapes of its matrices.
+    ///
+    /// # Errors
+    /// Parse errors (with line and column), a format this hinfgen does not read,
+    /// [`ArtifactError::Tampered`] naming the parts that changed, inconsistent dimensions.
     pub fn from_json(name: &str, text: &str) -> Result<StoredDesign, ArtifactError> {
-        let d: StoredDesign = serde_json::from_str(text).map_err(|e| {
+        #[derive(Deserialize)]
+        struct Seal {
+            #[serde(default)]
+            integrity: Option<BTreeMap<String, String>>,
+        }
+        let parse_error = |e: serde_json::Error| {
             ArtifactError::Invalid(format!("{name}:{}:{}: {e}", e.line(), e.column()))
-        })?;
-        if d.format != FORMAT {
+        };
+        let d: StoredDesign = serde_json::from_str(text).map_err(parse_error)?;
+        if d.format != FORMAT && d.format != FORMAT_UNSEALED {
             return Err(ArtifactError::Invalid(format!(
-                "{name}: format {} is not the supported {FORMAT}; regenerate it with this hinfgen",
+                "{name}: format {} is not the supported {FORMAT} (or {FORMAT_UNSEALED}); regenerate it with this hinfgen",
                 d.format
             )));
+        }
+        let seal: Seal = serde_json::from_str(text).map_err(parse_error)?;
+        let tampered = |changes: String| ArtifactError::Tampered {
+            path: name.to_string(),
+            changes,
+            urdf: d.urdf_file.clone(),
+        };
+        match (seal.integrity, d.format) {
+            (Some(recorded), _) => {
+                let value = serde_json::to_value(&d)
+                    .map_err(|e| ArtifactError::Invalid(format!("{name}: {e}")))?;
+                let changes = integrity::changes(&recorded, &integrity::digests(&value));
+                if !changes.is_empty() {
+                    return Err(tampered(changes.join(", ")));
+                }
+            }
+            (None, FORMAT) => {
+                return Err(tampered(format!(
+                    "its `{}` record was removed (format {FORMAT} always has one)",
+                    integrity::KEY
+                )))
+            }
+            (None, _) => {}
         }
         d.check()
             .map_err(|m| ArtifactError::Invalid(format!("{name}: {m}")))?;
         Ok(d)
+    }
+
+    /// Whether the file this was read from recorded its parts' digests (format 4 on).
+    pub fn is_sealed(&self) -> bool {
+        self.format >= FORMAT
     }
 
     /// Dimensions (n, n_y, n_u) of the discrete controller.
@@ -517,9 +574,6 @@ impl StoredDesign {
         )
     }
 
-    /// Checks that every matrix has the shape the names imply and every number is finite.
-    ///
-    /// # Errors
     /// Whether the controller clamps its torque (some effort limit is finite); the
     /// generated update then feeds back the torque as applied.
     pub(crate) fn saturates(&self) -> bool {
@@ -528,6 +582,9 @@ impl StoredDesign {
             .any(|b| b.0.is_finite() || b.1.is_finite())
     }
 
+    /// Checks that every matrix has the shape the names imply and every number is finite.
+    ///
+    /// # Errors
     /// A message naming the first problem.
     pub fn check(&self) -> Result<(), String> {
         let (n, p, u) = self.dims();

@@ -191,7 +191,12 @@ pub(crate) fn simulate(
     let bar = Progress::new(!opts.json, "simulate", "tasks");
     let out = hinfgen::job::simulate_command(&inputs, design, opts, &|d, t| bar.update(d, t));
     bar.finish();
-    print!("{}", out?);
+    let (text, warnings) = out?;
+    // on stderr: stdout may be the JSON
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    print!("{text}");
     Ok(())
 }
 

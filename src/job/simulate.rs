@@ -28,38 +28,42 @@ pub enum DesignSource {
 /// The design to simulate: `design` (a `design.json` or a folder holding one) when given,
 /// else `generated/<URDF stem>/design.json` when it was made from these very inputs (its
 /// input hash), else the design pipeline: a committed design of another spec would be
-/// simulated silently in place of the one asked for.
+/// simulated silently in place of the one asked for. A file read is intact, its loop
+/// re-verified ([`StoredDesign::load`]) and, when given, checked against these inputs
+/// ([`StoredDesign::check_inputs`]); the warnings are theirs.
 ///
 /// # Errors
-/// An unreadable or invalid design file, or a failed design.
+/// An unreadable, invalid or edited design file, one whose loop does not re-verify, one
+/// made for other names or dimensions than these inputs', or a failed design.
 pub fn resolve_design(
     inputs: &Inputs,
     design: Option<&Path>,
-) -> Result<(StoredDesign, DesignSource), JobError> {
+) -> Result<(StoredDesign, DesignSource, Vec<String>), JobError> {
     if let Some(p) = design {
         let file = if p.is_dir() {
             p.join("design.json")
         } else {
             p.to_path_buf()
         };
-        let d = StoredDesign::read(&file)?;
-        return Ok((d, DesignSource::File(file)));
+        let (d, mut warnings) = StoredDesign::load(&file)?;
+        warnings.extend(d.check_inputs(&file.display().to_string(), inputs)?);
+        return Ok((d, DesignSource::File(file), warnings));
     }
     let committed = default_out_dir(inputs).join("design.json");
     if committed.is_file() {
-        let d = StoredDesign::read(&committed)?;
+        let (d, warnings) = StoredDesign::load(&committed)?;
         let here = crate::inputs::input_hash(
             inputs.urdf.text().as_bytes(),
             inputs.spec.spec.source.text().as_bytes(),
         );
         if d.input_hash == here {
-            return Ok((d, DesignSource::Committed(committed)));
+            return Ok((d, DesignSource::Committed(committed), warnings));
         }
     }
     let opts = DesignOptions::from_spec(&inputs.spec);
     let d = crate::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})?;
     let stored = crate::codegen::store(inputs, &d)?;
-    Ok((stored, DesignSource::Designed))
+    Ok((stored, DesignSource::Designed, Vec::new()))
 }
 
 /// What a simulation job is asked for (`hinfgen simulate`'s flags).
@@ -160,7 +164,8 @@ pub fn model_links(inputs: &Inputs, links: &[String]) -> Result<Vec<String>, Sim
 
 /// The `hinfgen simulate` command: loads the inputs and the design, runs the experiments
 /// (with `all`, also the gate, in the text output) and returns what to print (JSON or
-/// text); `progress(done, total)` is called as the experiments' tasks end.
+/// text) and the warnings about the design ([`resolve_design`]); `progress(done, total)`
+/// is called as the experiments' tasks end.
 ///
 /// # Errors
 /// Unloadable inputs, no design, a design that does not fit the robot, or bad options.
@@ -169,9 +174,9 @@ pub fn simulate_command(
     design: Option<&Path>,
     opts: &SimulateOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<String, JobError> {
+) -> Result<(String, Vec<String>), JobError> {
     let exp = experiment_options(inputs, opts)?;
-    let (stored, source) = resolve_design(inputs, design)?;
+    let (stored, source, warnings) = resolve_design(inputs, design)?;
     check_design(inputs, &stored)?;
     let which = opts.experiment;
     let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &stored)?;
@@ -185,7 +190,7 @@ pub fn simulate_command(
     if opts.json {
         let mut s = report.to_json();
         s.push('\n');
-        return Ok(s);
+        return Ok((s, warnings));
     }
     let mut text = report.to_text();
     if which == Experiment::All {
@@ -194,5 +199,5 @@ pub fn simulate_command(
         let g = gate(&plant, &stored, &rest, &GateOptions::default())?;
         text.push_str(&format!("gate: {}\n", g.describe()));
     }
-    Ok(text)
+    Ok((text, warnings))
 }

@@ -33,6 +33,7 @@ mod simulate_robots;
 mod spec_errors;
 mod spec_parse;
 mod spec_robots;
+mod stored_integrity;
 mod symbolic_dynamics;
 mod symbolic_emit;
 mod symbolic_linearize;
