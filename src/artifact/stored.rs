@@ -19,6 +19,8 @@ use crate::model::{JointKind, Model};
 use crate::spec::ResolvedMeasurement;
 
 /// Version of the `design.json` layout: 4 records each part's SHA-256 under `integrity`.
+/// A change of the layout bumps it: the digests are taken over the values as this hinfgen
+/// serializes them, so a new key would read as a part added to an older file.
 pub(crate) const FORMAT: u32 = 4;
 
 /// The layout before `integrity`, still read: its readers warn and re-verify its loop
