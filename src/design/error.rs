@@ -313,6 +313,21 @@ pub(super) fn decay_rate_infeasible(
     }))
 }
 
+/// [`decay_rate_infeasible`] without its probe (no largest feasible α named).
+pub(super) fn decay_rate_infeasible_plain(opts: &DesignOptions, result: &SearchResult) -> DesignError {
+    let (lo, hi) = opts.search.epsilon_range;
+    DesignError::DecayRateInfeasible(Box::new(DecayRateInfeasible {
+        alpha: opts.solve.decay_rate,
+        lo,
+        hi,
+        solves: result.solves(),
+        statuses: statuses_text(result),
+        largest_feasible: None,
+        limit: "not probed further".into(),
+        help: "lower min_decay_rate or raise the gain bounds".into(),
+    }))
+}
+
 /// Every candidate failed independent verification; `reason` is the first one's (at
 /// `epsilon`).
 pub(super) fn verification_failed(

@@ -103,21 +103,13 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         return Err(error::verification_failed(r.epsilon, &r.reason, &lin));
     }
     if opts.solve.decay_rate > 0.0 {
-        return Err(error::decay_rate_infeasible(m, opts, &result));
+        return Err(if opts.diagnose_failures {
+            error::decay_rate_infeasible(m, opts, &result)
+        } else {
+            error::decay_rate_infeasible_plain(opts, &result)
+        });
     }
     Err(error::no_solution(spec, &lin, opts, &result))
-}
-
-/// The largest decay rate below `cap` that Theorem 1 makes feasible (and verified) at
-/// the gain bounds of `opts`, by single solves over the coarse ε points (`tune = "auto"`'s
-/// probe); `None` when not even α = 0 is.
-pub(crate) fn largest_decay_rate(
-    m: &crate::analysis::LinearModel,
-    opts: &DesignOptions,
-    cap: f64,
-) -> Option<f64> {
-    let r = decay_limit::decay_limit(m, &opts.solve, cap, opts.search.epsilon_range, 9);
-    r.largest.map(|(a, _)| a)
 }
 
 /// The gains of a solve in the form the analysis stage takes.

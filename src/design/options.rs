@@ -19,6 +19,10 @@ pub struct DesignOptions {
     /// CLI's `--allow-sampled-excess`. Off by default: the bound the crate states must hold
     /// for the crate as it runs.
     pub allow_sampled_excess: bool,
+    /// Whether a failure is explained with probes of what would have worked (the
+    /// largest feasible decay rate; default on). `tune = "auto"` turns it off: its
+    /// candidates' failures are verdicts, and it probes by designing.
+    pub diagnose_failures: bool,
 }
 
 impl Default for DesignOptions {
@@ -29,6 +33,7 @@ impl Default for DesignOptions {
             search: SearchOptions::default(),
             sample_rate_hz: crate::spec::DEFAULT_SAMPLE_RATE_HZ,
             allow_sampled_excess: false,
+            diagnose_failures: true,
         }
     }
 }
@@ -57,6 +62,7 @@ impl DesignOptions {
             },
             sample_rate_hz: spec.spec.codegen.sample_rate_hz,
             allow_sampled_excess: false,
+            diagnose_failures: true,
         }
     }
 }

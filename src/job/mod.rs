@@ -352,11 +352,11 @@ impl MainJob {
         observer: &dyn Observer,
     ) -> Result<(Design, tune::Tuning), JobError> {
         let model = &inputs.urdf.model;
-        let lin = crate::linearize::linearize(model, &inputs.spec, &opts.linearize)
-            .map_err(DesignError::from)?;
         let done = std::sync::atomic::AtomicUsize::new(0);
         let attempt = |k: &tune::Knobs| -> Result<(tune::Attempt, Option<String>), JobError> {
-            let o = tune::with_knobs(opts, k);
+            let mut o = tune::with_knobs(opts, k);
+            // a candidate's failure is a verdict, not a message: no probe of what would do
+            o.diagnose_failures = false;
             let base = done.load(std::sync::atomic::Ordering::Relaxed);
             let r = design::design(model, &inputs.spec, &o, |d, n| {
                 observer.progress(Stage::Search, base + d, base + n)
@@ -383,11 +383,7 @@ impl MainJob {
             let falls = (!gate.holds()).then(|| gate.describe());
             Ok((a, falls))
         };
-        let largest = |k: &tune::Knobs| {
-            let o = tune::with_knobs(opts, k);
-            design::largest_decay_rate(&lin.model, &o, tune::ALPHA_CAP)
-        };
-        tune::tune(inputs, opts, attempt, largest)
+        tune::tune(inputs, opts, attempt)
     }
 }
 

@@ -9,14 +9,13 @@
 //!
 //! 1. gain bounds start at [`BASE_KR`] / [`BASE_L`] (scaled with the sample rate: a
 //!    loop twice as fast is as slow, in samples, at twice the rate);
-//! 2. at those bounds, the largest feasible decay rate below [`ALPHA_CAP`] is probed
-//!    (single solves, `design::decay_limit`) and the design is made at a round value
-//!    just below it;
-//! 3. a sampled loop above γ halves the bounds (at most [`HALVINGS`] times); a design
-//!    that passes and whose decay rate the bounds limited doubles them (at most
-//!    [`DOUBLINGS`] times), each kept when it is 10 % faster and passes too;
-//! 4. a decay rate below [`ALPHA_FLOOR`] is reported as the limit: below it the gate's
-//!    push does not die out within its run.
+//! 2. the first design is made at α = [`ALPHA_START`]; until one holds, a sampled loop
+//!    above γ halves the bounds, an infeasible α halves it (not below [`ALPHA_FLOOR`]:
+//!    below it the gate's push does not die out within its run) or else doubles the
+//!    bounds, and a controller that lets the robot fall doubles α;
+//! 3. then faster: α doubled while a design holds (with the bounds doubled when α alone
+//!    is infeasible), up to [`ALPHA_CAP`]; what stopped it is reported as the limit
+//!    (`decay_cap`, `gain_bounds`, `sample_rate`, `gate`).
 //!
 //! Values the spec writes (`min_decay_rate`, `max_gain_kr`, `max_gain_l`) are never
 //! changed; the others are searched.
@@ -35,10 +34,11 @@ pub const ALPHA_CAP: f64 = 8.0;
 /// The slowest acceptable decay rate (rad/s): the gate's push run lasts 10 s and must end
 /// below 2 % of its peak, which e^(−αt) does only for α ≥ ln 50 / 10 ≈ 0.4.
 pub const ALPHA_FLOOR: f64 = 0.5;
-/// How many times the bounds are halved after a sampled excess.
+/// How many times the bounds are halved after a sampled excess (the first search's
+/// length is bounded by twice this).
 pub const HALVINGS: usize = 3;
-/// How many times the bounds are doubled while they limit the decay rate.
-pub const DOUBLINGS: usize = 2;
+/// The first decay rate tried (rad/s): the shipped solo12's and bolt's.
+pub const ALPHA_START: f64 = 1.0;
 
 /// The three knobs.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -72,16 +72,6 @@ pub struct Tuning {
     pub candidates: Vec<Candidate>,
 }
 
-/// A value rounded down to two significant digits: a decay rate a user reads back.
-fn round_down(x: f64) -> f64 {
-    if !(x.is_finite() && x > 0.0) {
-        return 0.0;
-    }
-    let p = 10f64.powf(x.log10().floor() - 1.0);
-    // the division's rounding must not drop a value already on two digits
-    ((x / p) * (1.0 + 1e-12)).floor() * p
-}
-
 /// The outcome of one design attempt at `knobs`.
 pub(crate) enum Attempt {
     Designed(Box<Design>),
@@ -89,23 +79,21 @@ pub(crate) enum Attempt {
     Infeasible,
 }
 
-/// The tuner: `attempt` designs (and gates) one candidate, `largest` probes the largest
-/// feasible decay rate at the bounds of a candidate.
+/// The tuner: `attempt` designs (and gates) one candidate; see the module.
 pub(crate) fn tune(
     inputs: &Inputs,
     base: &DesignOptions,
     mut attempt: impl FnMut(&Knobs) -> Result<(Attempt, Option<String>), crate::job::JobError>,
-    mut largest: impl FnMut(&Knobs) -> Option<f64>,
 ) -> Result<(Design, Tuning), crate::job::JobError> {
     let s = &inputs.spec.spec.synthesis;
     let scale = base.sample_rate_hz / crate::spec::DEFAULT_SAMPLE_RATE_HZ;
-    let fixed_alpha = s.min_decay_rate_given.then_some(s.min_decay_rate);
-    let start = Knobs {
-        min_decay_rate: fixed_alpha.unwrap_or(0.0),
+    let alpha_free = !s.min_decay_rate_given;
+    let bounds_free = s.max_gain_kr.is_none() || s.max_gain_l.is_none();
+    let mut knobs = Knobs {
+        min_decay_rate: if alpha_free { ALPHA_START } else { s.min_decay_rate },
         max_gain_kr: s.max_gain_kr.or(Some(BASE_KR * scale)),
         max_gain_l: s.max_gain_l.or(Some(BASE_L * scale)),
     };
-    let bounds_free = s.max_gain_kr.is_none() || s.max_gain_l.is_none();
     let scaled = |k: &Knobs, f: f64| Knobs {
         min_decay_rate: k.min_decay_rate,
         max_gain_kr: if s.max_gain_kr.is_none() {
@@ -119,192 +107,164 @@ pub(crate) fn tune(
             k.max_gain_l
         },
     };
-    let mut candidates: Vec<Candidate> = Vec::new();
-    let mut best: Option<(Design, Knobs)> = None;
-    let mut limit = ("fixed", String::new());
-    let mut run = |knobs: Knobs,
-                   candidates: &mut Vec<Candidate>|
-     -> Result<Option<(Design, bool)>, crate::job::JobError> {
-        // bool: whether the bounds, not the cap, limit the decay rate
-        let mut k = knobs;
-        let mut bounded = false;
-        if fixed_alpha.is_none() {
-            // 95 % of the probe's limit: the probe found it at one ε, the design's
-            // search must find an ε there too
-            let a = largest(&k).unwrap_or(0.0);
-            bounded = a < 0.95 * ALPHA_CAP;
-            k.min_decay_rate = round_down(0.95 * a).min(ALPHA_CAP);
-            if k.min_decay_rate < ALPHA_FLOOR {
-                candidates.push(Candidate {
-                    knobs: k,
-                    verdict: "infeasible".into(),
-                    gamma: None,
-                    detail: format!(
-                        "the largest feasible decay rate at these bounds is {a:.3} rad/s, below {ALPHA_FLOOR}"
-                    ),
-                });
-                return Ok(None);
-            }
-        }
-        let (a, falls) = attempt(&k)?;
-        match a {
-            Attempt::Designed(d) => {
-                let gamma = d.gamma();
-                match falls {
-                    None => {
-                        candidates.push(Candidate {
-                            knobs: k,
-                            verdict: "holds".into(),
-                            gamma: Some(gamma),
-                            detail: "designed, verified and the gate holds".into(),
-                        });
-                        Ok(Some((*d, bounded)))
-                    }
-                    Some(why) => {
-                        candidates.push(Candidate {
-                            knobs: k,
-                            verdict: "falls".into(),
-                            gamma: Some(gamma),
-                            detail: why,
-                        });
-                        Ok(None)
-                    }
-                }
-            }
-            Attempt::SampledExcess { percent } => {
-                candidates.push(Candidate {
-                    knobs: k,
-                    verdict: "sampled_excess".into(),
-                    gamma: None,
-                    detail: format!("the sampled loop is {percent:.2} % above γ"),
-                });
-                Ok(None)
-            }
-            Attempt::Infeasible => {
-                candidates.push(Candidate {
-                    knobs: k,
-                    verdict: "infeasible".into(),
-                    gamma: None,
-                    detail: "no ε gave a design at this decay rate and these bounds".into(),
-                });
-                Ok(None)
-            }
-        }
+    let with_alpha = |k: &Knobs, a: f64| Knobs {
+        min_decay_rate: a,
+        ..*k
     };
+    let mut candidates: Vec<Candidate> = Vec::new();
+    let mut run = |k: Knobs,
+                   candidates: &mut Vec<Candidate>|
+     -> Result<Option<Design>, crate::job::JobError> {
+        let (a, falls) = attempt(&k)?;
+        let (verdict, gamma, detail, design) = match a {
+            Attempt::Designed(d) => match falls {
+                None => (
+                    "holds",
+                    Some(d.gamma()),
+                    "designed, verified and the gate holds".to_string(),
+                    Some(*d),
+                ),
+                Some(why) => ("falls", Some(d.gamma()), why, None),
+            },
+            Attempt::SampledExcess { percent } => (
+                "sampled_excess",
+                None,
+                format!("the sampled loop is {percent:.2} % above γ"),
+                None,
+            ),
+            Attempt::Infeasible => (
+                "infeasible",
+                None,
+                "no ε gave a design at this decay rate and these bounds".to_string(),
+                None,
+            ),
+        };
+        candidates.push(Candidate {
+            knobs: k,
+            verdict: verdict.into(),
+            gamma,
+            detail,
+        });
+        Ok(design)
+    };
+    let last = |c: &[Candidate]| c.last().map(|c| c.verdict.clone()).unwrap_or_default();
 
-    // the start, then halvings after a sampled excess
-    let mut knobs = start;
-    for i in 0..=HALVINGS {
-        match run(knobs, &mut candidates)? {
-            Some((d, bounded)) => {
-                let chosen = candidates.last().map_or(knobs, |c| c.knobs);
-                limit = if fixed_alpha.is_some() {
-                    ("fixed", "the spec writes min_decay_rate".into())
-                } else if !bounded {
-                    (
-                        "decay_cap",
-                        format!("the decay rate reached the cap of {ALPHA_CAP} rad/s"),
-                    )
-                } else if i > 0 {
-                    (
-                        "sample_rate",
-                        "larger gain bounds broke the certified bound sampled at the crate's rate"
-                            .into(),
-                    )
-                } else {
-                    ("gain_bounds", "the gain bounds limit the decay rate".into())
-                };
-                best = Some((d, chosen));
-                break;
-            }
-            None => {
-                let last = candidates.last().map(|c| c.verdict.clone());
-                if !bounds_free || last.as_deref() != Some("sampled_excess") {
-                    break;
-                }
-                knobs = scaled(&knobs, 0.5);
-            }
-        }
-    }
-    // a passing design limited by its bounds: twice the bounds, kept when faster and
-    // good, at most DOUBLINGS times
-    for _ in 0..DOUBLINGS {
-        let Some((_, chosen)) = &best else { break };
-        if !(bounds_free && limit.0 == "gain_bounds") {
+    // 1. a first design that holds: slower after an infeasible decay rate, smaller bounds
+    //    after a sampled excess, faster after a fall
+    let mut best: Option<(Design, Knobs)> = None;
+    for _ in 0..2 * HALVINGS + 2 {
+        if let Some(d) = run(knobs, &mut candidates)? {
+            best = Some((d, knobs));
             break;
         }
-        let up = scaled(chosen, 2.0);
-        let before = chosen.min_decay_rate;
-        match run(up, &mut candidates)? {
-            Some((d, bounded)) => {
-                let k = candidates.last().map_or(up, |c| c.knobs);
-                if k.min_decay_rate <= before * 1.1 {
-                    limit = (
-                        "gain_bounds",
-                        format!(
-                            "twice these bounds gave α = {} rad/s, not 10 % faster",
-                            k.min_decay_rate
-                        ),
-                    );
-                    break;
-                }
-                best = Some((d, k));
-                if !bounded {
-                    limit = (
-                        "decay_cap",
-                        format!("the decay rate reached the cap of {ALPHA_CAP} rad/s"),
-                    );
-                }
+        let next = match last(&candidates).as_str() {
+            "sampled_excess" if bounds_free => scaled(&knobs, 0.5),
+            "infeasible" if alpha_free && knobs.min_decay_rate / 2.0 >= ALPHA_FLOOR => {
+                with_alpha(&knobs, knobs.min_decay_rate / 2.0)
             }
-            None => {
-                let v = candidates.last().map(|c| c.verdict.clone());
-                limit = if v.as_deref() == Some("sampled_excess") {
-                    (
-                        "sample_rate",
-                        "twice these gain bounds breaks the certified bound sampled at the crate's rate"
-                            .into(),
-                    )
-                } else {
-                    (
-                        "gain_bounds",
-                        format!(
-                            "twice these bounds did not give a design that holds ({})",
-                            v.unwrap_or_default()
-                        ),
-                    )
-                };
-                break;
+            "infeasible" if bounds_free => scaled(&knobs, 2.0),
+            "falls" if alpha_free && 2.0 * knobs.min_decay_rate <= ALPHA_CAP => {
+                with_alpha(&knobs, 2.0 * knobs.min_decay_rate)
             }
+            _ => break,
+        };
+        if candidates.iter().any(|c| c.knobs == next) {
+            break;
         }
+        knobs = next;
     }
-    match best {
-        Some((d, chosen)) => Ok((
-            d,
-            Tuning {
-                chosen,
-                limit: limit.0.to_string(),
-                reason: limit.1,
-                candidates,
-            },
-        )),
-        None => Err(crate::job::JobError::Untuned(NoTuning {
+    let Some((mut design, mut chosen)) = best else {
+        return Err(crate::job::JobError::Untuned(NoTuning {
             rate_hz: base.sample_rate_hz,
-            tried: candidates
-                .iter()
-                .map(|c| {
+            tried: tried_text(&candidates),
+        }));
+    };
+    // 2. faster while a design holds: twice the decay rate, with twice the bounds when
+    //    the decay rate alone is infeasible
+    let mut limit: (&str, String) = if alpha_free {
+        ("decay_cap", format!("the decay rate reached the cap of {ALPHA_CAP} rad/s"))
+    } else {
+        ("fixed", "the spec writes min_decay_rate".into())
+    };
+    while alpha_free && chosen.min_decay_rate * 2.0 <= ALPHA_CAP {
+        let faster = with_alpha(&chosen, chosen.min_decay_rate * 2.0);
+        if let Some(d) = run(faster, &mut candidates)? {
+            (design, chosen) = (d, faster);
+            continue;
+        }
+        let why = last(&candidates);
+        if why == "infeasible" && bounds_free {
+            let wider = scaled(&faster, 2.0);
+            if let Some(d) = run(wider, &mut candidates)? {
+                (design, chosen) = (d, wider);
+                continue;
+            }
+            limit = match last(&candidates).as_str() {
+                "sampled_excess" => (
+                    "sample_rate",
                     format!(
-                        "α {} rad/s, K_r ≤ {}, L ≤ {}: {} ({})",
-                        c.knobs.min_decay_rate,
-                        c.knobs.max_gain_kr.map_or("∞".into(), |x| x.to_string()),
-                        c.knobs.max_gain_l.map_or("∞".into(), |x| x.to_string()),
-                        c.verdict,
-                        c.detail
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join("; "),
-        })),
+                        "α = {} rad/s needs gain bounds whose loop breaks the certified bound sampled at {} Hz",
+                        faster.min_decay_rate, base.sample_rate_hz
+                    ),
+                ),
+                v => (
+                    "gain_bounds",
+                    format!(
+                        "α = {} rad/s was {v} even with twice the gain bounds",
+                        faster.min_decay_rate
+                    ),
+                ),
+            };
+        } else {
+            limit = match why.as_str() {
+                "sampled_excess" => (
+                    "sample_rate",
+                    format!(
+                        "α = {} rad/s breaks the certified bound sampled at {} Hz",
+                        faster.min_decay_rate, base.sample_rate_hz
+                    ),
+                ),
+                "infeasible" => (
+                    "gain_bounds",
+                    format!(
+                        "α = {} rad/s is infeasible at the gain bounds the spec writes",
+                        faster.min_decay_rate
+                    ),
+                ),
+                v => (
+                    "gate",
+                    format!("at α = {} rad/s the controller {v}", faster.min_decay_rate),
+                ),
+            };
+        }
+        break;
     }
+    Ok((
+        design,
+        Tuning {
+            chosen,
+            limit: limit.0.to_string(),
+            reason: limit.1,
+            candidates,
+        },
+    ))
+}
+
+fn tried_text(candidates: &[Candidate]) -> String {
+    candidates
+        .iter()
+        .map(|c| {
+            format!(
+                "α {} rad/s, K_r ≤ {}, L ≤ {}: {} ({})",
+                c.knobs.min_decay_rate,
+                c.knobs.max_gain_kr.map_or("∞".into(), |x| x.to_string()),
+                c.knobs.max_gain_l.map_or("∞".into(), |x| x.to_string()),
+                c.verdict,
+                c.detail
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// `tune = "auto"` found no candidate that holds.
@@ -351,25 +311,4 @@ pub(crate) fn resolved(inputs: &Inputs, k: &Knobs) -> Inputs {
     s.max_gain_kr = k.max_gain_kr;
     s.max_gain_l = k.max_gain_l;
     i
-}
-
-#[cfg(test)]
-mod tests {
-    use super::round_down;
-
-    #[test]
-    fn decay_rates_round_down_to_1_2_5() {
-        for (x, r) in [
-            (7.96, 7.9),
-            (4.99, 4.9),
-            (2.0, 2.0),
-            (1.0, 1.0),
-            (0.961, 0.96),
-            (12.3, 12.0),
-        ] {
-            assert!((round_down(x) - r).abs() < 1e-12, "{x}: {}", round_down(x));
-        }
-        assert_eq!(round_down(0.0), 0.0);
-        assert_eq!(round_down(f64::NAN), 0.0);
-    }
 }
