@@ -250,6 +250,10 @@ pub struct StoredDesign {
     /// (absent when the spec uses none of them, or the experiments did not run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub baseline: Option<super::Baseline>,
+    /// What `[synthesis] tune = "auto"` chose and tried (absent when the spec's values
+    /// were used as written).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tuning: Option<crate::design::tuning::Tuning>,
 }
 
 /// The measurement at the operating point, y_op, in physical units: the generated controller
@@ -470,6 +474,7 @@ pub fn assemble(inputs: &Inputs, design: &Design) -> Result<StoredDesign, Artifa
         nonlinear: None,
         simulation: None,
         baseline: None,
+        tuning: None,
     })
 }
 

@@ -314,7 +314,10 @@ pub(super) fn decay_rate_infeasible(
 }
 
 /// [`decay_rate_infeasible`] without its probe (no largest feasible α named).
-pub(super) fn decay_rate_infeasible_plain(opts: &DesignOptions, result: &SearchResult) -> DesignError {
+pub(super) fn decay_rate_infeasible_plain(
+    opts: &DesignOptions,
+    result: &SearchResult,
+) -> DesignError {
     let (lo, hi) = opts.search.epsilon_range;
     DesignError::DecayRateInfeasible(Box::new(DecayRateInfeasible {
         alpha: opts.solve.decay_rate,

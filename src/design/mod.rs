@@ -22,6 +22,7 @@ mod decay_limit;
 mod error;
 mod json;
 mod options;
+pub mod tuning;
 
 pub use acceptance::{Rejected, Rejection, REPRODUCIBILITY_STEP, REPRODUCIBILITY_TOLERANCE};
 pub use error::{

@@ -270,6 +270,7 @@ impl MainJob {
         let plant = crate::dynamics::RobotPlant::new(&inputs.urdf.model, &inputs.spec, &lin.q0)?;
         let mut artifact =
             codegen::with_model(crate::artifact::assemble(inputs, &design)?, &plant, &lin.q0)?;
+        artifact.tuning = tuning.clone();
         warnings.extend(design.linearization.warnings.iter().cloned());
         warnings.extend(artifact.figures.sampled.warnings.iter().cloned());
         let t_design = t.elapsed();
@@ -405,6 +406,7 @@ impl JobOutput {
             &crate::report::ReportOptions {
                 timings: false,
                 simulation: data.as_ref(),
+                tuning: self.tuning.as_ref(),
                 ..Default::default()
             },
         )?;

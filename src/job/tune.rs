@@ -15,7 +15,9 @@
 //!    bounds, and a controller that lets the robot fall doubles α;
 //! 3. then faster: α doubled while a design holds (with the bounds doubled when α alone
 //!    is infeasible), up to [`ALPHA_CAP`]; what stopped it is reported as the limit
-//!    (`decay_cap`, `gain_bounds`, `sample_rate`, `gate`).
+//!    (`decay_cap`, `gain_bounds`, `sample_rate`, `gate`, or `gamma`: a faster
+//!    candidate whose γ is more than [`GAMMA_GROWTH`] times the first one's is not
+//!    taken).
 //!
 //! Values the spec writes (`min_decay_rate`, `max_gain_kr`, `max_gain_l`) are never
 //! changed; the others are searched.
@@ -39,38 +41,11 @@ pub const ALPHA_FLOOR: f64 = 0.5;
 pub const HALVINGS: usize = 3;
 /// The first decay rate tried (rad/s): the shipped solo12's and bolt's.
 pub const ALPHA_START: f64 = 1.0;
+/// How much larger γ a faster candidate may have than the first design that holds: a
+/// decay rate bought with a much weaker disturbance bound is not an improvement.
+pub const GAMMA_GROWTH: f64 = 4.0;
 
-/// The three knobs.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Knobs {
-    pub min_decay_rate: f64,
-    pub max_gain_kr: Option<f64>,
-    pub max_gain_l: Option<f64>,
-}
-
-/// One candidate tried and what became of it.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Candidate {
-    pub knobs: Knobs,
-    /// `"holds"`, `"sampled_excess"`, `"infeasible"`, `"falls"`, `"error"`.
-    pub verdict: String,
-    /// γ of the design, when one was made.
-    pub gamma: Option<f64>,
-    /// What the verdict rests on, in words.
-    pub detail: String,
-}
-
-/// What the tuner chose and why it stopped there.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Tuning {
-    pub chosen: Knobs,
-    /// What stopped a faster design: `"decay_cap"`, `"gain_bounds"`, `"sample_rate"`,
-    /// `"fixed"` (the spec writes every knob).
-    pub limit: String,
-    /// The limit in words.
-    pub reason: String,
-    pub candidates: Vec<Candidate>,
-}
+pub use crate::design::tuning::{Candidate, Knobs, Tuning};
 
 /// The outcome of one design attempt at `knobs`.
 pub(crate) enum Attempt {
@@ -90,7 +65,11 @@ pub(crate) fn tune(
     let alpha_free = !s.min_decay_rate_given;
     let bounds_free = s.max_gain_kr.is_none() || s.max_gain_l.is_none();
     let mut knobs = Knobs {
-        min_decay_rate: if alpha_free { ALPHA_START } else { s.min_decay_rate },
+        min_decay_rate: if alpha_free {
+            ALPHA_START
+        } else {
+            s.min_decay_rate
+        },
         max_gain_kr: s.max_gain_kr.or(Some(BASE_KR * scale)),
         max_gain_l: s.max_gain_l.or(Some(BASE_L * scale)),
     };
@@ -182,13 +161,31 @@ pub(crate) fn tune(
     // 2. faster while a design holds: twice the decay rate, with twice the bounds when
     //    the decay rate alone is infeasible
     let mut limit: (&str, String) = if alpha_free {
-        ("decay_cap", format!("the decay rate reached the cap of {ALPHA_CAP} rad/s"))
+        (
+            "decay_cap",
+            format!("the decay rate reached the cap of {ALPHA_CAP} rad/s"),
+        )
     } else {
         ("fixed", "the spec writes min_decay_rate".into())
+    };
+    let gamma_limit = GAMMA_GROWTH * design.gamma();
+    let weaker = |d: &Design, k: &Knobs| {
+        (
+            "gamma",
+            format!(
+                "α = {} rad/s holds with γ = {:.3e}, more than {GAMMA_GROWTH}× the first design's",
+                k.min_decay_rate,
+                d.gamma()
+            ),
+        )
     };
     while alpha_free && chosen.min_decay_rate * 2.0 <= ALPHA_CAP {
         let faster = with_alpha(&chosen, chosen.min_decay_rate * 2.0);
         if let Some(d) = run(faster, &mut candidates)? {
+            if d.gamma() > gamma_limit {
+                limit = weaker(&d, &faster);
+                break;
+            }
             (design, chosen) = (d, faster);
             continue;
         }
@@ -196,6 +193,10 @@ pub(crate) fn tune(
         if why == "infeasible" && bounds_free {
             let wider = scaled(&faster, 2.0);
             if let Some(d) = run(wider, &mut candidates)? {
+                if d.gamma() > gamma_limit {
+                    limit = weaker(&d, &wider);
+                    break;
+                }
                 (design, chosen) = (d, wider);
                 continue;
             }

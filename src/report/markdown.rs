@@ -167,9 +167,48 @@ pub fn render(
         &file_name(c.spec.file_name()),
     );
     super::options::section(&mut out, design, c.spec, opts.simulation);
+    if let Some(t) = opts.tuning {
+        section_tuning(&mut out, t);
+    }
     section_solver(&mut out, &c)?;
     section_warnings(&mut out, &c)?;
     Ok(out)
+}
+
+/// What `tune = "auto"` chose, why it stopped there, and every candidate it tried.
+fn section_tuning(out: &mut String, t: &crate::design::tuning::Tuning) {
+    let bound = |b: Option<f64>| b.map_or_else(|| "none".to_string(), num);
+    let _ = writeln!(out, "## Tuning (`tune = \"auto\"`)\n");
+    let _ = writeln!(
+        out,
+        "The design stage chose `min_decay_rate = {}` rad/s, `max_gain_kr = {}`, `max_gain_l = {}`; \
+         what stopped a faster design: {} ({}). Every candidate below was a full design, verified \
+         continuous and sampled, whose controller was run on the nonlinear plant (the gate).\n",
+        num(t.chosen.min_decay_rate),
+        bound(t.chosen.max_gain_kr),
+        bound(t.chosen.max_gain_l),
+        t.limit,
+        t.reason
+    );
+    let _ = writeln!(
+        out,
+        "| α (rad/s) | max_gain_kr | max_gain_l | verdict | γ | detail |"
+    );
+    let _ = writeln!(out, "| --- | --- | --- | --- | --- | --- |");
+    for c in &t.candidates {
+        super::row(
+            out,
+            &[
+                &num(c.knobs.min_decay_rate),
+                &bound(c.knobs.max_gain_kr),
+                &bound(c.knobs.max_gain_l),
+                &c.verdict,
+                &c.gamma.map_or_else(|| "—".to_string(), num),
+                &c.detail,
+            ],
+        );
+    }
+    let _ = writeln!(out);
 }
 
 /// The report's "header and inputs" section.

@@ -95,6 +95,8 @@ pub struct ReportOptions<'a> {
     /// Whether the report's files replace a copy the user edited (default: no, the write
     /// is refused naming the file).
     pub edits: crate::output::Edits,
+    /// What `tune = "auto"` chose and tried (its section; `None`: no section).
+    pub tuning: Option<&'a crate::design::tuning::Tuning>,
 }
 
 impl Default for ReportOptions<'_> {
@@ -103,6 +105,7 @@ impl Default for ReportOptions<'_> {
             timings: true,
             simulation: None,
             edits: crate::output::Edits::Keep,
+            tuning: None,
         }
     }
 }
