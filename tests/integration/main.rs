@@ -41,6 +41,7 @@ mod synthesis_reference;
 mod synthesis_robots;
 mod synthesis_robust;
 mod synthesis_scale;
+mod tune;
 mod urdf_errors;
 mod urdf_load;
 mod weld;
