@@ -33,6 +33,14 @@ pub(crate) fn init(urdf: &Path, base: Base, out: Option<&Path>) -> Result<(), Fa
     let loaded = inputs::load_urdf(urdf, base)?;
     print_warnings(&loaded);
     let text = hinfgen::starter::starter_spec(&loaded, base)?;
+    // what the spec's comments warn of, also where the user looks first
+    let warned: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("# warning: "))
+        .collect();
+    if !warned.is_empty() {
+        eprintln!("warning: {}", warned.join(" "));
+    }
     match out {
         None => print!("{text}"),
         Some(path) => {

@@ -208,6 +208,19 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
     let _ = writeln!(s);
 
     write_constraints(&mut s, loaded, &feet, &root_link, floating);
+    if let Some(Ok(st)) = &stance {
+        if st.line_support {
+            let _ = writeln!(
+                s,
+                "# warning: these feet touch the floor at points on one line: the robot can turn about\n\
+                 # warning: that line as a rigid body with every joint still, a motion no motor resists,\n\
+                 # warning: so it cannot stand on them (a stick balanced on two points). Give each foot\n\
+                 # warning: its sole: `kind = \"weld\"` with `sole = {{ x = [..], y = [..] }}` (the foot's\n\
+                 # warning: contact area, from its collision geometry; docs/spec.md), which also resists\n\
+                 # warning: tipping.\n"
+            );
+        }
+    }
     write_posture(&mut s, model, &q, stance.as_ref(), &rest_set);
     write_sensors(&mut s, &names, floating, &root_link);
     write_disturbance(&mut s, &names, floating, &root_link);

@@ -58,6 +58,9 @@ pub(crate) struct Stance {
     pub legs: Vec<LegStance>,
     /// Horizontal distance from the centre of mass to the middle of the feet (m).
     pub com_offset: f64,
+    /// Whether the feet touch the floor on one line (two point feet): the robot can then
+    /// turn about it as a rigid body with every joint still, a motion no motor resists.
+    pub line_support: bool,
 }
 
 /// A leg: the 1-DoF joints from the base to the foot.
@@ -302,6 +305,7 @@ fn place(
         depth,
         legs: out,
         com_offset,
+        line_support: on_a_line(&targets),
     }))
 }
 
@@ -432,6 +436,17 @@ fn margins(
     Ok((limit, sing))
 }
 
+/// Whether the floor points lie on one line (in the floor's plane).
+fn on_a_line(points: &[Vector3<f64>]) -> bool {
+    if points.len() <= 2 {
+        return true;
+    }
+    let d = DMatrix::from_fn(2, points.len() - 1, |r, c| points[c + 1][r] - points[0][r]);
+    let sv = d.singular_values();
+    let (big, small) = (sv.max(), sv.min());
+    big == 0.0 || small < 1e-3 * big
+}
+
 /// The world centre of mass at the last kinematics pass.
 fn com(model: &Model, ws: &Workspace) -> Result<Vector3<f64>, DynamicsError> {
     let mut m = 0.0;
@@ -478,10 +493,21 @@ mod tests {
         let c = com(&model, &ws).unwrap();
         assert!((c.x - mid.x).hypot(c.y - mid.y) < 1e-4, "{c} vs {mid}");
         assert!(s.height > 0.15 && s.height < 0.35, "{}", s.height);
+        assert!(!s.line_support);
         for l in &s.legs {
             assert!(l.knee_angle.abs() > 0.8, "{l:?}");
             assert!(l.singular_margin >= SINGULAR_FRACTION, "{l:?}");
             assert!(l.limit_margin >= LIMIT_MARGIN, "{l:?}");
         }
+    }
+
+    #[test]
+    fn two_point_feet_stand_on_a_line() {
+        let pts = |v: &[[f64; 2]]| -> Vec<Vector3<f64>> {
+            v.iter().map(|p| Vector3::new(p[0], p[1], 0.0)).collect()
+        };
+        assert!(on_a_line(&pts(&[[0.0, 0.1], [0.0, -0.1]])));
+        assert!(on_a_line(&pts(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])));
+        assert!(!on_a_line(&pts(&[[0.2, 0.1], [0.2, -0.1], [-0.2, 0.1]])));
     }
 }

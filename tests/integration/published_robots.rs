@@ -505,3 +505,34 @@ fn a_massless_floating_root_is_warned_exactly_when_the_mass_matrix_is_singular()
         "{three}"
     );
 }
+
+/// Issue 27: bolt as published stands on two point feet, which no torque can balance (the
+/// robot turns about the line through them with every joint still); `init` says so on
+/// stderr and in the spec, and names the lever (flat feet with their soles).
+#[test]
+fn init_states_why_two_point_feet_cannot_stand() {
+    let (code, spec, err) = hinfgen(&[
+        "init",
+        "tests/fixtures/urdf/bolt.urdf",
+        "--base",
+        "floating",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("cannot stand on them") && err.contains("kind = \"weld\""),
+        "{err}"
+    );
+    assert!(
+        spec.contains("# warning: so it cannot stand on them"),
+        "{spec}"
+    );
+    // a quadruped's four feet are no line
+    let (code, _, err) = hinfgen(&[
+        "init",
+        "tests/fixtures/urdf/solo12.urdf",
+        "--base",
+        "floating",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("cannot stand"), "{err}");
+}
