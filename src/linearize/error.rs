@@ -59,6 +59,9 @@ pub enum LinearizeError {
     Output(String),
     #[error(transparent)]
     #[diagnostic(transparent)]
+    OutputBlind(Box<OutputBlind>),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
     NoStandingTorque(Box<NoStandingTorque>),
     #[error(transparent)]
     #[diagnostic(transparent)]
@@ -151,5 +154,25 @@ pub struct OffManifold {
     pub src: crate::spec::SpecSource,
     /// The `[[constraint]]` table of the worst row (none for a URDF mimic row).
     #[label("{worst}")]
+    pub at: Option<miette::SourceSpan>,
+}
+
+/// The performance output z puts no weight on the robot's active state (C₁ = 0): γ would
+/// bound the effort (or nothing) and certify nothing about the robot.
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error(
+    "[output] does not see the robot's state ({cause}), so a bound γ on z certifies nothing \
+     about the robot's motion"
+)]
+#[diagnostic(code(hinfgen::linearize::output_blind), help("{help}"))]
+pub struct OutputBlind {
+    /// Why C₁ is zero and what is left of z.
+    pub cause: String,
+    /// The weight to add.
+    pub help: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// The `[output]` table.
+    #[label("no weight on a coordinate that moves")]
     pub at: Option<miette::SourceSpan>,
 }

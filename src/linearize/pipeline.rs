@@ -5,7 +5,7 @@ use crate::lever::Lever;
 use nalgebra::{DMatrix, DVector};
 
 use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
-use super::error::{LinearizeError, OffManifold};
+use super::error::{LinearizeError, OffManifold, OutputBlind};
 use super::findings::{
     Checks, ContactShift, Direction, RemovedFamily, SensorFix, StaticDirection, UncontrollableMode,
     UndetectableMode,
@@ -494,6 +494,7 @@ pub fn linearize(
         d12,
         k_rho_null: None,
     };
+    blind_output(&linear, model, spec, &null_basis)?;
     degenerate_signal_warnings(&linear, &c_physical, spec, &mut warnings);
     // Remove the equilibrium families the sensors cannot see (see `reduce`).
     let mut removed = Vec::new();
@@ -602,6 +603,81 @@ pub fn linearize(
         contact_output_rows,
         warnings,
     })
+}
+
+/// z must see the active state: with C₁ = 0 (including the contact rows) the bound γ is
+/// one on the effort or the estimation error alone and says nothing of where the robot is
+/// (z ≡ 0 even gives γ → 0, which the solver cannot reproduce).
+fn blind_output(
+    linear: &LinearModel,
+    model: &Model,
+    spec: &CheckedSpec,
+    null_basis: &DMatrix<f64>,
+) -> Result<(), LinearizeError> {
+    let out = &spec.spec.output;
+    // Relative to the weights written, so weights on coordinates the constraints hold
+    // (projected to round-off) count as none.
+    let written = match &out.c1 {
+        ActiveOutput::Weights(w) => w
+            .iter()
+            .flatten()
+            .map(|t| t.coefficient.abs())
+            .fold(0.0, f64::max),
+        ActiveOutput::Block(Block::Matrix(m)) => {
+            m.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max)
+        }
+        ActiveOutput::Block(_) => 1.0,
+    };
+    if linear.c1.amax() > 1e-9 * written.max(1.0) {
+        return Ok(());
+    }
+    let cause = match &out.c1 {
+        ActiveOutput::Block(Block::Zero) => "C1 = \"zero\"".to_string(),
+        ActiveOutput::Weights(_) if written == 0.0 => "every weight is 0".to_string(),
+        ActiveOutput::Weights(_) => {
+            "its weights are on coordinates the constraints hold still".to_string()
+        }
+        _ => "C₁ N = 0".to_string(),
+    };
+    let rest = match (linear.d12.amax() > 0.0, linear.c2.amax() > 0.0) {
+        (true, true) => "only the effort and estimation-error rows are left",
+        (true, false) => "only the effort rows are left",
+        (false, true) => "only the estimation-error rows (C2) are left",
+        (false, false) => "z is identically zero",
+    };
+    // the example weight: on a coordinate written, or a motor's, or the one moving most
+    let names = state_names(model);
+    let moves = |i: usize| null_basis.row(i).amax() > 1e-9;
+    let written_moving = spec
+        .output_weights
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|t| t.state_index(model.nv))
+        .find(|&i| moves(i));
+    let example = written_moving
+        .or_else(|| spec.actuated.iter().copied().find(|&i| moves(i)))
+        .or_else(|| {
+            (0..model.nv).max_by(|&a, &b| {
+                null_basis
+                    .row(a)
+                    .amax()
+                    .total_cmp(&null_basis.row(b).amax())
+            })
+        })
+        .map_or("q.<joint>", |i| names[i].as_str());
+    Err(LinearizeError::OutputBlind(Box::new(OutputBlind {
+        cause: format!("{cause}: {rest}"),
+        help: format!(
+            "give [output] a non-zero weight on a coordinate that moves, e.g. `weights = [{{ \"{example}\" = 100 }}]`"
+        ),
+        src: spec.spec.source.named_source(),
+        at: spec
+            .spec
+            .key_span("output")
+            .or_else(|| (!out.span.is_empty()).then(|| out.span.clone()))
+            .map(miette::SourceSpan::from),
+    })))
 }
 
 /// Constraint rows that hold nothing (a link already fixed to the world) and rows that

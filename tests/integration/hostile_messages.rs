@@ -1,0 +1,87 @@
+//! Issue 26, items 3 and 4: degenerate designs are errors, and each message leads out.
+//! Each fixture in tests/fixtures/hostile/ is a shipped robot's spec with one hostile
+//! change; each test checks the error's code, its cause, the spec line it points at and
+//! the one lever its help names.
+
+use std::path::PathBuf;
+
+use hinfgen::design::{design, DesignError, DesignOptions};
+use hinfgen::inputs::{self, Inputs};
+use hinfgen::linearize::{linearize, LinearizeError, LinearizeOptions};
+use miette::Diagnostic;
+
+use super::common::root;
+
+fn fixture(name: &str) -> PathBuf {
+    root().join(format!("tests/fixtures/hostile/{name}.toml"))
+}
+
+fn load(urdf: &str, spec: &str) -> Inputs {
+    inputs::load(&root().join(urdf), Some(&fixture(spec))).expect("the fixture loads")
+}
+
+fn lin_err(urdf: &str, spec: &str) -> LinearizeError {
+    let inp = load(urdf, spec);
+    linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect_err(spec)
+}
+
+fn design_err(urdf: &str, spec: &str) -> DesignError {
+    let inp = load(urdf, spec);
+    let opts = DesignOptions::from_spec(&inp.spec);
+    design(&inp.urdf.model, &inp.spec, &opts, |_, _| {}).expect_err(spec)
+}
+
+fn code(e: &dyn Diagnostic) -> String {
+    e.code().map(|c| c.to_string()).unwrap_or_default()
+}
+
+fn help(e: &dyn Diagnostic) -> String {
+    e.help().map(|h| h.to_string()).unwrap_or_default()
+}
+
+/// The spec line each label starts on.
+fn labelled(e: &dyn Diagnostic, spec: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(fixture(spec)).expect("reads");
+    assert!(e.source_code().is_some(), "{spec}: no source code");
+    e.labels()
+        .into_iter()
+        .flatten()
+        .map(|l| {
+            let start = text[..l.offset()].rfind('\n').map_or(0, |i| i + 1);
+            let line = &text[start..];
+            line[..line.find('\n').unwrap_or(line.len())].to_string()
+        })
+        .collect()
+}
+
+/// 3a: every `[output]` weight 0 (only the effort row left), and z ≡ 0, are errors at
+/// `[output]` that name the cause and the weight to give.
+#[test]
+fn an_output_blind_to_the_state_is_an_error_at_output() {
+    for (spec, cause) in [
+        (
+            "output_effort_only",
+            "every weight is 0: only the effort rows are left",
+        ),
+        ("output_zero", "C1 = \"zero\": z is identically zero"),
+    ] {
+        let err = lin_err("robots/three_link.urdf", spec);
+        assert_eq!(
+            code(&err),
+            "hinfgen::linearize::output_blind",
+            "{spec}: {err}"
+        );
+        let msg = err.to_string();
+        assert!(
+            msg.contains(cause) && msg.contains("certifies nothing"),
+            "{spec}: {msg}"
+        );
+        assert_eq!(labelled(&err, spec), ["[output]"], "{spec}");
+        let h = help(&err);
+        assert!(
+            h.contains("non-zero weight") && h.contains("\"q.joint1\""),
+            "{spec}: {h}"
+        );
+        assert!(!h.contains("margin"), "{spec}: {h}");
+    }
+}
