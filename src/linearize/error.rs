@@ -62,6 +62,9 @@ pub enum LinearizeError {
     OutputBlind(Box<OutputBlind>),
     #[error(transparent)]
     #[diagnostic(transparent)]
+    LoadUnit(Box<LoadUnit>),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
     NoStandingTorque(Box<NoStandingTorque>),
     #[error(transparent)]
     #[diagnostic(transparent)]
@@ -174,5 +177,23 @@ pub struct OutputBlind {
     pub src: crate::spec::SpecSource,
     /// The `[output]` table.
     #[label("no weight on a coordinate that moves")]
+    pub at: Option<miette::SourceSpan>,
+}
+
+/// `[loads] unit` far off the robot's torque scale: the load estimate would vanish from
+/// the model or swamp it.
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error("[loads] unit = {unit:e} is off the robot's scale: {reason}")]
+#[diagnostic(code(hinfgen::linearize::load_unit), help("{help}"))]
+pub struct LoadUnit {
+    pub unit: f64,
+    /// The torque scale it was compared with, and what follows.
+    pub reason: String,
+    /// The range to pick from.
+    pub help: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// `unit` in `[loads]`.
+    #[label("the load per unit of its static state")]
     pub at: Option<miette::SourceSpan>,
 }

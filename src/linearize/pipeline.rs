@@ -5,7 +5,7 @@ use crate::lever::Lever;
 use nalgebra::{DMatrix, DVector};
 
 use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
-use super::error::{LinearizeError, OffManifold, OutputBlind};
+use super::error::{LinearizeError, LoadUnit, OffManifold, OutputBlind};
 use super::findings::{
     Checks, ContactShift, Direction, RemovedFamily, SensorFix, StaticDirection, UncontrollableMode,
     UndetectableMode,
@@ -369,6 +369,9 @@ pub fn linearize(
     // The loads' response Nᵀ∂φ/∂d, taken exactly as D₁ is (same scheme, same steps).
     let n_d = spec.loads.len();
     let unit = spec.spec.loads.unit;
+    if n_d > 0 {
+        check_load_unit(model, spec, &u_eq)?;
+    }
     let a_d = if n_d == 0 {
         DMatrix::zeros(null_basis.ncols(), 0)
     } else {
@@ -603,6 +606,85 @@ pub fn linearize(
         contact_output_rows,
         warnings,
     })
+}
+
+/// How far `[loads] unit` may be from the torque scale of the robot (either way): a
+/// load state's column of A_ρ is `unit` times a load's response, which competes with the
+/// motors' columns of B (per N·m) and with the holding torques; three decades either side
+/// keep it within the rank tolerance of the checks (the shipped specs are within 15×).
+pub(crate) const LOAD_UNIT_DECADES: f64 = 3.0;
+
+/// A load unit far off the robot's torque scale makes the load's column vanish (the load
+/// looks like an equilibrium nobody sees and is removed) or swamp the rest (the checks
+/// find everything else negligible and call the model undetectable).
+fn check_load_unit(
+    model: &Model,
+    spec: &CheckedSpec,
+    u_eq: &DVector<f64>,
+) -> Result<(), LinearizeError> {
+    let unit = spec.spec.loads.unit;
+    let names = model.coordinate_names();
+    // the torque scale: the largest holding torque at q₀ (gravity's), else the largest
+    // effort limit of a motor
+    let holding = spec
+        .actuated
+        .iter()
+        .zip(u_eq.iter())
+        .map(|(&i, u)| {
+            (
+                u.abs(),
+                format!("the largest holding torque at q₀, `{}`", names[i]),
+            )
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .filter(|(t, _)| *t > 0.0 && t.is_finite());
+    let effort = || {
+        spec.actuated
+            .iter()
+            .filter_map(|&i| {
+                Some((
+                    model.effort_limit(i)?,
+                    format!("the effort limit of `{}`", names[i]),
+                ))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+    };
+    let Some((scale, what)) = holding.or_else(effort) else {
+        return Ok(());
+    };
+    let k = 10f64.powf(LOAD_UNIT_DECADES);
+    let (lo, hi) = (scale / k, scale * k);
+    if (lo..=hi).contains(&unit) {
+        return Ok(());
+    }
+    let ratio = unit / scale;
+    let effect = if unit < lo {
+        "vanishes next to the motors' (the checks take the load for an equilibrium no sensor \
+         sees and drop it, or the solver loses it in round-off)"
+    } else {
+        "swamps the rest of the model (the checks then find the sensors negligible and call the \
+         model undetectable)"
+    };
+    let round = 10f64.powf(scale.log10().round());
+    Err(LinearizeError::LoadUnit(Box::new(LoadUnit {
+        unit,
+        reason: format!(
+            "one unit of a load's static state is {unit:e} N·m (or N){}, {ratio:.1e} times the torque \
+             scale {scale:.4} N·m ({what}); beyond 10^±{LOAD_UNIT_DECADES} of it the load's column of A_ρ {effect}",
+            if spec.spec.loads.unit_span.is_none() { " (unwritten: the default)" } else { "" }
+        ),
+        help: format!(
+            "set [loads] unit between {lo:.3e} and {hi:.3e} (10^±{LOAD_UNIT_DECADES} × {scale:.4} N·m), \
+             about the size of the load expected, e.g. unit = {round}"
+        ),
+        src: spec.spec.source.named_source(),
+        at: spec
+            .spec
+            .loads
+            .unit_span
+            .clone()
+            .map(miette::SourceSpan::from),
+    })))
 }
 
 /// z must see the active state: with C₁ = 0 (including the contact rows) the bound γ is

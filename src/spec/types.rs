@@ -526,6 +526,8 @@ pub struct Loads {
     /// `[loads] unit`: how much load (N·m or N per unit of the load's map) one unit of a
     /// load's static state is; default 1. It changes only the scaling the synthesis sees.
     pub unit: f64,
+    /// Where `unit` is written (`None` when it is not).
+    pub unit_span: Option<Span>,
     /// The `[[load]]` entries, in file order (after the `estimate` ones).
     pub entries: Vec<Load>,
 }
@@ -535,6 +537,7 @@ impl Default for Loads {
         Loads {
             estimate: LoadEstimate::None,
             unit: 1.0,
+            unit_span: None,
             entries: Vec::new(),
         }
     }

@@ -85,3 +85,29 @@ fn an_output_blind_to_the_state_is_an_error_at_output() {
         assert!(!h.contains("margin"), "{spec}: {h}");
     }
 }
+
+/// 3b: a load unit that makes the load's column vanish (1e-300) or swamp the model
+/// (1e300) is an error at `unit`, against the arm's torque scale (75.4 N·m held at q₀),
+/// with the range 10^±3 of it.
+#[test]
+fn a_load_unit_off_the_robots_scale_is_an_error_at_unit() {
+    for (spec, effect) in [("load_unit_tiny", "vanishes"), ("load_unit_huge", "swamps")] {
+        let err = lin_err("robots/three_link.urdf", spec);
+        assert_eq!(code(&err), "hinfgen::linearize::load_unit", "{spec}: {err}");
+        let msg = err.to_string();
+        assert!(
+            msg.contains(effect) && msg.contains("75.4118 N·m") && msg.contains("`joint1`"),
+            "{spec}: {msg}"
+        );
+        let line = labelled(&err, spec);
+        assert!(
+            line.len() == 1 && line[0].starts_with("unit = 1e"),
+            "{spec}: {line:?}"
+        );
+        let h = help(&err);
+        assert!(h.contains("between 7.541e-2 and 7.541e4"), "{spec}: {h}");
+    }
+    // the shipped unit (10, 0.13 of the scale) passes the check
+    let inp = inputs::load(&root().join("robots/three_link.urdf"), None).expect("loads");
+    linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect("linearizes");
+}

@@ -17,6 +17,7 @@ impl Parser<'_> {
             let v = *u.get_ref();
             if v.is_finite() && v > 0.0 {
                 self.spec.loads.unit = v;
+                self.spec.loads.unit_span = Some(u.span());
             } else {
                 self.sink.push(
                     ErrorKind::InvalidValue,
