@@ -1,17 +1,19 @@
 //! When `[synthesis] min_decay_rate = α` leaves Theorem 1 infeasible: the largest α that
-//! is feasible (halvings of α, then bisection, each step probing the coarse ε bracket), and whether the
-//! gain bounds are what limits it (the asked α re-probed without them).
+//! is feasible (decades below α, then bisection of log α, each step probing the coarse ε
+//! bracket), and whether the gain bounds are what limits it (the asked α re-probed without
+//! them).
 
 use crate::analysis::verify::verify_with_decay;
 use crate::analysis::LinearModel;
 use crate::synthesis::search::log_points;
 use crate::synthesis::{solve, SolveOptions, SolveStatus};
 
-/// Halvings of the asked α tried before giving up (α/2 … α/2¹²).
-const HALVINGS: usize = 12;
-/// Bisection steps after the first feasible halving: the largest feasible α is found to
-/// 1/2⁵ of that halving's value.
-const BISECTION_STEPS: usize = 5;
+/// Decades below the asked α tried before giving up (α/10 … α/10¹²): an asked α far above
+/// the limit (1e6 where 1 is feasible) is stepped down in a few probes, not halved past.
+pub(crate) const DECADES: i32 = 12;
+/// Bisection steps of log α in the first feasible decade: the largest feasible α is found
+/// to a factor 10^(1/2⁶) ≈ 1.04.
+const BISECTION_STEPS: usize = 6;
 
 /// What the probe found.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,12 +59,12 @@ pub(crate) fn decay_limit(
 ) -> DecayLimit {
     let mut eps = log_points(epsilon_range, points.max(1));
     let largest = if feasible(m, opts, 0.0, &mut eps) {
-        // Halve α until feasible (the limit may be orders of magnitude below the asked α),
-        // then bisect between that and its double.
+        // Step down by decades until feasible, then bisect log α between that and the
+        // decade above (infeasible); 0 only when no decade down to α/10¹² is feasible.
         let (mut lo, mut hi) = (0.0, alpha);
         let mut lo_eps = eps[0];
-        for _ in 0..HALVINGS {
-            let a = 0.5 * hi;
+        for k in 1..=DECADES {
+            let a = alpha * 10f64.powi(-k);
             if feasible(m, opts, a, &mut eps) {
                 (lo, lo_eps) = (a, eps[0]);
                 break;
@@ -71,7 +73,7 @@ pub(crate) fn decay_limit(
         }
         if lo > 0.0 {
             for _ in 0..BISECTION_STEPS {
-                let mid = 0.5 * (lo + hi);
+                let mid = (lo * hi).sqrt();
                 if feasible(m, opts, mid, &mut eps) {
                     (lo, lo_eps) = (mid, eps[0]);
                 } else {

@@ -278,28 +278,39 @@ pub(super) fn decay_rate_infeasible(
         (None, Some(l)) => format!("max_gain_l = {l}"),
         (None, None) => String::new(),
     };
+    // the α named is rounded down, so that it stays feasible
+    let named = probe.largest.map(|(a, _)| floor_significant(a, 3));
     let mut limit = match probe.largest {
-        Some((a, eps)) => format!(
-            "the largest decay rate found feasible is α = {a:.4} rad/s (at ε = {eps:.3e}; halving α, then bisection to 1/32 of the step)"
+        Some((a, eps)) if a > 0.0 => format!(
+            "the largest decay rate found feasible is α = {} rad/s (at ε = {eps:.3e}; decades down from \
+             {alpha}, then bisection of log α to a factor 1.04)",
+            named.unwrap_or(a)
+        ),
+        Some(_) => format!(
+            "only α = 0 is feasible: no decade from {alpha}/10 down to {:e} is",
+            alpha * 10f64.powi(-decay_limit::DECADES)
         ),
         None => "not even α = 0 is feasible on the probed ε".to_string(),
+    };
+    let lower = match named {
+        Some(a) if a > 0.0 => format!("set min_decay_rate = {a} (the largest α found feasible)"),
+        Some(_) => "remove min_decay_rate (only α = 0 is feasible)".to_string(),
+        None => "remove min_decay_rate".to_string(),
     };
     let help = match probe.feasible_without_bounds {
         Some(true) => {
             limit.push_str(&format!(
                 "; without the gain bounds ({bounds}) α = {alpha} is feasible, so the bounds limit it"
             ));
-            format!(
-                "lower min_decay_rate to the α named, or raise the gain bounds ({bounds}): faster poles need larger gains"
-            )
+            format!("{lower}, or raise the gain bounds ({bounds}): faster poles need larger gains")
         }
         Some(false) => {
             limit.push_str(&format!(
                 "; without the gain bounds ({bounds}) no probed ε solves α = {alpha} either, so they are not the only limit"
             ));
-            "lower min_decay_rate to the α named, or widen [synthesis] epsilon".to_string()
+            format!("{lower}, or widen [synthesis] epsilon")
         }
-        None => "lower min_decay_rate to the α named, or widen [synthesis] epsilon".to_string(),
+        None => format!("{lower}, or widen [synthesis] epsilon"),
     };
     DesignError::DecayRateInfeasible(Box::new(DecayRateInfeasible {
         alpha,
@@ -311,6 +322,19 @@ pub(super) fn decay_rate_infeasible(
         limit,
         help,
     }))
+}
+
+/// `x` rounded down to `digits` significant digits (a feasible α named must stay so).
+fn floor_significant(x: f64, digits: i32) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.log10().floor() as i32);
+    let y = (x * scale).floor() / scale;
+    // the division may land a hair above x's digits; parse the printed digits back
+    format!("{y:.*e}", (digits - 1) as usize)
+        .parse()
+        .unwrap_or(y)
 }
 
 /// Every candidate failed independent verification; `reason` is the first one's (at

@@ -111,3 +111,39 @@ fn a_load_unit_off_the_robots_scale_is_an_error_at_unit() {
     let inp = inputs::load(&root().join("robots/three_link.urdf"), None).expect("loads");
     linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect("linearizes");
 }
+
+/// 4c: `min_decay_rate = 1e6` on a spec that designs at α = 1: the error names the largest
+/// feasible α it found (≥ 1, never 0), and the α named designs.
+#[test]
+fn an_infeasible_decay_rate_names_a_positive_alpha_that_designs() {
+    let spec = "decay_rate_huge";
+    let err = design_err("robots/three_link.urdf", spec);
+    assert_eq!(code(&err), "hinfgen::synthesis::decay_rate", "{err}");
+    let DesignError::DecayRateInfeasible(d) = &err else {
+        panic!("{err:?}");
+    };
+    let largest = d.largest_feasible.expect("α = 0 is feasible");
+    assert!(
+        largest >= 1.0,
+        "{largest}: the shipped spec designs at α = 1"
+    );
+    let msg = err.to_string();
+    assert!(!msg.contains("α = 0"), "{msg}");
+    let h = help(&err);
+    let named: f64 = h
+        .split("set min_decay_rate = ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no α named: {h}"));
+    assert!(named > 0.0 && named <= largest, "{named} / {largest}");
+    let text = std::fs::read_to_string(fixture(spec)).expect("reads");
+    let text = text.replace("min_decay_rate = 1e6", &format!("min_decay_rate = {named}"));
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let path = tmp.path().join("named.toml");
+    std::fs::write(&path, text).expect("writes");
+    let inp = inputs::load(&root().join("robots/three_link.urdf"), Some(&path)).expect("loads");
+    let opts = DesignOptions::from_spec(&inp.spec);
+    let d = design(&inp.urdf.model, &inp.spec, &opts, |_, _| {}).expect("the α named designs");
+    assert!(d.verification.spectral_abscissa <= -named * (1.0 - 1e-6));
+}
