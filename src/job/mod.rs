@@ -150,8 +150,10 @@ impl Falls {
         }
         let fix = if self.u0_zero {
             "set [operating_point] u0 = \"equilibrium\" so the controller supplies the holding torque; "
+                .to_string()
         } else {
-            ""
+            // the gate's own lever for its verdict (a slow recovery: the decay rate)
+            self.gate.fix().map(|f| f + "; ").unwrap_or_default()
         };
         format!(
             "{fix}`{}` shows the runs; {} writes the crate anyway",

@@ -151,9 +151,12 @@ pub struct GateResult {
     /// Peak ‖q ⊖ q₀‖∞ at rest (rad or m) and the run's failure, if any.
     pub rest_peak: f64,
     pub rest_failure: Option<RunFailure>,
-    /// Peak and final ‖q ⊖ q₀‖∞ of the push run (rad or m).
+    /// Peak and final ‖q ⊖ q₀‖∞ of the push run (rad or m), and its length (s).
     pub push_peak: f64,
     pub push_final: f64,
+    pub push_duration: f64,
+    /// The design's slowest continuous closed-loop pole, max Re λ (rad/s).
+    pub slowest_pole: f64,
     /// ‖Nᵀφ(x₀, u₀, 0)‖ (always computed).
     pub drift_norm: f64,
     /// max ‖h‖ over both runs (m or rad).
@@ -188,10 +191,21 @@ impl GateResult {
                 )
             }
             GateVerdict::PushNotRecovered { reason } => format!(
-                "does not recover from a small push (peak {:.2e}, final {:.2e}): {}",
-                self.push_peak,
+                "does not recover from a small push: the rule is ‖q ⊖ q₀‖∞ back to ≤ {} % of its peak \
+                 by the end of the {} s run, and it ends at {:.2e}, {:.1} % of its peak {:.2e}; {}",
+                100.0 * PUSH_RECOVERY,
+                self.push_duration,
                 self.push_final,
-                describe_reason(reason)
+                100.0 * self.push_final / self.push_peak,
+                self.push_peak,
+                match reason {
+                    FallReason::Unstable => format!(
+                        "x₀ is an equilibrium, but the loop comes back too slowly (its slowest pole is at \
+                         Re λ = {:.3e} rad/s)",
+                        self.slowest_pole
+                    ),
+                    r => describe_reason(r),
+                }
             ),
             GateVerdict::FootLeavesFloor { contact } => contact.describe(),
         }
@@ -199,6 +213,27 @@ impl GateResult {
 }
 
 impl GateResult {
+    /// The setting that fixes a slow recovery from the push: the decay rate its run needs
+    /// (`None` for the other verdicts, and when x₀ is not an equilibrium: the holding
+    /// torque is the fix then).
+    pub fn fix(&self) -> Option<String> {
+        let GateVerdict::PushNotRecovered {
+            reason: FallReason::Unstable,
+        } = &self.verdict
+        else {
+            return None;
+        };
+        // A pole at Re λ = −α leaves e^(−αT) of the push after T: ≤ 2 % needs α ≥ ln 50 / T.
+        let needed = (1.0 / PUSH_RECOVERY).ln() / self.push_duration;
+        let suggest = round_up_1(needed);
+        Some(format!(
+            "a loop whose slowest pole is at Re λ = −α keeps e^(−α·{T} s) of the push at the end of the run; ≤ {pct} % needs α ≥ ln({inv})/{T} s = {needed:.3} rad/s: set [synthesis] min_decay_rate = {suggest} (or more)",
+            T = self.push_duration,
+            pct = 100.0 * PUSH_RECOVERY,
+            inv = 1.0 / PUSH_RECOVERY,
+        ))
+    }
+
     /// "; standing on the floor: least f_n 6.13 N (`FL`), most friction used 0.327 of
     /// μ = 0.8 (`FR`)" (empty without ground contacts).
     fn standing_summary(&self) -> String {
@@ -217,6 +252,20 @@ impl GateResult {
             _ => String::new(),
         }
     }
+}
+
+/// What is left of the push at the end of its run, relative to its peak, for the gate to
+/// call it recovered.
+pub const PUSH_RECOVERY: f64 = 0.02;
+
+/// `x` rounded up to one significant digit (a decay rate suggested must meet the need).
+fn round_up_1(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    let y = (x / p).ceil() * p;
+    format!("{y:.0e}").parse().unwrap_or(y)
 }
 
 fn describe_reason(r: &FallReason) -> String {
@@ -348,7 +397,8 @@ pub fn gate(
         .position(|&d| d > opts.tolerance)
         .map(|k| k as f64 * at_rest.dt)
         .or(at_rest.failure.as_ref().map(|f| f.0));
-    let push_ok = push.failure.is_none() && push.final_deviation() <= 0.02 * push.peak_deviation;
+    let push_ok =
+        push.failure.is_none() && push.final_deviation() <= PUSH_RECOVERY * push.peak_deviation;
     let states = super::experiments::standing_forces(&plant, design)?;
     let standing: Vec<StandingContact> = plant
         .contacts
@@ -390,6 +440,8 @@ pub fn gate(
         rest_failure: at_rest.failure.map(|f| f.1),
         push_peak: push.peak_deviation,
         push_final: push.final_deviation(),
+        push_duration: opts.push_duration,
+        slowest_pole: design.figures.spectral_abscissa,
         drift_norm,
         constraint_residual_max: ctx.residual_max(),
         standing,

@@ -147,3 +147,43 @@ fn an_infeasible_decay_rate_names_a_positive_alpha_that_designs() {
     let d = design(&inp.urdf.model, &inp.spec, &opts, |_, _| {}).expect("the α named designs");
     assert!(d.verification.spectral_abscissa <= -named * (1.0 - 1e-6));
 }
+
+/// 4e: a push not back to 2 % of its peak in the 10 s run: the gate states the rule with
+/// the numbers measured, and the help names the decay rate that meets it (0.4 ≥ ln 50/10 s),
+/// with which the main job then writes the crate.
+#[test]
+fn a_slow_push_recovery_states_the_rule_and_names_min_decay_rate() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let out = tmp.path().join("crate");
+    let main_job = |spec: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+            .current_dir(root())
+            .args(["robots/three_link.urdf", "--no-simulate", "--spec"])
+            .arg(spec)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs")
+    };
+    let o = main_job(&fixture("slow_recovery"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(0), "{err}");
+    assert!(!out.exists());
+    for needle in [
+        "does not recover from a small push: the rule is ‖q ⊖ q₀‖∞ back to ≤ 2 % of its peak by the end of the 10 s run",
+        "% of its peak",
+        "comes back too slowly",
+        "ln(50)/10 s = 0.391 rad/s: set [synthesis] min_decay_rate = 0.4",
+    ] {
+        assert!(err.contains(needle), "no {needle:?} in {err}");
+    }
+    assert!(!err.contains("leaves it"), "{err}");
+    let text = std::fs::read_to_string(fixture("slow_recovery")).expect("reads");
+    let fixed = tmp.path().join("fixed.toml");
+    let text = text.replace("[synthesis]\n", "[synthesis]\nmin_decay_rate = 0.4\n");
+    std::fs::write(&fixed, text).expect("writes");
+    let o = main_job(&fixed);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "the lever named fixes it: {err}");
+    assert!(out.exists());
+}
