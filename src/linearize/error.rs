@@ -44,7 +44,7 @@ pub enum LinearizeError {
     ExactDimensions,
     #[error(
         "nothing left to control: the {rows} constraint rows (rank {rank}) hold all {nv} degrees of \
-         freedom of `{robot}`, so no active state remains (n_r = 0)"
+         freedom of `{robot}`, so no active state remains (n_r = 0){holders}"
     )]
     #[diagnostic(code(hinfgen::linearize::nothing_to_control), help("{help}"))]
     NothingToControl {
@@ -52,7 +52,14 @@ pub enum LinearizeError {
         nv: usize,
         rows: usize,
         rank: usize,
+        /// What each constraint holds, beginning with ": " (empty without constraints).
+        holders: String,
         help: String,
+        #[source_code]
+        src: crate::spec::SpecSource,
+        /// Each `[[constraint]]`, labelled with what it holds.
+        #[label(collection)]
+        labels: Vec<miette::LabeledSpan>,
     },
     #[error("[output] {0}")]
     #[diagnostic(code(hinfgen::linearize::output))]

@@ -286,12 +286,25 @@ pub fn linearize(
                     .map_or("?", |b| b.name.as_str())
             )
         };
+        let (holders, labels, idle) =
+            responsible_constraints(model, spec, &j, &plant.row_names, floating);
+        // a constraint that holds nothing is not the cause, but it is not needed either
+        let help = match idle.as_slice() {
+            [] => help,
+            names => format!(
+                "{help} ({} holds nothing and can go: the URDF fixes that link already)",
+                names.join(", ")
+            ),
+        };
         return Err(LinearizeError::NothingToControl {
             robot: model.name.clone(),
             nv,
             rows: j.nrows(),
             rank: decomposition.rank_j,
+            holders,
             help,
+            src: spec.spec.source.named_source(),
+            labels,
         });
     }
     degenerate_constraint_warnings(&j, &plant.row_names, decomposition.rank_j, &mut warnings);
@@ -606,6 +619,69 @@ pub fn linearize(
         contact_output_rows,
         warnings,
     })
+}
+
+/// For n_r = 0: each `[[constraint]]` with what its rows hold (their rank among the n_v
+/// degrees of freedom), as one sentence and as a label on its table. A constraint whose rows
+/// are zero holds nothing: its link is already fixed to the world (a fixed base's root).
+fn responsible_constraints(
+    model: &Model,
+    spec: &CheckedSpec,
+    j: &DMatrix<f64>,
+    row_names: &[String],
+    floating: bool,
+) -> (String, Vec<miette::LabeledSpan>, Vec<String>) {
+    let scale = j.amax().max(1.0);
+    let mut said = Vec::new();
+    let mut idle = Vec::new();
+    let mut labels = Vec::new();
+    for c in &spec.spec.constraints {
+        let n = c.name.as_str();
+        let rows: Vec<usize> = (0..row_names.len())
+            .filter(|&i| {
+                row_names[i] == n
+                    || row_names[i]
+                        .strip_prefix(n)
+                        .is_some_and(|r| r.starts_with('.'))
+            })
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let sub = j.select_rows(rows.iter());
+        let rank = super::decompose::constraint_rank(&sub, Some(1e-9 * scale));
+        let text = if rank == 0 {
+            idle.push(format!("`{n}`"));
+            let why = if floating {
+                "its link does not move relative to the world"
+            } else {
+                "its link is already fixed to the world (the URDF's root, no floating joint)"
+            };
+            format!(
+                "`{n}` holds nothing new: {why}, so its {} rows are zero",
+                rows.len()
+            )
+        } else if rank == model.nv {
+            format!(
+                "`{n}` alone holds every degree of freedom ({rank} of {}): it fixes its link, and with it {}",
+                model.nv,
+                if floating { "the whole robot" } else { "every joint between that link and the fixed root" }
+            )
+        } else {
+            format!("`{n}` holds {rank} of the {} degrees of freedom", model.nv)
+        };
+        labels.push(miette::LabeledSpan::new_with_span(
+            Some(text.clone()),
+            c.span.clone(),
+        ));
+        said.push(text);
+    }
+    let holders = if said.is_empty() {
+        String::new()
+    } else {
+        format!(": {}", said.join("; "))
+    };
+    (holders, labels, idle)
 }
 
 /// How far `[loads] unit` may be from the torque scale of the robot (either way): a

@@ -187,3 +187,40 @@ fn a_slow_push_recovery_states_the_rule_and_names_min_decay_rate() {
     assert_eq!(o.status.code(), Some(0), "the lever named fixes it: {err}");
     assert!(out.exists());
 }
+
+/// 4f: n_r = 0 on a fixed-base arm with its root welded: the error names the weld that
+/// holds nothing (the root is fixed already) and the one that holds every joint, and
+/// points at both tables.
+#[test]
+fn nothing_to_control_names_and_points_at_the_welds_responsible() {
+    let spec = "weld_root_fixed_base";
+    let err = lin_err("robots/three_link.urdf", spec);
+    assert_eq!(
+        code(&err),
+        "hinfgen::linearize::nothing_to_control",
+        "{err}"
+    );
+    let msg = err.to_string();
+    assert!(
+        msg.contains("`root` holds nothing new: its link is already fixed to the world")
+            && msg.contains("`hand` alone holds every degree of freedom (3 of 3)"),
+        "{msg}"
+    );
+    let labels: Vec<String> = err
+        .labels()
+        .into_iter()
+        .flatten()
+        .filter_map(|l| l.label().map(str::to_string))
+        .collect();
+    assert_eq!(labels.len(), 2, "{labels:?}");
+    assert!(labels[0].starts_with("`root`") && labels[1].starts_with("`hand`"));
+    let text = std::fs::read_to_string(fixture(spec)).expect("reads");
+    for (l, name) in err.labels().into_iter().flatten().zip(["root", "hand"]) {
+        assert!(
+            text[l.offset()..].starts_with(&format!("[[constraint]]\nname = \"{name}\"")),
+            "{name}"
+        );
+    }
+    let h = help(&err);
+    assert!(h.contains("`root` holds nothing and can go"), "{h}");
+}
