@@ -175,11 +175,30 @@ pub fn weak_control_note(lin: &linearize::Linearization) -> Option<String> {
     } else {
         None
     };
+    // With every joint of the mode motorised, more motors are not the fix: a posture at
+    // which the held points cannot move along every held axis is.
+    let motorised = lin.state_names[..lin.state_names.len() / 2]
+        .iter()
+        .filter_map(|q| q.strip_prefix("q."))
+        .filter(|q| !q.starts_with(crate::model::ROOT_JOINT))
+        .all(|q| lin.input_names.iter().any(|u| u == q));
+    let fix = if lin.singular_postures.is_empty() || !motorised {
+        "Change the actuation or the contacts (point feet held flat with kind = \"weld\", or a motor \
+         on a joint that mode moves)"
+            .to_string()
+    } else {
+        format!(
+            "Every joint has its motor; the posture is singular: at q₀ the joints of {} cannot move \
+             their held point along every held axis (a straight leg), so the forces along it are reached \
+             by no torque. Bend the knees in [operating_point] q (the shipped robots/solo12.toml stands \
+             with FL_HFE = 0.8, FL_KFE = -1.6)",
+            lin.singular_postures.join(", ")
+        )
+    };
     Some(format!(
         "; the unstable mode at λ = {:.3} rad/s{} is barely controllable: σ_min[A_r − λI, B]/σ₁ = {:.3e} \
          (below {WEAK_CONTROL_MARGIN:e}): the motors hardly reach it, the LMI needs huge gains for it \
-         and its solves are ill-conditioned. Change the actuation or the contacts (point feet held flat \
-         with kind = \"weld\", or a motor on a joint that mode moves)",
+         and its solves are ill-conditioned. {fix}",
         lambda.re,
         motion.unwrap_or_default(),
         margin
@@ -363,7 +382,10 @@ pub(super) fn no_solution(
         solves: result.solves(),
         statuses: statuses_text(result),
         help: match weak_control_note(lin) {
-            Some(note) => format!("the structural checks passed, but{note}"),
+            Some(note) => format!(
+                "the structural checks passed, but{}",
+                note.strip_prefix(';').unwrap_or(&note)
+            ),
             None => "the structural checks passed, so widen [synthesis] epsilon, relax max_gain_kr / max_gain_l, \
                      or try search = \"grid\" to see γ(ε)"
                 .into(),

@@ -76,6 +76,9 @@ pub struct Linearization {
     /// Names of the z rows `[output] contact` appended (after the effort rows), e.g.
     /// `FL.normal` or `FL.friction2`; empty without.
     pub contact_output_rows: Vec<String>,
+    /// The constraints at a singular posture at q₀: their joints cannot move the held
+    /// point along every held axis (a straight leg), as "`FL` (FL_HAA, FL_HFE, FL_KFE)".
+    pub singular_postures: Vec<String>,
     pub warnings: Vec<String>,
 }
 
@@ -617,8 +620,56 @@ pub fn linearize(
         unreduced,
         contact_forces,
         contact_output_rows,
+        singular_postures: singular_postures(model, spec, &j, &plant.row_names),
         warnings,
     })
+}
+
+/// The constraints whose own joints (the columns of their rows outside the free-flyer
+/// root) lose rank at q₀: a straight leg cannot move its foot along itself, so the feet's
+/// forces along the leg are reached by no torque (σ_min/σ_max below 1e-6 of those rows).
+fn singular_postures(
+    model: &Model,
+    spec: &CheckedSpec,
+    j: &DMatrix<f64>,
+    row_names: &[String],
+) -> Vec<String> {
+    let names = model.tangent_names();
+    let joint_cols: Vec<usize> = (0..model.nv)
+        .filter(|&k| !names[k].starts_with(crate::model::ROOT_JOINT))
+        .collect();
+    let mut out = Vec::new();
+    for c in &spec.spec.constraints {
+        let n = c.name.as_str();
+        let rows: Vec<usize> = (0..row_names.len())
+            .filter(|&i| {
+                row_names[i] == n
+                    || row_names[i]
+                        .strip_prefix(n)
+                        .is_some_and(|r| r.starts_with('.'))
+            })
+            .collect();
+        let sub = j.select_rows(rows.iter()).select_columns(joint_cols.iter());
+        let scale = sub.amax();
+        let cols: Vec<usize> = (0..sub.ncols())
+            .filter(|&k| sub.column(k).amax() > 1e-9 * scale)
+            .collect();
+        if rows.is_empty() || scale == 0.0 || cols.len() < rows.len() {
+            continue;
+        }
+        let Some(svd) = crate::linalg::jacobi_svd(&sub.select_columns(cols.iter())) else {
+            continue;
+        };
+        let (hi, lo) = (svd.sigma.max(), svd.sigma.min());
+        if svd.sigma.len() >= rows.len() && lo <= 1e-6 * hi {
+            let joints: Vec<&str> = cols
+                .iter()
+                .map(|&k| names[joint_cols[k]].as_str())
+                .collect();
+            out.push(format!("`{n}` ({})", joints.join(", ")));
+        }
+    }
+    out
 }
 
 /// For n_r = 0: each `[[constraint]]` with what its rows hold (their rank among the n_v

@@ -224,3 +224,23 @@ fn nothing_to_control_names_and_points_at_the_welds_responsible() {
     let h = help(&err);
     assert!(h.contains("`root` holds nothing and can go"), "{h}");
 }
+
+/// 4g: solo12 with straight legs (init's q₀ = 0): the weakly controllable mode is blamed
+/// on the singular posture, with the legs named and the knees to bend, not on a missing
+/// motor.
+#[test]
+fn straight_legs_are_named_as_a_singular_posture() {
+    let err = design_err("robots/solo12.urdf", "solo12_straight_legs");
+    let h = help(&err);
+    assert_eq!(code(&err), "hinfgen::synthesis::no_solution", "{err}");
+    for needle in [
+        "the posture is singular",
+        "`FL_FOOT` (FL_HAA, FL_HFE, FL_KFE)",
+        "`HR_FOOT` (HR_HAA, HR_HFE, HR_KFE)",
+        "Bend the knees in [operating_point] q",
+    ] {
+        assert!(h.contains(needle), "no {needle:?} in {h}");
+    }
+    assert!(!h.contains("a motor on a joint"), "{h}");
+    assert!(!h.contains("but;"), "{h}");
+}
