@@ -146,6 +146,28 @@ pub(super) fn choose<'r>(
     (None, rejected)
 }
 
+/// When a decay rate is asked, the two limits meet: α needs fast gains, the rate needs
+/// slow ones, and the gain bounds set between them; says so, with the settings in force.
+fn meeting_limits(opts: &DesignOptions) -> String {
+    let alpha = opts.solve.decay_rate;
+    if alpha <= 0.0 {
+        return String::new();
+    }
+    let bounds = match (opts.solve.max_gain_kr, opts.solve.max_gain_l) {
+        (Some(k), Some(l)) => format!("max_gain_kr = {k}, max_gain_l = {l}"),
+        (Some(k), None) => format!("max_gain_kr = {k}"),
+        (None, Some(l)) => format!("max_gain_l = {l}"),
+        (None, None) => "no gain bounds".to_string(),
+    };
+    format!(
+        ". Two limits meet here: min_decay_rate = {alpha} needs gains fast enough for every pole at \
+         Re λ ≤ −{alpha}, and {} Hz needs them slow; with {bounds} these gains break γ sampled, so \
+         tighter bounds make α = {alpha} infeasible unless min_decay_rate is lowered with them (a lower \
+         α and the bounds together, or the faster rate, are the ways out)",
+        opts.sample_rate_hz
+    )
+}
+
 /// Re-verifies the chosen gains sampled at the crate's rate: an unstable sampled loop is
 /// an error naming the rate needed; a sampled norm above γ is one too, unless
 /// `allow_sampled_excess` (then the finding stays in the verification's warnings).
@@ -172,8 +194,9 @@ pub(super) fn sampled_design(
             fastest_pole: verification.continuous_fastest_pole,
             rate_needed_hz,
             help: format!(
-                "{faster}, or slow the closed loop by bounding the gains ([synthesis] max_gain_kr / max_gain_l); \
+                "{faster}, or slow the closed loop by bounding the gains ([synthesis] max_gain_kr / max_gain_l){}; \
                  {} ships it anyway, with the sampled norm stated",
+                meeting_limits(opts),
                 crate::lever::Lever::AllowSampledExcess
             ),
         });

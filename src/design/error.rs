@@ -321,7 +321,10 @@ pub(super) fn decay_rate_infeasible(
             limit.push_str(&format!(
                 "; without the gain bounds ({bounds}) α = {alpha} is feasible, so the bounds limit it"
             ));
-            format!("{lower}, or raise the gain bounds ({bounds}): faster poles need larger gains")
+            format!("{lower}, or raise the gain bounds ({bounds}): faster poles need larger gains, which the \
+                 crate's rate of {} Hz must then still hold (two limits meet there: the design is \
+                 re-verified sampled, and a sampled norm above γ asks for slower gains again)",
+                opts.sample_rate_hz)
         }
         Some(false) => {
             limit.push_str(&format!(

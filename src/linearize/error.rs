@@ -42,25 +42,9 @@ pub enum LinearizeError {
     #[error("exact linearization: bases, operating point, u or w of the wrong size")]
     #[diagnostic(code(hinfgen::linearize::exact_dimensions))]
     ExactDimensions,
-    #[error(
-        "nothing left to control: the {rows} constraint rows (rank {rank}) hold all {nv} degrees of \
-         freedom of `{robot}`, so no active state remains (n_r = 0){holders}"
-    )]
-    #[diagnostic(code(hinfgen::linearize::nothing_to_control), help("{help}"))]
-    NothingToControl {
-        robot: String,
-        nv: usize,
-        rows: usize,
-        rank: usize,
-        /// What each constraint holds, beginning with ": " (empty without constraints).
-        holders: String,
-        help: String,
-        #[source_code]
-        src: crate::spec::SpecSource,
-        /// Each `[[constraint]]`, labelled with what it holds.
-        #[label(collection)]
-        labels: Vec<miette::LabeledSpan>,
-    },
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    NothingToControl(Box<NothingToControl>),
     #[error("[output] {0}")]
     #[diagnostic(code(hinfgen::linearize::output))]
     Output(String),
@@ -203,4 +187,27 @@ pub struct LoadUnit {
     /// `unit` in `[loads]`.
     #[label("the load per unit of its static state")]
     pub at: Option<miette::SourceSpan>,
+}
+
+/// The constraints hold every degree of freedom, n_r = 0 (boxed in [`LinearizeError`]: it
+/// carries the spec's text for its labels).
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error(
+    "nothing left to control: the {rows} constraint rows (rank {rank}) hold all {nv} degrees of \
+     freedom of `{robot}`, so no active state remains (n_r = 0){holders}"
+)]
+#[diagnostic(code(hinfgen::linearize::nothing_to_control), help("{help}"))]
+pub struct NothingToControl {
+    pub robot: String,
+    pub nv: usize,
+    pub rows: usize,
+    pub rank: usize,
+    /// What each constraint holds, beginning with ": " (empty without constraints).
+    pub holders: String,
+    pub help: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// Each `[[constraint]]`, labelled with what it holds.
+    #[label(collection)]
+    pub labels: Vec<miette::LabeledSpan>,
 }

@@ -5,7 +5,7 @@ use crate::lever::Lever;
 use nalgebra::{DMatrix, DVector};
 
 use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
-use super::error::{LinearizeError, LoadUnit, OffManifold, OutputBlind};
+use super::error::{LinearizeError, LoadUnit, NothingToControl, OffManifold, OutputBlind};
 use super::findings::{
     Checks, ContactShift, Direction, RemovedFamily, SensorFix, StaticDirection, UncontrollableMode,
     UndetectableMode,
@@ -299,16 +299,18 @@ pub fn linearize(
                 names.join(", ")
             ),
         };
-        return Err(LinearizeError::NothingToControl {
-            robot: model.name.clone(),
-            nv,
-            rows: j.nrows(),
-            rank: decomposition.rank_j,
-            holders,
-            help,
-            src: spec.spec.source.named_source(),
-            labels,
-        });
+        return Err(LinearizeError::NothingToControl(Box::new(
+            NothingToControl {
+                robot: model.name.clone(),
+                nv,
+                rows: j.nrows(),
+                rank: decomposition.rank_j,
+                holders,
+                help,
+                src: spec.spec.source.named_source(),
+                labels,
+            },
+        )));
     }
     degenerate_constraint_warnings(&j, &plant.row_names, decomposition.rank_j, &mut warnings);
     let user = |rows: &Vec<Vec<f64>>| -> Result<DMatrix<f64>, LinearizeError> {

@@ -32,10 +32,10 @@ fn warned(name: &str, needles: &[&str]) {
 #[test]
 fn nothing_left_to_control_is_an_error_that_says_why() {
     let err = lin("nothing_to_control").expect_err("n_r = 0");
-    let LinearizeError::NothingToControl { nv, rows, rank, .. } = &err else {
+    let LinearizeError::NothingToControl(n) = &err else {
         panic!("{err:?}");
     };
-    assert_eq!((*nv, *rows, *rank), (3, 3, 3));
+    assert_eq!((n.nv, n.rows, n.rank), (3, 3, 3));
     let help = miette::Diagnostic::help(&err).expect("a help").to_string();
     assert!(
         help.contains("welded to the world")
@@ -334,10 +334,10 @@ fn a_published_legged_robot_with_a_welded_base_is_refused_with_the_reason() {
     .expect("loads");
     let err =
         linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect_err("n_r = 0");
-    let LinearizeError::NothingToControl { nv, rows, rank, .. } = &err else {
+    let LinearizeError::NothingToControl(n) = &err else {
         panic!("{err:?}");
     };
-    assert_eq!((*nv, *rows, *rank), (12, 12, 12));
+    assert_eq!((n.nv, n.rows, n.rank), (12, 12, 12));
     let help = miette::Diagnostic::help(&err).expect("a help").to_string();
     assert!(
         help.contains("base_link") && help.contains("floating"),

@@ -131,10 +131,10 @@ fn a_weld_of_the_whole_pose_makes_a_six_joint_arm_rigid() {
     let inp = load("ur5_robot", "ur5_weld_all");
     let err =
         linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect_err("n_r = 0");
-    let LinearizeError::NothingToControl { nv, rows, rank, .. } = &err else {
+    let LinearizeError::NothingToControl(n) = &err else {
         panic!("{err:?}");
     };
-    assert_eq!((*nv, *rows, *rank), (6, 6, 6));
+    assert_eq!((n.nv, n.rows, n.rank), (6, 6, 6));
 }
 
 #[test]
