@@ -175,11 +175,30 @@ pub fn weak_control_note(lin: &linearize::Linearization) -> Option<String> {
     } else {
         None
     };
+    // With every joint of the mode motorised, more motors are not the fix: a posture at
+    // which the held points cannot move along every held axis is.
+    let motorised = lin.state_names[..lin.state_names.len() / 2]
+        .iter()
+        .filter_map(|q| q.strip_prefix("q."))
+        .filter(|q| !q.starts_with(crate::model::ROOT_JOINT))
+        .all(|q| lin.input_names.iter().any(|u| u == q));
+    let fix = if lin.singular_postures.is_empty() || !motorised {
+        "Change the actuation or the contacts (point feet held flat with kind = \"weld\", or a motor \
+         on a joint that mode moves)"
+            .to_string()
+    } else {
+        format!(
+            "Every joint has its motor; the posture is singular: at q₀ the joints of {} cannot move \
+             their held point along every held axis (a straight leg), so the forces along it are reached \
+             by no torque. Bend the knees in [operating_point] q (the shipped robots/solo12.toml stands \
+             with FL_HFE = 0.8, FL_KFE = -1.6)",
+            lin.singular_postures.join(", ")
+        )
+    };
     Some(format!(
         "; the unstable mode at λ = {:.3} rad/s{} is barely controllable: σ_min[A_r − λI, B]/σ₁ = {:.3e} \
          (below {WEAK_CONTROL_MARGIN:e}): the motors hardly reach it, the LMI needs huge gains for it \
-         and its solves are ill-conditioned. Change the actuation or the contacts (point feet held flat \
-         with kind = \"weld\", or a motor on a joint that mode moves)",
+         and its solves are ill-conditioned. {fix}",
         lambda.re,
         motion.unwrap_or_default(),
         margin
@@ -278,28 +297,42 @@ pub(super) fn decay_rate_infeasible(
         (None, Some(l)) => format!("max_gain_l = {l}"),
         (None, None) => String::new(),
     };
+    // the α named is rounded down, so that it stays feasible
+    let named = probe.largest.map(|(a, _)| floor_significant(a, 3));
     let mut limit = match probe.largest {
-        Some((a, eps)) => format!(
-            "the largest decay rate found feasible is α = {a:.4} rad/s (at ε = {eps:.3e}; halving α, then bisection to 1/32 of the step)"
+        Some((a, eps)) if a > 0.0 => format!(
+            "the largest decay rate found feasible is α = {} rad/s (at ε = {eps:.3e}; decades down from \
+             {alpha}, then bisection of log α to a factor 1.04)",
+            named.unwrap_or(a)
+        ),
+        Some(_) => format!(
+            "only α = 0 is feasible: no decade from {alpha}/10 down to {:e} is",
+            alpha * 10f64.powi(-decay_limit::DECADES)
         ),
         None => "not even α = 0 is feasible on the probed ε".to_string(),
+    };
+    let lower = match named {
+        Some(a) if a > 0.0 => format!("set min_decay_rate = {a} (the largest α found feasible)"),
+        Some(_) => "remove min_decay_rate (only α = 0 is feasible)".to_string(),
+        None => "remove min_decay_rate".to_string(),
     };
     let help = match probe.feasible_without_bounds {
         Some(true) => {
             limit.push_str(&format!(
                 "; without the gain bounds ({bounds}) α = {alpha} is feasible, so the bounds limit it"
             ));
-            format!(
-                "lower min_decay_rate to the α named, or raise the gain bounds ({bounds}): faster poles need larger gains"
-            )
+            format!("{lower}, or raise the gain bounds ({bounds}): faster poles need larger gains, which the \
+                 crate's rate of {} Hz must then still hold (two limits meet there: the design is \
+                 re-verified sampled, and a sampled norm above γ asks for slower gains again)",
+                opts.sample_rate_hz)
         }
         Some(false) => {
             limit.push_str(&format!(
                 "; without the gain bounds ({bounds}) no probed ε solves α = {alpha} either, so they are not the only limit"
             ));
-            "lower min_decay_rate to the α named, or widen [synthesis] epsilon".to_string()
+            format!("{lower}, or widen [synthesis] epsilon")
         }
-        None => "lower min_decay_rate to the α named, or widen [synthesis] epsilon".to_string(),
+        None => format!("{lower}, or widen [synthesis] epsilon"),
     };
     DesignError::DecayRateInfeasible(Box::new(DecayRateInfeasible {
         alpha,
@@ -331,6 +364,19 @@ pub(super) fn decay_rate_infeasible_plain(
     }))
 }
 
+/// `x` rounded down to `digits` significant digits (a feasible α named must stay so).
+fn floor_significant(x: f64, digits: i32) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.log10().floor() as i32);
+    let y = (x * scale).floor() / scale;
+    // the division may land a hair above x's digits; parse the printed digits back
+    format!("{y:.*e}", (digits - 1) as usize)
+        .parse()
+        .unwrap_or(y)
+}
+
 /// Every candidate failed independent verification; `reason` is the first one's (at
 /// `epsilon`).
 pub(super) fn verification_failed(
@@ -357,7 +403,10 @@ pub(super) fn no_solution(
         solves: result.solves(),
         statuses: statuses_text(result),
         help: match weak_control_note(lin) {
-            Some(note) => format!("the structural checks passed, but{note}"),
+            Some(note) => format!(
+                "the structural checks passed, but{}",
+                note.strip_prefix(';').unwrap_or(&note)
+            ),
             None => "the structural checks passed, so widen [synthesis] epsilon, relax max_gain_kr / max_gain_l, \
                      or try search = \"grid\" to see γ(ε)"
                 .into(),

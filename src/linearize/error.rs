@@ -42,21 +42,18 @@ pub enum LinearizeError {
     #[error("exact linearization: bases, operating point, u or w of the wrong size")]
     #[diagnostic(code(hinfgen::linearize::exact_dimensions))]
     ExactDimensions,
-    #[error(
-        "nothing left to control: the {rows} constraint rows (rank {rank}) hold all {nv} degrees of \
-         freedom of `{robot}`, so no active state remains (n_r = 0)"
-    )]
-    #[diagnostic(code(hinfgen::linearize::nothing_to_control), help("{help}"))]
-    NothingToControl {
-        robot: String,
-        nv: usize,
-        rows: usize,
-        rank: usize,
-        help: String,
-    },
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    NothingToControl(Box<NothingToControl>),
     #[error("[output] {0}")]
     #[diagnostic(code(hinfgen::linearize::output))]
     Output(String),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    OutputBlind(Box<OutputBlind>),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    LoadUnit(Box<LoadUnit>),
     #[error(transparent)]
     #[diagnostic(transparent)]
     NoStandingTorque(Box<NoStandingTorque>),
@@ -152,4 +149,65 @@ pub struct OffManifold {
     /// The `[[constraint]]` table of the worst row (none for a URDF mimic row).
     #[label("{worst}")]
     pub at: Option<miette::SourceSpan>,
+}
+
+/// The performance output z puts no weight on the robot's active state (C₁ = 0): γ would
+/// bound the effort (or nothing) and certify nothing about the robot.
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error(
+    "[output] does not see the robot's state ({cause}), so a bound γ on z certifies nothing \
+     about the robot's motion"
+)]
+#[diagnostic(code(hinfgen::linearize::output_blind), help("{help}"))]
+pub struct OutputBlind {
+    /// Why C₁ is zero and what is left of z.
+    pub cause: String,
+    /// The weight to add.
+    pub help: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// The `[output]` table.
+    #[label("no weight on a coordinate that moves")]
+    pub at: Option<miette::SourceSpan>,
+}
+
+/// `[loads] unit` far off the robot's torque scale: the load estimate would vanish from
+/// the model or swamp it.
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error("[loads] unit = {unit:e} is off the robot's scale: {reason}")]
+#[diagnostic(code(hinfgen::linearize::load_unit), help("{help}"))]
+pub struct LoadUnit {
+    pub unit: f64,
+    /// The torque scale it was compared with, and what follows.
+    pub reason: String,
+    /// The range to pick from.
+    pub help: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// `unit` in `[loads]`.
+    #[label("the load per unit of its static state")]
+    pub at: Option<miette::SourceSpan>,
+}
+
+/// The constraints hold every degree of freedom, n_r = 0 (boxed in [`LinearizeError`]: it
+/// carries the spec's text for its labels).
+#[derive(Debug, Clone, thiserror::Error, miette::Diagnostic)]
+#[error(
+    "nothing left to control: the {rows} constraint rows (rank {rank}) hold all {nv} degrees of \
+     freedom of `{robot}`, so no active state remains (n_r = 0){holders}"
+)]
+#[diagnostic(code(hinfgen::linearize::nothing_to_control), help("{help}"))]
+pub struct NothingToControl {
+    pub robot: String,
+    pub nv: usize,
+    pub rows: usize,
+    pub rank: usize,
+    /// What each constraint holds, beginning with ": " (empty without constraints).
+    pub holders: String,
+    pub help: String,
+    #[source_code]
+    pub src: crate::spec::SpecSource,
+    /// Each `[[constraint]]`, labelled with what it holds.
+    #[label(collection)]
+    pub labels: Vec<miette::LabeledSpan>,
 }

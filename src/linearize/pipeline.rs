@@ -5,7 +5,7 @@ use crate::lever::Lever;
 use nalgebra::{DMatrix, DVector};
 
 use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
-use super::error::{LinearizeError, OffManifold};
+use super::error::{LinearizeError, LoadUnit, NothingToControl, OffManifold, OutputBlind};
 use super::findings::{
     Checks, ContactShift, Direction, RemovedFamily, SensorFix, StaticDirection, UncontrollableMode,
     UndetectableMode,
@@ -76,6 +76,9 @@ pub struct Linearization {
     /// Names of the z rows `[output] contact` appended (after the effort rows), e.g.
     /// `FL.normal` or `FL.friction2`; empty without.
     pub contact_output_rows: Vec<String>,
+    /// The constraints at a singular posture at q₀: their joints cannot move the held
+    /// point along every held axis (a straight leg), as "`FL` (FL_HAA, FL_HFE, FL_KFE)".
+    pub singular_postures: Vec<String>,
     pub warnings: Vec<String>,
 }
 
@@ -286,13 +289,28 @@ pub fn linearize(
                     .map_or("?", |b| b.name.as_str())
             )
         };
-        return Err(LinearizeError::NothingToControl {
-            robot: model.name.clone(),
-            nv,
-            rows: j.nrows(),
-            rank: decomposition.rank_j,
-            help,
-        });
+        let (holders, labels, idle) =
+            responsible_constraints(model, spec, &j, &plant.row_names, floating);
+        // a constraint that holds nothing is not the cause, but it is not needed either
+        let help = match idle.as_slice() {
+            [] => help,
+            names => format!(
+                "{help} ({} holds nothing and can go: the URDF fixes that link already)",
+                names.join(", ")
+            ),
+        };
+        return Err(LinearizeError::NothingToControl(Box::new(
+            NothingToControl {
+                robot: model.name.clone(),
+                nv,
+                rows: j.nrows(),
+                rank: decomposition.rank_j,
+                holders,
+                help,
+                src: spec.spec.source.named_source(),
+                labels,
+            },
+        )));
     }
     degenerate_constraint_warnings(&j, &plant.row_names, decomposition.rank_j, &mut warnings);
     let user = |rows: &Vec<Vec<f64>>| -> Result<DMatrix<f64>, LinearizeError> {
@@ -369,6 +387,9 @@ pub fn linearize(
     // The loads' response Nᵀ∂φ/∂d, taken exactly as D₁ is (same scheme, same steps).
     let n_d = spec.loads.len();
     let unit = spec.spec.loads.unit;
+    if n_d > 0 {
+        check_load_unit(model, spec, &u_eq)?;
+    }
     let a_d = if n_d == 0 {
         DMatrix::zeros(null_basis.ncols(), 0)
     } else {
@@ -494,6 +515,7 @@ pub fn linearize(
         d12,
         k_rho_null: None,
     };
+    blind_output(&linear, model, spec, &null_basis)?;
     degenerate_signal_warnings(&linear, &c_physical, spec, &mut warnings);
     // Remove the equilibrium families the sensors cannot see (see `reduce`).
     let mut removed = Vec::new();
@@ -600,8 +622,273 @@ pub fn linearize(
         unreduced,
         contact_forces,
         contact_output_rows,
+        singular_postures: singular_postures(model, spec, &j, &plant.row_names),
         warnings,
     })
+}
+
+/// The constraints whose own joints (the columns of their rows outside the free-flyer
+/// root) lose rank at q₀: a straight leg cannot move its foot along itself, so the feet's
+/// forces along the leg are reached by no torque (σ_min/σ_max below 1e-6 of those rows).
+fn singular_postures(
+    model: &Model,
+    spec: &CheckedSpec,
+    j: &DMatrix<f64>,
+    row_names: &[String],
+) -> Vec<String> {
+    let names = model.tangent_names();
+    let joint_cols: Vec<usize> = (0..model.nv)
+        .filter(|&k| !names[k].starts_with(crate::model::ROOT_JOINT))
+        .collect();
+    let mut out = Vec::new();
+    for c in &spec.spec.constraints {
+        let n = c.name.as_str();
+        let rows: Vec<usize> = (0..row_names.len())
+            .filter(|&i| {
+                row_names[i] == n
+                    || row_names[i]
+                        .strip_prefix(n)
+                        .is_some_and(|r| r.starts_with('.'))
+            })
+            .collect();
+        let sub = j.select_rows(rows.iter()).select_columns(joint_cols.iter());
+        let scale = sub.amax();
+        let cols: Vec<usize> = (0..sub.ncols())
+            .filter(|&k| sub.column(k).amax() > 1e-9 * scale)
+            .collect();
+        if rows.is_empty() || scale == 0.0 || cols.len() < rows.len() {
+            continue;
+        }
+        let Some(svd) = crate::linalg::jacobi_svd(&sub.select_columns(cols.iter())) else {
+            continue;
+        };
+        let (hi, lo) = (svd.sigma.max(), svd.sigma.min());
+        if svd.sigma.len() >= rows.len() && lo <= 1e-6 * hi {
+            let joints: Vec<&str> = cols
+                .iter()
+                .map(|&k| names[joint_cols[k]].as_str())
+                .collect();
+            out.push(format!("`{n}` ({})", joints.join(", ")));
+        }
+    }
+    out
+}
+
+/// For n_r = 0: each `[[constraint]]` with what its rows hold (their rank among the n_v
+/// degrees of freedom), as one sentence and as a label on its table. A constraint whose rows
+/// are zero holds nothing: its link is already fixed to the world (a fixed base's root).
+fn responsible_constraints(
+    model: &Model,
+    spec: &CheckedSpec,
+    j: &DMatrix<f64>,
+    row_names: &[String],
+    floating: bool,
+) -> (String, Vec<miette::LabeledSpan>, Vec<String>) {
+    let scale = j.amax().max(1.0);
+    let mut said = Vec::new();
+    let mut idle = Vec::new();
+    let mut labels = Vec::new();
+    for c in &spec.spec.constraints {
+        let n = c.name.as_str();
+        let rows: Vec<usize> = (0..row_names.len())
+            .filter(|&i| {
+                row_names[i] == n
+                    || row_names[i]
+                        .strip_prefix(n)
+                        .is_some_and(|r| r.starts_with('.'))
+            })
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let sub = j.select_rows(rows.iter());
+        let rank = super::decompose::constraint_rank(&sub, Some(1e-9 * scale));
+        let text = if rank == 0 {
+            idle.push(format!("`{n}`"));
+            let why = if floating {
+                "its link does not move relative to the world"
+            } else {
+                "its link is already fixed to the world (the URDF's root, no floating joint)"
+            };
+            format!(
+                "`{n}` holds nothing new: {why}, so its {} rows are zero",
+                rows.len()
+            )
+        } else if rank == model.nv {
+            format!(
+                "`{n}` alone holds every degree of freedom ({rank} of {}): it fixes its link, and with it {}",
+                model.nv,
+                if floating { "the whole robot" } else { "every joint between that link and the fixed root" }
+            )
+        } else {
+            format!("`{n}` holds {rank} of the {} degrees of freedom", model.nv)
+        };
+        labels.push(miette::LabeledSpan::new_with_span(
+            Some(text.clone()),
+            c.span.clone(),
+        ));
+        said.push(text);
+    }
+    let holders = if said.is_empty() {
+        String::new()
+    } else {
+        format!(": {}", said.join("; "))
+    };
+    (holders, labels, idle)
+}
+
+/// How far `[loads] unit` may be from the torque scale of the robot (either way): a
+/// load state's column of A_ρ is `unit` times a load's response, which competes with the
+/// motors' columns of B (per N·m) and with the holding torques; three decades either side
+/// keep it within the rank tolerance of the checks (the shipped specs are within 15×).
+pub(crate) const LOAD_UNIT_DECADES: f64 = 3.0;
+
+/// A load unit far off the robot's torque scale makes the load's column vanish (the load
+/// looks like an equilibrium nobody sees and is removed) or swamp the rest (the checks
+/// find everything else negligible and call the model undetectable).
+fn check_load_unit(
+    model: &Model,
+    spec: &CheckedSpec,
+    u_eq: &DVector<f64>,
+) -> Result<(), LinearizeError> {
+    let unit = spec.spec.loads.unit;
+    let names = model.coordinate_names();
+    // the torque scale: the largest holding torque at q₀ (gravity's), else the largest
+    // effort limit of a motor
+    let holding = spec
+        .actuated
+        .iter()
+        .zip(u_eq.iter())
+        .map(|(&i, u)| {
+            (
+                u.abs(),
+                format!("the largest holding torque at q₀, `{}`", names[i]),
+            )
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .filter(|(t, _)| *t > 0.0 && t.is_finite());
+    let effort = || {
+        spec.actuated
+            .iter()
+            .filter_map(|&i| {
+                Some((
+                    model.effort_limit(i)?,
+                    format!("the effort limit of `{}`", names[i]),
+                ))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+    };
+    let Some((scale, what)) = holding.or_else(effort) else {
+        return Ok(());
+    };
+    let k = 10f64.powf(LOAD_UNIT_DECADES);
+    let (lo, hi) = (scale / k, scale * k);
+    if (lo..=hi).contains(&unit) {
+        return Ok(());
+    }
+    let ratio = unit / scale;
+    let effect = if unit < lo {
+        "vanishes next to the motors' (the checks take the load for an equilibrium no sensor \
+         sees and drop it, or the solver loses it in round-off)"
+    } else {
+        "swamps the rest of the model (the checks then find the sensors negligible and call the \
+         model undetectable)"
+    };
+    let round = 10f64.powf(scale.log10().round());
+    Err(LinearizeError::LoadUnit(Box::new(LoadUnit {
+        unit,
+        reason: format!(
+            "one unit of a load's static state is {unit:e} N·m (or N){}, {ratio:.1e} times the torque \
+             scale {scale:.4} N·m ({what}); beyond 10^±{LOAD_UNIT_DECADES} of it the load's column of A_ρ {effect}",
+            if spec.spec.loads.unit_span.is_none() { " (unwritten: the default)" } else { "" }
+        ),
+        help: format!(
+            "set [loads] unit between {lo:.3e} and {hi:.3e} (10^±{LOAD_UNIT_DECADES} × {scale:.4} N·m), \
+             about the size of the load expected, e.g. unit = {round}"
+        ),
+        src: spec.spec.source.named_source(),
+        at: spec
+            .spec
+            .loads
+            .unit_span
+            .clone()
+            .map(miette::SourceSpan::from),
+    })))
+}
+
+/// z must see the active state: with C₁ = 0 (including the contact rows) the bound γ is
+/// one on the effort or the estimation error alone and says nothing of where the robot is
+/// (z ≡ 0 even gives γ → 0, which the solver cannot reproduce).
+fn blind_output(
+    linear: &LinearModel,
+    model: &Model,
+    spec: &CheckedSpec,
+    null_basis: &DMatrix<f64>,
+) -> Result<(), LinearizeError> {
+    let out = &spec.spec.output;
+    // Relative to the weights written, so weights on coordinates the constraints hold
+    // (projected to round-off) count as none.
+    let written = match &out.c1 {
+        ActiveOutput::Weights(w) => w
+            .iter()
+            .flatten()
+            .map(|t| t.coefficient.abs())
+            .fold(0.0, f64::max),
+        ActiveOutput::Block(Block::Matrix(m)) => {
+            m.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max)
+        }
+        ActiveOutput::Block(_) => 1.0,
+    };
+    if linear.c1.amax() > 1e-9 * written.max(1.0) {
+        return Ok(());
+    }
+    let cause = match &out.c1 {
+        ActiveOutput::Block(Block::Zero) => "C1 = \"zero\"".to_string(),
+        ActiveOutput::Weights(_) if written == 0.0 => "every weight is 0".to_string(),
+        ActiveOutput::Weights(_) => {
+            "its weights are on coordinates the constraints hold still".to_string()
+        }
+        _ => "C₁ N = 0".to_string(),
+    };
+    let rest = match (linear.d12.amax() > 0.0, linear.c2.amax() > 0.0) {
+        (true, true) => "only the effort and estimation-error rows are left",
+        (true, false) => "only the effort rows are left",
+        (false, true) => "only the estimation-error rows (C2) are left",
+        (false, false) => "z is identically zero",
+    };
+    // the example weight: on a coordinate written, or a motor's, or the one moving most
+    let names = state_names(model);
+    let moves = |i: usize| null_basis.row(i).amax() > 1e-9;
+    let written_moving = spec
+        .output_weights
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|t| t.state_index(model.nv))
+        .find(|&i| moves(i));
+    let example = written_moving
+        .or_else(|| spec.actuated.iter().copied().find(|&i| moves(i)))
+        .or_else(|| {
+            (0..model.nv).max_by(|&a, &b| {
+                null_basis
+                    .row(a)
+                    .amax()
+                    .total_cmp(&null_basis.row(b).amax())
+            })
+        })
+        .map_or("q.<joint>", |i| names[i].as_str());
+    Err(LinearizeError::OutputBlind(Box::new(OutputBlind {
+        cause: format!("{cause}: {rest}"),
+        help: format!(
+            "give [output] a non-zero weight on a coordinate that moves, e.g. `weights = [{{ \"{example}\" = 100 }}]`"
+        ),
+        src: spec.spec.source.named_source(),
+        at: spec
+            .spec
+            .key_span("output")
+            .or_else(|| (!out.span.is_empty()).then(|| out.span.clone()))
+            .map(miette::SourceSpan::from),
+    })))
 }
 
 /// Constraint rows that hold nothing (a link already fixed to the world) and rows that
