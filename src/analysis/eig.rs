@@ -36,7 +36,7 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let mut m = a.clone();
     balance(&mut m);
     let h = nalgebra::linalg::Hessenberg::new(m.clone()).unpack_h();
-    if let Some(ev) = hqr(h) {
+    if let Some(ev) = hqr(h.clone(), 30) {
         if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
             return Ok(ev);
         }
@@ -48,13 +48,21 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let ev: Option<Vec<Complex<f64>>> = m
         .try_schur(f64::EPSILON, max_it)
         .map(|s| s.complex_eigenvalues().iter().copied().collect());
+    let finite = |ev: &Vec<Complex<f64>>| ev.iter().all(|z| z.re.is_finite() && z.im.is_finite());
     match ev {
-        Some(ev) if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => Ok(ev),
-        _ => Err(AnalysisError::NoConvergence {
+        Some(ev) if finite(&ev) => Ok(ev),
+        // Last: the QR iteration again with LAPACK's budget (an exceptional shift every
+        // 10 stagnant iterations, up to 30·max(10, n) for an eigenvalue); clusters of equal
+        // eigenvalues (a sampled loop's static states at e^(−αT)) can need it. Tried
+        // after the others so that what they computed before stays bit for bit.
+        _ => match hqr(h, 30 * n.max(10)) {
+            Some(ev) if finite(&ev) => Ok(ev),
+            _ => Err(AnalysisError::NoConvergence {
             algorithm: "nonsymmetric eigenvalue QR iteration".into(),
-            iterations: max_it,
-            detail: String::new(),
-        }),
+                iterations: max_it,
+                detail: String::new(),
+            }),
+        },
     }
 }
 
@@ -163,9 +171,10 @@ pub(crate) fn balance(m: &mut DMatrix<f64>) {
     }
 }
 
-/// Francis double-shift QR on an upper Hessenberg matrix; eigenvalues only.
-/// Returns `None` if an eigenvalue needs more than 30 iterations.
-fn hqr(mut h: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+/// Francis double-shift QR on an upper Hessenberg matrix; eigenvalues only, with an
+/// exceptional shift after every 10 stagnant iterations. Returns `None` if an eigenvalue
+/// needs more than `max_its` iterations.
+fn hqr(mut h: DMatrix<f64>, max_its: usize) -> Option<Vec<Complex<f64>>> {
     let n = h.nrows();
     let eps = f64::EPSILON;
     let mut out: Vec<Complex<f64>> = Vec::with_capacity(n);
@@ -219,11 +228,11 @@ fn hqr(mut h: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
             its = 0;
             continue;
         }
-        if its >= 30 {
+        if its >= max_its {
             return None;
         }
         let (mut x, mut y, mut w) = (x, y, w);
-        if its == 10 || its == 20 {
+        if its > 0 && its % 10 == 0 {
             shift_total += x;
             for i in 0..=u {
                 h[(i, i)] -= x;
@@ -338,7 +347,7 @@ mod tests {
         for n in 2..40 {
             let a = DMatrix::from_fn(n, n, |_, _| next());
             let h = nalgebra::linalg::Hessenberg::new(a.clone()).unpack_h();
-            let ev = hqr(h).expect("hqr converged");
+            let ev = hqr(h, 30).expect("hqr converged");
             assert_eq!(ev.len(), n);
             let tr: f64 = ev.iter().map(|z| z.re).sum();
             assert!((tr - a.trace()).abs() < 1e-10 * n as f64);
@@ -349,7 +358,7 @@ mod tests {
             p[((i + 1) % 6, i)] = 1.0;
         }
         let h = nalgebra::linalg::Hessenberg::new(p).unpack_h();
-        let ev = hqr(h).expect("hqr converged on a permutation");
+        let ev = hqr(h, 30).expect("hqr converged on a permutation");
         for z in ev {
             assert!((z.norm() - 1.0).abs() < 1e-12);
         }
