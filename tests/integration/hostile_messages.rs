@@ -244,3 +244,50 @@ fn straight_legs_are_named_as_a_singular_posture() {
     assert!(!h.contains("a motor on a joint"), "{h}");
     assert!(!h.contains("but;"), "{h}");
 }
+
+/// 4d: when the gain bounds limit the decay rate, the help names the α that designs, the
+/// bounds, and the sample rate they then meet; the α named designs, and `tune = "auto"`
+/// on the same spec without its decay rate finds a combination that holds.
+#[test]
+fn two_limits_meeting_are_named_and_tune_resolves_them() {
+    let e = design_err("robots/three_link.urdf", "decay_rate_bounded");
+    assert_eq!(code(&e), "hinfgen::synthesis::decay_rate", "{e}");
+    let h = help(&e);
+    assert!(
+        h.contains("two limits meet") && h.contains("1000 Hz"),
+        "{h}"
+    );
+    assert!(h.contains("max_gain_kr = 5000, max_gain_l = 50"), "{h}");
+    let DesignError::DecayRateInfeasible(info) = &e else {
+        panic!("{e}")
+    };
+    let named = info.largest_feasible.expect("a positive α is named");
+    assert!(named > 0.5 && named < 3.0, "{named}");
+    // the α named designs with the same bounds
+    let inp = load("robots/three_link.urdf", "decay_rate_bounded");
+    let mut opts = DesignOptions::from_spec(&inp.spec);
+    opts.solve.decay_rate = named;
+    design(&inp.urdf.model, &inp.spec, &opts, |_, _| {}).expect("the α named designs");
+    // tune = "auto" with the decay rate left out: a design that holds
+    let text = std::fs::read_to_string(fixture("decay_rate_bounded")).unwrap();
+    let text = text.replace("min_decay_rate = 3.0", "tune = \"auto\"");
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("tuned.toml");
+    std::fs::write(&spec, text).unwrap();
+    let inp = inputs::load(&root().join("robots/three_link.urdf"), Some(&spec)).unwrap();
+    let out = hinfgen::job::MainJob::new()
+        .simulate(false)
+        .run(&inp, &hinfgen::job::Silent)
+        .expect("tune finds a combination that holds");
+    let t = out.tuning.expect("tuned");
+    assert!(
+        t.chosen.min_decay_rate >= hinfgen::job::tune::ALPHA_FLOOR,
+        "{t:?}"
+    );
+    assert_eq!(
+        t.chosen.max_gain_kr,
+        Some(5000.0),
+        "the bounds written are kept"
+    );
+    assert!(out.gate.holds());
+}
