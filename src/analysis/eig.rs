@@ -58,7 +58,7 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
         _ => match hqr(h, 30 * n.max(10)) {
             Some(ev) if finite(&ev) => Ok(ev),
             _ => Err(AnalysisError::NoConvergence {
-            algorithm: "nonsymmetric eigenvalue QR iteration".into(),
+                algorithm: "nonsymmetric eigenvalue QR iteration".into(),
                 iterations: max_it,
                 detail: String::new(),
             }),
