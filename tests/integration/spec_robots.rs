@@ -125,6 +125,7 @@ fn three_link_spec() {
             max_gain_kr: Some(5000.0),
             max_gain_l: Some(50.0),
             min_decay_rate: 1.0,
+            min_decay_rate_given: true,
             ..Synthesis::default()
         }
     );
