@@ -108,37 +108,36 @@ fn values_the_spec_writes_are_kept() {
 /// several: README, "Your own robot".)
 #[test]
 fn init_specs_of_the_arms_design_as_written() {
-    for robot in ["ur5_robot"] {
-        let urdf = format!("{ROOT}/tests/fixtures/urdf/{robot}.urdf");
-        let loaded = hinfgen::urdf::load_file(Path::new(&urdf)).unwrap();
-        let text = hinfgen::starter::starter_spec(&loaded, hinfgen::model::Base::Fixed).unwrap();
-        assert!(text.contains("tune = \"auto\""), "{robot}");
-        let dir = tempfile::tempdir().unwrap();
-        let spec = dir.path().join(format!("{robot}.toml"));
-        std::fs::write(&spec, &text).unwrap();
-        let inputs = hinfgen::inputs::load(Path::new(&urdf), Some(&spec)).unwrap();
-        let out = MainJob::new()
-            .simulate(false)
-            .run(&inputs, &Silent)
-            .unwrap_or_else(|e| panic!("{robot}: {e:?}"));
-        let t = out.tuning.as_ref().expect("tuned");
-        assert!(out.gate.holds(), "{robot}");
-        let slowest = out
-            .design
-            .verification
-            .poles
-            .iter()
-            .map(|p| p.0)
-            .fold(f64::NEG_INFINITY, f64::max);
-        assert!(
-            t.chosen.min_decay_rate >= hinfgen::job::tune::ALPHA_FLOOR
-                && slowest <= -t.chosen.min_decay_rate * (1.0 - 1e-6),
-            "{robot}: α {} slowest {slowest}",
-            t.chosen.min_decay_rate
-        );
-        assert!(
-            out.artifact.figures.sampled.hinf_norm <= out.design.gamma() * (1.0 + 1e-6),
-            "{robot}: the sampled loop meets γ"
-        );
-    }
+    let robot = "ur5_robot";
+    let urdf = format!("{ROOT}/tests/fixtures/urdf/{robot}.urdf");
+    let loaded = hinfgen::urdf::load_file(Path::new(&urdf)).unwrap();
+    let text = hinfgen::starter::starter_spec(&loaded, hinfgen::model::Base::Fixed).unwrap();
+    assert!(text.contains("tune = \"auto\""), "{robot}");
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join(format!("{robot}.toml"));
+    std::fs::write(&spec, &text).unwrap();
+    let inputs = hinfgen::inputs::load(Path::new(&urdf), Some(&spec)).unwrap();
+    let out = MainJob::new()
+        .simulate(false)
+        .run(&inputs, &Silent)
+        .unwrap_or_else(|e| panic!("{robot}: {e:?}"));
+    let t = out.tuning.as_ref().expect("tuned");
+    assert!(out.gate.holds(), "{robot}");
+    let slowest = out
+        .design
+        .verification
+        .poles
+        .iter()
+        .map(|p| p.0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        t.chosen.min_decay_rate >= hinfgen::job::tune::ALPHA_FLOOR
+            && slowest <= -t.chosen.min_decay_rate * (1.0 - 1e-6),
+        "{robot}: α {} slowest {slowest}",
+        t.chosen.min_decay_rate
+    );
+    assert!(
+        out.artifact.figures.sampled.hinf_norm <= out.design.gamma() * (1.0 + 1e-6),
+        "{robot}: the sampled loop meets γ"
+    );
 }
