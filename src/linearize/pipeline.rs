@@ -234,10 +234,7 @@ pub fn linearize(
                 .spec
                 .constraints
                 .iter()
-                .find(|c| {
-                    let n = c.name.as_str();
-                    row_name == n || row_name.strip_prefix(n).is_some_and(|r| r.starts_with('.'))
-                })
+                .find(|c| row_of(row_name, c.name.as_str()))
                 .map(|c| miette::SourceSpan::from(c.span.clone()));
             return Err(LinearizeError::OffManifold(Box::new(OffManifold {
                 h: h.norm(),
@@ -644,12 +641,7 @@ fn singular_postures(
     for c in &spec.spec.constraints {
         let n = c.name.as_str();
         let rows: Vec<usize> = (0..row_names.len())
-            .filter(|&i| {
-                row_names[i] == n
-                    || row_names[i]
-                        .strip_prefix(n)
-                        .is_some_and(|r| r.starts_with('.'))
-            })
+            .filter(|&i| row_of(&row_names[i], n))
             .collect();
         let sub = j.select_rows(rows.iter()).select_columns(joint_cols.iter());
         let scale = sub.amax();
@@ -691,12 +683,7 @@ fn responsible_constraints(
     for c in &spec.spec.constraints {
         let n = c.name.as_str();
         let rows: Vec<usize> = (0..row_names.len())
-            .filter(|&i| {
-                row_names[i] == n
-                    || row_names[i]
-                        .strip_prefix(n)
-                        .is_some_and(|r| r.starts_with('.'))
-            })
+            .filter(|&i| row_of(&row_names[i], n))
             .collect();
         if rows.is_empty() {
             continue;
@@ -1223,4 +1210,13 @@ fn effort_rows(
         d12[(nz + i, k)] = effort[k];
     }
     (grow(c1), grow(c2), grow(d3), d12)
+}
+
+/// Whether constraint row `row` (named `<constraint>.<axis>` or `<constraint>`) belongs to
+/// the constraint named `constraint`.
+fn row_of(row: &str, constraint: &str) -> bool {
+    row == constraint
+        || row
+            .strip_prefix(constraint)
+            .is_some_and(|r| r.starts_with('.'))
 }

@@ -22,6 +22,17 @@ fn arm_with(synthesis: &str) -> (tempfile::TempDir, std::path::PathBuf) {
     (dir, path)
 }
 
+/// max Re λ of the design's verified closed loop (the design's own poles, not the tuner's
+/// record).
+fn slowest_pole(out: &hinfgen::job::JobOutput) -> f64 {
+    out.design
+        .verification
+        .poles
+        .iter()
+        .map(|p| p.0)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 fn run(spec: &Path) -> hinfgen::job::JobOutput {
     let inputs = hinfgen::inputs::load(
         Path::new(&format!("{ROOT}/robots/three_link.urdf")),
@@ -44,13 +55,7 @@ fn auto_picks_a_decay_rate_the_design_meets_and_reports_every_candidate() {
     assert!(alpha <= hinfgen::job::tune::ALPHA_CAP, "{t:?}");
     // the design is the chosen candidate's: its poles meet α, its bounds hold (checked
     // from the gains, not from the tuner's record)
-    let slowest = out
-        .design
-        .verification
-        .poles
-        .iter()
-        .map(|p| p.0)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let slowest = slowest_pole(&out);
     assert!(
         slowest <= -alpha * (1.0 - 1e-6),
         "slowest pole {slowest}, α {alpha}"
@@ -123,13 +128,7 @@ fn init_specs_of_the_arms_design_as_written() {
         .unwrap_or_else(|e| panic!("{robot}: {e:?}"));
     let t = out.tuning.as_ref().expect("tuned");
     assert!(out.gate.holds(), "{robot}");
-    let slowest = out
-        .design
-        .verification
-        .poles
-        .iter()
-        .map(|p| p.0)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let slowest = slowest_pole(&out);
     assert!(
         t.chosen.min_decay_rate >= hinfgen::job::tune::ALPHA_FLOOR
             && slowest <= -t.chosen.min_decay_rate * (1.0 - 1e-6),
