@@ -2,6 +2,7 @@
 //! decomposition, u₀, the projected matrices, sensors and outputs, structural checks.
 
 use crate::lever::Lever;
+use crate::model::JointKind;
 use nalgebra::{DMatrix, DVector};
 
 use super::decompose::{check_user_basis, decompose, Decomposition, StaticModel};
@@ -385,7 +386,7 @@ pub fn linearize(
     let n_d = spec.loads.len();
     let unit = spec.spec.loads.unit;
     if n_d > 0 {
-        check_load_unit(model, spec, &u_eq)?;
+        check_load_unit(model, spec, &q0, &u_eq)?;
     }
     let a_d = if n_d == 0 {
         DMatrix::zeros(null_basis.ncols(), 0)
@@ -736,12 +737,14 @@ pub(crate) const LOAD_UNIT_DECADES: f64 = 3.0;
 fn check_load_unit(
     model: &Model,
     spec: &CheckedSpec,
+    q0: &DVector<f64>,
     u_eq: &DVector<f64>,
 ) -> Result<(), LinearizeError> {
     let unit = spec.spec.loads.unit;
     let names = model.coordinate_names();
-    // the torque scale: the largest holding torque at q₀ (gravity's), else the largest
-    // effort limit of a motor
+    // the torque scale: the largest holding torque at q₀ or gravity's stiffness (whichever
+    // is larger: a balanced posture, an upright pendulum, holds nothing yet its gravity
+    // column of A is m·g·l), else the largest effort limit of a motor
     let holding = spec
         .actuated
         .iter()
@@ -752,6 +755,9 @@ fn check_load_unit(
                 format!("the largest holding torque at q₀, `{}`", names[i]),
             )
         })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .into_iter()
+        .chain(gravity_stiffness(model, spec, q0))
         .max_by(|a, b| a.0.total_cmp(&b.0))
         .filter(|(t, _)| *t > 0.0 && t.is_finite());
     let effort = || {
@@ -801,6 +807,48 @@ fn check_load_unit(
             .clone()
             .map(miette::SourceSpan::from),
     })))
+}
+
+/// The largest diagonal entry of gravity's stiffness ∂g/∂q over the motors of one-axis
+/// joints, times one radian (or metre): the torque gravity adds per unit of motion, which
+/// is what a load's column of A competes with where nothing is held. Central differences
+/// (gravity is smooth); `None` when no motor drives a one-axis joint.
+fn gravity_stiffness(
+    model: &Model,
+    spec: &CheckedSpec,
+    q0: &DVector<f64>,
+) -> Option<(f64, String)> {
+    let gravity = nalgebra::Vector3::from(spec.spec.gravity);
+    let names = model.coordinate_names();
+    let h = 1e-6;
+    let mut best: Option<(f64, String)> = None;
+    for &i in &spec.actuated {
+        let Some(joint) = model.joints.iter().find(|j| {
+            j.idx_v == i
+                && matches!(
+                    j.kind,
+                    JointKind::Revolute { .. } | JointKind::Prismatic { .. }
+                )
+        }) else {
+            continue;
+        };
+        let at = |d: f64| {
+            let mut q = q0.clone();
+            q[joint.idx_q] += d;
+            crate::dynamics::gravity_torque(model, &q, &gravity).ok()
+        };
+        let (Some(plus), Some(minus)) = (at(h), at(-h)) else {
+            continue;
+        };
+        let k = ((plus[i] - minus[i]) / (2.0 * h)).abs();
+        if k.is_finite() && best.as_ref().is_none_or(|b| k > b.0) {
+            best = Some((
+                k,
+                format!("gravity's stiffness at q₀ on `{}`, per rad or m", names[i]),
+            ));
+        }
+    }
+    best
 }
 
 /// z must see the active state: with C₁ = 0 (including the contact rows) the bound γ is

@@ -404,10 +404,12 @@ fn write_posture(
     } else {
         let _ = writeln!(s, "q = {{ {} }}", entries.join(", "));
     }
-    let _ = writeln!(
-        s,
+    let holding = if stance.is_some() {
         "# The holding torque with the most margin at every foot (friction, normal force)."
-    );
+    } else {
+        "# The motor torques that hold the posture against gravity."
+    };
+    let _ = writeln!(s, "{holding}");
     let _ = writeln!(s, "u0 = \"equilibrium\"");
     let _ = writeln!(s);
 }

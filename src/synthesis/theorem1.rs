@@ -215,6 +215,8 @@ pub struct Gains {
     pub k_rho: DMatrix<f64>,
     /// L = Q₂⁻¹ V (n × n_y).
     pub l: DMatrix<f64>,
+    /// The certificate P₁, Q₂ of the program solved (with w rescaled when
+    /// [`disturbance_scale`] is not 1).
     pub p1: DMatrix<f64>,
     pub q2: DMatrix<f64>,
 }
@@ -487,6 +489,41 @@ fn gain_bound(x: Var, y: Var, s: Var, k: f64, n: usize) -> Vec<Lmi> {
 
 /// Solves Theorem 1 at ε. Never panics; the status says what happened.
 pub fn solve(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOutcome {
+    let sw = disturbance_scale(model);
+    if sw == 1.0 {
+        return solve_scaled(model, epsilon, opts);
+    }
+    // w = w̃/s: the solver meets D₁, D₂, D₃ times s and its γ̃ bounds ‖z‖/‖w̃‖, so
+    // γ = γ̃/s. Not the same program (its ε-terms are constants, not homogeneous in w's
+    // unit), but the same gains K_r, L certify; the three-link arm with w ×1000 gets its
+    // K_r to 3e-5 and γ 2 % lower (tests/integration/synthesis_scale.rs).
+    let mut scaled = model.clone();
+    scaled.d1 *= sw;
+    scaled.d2 *= sw;
+    scaled.d3 *= sw;
+    let mut outcome = solve_scaled(&scaled, epsilon, opts);
+    outcome.gamma = outcome.gamma.map(|g| g / sw);
+    outcome
+}
+
+/// Above this ‖D₁‖₂ the disturbances are rescaled for the solver (see [`disturbance_scale`]).
+pub const MAX_DISTURBANCE_GAIN: f64 = 100.0;
+
+/// The power of ten s ≤ 1 that brings ‖D₁‖₂ to at most [`MAX_DISTURBANCE_GAIN`]; 1 when it
+/// is already there. A joint torque on a light link (the double pendulum's: ‖D₁‖ = 1250,
+/// its upper link 0.27 kg) gave Clarabel NumericalError or an irreproducible γ at every ε;
+/// the same problem with w in units of 0.1 N·m solves. The shipped robots have ‖D₁‖ ≤ 8.9
+/// and are solved as they are.
+pub fn disturbance_scale(model: &LinearModel) -> f64 {
+    let n = crate::linalg::spectral_norm(&model.d1);
+    if n.is_finite() && n > MAX_DISTURBANCE_GAIN {
+        10f64.powf(-(n / MAX_DISTURBANCE_GAIN).log10().ceil())
+    } else {
+        1.0
+    }
+}
+
+fn solve_scaled(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> SolveOutcome {
     let start = Instant::now();
     let bad = |status| SolveOutcome {
         epsilon,

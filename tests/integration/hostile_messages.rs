@@ -87,8 +87,10 @@ fn an_output_blind_to_the_state_is_an_error_at_output() {
 }
 
 /// 3b: a load unit that makes the load's column vanish (1e-300) or swamp the model
-/// (1e300) is an error at `unit`, against the arm's torque scale (75.4 N·m held at q₀),
-/// with the range 10^±3 of it.
+/// (1e300) is an error at `unit`, against the arm's torque scale, with the range 10^±3 of
+/// it: gravity's stiffness on `joint1` (121.06 N·m per rad), which is larger there than the
+/// largest holding torque (75.41 N·m; the scale is the larger of the two). The stiffness is
+/// checked against central differences of g(q) with a 1000× larger step.
 #[test]
 fn a_load_unit_off_the_robots_scale_is_an_error_at_unit() {
     for (spec, effect) in [("load_unit_tiny", "vanishes"), ("load_unit_huge", "swamps")] {
@@ -96,7 +98,10 @@ fn a_load_unit_off_the_robots_scale_is_an_error_at_unit() {
         assert_eq!(code(&err), "hinfgen::linearize::load_unit", "{spec}: {err}");
         let msg = err.to_string();
         assert!(
-            msg.contains(effect) && msg.contains("75.4118 N·m") && msg.contains("`joint1`"),
+            msg.contains(effect)
+                && msg.contains("121.0621 N·m")
+                && msg.contains("gravity's stiffness")
+                && msg.contains("`joint1`"),
             "{spec}: {msg}"
         );
         let line = labelled(&err, spec);
@@ -105,8 +110,22 @@ fn a_load_unit_off_the_robots_scale_is_an_error_at_unit() {
             "{spec}: {line:?}"
         );
         let h = help(&err);
-        assert!(h.contains("between 7.541e-2 and 7.541e4"), "{spec}: {h}");
+        assert!(h.contains("between 1.211e-1 and 1.211e5"), "{spec}: {h}");
     }
+    let inp = inputs::load(&root().join("robots/three_link.urdf"), None).expect("loads");
+    let model = &inp.urdf.model;
+    let q0 = nalgebra::DVector::from_vec(inp.spec.q0.clone());
+    let j = model.joint_index("joint1").expect("joint1");
+    let (iq, iv) = (model.joints[j].idx_q, model.joints[j].idx_v);
+    let g = nalgebra::Vector3::from(inp.spec.spec.gravity);
+    let h = 1e-3;
+    let at = |d: f64| {
+        let mut q = q0.clone();
+        q[iq] += d;
+        hinfgen::dynamics::gravity_torque(model, &q, &g).expect("g(q)")[iv]
+    };
+    let stiffness = ((at(h) - at(-h)) / (2.0 * h)).abs();
+    assert!((stiffness - 121.0621).abs() < 1e-3, "∂g/∂q₁ = {stiffness}");
     // the shipped unit (10, 0.13 of the scale) passes the check
     let inp = inputs::load(&root().join("robots/three_link.urdf"), None).expect("loads");
     linearize(&inp.urdf.model, &inp.spec, &LinearizeOptions::default()).expect("linearizes");

@@ -223,3 +223,53 @@ fn gain_reduction_keeps_gamma_with_effort_loads_and_decay_rate() {
     assert!(spectral_norm(&g.k_r) <= bound(opts.max_gain_kr));
     assert!(spectral_norm(&g.l) <= bound(opts.max_gain_l));
 }
+
+/// The disturbances in another unit (×1000, past the solver's rescaling threshold): the
+/// solver sees D₁ brought back by a power of ten and γ is scaled back: the ε search picks
+/// the same gains (K_r within 3e-5 measured) and a γ 1000× the original's within 5 %
+/// (2.0 % measured, both at ε = 1e-5, the end of the range). Theorem 1 is not homogeneous
+/// in w's unit, its ε-terms are constants, so the two programs are not the same and γ
+/// differs by what that costs; at one fixed ε it differs by 4×.
+#[test]
+fn gamma_follows_the_disturbances_unit_across_the_rescaling() {
+    use hinfgen::synthesis::search::search;
+    use hinfgen::synthesis::theorem1::{disturbance_scale, MAX_DISTURBANCE_GAIN};
+    let inputs = hinfgen::inputs::load(
+        Path::new(&format!("{ROOT}/robots/three_link.urdf")),
+        Some(Path::new(&format!("{ROOT}/robots/three_link.toml"))),
+    )
+    .expect("inputs");
+    let opts = DesignOptions::from_spec(&inputs.spec);
+    let m = hinfgen::linearize::linearize(&inputs.urdf.model, &inputs.spec, &opts.linearize)
+        .expect("linearizes")
+        .model;
+    let mut big = m.clone();
+    for d in [&mut big.d1, &mut big.d2, &mut big.d3] {
+        *d *= 1000.0;
+    }
+    assert!(spectral_norm(&big.d1) > MAX_DISTURBANCE_GAIN);
+    assert_eq!(disturbance_scale(&big), 0.1);
+    assert_eq!(disturbance_scale(&m), 1.0);
+    let best = |model: &LinearModel| {
+        let r = search(
+            &opts.search,
+            |eps| {
+                let out = solve(model, eps, &opts.solve);
+                let g = out.gamma;
+                (out, g)
+            },
+            |_, _| {},
+        );
+        r.best.expect("a design")
+    };
+    let (b0, b1) = (best(&m), best(&big));
+    let (g0, g1) = (b0.gamma.unwrap(), b1.gamma.unwrap() / 1000.0);
+    let k0 = b0.gains.unwrap().k_r;
+    let k1 = b1.gains.unwrap().k_r;
+    let moved = (&k1 - &k0).norm() / k0.norm();
+    assert!(moved < 1e-3, "K_r moved by {moved:e}");
+    assert!(
+        (g1 - g0).abs() <= 5e-2 * g0,
+        "γ {g0} vs {g1} (×1000 rescaled back)"
+    );
+}

@@ -107,36 +107,39 @@ fn values_the_spec_writes_are_kept() {
     assert_eq!(untuned.design.gains.k_r, out.design.gains.k_r);
 }
 
-/// Issue 27: a fixed-base arm of tests/fixtures/urdf/ (ur5) designs from the spec `init`
+/// Issue 27: the fixed-base arms of tests/fixtures/urdf/ design from the spec `init`
 /// writes, with no edit and no override: the tuned design holds the nonlinear arm and
-/// meets the decay rate it chose. (talos_left_arm takes a minute and the legged robots
-/// several: README, "Your own robot".)
+/// meets the decay rate it chose. ur5 (35 s); the double pendulum (3 s), whose joint
+/// torque on a 0.27 kg link (‖D₁‖ = 1250) the solver meets rescaled, and whose upright
+/// posture holds nothing, so its load unit is checked against gravity's stiffness.
+/// (talos_left_arm takes a minute and the legged robots several: README, "Your own robot".)
 #[test]
 fn init_specs_of_the_arms_design_as_written() {
-    let robot = "ur5_robot";
-    let urdf = format!("{ROOT}/tests/fixtures/urdf/{robot}.urdf");
-    let loaded = hinfgen::urdf::load_file(Path::new(&urdf)).unwrap();
-    let text = hinfgen::starter::starter_spec(&loaded, hinfgen::model::Base::Fixed).unwrap();
-    assert!(text.contains("tune = \"auto\""), "{robot}");
-    let dir = tempfile::tempdir().unwrap();
-    let spec = dir.path().join(format!("{robot}.toml"));
-    std::fs::write(&spec, &text).unwrap();
-    let inputs = hinfgen::inputs::load(Path::new(&urdf), Some(&spec)).unwrap();
-    let out = MainJob::new()
-        .simulate(false)
-        .run(&inputs, &Silent)
-        .unwrap_or_else(|e| panic!("{robot}: {e:?}"));
-    let t = out.tuning.as_ref().expect("tuned");
-    assert!(out.gate.holds(), "{robot}");
-    let slowest = slowest_pole(&out);
-    assert!(
-        t.chosen.min_decay_rate >= hinfgen::job::tune::ALPHA_FLOOR
-            && slowest <= -t.chosen.min_decay_rate * (1.0 - 1e-6),
-        "{robot}: α {} slowest {slowest}",
-        t.chosen.min_decay_rate
-    );
-    assert!(
-        out.artifact.figures.sampled.hinf_norm <= out.design.gamma() * (1.0 + 1e-6),
-        "{robot}: the sampled loop meets γ"
-    );
+    for robot in ["double_pendulum", "ur5_robot"] {
+        let urdf = format!("{ROOT}/tests/fixtures/urdf/{robot}.urdf");
+        let loaded = hinfgen::urdf::load_file(Path::new(&urdf)).unwrap();
+        let text = hinfgen::starter::starter_spec(&loaded, hinfgen::model::Base::Fixed).unwrap();
+        assert!(text.contains("tune = \"auto\""), "{robot}");
+        let dir = tempfile::tempdir().unwrap();
+        let spec = dir.path().join(format!("{robot}.toml"));
+        std::fs::write(&spec, &text).unwrap();
+        let inputs = hinfgen::inputs::load(Path::new(&urdf), Some(&spec)).unwrap();
+        let out = MainJob::new()
+            .simulate(false)
+            .run(&inputs, &Silent)
+            .unwrap_or_else(|e| panic!("{robot}: {e:?}"));
+        let t = out.tuning.as_ref().expect("tuned");
+        assert!(out.gate.holds(), "{robot}");
+        let slowest = slowest_pole(&out);
+        assert!(
+            t.chosen.min_decay_rate >= hinfgen::job::tune::ALPHA_FLOOR
+                && slowest <= -t.chosen.min_decay_rate * (1.0 - 1e-6),
+            "{robot}: α {} slowest {slowest}",
+            t.chosen.min_decay_rate
+        );
+        assert!(
+            out.artifact.figures.sampled.hinf_norm <= out.design.gamma() * (1.0 + 1e-6),
+            "{robot}: the sampled loop meets γ"
+        );
+    }
 }
