@@ -22,6 +22,7 @@
 //! Values the spec writes (`min_decay_rate`, `max_gain_kr`, `max_gain_l`) are never
 //! changed; the others are searched.
 
+use crate::analysis::sampled::SampledError;
 use crate::design::{Design, DesignError, DesignOptions};
 use crate::inputs::Inputs;
 
@@ -50,7 +51,13 @@ pub use crate::design::tuning::{Candidate, Knobs, Tuning};
 /// The outcome of one design attempt at `knobs`.
 pub(crate) enum Attempt {
     Designed(Box<Design>),
-    SampledExcess { percent: f64 },
+    SampledExcess {
+        percent: f64,
+    },
+    /// The sampled loop is unstable at the rate (a sampled excess without bound).
+    SampledUnstable {
+        radius: f64,
+    },
     Infeasible,
 }
 
@@ -109,6 +116,12 @@ pub(crate) fn tune(
                 "sampled_excess",
                 None,
                 format!("the sampled loop is {percent:.2} % above γ"),
+                None,
+            ),
+            Attempt::SampledUnstable { radius } => (
+                "sampled_excess",
+                None,
+                format!("the sampled loop is unstable: spectral radius {radius:.4}"),
                 None,
             ),
             Attempt::Infeasible => (
@@ -280,8 +293,8 @@ pub struct NoTuning {
     pub tried: String,
 }
 
-/// Classifies a design result for the tuner: a sampled excess and an infeasible decay
-/// rate are candidates' verdicts, anything else is the job's error.
+/// Classifies a design result for the tuner: a sampled excess, a sampled loop unstable at
+/// the rate and an infeasible decay rate are candidates' verdicts, anything else is the job's error.
 pub(crate) fn classify(r: Result<Design, DesignError>) -> Result<Attempt, DesignError> {
     match r {
         Ok(d) => Ok(Attempt::Designed(Box::new(d))),
@@ -289,6 +302,10 @@ pub(crate) fn classify(r: Result<Design, DesignError>) -> Result<Attempt, Design
             percent: 100.0 * (norm / gamma - 1.0),
         }),
         Err(DesignError::DecayRateInfeasible(_)) => Ok(Attempt::Infeasible),
+        // gains too fast for the rate: smaller bounds slow the loop, as for an excess
+        Err(DesignError::Sampled(SampledError::TooSlow { radius, .. })) => {
+            Ok(Attempt::SampledUnstable { radius })
+        }
         Err(e) => Err(e),
     }
 }
@@ -312,4 +329,37 @@ pub(crate) fn resolved(inputs: &Inputs, k: &Knobs) -> Inputs {
     s.max_gain_kr = k.max_gain_kr;
     s.max_gain_l = k.max_gain_l;
     i
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sampled loop unstable at the rate is a candidate's verdict (the tuner halves the
+    /// bounds, as for an excess: ur3 from its init spec was unstable at 1 kHz with
+    /// K_r ≤ 100 and K_r ≤ 50, and held at 25), never the job's error; other sampled
+    /// errors stay errors.
+    #[test]
+    fn an_unstable_sampled_loop_is_a_verdict() {
+        let too_slow = DesignError::Sampled(SampledError::TooSlow {
+            rate_hz: 1000.0,
+            radius: 3.1,
+            needed: "2000 Hz".into(),
+            needed_hz: Some(2000.0),
+            fastest_pole: 3.6e3,
+            rule_hz: 5.7e3,
+        });
+        assert!(matches!(
+            classify(Err(too_slow)),
+            Ok(Attempt::SampledUnstable { radius }) if radius == 3.1
+        ));
+        let other = DesignError::Sampled(SampledError::DecayTooSlow {
+            rate_hz: 1000.0,
+            radius: 0.9999,
+            bound: 0.999,
+            alpha: 1.0,
+            rate: 0.1,
+        });
+        assert!(classify(Err(other)).is_err());
+    }
 }

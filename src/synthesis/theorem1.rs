@@ -73,6 +73,10 @@ pub struct SolveOptions {
     /// (docs/method.md §5d). The LMI changes only where the sensors or the actuators are
     /// redundant; off: the LMI in V and U themselves, for comparison.
     pub reduce_gains: bool,
+    /// Balance the motors' inputs for the solver where B's columns spread more than
+    /// [`MAX_INPUT_SPREAD`] (U = S W̃ U″, see [`input_scale`]): the same LMI in U, its
+    /// variables scaled. Off: U as it is, for comparison.
+    pub balance_inputs: bool,
 }
 
 /// Which factorization solves Clarabel's KKT systems.
@@ -159,6 +163,7 @@ impl Default for SolveOptions {
             decay_rate: 0.0,
             direct_solver: DirectSolver::Auto,
             reduce_gains: true,
+            balance_inputs: true,
         }
     }
 }
@@ -325,7 +330,24 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     let reduce = |basis: fn(&LinearModel) -> Option<DMatrix<f64>>| {
         opts.reduce_gains.then(|| basis(model)).flatten()
     };
-    let u_basis = reduce(control_basis).unwrap_or_else(|| DMatrix::identity(nu, nu));
+    // With motors of very different reach (an arm's wrist beside its shoulder), U = S W̃ U″:
+    // S the per-motor scale of `input_scale`, W̃ the basis of [B S; D₁₂ S]. The LMI in U is
+    // the same; only the solver's variables are balanced.
+    let input = opts.balance_inputs.then(|| input_scale(model)).flatten();
+    let u_basis = match &input {
+        None => reduce(control_basis).unwrap_or_else(|| DMatrix::identity(nu, nu)),
+        Some(scale) => {
+            let mut balanced = model.clone();
+            balanced.b = &model.b * scale;
+            balanced.d12 = &model.d12 * scale;
+            let w = if opts.reduce_gains {
+                control_basis(&balanced)
+            } else {
+                None
+            };
+            scale * w.unwrap_or_else(|| DMatrix::identity(nu, nu))
+        }
+    };
     let u = layout.full(u_basis.ncols(), nr);
     let b_u = &model.b * &u_basis;
     let d12_u = &model.d12 * &u_basis;
@@ -413,15 +435,17 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     // point feasible), so the separate X ⪰ δI cone is left out. Bounds are imposed
     // GAIN_BOUND_BACKOFF tighter, so that the recovered gains meet them despite the
     // solver's feasibility tolerance.
+    // ‖U‖ = ‖U″‖ while W has orthonormal columns; with S the bound is on ‖S W̃ U″‖ itself.
+    let u_left = input.as_ref().map(|_| u_basis.clone());
     let sides = [
-        (p1, nr, u, alpha, opts.max_gain_kr, false),
-        (q2, n, v, beta, opts.max_gain_l, true),
+        (p1, nr, u, alpha, opts.max_gain_kr, false, u_left.as_ref()),
+        (q2, n, v, beta, opts.max_gain_l, true, None),
     ];
-    for (x, k, y, scalar, bound, q_side) in sides {
+    for (x, k, y, scalar, bound, q_side, left) in sides {
         match (bound, scalar) {
             (Some(kmax), Some(scalar)) => {
                 let kmax = kmax * (1.0 - GAIN_BOUND_BACKOFF);
-                for l in gain_bound(x, y, scalar, kmax, k) {
+                for l in gain_bound(x, y, left, scalar, kmax, k) {
                     lmis.push((l, q_side));
                 }
                 let mut floor = Lmi::new(&[1]);
@@ -471,20 +495,60 @@ pub fn assemble(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Progr
     }
 }
 
-/// X ⪰ sI and [k s I, Y; Yᵀ, k s I] ⪰ 0 (Y is rows × cols), as two LMIs ⪯ 0.
-fn gain_bound(x: Var, y: Var, s: Var, k: f64, n: usize) -> Vec<Lmi> {
+/// X ⪰ sI and [k s I, M Y; (M Y)ᵀ, k s I] ⪰ 0 (Y is rows × cols, M = `left` or the
+/// identity), as two LMIs ⪯ 0.
+fn gain_bound(x: Var, y: Var, left: Option<&DMatrix<f64>>, s: Var, k: f64, n: usize) -> Vec<Lmi> {
     let (rows, cols) = y.shape();
     let id = |k: usize| DMatrix::<f64>::identity(k, k);
     // s I − X ⪯ 0
     let mut first = Lmi::new(&[n]);
     first.scalar_identity(0, s, 1.0);
     first.term(0, 0, &(-id(n)), x, &id(n), Form::Plain);
-    // −[k s I, Y; Yᵀ, k s I] ⪯ 0; also s ≥ 0 is implied by the diagonal.
-    let mut second = Lmi::new(&[rows, cols]);
+    // −[k s I, M Y; (M Y)ᵀ, k s I] ⪯ 0; also s ≥ 0 is implied by the diagonal.
+    let m = left.cloned().unwrap_or_else(|| id(rows));
+    let mut second = Lmi::new(&[m.nrows(), cols]);
     second.scalar_identity(0, s, -k);
     second.scalar_identity(1, s, -k);
-    second.term(0, 1, &(-id(rows)), y, &id(cols), Form::Plain);
+    second.term(0, 1, &(-m), y, &id(cols), Form::Plain);
     vec![first, second]
+}
+
+/// Above this ratio of the largest to the smallest column norm of B, the motors' inputs
+/// are balanced for the solver (see [`input_scale`]).
+pub const MAX_INPUT_SPREAD: f64 = 10.0;
+
+/// S = diag(s_j), powers of ten that bring every column of B to within a factor √10 of
+/// the smallest nonzero one, when the columns spread more than [`MAX_INPUT_SPREAD`];
+/// `None` otherwise. An arm's last wrist joint moves a few grams: on ur10 the columns run
+/// from 0.13 (the base) to 1978 (wrist 3), xarm7 to 7303, so100 from 332 to 59707, and
+/// Clarabel then found every ε infeasible or numerically troubled. The shipped robots
+/// spread at most 3.4 and are solved as they are.
+pub fn input_scale(model: &LinearModel) -> Option<DMatrix<f64>> {
+    let norms: Vec<f64> = (0..model.n_u()).map(|j| model.b.column(j).norm()).collect();
+    let smallest = norms
+        .iter()
+        .cloned()
+        .filter(|&c| c > 0.0 && c.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let largest = norms
+        .iter()
+        .cloned()
+        .filter(|c| c.is_finite())
+        .fold(0.0, f64::max);
+    if !smallest.is_finite() || largest <= MAX_INPUT_SPREAD * smallest {
+        return None;
+    }
+    Some(DMatrix::from_fn(norms.len(), norms.len(), |i, j| {
+        if i != j || !(norms[i] > 0.0 && norms[i].is_finite()) {
+            if i == j {
+                1.0
+            } else {
+                0.0
+            }
+        } else {
+            10f64.powf(-(norms[i] / smallest).log10().round())
+        }
+    }))
 }
 
 /// Solves Theorem 1 at ε. Never panics; the status says what happened.

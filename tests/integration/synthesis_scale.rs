@@ -273,3 +273,56 @@ fn gamma_follows_the_disturbances_unit_across_the_rescaling() {
         "γ {g0} vs {g1} (×1000 rescaled back)"
     );
 }
+
+/// The quadruped with one motor's column of B (and D₁₂) ×100, as an arm's light wrist
+/// beside its shoulder: the columns now spread past `MAX_INPUT_SPREAD`, so the solver
+/// meets U = S W̃ U″ with S balancing them. It is the same LMI in U: γ equals the unbalanced
+/// solve's to the design's reproducibility tolerance, and the gain bound holds on K_r
+/// itself (the bound is imposed on S W̃ U″, not on U″).
+#[test]
+fn balanced_inputs_keep_gamma_and_the_gain_bound() {
+    use hinfgen::synthesis::theorem1::{input_scale, MAX_INPUT_SPREAD};
+    let (m, opts) = linearized("robots/quadruped.urdf", "robots/quadruped.toml");
+    assert!(
+        input_scale(&m).is_none(),
+        "the shipped quadruped is solved as it is"
+    );
+    let mut light = m.clone();
+    light.b.column_mut(3).scale_mut(100.0);
+    light.d12.column_mut(3).scale_mut(100.0);
+    let norms: Vec<f64> = (0..light.n_u()).map(|j| light.b.column(j).norm()).collect();
+    let spread = norms.iter().cloned().fold(0.0, f64::max)
+        / norms.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(spread > MAX_INPUT_SPREAD, "spread {spread}");
+    let s = input_scale(&light).expect("balanced");
+    // every balanced column within √10 of the smallest
+    for (j, n) in norms.iter().enumerate() {
+        let r = n * s[(j, j)] / norms.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!(
+            (1.0 / 10f64.sqrt()..=10f64.sqrt()).contains(&r),
+            "column {j}: {r}"
+        );
+    }
+    assert_eq!(s[(3, 3)], 0.001, "972.6 / 2.851 = 341: three decades");
+    let eps = 1e-3;
+    let balanced = solve(&light, eps, &opts);
+    let plain = solve(
+        &light,
+        eps,
+        &SolveOptions {
+            balance_inputs: false,
+            ..opts.clone()
+        },
+    );
+    let (gb, gp) = (
+        balanced.gamma.expect("balanced"),
+        plain.gamma.expect("plain"),
+    );
+    assert!(
+        (gb - gp).abs() <= REPRODUCIBILITY_TOLERANCE * gp,
+        "γ balanced {gb} vs plain {gp}"
+    );
+    let g = balanced.gains.as_ref().unwrap();
+    assert!(spectral_norm(&g.k_r) <= opts.max_gain_kr.unwrap() * (1.0 + 1e-9));
+    assert!(spectral_norm(&g.l) <= opts.max_gain_l.unwrap() * (1.0 + 1e-9));
+}
