@@ -122,6 +122,25 @@ fn load_unit(model: &Model, n_motors: usize, reach: f64) -> f64 {
     }
 }
 
+/// The largest acceleration one unit of a load may give a joint (rad/s² or m/s²): a
+/// load's column of A_ρ is its unit times the joint's column of M⁻¹, and columns far above
+/// this made ur10 (unit 100, its third wrist joint at 1978 rad/s² per N·m: 2e5) infeasible
+/// at every ε, where unit 1 (2e3) designs; solo12's shipped spec has 5.6e3.
+const LOAD_RESPONSE_CAP: f64 = 1e4;
+
+/// The largest column norm of M(q)⁻¹ over the motors' coordinates (rad/s² per N·m), on a
+/// fixed base: the motor whose joint moves least mass.
+fn largest_mobility(model: &Model, q: &nalgebra::DVector<f64>, names: &[String]) -> Option<f64> {
+    let m = crate::dynamics::mass_matrix(model, q).ok()?;
+    let inv = m.cholesky()?.inverse();
+    names
+        .iter()
+        .filter_map(|n| model.joint_index(n).map(|j| model.joints[j].idx_v))
+        .map(|i| inv.column(i).norm())
+        .filter(|b| b.is_finite() && *b > 0.0)
+        .reduce(f64::max)
+}
+
 /// The length from the root to the farthest leaf at the posture (m): an arm's reach.
 fn reach(model: &Model, q: &nalgebra::DVector<f64>) -> Result<f64, DynamicsError> {
     let mut ws = Workspace::new(model)?;
@@ -230,7 +249,14 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
         Some(Ok(st)) => st.height,
         _ => reach(model, &q)?,
     };
-    let unit = load_unit(model, names.len(), size);
+    let weight_unit = load_unit(model, names.len(), size);
+    let mobility = if floating {
+        None
+    } else {
+        largest_mobility(model, &q, &names)
+    };
+    let cap = mobility.map(|b| 10f64.powf((LOAD_RESPONSE_CAP / b).log10().floor()));
+    let unit = cap.map_or(weight_unit, |c| weight_unit.min(c));
     let _ = writeln!(
         s,
         "# One constant unknown torque per motor (a payload, a spring, a calibration offset),\n\
@@ -239,6 +265,17 @@ pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsE
          # the motors, rounded to a power of ten: the scale of the loads the robot meets.",
         short(unit)
     );
+    if let (Some(b), true) = (mobility, unit < weight_unit) {
+        let _ = writeln!(
+            s,
+            "# (That is {}, lowered to {}: the lightest joint accelerates {:.0} rad/s² per N·m, and a\n\
+             # unit's response must stay under {:.0e} rad/s² for the solver.)",
+            short(weight_unit),
+            short(unit),
+            b,
+            LOAD_RESPONSE_CAP
+        );
+    }
     let _ = writeln!(s, "[loads]");
     let _ = writeln!(s, "estimate = \"actuated\"");
     let _ = writeln!(s, "unit = {}", toml_num(unit));

@@ -536,3 +536,55 @@ fn init_states_why_two_point_feet_cannot_stand() {
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("cannot stand"), "{err}");
 }
+
+/// Issue 27: on an arm whose last wrist joint moves a few grams (ur10: its column of M⁻¹ at
+/// q₀ is 1978 rad/s² per N·m), `init` lowers the load unit from the weight rule's 100 N·m to
+/// the power of ten that keeps one unit's response under 1e4 rad/s² (with 100 the design was
+/// infeasible at every candidate; with 1 it designs: α 0.5 rad/s, γ 34.2, 2.5 min). On the
+/// other fixed-base fixtures the weight rule stands, and the response bound holds on all.
+#[test]
+fn init_keeps_a_load_units_response_within_the_solvers_reach() {
+    for (robot, lowered) in [
+        ("ur10_robot", Some(1.0)),
+        ("ur5_robot", None),
+        ("talos_left_arm", None),
+        ("double_pendulum", None),
+    ] {
+        let loaded = urdf::load_file(fixture(&format!("urdf/{robot}.urdf"))).unwrap();
+        let text = hinfgen::starter::starter_spec(&loaded, Base::Fixed).unwrap();
+        let unit: f64 = text
+            .lines()
+            .find_map(|l| l.strip_prefix("unit = "))
+            .and_then(|v| v.parse().ok())
+            .expect("a load unit");
+        assert_eq!(text.contains("lowered to"), lowered.is_some(), "{robot}");
+        if let Some(u) = lowered {
+            assert_eq!(unit, u, "{robot}");
+        }
+        // independently: the spec's q₀, M(q₀)⁻¹ by nalgebra, the actuated columns
+        let dir = tempfile::tempdir().unwrap();
+        let spec = dir.path().join("s.toml");
+        std::fs::write(&spec, &text).unwrap();
+        let inputs = hinfgen::inputs::load(&fixture(&format!("urdf/{robot}.urdf")), Some(&spec))
+            .expect("the init spec loads");
+        let model = &inputs.urdf.model;
+        let q0 = DVector::from_vec(inputs.spec.q0.clone());
+        let inv = dynamics::mass_matrix(model, &q0)
+            .unwrap()
+            .try_inverse()
+            .expect("M invertible");
+        let largest = inputs
+            .spec
+            .actuated
+            .iter()
+            .map(|&i| inv.column(i).norm())
+            .fold(0.0, f64::max);
+        assert!(
+            unit * largest <= 1e4,
+            "{robot}: unit {unit} × {largest:.1} rad/s² per N·m"
+        );
+        if robot == "ur10_robot" {
+            assert!((largest - 1978.4).abs() < 1.0, "{largest}");
+        }
+    }
+}
