@@ -16,8 +16,9 @@ mod stance;
 
 pub use spec::starter_spec;
 
-/// Leaf links (no child joint) whose names say they are feet or toes, in file order:
-/// the candidate point contacts of a legged robot.
+/// Leaf links (no child joint) whose names say they are feet, toes, soles or (a humanoid's
+/// last leg link, g1's `left_ankle_roll_link`) ankles, in file order: the candidate point
+/// contacts of a legged robot.
 pub(crate) fn foot_links(loaded: &LoadedUrdf) -> Vec<String> {
     let robot = &loaded.robot;
     robot
@@ -26,7 +27,9 @@ pub(crate) fn foot_links(loaded: &LoadedUrdf) -> Vec<String> {
         .filter(|l| !robot.joints.iter().any(|j| j.parent.link == l.name))
         .filter(|l| {
             let n = l.name.to_lowercase();
-            n.contains("foot") || n.contains("toe")
+            ["foot", "toe", "sole", "ankle"]
+                .iter()
+                .any(|k| n.contains(k))
         })
         .map(|l| l.name.clone())
         .collect()
@@ -408,5 +411,44 @@ fn collision_lines(robot: &urdf_rs::Robot, link: &str) -> Vec<String> {
         vec![format!("`{link}` has no collision geometry in the URDF")]
     } else {
         lines
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// Feet are found by the leaf's name: a humanoid's last leg link (`ankle`, as on g1),
+    /// a `sole`, a `foot` or a `toe`; a hand is not one.
+    #[test]
+    fn a_humanoids_ankle_leaf_is_a_foot() {
+        let link = |n: &str| {
+            format!(
+                "<link name=\"{n}\"><inertial><mass value=\"1\"/>\
+                 <inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>\
+                 </inertial></link>"
+            )
+        };
+        let joint = |p: &str, c: &str| {
+            format!(
+                "<joint name=\"{c}_joint\" type=\"revolute\"><parent link=\"{p}\"/><child link=\"{c}\"/>\
+                 <axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"1\"/></joint>"
+            )
+        };
+        let leaves = [
+            "left_ankle_roll_link",
+            "right_sole",
+            "rear_toe",
+            "left_rubber_hand",
+        ];
+        let mut text = format!("<robot name=\"h\">{}", link("pelvis"));
+        for l in leaves {
+            text += &link(l);
+            text += &joint("pelvis", l);
+        }
+        text += "</robot>";
+        let loaded = crate::urdf::load_str("h.urdf", &text).expect("loads");
+        assert_eq!(
+            super::foot_links(&loaded),
+            ["left_ankle_roll_link", "right_sole", "rear_toe"]
+        );
     }
 }
