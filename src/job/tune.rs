@@ -59,6 +59,10 @@ pub(crate) enum Attempt {
         radius: f64,
     },
     Infeasible,
+    /// Every ε's candidate failed independent verification (its reason).
+    Unverified {
+        reason: String,
+    },
 }
 
 /// The tuner: `attempt` designs (and gates) one candidate; see the module.
@@ -128,6 +132,14 @@ pub(crate) fn tune(
                 "infeasible",
                 None,
                 "no ε gave a design at this decay rate and these bounds".to_string(),
+                None,
+            ),
+            // no verified design at these knobs: the ladder moves on as for an infeasible
+            // one (a slower α, or wider bounds), the detail says why
+            Attempt::Unverified { reason } => (
+                "infeasible",
+                None,
+                format!("no ε gave a verified design: {reason}"),
                 None,
             ),
         };
@@ -294,7 +306,8 @@ pub struct NoTuning {
 }
 
 /// Classifies a design result for the tuner: a sampled excess, a sampled loop unstable at
-/// the rate and an infeasible decay rate are candidates' verdicts, anything else is the job's error.
+/// the rate, an infeasible decay rate and candidates that all failed verification are
+/// candidates' verdicts, anything else is the job's error.
 pub(crate) fn classify(r: Result<Design, DesignError>) -> Result<Attempt, DesignError> {
     match r {
         Ok(d) => Ok(Attempt::Designed(Box::new(d))),
@@ -306,6 +319,7 @@ pub(crate) fn classify(r: Result<Design, DesignError>) -> Result<Attempt, Design
         Err(DesignError::Sampled(SampledError::TooSlow { radius, .. })) => {
             Ok(Attempt::SampledUnstable { radius })
         }
+        Err(DesignError::VerificationFailed { reason, .. }) => Ok(Attempt::Unverified { reason }),
         Err(e) => Err(e),
     }
 }
@@ -361,5 +375,13 @@ mod tests {
             rate: 0.1,
         });
         assert!(classify(Err(other)).is_err());
+        let unverified = DesignError::VerificationFailed {
+            reason: "γ is not reproducible".into(),
+            physical: String::new(),
+        };
+        assert!(matches!(
+            classify(Err(unverified)),
+            Ok(Attempt::Unverified { reason }) if reason == "γ is not reproducible"
+        ));
     }
 }
