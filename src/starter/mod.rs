@@ -14,7 +14,7 @@ use crate::urdf::LoadedUrdf;
 mod spec;
 mod stance;
 
-pub use spec::starter_spec;
+pub use spec::{starter_spec, StarterError};
 
 /// Leaf links (no child joint) whose names say they are feet, toes, soles or (a humanoid's
 /// last leg link, g1's `left_ankle_roll_link`) ankles, in file order: the candidate point

@@ -158,7 +158,35 @@ fn reach(model: &Model, q: &nalgebra::DVector<f64>) -> Result<f64, DynamicsError
 ///
 /// # Errors
 /// A kinematics failure at the posture.
-pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsError> {
+pub fn starter_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, StarterError> {
+    // The model must carry the base the spec will: a fixed-base model given with
+    // `Base::Floating` gets its free-flyer root here, or every posture index is shifted
+    // (FR_calf_joint took the base's height on a1).
+    let based;
+    let loaded = if base == Base::Floating && !loaded.model.has_free_flyer_root() {
+        based = loaded.clone().with_base(base)?;
+        &based
+    } else {
+        loaded
+    };
+    Ok(write_spec(loaded, base)?)
+}
+
+/// Why `init` could not write a spec.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[non_exhaustive]
+pub enum StarterError {
+    /// The posture's kinematics failed.
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The free-flyer root could not be added.
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Urdf(#[from] crate::urdf::UrdfErrors),
+}
+
+fn write_spec(loaded: &LoadedUrdf, base: Base) -> Result<String, DynamicsError> {
     let model = &loaded.model;
     let (actuated, actuated_note, one_dof) = actuated(model);
     let names: Vec<String> = actuated

@@ -588,3 +588,18 @@ fn init_keeps_a_load_units_response_within_the_solvers_reach() {
         }
     }
 }
+
+/// `starter_spec` given a model without its free-flyer root and `Base::Floating` (as a
+/// library caller may, from `urdf::load_file`) writes the same spec as `init`, which loads
+/// with the base: once, the fixed-base model shifted every posture index by the root's
+/// seven coordinates and a1's `FR_calf_joint` took the base's height (−1.148 for −1.448).
+#[test]
+fn starter_spec_adds_the_floating_base_itself() {
+    for file in ["urdf/a1.urdf", "urdf/solo12.urdf"] {
+        let raw = urdf::load_file(fixture(file)).unwrap();
+        let based = raw.clone().with_base(Base::Floating).unwrap();
+        let a = hinfgen::starter::starter_spec(&raw, Base::Floating).unwrap();
+        let b = hinfgen::starter::starter_spec(&based, Base::Floating).unwrap();
+        assert_eq!(a, b, "{file}");
+    }
+}
