@@ -253,7 +253,8 @@ pub struct Program {
     pub q2: Var,
     /// The solver's U″ (cols of `u_basis` × n_r); U = `u_basis` U″.
     pub u: Var,
-    /// W: an orthonormal basis of the row space of [B; D₁₂] (n_u × rank), or the identity.
+    /// W: an orthonormal basis of the row space of [B; D₁₂] (n_u × rank), or the identity;
+    /// with balanced inputs ([`input_scale`]) S W̃, W̃ that basis for [B S; D₁₂ S].
     pub u_basis: DMatrix<f64>,
     /// The solver's V′ (n × cols of `v_basis`); V = V′ `v_basis`ᵀ.
     pub v: Var,
@@ -538,17 +539,17 @@ pub fn input_scale(model: &LinearModel) -> Option<DMatrix<f64>> {
     if !smallest.is_finite() || largest <= MAX_INPUT_SPREAD * smallest {
         return None;
     }
-    Some(DMatrix::from_fn(norms.len(), norms.len(), |i, j| {
-        if i != j || !(norms[i] > 0.0 && norms[i].is_finite()) {
-            if i == j {
-                1.0
-            } else {
-                0.0
-            }
+    let scale = norms.iter().map(|&c| {
+        if c > 0.0 && c.is_finite() {
+            10f64.powf(-(c / smallest).log10().round())
         } else {
-            10f64.powf(-(norms[i] / smallest).log10().round())
+            1.0
         }
-    }))
+    });
+    Some(DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+        norms.len(),
+        scale,
+    )))
 }
 
 /// Solves Theorem 1 at ε. Never panics; the status says what happened.
