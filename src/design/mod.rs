@@ -24,6 +24,8 @@ mod json;
 mod options;
 pub mod tuning;
 
+/// What [`DesignError::Sampled`] holds, for callers that tell its cases apart (the tuner).
+pub use crate::analysis::sampled::SampledError;
 pub use acceptance::{Rejected, Rejection, REPRODUCIBILITY_STEP, REPRODUCIBILITY_TOLERANCE};
 pub use error::{
     weak_control_note, DecayRateInfeasible, DesignError, IllPosed, NoSolution, WEAK_CONTROL_MARGIN,

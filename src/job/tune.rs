@@ -22,8 +22,7 @@
 //! Values the spec writes (`min_decay_rate`, `max_gain_kr`, `max_gain_l`) are never
 //! changed; the others are searched.
 
-use crate::analysis::sampled::SampledError;
-use crate::design::{Design, DesignError, DesignOptions};
+use crate::design::{Design, DesignError, DesignOptions, SampledError};
 use crate::inputs::Inputs;
 
 /// K_r's bound at 1 kHz to start from: the shipped solo12's, whose sampled loop at 1 kHz
