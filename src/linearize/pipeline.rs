@@ -819,9 +819,10 @@ fn gravity_stiffness(
     q0: &DVector<f64>,
 ) -> Option<(f64, String)> {
     let gravity = nalgebra::Vector3::from(spec.spec.gravity);
-    let names = model.coordinate_names();
+    let mut ws = Workspace::new(model).ok()?;
     let h = 1e-6;
-    let mut best: Option<(f64, String)> = None;
+    // (stiffness, coordinate) of the stiffest motor; the message is written once, for it
+    let mut best: Option<(f64, usize)> = None;
     for &i in &spec.actuated {
         let Some(joint) = model.joints.iter().find(|j| {
             j.idx_v == i
@@ -832,23 +833,26 @@ fn gravity_stiffness(
         }) else {
             continue;
         };
-        let at = |d: f64| {
+        let mut at = |d: f64| {
             let mut q = q0.clone();
             q[joint.idx_q] += d;
-            crate::dynamics::gravity_torque(model, &q, &gravity).ok()
+            ws.gravity_torque(model, &q, &gravity).ok().map(|g| g[i])
         };
         let (Some(plus), Some(minus)) = (at(h), at(-h)) else {
             continue;
         };
-        let k = ((plus[i] - minus[i]) / (2.0 * h)).abs();
-        if k.is_finite() && best.as_ref().is_none_or(|b| k > b.0) {
-            best = Some((
-                k,
-                format!("gravity's stiffness at q₀ on `{}`, per rad or m", names[i]),
-            ));
+        let k = ((plus - minus) / (2.0 * h)).abs();
+        if k.is_finite() && best.is_none_or(|b| k > b.0) {
+            best = Some((k, i));
         }
     }
-    best
+    let names = model.coordinate_names();
+    best.map(|(k, i)| {
+        (
+            k,
+            format!("gravity's stiffness at q₀ on `{}`, per rad or m", names[i]),
+        )
+    })
 }
 
 /// z must see the active state: with C₁ = 0 (including the contact rows) the bound γ is
