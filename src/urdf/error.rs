@@ -729,6 +729,33 @@ pub enum UrdfWarning {
         span: SourceSpan,
     },
 
+    /// A link of real mass whose moments violate the triangle inequality, welded by a
+    /// fixed joint to a body whose summed inertia is physical.
+    #[error("{at}: the inertia of link `{link}` violates the triangle inequality (principal moments {moments}), but the link is welded by fixed joints to body `{body}`, whose summed inertia is physical (moments {body_moments}): hinfgen uses only the sum, as Pinocchio does and as MuJoCo does when it fuses static bodies")]
+    #[diagnostic(
+        code(hinfgen::urdf::welded_inertia),
+        severity(Warning),
+        help("no rigid body has these moments on its own (CAD exports of sensor housings often do this); recompute the link's inertia to silence this")
+    )]
+    WeldedInertia {
+        /// The `<inertia>` element.
+        at: Location,
+        /// The link.
+        link: String,
+        /// Its principal moments, formatted.
+        moments: String,
+        /// The body it folds into.
+        body: String,
+        /// That body's principal moments, formatted.
+        body_moments: String,
+        /// The URDF text.
+        #[source_code]
+        src: Src,
+        /// The `<inertia>` element.
+        #[label("not physical on its own")]
+        span: SourceSpan,
+    },
+
     /// A `<mimic>` on a fixed joint, which has no coordinate to drive.
     #[error("{at}: joint `{joint}` is fixed, so its `<mimic>` has no effect")]
     #[diagnostic(
@@ -809,7 +836,8 @@ impl UrdfWarning {
             | UrdfWarning::MimicOnFixed { at, .. }
             | UrdfWarning::MasslessJoint { at, .. }
             | UrdfWarning::MasslessFloatingRoot { at, .. }
-            | UrdfWarning::PlaceholderInertia { at, .. } => at,
+            | UrdfWarning::PlaceholderInertia { at, .. }
+            | UrdfWarning::WeldedInertia { at, .. } => at,
         }
     }
 }

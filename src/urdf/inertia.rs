@@ -50,6 +50,11 @@ pub(crate) fn clip_to_semidefinite(m: Matrix3<f64>) -> Matrix3<f64> {
     (out + out.transpose()) * 0.5
 }
 
+/// Principal moments of a symmetric inertia, ascending (zeros if the iteration fails).
+pub(crate) fn moments(m: &Matrix3<f64>) -> [f64; 3] {
+    principal_moments(*m).unwrap_or([0.0; 3])
+}
+
 /// Eigenvalues in ascending order; `None` if the iteration does not converge (it does for
 /// every finite symmetric matrix in practice).
 fn principal_moments(m: Matrix3<f64>) -> Option<[f64; 3]> {

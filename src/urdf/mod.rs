@@ -19,11 +19,13 @@
 //! negligible mass (below [`PLACEHOLDER_MASS_FRACTION`] of the robot's), whose
 //! non-physical inertia is a placeholder: a warning, the inertia kept as written when it is
 //! positive semi-definite (as Pinocchio loads it) and its negative moments set to zero
-//! otherwise; a non-zero axis for
+//! otherwise; a triangle violation on a link of real mass hanging on a fixed joint is
+//! judged on the body it folds into (a warning when that body's summed inertia is
+//! physical, as Pinocchio and MuJoCo's static-body fusion load it); a non-zero axis for
 //! revolute, continuous, prismatic and planar joints; known, supported joint types
 //! (`spherical` is refused); lower ≤ upper limits; mimics naming an existing movable
 //! joint. Warnings: negative damping (anti-damping), a `<mimic>` on a fixed joint, a
-//! placeholder inertia.
+//! placeholder inertia, a welded link's non-physical inertia.
 //!
 //! # Limitations
 //!
@@ -243,6 +245,56 @@ fn load_source(file: SourceFile) -> Result<LoadedUrdf, UrdfErrors> {
         })
     })?;
     let mut warnings = checked.warnings;
+    let mut welded_errors = Vec::new();
+    for w in &checked.welded {
+        let at = span(w.tag.clone());
+        let body = model
+            .frame_index(&w.link)
+            .map(|f| &model.bodies[model.frames[f].body]);
+        let body_ok = body.and_then(|b| {
+            let i = &b.inertia;
+            let problem = inertia::check(
+                i[(0, 0)],
+                i[(0, 1)],
+                i[(0, 2)],
+                i[(1, 1)],
+                i[(1, 2)],
+                i[(2, 2)],
+            );
+            problem.is_none().then_some(b)
+        });
+        match body_ok {
+            Some(b) => warnings.push(UrdfWarning::WeldedInertia {
+                at: file.location(at.offset()),
+                link: w.link.clone(),
+                moments: inertia::format_moments(&w.moments),
+                body: b.name.clone(),
+                body_moments: inertia::format_moments(&inertia::moments(&b.inertia)),
+                src: file.named_source(),
+                span: at,
+            }),
+            None => welded_errors.push(UrdfError::InertiaTriangle {
+                at: file.location(at.offset()),
+                link: w.link.clone(),
+                moments: inertia::format_moments(&w.moments),
+                violation: format!(
+                    "{} + {} < {}, and the body it is welded to sums to no physical inertia either",
+                    inertia::short(w.moments[0]),
+                    inertia::short(w.moments[1]),
+                    inertia::short(w.moments[2])
+                ),
+                src: file.named_source(),
+                span: at,
+            }),
+        }
+    }
+    if !welded_errors.is_empty() {
+        return Err(UrdfErrors {
+            file: file.name().to_string(),
+            errors: welded_errors,
+            warnings,
+        });
+    }
     warnings.extend(massless_joints(&model).into_iter().map(|(joint, link)| {
         let at = checked.map.joint_span(&joint).unwrap_or(robot_span);
         UrdfWarning::MasslessJoint {

@@ -26,6 +26,20 @@ pub(crate) struct Checked {
     /// positive semi-definite before the model is built (negative moments set to zero),
     /// by link name.
     pub clip_inertia: Vec<String>,
+    /// Links of real mass whose inertia violates only the triangle inequality and that
+    /// hang on a fixed joint: only the body they are welded to enters the dynamics, so
+    /// the verdict waits for the model's summed inertia (an error only if it fails too).
+    pub welded: Vec<WeldedTriangle>,
+}
+
+/// A triangle-inequality finding on a welded link, decided on the body it folds into.
+#[derive(Debug, Clone)]
+pub(crate) struct WeldedTriangle {
+    pub link: String,
+    /// Principal moments, ascending.
+    pub moments: [f64; 3],
+    /// The `<inertia>` start tag.
+    pub tag: Range<usize>,
 }
 
 /// A link's mass below this fraction of the robot's total makes its non-physical
@@ -326,7 +340,7 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
             src,
             span,
         });
-        return finish(cx, SourceMap::default(), robot_tag, Vec::new());
+        return finish(cx, SourceMap::default(), robot_tag, Vec::new(), Vec::new());
     }
     let version = version(robot);
 
@@ -391,7 +405,12 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
 
     check_tree(&mut cx, &robot_tag, &links, &link_index, &joints);
     check_mimics(&mut cx, &joints, &joint_index);
-    let clip_inertia = decide_inertias(&mut cx);
+    let welded_links: Vec<&str> = joints
+        .iter()
+        .filter(|j| j.kind == Some(Kind::Fixed))
+        .filter_map(|j| j.child.as_ref().map(|c| c.name))
+        .collect();
+    let (clip_inertia, welded) = decide_inertias(&mut cx, &welded_links);
 
     let mut map = SourceMap::default();
     for (named, node) in links.iter().zip(&link_nodes) {
@@ -403,15 +422,18 @@ pub(crate) fn validate(file: &SourceFile, doc: &Document<'_>) -> Checked {
             .entry(info.named.name.to_string())
             .or_insert_with(|| element_spans(&info.named, *node));
     }
-    finish(cx, map, robot_tag, clip_inertia)
+    finish(cx, map, robot_tag, clip_inertia, welded)
 }
 
 /// Turns each non-physical inertia into an error, or, on a link of negligible mass
 /// (below [`PLACEHOLDER_MASS_FRACTION`] of the total), into a warning; returns the
-/// placeholder links whose inertia must be clipped to positive semi-definite.
-fn decide_inertias(cx: &mut Cx<'_>) -> Vec<String> {
+/// placeholder links whose inertia must be clipped to positive semi-definite, and the
+/// triangle violations on links welded by a fixed joint (`welded_links`), which the
+/// model's summed body decides.
+fn decide_inertias(cx: &mut Cx<'_>, welded_links: &[&str]) -> (Vec<String>, Vec<WeldedTriangle>) {
     let total = cx.total_mass;
     let mut clip = Vec::new();
+    let mut welded = Vec::new();
     for f in std::mem::take(&mut cx.inertia_findings) {
         let at = cx.at(f.tag.start);
         let moments = match &f.problem {
@@ -420,7 +442,18 @@ fn decide_inertias(cx: &mut Cx<'_>) -> Vec<String> {
             }
         };
         let shown = inertia::format_moments(&moments);
-        if f.mass < PLACEHOLDER_MASS_FRACTION * total {
+        let negligible = f.mass < PLACEHOLDER_MASS_FRACTION * total;
+        if let (false, InertiaProblem::Triangle { moments }) = (negligible, &f.problem) {
+            if welded_links.contains(&f.link.as_str()) {
+                welded.push(WeldedTriangle {
+                    link: f.link,
+                    moments: *moments,
+                    tag: f.tag,
+                });
+                continue;
+            }
+        }
+        if negligible {
             let indefinite = matches!(f.problem, InertiaProblem::Indefinite { .. });
             let action = if indefinite {
                 clip.push(f.link.clone());
@@ -472,10 +505,16 @@ fn decide_inertias(cx: &mut Cx<'_>) -> Vec<String> {
         };
         cx.error(f.tag.start, e);
     }
-    clip
+    (clip, welded)
 }
 
-fn finish(cx: Cx<'_>, map: SourceMap, robot: Range<usize>, clip_inertia: Vec<String>) -> Checked {
+fn finish(
+    cx: Cx<'_>,
+    map: SourceMap,
+    robot: Range<usize>,
+    clip_inertia: Vec<String>,
+    welded: Vec<WeldedTriangle>,
+) -> Checked {
     let mut errors = cx.errors;
     let mut warnings = cx.warnings;
     errors.sort_by_key(|(o, _)| *o);
@@ -486,6 +525,7 @@ fn finish(cx: Cx<'_>, map: SourceMap, robot: Range<usize>, clip_inertia: Vec<Str
         map,
         robot,
         clip_inertia,
+        welded,
     }
 }
 

@@ -603,3 +603,73 @@ fn starter_spec_adds_the_floating_base_itself() {
         assert_eq!(a, b, "{file}");
     }
 }
+
+/// ANYmal C's camera housings (example-robot-data) carry 0.16 kg each with moments no
+/// rigid body has; they hang on fixed joints, so only the body they fold into enters the
+/// dynamics. That body decides: a warning when its sum is physical, the error otherwise.
+#[test]
+fn a_welded_link_is_judged_by_the_body_it_folds_into() {
+    let robot = |base_inertial: &str| {
+        format!(
+            r#"<robot name="welded">
+  <link name="base">{base_inertial}</link>
+  <link name="camera">
+    <inertial>
+      <origin xyz="0.1 0 0.05"/>
+      <mass value="0.16"/>
+      <inertia ixx="0.000637051" ixy="0.000484569" ixz="0.000424211" iyy="0.000929402" iyz="5.138e-06" izz="0.000484569"/>
+    </inertial>
+  </link>
+  <joint name="camera_mount" type="fixed">
+    <parent link="base"/>
+    <child link="camera"/>
+  </joint>
+  <link name="leg">
+    <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <joint name="hip" type="revolute">
+    <parent link="base"/>
+    <child link="leg"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="10" velocity="10"/>
+  </joint>
+</robot>"#
+        )
+    };
+    let heavy = r#"<inertial><mass value="5"/><inertia ixx="0.05" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
+    let loaded = urdf::load_str("welded.urdf", &robot(heavy)).unwrap();
+    let texts: Vec<String> = loaded.warnings.iter().map(|w| w.to_string()).collect();
+    assert_eq!(texts.len(), 1, "{texts:#?}");
+    assert!(
+        texts[0].starts_with("welded.urdf:7:")
+            && texts[0].contains("link `camera`")
+            && texts[0].contains("body `base`"),
+        "{}",
+        texts[0]
+    );
+    // the summed body really is physical: its moments pass the triangle inequality
+    let base = &loaded.model.bodies[0];
+    let mut m: Vec<f64> = base
+        .inertia
+        .symmetric_eigenvalues()
+        .iter()
+        .copied()
+        .collect();
+    m.sort_by(f64::total_cmp);
+    assert!(m[0] > 0.0 && m[0] + m[1] >= m[2], "{m:?}");
+
+    // With nothing to fold into, the camera's own moments are the body's: an error.
+    let err = urdf::load_str("welded.urdf", &robot("")).unwrap_err();
+    assert_eq!(err.errors.len(), 1);
+    let text = err.errors[0].to_string();
+    assert!(
+        text.starts_with("welded.urdf:7:")
+            && text.contains("violates the triangle inequality")
+            && text.contains("welded to sums to no physical inertia"),
+        "{text}"
+    );
+    // On a moving joint the link is its own body: still an error, as before.
+    let moving = robot(heavy).replace(r#"type="fixed""#, r#"type="continuous""#);
+    let err = urdf::load_str("welded.urdf", &moving).unwrap_err();
+    assert!(err.errors[0].to_string().contains("link `camera` violates"));
+}
