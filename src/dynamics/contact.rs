@@ -63,6 +63,8 @@ pub struct GroundPoint {
 /// The wrench a ground contact applies at one instant, and its margins.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactState {
+    /// The force at the held point (world axes, N).
+    pub force: Vector3<f64>,
     /// Normal force f_n (N; positive pushes the foot up).
     pub normal: f64,
     /// |f_t| (N).
@@ -124,6 +126,7 @@ impl GroundPoint {
             None
         };
         ContactState {
+            force: f,
             normal: fnorm,
             tangential,
             friction_ratio,

@@ -18,6 +18,7 @@
 //! ([`crate::model::Model::configuration_names`], [`crate::model::Model::coordinate_names`]);
 //! deviations are ‖q ⊖ q₀‖∞ over all coordinates (rad for angles, m for translations).
 
+pub mod certify;
 pub mod controller;
 pub mod experiments;
 pub mod gate;
@@ -32,7 +33,10 @@ pub use experiments::{run_experiments, Experiment, ExperimentOptions};
 pub use gate::{gate, GateOptions, GateResult, GateVerdict, RestPoint};
 pub use output::SimulationReport;
 pub use plant::{scaled_model, simulation_plant};
-pub use run::{simulate, DisturbanceTiming, Run, RunFailure, Scenario, SimOptions};
+pub use run::{
+    simulate, simulate_certified, DisturbanceTiming, EarlyStop, Run, RunFailure, Scenario,
+    SimOptions,
+};
 pub use traces::{push_traces, trace_amplitudes, PushTrace};
 
 use crate::artifact::StoredDesign;

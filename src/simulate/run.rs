@@ -8,6 +8,7 @@
 use nalgebra::DVector;
 use serde::Serialize;
 
+use super::certify::{Certificate, Monitor, Recorded};
 use super::controller::{LoopController, Sensors};
 use super::integrator::{rk4_step, CLASSICAL_STAGES};
 use super::SimError;
@@ -84,6 +85,21 @@ pub struct Scenario {
     /// Stop at the first contact violation instead of simulating on as if the feet were
     /// bolted (default off: one run then gives both verdicts).
     pub stop_at_violation: bool,
+    /// Stop once the sampled linear loop certifies that the rest of the run changes none
+    /// of its figures ([`super::certify`]; needs a certificate, see
+    /// [`simulate_certified`]); `None`: run to the end.
+    pub early_stop: Option<EarlyStop>,
+}
+
+/// The deviation band a certified stop must keep every later sample within: the one the
+/// run's verdict and settling time are judged on.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EarlyStop {
+    /// This fraction of the peak deviation so far (a push: recovered within 2 % of it).
+    PeakFraction(f64),
+    /// An absolute deviation (rad or m; a displaced start: back within 2 % of it).
+    Below(f64),
 }
 
 impl Scenario {
@@ -102,6 +118,7 @@ impl Scenario {
             abort_deviation: 1.0,
             converged_below: 0.0,
             stop_at_violation: false,
+            early_stop: None,
         }
     }
 }
@@ -132,8 +149,11 @@ pub struct Run {
     pub residual_max: f64,
     /// Whether the commanded torque reached an effort limit at some sample.
     pub limit_hit: bool,
-    /// Whether the run stopped early as converged (see [`Scenario::converged_below`]).
+    /// Whether the run stopped early as converged (see [`Scenario::converged_below`] and
+    /// [`Scenario::early_stop`]).
     pub converged_early: bool,
+    /// When the sampled linear loop certified the rest of the run (s), which then stopped.
+    pub certified_at: Option<f64>,
     /// Per ground contact of the plant ([`RobotPlant::contacts`]), its extremes at the
     /// sample instants (the wrench right after each new torque).
     pub contacts: Vec<ContactExtremes>,
@@ -203,6 +223,22 @@ pub fn simulate(
     scenario: &Scenario,
     opts: &SimOptions,
 ) -> Result<Run, SimError> {
+    simulate_certified(design, plant, scenario, opts, None)
+}
+
+/// [`simulate`], stopping as [`Scenario::early_stop`] says once `certificate` (of this
+/// design on this plant) certifies the rest; without one, or with noise, it runs to the
+/// end.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_certified(
+    design: &StoredDesign,
+    plant: &RobotPlant<'_>,
+    scenario: &Scenario,
+    opts: &SimOptions,
+    certificate: Option<&Certificate>,
+) -> Result<Run, SimError> {
     let model = plant.model;
     let (nu, nw) = (design.input_names.len(), design.disturbance_names.len());
     if nu != plant.effort_limits.len() || nw != plant.nw() || scenario.push.len() != nw {
@@ -252,6 +288,7 @@ pub fn simulate(
         residual_max: 0.0,
         limit_hit: false,
         converged_early: false,
+        certified_at: None,
         contacts: plant
             .contacts
             .iter()
@@ -263,10 +300,21 @@ pub fn simulate(
     };
     let mut now: Vec<(f64, f64)> = Vec::new();
     let mut tau = design.u0.clone();
+    let mut monitor = match (certificate, scenario.early_stop) {
+        (Some(c), Some(rule)) if scenario.noise_sigma == 0.0 && scenario.record_every == 0 => {
+            Monitor::new(c, &scenario.push, scenario.feedthrough, samples as f64 * dt)
+                .map(|m| (m, rule))
+        }
+        _ => None,
+    };
+    let mut seen: Vec<(f64, f64)> = Vec::new();
+    let mut forces = Vec::new();
     for k in 0..=samples {
         let t = k as f64 * dt;
-        let dev = match dynamics::difference(model, &q0, &q) {
-            Ok(d) if d.iter().all(|x| x.is_finite()) && v.iter().all(|x| x.is_finite()) => d.amax(),
+        let (dev, dq) = match dynamics::difference(model, &q0, &q) {
+            Ok(d) if d.iter().all(|x| x.is_finite()) && v.iter().all(|x| x.is_finite()) => {
+                (d.amax(), d)
+            }
             _ => {
                 run.failure = Some((t, RunFailure::NotFinite));
                 break;
@@ -292,6 +340,34 @@ pub fn simulate(
             run.converged_early = true;
             break;
         }
+        if let Some((m, rule)) = monitor.as_mut() {
+            seen.clear();
+            seen.extend(
+                run.contacts
+                    .iter()
+                    .map(|e| (e.min_normal, e.max_friction_ratio)),
+            );
+            let band = match *rule {
+                EarlyStop::PeakFraction(f) => f * run.peak_deviation,
+                EarlyStop::Below(b) => b,
+            };
+            let recorded = Recorded {
+                band,
+                peak_torque: run.peak_torque,
+                peak_feedback: run.peak_feedback,
+                limit_hit: run.limit_hit,
+                contacts: &seen,
+            };
+            if let Some(bounds) = m.observe(t, &dq, &v, ctrl.state(), &recorded) {
+                for (e, (least, most)) in run.contacts.iter_mut().zip(bounds) {
+                    e.min_normal = least;
+                    e.max_friction_ratio = most;
+                }
+                run.converged_early = true;
+                run.certified_at = Some(t);
+                break;
+            }
+        }
         wfun(t, &mut wk);
         if let Err(e) = sensors.measure(model, &q, &v, &wk, &mut y) {
             run.failure = Some((t, RunFailure::Dynamics(e)));
@@ -315,6 +391,11 @@ pub fn simulate(
                         .iter()
                         .map(|s| (s.normal, s.friction_ratio))
                         .collect();
+                    if let Some((m, _)) = monitor.as_mut() {
+                        forces.clear();
+                        forces.extend(states.iter().map(|s| s.force));
+                        m.forces(&forces);
+                    }
                     for (i, (e, st)) in run.contacts.iter_mut().zip(&states).enumerate() {
                         e.add(st);
                         if let (None, Some(kind)) = (&run.contact_violation, st.violation) {

@@ -13,6 +13,7 @@ mod config_build_script;
 mod contact_outputs;
 mod contacts;
 mod degenerate;
+mod early_stop;
 mod hostile_messages;
 
 mod common;

@@ -43,7 +43,8 @@ pub use crate::artifact::simulation::{
 use crate::artifact::StoredDesign;
 use crate::dynamics::RobotPlant;
 use crate::model::Model;
-use crate::simulate::run::{simulate, Run, Scenario, SimOptions};
+use crate::simulate::certify::Certificate;
+use crate::simulate::run::{simulate_certified, Run, Scenario, SimOptions};
 use crate::simulate::SimError;
 
 /// Which experiments to run.
@@ -103,6 +104,10 @@ pub struct ExperimentOptions {
     pub agreement_duration: f64,
     /// A run stops as fallen beyond this ‖q ⊖ q₀‖∞ (rad or m).
     pub abort_deviation: f64,
+    /// Push and region-of-attraction runs stop once the sampled linear loop certifies
+    /// that the rest changes none of their figures ([`crate::simulate::certify`]); off,
+    /// every run goes to its end (for comparison: the figures are the same).
+    pub early_stop: bool,
 }
 
 impl Default for ExperimentOptions {
@@ -131,6 +136,7 @@ impl Default for ExperimentOptions {
             agreement_amplitude: 0.1,
             agreement_duration: 5.0,
             abort_deviation: 1.0,
+            early_stop: true,
         }
     }
 }
@@ -150,6 +156,9 @@ pub struct Context<'a> {
     samples: AtomicUsize,
     /// max ‖h‖ over runs that did not fail, and over those that did.
     residual: Mutex<(f64, f64)>,
+    /// What stops runs early ([`ExperimentOptions::early_stop`]); `None` when off or when
+    /// the design cannot be certified on this plant.
+    certificate: Option<Certificate>,
 }
 
 impl<'a> Context<'a> {
@@ -161,11 +170,18 @@ impl<'a> Context<'a> {
         design: &'a StoredDesign,
         opts: &'a ExperimentOptions,
     ) -> Context<'a> {
+        let plant = plant.clone().with_baumgarte(opts.sim.baumgarte);
+        let certificate = if opts.early_stop {
+            Certificate::new(design, &plant)
+        } else {
+            None
+        };
         Context {
             model: plant.model,
             design,
             opts,
-            plant: Mutex::new(plant.clone().with_baumgarte(opts.sim.baumgarte)),
+            certificate,
+            plant: Mutex::new(plant),
             q0: DVector::from_column_slice(&design.q0),
             done: AtomicUsize::new(0),
             samples: AtomicUsize::new(0),
@@ -209,7 +225,13 @@ impl<'a> Context<'a> {
     /// Runs one scenario on `plant` (one of [`Context::plant`]'s copies) and books its
     /// residual and the progress.
     pub fn run(&self, plant: &RobotPlant<'_>, s: &Scenario) -> Result<Run, SimError> {
-        let r = simulate(self.design, plant, s, &self.opts.sim)?;
+        let r = simulate_certified(
+            self.design,
+            plant,
+            s,
+            &self.opts.sim,
+            self.certificate.as_ref(),
+        )?;
         if let Ok(mut m) = self.residual.lock() {
             let slot = if r.failure.is_none() {
                 &mut m.0
@@ -221,6 +243,11 @@ impl<'a> Context<'a> {
         self.done.fetch_add(1, Ordering::Relaxed);
         self.samples.fetch_add(r.deviation.len(), Ordering::Relaxed);
         Ok(r)
+    }
+
+    /// Samples simulated so far over every run of this context.
+    pub fn samples(&self) -> usize {
+        self.samples.load(Ordering::Relaxed)
     }
 
     /// The largest ‖h‖ (m or rad) over every run that did not fail; when every run failed,

@@ -4,6 +4,7 @@
 
 use super::{bracket_both_runs, Context, PushRun};
 use crate::dynamics::RobotPlant;
+use crate::simulate::run::EarlyStop;
 use crate::simulate::SimError;
 
 /// One push of amplitude `a` on channel `k`, on `plant` (the context's, see
@@ -20,6 +21,8 @@ pub fn push_one(
     s.push[k] = a;
     s.feedthrough = false;
     s.stop_at_violation = stop_at_violation;
+    // recovered: back within 2 % of the peak, the band settle_s is measured on
+    s.early_stop = Some(EarlyStop::PeakFraction(0.02));
     let r = ctx.run(plant, &s)?;
     let bolted = r.failure.is_none() && r.final_deviation() <= 0.02 * r.peak_deviation;
     let stopped = stop_at_violation && r.contact_violation.is_some();

@@ -7,6 +7,7 @@ use super::{bracket_both, Context, RoaEntry};
 use crate::artifact::StoredDesign;
 use crate::dynamics;
 use crate::model::Model;
+use crate::simulate::run::EarlyStop;
 use crate::simulate::SimError;
 
 /// The coordinates the region of attraction is probed along: the actuated ones (`actuated`,
@@ -88,6 +89,7 @@ pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimEr
             // regime there and its slowest mode only decays further.
             s.converged_below = 0.01 * start;
             s.stop_at_violation = stop;
+            s.early_stop = Some(EarlyStop::Below(0.02 * start));
             let r = ctx.run(&plant, &s)?;
             let bolted = r.failure.is_none() && r.final_deviation() <= 0.02 * start;
             let stopped = stop && r.contact_violation.is_some();

@@ -1,0 +1,570 @@
+//! Stopping a run once its verdict is known: the sampled linear closed loop certifies the
+//! rest.
+//!
+//! With ξ = (r, x̂) (the plant's active state and the controller's), the sampled loop under
+//! a push w = A e^(−t) is ξ⁺ = Φ ξ + e^(−t) g + e, where e is what the nonlinear plant
+//! adds. Its linear part has the exact forced response e^(−t) Y, Y = (e^(−T) I − Φ)⁻¹ g,
+//! so ζ = ξ − e^(−t) Y obeys ζ⁺ = Φ ζ + e. P = Σ (Φ/μ)ᵀᵏ (Φ/μ)ᵏ with μ between the
+//! loop's spectral radius and 1 gives ‖Φ ζ‖_P ≤ λ ‖ζ‖_P, λ = μ (1 − 1/λ_max(P))^½.
+//! Along a run the remainder is measured at every sample, and its quadratic coefficient
+//! c = max ‖e‖_P / ‖ξ‖_P² (taken with a safety factor) bounds it from then on: with
+//! y = e^(−t) ‖Y‖_P, the ball ‖ζ‖_P ≤ σ is invariant whenever c (σ + y)² ≤ (1 − λ) σ.
+//! Every figure a run reports (the deviation, the torques, each contact's forces) is a
+//! linear map of ζ plus e^(−t) times the same map of Y there: when none of these bounds
+//! can change a figure the run has already recorded (its peak, its 2 % settling band, its
+//! contact extremes, its torque peak, the effort limits), the run stops, and its figures
+//! are those of the full run.
+//!
+//! The bound is only as good as the measured remainder, so each linear bound is widened
+//! by [`WIDEN`] and c by [`C_SAFETY`]; a test compares early-stopped runs with full-length
+//! ones on every shipped robot.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use crate::artifact::StoredDesign;
+use crate::dynamics::{self, RobotPlant};
+
+/// The safety factor on the measured quadratic coefficient of the remainder.
+const C_SAFETY: f64 = 4.0;
+/// The factor every linear bound is widened by (the maps' own quadratic remainder).
+const WIDEN: f64 = 1.25;
+/// The smallest ‖ξ‖_P a remainder is measured at: below it e is round-off.
+const MEASURE_FLOOR: f64 = 1e-9;
+/// A remainder below this (relative to ‖ξ‖_P) is round-off, not curvature.
+const ROUND_OFF: f64 = 1e-12;
+/// How far (relative) a certified stop may move a contact extreme a run reports: a foot
+/// loaded by a push comes back to its rest force from above, so its least force is the
+/// last sample's, which only the full run gives exactly; the stop waits until the bound
+/// on what is left is below this.
+const EXTREMES_TOLERANCE: f64 = 1e-4;
+/// Samples the remainder's coefficient is taken over (the most recent).
+const WINDOW: usize = 500;
+/// Samples between two checks of the rest of a run (each bounds it sample by sample).
+const CHECK_EVERY: usize = 50;
+/// Samples measured before a run may stop (the remainder must have been seen).
+const WARM_UP: usize = WINDOW;
+
+fn mat(rows: &[Vec<f64>]) -> DMatrix<f64> {
+    let (r, c) = (rows.len(), rows.first().map_or(0, Vec::len));
+    DMatrix::from_fn(r, c, |i, j| rows[i][j])
+}
+
+/// One point contact's forces as linear maps of ξ and w at the operating point.
+#[derive(Debug, Clone)]
+struct ContactMap {
+    f0: Vector3<f64>,
+    normal: Vector3<f64>,
+    friction: f64,
+    /// ∂f/∂ξ (3 × n_ξ) and ∂f/∂w (3 × n_w).
+    f_xi: DMatrix<f64>,
+    f_w: DMatrix<f64>,
+    /// ‖nᵀ F_ξ‖ in the P⁻¹ norm, and the largest P-ball gain of the tangential part.
+    gain_n: f64,
+    gain_t: f64,
+}
+
+/// What a design and its plant need to certify runs: built once per job.
+#[derive(Debug, Clone)]
+pub struct Certificate {
+    nr: usize,
+    /// Closed loop Φ (n_ξ × n_ξ), and the disturbance input of the plant rows (n_r × n_w)
+    /// and of the controller rows through D₂ (n_c × n_w).
+    phi: DMatrix<f64>,
+    gamma_w: DMatrix<f64>,
+    gamma_d2: DMatrix<f64>,
+    /// r from x = (δq, v): the r rows of [N R]⁺.
+    to_r: DMatrix<f64>,
+    p: DMatrix<f64>,
+    lambda: f64,
+    /// δq = dev ξ (n_v × n_ξ), and max over its rows of the P⁻¹ norm.
+    dev: DMatrix<f64>,
+    dev_gain: f64,
+    /// τ − u₀ = K x̂ as a map of ξ, and per input the P⁻¹ norm of its row.
+    torque: DMatrix<f64>,
+    torque_gain: Vec<f64>,
+    u0: Vec<f64>,
+    limits: Vec<f64>,
+    contacts: Vec<ContactMap>,
+    dt: f64,
+}
+
+/// ‖c‖ in the P⁻¹ norm of each row of `m`.
+fn dual_norms(m: &DMatrix<f64>, p_inv: &DMatrix<f64>) -> Vec<f64> {
+    (0..m.nrows())
+        .map(|i| {
+            let r = m.row(i);
+            (r * p_inv * r.transpose())[(0, 0)].max(0.0).sqrt()
+        })
+        .collect()
+}
+
+/// The largest gain of `m` from the P-ball: sqrt(λ_max(M P⁻¹ Mᵀ)).
+fn dual_gain(m: &DMatrix<f64>, p_inv: &DMatrix<f64>) -> f64 {
+    let g = m * p_inv * m.transpose();
+    let g = (&g + g.transpose()) * 0.5;
+    g.symmetric_eigenvalues().max().max(0.0).sqrt()
+}
+
+/// P = Σ (Φᵀ)ᵏ Φᵏ by squared Smith iterations; `None` when Φ is not Schur stable.
+fn lyapunov(phi: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = phi.nrows();
+    let mut a = phi.clone();
+    let mut p = DMatrix::identity(n, n);
+    for _ in 0..64 {
+        p += a.transpose() * &p * &a;
+        a = &a * &a;
+        if !a.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        if a.amax() < 1e-18 {
+            let p = (&p + p.transpose()) * 0.5;
+            return p.iter().all(|x| x.is_finite()).then_some(p);
+        }
+    }
+    None
+}
+
+impl Certificate {
+    /// The certificate of `design` on `plant` (the experiments' plant, with its
+    /// corrector); `None` when it cannot certify: the sampled loop is not stable, a
+    /// contact has a sole (its tipping margin is not bounded here), or the linear maps
+    /// fail to evaluate.
+    pub fn new(design: &StoredDesign, plant: &RobotPlant<'_>) -> Option<Certificate> {
+        if plant.contacts.iter().any(|c| c.sole.is_some()) {
+            return None;
+        }
+        let dd = &design.discrete;
+        let (phi_p, gu, gw, cy) = (
+            mat(&dd.plant_Phi),
+            mat(&dd.plant_Gamma_u),
+            mat(&dd.plant_Gamma_w),
+            mat(&dd.plant_C),
+        );
+        let (k, phi_c, gc) = (mat(&dd.K), mat(&dd.Phi), mat(&dd.Gamma));
+        let (nr, nc) = (phi_p.nrows(), phi_c.nrows());
+        let nw = design.disturbance_names.len();
+        if nr == 0 || gu.ncols() != k.nrows() || gc.ncols() != cy.nrows() {
+            return None;
+        }
+        let n = nr + nc;
+        let mut phi = DMatrix::zeros(n, n);
+        phi.view_mut((0, 0), (nr, nr)).copy_from(&phi_p);
+        phi.view_mut((0, nr), (nr, nc)).copy_from(&(&gu * &k));
+        phi.view_mut((nr, 0), (nc, nr)).copy_from(&(&gc * &cy));
+        phi.view_mut((nr, nr), (nc, nc)).copy_from(&phi_c);
+        // μ halfway between the spectral radius and 1: P's norm contracts by nearly μ per
+        // sample (with μ = 1, by 1 − 1/λ_max(P), which a non-normal loop makes ~1 − 1e-6)
+        let rho = design.figures.sampled.spectral_radius;
+        if !(rho.is_finite() && rho < 1.0) {
+            return None;
+        }
+        let mu = 0.5 * (1.0 + rho);
+        let p = lyapunov(&(&phi / mu))?;
+        let pmax = p.symmetric_eigenvalues().max();
+        let lambda = mu * (1.0 - 1.0 / pmax).max(0.0).sqrt();
+        let p_inv = p.clone().cholesky()?.inverse();
+        let gamma_d2 = &gc * mat(&design.model.D2);
+        let nmat = mat(&design.model.N);
+        let rmat = mat(&design.model.R);
+        let nv = design.v0.len();
+        if nmat.nrows() != 2 * nv || nmat.ncols() != nr {
+            return None;
+        }
+        let mut nr_full = DMatrix::zeros(2 * nv, nr + rmat.ncols());
+        nr_full.view_mut((0, 0), (2 * nv, nr)).copy_from(&nmat);
+        if rmat.ncols() > 0 && rmat.nrows() == 2 * nv {
+            nr_full
+                .view_mut((0, nr), (2 * nv, rmat.ncols()))
+                .copy_from(&rmat);
+        }
+        let to_r = crate::linalg::pinv(&nr_full).rows(0, nr).into_owned();
+        let mut dev = DMatrix::zeros(nv, n);
+        dev.view_mut((0, 0), (nv, nr)).copy_from(&nmat.rows(0, nv));
+        let dev_gain = dual_norms(&dev, &p_inv).into_iter().fold(0.0, f64::max);
+        let mut torque = DMatrix::zeros(k.nrows(), n);
+        torque.view_mut((0, nr), (k.nrows(), nc)).copy_from(&k);
+        let torque_gain = dual_norms(&torque, &p_inv);
+        let limits: Vec<f64> = design
+            .torque_bounds()
+            .iter()
+            .map(|(lo, hi)| lo.abs().min(hi.abs()))
+            .collect();
+        let contacts = contact_maps(design, plant, &nmat, &k, nr, nc, nw, &p_inv)?;
+        Some(Certificate {
+            nr,
+            phi,
+            gamma_w: gw,
+            gamma_d2,
+            to_r,
+            p,
+            lambda,
+            dev,
+            dev_gain,
+            torque,
+            torque_gain,
+            u0: design.u0.clone(),
+            limits,
+            contacts,
+            dt: 1.0 / design.sample_rate_hz,
+        })
+    }
+
+    /// ξ = (r, x̂) at (δq, v) with the controller state `x_hat`.
+    fn xi(&self, dq: &DVector<f64>, v: &DVector<f64>, x_hat: &[f64]) -> DVector<f64> {
+        let nv = dq.len();
+        let x = DVector::from_fn(2 * nv, |i, _| if i < nv { dq[i] } else { v[i - nv] });
+        let r = &self.to_r * x;
+        DVector::from_fn(self.nr + x_hat.len(), |i, _| {
+            if i < self.nr {
+                r[i]
+            } else {
+                x_hat[i - self.nr]
+            }
+        })
+    }
+
+    fn p_norm(&self, x: &DVector<f64>) -> f64 {
+        x.dot(&(&self.p * x)).max(0.0).sqrt()
+    }
+
+    /// g with e^(−t) g the disturbance's part of ξ⁺ for the sample starting at t under
+    /// w = A e^(−t): the plant rows see w's mean over the sample, A e^(−t)(1 − e^(−T))/T
+    /// (the plant integrates w, the model holds it), and through D₂ the controller rows
+    /// see w(t) when the sensors do.
+    fn disturbance(&self, push: &[f64], feedthrough: bool) -> DVector<f64> {
+        let mean = (1.0 - (-self.dt).exp()) / self.dt;
+        let a = DVector::from_column_slice(push);
+        let top = &self.gamma_w * &a * mean;
+        let bottom = if feedthrough {
+            &self.gamma_d2 * &a
+        } else {
+            DVector::zeros(self.gamma_d2.nrows())
+        };
+        DVector::from_fn(top.len() + bottom.len(), |i, _| {
+            if i < top.len() {
+                top[i]
+            } else {
+                bottom[i - top.len()]
+            }
+        })
+    }
+}
+
+/// Per point contact, its force at the operating point and the linear maps from ξ (by
+/// central differences of the plant along each column of N and each input) and from w.
+#[allow(clippy::too_many_arguments)]
+fn contact_maps(
+    design: &StoredDesign,
+    plant: &RobotPlant<'_>,
+    nmat: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    nr: usize,
+    nc: usize,
+    nw: usize,
+    p_inv: &DMatrix<f64>,
+) -> Option<Vec<ContactMap>> {
+    if plant.contacts.is_empty() {
+        return Some(Vec::new());
+    }
+    let model = plant.model;
+    let nv = model.nv;
+    let q0 = DVector::from_column_slice(&design.q0);
+    let u0 = DVector::from_column_slice(&design.u0);
+    let w0 = DVector::zeros(nw);
+    let forces = |q: &DVector<f64>, v: &DVector<f64>, u: &DVector<f64>, w: &DVector<f64>| {
+        plant
+            .contact_wrenches(q, v, u, w)
+            .ok()
+            .map(|cs| cs.iter().map(|c| c.force).collect::<Vec<_>>())
+    };
+    let f0 = forces(&q0, &DVector::zeros(nv), &u0, &w0)?;
+    let nk = plant.contacts.len();
+    let h = 1e-6;
+    // one column of ∂f/∂(·) by central differences of `at(±h)`
+    let column =
+        |out: &mut DMatrix<f64>, j: usize, at: &dyn Fn(f64) -> Option<Vec<Vector3<f64>>>| {
+            let (plus, minus) = (at(h)?, at(-h)?);
+            for (c, (a, b)) in plus.iter().zip(&minus).enumerate() {
+                out.view_mut((3 * c, j), (3, 1))
+                    .copy_from(&((a - b) / (2.0 * h)));
+            }
+            Some(())
+        };
+    let mut f_r = DMatrix::zeros(3 * nk, nr);
+    for j in 0..nr {
+        let dq = DVector::from_fn(nv, |i, _| nmat[(i, j)]);
+        let dv = DVector::from_fn(nv, |i, _| nmat[(nv + i, j)]);
+        column(&mut f_r, j, &|s| {
+            let q = dynamics::integrate(model, &q0, &dq, s).ok()?;
+            forces(&q, &(&dv * s), &u0, &w0)
+        })?;
+    }
+    let mut f_u = DMatrix::zeros(3 * nk, u0.len());
+    for i in 0..u0.len() {
+        column(&mut f_u, i, &|s| {
+            let mut u = u0.clone();
+            u[i] += s;
+            forces(&q0, &DVector::zeros(nv), &u, &w0)
+        })?;
+    }
+    let mut f_w = DMatrix::zeros(3 * nk, nw);
+    for i in 0..nw {
+        column(&mut f_w, i, &|s| {
+            let mut w = w0.clone();
+            w[i] += s;
+            forces(&q0, &DVector::zeros(nv), &u0, &w)
+        })?;
+    }
+    // F_ξ = [F_r, F_u K]
+    let mut f_xi = DMatrix::zeros(3 * nk, nr + nc);
+    f_xi.view_mut((0, 0), (3 * nk, nr)).copy_from(&f_r);
+    f_xi.view_mut((0, nr), (3 * nk, nc)).copy_from(&(&f_u * k));
+    if !f_xi.iter().chain(f_w.iter()).all(|x| x.is_finite()) {
+        return None;
+    }
+    Some(
+        plant
+            .contacts
+            .iter()
+            .enumerate()
+            .map(|(c, g)| {
+                let n = g.normal;
+                let block = f_xi.rows(3 * c, 3).into_owned();
+                let proj = nalgebra::Matrix3::identity() - n * n.transpose();
+                let normal_row = DMatrix::from_fn(1, nr + nc, |_, j| {
+                    (0..3).map(|l| n[l] * block[(l, j)]).sum()
+                });
+                let tangential = DMatrix::from_fn(3, nr + nc, |i, j| {
+                    (0..3).map(|l| proj[(i, l)] * block[(l, j)]).sum()
+                });
+                ContactMap {
+                    f0: f0[c],
+                    normal: n,
+                    friction: g.friction,
+                    gain_n: dual_norms(&normal_row, p_inv)[0],
+                    gain_t: dual_gain(&tangential, p_inv),
+                    f_xi: block,
+                    f_w: f_w.rows(3 * c, 3).into_owned(),
+                }
+            })
+            .collect(),
+    )
+}
+
+/// What a run has recorded so far, which a certified stop must leave unchanged.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Recorded<'a> {
+    /// The deviation every later sample must stay within (the 2 % band of the verdict).
+    pub band: f64,
+    pub peak_torque: f64,
+    pub peak_feedback: f64,
+    pub limit_hit: bool,
+    /// Per contact: (least f_n, largest |f_t|/f_n) seen.
+    pub contacts: &'a [(f64, f64)],
+}
+
+/// The certification state of one run.
+#[derive(Debug, Clone)]
+pub(crate) struct Monitor<'c> {
+    cert: &'c Certificate,
+    /// The push's forced response Y (ξ = ζ + e^(−t) Y), and its parts in what is bounded:
+    /// ‖Y‖_P, ‖dev Y‖∞, |torque Y| per input, per contact (F_ξ Y + F_w A).
+    y: DVector<f64>,
+    y_p: f64,
+    y_dev: f64,
+    y_torque: Vec<f64>,
+    y_force: Vec<Vector3<f64>>,
+    push: Vec<f64>,
+    /// ζ_k and ‖ξ_k‖_P, awaiting ζ_{k+1}; ξ_k, awaiting sample k's contact forces.
+    last: Option<(DVector<f64>, f64)>,
+    xi_now: Option<(DVector<f64>, f64, f64)>,
+    /// ‖e‖_P / ‖ξ‖_P² over the last [`WINDOW`] samples: the loop's remainder, at the
+    /// states the run is in now (its first samples also carry the push's onset).
+    recent: std::collections::VecDeque<f64>,
+    /// max |f − (f₀ + F_ξ ξ + F_w w)| / ‖ξ‖_P² measured over the contacts: the force
+    /// map's own remainder.
+    kappa: f64,
+    measured: usize,
+    /// Samples since the last check, and the largest ‖ξ‖_P measured.
+    since_check: usize,
+    largest: f64,
+    /// The run's end (s): a force tending to its rest value reaches its extreme there.
+    end: f64,
+}
+
+impl<'c> Monitor<'c> {
+    /// The monitor of a run under the push w = `push` e^(−t); `None` when the push's forced
+    /// response cannot be computed.
+    pub(crate) fn new(
+        cert: &'c Certificate,
+        push: &[f64],
+        feedthrough: bool,
+        end: f64,
+    ) -> Option<Monitor<'c>> {
+        let n = cert.phi.nrows();
+        let g = cert.disturbance(push, feedthrough);
+        let m = DMatrix::identity(n, n) * (-cert.dt).exp() - &cert.phi;
+        let y = m.lu().solve(&g)?;
+        let a = DVector::from_column_slice(push);
+        let y_force = cert
+            .contacts
+            .iter()
+            .map(|c| {
+                let f = &c.f_xi * &y + &c.f_w * &a;
+                Vector3::new(f[0], f[1], f[2])
+            })
+            .collect();
+        Some(Monitor {
+            cert,
+            y_p: cert.p_norm(&y),
+            y_dev: (&cert.dev * &y).amax(),
+            y_torque: (&cert.torque * &y).iter().map(|x| x.abs()).collect(),
+            y_force,
+            y,
+            push: push.to_vec(),
+            last: None,
+            xi_now: None,
+            recent: std::collections::VecDeque::with_capacity(WINDOW),
+            kappa: 0.0,
+            measured: 0,
+            since_check: 0,
+            largest: 0.0,
+            end,
+        })
+    }
+
+    /// Takes in the contact forces of the sample last observed (its first RK4 stage, under
+    /// the torque the controller returned): their distance from the linear map's
+    /// prediction measures the force map's remainder.
+    pub(crate) fn forces(&mut self, forces: &[Vector3<f64>]) {
+        let Some((xi, s, t)) = self.xi_now.take() else {
+            return;
+        };
+        if s < MEASURE_FLOOR {
+            return;
+        }
+        let w = DVector::from_iterator(self.push.len(), self.push.iter().map(|a| a * (-t).exp()));
+        for (m, f) in self.cert.contacts.iter().zip(forces) {
+            let p = &m.f_xi * &xi + &m.f_w * &w;
+            let pred = m.f0 + Vector3::new(p[0], p[1], p[2]);
+            self.kappa = self.kappa.max((f - pred).norm() / (s * s));
+        }
+    }
+
+    /// Takes sample k's state in (at time `t`: δq, v, and x̂ before the controller's step);
+    /// when the rest of the run is certified to leave `recorded`'s deviation and torque
+    /// figures unchanged and every contact on the floor, returns each contact's extremes
+    /// over the whole run: those seen, widened to the certified bounds of the rest (a
+    /// foot's force tends to its rest value, which a foot loaded by the push approaches
+    /// from above: only the full run would give that last digit).
+    pub(crate) fn observe(
+        &mut self,
+        t: f64,
+        dq: &DVector<f64>,
+        v: &DVector<f64>,
+        x_hat: &[f64],
+        recorded: &Recorded<'_>,
+    ) -> Option<Vec<(f64, f64)>> {
+        let cert = self.cert;
+        let xi = cert.xi(dq, v, x_hat);
+        let decay = (-t).exp();
+        let zeta = &xi - &self.y * decay;
+        if let Some((prev, s_prev)) = self.last.take() {
+            if s_prev >= MEASURE_FLOOR {
+                let e = &zeta - &cert.phi * &prev;
+                let excess = (cert.p_norm(&e) - ROUND_OFF * s_prev).max(0.0);
+                if self.recent.len() == WINDOW {
+                    self.recent.pop_front();
+                }
+                self.recent.push_back(excess / (s_prev * s_prev));
+                self.measured += 1;
+            }
+        }
+        let s_xi = cert.p_norm(&xi);
+        self.largest = self.largest.max(s_xi);
+        let s = cert.p_norm(&zeta);
+        self.last = Some((zeta, s_xi));
+        self.xi_now = Some((xi, s_xi, t));
+        self.since_check += 1;
+        if self.measured < WARM_UP || !s.is_finite() || self.since_check < CHECK_EVERY {
+            return None;
+        }
+        self.since_check = 0;
+        self.bound_rest(t, s, recorded)
+    }
+
+    /// The certificate of the rest of a run from sample time `t`, where ‖ζ‖_P = `s`: the
+    /// bound B_j on every later ‖ζ_j‖_P from B_{j+1} = λ B_j + c (B_j + y_j)², y_j the
+    /// forced part e^(−t_j) ‖Y‖_P, and at each later sample each figure's bound from B_j.
+    fn bound_rest(&self, t: f64, s: f64, recorded: &Recorded<'_>) -> Option<Vec<(f64, f64)>> {
+        let cert = self.cert;
+        let c = C_SAFETY * self.recent.iter().copied().fold(0.0, f64::max);
+        let kappa = C_SAFETY * self.kappa;
+        let step = (-cert.dt).exp();
+        let steps = ((self.end - t) / cert.dt).round().max(0.0) as usize;
+        let nk = cert.contacts.len();
+        // per contact: least f_n and largest |f_t| / f_n over the rest
+        // (lower, upper) bounds of each
+        let mut least_rest = vec![(f64::INFINITY, f64::INFINITY); nk];
+        let mut most_rest = vec![(0.0_f64, 0.0_f64); nk];
+        let mut peak_torque = 0.0_f64;
+        let mut peak_feedback = 0.0_f64;
+        let (mut bj, mut ej) = (s, (-t).exp());
+        for _ in 0..=steps {
+            let yj = ej * self.y_p;
+            if !(bj.is_finite() && bj + yj <= self.largest) {
+                // beyond the states the remainder was measured at
+                return None;
+            }
+            if WIDEN * (cert.dev_gain * bj + ej * self.y_dev) > recorded.band {
+                return None;
+            }
+            for (i, g) in cert.torque_gain.iter().enumerate() {
+                let b = WIDEN * (g * bj + ej * self.y_torque[i]);
+                peak_feedback = peak_feedback.max(b);
+                peak_torque = peak_torque.max(cert.u0[i].abs() + b);
+                if !recorded.limit_hit && cert.u0[i].abs() + b >= cert.limits[i] {
+                    return None;
+                }
+            }
+            let remainder = kappa * (bj + yj).powi(2);
+            for (k, (m, yf)) in cert.contacts.iter().zip(&self.y_force).enumerate() {
+                let f = m.f0 + yf * ej;
+                let f_n = m.normal.dot(&f);
+                let f_t = (f - m.normal * f_n).norm();
+                let low = f_n - WIDEN * m.gain_n * bj - remainder;
+                let high_t = f_t + WIDEN * m.gain_t * bj + remainder;
+                // the floor holds: it pushes, never pulls, within friction
+                if low <= 0.0 || high_t > m.friction * low {
+                    return None;
+                }
+                let high = f_n + WIDEN * m.gain_n * bj + remainder;
+                let low_t = (f_t - WIDEN * m.gain_t * bj - remainder).max(0.0);
+                let (l, h) = least_rest[k];
+                least_rest[k] = (l.min(low), h.min(high));
+                let (l, h) = most_rest[k];
+                most_rest[k] = (l.max(low_t / high), h.max(high_t / low));
+            }
+            bj = cert.lambda * bj + c * (bj + yj).powi(2);
+            ej *= step;
+        }
+        if peak_torque > recorded.peak_torque || peak_feedback > recorded.peak_feedback {
+            return None;
+        }
+        // the extremes of the whole run are known to within EXTREMES_TOLERANCE: report
+        // the side of the interval that is safe (the least force, the most friction)
+        let mut bounds = Vec::with_capacity(nk);
+        for (k, &(least, most)) in recorded.contacts.iter().enumerate() {
+            let least_all = (least.min(least_rest[k].0), least.min(least_rest[k].1));
+            let most_all = (most.max(most_rest[k].0), most.max(most_rest[k].1));
+            if least_all.1 - least_all.0 > EXTREMES_TOLERANCE * least.abs()
+                || most_all.1 - most_all.0 > EXTREMES_TOLERANCE * most.abs().max(1e-3)
+            {
+                return None;
+            }
+            let (least_all, most_all) = (least_all.0, most_all.1);
+            bounds.push((least_all, most_all));
+        }
+        Some(bounds)
+    }
+}

@@ -1,0 +1,131 @@
+//! Runs that stop once the sampled linear loop certifies the rest
+//! (`hinfgen::simulate::certify`) report what the full-length runs report: on every
+//! shipped robot, the push runs at the stored limits (the last that recovers, the first
+//! that fails, on the floor and bolted) give the same verdicts, peaks, settling times,
+//! torques and contact violations, and contact extremes within 1e-4 on the safe side
+//! (a smaller least force, a larger friction ratio). The full experiment sets are
+//! compared in `benches/early_stop.rs`.
+
+use hinfgen::codegen::StoredDesign;
+use hinfgen::inputs::Inputs;
+use hinfgen::simulate::certify::Certificate;
+use hinfgen::simulate::experiments::{push_one, Context, PushRun};
+use hinfgen::simulate::{simulation_plant, ExperimentOptions};
+
+use super::common::root;
+
+fn load(robot: &str) -> (Inputs, StoredDesign) {
+    let inputs = hinfgen::inputs::load(&root().join(format!("robots/{robot}.urdf")), None)
+        .expect("robot loads");
+    let d = hinfgen::config::load_design(&root().join("generated").join(robot).join("design.json"))
+        .expect("valid design.json");
+    (inputs, d)
+}
+
+/// The amplitudes at the stored push limits of channel 0 (both sides, floor and bolted).
+fn limit_amplitudes(d: &StoredDesign) -> Vec<f64> {
+    let p = d
+        .simulation
+        .as_ref()
+        .and_then(|s| s.push.as_ref())
+        .expect("stored push figures");
+    let mut a = vec![p.limit, p.bolted_limit];
+    a.extend(p.fails);
+    a.extend(p.bolted_fails);
+    a.retain(|x| *x > 0.0);
+    a.sort_by(f64::total_cmp);
+    a.dedup();
+    a
+}
+
+fn same_run(robot: &str, full: &PushRun, early: &PushRun) {
+    let what = format!("{robot} A = {}", full.amplitude);
+    assert_eq!(full.recovered, early.recovered, "{what}");
+    assert_eq!(full.bolted_recovered, early.bolted_recovered, "{what}");
+    assert_eq!(full.contact_violation, early.contact_violation, "{what}");
+    assert_eq!(full.peak, early.peak, "{what}");
+    assert_eq!(full.peak_torque, early.peak_torque, "{what}");
+    assert_eq!(full.settle_s, early.settle_s, "{what}");
+    assert_eq!(full.limit_hit, early.limit_hit, "{what}");
+    for (f, e) in full.contacts.iter().zip(&early.contacts) {
+        if f == e {
+            continue; // also where a foot lifted off: f_n ≤ 0, the ratio ∞
+        }
+        assert!(e.min_normal <= f.min_normal, "{what}: {e:?} vs {f:?}");
+        assert!(
+            e.max_friction_ratio >= f.max_friction_ratio,
+            "{what}: {e:?} vs {f:?}"
+        );
+        assert!(
+            f.min_normal - e.min_normal <= 1e-4 * f.min_normal.abs(),
+            "{what}: {e:?} vs {f:?}"
+        );
+        assert!(
+            e.max_friction_ratio - f.max_friction_ratio <= 1e-4 * f.max_friction_ratio.max(1e-3),
+            "{what}: {e:?} vs {f:?}"
+        );
+    }
+}
+
+/// Returns (samples of the full runs, of the early-stopped ones).
+fn compare(robot: &str) -> (usize, usize) {
+    let (inputs, d) = load(robot);
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
+    let full_opts = ExperimentOptions {
+        early_stop: false,
+        ..ExperimentOptions::default()
+    };
+    let early_opts = ExperimentOptions::default();
+    let full = Context::new(&plant, &d, &full_opts);
+    let early = Context::new(&plant, &d, &early_opts);
+    let (pf, pe) = (full.plant(), early.plant());
+    let mut samples = (0, 0);
+    for a in limit_amplitudes(&d) {
+        for stop in [false, true] {
+            let f = push_one(&full, &pf, 0, a, stop).expect("runs");
+            let e = push_one(&early, &pe, 0, a, stop).expect("runs");
+            same_run(robot, &f, &e);
+        }
+    }
+    samples.0 += full.samples();
+    samples.1 += early.samples();
+    eprintln!(
+        "{robot}: {} samples full, {} early-stopped",
+        samples.0, samples.1
+    );
+    samples
+}
+
+#[test]
+fn quadruped_early_stopped_pushes_report_the_full_runs_figures() {
+    let (full, early) = compare("quadruped");
+    // and they do stop early: a test that could not tell would pass on a no-op
+    assert!(early * 10 < full * 8, "{early} of {full} samples");
+}
+
+#[test]
+fn solo12_early_stopped_pushes_report_the_full_runs_figures() {
+    compare("solo12");
+}
+
+/// The arm's slowest poles sit near the push's own rate (1/s): its forced response and
+/// ζ nearly cancel, the bound stays wide and its runs mostly go to their end. What they
+/// report must still be the full runs'.
+#[test]
+fn arms_early_stopped_pushes_report_the_full_runs_figures() {
+    for robot in ["three_link", "three_link_paper"] {
+        let (full, early) = compare(robot);
+        assert!(early <= full, "{robot}: {early} of {full} samples");
+    }
+}
+
+/// A sole's centre-of-pressure margin has no bound here: bolt's runs go to their end.
+#[test]
+fn a_robot_on_soles_is_not_certified() {
+    let (inputs, d) = load("bolt");
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
+    assert!(Certificate::new(&d, &plant).is_none());
+    let (inputs, d) = load("quadruped");
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
+    assert!(Certificate::new(&d, &plant).is_some());
+}
