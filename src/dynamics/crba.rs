@@ -10,6 +10,10 @@ use crate::model::Model;
 impl Workspace {
     /// Fills the world-frame spatial inertia of every body from the current placements.
     pub(crate) fn update_inertias(&mut self, model: &Model) {
+        let masses = super::workspace::inertia_fingerprint(model);
+        if self.inertias_of == Some(masses) {
+            return;
+        }
         for (b, body) in model.bodies.iter().enumerate() {
             let m: &Isometry3<f64> = &self.placements[b];
             let r = m.rotation.to_rotation_matrix();
@@ -17,6 +21,7 @@ impl Workspace {
             let ic = r.matrix() * body.inertia * r.matrix().transpose();
             self.inertia[b] = spatial_inertia(body.mass, &c, &ic);
         }
+        self.inertias_of = Some(masses);
     }
 
     /// The joint-space mass matrix H(q) (nv × nv, kg and kg·m² entries in the model's

@@ -22,7 +22,19 @@ impl Workspace {
     ) -> Result<(), DynamicsError> {
         self.check(model)?;
         check_len("q", q, model.nq)?;
+        let key = model as *const Model as usize;
+        if self.stage != Stage::Empty {
+            if let Some((m, bits)) = &self.kinematics_of {
+                if *m == key && bits.iter().zip(q.iter()).all(|(b, x)| *b == x.to_bits()) {
+                    // the same placements: only the velocity stage (if any) is dropped
+                    self.stage = Stage::Position;
+                    return Ok(());
+                }
+            }
+        }
         self.stage = Stage::Empty;
+        self.kinematics_of = None;
+        self.inertias_of = None;
         self.placements[0] = Isometry3::identity();
         for (i, j) in model.joints.iter().enumerate() {
             let qj = &q.as_slice()[j.idx_q..j.idx_q + j.kind.nq()];
@@ -34,6 +46,7 @@ impl Workspace {
             }
         }
         self.stage = Stage::Position;
+        self.kinematics_of = Some((key, q.iter().map(|x| x.to_bits()).collect()));
         Ok(())
     }
 

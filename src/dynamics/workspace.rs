@@ -51,6 +51,29 @@ pub struct Workspace {
     /// Output of the last RNEA evaluation.
     pub(crate) tau: DVector<f64>,
     pub(crate) stage: Stage,
+    /// What the placements and subspaces were computed for, so that the several
+    /// evaluations of one dynamics solve at the same q (the bias, the constraint, its
+    /// Jacobian, the mass matrix) run the position stage once: the model's address and q
+    /// bit for bit (`None`: nothing valid).
+    pub(crate) kinematics_of: Option<(usize, Vec<u64>)>,
+    /// Whether `inertia` holds the world inertias of the current placements, and for
+    /// which masses ([`inertia_fingerprint`]).
+    pub(crate) inertias_of: Option<u64>,
+}
+
+/// A hash of every body's mass, centre of mass and inertia: the world inertias of one
+/// set of placements are reused only for the same masses (a workspace may be handed a
+/// mass-scaled copy of its model).
+pub(crate) fn inertia_fingerprint(model: &Model) -> u64 {
+    // a multiply–rotate mix (as FxHash): this runs at every dynamics evaluation
+    let mut h = 0u64;
+    let mut mix =
+        |x: f64| h = (h.rotate_left(5) ^ x.to_bits()).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    for b in &model.bodies {
+        mix(b.mass);
+        b.com.iter().chain(b.inertia.iter()).for_each(|&x| mix(x));
+    }
+    h
 }
 
 impl Workspace {
@@ -74,6 +97,8 @@ impl Workspace {
             mass_matrix: DMatrix::zeros(0, 0),
             tau: DVector::zeros(model.nv),
             stage: Stage::Empty,
+            kinematics_of: None,
+            inertias_of: None,
         })
     }
 

@@ -71,6 +71,38 @@ proptest! {
         prop_assert!(nalgebra::Cholesky::new(h).is_some());
     }
 
+    /// One workspace reuses its kinematics and world inertias at the same q for the same
+    /// model: every result is bit for bit a fresh workspace's, whatever came before, and a
+    /// mass-scaled copy of the model (same shape, same kinematics) is not served the
+    /// original's inertias.
+    #[test]
+    fn a_reused_workspace_gives_a_fresh_ones_numbers((model, q, v, _a, xs) in case()) {
+        let mut d = Draw { xs: &xs, at: 7 };
+        let q2 = random_q(&model, &mut d);
+        let fresh = |m: &Model, q: &DVector<f64>| {
+            let mut ws = Workspace::new(m).unwrap();
+            let h = ws.mass_matrix(m, q).unwrap().clone();
+            let nle = ws.nonlinear_effects(m, q, &v, &G).unwrap().clone();
+            (h, nle)
+        };
+        let mut ws = Workspace::new(&model).unwrap();
+        for q in [&q, &q2, &q, &q] {
+            let nle = ws.nonlinear_effects(&model, q, &v, &G).unwrap().clone();
+            let h = ws.mass_matrix(&model, q).unwrap().clone();
+            prop_assert_eq!((h, nle), fresh(&model, q));
+        }
+        // the same model value (same address, same kinematics) with its masses changed
+        let mut m = model.clone();
+        let mut ws = Workspace::new(&m).unwrap();
+        ws.mass_matrix(&m, &q).unwrap();
+        for b in &mut m.bodies {
+            b.mass *= 1.5;
+            b.inertia *= 1.5;
+        }
+        let h = ws.mass_matrix(&m, &q).unwrap().clone();
+        prop_assert_eq!(h, fresh(&m, &q).0);
+    }
+
     #[test]
     fn rnea_inverts_forward_dynamics((model, q, v, a, _xs) in case()) {
         let mut ws = Workspace::new(&model).unwrap();
