@@ -59,6 +59,7 @@ fn main() -> ExitCode {
             substeps,
             model_links,
             noise,
+            all,
             json,
         }) => {
             let opts = hinfgen::job::SimulateOptions {
@@ -66,6 +67,7 @@ fn main() -> ExitCode {
                 substeps,
                 model_links,
                 noise,
+                roa_all: all,
                 json,
             };
             commands::simulate(&urdf, spec.as_deref(), design.as_deref(), &opts)

@@ -165,6 +165,10 @@ pub(crate) enum Command {
         /// (default 0.001).
         #[arg(long, value_name = "SIGMA")]
         noise: Option<f64>,
+        /// The region of attraction over every actuated and base coordinate (default: the
+        /// coordinates the spec's [output] weights name, where a fall shows first).
+        #[arg(long)]
+        all: bool,
         #[arg(long)]
         json: bool,
     },

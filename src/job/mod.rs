@@ -484,7 +484,10 @@ pub(crate) fn simulate_into(
 ) -> Result<Simulated, JobError> {
     use crate::simulate::{Experiment, ExperimentOptions};
     sim::check_design(inputs, stored)?;
-    let opts = ExperimentOptions::default();
+    let opts = ExperimentOptions {
+        roa_only: sim::experiments::weighed_coordinates(&inputs.spec.spec, &inputs.urdf.model),
+        ..ExperimentOptions::default()
+    };
     let report = sim::run_experiments(plant, stored, Experiment::All, &opts, progress)?;
     let amplitudes = report
         .figures

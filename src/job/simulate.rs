@@ -78,6 +78,9 @@ pub struct SimulateOptions {
     /// Sensor noise σ (sensor units, per sample; `None`: the default of
     /// [`ExperimentOptions`]).
     pub noise: Option<f64>,
+    /// The region of attraction over every actuated and base coordinate (`--all`), not
+    /// only those z weighs.
+    pub roa_all: bool,
     pub json: bool,
 }
 
@@ -88,6 +91,7 @@ impl Default for SimulateOptions {
             substeps: 1,
             model_links: None,
             noise: None,
+            roa_all: false,
             json: false,
         }
     }
@@ -111,6 +115,12 @@ pub fn experiment_options(
     }
     let mut out = ExperimentOptions::default();
     out.sim.substeps = opts.substeps;
+    if !opts.roa_all {
+        out.roa_only = crate::simulate::experiments::weighed_coordinates(
+            &inputs.spec.spec,
+            &inputs.urdf.model,
+        );
+    }
     if let Some(sigma) = opts.noise {
         if !(sigma.is_finite() && sigma >= 0.0) {
             return Err(SimError::Options(format!(

@@ -731,7 +731,7 @@ pub enum UrdfWarning {
 
     /// A link of real mass whose moments violate the triangle inequality, welded by a
     /// fixed joint to a body whose summed inertia is physical.
-    #[error("{at}: the inertia of link `{link}` violates the triangle inequality (principal moments {moments}), but the link is welded by fixed joints to body `{body}`, whose summed inertia is physical (moments {body_moments}): hinfgen uses only the sum, as Pinocchio does and as MuJoCo does when it fuses static bodies")]
+    #[error("{at}: the inertia of link `{link}` violates the triangle inequality (principal moments {moments}), but the link is welded by fixed joints to body `{body}`, whose summed inertia is physical (moments {body_moments}): hinfgen uses only the sum, as Pinocchio does")]
     #[diagnostic(
         code(hinfgen::urdf::welded_inertia),
         severity(Warning),

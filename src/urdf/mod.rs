@@ -21,7 +21,7 @@
 //! positive semi-definite (as Pinocchio loads it) and its negative moments set to zero
 //! otherwise; a triangle violation on a link of real mass hanging on a fixed joint is
 //! judged on the body it folds into (a warning when that body's summed inertia is
-//! physical, as Pinocchio and MuJoCo's static-body fusion load it); a non-zero axis for
+//! physical, as Pinocchio loads it); a non-zero axis for
 //! revolute, continuous, prismatic and planar joints; known, supported joint types
 //! (`spherical` is refused); lower ≤ upper limits; mimics naming an existing movable
 //! joint. Warnings: negative damping (anti-damping), a `<mimic>` on a fixed joint, a

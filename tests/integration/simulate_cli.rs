@@ -125,3 +125,46 @@ fn the_committed_design_is_used_only_for_its_own_inputs() {
     assert!(text.contains("designed now"), "{text}");
     assert!(!text.contains("generated/three_link/design.json"), "{text}");
 }
+
+/// The region of attraction measures the coordinates the spec's `[output] weights` name
+/// (the quadruped's all but base_x) and `--all` every actuated and base coordinate; a z
+/// given on r (`C1 = "ones"`) weighs them all.
+#[test]
+fn the_region_of_attraction_measures_what_z_weighs_unless_all() {
+    let rows = |args: &[&str]| -> Vec<serde_json::Value> {
+        let mut a = vec!["simulate", "--experiment", "roa", "--json"];
+        a.extend_from_slice(args);
+        let out = hinfgen(&a);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        v["roa"].as_array().expect("roa rows").clone()
+    };
+    let name =
+        |r: &serde_json::Value| format!("{}{}", r["coordinate"].as_str().unwrap(), r["sign"]);
+    let default = rows(&["robots/quadruped.urdf"]);
+    let names: Vec<String> = default.iter().map(name).collect();
+    assert_eq!(names.len(), 12, "{names:?}");
+    assert!(!names.iter().any(|n| n.starts_with("base_x")), "{names:?}");
+    let all = rows(&["robots/quadruped.urdf", "--all"]);
+    let all_names: Vec<String> = all.iter().map(name).collect();
+    assert_eq!(&all_names[..2], ["base_x1", "base_x-1"]);
+    // the same rows, figure for figure, as the full table's: the set only drops rows
+    assert_eq!(all[2..], default[..]);
+    let inputs =
+        hinfgen::inputs::load(&root().join("robots/three_link_paper.urdf"), None).expect("loads");
+    assert_eq!(
+        hinfgen::simulate::experiments::weighed_coordinates(&inputs.spec.spec, &inputs.urdf.model),
+        None
+    );
+    let inputs = hinfgen::inputs::load(&root().join("robots/solo12.urdf"), None).expect("loads");
+    let names = inputs.urdf.model.tangent_names();
+    let weighed =
+        hinfgen::simulate::experiments::weighed_coordinates(&inputs.spec.spec, &inputs.urdf.model)
+            .expect("weights");
+    let weighed: Vec<&str> = weighed.iter().map(|&i| names[i].as_str()).collect();
+    assert_eq!(weighed, ["root_joint.z", "root_joint.wx", "root_joint.wy"]);
+}

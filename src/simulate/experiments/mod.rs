@@ -35,7 +35,7 @@ pub use self::model_error::{model_direction, model_one};
 pub use self::noise::noise;
 pub use self::offset::offset_one;
 pub use self::push::{push_channel, push_one};
-pub use self::roa::{held_by_contacts, roa_coordinates, roa_one};
+pub use self::roa::{held_by_contacts, roa_coordinates, roa_one, weighed_coordinates};
 pub use crate::artifact::simulation::{
     ContactFigures, LinearAgreement, ModelErrorReport, ModelRun, NoiseReport, OffsetEntry,
     PushReport, PushRun, RestContact, RoaEntry, SimulationFigures,
@@ -78,6 +78,12 @@ pub struct ExperimentOptions {
     pub roa_initial: f64,
     pub roa_max: f64,
     pub roa_bisections: usize,
+    /// The tangent coordinates the region of attraction measures, among the actuated and
+    /// base ones ([`roa_coordinates`]); `None`: all of them, the full table. The default
+    /// set of `hinfgen` and `hinfgen simulate` is the coordinates z weighs
+    /// ([`weighed_coordinates`]); `hinfgen simulate --experiment roa --all` keeps the full
+    /// table.
+    pub roa_only: Option<Vec<usize>>,
     /// Push: simulated time (s), first amplitude (the spec's units), largest, bisections.
     pub push_duration: f64,
     pub push_initial: f64,
@@ -118,6 +124,7 @@ impl Default for ExperimentOptions {
             roa_initial: 0.05,
             roa_max: 1.0,
             roa_bisections: 5,
+            roa_only: None,
             push_duration: 10.0,
             push_initial: 10.0,
             push_max: 1e5,
@@ -416,7 +423,18 @@ pub fn run_experiments(
     }
     let mut held = Vec::new();
     if want(Experiment::Roa) {
-        let coordinates = roa_coordinates(model, &plant.actuated);
+        let mut coordinates = roa_coordinates(model, &plant.actuated);
+        if let Some(only) = &opts.roa_only {
+            let kept: Vec<usize> = coordinates
+                .iter()
+                .copied()
+                .filter(|c| only.contains(c))
+                .collect();
+            // z weighing none of them (an arm's tool point): the full table
+            if !kept.is_empty() {
+                coordinates = kept;
+            }
+        }
         held = held_by_contacts(ctx.design, &coordinates);
         for c in coordinates.into_iter().filter(|c| !held.contains(c)) {
             tasks.push(Task::Roa(c, 1.0));

@@ -9,6 +9,7 @@ use crate::dynamics;
 use crate::model::Model;
 use crate::simulate::run::EarlyStop;
 use crate::simulate::SimError;
+use crate::spec::{ActiveOutput, Spec};
 
 /// The coordinates the region of attraction is probed along: the actuated ones (`actuated`,
 /// velocity indices, as [`crate::dynamics::RobotPlant::actuated`]) and the base's
@@ -44,6 +45,26 @@ pub fn roa_coordinates(model: &Model, actuated: &[usize]) -> Vec<usize> {
 /// The design's tangent basis N (x ≈ N r + R ρ; its first n_v rows span the null space of
 /// J(q₀)) already answers it: e_c is in J's row space exactly when it is orthogonal to
 /// that null space, i.e. when row c of N is zero (here: below 1e-9 of N's largest entry).
+/// The tangent coordinates the performance output weighs (`[output] weights`, on a
+/// position or a rate): the region of attraction's default set measures these, where a
+/// fall shows first. `None` when z is given as a matrix on r (`C1 = "ones"` or explicit),
+/// which weighs every coordinate: the full table then.
+pub fn weighed_coordinates(spec: &Spec, model: &Model) -> Option<Vec<usize>> {
+    let ActiveOutput::Weights(rows) = &spec.output.c1 else {
+        return None;
+    };
+    let names = model.tangent_names();
+    let mut out: Vec<usize> = rows
+        .iter()
+        .flatten()
+        .filter(|t| t.coefficient != 0.0)
+        .filter_map(|t| names.iter().position(|n| *n == t.coordinate))
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    Some(out)
+}
+
 pub fn held_by_contacts(design: &StoredDesign, coordinates: &[usize]) -> Vec<usize> {
     let n = &design.model.N;
     let scale = n.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
