@@ -303,7 +303,8 @@ fn floating_base_offsets_are_named_as_positions() {
     let d = committed("solo12");
     let roa = d.simulation.as_ref().unwrap().roa.as_ref().unwrap();
     let names: Vec<&str> = roa.iter().map(|e| e.coordinate.as_str()).collect();
-    for n in ["root_joint.x", "root_joint.z", "root_joint.wy", "FL_HFE"] {
+    // the default set: the base height, roll and pitch that solo12's z weighs
+    for n in ["root_joint.z", "root_joint.wx", "root_joint.wy"] {
         assert!(names.contains(&n), "{n} in {names:?}");
     }
     assert!(!names.iter().any(|n| n.contains(".v")), "{names:?}");
