@@ -33,7 +33,11 @@ impl Workspace {
             }
         }
         self.stage = Stage::Empty;
-        self.kinematics_of = None;
+        // the key's buffer is kept: this runs at every dynamics evaluation
+        let mut bits = match self.kinematics_of.take() {
+            Some((_, b)) => b,
+            None => Vec::with_capacity(q.len()),
+        };
         self.inertias_of = None;
         self.placements[0] = Isometry3::identity();
         for (i, j) in model.joints.iter().enumerate() {
@@ -46,7 +50,9 @@ impl Workspace {
             }
         }
         self.stage = Stage::Position;
-        self.kinematics_of = Some((key, q.iter().map(|x| x.to_bits()).collect()));
+        bits.clear();
+        bits.extend(q.iter().map(|x| x.to_bits()));
+        self.kinematics_of = Some((key, bits));
         Ok(())
     }
 
