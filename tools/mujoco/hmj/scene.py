@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 
 from .robot import (ROOT_JOINT, Constraint, Coord, Spec, Urdf, composite_com, hinfgen_coordinates,
-                    mat_to_quat_wxyz, tangent_names)
+                    mat_to_quat_wxyz, tangent_names, welded_links)
 
 FOOT_RADIUS = 0.005  # m: a point foot is a sphere of this radius centred on the pinned point
 SOLE_THICKNESS = 0.005  # m: a weld's sole is a box this thick, its bottom face through the point
@@ -36,6 +36,36 @@ CONTACT_SOLREF = (0.002, 1.0)
 CONTACT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 EQUALITY_SOLREF = (0.001, 1.0)
 EQUALITY_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
+
+
+def _physical(i: np.ndarray) -> bool:
+    """Whether principal moments satisfy the triangle inequality (hinfgen's tolerance)."""
+    m = np.sort(np.linalg.eigvalsh(0.5 * (i + i.T)))
+    return m[0] + m[1] >= m[2] - 1e-6 * max(np.abs(m).max(), 1e-300)
+
+
+def summed_pieces(urdf: Urdf) -> tuple[dict, set]:
+    """The rigid pieces (a moving link and the links welded to it) holding a link whose own
+    inertia no rigid body has (ANYmal C's camera housings): MuJoCo checks every body's
+    inertia, so such a piece gets its summed inertia on its moving body, as hinfgen's model
+    has it, and its welded links none. Returns {top: (mass, com, inertia)} in the top's
+    frame, and the links whose inertia went into a top."""
+    tops = {urdf.root} | {j.child for js in urdf.children.values() for j in js if j.type != "fixed"}
+    pieces, moved = {}, set()
+    for top in tops:
+        parts = welded_links(urdf, top)
+        if all(urdf.links[n].mass <= 0 or _physical(urdf.links[n].inertia) for n, _, _ in parts):
+            continue
+        m = sum(urdf.links[n].mass for n, _, _ in parts)
+        c = sum(urdf.links[n].mass * (p + r @ urdf.links[n].com) for n, r, p in parts) / m
+        inertia = np.zeros((3, 3))
+        for n, r, p in parts:
+            lk = urdf.links[n]
+            d = p + r @ lk.com - c
+            inertia += r @ lk.inertia @ r.T + lk.mass * (d @ d * np.eye(3) - np.outer(d, d))
+        pieces[top] = (m, c, inertia)
+        moved |= {n for n, _, _ in parts if n != top}
+    return pieces, moved
 
 
 def _f(x) -> str:
@@ -146,9 +176,17 @@ def _write(urdf: Urdf, spec: Spec, opts: Options, q0_base: tuple | None, world_s
     for name, (pos, quat) in world_sites.items():
         w.leaf("site", name=name, pos=_f(pos), quat=_f(quat), size="0.005")
 
+    pieces, moved = summed_pieces(urdf)
+
     def link_contents(link, moving=False):
         lk = urdf.links[link]
-        if lk.mass > 0:
+        if link in pieces:
+            m, c, i = pieces[link]
+            w.leaf("inertial", pos=_f(c), mass=repr(m),
+                   fullinertia=_f([i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]]))
+        elif link in moved:
+            pass
+        elif lk.mass > 0:
             i = lk.inertia
             w.leaf("inertial", pos=_f(lk.com), mass=repr(lk.mass),
                    fullinertia=_f([i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]]))
