@@ -6,18 +6,21 @@
 //! adds. Its linear part has the exact forced response e^(−t) Y, Y = (e^(−T) I − Φ)⁻¹ g,
 //! so ζ = ξ − e^(−t) Y obeys ζ⁺ = Φ ζ + e. P = Σ (Φ/μ)ᵀᵏ (Φ/μ)ᵏ with μ between the
 //! loop's spectral radius and 1 gives ‖Φ ζ‖_P ≤ λ ‖ζ‖_P, λ = μ (1 − 1/λ_max(P))^½.
-//! Along a run the remainder is measured at every sample, and its quadratic coefficient
-//! c = max ‖e‖_P / ‖ξ‖_P² (taken with a safety factor) bounds it from then on: with
-//! y = e^(−t) ‖Y‖_P, the ball ‖ζ‖_P ≤ σ is invariant whenever c (σ + y)² ≤ (1 − λ) σ.
-//! Every figure a run reports (the deviation, the torques, each contact's forces) is a
-//! linear map of ζ plus e^(−t) times the same map of Y there: when none of these bounds
-//! can change a figure the run has already recorded (its peak, its 2 % settling band, its
-//! contact extremes, its torque peak, the effort limits), the run stops, and its figures
-//! are those of the full run.
+//! Along a run the remainder is measured at every sample: its quadratic coefficient
+//! c = ‖e‖_P / ‖ξ‖_P² over the last [`WINDOW`] samples, and κ, the contact forces' distance
+//! from their linear prediction per ‖ξ‖_P². Every [`CHECK_EVERY`] samples the rest of the
+//! run is bounded sample by sample: B_{j+1} = λ B_j + c (B_j + y_j)² from B = ‖ζ‖_P, with
+//! y_j = e^(−t_j) ‖Y‖_P, and every figure a run reports (the deviation, the torques, each
+//! contact's forces) as the same linear map of ζ (times B_j) and of Y (times e^(−t_j)).
+//! When none of these bounds can change a figure the run has recorded (its peak, its 2 %
+//! settling band, its torque peak, the effort limits, a foot on the floor) and the whole
+//! run's contact extremes are known to within [`EXTREMES_TOLERANCE`], the run stops: its
+//! figures are the full run's, the contact extremes on their safe side.
 //!
 //! The bound is only as good as the measured remainder, so each linear bound is widened
-//! by [`WIDEN`] and c by [`C_SAFETY`]; a test compares early-stopped runs with full-length
-//! ones on every shipped robot.
+//! by [`WIDEN`] and c and κ by [`C_SAFETY`]; a test compares early-stopped runs with
+//! full-length ones on every shipped robot (`tests/integration/early_stop.rs`, and the
+//! whole experiment sets in `benches/early_stop.rs`).
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
