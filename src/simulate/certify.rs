@@ -571,3 +571,37 @@ impl<'c> Monitor<'c> {
         Some(bounds)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stable, strongly non-normal Φ (a slow pole coupled to a fast one): the squared
+    /// Smith sum solves Φᵀ P Φ − P = −I, and with Φ/μ the P-norm contracts by the λ the
+    /// certificate uses, checked on many directions.
+    #[test]
+    fn the_shifted_lyapunov_matrix_contracts_by_lambda() {
+        let phi = DMatrix::from_row_slice(3, 3, &[0.998, 50.0, 0.0, 0.0, 0.9, 3.0, 0.0, 0.0, 0.5]);
+        let p = lyapunov(&phi).expect("stable");
+        let residual = phi.transpose() * &p * &phi - &p + DMatrix::identity(3, 3);
+        assert!(residual.amax() <= 1e-9 * p.amax(), "{residual}");
+        let mu = 0.5 * (1.0 + 0.998);
+        let pm = lyapunov(&(&phi / mu)).expect("stable");
+        let lambda = mu * (1.0 - 1.0 / pm.symmetric_eigenvalues().max()).sqrt();
+        assert!(lambda < 1.0 && lambda >= 0.998, "{lambda}");
+        let norm = |x: &DVector<f64>| x.dot(&(&pm * x)).sqrt();
+        for k in 0..200 {
+            let a = k as f64 * 0.37;
+            let x = DVector::from_vec(vec![a.sin(), (1.3 * a).cos(), (0.7 * a).sin() + 0.1]);
+            assert!(norm(&(&phi * &x)) <= lambda * norm(&x) * (1.0 + 1e-12));
+        }
+        // the unshifted P's contraction is uselessly close to 1 here
+        let lambda1 = (1.0 - 1.0 / p.symmetric_eigenvalues().max()).sqrt();
+        assert!(
+            1.0 - lambda1 < 0.1 * (1.0 - lambda),
+            "{lambda1} vs {lambda}"
+        );
+        // an unstable Φ has no P
+        assert!(lyapunov(&DMatrix::from_row_slice(1, 1, &[1.01])).is_none());
+    }
+}
