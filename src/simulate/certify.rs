@@ -588,7 +588,7 @@ mod tests {
         let mu = 0.5 * (1.0 + 0.998);
         let pm = lyapunov(&(&phi / mu)).expect("stable");
         let lambda = mu * (1.0 - 1.0 / pm.symmetric_eigenvalues().max()).sqrt();
-        assert!(lambda < 1.0 && lambda >= 0.998, "{lambda}");
+        assert!((0.998..1.0).contains(&lambda), "{lambda}");
         let norm = |x: &DVector<f64>| x.dot(&(&pm * x)).sqrt();
         for k in 0..200 {
             let a = k as f64 * 0.37;
