@@ -140,6 +140,20 @@ impl StoredDesign {
         Ok(())
     }
 
+    /// The stored sampled loop in (r, x̂) with w as its input (the one
+    /// [`StoredDesign::verify_loop`] re-verifies: Φ = [Φ_p, Γ_u K; Γ C_r, Φ_c], the input
+    /// [Γ_w; Γ D₂]) and the controller's K (n_u × n).
+    ///
+    /// # Errors
+    /// A stored matrix of the wrong shape or not finite, named.
+    pub(crate) fn sampled_loop(
+        &self,
+    ) -> Result<(crate::analysis::DiscreteStateSpace, DMatrix<f64>), String> {
+        let (model, ctrl, plant, ..) = self.matrices()?;
+        let cl = sampled_closed_loop(&model, &plant, &ctrl).map_err(|e| e.to_string())?;
+        Ok((cl, ctrl.k))
+    }
+
     /// The stored model, the discrete controller and plant, and K_r, K_ρ, L as matrices.
     #[allow(clippy::type_complexity)]
     fn matrices(
@@ -319,8 +333,14 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
 }
 
-/// A row-major stored matrix as a matrix of `rows` × `cols`.
-fn dm(name: &str, v: &[Vec<f64>], rows: usize, cols: usize) -> Result<DMatrix<f64>, String> {
+/// A row-major stored matrix `name` as a matrix of `rows` × `cols`, checked (shape,
+/// finite entries).
+pub(crate) fn dm(
+    name: &str,
+    v: &[Vec<f64>],
+    rows: usize,
+    cols: usize,
+) -> Result<DMatrix<f64>, String> {
     if v.len() != rows || v.iter().any(|r| r.len() != cols) {
         return Err(format!("{name} is not {rows}×{cols}"));
     }

@@ -24,6 +24,7 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
+use crate::artifact::checked::dm;
 use crate::artifact::StoredDesign;
 use crate::dynamics::{self, RobotPlant};
 
@@ -46,11 +47,6 @@ const WINDOW: usize = 500;
 const CHECK_EVERY: usize = 50;
 /// Samples measured before a run may stop (the remainder must have been seen).
 const WARM_UP: usize = WINDOW;
-
-fn mat(rows: &[Vec<f64>]) -> DMatrix<f64> {
-    let (r, c) = (rows.len(), rows.first().map_or(0, Vec::len));
-    DMatrix::from_fn(r, c, |i, j| rows[i][j])
-}
 
 /// One point contact's forces as linear maps of ξ and w at the operating point.
 #[derive(Debug, Clone)]
@@ -108,23 +104,13 @@ fn dual_gain(m: &DMatrix<f64>, p_inv: &DMatrix<f64>) -> f64 {
     g.symmetric_eigenvalues().max().max(0.0).sqrt()
 }
 
-/// P = Σ (Φᵀ)ᵏ Φᵏ by squared Smith iterations; `None` when Φ is not Schur stable.
-fn lyapunov(phi: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+/// P = Σ (Φ/μ)ᵀᵏ (Φ/μ)ᵏ, the solution of (Φ/μ)ᵀ P (Φ/μ) − P + I = 0 (the analysis
+/// stage's Stein solver); `None` when it fails or is not positive definite.
+fn shifted_lyapunov(phi: &DMatrix<f64>, mu: f64) -> Option<DMatrix<f64>> {
     let n = phi.nrows();
-    let mut a = phi.clone();
-    let mut p = DMatrix::identity(n, n);
-    for _ in 0..64 {
-        p += a.transpose() * &p * &a;
-        a = &a * &a;
-        if !a.iter().all(|x| x.is_finite()) {
-            return None;
-        }
-        if a.amax() < 1e-18 {
-            let p = (&p + p.transpose()) * 0.5;
-            return p.iter().all(|x| x.is_finite()).then_some(p);
-        }
-    }
-    None
+    let p = crate::analysis::lyap_discrete(&(phi / mu), &DMatrix::identity(n, n)).ok()?;
+    let p = (&p + p.transpose()) * 0.5;
+    (p.iter().all(|x| x.is_finite()) && p.symmetric_eigenvalues().min() >= 1.0 - 1e-9).then_some(p)
 }
 
 impl Certificate {
@@ -136,25 +122,18 @@ impl Certificate {
         if plant.contacts.iter().any(|c| c.sole.is_some()) {
             return None;
         }
-        let dd = &design.discrete;
-        let (phi_p, gu, gw, cy) = (
-            mat(&dd.plant_Phi),
-            mat(&dd.plant_Gamma_u),
-            mat(&dd.plant_Gamma_w),
-            mat(&dd.plant_C),
-        );
-        let (k, phi_c, gc) = (mat(&dd.K), mat(&dd.Phi), mat(&dd.Gamma));
-        let (nr, nc) = (phi_p.nrows(), phi_c.nrows());
+        // the loop the verification re-verifies (artifact::checked), with w as its input
+        let (cl, k) = design.sampled_loop().ok()?;
+        let nr = design.discrete.plant_Phi.len();
+        let n = cl.a().nrows();
+        let nc = n.checked_sub(nr)?;
         let nw = design.disturbance_names.len();
-        if nr == 0 || gu.ncols() != k.nrows() || gc.ncols() != cy.nrows() {
+        if nr == 0 {
             return None;
         }
-        let n = nr + nc;
-        let mut phi = DMatrix::zeros(n, n);
-        phi.view_mut((0, 0), (nr, nr)).copy_from(&phi_p);
-        phi.view_mut((0, nr), (nr, nc)).copy_from(&(&gu * &k));
-        phi.view_mut((nr, 0), (nc, nr)).copy_from(&(&gc * &cy));
-        phi.view_mut((nr, nr), (nc, nc)).copy_from(&phi_c);
+        let phi = cl.a().clone();
+        let gamma_w = cl.b().rows(0, nr).into_owned();
+        let gamma_d2 = cl.b().rows(nr, nc).into_owned();
         // μ halfway between the spectral radius and 1: P's norm contracts by nearly μ per
         // sample (with μ = 1, by 1 − 1/λ_max(P), which a non-normal loop makes ~1 − 1e-6)
         let rho = design.figures.sampled.spectral_radius;
@@ -162,23 +141,19 @@ impl Certificate {
             return None;
         }
         let mu = 0.5 * (1.0 + rho);
-        let p = lyapunov(&(&phi / mu))?;
+        let p = shifted_lyapunov(&phi, mu)?;
         let pmax = p.symmetric_eigenvalues().max();
         let lambda = mu * (1.0 - 1.0 / pmax).max(0.0).sqrt();
         let p_inv = p.clone().cholesky()?.inverse();
-        let gamma_d2 = &gc * mat(&design.model.D2);
-        let nmat = mat(&design.model.N);
-        let rmat = mat(&design.model.R);
         let nv = design.v0.len();
-        if nmat.nrows() != 2 * nv || nmat.ncols() != nr {
-            return None;
-        }
-        let mut nr_full = DMatrix::zeros(2 * nv, nr + rmat.ncols());
+        let m = &design.model;
+        let nmat = dm("model.N", &m.N, 2 * nv, nr).ok()?;
+        let rmat = dm("model.R", &m.R, 2 * nv, m.R.first().map_or(0, Vec::len)).ok();
+        let nrho = rmat.as_ref().map_or(0, DMatrix::ncols);
+        let mut nr_full = DMatrix::zeros(2 * nv, nr + nrho);
         nr_full.view_mut((0, 0), (2 * nv, nr)).copy_from(&nmat);
-        if rmat.ncols() > 0 && rmat.nrows() == 2 * nv {
-            nr_full
-                .view_mut((0, nr), (2 * nv, rmat.ncols()))
-                .copy_from(&rmat);
+        if let Some(r) = &rmat {
+            nr_full.view_mut((0, nr), (2 * nv, nrho)).copy_from(r);
         }
         let to_r = crate::linalg::pinv(&nr_full).rows(0, nr).into_owned();
         let mut dev = DMatrix::zeros(nv, n);
@@ -196,7 +171,7 @@ impl Certificate {
         Some(Certificate {
             nr,
             phi,
-            gamma_w: gw,
+            gamma_w,
             gamma_d2,
             to_r,
             p,
@@ -576,17 +551,17 @@ impl<'c> Monitor<'c> {
 mod tests {
     use super::*;
 
-    /// A stable, strongly non-normal Φ (a slow pole coupled to a fast one): the squared
-    /// Smith sum solves Φᵀ P Φ − P = −I, and with Φ/μ the P-norm contracts by the λ the
+    /// A stable, strongly non-normal Φ (a slow pole coupled to a fast one): P solves
+    /// Φᵀ P Φ − P = −I, and with Φ/μ the P-norm contracts by the λ the
     /// certificate uses, checked on many directions.
     #[test]
     fn the_shifted_lyapunov_matrix_contracts_by_lambda() {
         let phi = DMatrix::from_row_slice(3, 3, &[0.998, 50.0, 0.0, 0.0, 0.9, 3.0, 0.0, 0.0, 0.5]);
-        let p = lyapunov(&phi).expect("stable");
+        let p = shifted_lyapunov(&phi, 1.0).expect("stable");
         let residual = phi.transpose() * &p * &phi - &p + DMatrix::identity(3, 3);
         assert!(residual.amax() <= 1e-9 * p.amax(), "{residual}");
         let mu = 0.5 * (1.0 + 0.998);
-        let pm = lyapunov(&(&phi / mu)).expect("stable");
+        let pm = shifted_lyapunov(&phi, mu).expect("stable");
         let lambda = mu * (1.0 - 1.0 / pm.symmetric_eigenvalues().max()).sqrt();
         assert!((0.998..1.0).contains(&lambda), "{lambda}");
         let norm = |x: &DVector<f64>| x.dot(&(&pm * x)).sqrt();
@@ -602,6 +577,6 @@ mod tests {
             "{lambda1} vs {lambda}"
         );
         // an unstable Φ has no P
-        assert!(lyapunov(&DMatrix::from_row_slice(1, 1, &[1.01])).is_none());
+        assert!(shifted_lyapunov(&DMatrix::from_row_slice(1, 1, &[1.01]), 1.0).is_none());
     }
 }
