@@ -180,7 +180,12 @@ pub(super) fn sampled_design(
     let (verification, controller, plant) = verify_sampled(m, g, gamma, opts.sample_rate_hz)?;
     check_sampled_decay(&verification, opts.solve.decay_rate)?;
     if verification.hinf_norm > gamma * (1.0 + GAMMA_SLACK) && !opts.allow_sampled_excess {
-        let rate_needed_hz = rate_meeting_bound(m, g, gamma, opts.sample_rate_hz);
+        // a probe of what would do: a verdict-only design (the tuner's candidates, the
+        // baseline) skips its up to twelve re-verifications
+        let rate_needed_hz = opts
+            .diagnose_failures
+            .then(|| rate_meeting_bound(m, g, gamma, opts.sample_rate_hz))
+            .flatten();
         let faster = match rate_needed_hz {
             Some(f) => format!(
                 "raise [codegen] sample_rate_hz to {f} Hz (the first doubling that holds γ)"

@@ -20,8 +20,9 @@ pub struct DesignOptions {
     /// for the crate as it runs.
     pub allow_sampled_excess: bool,
     /// Whether a failure is explained with probes of what would have worked (the
-    /// largest feasible decay rate; default on). `tune = "auto"` turns it off: its
-    /// candidates' failures are verdicts, and it probes by designing.
+    /// largest feasible decay rate, the sample rate that holds γ; default on).
+    /// `tune = "auto"` turns it off: its candidates' failures are verdicts, and it probes
+    /// by designing; so does the main job's baseline, which records only the verdict.
     pub diagnose_failures: bool,
 }
 

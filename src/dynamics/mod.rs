@@ -35,7 +35,10 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix3xX, Vector3};
 
 pub use baumgarte::Baumgarte;
 pub use configuration::{difference, integrate, normalize, qdot_from_v};
-pub use constrained::{constrained_forward_dynamics, ConstrainedSolution, DEFAULT_RANK_TOLERANCE};
+pub use constrained::{
+    constrained_forward_dynamics, constrained_forward_dynamics_by, ConstrainedSolution, KktSolve,
+    DEFAULT_RANK_TOLERANCE,
+};
 pub use contact::{ContactState, GroundPoint, ViolationKind};
 pub use forces::{coordinate_force, joint_damping_torque};
 pub use plant::ConstrainedPlant;

@@ -189,6 +189,9 @@ pub struct RobotPlant<'m> {
     pushes: Vec<Push>,
     /// Rank tolerance of the KKT solve.
     pub rank_tolerance: f64,
+    /// How the KKT solve decides the rows' rank ([`super::KktSolve`]: the SVD by default,
+    /// the pivoted QR's fast path on the simulator's plant).
+    pub kkt: super::KktSolve,
     /// When the rows are dependent at q₀ (two welded feet that both hold a roll, say): an
     /// orthonormal basis Tᵀ (rank × rows) of J(q₀)'s row combinations that are
     /// independent. The numeric KKT solves use T J and T(J̇v + …) instead of every row, so
@@ -335,6 +338,7 @@ impl<'m> RobotPlant<'m> {
             row_names,
             pushes,
             rank_tolerance: super::DEFAULT_RANK_TOLERANCE,
+            kkt: super::KktSolve::Svd,
             row_basis: None,
             baumgarte: None,
             load: DVector::zeros(model.nv),
@@ -382,6 +386,13 @@ impl<'m> RobotPlant<'m> {
         self
     }
 
+    /// This plant with the KKT solve `kkt` ([`super::KktSolve::PivotedQr`]: the
+    /// simulator's).
+    pub fn with_kkt(mut self, kkt: super::KktSolve) -> Self {
+        self.kkt = kkt;
+        self
+    }
+
     /// This plant (its rows and targets, maps, corrector, load and limits) on `model`: the
     /// same kinematic tree with other inertial parameters (masses and rotational
     /// inertias: the model-error experiment's mass-scaled copy). Nothing of the rows depends on
@@ -415,6 +426,7 @@ impl<'m> RobotPlant<'m> {
             row_names: self.row_names.clone(),
             pushes: self.pushes.clone(),
             rank_tolerance: self.rank_tolerance,
+            kkt: self.kkt,
             row_basis: self.row_basis.clone(),
             baumgarte: self.baumgarte,
             load: self.load.clone(),
@@ -953,7 +965,7 @@ impl RobotPlant<'_> {
             let mut ws = self.ws.borrow_mut();
             ws.mass_matrix(model, q)?.clone()
         };
-        super::constrained_forward_dynamics(&h, &rhs, &jac, &jdv, self.rank_tolerance)
+        super::constrained_forward_dynamics_by(&h, &rhs, &jac, &jdv, self.rank_tolerance, self.kkt)
             .map_err(|e| super::name_massless(e, model, &h))
     }
 }

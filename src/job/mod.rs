@@ -537,6 +537,8 @@ pub(crate) fn baseline_into(
     plain.spec.spec.synthesis.min_decay_rate = 0.0;
     let mut plain_opts = opts.clone();
     plain_opts.solve.decay_rate = 0.0;
+    // the baseline records its failure's message, not a probe of what would have worked
+    plain_opts.diagnose_failures = false;
     let mut baseline = crate::artifact::Baseline {
         without,
         gamma: None,

@@ -177,7 +177,12 @@ impl<'a> Context<'a> {
         design: &'a StoredDesign,
         opts: &'a ExperimentOptions,
     ) -> Context<'a> {
-        let plant = plant.clone().with_baumgarte(opts.sim.baumgarte);
+        // the pivoted QR's KKT solve: the same accelerations to round-off, 3× cheaper on a
+        // dozen contact rows
+        let plant = plant
+            .clone()
+            .with_baumgarte(opts.sim.baumgarte)
+            .with_kkt(crate::dynamics::KktSolve::PivotedQr);
         let certificate = if opts.early_stop {
             Certificate::new(design, &plant)
         } else {
