@@ -557,9 +557,12 @@ pub(crate) fn baseline_into(
             baseline.spectral_abscissa = Some(plain_stored.figures.spectral_abscissa);
             let xo = ExperimentOptions::default();
             let plant = sim::simulation_plant(&plain.urdf.model, &plain.spec, &plain_stored)?;
-            let run = |which| sim::run_experiments(&plant, &plain_stored, which, &xo, progress);
-            baseline.push = run(Experiment::Push)?.figures.push;
-            baseline.model_error = run(Experiment::Model)?.figures.model_error;
+            let both = [Experiment::Push, Experiment::Model];
+            let f =
+                sim::experiments::run_experiment_set(&plant, &plain_stored, &both, &xo, progress)?
+                    .figures;
+            baseline.push = f.push;
+            baseline.model_error = f.model_error;
         }
     }
     stored.baseline = Some(baseline);

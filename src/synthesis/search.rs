@@ -2,9 +2,11 @@
 //!
 //! - `grid`: the paper's Remark 2, κ ∈ (0, 1) in steps (default 0.001), ε = κ/(1 − κ),
 //!   restricted to the ε range; solved in parallel (rayon).
-//! - `auto`: a coarse log-spaced bracket (9 points, in parallel) followed by a
-//!   bisection on log ε around the best bracket point, two solves at a time, to a
-//!   relative width of 2 % in ε or γ agreement of 1e-3 (see [`refine`]). γ*(ε) is not guaranteed unimodal; the bracket
+//! - `auto`: a coarse log-spaced bracket (9 points, solved from the low end one wave of
+//!   threads at a time, and cut short once γ has clearly risen away from its best:
+//!   [`risen_away`]) followed by a bisection on log ε around the best bracket point, two
+//!   solves at a time, to a relative width of 2 % in ε or γ agreement of 1e-3 (see
+//!   [`refine`]). γ*(ε) is not guaranteed unimodal; the bracket
 //!   makes the search robust to infeasible stretches, and the tests compare it with a
 //!   dense grid.
 //!
@@ -236,8 +238,25 @@ where
             }
         }
         SearchKind::Auto => {
-            let eps = log_points(opts.epsilon_range, opts.bracket_points.max(3));
-            let results = run_parallel(&eps, 0);
+            let all = log_points(opts.epsilon_range, opts.bracket_points.max(3));
+            // From the low end in waves of one point per thread, stopping at the first
+            // point where γ has clearly risen away from its best ([`risen_away`]); the
+            // points a wave solved beyond it are dropped, so the trials are the same on any
+            // number of cores.
+            let wave = rayon::current_num_threads().max(2);
+            let mut results: Vec<(SolveOutcome, Option<f64>)> = Vec::new();
+            let mut stop = None;
+            while results.len() < all.len() && stop.is_none() {
+                let from = results.len();
+                let to = (from + wave).min(all.len());
+                results.extend(run_parallel(&all[from..to], 0));
+                let gammas: Vec<Option<f64>> = results.iter().map(|r| r.1).collect();
+                stop = (from..to).find(|&k| risen_away(&gammas[..=k]));
+            }
+            if let Some(k) = stop {
+                results.truncate(k + 1);
+            }
+            let eps = &all[..results.len()];
             let gammas: Vec<Option<f64>> = results.iter().map(|r| r.1).collect();
             for (o, g) in results {
                 rec.record(o, g);
@@ -270,6 +289,30 @@ where
         statuses,
         search_ms: start.elapsed().as_secs_f64() * 1e3,
     }
+}
+
+/// How far above its best the bracket's γ must have climbed before the rest of the
+/// bracket is skipped ([`risen_away`]).
+pub(crate) const RISEN_AWAY: f64 = 4.0;
+
+/// Whether the bracket's points so far (`gammas`, by increasing ε; `None` rejected) say the
+/// rest cannot hold the minimum: from the best point on, at least two more, every one
+/// accepted and each above the one before, the last [`RISEN_AWAY`] times the best. The
+/// refinement already trusts such a rise at an end of the range ([`refine`]); the shipped
+/// robots' γ(ε) rises like this from ε = 1e-5 (solo12 0.294, 0.300, 0.340, 1.197), and
+/// bolt's, which falls first and has rejected points at both ends, never stops early.
+fn risen_away(gammas: &[Option<f64>]) -> bool {
+    let Some(best) = (0..gammas.len())
+        .filter(|&i| gammas[i].is_some())
+        .min_by(|&i, &j| gammas[i].unwrap().total_cmp(&gammas[j].unwrap()))
+    else {
+        return false;
+    };
+    let after: Option<Vec<f64>> = gammas[best..].iter().copied().collect();
+    let Some(after) = after else { return false };
+    after.len() >= 3
+        && after.windows(2).all(|w| w[1] > w[0])
+        && after[after.len() - 1] >= RISEN_AWAY * after[0]
 }
 
 /// Refines the bracket's best over log ε, two solves at a time (one per core): each round
@@ -432,15 +475,64 @@ mod tests {
         let auto = search(&SearchOptions::default(), rising, |_, _| {});
         let best = auto.best.as_ref().unwrap();
         assert!((best.epsilon - 1e-5).abs() < 1e-15);
-        // the bracket (9) and one round of two
+        // the bracket (9, never 4× above its best: all of it) and one round of two
         assert_eq!(auto.solves(), 11);
+    }
+
+    fn steep(eps: f64) -> (SolveOutcome, Option<f64>) {
+        // γ(ε) rising steeply from the low end (×5.6 over three points; the quadruped's
+        // rises ×33)
+        let g = 0.05 * (eps / 1e-5).powf(0.4);
+        let (mut o, _) = rising(eps);
+        o.gamma = Some(g);
+        (o, Some(g))
+    }
+
+    #[test]
+    fn a_bracket_that_has_risen_away_from_its_best_stops_and_refines_the_same() {
+        let auto = search(&SearchOptions::default(), steep, |_, _| {});
+        // 1e-5, 4.2e-5, 1.8e-4 (×3.2), 7.5e-4 (×5.6 ≥ 4): stop; then one round of two
+        assert_eq!(auto.solves(), 6, "{:?}", auto.trials);
+        let best = auto.best.as_ref().unwrap();
+        assert!((best.epsilon - 1e-5).abs() < 1e-15);
+        // the full bracket finds the same best and the same refinement
+        let full: Vec<f64> = log_points((1e-5, 1.0), 9);
+        let g: Vec<Option<f64>> = full.iter().map(|&e| steep(e).1).collect();
+        assert!(!risen_away(&g[..3]) && risen_away(&g[..4]));
+    }
+
+    #[test]
+    fn a_dip_or_a_rejected_point_after_the_best_keeps_the_bracket_going() {
+        // falling then rising (bolt's shape): the best moves, the rise is counted from it
+        assert!(!risen_away(&[
+            Some(50.0),
+            Some(12.0),
+            Some(2.9),
+            Some(10.8)
+        ]));
+        assert!(risen_away(&[
+            Some(50.0),
+            Some(12.0),
+            Some(2.9),
+            Some(10.8),
+            Some(12.0)
+        ]));
+        // a rejected point beyond the best: not a rise
+        assert!(!risen_away(&[Some(1.0), None, Some(5.0), Some(9.0)]));
+        // not yet 4× the best
+        assert!(!risen_away(&[Some(1.0), Some(1.5), Some(3.9)]));
+        assert!(!risen_away(&[None, None, None]));
     }
 
     #[test]
     fn refinement_solves_two_points_per_round() {
         let auto = search(&SearchOptions::default(), fake, |_, _| {});
-        // 9 bracket points, then pairs.
-        assert_eq!((auto.solves() - 9) % 2, 0);
+        // 8 bracket points (the ninth, ε = 1, is skipped: at ε = 0.237 γ is 23× its best
+        // of ε = 0.0133), then pairs.
+        let bracket = log_points((1e-5, 1.0), 9);
+        let tried = |e: f64| auto.trials.iter().any(|t| t.epsilon == e);
+        assert!(bracket[..8].iter().all(|&e| tried(e)) && !tried(bracket[8]));
+        assert_eq!((auto.solves() - 8) % 2, 0);
         let g = auto.best.as_ref().unwrap().gamma.unwrap();
         assert!(g <= 0.1 * 1.001, "{g}");
     }

@@ -116,14 +116,19 @@ fn snapshots_of_the_generated_sources() {
 /// interior-point path slightly; a change of method moves γ by far more.)
 #[test]
 fn stored_designs_are_what_synthesis_gives_now() {
-    use hinfgen::design::{design, DesignOptions};
     for robot in robots_with_crates() {
         let d = load(&robot);
         let regen = format!("run `cargo run --release -- robots/{}`", d.urdf_file);
-        let inputs = shipped_inputs(&d);
-        let (model, spec) = (&inputs.urdf.model, &inputs.spec);
-        let now = design(model, spec, &DesignOptions::from_spec(spec), |_, _| {})
-            .expect("the shipped robots synthesize");
+        // the process's one design of each shipped robot (shared with report_robots),
+        // which reads the spec beside the URDF, as the stored design was made from
+        let urdf = root().join("robots").join(&d.urdf_file);
+        assert_eq!(
+            Some(std::ffi::OsStr::new(&d.spec_file)),
+            urdf.with_extension("toml").file_name(),
+            "generated/{robot}: made from another spec than the URDF's own"
+        );
+        let (_, now) = super::common::shipped_design(&urdf);
+        let now = now.as_ref().expect("the shipped robots synthesize");
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
         assert!(
             rel(now.gamma(), d.figures.gamma) < 1e-4,

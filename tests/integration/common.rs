@@ -123,3 +123,39 @@ pub fn random_model(n: usize, base: u8, xs: &[f64]) -> Model {
 pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
+
+/// The design of a shipped robot (`robots/<name>.urdf` with its spec, the spec's own
+/// options), made once per test process: two tests check every shipped design (the stored
+/// designs are what synthesis gives now; every robot gets a report), and a full set of
+/// designs is a minute of solves. Under `cargo test` (one process, test threads) the second
+/// test reads the first's; a robot asked for by both at once is designed once, the other
+/// waiting.
+pub fn shipped_design(
+    urdf: &Path,
+) -> &'static (
+    hinfgen::inputs::Inputs,
+    Result<hinfgen::design::Design, String>,
+) {
+    use std::collections::HashMap;
+    use std::sync::{Arc, Mutex, OnceLock};
+    type Entry = (
+        hinfgen::inputs::Inputs,
+        Result<hinfgen::design::Design, String>,
+    );
+    type Slots = Mutex<HashMap<std::path::PathBuf, Arc<OnceLock<&'static Entry>>>>;
+    static CACHE: OnceLock<Slots> = OnceLock::new();
+    let slot = {
+        let mut map = CACHE
+            .get_or_init(|| Mutex::new(HashMap::new()))
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        map.entry(urdf.to_path_buf()).or_default().clone()
+    };
+    slot.get_or_init(|| {
+        let inputs = hinfgen::inputs::load(urdf, None).expect("the shipped robots load");
+        let opts = hinfgen::design::DesignOptions::from_spec(&inputs.spec);
+        let d = hinfgen::design::design(&inputs.urdf.model, &inputs.spec, &opts, |_, _| {})
+            .map_err(|e| e.to_string());
+        Box::leak(Box::new((inputs, d)))
+    })
+}

@@ -426,18 +426,19 @@ fn every_robot_gets_a_report() {
     let mut made = Vec::new();
     for urdf in &urdfs {
         let robot = urdf.file_stem().unwrap().to_string_lossy().into_owned();
-        let (inputs, d) = design_of(urdf);
+        // the process's one design of each shipped robot (shared with codegen_generated)
+        let (inputs, d) = super::common::shipped_design(urdf);
         let expected = EXPECTED_FAILURES.iter().find(|(r, _)| *r == robot);
         match (d, expected) {
             (Ok(d), None) => {
                 let dir = tempdir(&robot);
-                check_report(&robot, &d, &inputs, &dir);
+                check_report(&robot, d, inputs, &dir);
                 // A second run over the first gives the same bytes.
                 let before: Vec<Vec<u8>> = report::FILES
                     .iter()
                     .map(|f| std::fs::read(dir.join(f)).unwrap())
                     .collect();
-                report::write_report(&d, &inputs, &dir).unwrap();
+                report::write_report(d, inputs, &dir).unwrap();
                 for (f, b) in report::FILES.iter().zip(&before) {
                     assert_eq!(
                         &std::fs::read(dir.join(f)).unwrap(),
@@ -453,8 +454,7 @@ fn every_robot_gets_a_report() {
                     "{robot} was expected to fail ({why}) but designed: update EXPECTED_FAILURES"
                 )
             }
-            (Err(e), Some((_, why))) => {
-                let text = format!("{e}");
+            (Err(text), Some((_, why))) => {
                 assert!(
                     text.contains(why),
                     "{robot}: expected `{why}`, got `{text}`"

@@ -414,10 +414,27 @@ pub fn run_experiments(
     opts: &ExperimentOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<SimulationReport, SimError> {
+    run_experiment_set(plant, design, &[which], opts, progress)
+}
+
+/// [`run_experiments`] for several experiments at once: their tasks share the pool (the
+/// baseline's push and model error, one task and two, keep both cores busy), the report
+/// holds each one's figures as its own run would.
+///
+/// # Errors
+/// As [`run_experiments`].
+pub fn run_experiment_set(
+    plant: &RobotPlant<'_>,
+    design: &StoredDesign,
+    set: &[Experiment],
+    opts: &ExperimentOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SimulationReport, SimError> {
     let t0 = Instant::now();
     let model = plant.model;
     let ctx = Context::new(plant, design, opts);
-    let want = |e: Experiment| which == Experiment::All || which == e;
+    let all = set.contains(&Experiment::All);
+    let want = |e: Experiment| all || set.contains(&e);
     let mut tasks = Vec::new();
     if want(Experiment::Push) {
         tasks.extend((0..design.disturbance_names.len()).map(Task::Push));
@@ -452,7 +469,7 @@ pub fn run_experiments(
     if want(Experiment::Noise) {
         tasks.push(Task::Noise);
     }
-    if which == Experiment::All {
+    if all {
         tasks.push(Task::Agreement);
     }
     let finished = AtomicUsize::new(0);
