@@ -36,19 +36,7 @@ fn main() {
     let v = DVector::from_fn(model.nv, |i, _| 0.1 * (i as f64 + 1.0).sin());
     let tau = DVector::from_column_slice(&design.u0);
     let w = DVector::from_element(1, 1.0);
-    let n = 20_000;
-    let mut best = f64::INFINITY;
-    for _ in 0..5 {
-        let t = Instant::now();
-        for _ in 0..n {
-            black_box(
-                plant
-                    .acceleration(black_box(&q0), &v, &tau, &w)
-                    .expect("evaluates"),
-            );
-        }
-        best = best.min(t.elapsed().as_secs_f64() * 1e6 / n as f64);
-    }
+    let best = per_acceleration(&plant, &q0, &v, &tau, &w);
     println!("plant acceleration (KKT + Baumgarte), quadruped: {best:.2} µs");
 
     // 20 s of robot time with a push.

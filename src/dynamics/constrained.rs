@@ -93,7 +93,8 @@ pub fn constrained_forward_dynamics_by(
         return Err(DynamicsError::NonFinite("constrained dynamics input"));
     }
     let chol = Cholesky::new(h.clone()).ok_or(DynamicsError::SingularMassMatrix)?;
-    let l = chol.l();
+    // the factor in place (its upper triangle unread: the triangular solves use the lower)
+    let l = chol.l_dirty();
     // y = L⁻¹ rhs
     let y = l
         .solve_lower_triangular(rhs)
@@ -182,6 +183,7 @@ fn full_rank_lambda(
     let mut a = b.clone();
     let mut qty = y.clone();
     let mut perm: Vec<usize> = (0..m).collect();
+    let mut house = vec![0.0; n];
     let frobenius = b.norm();
     for k in 0..m {
         // the column of largest remaining norm (recomputed: no downdating drift)
@@ -200,8 +202,12 @@ fn full_rank_lambda(
         }
         // Householder reflector H = I − 2 v vᵀ/(vᵀv) mapping a[k.., k] to −sign(a_kk) α e_k
         let beta = if a[(k, k)] >= 0.0 { -alpha } else { alpha };
-        let mut v: Vec<f64> = (k..n).map(|i| a[(i, k)]).collect();
+        let v = &mut house[..n - k];
+        for (vi, i) in v.iter_mut().zip(k..n) {
+            *vi = a[(i, k)];
+        }
         v[0] -= beta;
+        let v = &*v;
         let vtv: f64 = v.iter().map(|x| x * x).sum();
         if vtv > 0.0 {
             for j in k + 1..m {
