@@ -189,14 +189,14 @@ fn full_rank_lambda(
         // the column of largest remaining norm (recomputed: no downdating drift)
         let norm2 =
             |a: &DMatrix<f64>, j: usize| -> f64 { (k..n).map(|i| a[(i, j)] * a[(i, j)]).sum() };
-        let (p, _) = (k..m)
+        let (p, largest) = (k..m)
             .map(|j| (j, norm2(&a, j)))
             .fold((k, -1.0), |best, c| if c.1 > best.1 { c } else { best });
         if p != k {
             a.swap_columns(k, p);
             perm.swap(k, p);
         }
-        let alpha = norm2(&a, k).sqrt();
+        let alpha = largest.sqrt();
         if alpha == 0.0 {
             return None;
         }

@@ -961,11 +961,10 @@ impl RobotPlant<'_> {
             _ => jdv,
         };
         let (jac, jdv) = self.independent_rows(jac, jdv);
-        let h = {
-            let mut ws = self.ws.borrow_mut();
-            ws.mass_matrix(model, q)?.clone()
-        };
-        super::constrained_forward_dynamics_by(&h, &rhs, &jac, &jdv, self.rank_tolerance, self.kkt)
-            .map_err(|e| super::name_massless(e, model, &h))
+        // H read in the workspace (the solve takes its own copy to factor): no second copy
+        let mut ws = self.ws.borrow_mut();
+        let h = ws.mass_matrix(model, q)?;
+        super::constrained_forward_dynamics_by(h, &rhs, &jac, &jdv, self.rank_tolerance, self.kkt)
+            .map_err(|e| super::name_massless(e, model, h))
     }
 }

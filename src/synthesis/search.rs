@@ -261,9 +261,7 @@ where
             for (o, g) in results {
                 rec.record(o, g);
             }
-            let best_i = (0..eps.len())
-                .filter(|&i| gammas[i].is_some())
-                .min_by(|&i, &j| gammas[i].unwrap().total_cmp(&gammas[j].unwrap()));
+            let best_i = best_accepted(&gammas);
             if let Some(i) = best_i {
                 // The bracket's best and its neighbours (log ε, γ or +∞ if rejected).
                 let mut known: Vec<(f64, f64)> = (i.saturating_sub(1)..=(i + 1).min(eps.len() - 1))
@@ -302,10 +300,7 @@ pub(crate) const RISEN_AWAY: f64 = 4.0;
 /// robots' γ(ε) rises like this from ε = 1e-5 (solo12 0.294, 0.300, 0.340, 1.197), and
 /// bolt's, which falls first and has rejected points at both ends, never stops early.
 fn risen_away(gammas: &[Option<f64>]) -> bool {
-    let Some(best) = (0..gammas.len())
-        .filter(|&i| gammas[i].is_some())
-        .min_by(|&i, &j| gammas[i].unwrap().total_cmp(&gammas[j].unwrap()))
-    else {
+    let Some(best) = best_accepted(gammas) else {
         return false;
     };
     let after: Option<Vec<f64>> = gammas[best..].iter().copied().collect();
@@ -374,6 +369,14 @@ where
         };
         *known = known[keep].to_vec();
     }
+}
+
+/// The index of the smallest accepted γ (the first of equals), `None` when none is.
+fn best_accepted(gammas: &[Option<f64>]) -> Option<usize> {
+    (0..gammas.len())
+        .filter_map(|i| gammas[i].map(|g| (i, g)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
 }
 
 /// Sorts the (log ε, γ) points by log ε and returns the index of the lowest γ (the first
