@@ -13,6 +13,8 @@
 //! * [`lyapunov`]: continuous and discrete Lyapunov equations.
 //! * [`response`]: exact response and L2 norm for an exponential input.
 //! * [`pbh`]: PBH stabilizability/detectability with offending directions.
+//! * [`sampled`]: the loop sampled at the crate's rate; [`rounded`]: the same loop with the
+//!   step's matrices rounded to f32.
 
 pub(crate) mod discretize;
 pub mod eig;
@@ -26,6 +28,7 @@ pub(crate) mod linear_model;
 pub(crate) mod lyapunov;
 pub mod pbh;
 pub mod response;
+pub mod rounded;
 pub mod sampled;
 pub mod system;
 pub mod verify;

@@ -104,6 +104,10 @@ pub struct StoredFigures {
     /// (ground contacts only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contact_margin: Option<crate::design::contact_margin::ContactMargin>,
+    /// The sampled loop with the step's matrices rounded to f32: what an f32 crate closes
+    /// (absent in files written before it was stored).
+    #[serde(rename = "f32", default, skip_serializing_if = "Option::is_none")]
+    pub rounded_f32: Option<crate::analysis::rounded::RoundedVerification>,
 }
 
 /// One state (q, v) and what the numeric dynamics stage gives there: the reference values
@@ -216,6 +220,9 @@ pub struct StoredDesign {
     pub sample_rate_hz: f64,
     /// Whether the torque is clamped at the effort limits.
     pub saturate: bool,
+    /// The crate's scalar type (`[codegen] scalar`; f64 in files written before it).
+    #[serde(default)]
+    pub scalar: crate::spec::Scalar,
     /// Names in the order of y, u (actuated coordinates), x̂ = (r, ρ) and w.
     pub sensor_names: Vec<String>,
     pub input_names: Vec<String>,
@@ -410,6 +417,7 @@ pub fn assemble(inputs: &Inputs, design: &Design) -> Result<StoredDesign, Artifa
         input_hash: input_hash(inputs.urdf.text().as_bytes(), spec_bytes),
         sample_rate_hz: cg.sample_rate_hz,
         saturate: cg.saturate,
+        scalar: cg.scalar,
         sensor_names: lin.sensor_names.clone(),
         input_names: lin.input_names.clone(),
         state_names,
@@ -432,6 +440,7 @@ pub fn assemble(inputs: &Inputs, design: &Design) -> Result<StoredDesign, Artifa
             spectral_abscissa: v.spectral_abscissa,
             sampled: sampled_v,
             contact_margin: design.contact_margin.clone(),
+            rounded_f32: Some(design.sampled.rounded.clone()),
         },
         gains: StoredGains {
             K_r: mat(&design.gains.k_r),

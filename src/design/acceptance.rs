@@ -6,11 +6,15 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::analysis::sampled::{check_sampled_decay, rate_meeting_bound, verify_sampled};
+use crate::analysis::rounded::verify_rounded;
+use crate::analysis::sampled::{
+    check_sampled_decay, rate_meeting_bound, verify_sampled, SampledError,
+};
 use crate::analysis::verify::{
     verify_with_decay, DesignGains, Verification, VerificationFailure, GAMMA_SLACK,
 };
 use crate::analysis::LinearModel;
+use crate::spec::Scalar;
 use crate::synthesis::search::SearchResult;
 use crate::synthesis::{solve, Gains, SolveOptions, SolveOutcome, SolveStatus};
 
@@ -176,6 +180,7 @@ pub(super) fn sampled_design(
     g: DesignGains,
     gamma: f64,
     opts: &DesignOptions,
+    clamps: bool,
 ) -> Result<SampledDesign, DesignError> {
     let (verification, controller, plant) = verify_sampled(m, g, gamma, opts.sample_rate_hz)?;
     check_sampled_decay(&verification, opts.solve.decay_rate)?;
@@ -206,9 +211,29 @@ pub(super) fn sampled_design(
             ),
         });
     }
+    // The f64 loop was accepted within γ, unless its excess was allowed (then it states its
+    // own norm, and so does the rounded loop).
+    let bound = (verification.hinf_norm <= gamma * (1.0 + GAMMA_SLACK)).then_some(gamma);
+    let rounded = verify_rounded(
+        m,
+        &plant,
+        &controller,
+        &verification,
+        clamps,
+        opts.solve.decay_rate,
+        bound,
+    )
+    .map_err(SampledError::from)?;
+    if opts.scalar == Scalar::F32 && !rounded.holds {
+        return Err(DesignError::RoundingBreaks {
+            finding: rounded.finding.clone(),
+            rate_hz: opts.sample_rate_hz,
+        });
+    }
     Ok(SampledDesign {
         verification,
         controller,
         plant,
+        rounded,
     })
 }

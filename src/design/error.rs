@@ -72,6 +72,16 @@ pub enum DesignError {
         rate_needed_hz: Option<f64>,
         help: String,
     },
+    #[error("the f32 controller does not hold what the f64 one was verified for: {finding}")]
+    #[diagnostic(
+        code(hinfgen::codegen::f32_rounding),
+        help(
+            "keep [codegen] scalar = \"f64\" for this design, or lower [codegen] sample_rate_hz \
+             ({rate_hz} Hz now): at a slower rate Φ is further from I and its f32 entries keep more \
+             of the dynamics"
+        )
+    )]
+    RoundingBreaks { finding: String, rate_hz: f64 },
 }
 }
 

@@ -62,6 +62,8 @@ pub struct SampledDesign {
     pub controller: DiscreteController,
     /// The plant's exact sampled model (for the replayed trajectory).
     pub plant: DiscretePlant,
+    /// The same loop with the step's matrices rounded to f32 (an f32 crate's loop).
+    pub rounded: crate::analysis::rounded::RoundedVerification,
 }
 
 /// Runs the whole design. `progress(done, total)` reports solves (total 0 = unknown).
@@ -88,7 +90,13 @@ pub fn design<P: Fn(usize, usize) + Sync>(
     let result = search(&opts.search, evaluate, progress);
     let (chosen, rejected) = acceptance::choose(m, &result, &opts.solve);
     if let Some(c) = chosen {
-        let sampled = acceptance::sampled_design(m, design_gains(c.gains), c.gamma, opts)?;
+        let sampled = acceptance::sampled_design(
+            m,
+            design_gains(c.gains),
+            c.gamma,
+            opts,
+            clamps(model, spec),
+        )?;
         let contact_margin =
             contact_margin::contact_margin(&lin, &sampled, contact_margin::HORIZON_S);
         return Ok(Design {
@@ -113,6 +121,16 @@ pub fn design<P: Fn(usize, usize) + Sync>(
         });
     }
     Err(error::no_solution(spec, &lin, opts, &result))
+}
+
+/// Whether the crate clamps its torque: `[codegen] saturate` and some actuated coordinate
+/// with an effort limit (as the stored design's `saturates`).
+fn clamps(model: &Model, spec: &CheckedSpec) -> bool {
+    spec.spec.codegen.saturate
+        && spec
+            .actuated
+            .iter()
+            .any(|&v| model.effort_limit(v).is_some())
 }
 
 /// The gains of a solve in the form the analysis stage takes.

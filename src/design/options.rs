@@ -24,6 +24,9 @@ pub struct DesignOptions {
     /// `tune = "auto"` turns it off: its candidates' failures are verdicts, and it probes
     /// by designing; so does the main job's baseline, which records only the verdict.
     pub diagnose_failures: bool,
+    /// The crate's scalar type: with f32, a loop that rounding breaks is an error (with f64
+    /// the rounded loop is only reported).
+    pub scalar: crate::spec::Scalar,
 }
 
 impl Default for DesignOptions {
@@ -35,6 +38,7 @@ impl Default for DesignOptions {
             sample_rate_hz: crate::spec::DEFAULT_SAMPLE_RATE_HZ,
             allow_sampled_excess: false,
             diagnose_failures: true,
+            scalar: crate::spec::Scalar::F64,
         }
     }
 }
@@ -64,6 +68,7 @@ impl DesignOptions {
             sample_rate_hz: spec.spec.codegen.sample_rate_hz,
             allow_sampled_excess: false,
             diagnose_failures: true,
+            scalar: spec.spec.codegen.scalar,
         }
     }
 }

@@ -9,7 +9,9 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::types::{InputPoint, LinearizationMethod, LoadEstimate, Search, StaticStates, Tune};
+use super::types::{
+    InputPoint, LinearizationMethod, LoadEstimate, Scalar, Search, StaticStates, Tune,
+};
 
 /// `impl Deserialize for $ty` by a visitor that takes what its arms name: a number
 /// (`number: |v| …`, `v: f64`; an integer is read as `v as f64`), a string
@@ -357,4 +359,5 @@ pub struct RawCodegen {
     pub sample_rate_hz: Option<Spanned<f64>>,
     pub saturate: Option<bool>,
     pub crate_name: Option<Spanned<String>>,
+    pub scalar: Option<Spanned<Scalar>>,
 }

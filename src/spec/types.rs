@@ -782,7 +782,23 @@ pub struct Codegen {
     pub saturate: bool,
     /// Name of the generated crate; `None`: derived from the robot name.
     pub crate_name: Option<String>,
+    /// The floating-point type the crate's matrices and step use; default f64.
+    pub scalar: Scalar,
 }
+
+/// The floating-point type of the generated controller (spec `[codegen] scalar`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scalar {
+    /// IEEE double precision (default).
+    #[default]
+    F64,
+    /// IEEE single precision, for FPUs without double precision (Cortex-M4F/M33): every
+    /// constant is rounded to f32 and the design re-verifies the loop as rounded.
+    F32,
+}
+
+crate::names::serde_names!(Scalar);
 
 impl Default for Codegen {
     fn default() -> Codegen {
@@ -790,6 +806,7 @@ impl Default for Codegen {
             sample_rate_hz: DEFAULT_SAMPLE_RATE_HZ,
             saturate: true,
             crate_name: None,
+            scalar: Scalar::F64,
         }
     }
 }

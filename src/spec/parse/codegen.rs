@@ -1,4 +1,4 @@
-//! `[codegen]`: the sample rate, saturation and the crate name.
+//! `[codegen]`: the sample rate, saturation, the crate name and the scalar type.
 
 use super::Parser;
 use crate::spec::error::ErrorKind;
@@ -13,6 +13,9 @@ impl Parser<'_> {
         }
         if let Some(s) = raw.saturate {
             self.spec.codegen.saturate = s;
+        }
+        if let Some(s) = raw.scalar {
+            self.spec.codegen.scalar = *s.get_ref();
         }
         if let Some(n) = &raw.crate_name {
             let name = n.get_ref();
