@@ -24,51 +24,51 @@ pub const STATE_NAMES: [&str; N] = [{{ state_names }}];
 
 /// Operating point x₀ = (q₀, v₀): configuration q₀ (URDF units, rad or m; quaternions x, y, z, w).
 #[allow(clippy::approx_constant)]
-pub const Q0: [f64; NQ] = {{ q0 }};
+pub const Q0: [{{ real }}; NQ] = {{ q0 }};
 /// Operating point x₀ = (q₀, v₀): velocity v₀ (rad/s or m/s).
 #[allow(clippy::approx_constant)]
-pub const V0: [f64; NV] = {{ v0 }};
+pub const V0: [{{ real }}; NV] = {{ v0 }};
 /// The measurement at the operating point (physical units); the observer sees `y − Y_OP`.
 /// Joint-coordinate rows are the coefficient times q₀ / v₀; orientation rows are 0 (they are
 /// measured relative to the operating posture); angular-rate rows are J_ω(q₀)·v₀.
 #[allow(clippy::approx_constant)]
-pub const Y_OP: [f64; P] = {{ y_op }};
+pub const Y_OP: [{{ real }}; P] = {{ y_op }};
 /// Operating-point torque u₀ (N·m or N); the controller returns `U0 + K x̂`.
 #[allow(clippy::approx_constant)]
-pub const U0: [f64; U] = {{ u0 }};
+pub const U0: [{{ real }}; U] = {{ u0 }};
 /// Lower torque bound applied to the output (−effort limit of the URDF, or −∞).
 #[allow(clippy::approx_constant)]
-pub const TAU_MIN: [f64; U] = {{ tau_min }};
+pub const TAU_MIN: [{{ real }}; U] = {{ tau_min }};
 /// Upper torque bound applied to the output (effort limit of the URDF, or +∞).
 #[allow(clippy::approx_constant)]
-pub const TAU_MAX: [f64; U] = {{ tau_max }};
+pub const TAU_MAX: [{{ real }}; U] = {{ tau_max }};
 
 /// State-feedback gain K_r on the active directions (U × N_ACTIVE).
 #[allow(clippy::approx_constant)]
-pub const K_R: [[f64; N_ACTIVE]; U] = {{ k_r }};
+pub const K_R: [[{{ real }}; N_ACTIVE]; U] = {{ k_r }};
 /// Static-state gain K_ρ = −B⁺A_ρ (U × N_STATIC).
 #[allow(clippy::approx_constant)]
-pub const K_RHO: [[f64; N_STATIC]; U] = {{ k_rho }};
+pub const K_RHO: [[{{ real }}; N_STATIC]; U] = {{ k_rho }};
 /// Continuous observer gain L (N × P).
 #[allow(clippy::approx_constant)]
-pub const L: [[f64; P]; N] = {{ l }};
+pub const L: [[{{ real }}; P]; N] = {{ l }};
 /// The gain applied to x̂: K = [K_r K_ρ] (U × N).
 #[allow(clippy::approx_constant)]
-pub const GAIN_K: [[f64; N]; U] = {{ k }};
+pub const GAIN_K: [[{{ real }}; N]; U] = {{ k }};
 /// Discrete observer: a predictor on the plant's sampled model (zero-order hold at T),
 /// x̂[k+1] = e^{A_c T} x̂[k] + Γ_u u[k] + Γ (y[k] − Y_OP − C E x̂[k]). With u = K x̂ its
 /// transition is Φ = OBSERVER_PHI_E + OBSERVER_GAMMA_U · K (N × N).
 #[allow(clippy::approx_constant)]
-pub const OBSERVER_PHI: [[f64; N]; N] = {{ phi }};
+pub const OBSERVER_PHI: [[{{ real }}; N]; N] = {{ phi }};
 /// Discrete observer input Γ = ∫₀ᵀ e^{A_c τ} dτ · L (N × P).
 #[allow(clippy::approx_constant)]
-pub const OBSERVER_GAMMA: [[f64; P]; N] = {{ gamma_y }};
+pub const OBSERVER_GAMMA: [[{{ real }}; P]; N] = {{ gamma_y }};
 /// Φ_e = e^{A_c T} − Γ C E: the observer's transition with the torque as an input (N × N).
 #[allow(clippy::approx_constant)]
-pub const OBSERVER_PHI_E: [[f64; N]; N] = {{ phi_e }};
+pub const OBSERVER_PHI_E: [[{{ real }}; N]; N] = {{ phi_e }};
 /// Γ_u = ∫₀ᵀ e^{A_c τ} dτ · B̄: how the applied torque (minus U0) enters the update (N × U).
 #[allow(clippy::approx_constant)]
-pub const OBSERVER_GAMMA_U: [[f64; U]; N] = {{ gamma_u }};
+pub const OBSERVER_GAMMA_U: [[{{ real }}; U]; N] = {{ gamma_u }};
 
 /// Sample rate (Hz): call [`Controller::step`] at exactly this rate.
 #[allow(clippy::approx_constant)]
@@ -91,6 +91,15 @@ pub const HINF_NORM_SAMPLED: f64 = {{ hinf_d }};
 /// Spectral radius of the sampled-data closed loop (< 1).
 #[allow(clippy::approx_constant)]
 pub const SPECTRAL_RADIUS_SAMPLED: f64 = {{ radius_d }};
+{%- if f32 %}
+/// Spectral radius of the sampled-data loop this crate closes: its matrices rounded to f32,
+/// re-verified by hinfgen (< 1).
+#[allow(clippy::approx_constant)]
+pub const SPECTRAL_RADIUS_SAMPLED_F32: f64 = {{ radius_f32 }};
+/// ‖T_wz‖∞ of the sampled-data loop with the matrices rounded to f32.
+#[allow(clippy::approx_constant)]
+pub const HINF_NORM_SAMPLED_F32: f64 = {{ hinf_f32 }};
+{%- endif %}
 
 /// Why a step was refused. The controller state is unchanged when a step fails.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -126,7 +135,7 @@ impl core::fmt::Display for StepError {
 /// the update `x̂[k+1] = Φ x̂[k] + Γ (y[k] − Y_OP)`{% endif %}.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Controller {
-    x: [f64; N],
+    x: [{{ real }}; N],
 }
 
 impl Default for Controller {
@@ -147,7 +156,7 @@ impl Controller {
     }
 
     /// The observer state x̂ = (r̂, ρ̂).
-    pub fn state(&self) -> &[f64; N] {
+    pub fn state(&self) -> &[{{ real }}; N] {
         &self.x
     }
 
@@ -158,7 +167,7 @@ impl Controller {
     /// # Errors
     /// [`StepError::NonFinite`] for a NaN or infinite measurement, [`StepError::Diverged`]
     /// if the state update overflows.
-    pub fn step(&mut self, y: &[f64; P]) -> Result<[f64; U], StepError> {
+    pub fn step(&mut self, y: &[{{ real }}; P]) -> Result<[{{ real }}; U], StepError> {
         let mut dy = [0.0; P];
         for (i, ((d, &yi), &yo)) in dy.iter_mut().zip(y.iter()).zip(Y_OP.iter()).enumerate() {
             if !yi.is_finite() {
@@ -196,6 +205,6 @@ impl Controller {
 
 /// Σ a[i]·b[i] as a left fold from 0 in index order (hinfgen's reference uses the same order).
 #[inline(always)]
-fn dot<const M: usize>(a: &[f64; M], b: &[f64; M]) -> f64 {
+fn dot<const M: usize>(a: &[{{ real }}; M], b: &[{{ real }}; M]) -> {{ real }} {
     a.iter().zip(b.iter()).fold(0.0, |acc, (x, y)| acc + x * y)
 }

@@ -7,61 +7,171 @@
 //! `f64`s and Rust never contracts `a * b + c` into a fused multiply-add, the generated code
 //! reproduces these numbers bit for bit.
 
-use super::stored::StoredDesign;
+use std::fmt::Debug;
+use std::ops::{Add, Mul, Sub};
 
-/// Dot product as the generated code computes it: `fold(0.0, |acc, (a, b)| acc + a * b)`.
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).fold(0.0, |acc, (x, y)| acc + x * y)
+use super::stored::StoredDesign;
+use crate::spec::Scalar;
+
+/// The arithmetic of a generated step: f64, or f32 for `[codegen] scalar = "f32"`.
+pub trait Real:
+    Copy + PartialOrd + Debug + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self>
+{
+    const ZERO: Self;
+    /// The nearest value (the generated constant's literal is the shortest that reads as it).
+    fn of(x: f64) -> Self;
+    fn to_f64(self) -> f64;
+    fn clamp_to(self, lo: Self, hi: Self) -> Self;
 }
 
-/// The controller state and constants, for stepping on the host.
+impl Real for f64 {
+    const ZERO: f64 = 0.0;
+    fn of(x: f64) -> f64 {
+        x
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn clamp_to(self, lo: f64, hi: f64) -> f64 {
+        self.clamp(lo, hi)
+    }
+}
+
+impl Real for f32 {
+    const ZERO: f32 = 0.0;
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    fn clamp_to(self, lo: f32, hi: f32) -> f32 {
+        self.clamp(lo, hi)
+    }
+}
+
+/// Dot product as the generated code computes it: `fold(0.0, |acc, (a, b)| acc + a * b)`.
+pub fn dot<S: Real>(a: &[S], b: &[S]) -> S {
+    a.iter().zip(b).fold(S::ZERO, |acc, (x, y)| acc + *x * *y)
+}
+
+fn of_rows<S: Real>(m: &[Vec<f64>]) -> Vec<Vec<S>> {
+    m.iter().map(|r| of_vec(r)).collect()
+}
+
+fn of_vec<S: Real>(v: &[f64]) -> Vec<S> {
+    v.iter().map(|x| S::of(*x)).collect()
+}
+
+/// The controller state and constants (as the crate stores them, in `S`), for stepping on
+/// the host.
 #[derive(Debug, Clone)]
-pub struct ReferenceController<'a> {
-    d: &'a StoredDesign,
-    bounds: Vec<(f64, f64)>,
+pub struct ReferenceController<S: Real = f64> {
+    k: Vec<Vec<S>>,
+    phi: Vec<Vec<S>>,
+    gamma: Vec<Vec<S>>,
+    phi_e: Vec<Vec<S>>,
+    gamma_u: Vec<Vec<S>>,
+    y_op: Vec<S>,
+    u0: Vec<S>,
+    bounds: Vec<(S, S)>,
     /// Whether the torque is clamped (then the update is fed the torque as applied).
     clamps: bool,
     /// x̂ (r̂, ρ̂).
-    pub x: Vec<f64>,
+    pub x: Vec<S>,
 }
 
-impl<'a> ReferenceController<'a> {
-    pub fn new(d: &'a StoredDesign) -> Self {
+impl<S: Real> ReferenceController<S> {
+    pub fn new(d: &StoredDesign) -> Self {
+        let dd = &d.discrete;
         ReferenceController {
-            d,
-            bounds: d.torque_bounds(),
+            k: of_rows(&dd.K),
+            phi: of_rows(&dd.Phi),
+            gamma: of_rows(&dd.Gamma),
+            phi_e: of_rows(&dd.Phi_e),
+            gamma_u: of_rows(&dd.Gamma_u),
+            y_op: of_vec(&d.y_op),
+            u0: of_vec(&d.u0),
+            bounds: d
+                .torque_bounds()
+                .iter()
+                .map(|(lo, hi)| (S::of(*lo), S::of(*hi)))
+                .collect(),
             clamps: d.saturates(),
-            x: vec![0.0; d.discrete.Phi.len()],
+            x: vec![S::ZERO; dd.Phi.len()],
         }
     }
 
-    /// One sample: torque from the current state, then the state update with `y` (physical).
-    pub fn step(&mut self, y: &[f64]) -> Vec<f64> {
-        let dd = &self.d.discrete;
-        let dy: Vec<f64> = y.iter().zip(&self.d.y_op).map(|(a, b)| a - b).collect();
-        let tau: Vec<f64> =
-            dd.K.iter()
-                .zip(&self.d.u0)
-                .zip(&self.bounds)
-                .map(|((row, u0), (lo, hi))| (u0 + dot(row, &self.x)).clamp(*lo, *hi))
-                .collect();
-        let next: Vec<f64> = if self.clamps {
+    /// One sample: torque from the current state, then the state update with `y` (physical,
+    /// in `S` as the crate's caller passes it).
+    pub fn step(&mut self, y: &[S]) -> Vec<S> {
+        let dy: Vec<S> = y.iter().zip(&self.y_op).map(|(a, b)| *a - *b).collect();
+        let tau: Vec<S> = self
+            .k
+            .iter()
+            .zip(&self.u0)
+            .zip(&self.bounds)
+            .map(|((row, u0), (lo, hi))| (*u0 + dot(row, &self.x)).clamp_to(*lo, *hi))
+            .collect();
+        let next: Vec<S> = if self.clamps {
             // The update with the torque as applied: τ − u₀ through Γ_u.
-            let du: Vec<f64> = tau.iter().zip(&self.d.u0).map(|(t, u0)| t - u0).collect();
-            dd.Phi_e
+            let du: Vec<S> = tau.iter().zip(&self.u0).map(|(t, u0)| *t - *u0).collect();
+            self.phi_e
                 .iter()
-                .zip(dd.Gamma_u.iter().zip(&dd.Gamma))
+                .zip(self.gamma_u.iter().zip(&self.gamma))
                 .map(|(p, (gu, g))| dot(p, &self.x) + dot(gu, &du) + dot(g, &dy))
                 .collect()
         } else {
-            dd.Phi
+            self.phi
                 .iter()
-                .zip(&dd.Gamma)
+                .zip(&self.gamma)
                 .map(|(p, g)| dot(p, &self.x) + dot(g, &dy))
                 .collect()
         };
         self.x = next;
         tau
+    }
+}
+
+/// The crate's controller in the scalar type its design names, stepped in f64 units: the
+/// measurement is rounded to the scalar as the crate's caller would pass it.
+#[derive(Debug, Clone)]
+pub enum ScalarController {
+    F64(ReferenceController<f64>),
+    F32(ReferenceController<f32>),
+}
+
+impl ScalarController {
+    /// The controller of `d` in `d.scalar`.
+    pub fn new(d: &StoredDesign) -> Self {
+        Self::with_scalar(d, d.scalar)
+    }
+
+    /// The controller of `d` in `scalar`.
+    pub fn with_scalar(d: &StoredDesign, scalar: Scalar) -> Self {
+        match scalar {
+            Scalar::F64 => ScalarController::F64(ReferenceController::new(d)),
+            Scalar::F32 => ScalarController::F32(ReferenceController::new(d)),
+        }
+    }
+
+    /// One sample (see [`ReferenceController::step`]).
+    pub fn step(&mut self, y: &[f64]) -> Vec<f64> {
+        match self {
+            ScalarController::F64(c) => c.step(y),
+            ScalarController::F32(c) => {
+                let y32: Vec<f32> = y.iter().map(|v| *v as f32).collect();
+                c.step(&y32).iter().map(|t| f64::from(*t)).collect()
+            }
+        }
+    }
+
+    /// x̂ in f64 (borrowed when it is f64).
+    pub fn state(&self) -> std::borrow::Cow<'_, [f64]> {
+        match self {
+            ScalarController::F64(c) => std::borrow::Cow::Borrowed(&c.x),
+            ScalarController::F32(c) => c.x.iter().map(|v| f64::from(*v)).collect(),
+        }
     }
 }
 
@@ -106,10 +216,21 @@ pub(crate) fn simulate_with(
     steps: usize,
     feedthrough: bool,
 ) -> Simulation {
+    simulate_in(d, amplitudes, steps, feedthrough, d.scalar)
+}
+
+/// [`simulate_with`] with the controller in `scalar` (whatever the design names).
+pub(crate) fn simulate_in(
+    d: &StoredDesign,
+    amplitudes: &[f64],
+    steps: usize,
+    feedthrough: bool,
+    scalar: Scalar,
+) -> Simulation {
     let dd = &d.discrete;
     let nr = dd.plant_Phi.len();
     let dt = 1.0 / d.sample_rate_hz;
-    let mut ctrl = ReferenceController::new(d);
+    let mut ctrl = ScalarController::with_scalar(d, scalar);
     let mut r = vec![0.0; nr];
     let mut out = Simulation {
         y: Vec::with_capacity(steps),
@@ -144,7 +265,7 @@ pub(crate) fn simulate_with(
         out.y.push(y);
         out.tau.push(tau);
         out.r.push(r.clone());
-        out.x_hat.push(ctrl.x.clone());
+        out.x_hat.push(ctrl.state().into_owned());
     }
     out
 }

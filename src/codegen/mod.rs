@@ -10,6 +10,7 @@
 
 pub mod model;
 pub mod render;
+pub mod rounding;
 pub mod write;
 
 // The artifact's paths as they were when it lived here (users' build scripts name them).

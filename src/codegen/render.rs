@@ -8,6 +8,7 @@ use askama::Template;
 use super::CodegenError;
 use crate::artifact::reference::{trajectory, Trajectory};
 use crate::artifact::stored::{ModelCheck, StoredDesign, StoredNonlinear};
+use crate::spec::Scalar;
 
 /// Steps of the replayed trajectory in the generated tests (at 1 kHz: 0.5 s of the response).
 pub const REPLAY_STEPS: usize = 500;
@@ -30,14 +31,53 @@ pub fn f64_literal(x: f64) -> Result<String, CodegenError> {
     })
 }
 
-fn vec_lit(v: &[f64]) -> Result<String, CodegenError> {
-    let items: Result<Vec<String>, _> = v.iter().map(|x| f64_literal(*x)).collect();
+/// An exact Rust `f32` expression for the f32 nearest to `x`: its shortest round-trip
+/// decimal, `0.0` for both zeros, `f32::INFINITY` / `f32::NEG_INFINITY` for infinities.
+///
+/// # Errors
+/// NaN, and a finite `x` beyond f32's range (it would become an infinity).
+pub fn f32_literal(x: f64) -> Result<String, CodegenError> {
+    let y = x as f32;
+    if x.is_nan() || (x.is_finite() && y.is_infinite()) {
+        return Err(CodegenError::Invalid(format!(
+            "{x:e} has no f32 value for the generated code (scalar = \"f32\")"
+        )));
+    }
+    Ok(if y == 0.0 {
+        "0.0".to_string()
+    } else if y == f32::INFINITY {
+        "f32::INFINITY".to_string()
+    } else if y == f32::NEG_INFINITY {
+        "f32::NEG_INFINITY".to_string()
+    } else {
+        format!("{y:?}")
+    })
+}
+
+/// The literal of `x` in the crate's scalar type.
+fn lit(scalar: Scalar, x: f64) -> Result<String, CodegenError> {
+    match scalar {
+        Scalar::F64 => f64_literal(x),
+        Scalar::F32 => f32_literal(x),
+    }
+}
+
+fn vec_in(scalar: Scalar, v: &[f64]) -> Result<String, CodegenError> {
+    let items: Result<Vec<String>, _> = v.iter().map(|x| lit(scalar, *x)).collect();
     Ok(format!("[{}]", items?.join(", ")))
 }
 
-fn mat_lit(m: &[Vec<f64>]) -> Result<String, CodegenError> {
-    let rows: Result<Vec<String>, _> = m.iter().map(|r| vec_lit(r)).collect();
+fn mat_in(scalar: Scalar, m: &[Vec<f64>]) -> Result<String, CodegenError> {
+    let rows: Result<Vec<String>, _> = m.iter().map(|r| vec_in(scalar, r)).collect();
     Ok(format!("[{}]", rows?.join(", ")))
+}
+
+fn vec_lit(v: &[f64]) -> Result<String, CodegenError> {
+    vec_in(Scalar::F64, v)
+}
+
+fn mat_lit(m: &[Vec<f64>]) -> Result<String, CodegenError> {
+    mat_in(Scalar::F64, m)
 }
 
 /// `a`, `b` as the markdown list "`a`, `b`".
@@ -95,6 +135,11 @@ struct ControllerBody {
     hinf_d: String,
     radius_d: String,
     saturate: bool,
+    /// The scalar type's name, and whether it is f32 (with the rounded loop's figures).
+    real: &'static str,
+    f32: bool,
+    radius_f32: String,
+    hinf_f32: String,
 }
 
 #[derive(Template)]
@@ -163,6 +208,14 @@ struct Replay<'a> {
     crate_ident: String,
     y_rows: String,
     tau_rows: String,
+    real: &'static str,
+    close_tol: &'static str,
+    close_text: &'static str,
+    /// f32 only: the f64 loop's torques, the rounding bound and the samples it covers.
+    f32: bool,
+    tau_f64_rows: String,
+    tol_rows: String,
+    checked: usize,
 }
 
 #[derive(Template)]
@@ -211,7 +264,25 @@ fn body(d: &StoredDesign) -> Result<String, CodegenError> {
     let lo: Vec<f64> = bounds.iter().map(|b| b.0).collect();
     let hi: Vec<f64> = bounds.iter().map(|b| b.1).collect();
     let f = &d.figures;
+    let sc = d.scalar;
+    let (radius_f32, hinf_f32) = match (&f.rounded_f32, sc) {
+        (Some(r), Scalar::F32) => (
+            f64_literal(r.spectral_radius)?,
+            f64_literal(r.hinf_norm.unwrap_or(f64::INFINITY))?,
+        ),
+        (None, Scalar::F32) => {
+            return Err(CodegenError::Invalid(
+                "an f32 crate needs the design's f32 re-verification (figures.f32): re-run the design"
+                    .into(),
+            ))
+        }
+        _ => (String::new(), String::new()),
+    };
     let t = ControllerBody {
+        real: sc.name(),
+        f32: sc == Scalar::F32,
+        radius_f32,
+        hinf_f32,
         p,
         u,
         n,
@@ -222,18 +293,18 @@ fn body(d: &StoredDesign) -> Result<String, CodegenError> {
         sensor_names: names_lit(&d.sensor_names),
         input_names: names_lit(&d.input_names),
         state_names: names_lit(&d.state_names),
-        q0: vec_lit(&d.q0)?,
-        v0: vec_lit(&d.v0)?,
-        y_op: vec_lit(&d.y_op)?,
-        u0: vec_lit(&d.u0)?,
-        tau_min: vec_lit(&lo)?,
-        tau_max: vec_lit(&hi)?,
-        k_r: mat_lit(&d.gains.K_r)?,
-        k_rho: mat_lit(&d.gains.K_rho)?,
-        l: mat_lit(&d.gains.L)?,
-        k: mat_lit(&d.discrete.K)?,
-        phi: mat_lit(&d.discrete.Phi)?,
-        gamma_y: mat_lit(&d.discrete.Gamma)?,
+        q0: vec_in(sc, &d.q0)?,
+        v0: vec_in(sc, &d.v0)?,
+        y_op: vec_in(sc, &d.y_op)?,
+        u0: vec_in(sc, &d.u0)?,
+        tau_min: vec_in(sc, &lo)?,
+        tau_max: vec_in(sc, &hi)?,
+        k_r: mat_in(sc, &d.gains.K_r)?,
+        k_rho: mat_in(sc, &d.gains.K_rho)?,
+        l: mat_in(sc, &d.gains.L)?,
+        k: mat_in(sc, &d.discrete.K)?,
+        phi: mat_in(sc, &d.discrete.Phi)?,
+        gamma_y: mat_in(sc, &d.discrete.Gamma)?,
         rate: f64_literal(d.sample_rate_hz)?,
         dt: f64_literal(1.0 / d.sample_rate_hz)?,
         gamma_bound: f64_literal(f.gamma)?,
@@ -241,8 +312,8 @@ fn body(d: &StoredDesign) -> Result<String, CodegenError> {
         hinf_c: f64_literal(f.hinf_norm)?,
         hinf_d: f64_literal(f.sampled.hinf_norm)?,
         radius_d: f64_literal(f.sampled.spectral_radius)?,
-        phi_e: mat_lit(&d.discrete.Phi_e)?,
-        gamma_u: mat_lit(&d.discrete.Gamma_u)?,
+        phi_e: mat_in(sc, &d.discrete.Phi_e)?,
+        gamma_u: mat_in(sc, &d.discrete.Gamma_u)?,
         saturate: d.saturates(),
     };
     rendered(&t, "controller.rs")
@@ -364,13 +435,31 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
         )?,
     );
     let Trajectory { y, tau } = trajectory(d, REPLAY_STEPS);
+    let sc = d.scalar;
+    let (tau_f64_rows, tol_rows, checked) = if sc == Scalar::F32 {
+        let b = super::rounding::rounding_bound(d, REPLAY_STEPS)?;
+        (mat_lit(&b.tau_f64)?, mat_lit(&b.tolerance)?, b.samples)
+    } else {
+        (String::new(), String::new(), 0)
+    };
+    let (close_tol, close_text) = match sc {
+        Scalar::F64 => ("1e-12", "1e-12"),
+        Scalar::F32 => ("1e-6", "1e-6"),
+    };
     let replay = Replay {
         version,
         steps: REPLAY_STEPS,
         rate_text,
         crate_ident: d.crate_name.replace('-', "_"),
-        y_rows: mat_lit(&y)?,
-        tau_rows: mat_lit(&tau)?,
+        y_rows: mat_in(sc, &y)?,
+        tau_rows: mat_in(sc, &tau)?,
+        real: sc.name(),
+        close_tol,
+        close_text,
+        f32: sc == Scalar::F32,
+        tau_f64_rows,
+        tol_rows,
+        checked,
     };
     files.insert(
         "tests/replay.rs".to_string(),

@@ -15,7 +15,7 @@
 use nalgebra::DVector;
 
 use super::SimError;
-use crate::artifact::reference::ReferenceController;
+use crate::artifact::reference::ScalarController;
 use crate::artifact::StoredDesign;
 use crate::dynamics::{self, DynamicsError};
 use crate::model::Model;
@@ -158,16 +158,17 @@ impl<'d> Sensors<'d> {
     }
 }
 
-/// The controller in the loop: the generated crate's law, from the stored design.
-pub struct LoopController<'d> {
-    inner: ReferenceController<'d>,
+/// The controller in the loop: the generated crate's law, from the stored design, in the
+/// scalar type the design names (`[codegen] scalar`).
+pub struct LoopController {
+    inner: ScalarController,
 }
 
-impl<'d> LoopController<'d> {
+impl LoopController {
     /// A controller at rest (x̂ = 0).
-    pub fn new(design: &'d StoredDesign) -> LoopController<'d> {
+    pub fn new(design: &StoredDesign) -> LoopController {
         LoopController {
-            inner: ReferenceController::new(design),
+            inner: ScalarController::new(design),
         }
     }
 
@@ -178,7 +179,7 @@ impl<'d> LoopController<'d> {
     }
 
     /// The observer state x̂ = (r̂, ρ̂).
-    pub fn state(&self) -> &[f64] {
-        &self.inner.x
+    pub fn state(&self) -> std::borrow::Cow<'_, [f64]> {
+        self.inner.state()
     }
 }

@@ -358,7 +358,7 @@ pub fn simulate_certified(
                 limit_hit: run.limit_hit,
                 contacts: &seen,
             };
-            if let Some(bounds) = m.observe(t, &dq, &v, ctrl.state(), &recorded) {
+            if let Some(bounds) = m.observe(t, &dq, &v, &ctrl.state(), &recorded) {
                 for (e, (least, most)) in run.contacts.iter_mut().zip(bounds) {
                     e.min_normal = least;
                     e.max_friction_ratio = most;
