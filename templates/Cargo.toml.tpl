@@ -10,5 +10,19 @@ license = "MIT OR Apache-2.0"
 
 [dependencies]
 
+[features]
+# The C ABI (src/capi.rs, include/{{ crate_ident }}.h): build a staticlib or cdylib with
+# `cargo rustc --release --lib --features capi,panic-handler --crate-type staticlib`.
+capi = []
+# The panic handler a no_std staticlib/cdylib needs (leave off where one is provided).
+panic-handler = []
+
+# A no_std library cannot unwind (tests still do: cargo ignores this for them).
+[profile.dev]
+panic = "abort"
+
+[profile.release]
+panic = "abort"
+
 # Standalone: not a member of any enclosing workspace.
 [workspace]

@@ -133,7 +133,10 @@ impl core::fmt::Display for StepError {
 /// `x̂[k+1] = Φ_e x̂[k] + Γ_u (τ[k] − U0) + Γ (y[k] − Y_OP)`: a clamped torque does not
 /// corrupt the estimate (the estimation error does not depend on the torque){% else %}, then
 /// the update `x̂[k+1] = Φ x̂[k] + Γ (y[k] − Y_OP)`{% endif %}.
+///
+/// `#[repr(C)]`: the C ABI's caller-owned struct (feature `capi`) has this layout.
 #[derive(Debug, Clone, PartialEq)]
+#[repr(C)]
 pub struct Controller {
     x: [{{ real }}; N],
 }

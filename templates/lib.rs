@@ -5,9 +5,14 @@
 //! * Certified (continuous time): ‖T_wz‖∞ < γ = {{ gamma_text }} (verified {{ hinf_c_text }}).
 //! * Sampled at {{ rate_text }} Hz: spectral radius {{ radius_d_text }}, ‖T_wz‖∞ = {{ hinf_d_text }}.
 //!
-//! `no_std`, no heap, no dependencies, no `unsafe`. See [`Controller`] and `README.md`.
+//! * Scalar: {{ real }}{% if f32 %} (re-verified with its matrices rounded to f32: spectral radius {{ radius_f32_text }}, ‖T_wz‖∞ = {{ hinf_f32_text }}){% endif %}.
+//!
+//! `no_std`, no heap, no dependencies. No `unsafe` outside the module [`capi`] of the
+//! feature `capi` (the C ABI: a C caller hands raw pointers). See [`Controller`] and
+//! `README.md`.
 #![no_std]
-#![forbid(unsafe_code)]
+#![cfg_attr(not(feature = "capi"), forbid(unsafe_code))]
+#![cfg_attr(feature = "capi", deny(unsafe_code))]
 #![deny(missing_docs)]
 
 // The controller itself: the same file a build script gets in `OUT_DIR`
@@ -20,3 +25,17 @@ include!("controller.rs");
 /// `H q̈ + c = S u + J_dᵀ w + Jᵀλ` and `J q̈ + J̇v = 0`. Use it to monitor the constraint
 /// violation on the robot or to simulate the nonlinear closed loop.
 pub mod model;
+
+/// The C ABI: `extern "C"` functions over a caller-owned controller, declared in
+/// `include/{{ crate_ident }}.h`.
+#[cfg(feature = "capi")]
+pub mod capi;
+
+/// The panic handler a `staticlib` or `cdylib` of this `no_std` crate needs (feature
+/// `panic-handler`; leave it off where the firmware or `std` provides one). The step has no
+/// indexing, unwrap or overflow that can panic, so it only halts.
+#[cfg(feature = "panic-handler")]
+#[panic_handler]
+fn halt(_: &core::panic::PanicInfo<'_>) -> ! {
+    loop {}
+}

@@ -54,6 +54,56 @@ pub fn f32_literal(x: f64) -> Result<String, CodegenError> {
     })
 }
 
+/// A C literal of `x` in the crate's scalar type (`double`, or `float` with an `f`
+/// suffix), exact: the sign of a zero is kept, infinities are `HUGE_VAL` / `HUGE_VALF`.
+///
+/// # Errors
+/// As [`f32_literal`] / [`f64_literal`].
+fn c_lit(scalar: Scalar, x: f64) -> Result<String, CodegenError> {
+    let huge = match scalar {
+        Scalar::F64 => "HUGE_VAL",
+        Scalar::F32 => "HUGE_VALF",
+    };
+    if x.is_infinite() {
+        return Ok(if x > 0.0 {
+            huge.into()
+        } else {
+            format!("-{huge}")
+        });
+    }
+    let text = lit(scalar, x)?;
+    let text = if x == 0.0 && x.is_sign_negative() {
+        "-0.0".to_string()
+    } else {
+        text
+    };
+    Ok(match scalar {
+        Scalar::F64 => text,
+        Scalar::F32 => format!("{text}f"),
+    })
+}
+
+fn c_vec(scalar: Scalar, v: &[f64]) -> Result<String, CodegenError> {
+    let items: Result<Vec<String>, _> = v.iter().map(|x| c_lit(scalar, *x)).collect();
+    Ok(items?.join(", "))
+}
+
+fn c_rows(scalar: Scalar, m: &[Vec<f64>]) -> Result<String, CodegenError> {
+    let rows: Result<Vec<String>, _> = m
+        .iter()
+        .map(|r| c_vec(scalar, r).map(|t| format!("{{ {t} }}")))
+        .collect();
+    Ok(rows?.join(",\n    "))
+}
+
+/// The C type of the crate's scalar.
+fn c_real(scalar: Scalar) -> &'static str {
+    match scalar {
+        Scalar::F64 => "double",
+        Scalar::F32 => "float",
+    }
+}
+
 /// The literal of `x` in the crate's scalar type.
 fn lit(scalar: Scalar, x: f64) -> Result<String, CodegenError> {
     match scalar {
@@ -159,6 +209,11 @@ struct LibRs<'a> {
     rate_text: String,
     radius_d_text: String,
     hinf_d_text: String,
+    crate_ident: &'a str,
+    real: &'static str,
+    f32: bool,
+    radius_f32_text: String,
+    hinf_f32_text: String,
 }
 
 #[derive(Template)]
@@ -167,7 +222,73 @@ struct CargoToml<'a> {
     version: &'a str,
     input_hash: &'a str,
     crate_name: &'a str,
+    crate_ident: &'a str,
     robot: &'a str,
+}
+
+/// `src/capi.rs` (feature `capi`): the `extern "C"` functions.
+#[derive(Template)]
+#[template(path = "capi.rs", escape = "none")]
+struct CapiRs<'a> {
+    crate_ident: &'a str,
+    real: &'static str,
+    c_real: &'static str,
+}
+
+/// `tests/capi.rs`: builds the staticlib and runs the C replay.
+#[derive(Template)]
+#[template(path = "capi_test.rs", escape = "none")]
+struct CapiTest<'a> {
+    crate_ident: &'a str,
+}
+
+/// `include/<crate>.h`.
+#[derive(Template)]
+#[template(path = "header.h", escape = "none")]
+struct Header<'a> {
+    version: &'a str,
+    input_hash: &'a str,
+    urdf_file: &'a str,
+    spec_file: &'a str,
+    crate_name: &'a str,
+    crate_ident: &'a str,
+    robot: &'a str,
+    guard: String,
+    prefix: String,
+    c_real: &'static str,
+    rate_text: String,
+    rate_lit: String,
+    dt_lit: String,
+    p: usize,
+    u: usize,
+    n: usize,
+    nq: usize,
+    nv: usize,
+    sensors: &'a [String],
+    actuators: &'a [String],
+    sensor_names: String,
+    actuator_names: String,
+    q0: String,
+    y_op: String,
+    u0: String,
+    tau_min: String,
+    tau_max: String,
+}
+
+/// `tests/c/replay.c`.
+#[derive(Template)]
+#[template(path = "replay.c", escape = "none")]
+struct ReplayC<'a> {
+    version: &'a str,
+    input_hash: &'a str,
+    urdf_file: &'a str,
+    spec_file: &'a str,
+    crate_ident: &'a str,
+    prefix: String,
+    c_real: &'static str,
+    steps: usize,
+    y_rows: String,
+    tau_rows: String,
 }
 
 #[derive(Template)]
@@ -270,12 +391,10 @@ fn body(d: &StoredDesign) -> Result<String, CodegenError> {
             f64_literal(r.spectral_radius)?,
             f64_literal(r.hinf_norm.unwrap_or(f64::INFINITY))?,
         ),
-        (None, Scalar::F32) => {
-            return Err(CodegenError::Invalid(
-                "an f32 crate needs the design's f32 re-verification (figures.f32): re-run the design"
-                    .into(),
-            ))
-        }
+        (None, Scalar::F32) => return Err(CodegenError::Invalid(
+            "an f32 crate needs the design's f32 re-verification (figures.f32): re-run the design"
+                .into(),
+        )),
         _ => (String::new(), String::new()),
     };
     let t = ControllerBody {
@@ -353,6 +472,7 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
     let f = &d.figures;
     let rate_text = format!("{}", d.sample_rate_hz);
     let n_r = d.gains.K_r.first().map_or(0, Vec::len);
+    let ident = d.crate_name.replace('-', "_");
     let lib = LibRs {
         robot: &d.robot,
         version,
@@ -368,8 +488,21 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
         rate_text: rate_text.clone(),
         radius_d_text: format!("{:.9}", f.sampled.spectral_radius),
         hinf_d_text: fig(f.sampled.hinf_norm),
+        crate_ident: &ident,
+        real: d.scalar.name(),
+        f32: d.scalar == Scalar::F32,
+        radius_f32_text: f
+            .rounded_f32
+            .as_ref()
+            .map_or(String::new(), |r| format!("{:.9}", r.spectral_radius)),
+        hinf_f32_text: f
+            .rounded_f32
+            .as_ref()
+            .and_then(|r| r.hinf_norm)
+            .map_or(String::new(), fig),
     };
     let mut files = BTreeMap::new();
+    let Trajectory { y, tau } = trajectory(d, REPLAY_STEPS);
     files.insert("src/controller.rs".to_string(), module(d)?);
     files.insert(
         "src/lib.rs".to_string(),
@@ -382,11 +515,13 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                 version,
                 input_hash: &d.input_hash,
                 crate_name: &d.crate_name,
+                crate_ident: &ident,
                 robot: &d.robot,
             },
             "Cargo.toml",
         )?,
     );
+    capi_files(d, &ident, &y, &tau, &mut files)?;
     let saturation_text = if d.torque_bounds().iter().any(|b| b.1.is_finite()) {
         let parts: Vec<String> = d
             .input_names
@@ -434,7 +569,6 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
             "README.md",
         )?,
     );
-    let Trajectory { y, tau } = trajectory(d, REPLAY_STEPS);
     let sc = d.scalar;
     let (tau_f64_rows, tol_rows, checked) = if sc == Scalar::F32 {
         let b = super::rounding::rounding_bound(d, REPLAY_STEPS)?;
@@ -450,7 +584,7 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
         version,
         steps: REPLAY_STEPS,
         rate_text,
-        crate_ident: d.crate_name.replace('-', "_"),
+        crate_ident: ident.clone(),
         y_rows: mat_in(sc, &y)?,
         tau_rows: mat_in(sc, &tau)?,
         real: sc.name(),
@@ -480,6 +614,87 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
     );
     files.insert("design.json".to_string(), d.to_json()?);
     Ok(files)
+}
+
+/// The C ABI's files: `src/capi.rs`, `include/<crate>.h`, `tests/c/replay.c` (the replayed
+/// response `y`, `tau` through the C ABI) and `tests/capi.rs` (which builds and runs it).
+fn capi_files(
+    d: &StoredDesign,
+    ident: &str,
+    y: &[Vec<f64>],
+    tau: &[Vec<f64>],
+    files: &mut BTreeMap<String, String>,
+) -> Result<(), CodegenError> {
+    let sc = d.scalar;
+    let (n, p, u) = d.dims();
+    let prefix = ident.to_ascii_uppercase();
+    let bounds = d.torque_bounds();
+    let lo: Vec<f64> = bounds.iter().map(|b| b.0).collect();
+    let hi: Vec<f64> = bounds.iter().map(|b| b.1).collect();
+    let capi = CapiRs {
+        crate_ident: ident,
+        real: sc.name(),
+        c_real: c_real(sc),
+    };
+    files.insert(
+        "src/capi.rs".to_string(),
+        format_rust(&header(d), &rendered(&capi, "src/capi.rs")?, "src/capi.rs")?,
+    );
+    files.insert(
+        "tests/capi.rs".to_string(),
+        format_rust(
+            &header(d),
+            &rendered(&CapiTest { crate_ident: ident }, "tests/capi.rs")?,
+            "tests/capi.rs",
+        )?,
+    );
+    let h = Header {
+        version: &d.hinfgen_version,
+        input_hash: &d.input_hash,
+        urdf_file: &d.urdf_file,
+        spec_file: &d.spec_file,
+        crate_name: &d.crate_name,
+        crate_ident: ident,
+        robot: &d.robot,
+        guard: format!("{prefix}_H"),
+        prefix: prefix.clone(),
+        c_real: c_real(sc),
+        rate_text: format!("{}", d.sample_rate_hz),
+        rate_lit: c_lit(Scalar::F64, d.sample_rate_hz)?,
+        dt_lit: c_lit(Scalar::F64, 1.0 / d.sample_rate_hz)?,
+        p,
+        u,
+        n,
+        nq: d.q0.len(),
+        nv: d.v0.len(),
+        sensors: &d.sensor_names,
+        actuators: &d.input_names,
+        sensor_names: names_lit(&d.sensor_names),
+        actuator_names: names_lit(&d.input_names),
+        q0: c_vec(sc, &d.q0)?,
+        y_op: c_vec(sc, &d.y_op)?,
+        u0: c_vec(sc, &d.u0)?,
+        tau_min: c_vec(sc, &lo)?,
+        tau_max: c_vec(sc, &hi)?,
+    };
+    files.insert(format!("include/{ident}.h"), rendered(&h, "the C header")?);
+    let replay = ReplayC {
+        version: &d.hinfgen_version,
+        input_hash: &d.input_hash,
+        urdf_file: &d.urdf_file,
+        spec_file: &d.spec_file,
+        crate_ident: ident,
+        prefix,
+        c_real: c_real(sc),
+        steps: y.len(),
+        y_rows: c_rows(sc, y)?,
+        tau_rows: c_rows(sc, tau)?,
+    };
+    files.insert(
+        "tests/c/replay.c".to_string(),
+        rendered(&replay, "tests/c/replay.c")?,
+    );
+    Ok(())
 }
 
 /// The artifact's `model` module, which a crate needs (an artifact made only to be

@@ -26,11 +26,11 @@
 
 use nalgebra::DMatrix;
 
+use super::CodegenError;
 use crate::analysis::rounded::F32_UNIT_ROUNDOFF;
+use crate::artifact::checked::dm;
 use crate::artifact::reference::{simulate_in, Simulation};
 use crate::artifact::stored::StoredDesign;
-use crate::artifact::checked::dm;
-use super::CodegenError;
 use crate::spec::Scalar;
 
 /// The relative round-up of the first-order bound for its neglected O(u²) terms.
@@ -85,10 +85,7 @@ fn step_bounds(d: &StoredDesign, u: f64, x: &[f64], y: &[f64], tau: &[f64]) -> V
     let mut out = Vec::with_capacity(tau.len() + n);
     for ((row, u0), t) in dd.K.iter().zip(&d.u0).zip(tau) {
         out.push(
-            gamma_n(n, u) * abs_dot_f32(row, x)
-                + u * abs_dot(row, x)
-                + u * t.abs()
-                + u * u0.abs(),
+            gamma_n(n, u) * abs_dot_f32(row, x) + u * abs_dot(row, x) + u * t.abs() + u * u0.abs(),
         );
     }
     let du: Vec<f64> = tau.iter().zip(&d.u0).map(|(t, u0)| t - u0).collect();
@@ -100,9 +97,8 @@ fn step_bounds(d: &StoredDesign, u: f64, x: &[f64], y: &[f64], tau: &[f64]) -> V
     let (nu, ny) = (tau.len(), y.len());
     for i in 0..n {
         let g = &dd.Gamma[i];
-        let measured = gamma_n(ny, u) * abs_dot_f32(g, &dy)
-            + u * abs_dot(g, &dy)
-            + abs_dot_f32(g, &eta_y);
+        let measured =
+            gamma_n(ny, u) * abs_dot_f32(g, &dy) + u * abs_dot(g, &dy) + abs_dot_f32(g, &eta_y);
         let b = if clamps {
             let (pe, gu) = (&dd.Phi_e[i], &dd.Gamma_u[i]);
             let s = abs_dot_f32(pe, x) + abs_dot_f32(gu, &du) + abs_dot_f32(g, &dy);
@@ -145,9 +141,8 @@ pub fn rounding_bound(d: &StoredDesign, steps: usize) -> Result<RoundingBound, C
     a.view_mut((0, 0), (nr, nr))
         .copy_from(&m("plant_Phi", &dd.plant_Phi, nr, nr)?);
     a.view_mut((0, nr), (nr, n)).copy_from(&(&plant_gu * &k));
-    a.view_mut((nr, 0), (n, nr)).copy_from(
-        &(m("Gamma", &dd.Gamma, n, ny)? * m("plant_C", &dd.plant_C, ny, nr)?),
-    );
+    a.view_mut((nr, 0), (n, nr))
+        .copy_from(&(m("Gamma", &dd.Gamma, n, ny)? * m("plant_C", &dd.plant_C, ny, nr)?));
     a.view_mut((nr, nr), (n, n))
         .copy_from(&m("Phi", &dd.Phi, n, n)?);
     let mut g = DMatrix::zeros(nxi, nu + n);
