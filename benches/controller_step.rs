@@ -1,10 +1,15 @@
 //! `Controller::step` of the generated quadruped crate (`generated/quadruped`) against a
-//! hand-written nalgebra `SMatrix` version of the same step, in the same run.
+//! hand-written nalgebra `SMatrix` version of the same step, the same design emitted in f32
+//! (`benches/generated/quadruped_f32_controller.rs`, kept fresh by the test suite), and the
+//! crate's C ABI called from C (`benches/c/step_bench.c`, built with the system `cc` against
+//! the crate's staticlib), all in the same run.
 //!
-//! `cargo bench --bench controller_step`. Reports ns per step (best of 7 rounds) and the
-//! floating-point operations of one step.
+//! `cargo bench --bench controller_step`. Reports ns per step (best of 7 rounds), each as a
+//! ratio to the f64 Rust step, and the floating-point operations of one step.
 
 use std::hint::black_box;
+use std::path::Path;
+use std::process::Command;
 use std::time::Instant;
 
 use gen::{N, P, U};
@@ -15,6 +20,56 @@ use nalgebra::{SMatrix, SVector};
 #[allow(dead_code)]
 mod gen {
     include!("../generated/quadruped/src/controller.rs");
+}
+
+/// The same design emitted with `[codegen] scalar = "f32"`.
+#[allow(dead_code)]
+mod gen32 {
+    include!("generated/quadruped_f32_controller.rs");
+}
+
+/// The C harness's ns per step: the crate built as a staticlib with `capi`, the harness with
+/// `cc -O2`; `None` (with the reason printed) when a tool is missing.
+fn c_call_ns() -> Option<f64> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let crate_dir = root.join("generated/quadruped");
+    let target = root.join("target/bench-capi");
+    let built = Command::new(env!("CARGO"))
+        .args([
+            "rustc",
+            "--quiet",
+            "--release",
+            "--lib",
+            "--features",
+            "capi,panic-handler",
+        ])
+        .args(["--crate-type", "staticlib", "--manifest-path"])
+        .arg(crate_dir.join("Cargo.toml"))
+        .arg("--target-dir")
+        .arg(&target)
+        .status()
+        .ok()?;
+    if !built.success() {
+        println!("  C call: the staticlib did not build");
+        return None;
+    }
+    let exe = target.join("step_bench");
+    let cc = std::env::var_os("CC").unwrap_or_else(|| "cc".into());
+    let compiled = Command::new(&cc)
+        .args(["-O2", "-std=c99", "-I"])
+        .arg(crate_dir.join("include"))
+        .arg(root.join("benches/c/step_bench.c"))
+        .arg(target.join("release/libquadruped_controller.a"))
+        .args(["-lm", "-o"])
+        .arg(&exe)
+        .status();
+    if !compiled.is_ok_and(|s| s.success()) {
+        println!("  C call: {cc:?} did not compile benches/c/step_bench.c");
+        return None;
+    }
+    let out = Command::new(&exe).output().ok()?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    text.split_whitespace().nth(1)?.parse().ok()
 }
 
 /// The same controller on nalgebra fixed-size matrices.
@@ -102,6 +157,7 @@ fn main() {
         }
     }
 
+    let ys32: Vec<[f32; P]> = ys.iter().map(|y| y.map(|v| v as f32)).collect();
     let generated = time(steps, || {
         let mut c = gen::Controller::new();
         let mut acc = 0.0;
@@ -126,6 +182,19 @@ fn main() {
         }
         black_box(acc);
     });
+    let generated_f32 = time(steps, || {
+        let mut c = gen32::Controller::new();
+        let mut acc = 0.0;
+        for k in 0..steps {
+            if k & 1023 == 0 {
+                c.reset();
+            }
+            let tau = c.step(black_box(&ys32[k & 1023])).expect("finite");
+            acc += tau[0];
+        }
+        black_box(acc);
+    });
+    let c_call = c_call_ns();
     // dy, τ = u₀ + K x̂, τ − u₀, then Φ_e x̂ + Γ_u (τ − u₀) + Γ dy (multiply-adds as 2).
     let flops = P + U * 2 * N + U + U + N * 2 * (N + U + P) + 2 * N;
     println!("quadruped controller step: N = {N} states, P = {P} sensors, U = {U} actuators, {flops} flops per step");
@@ -137,5 +206,17 @@ fn main() {
         "  nalgebra   {nalgebra:8.1} ns/step  ({:.2} Gflop/s)",
         flops as f64 / nalgebra
     );
+    println!(
+        "  f32        {generated_f32:8.1} ns/step  ({:.2} Gflop/s), {:.3}× the f64 step",
+        flops as f64 / generated_f32,
+        generated_f32 / generated
+    );
+    if let Some(c) = c_call {
+        println!(
+            "  C call     {c:8.1} ns/step  ({:.2} Gflop/s), {:.3}× the f64 Rust step",
+            flops as f64 / c,
+            c / generated
+        );
+    }
     println!("  ratio generated / nalgebra = {:.3}", generated / nalgebra);
 }

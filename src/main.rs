@@ -60,6 +60,7 @@ fn main() -> ExitCode {
             model_links,
             noise,
             all,
+            scalar,
             json,
         }) => {
             let opts = hinfgen::job::SimulateOptions {
@@ -68,6 +69,7 @@ fn main() -> ExitCode {
                 model_links,
                 noise,
                 roa_all: all,
+                scalar,
                 json,
             };
             commands::simulate(&urdf, spec.as_deref(), design.as_deref(), &opts)

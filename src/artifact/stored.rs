@@ -220,8 +220,9 @@ pub struct StoredDesign {
     pub sample_rate_hz: f64,
     /// Whether the torque is clamped at the effort limits.
     pub saturate: bool,
-    /// The crate's scalar type (`[codegen] scalar`; f64 in files written before it).
-    #[serde(default)]
+    /// The crate's scalar type (`[codegen] scalar`): written only when it is f32, so an f64
+    /// design's file (and every file written before it) reads as f64.
+    #[serde(default, skip_serializing_if = "is_f64")]
     pub scalar: crate::spec::Scalar,
     /// Names in the order of y, u (actuated coordinates), x̂ = (r, ρ) and w.
     pub sensor_names: Vec<String>,
@@ -261,6 +262,10 @@ pub struct StoredDesign {
     /// were used as written).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tuning: Option<crate::design::tuning::Tuning>,
+}
+
+fn is_f64(s: &crate::spec::Scalar) -> bool {
+    *s == crate::spec::Scalar::F64
 }
 
 /// The measurement at the operating point, y_op, in physical units: the generated controller

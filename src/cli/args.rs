@@ -169,6 +169,10 @@ pub(crate) enum Command {
         /// coordinates the spec's [output] weights name, where a fall shows first).
         #[arg(long)]
         all: bool,
+        /// Run the controller in this scalar type (f64 or f32: the crate's step rounded as
+        /// an f32 crate runs it) instead of the design's `[codegen] scalar`.
+        #[arg(long, value_parser = named::<hinfgen::spec::Scalar>)]
+        scalar: Option<hinfgen::spec::Scalar>,
         #[arg(long)]
         json: bool,
     },

@@ -315,6 +315,11 @@ struct Readme<'a> {
     radius_d_text: String,
     saturation_text: String,
     model_states: usize,
+    real: &'static str,
+    f32: bool,
+    f32_text: String,
+    replay_tol: &'static str,
+    crate_ident: &'a str,
     /// The constant loads (empty: the row is left out).
     loads_text: String,
     simulation_text: String,
@@ -559,6 +564,14 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
                 radius_d_text: format!("{:.9}", f.sampled.spectral_radius),
                 saturation_text,
                 model_states: nonlinear_of(d)?.checks.len(),
+                real: d.scalar.name(),
+                f32: d.scalar == Scalar::F32,
+                f32_text: rounded_text(d),
+                replay_tol: match d.scalar {
+                    Scalar::F64 => "1e-12",
+                    Scalar::F32 => "1e-6",
+                },
+                crate_ident: &ident,
                 simulation_text: crate::artifact::simulation::readme_section(
                     d.simulation.as_ref(),
                     d.figures.contact_margin.as_ref(),
@@ -614,6 +627,25 @@ pub fn crate_files(d: &StoredDesign) -> Result<BTreeMap<String, String>, Codegen
     );
     files.insert("design.json".to_string(), d.to_json()?);
     Ok(files)
+}
+
+/// The README's row on the loop with the matrices rounded to f32.
+fn rounded_text(d: &StoredDesign) -> String {
+    let Some(r) = &d.figures.rounded_f32 else {
+        return "not computed (a design.json written before it)".into();
+    };
+    let what = match d.scalar {
+        Scalar::F32 => "this crate's loop",
+        Scalar::F64 => "what `[codegen] scalar = \"f32\"` would give",
+    };
+    match r.hinf_norm {
+        Some(h) if r.holds => format!(
+            "{what}: spectral radius {:.9}, ‖T_wz‖∞ = {} (`figures.f32` of `design.json`)",
+            r.spectral_radius,
+            fig(h)
+        ),
+        _ => format!("{what}: {}", r.finding),
+    }
 }
 
 /// The C ABI's files: `src/capi.rs`, `include/<crate>.h`, `tests/c/replay.c` (the replayed

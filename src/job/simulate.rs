@@ -81,6 +81,8 @@ pub struct SimulateOptions {
     /// The region of attraction over every actuated and base coordinate (`--all`), not
     /// only those z weighs.
     pub roa_all: bool,
+    /// The controller's scalar type (`None`: the design's `[codegen] scalar`).
+    pub scalar: Option<crate::spec::Scalar>,
     pub json: bool,
 }
 
@@ -92,6 +94,7 @@ impl Default for SimulateOptions {
             model_links: None,
             noise: None,
             roa_all: false,
+            scalar: None,
             json: false,
         }
     }
@@ -186,8 +189,25 @@ pub fn simulate_command(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(String, Vec<String>), JobError> {
     let exp = experiment_options(inputs, opts)?;
-    let (stored, source, warnings) = resolve_design(inputs, design)?;
+    let (mut stored, source, mut warnings) = resolve_design(inputs, design)?;
     check_design(inputs, &stored)?;
+    if let Some(s) = opts.scalar {
+        stored.scalar = s;
+    }
+    if stored.scalar == crate::spec::Scalar::F32 {
+        match &stored.figures.rounded_f32 {
+            Some(r) if !r.holds => warnings.push(format!(
+                "the controller runs in f32, whose rounded loop does not hold: {}",
+                r.finding
+            )),
+            None => warnings.push(
+                "the controller runs in f32; this design.json predates the f32 re-verification \
+                 (figures.f32): regenerate it"
+                    .into(),
+            ),
+            Some(_) => {}
+        }
+    }
     let which = opts.experiment;
     let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &stored)?;
     let mut report = run_experiments(&plant, &stored, which, &exp, progress)?;
@@ -197,6 +217,9 @@ pub fn simulate_command(
             "designed now (no generated/<robot>/design.json made from this URDF and spec)".into()
         }
     };
+    if stored.scalar == crate::spec::Scalar::F32 {
+        report.design.push_str(", the controller in f32");
+    }
     if opts.json {
         let mut s = report.to_json();
         s.push('\n');

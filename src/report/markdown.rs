@@ -879,6 +879,26 @@ fn section_checks(out: &mut String, c: &Ctx) -> Result<(), ReportError> {
             format!("1 − max abs z = {}", num(1.0 - rho)),
         );
     }
+    let r = &design.sampled.rounded;
+    let crate_is = match spec.codegen.scalar {
+        crate::spec::Scalar::F32 => "the crate's scalar",
+        crate::spec::Scalar::F64 => "if built with scalar = \"f32\"",
+    };
+    check(
+        &format!("matrices rounded to f32 ({crate_is}): max abs z < 1, ‖T_wz‖∞ within the bound"),
+        if r.holds { "pass" } else { "warn" },
+        num(r.spectral_radius),
+        "< 1".into(),
+        match r.hinf_norm {
+            Some(h) if r.holds => format!(
+                "max abs z moved by {}, ‖T_wz‖∞ by {} (to {})",
+                num(r.radius_change),
+                num(r.hinf_norm_change.unwrap_or(0.0)),
+                num(h)
+            ),
+            _ => r.finding.clone(),
+        },
+    );
     out.push('\n');
     if !design.rejected.is_empty() {
         out.push_str("Candidates with a smaller γ that failed verification:\n\n");

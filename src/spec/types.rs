@@ -824,5 +824,6 @@ mod tests {
         crate::names::assert_serde_names!(StaticStates, ["position", "full"]);
         crate::names::assert_serde_names!(Search, ["auto", "grid"]);
         crate::names::assert_serde_names!(InputPoint, ["zero", "equilibrium", "minimum_norm"]);
+        crate::names::assert_serde_names!(Scalar, ["f64", "f32"]);
     }
 }

@@ -14,6 +14,7 @@ mod contact_outputs;
 mod contacts;
 mod degenerate;
 mod early_stop;
+mod f32_capi;
 mod hostile_messages;
 
 mod common;

@@ -316,6 +316,19 @@ fn unknown_output_word() {
 }
 
 #[test]
+fn unknown_scalar_type() {
+    single(
+        "unknown_scalar",
+        (
+            "unknown_value",
+            "unknown value `f16` in [codegen]",
+            26,
+            Some("`f64`, `f32`"),
+        ),
+    );
+}
+
+#[test]
 fn single_brackets_for_an_array_of_tables() {
     single(
         "not_array_of_tables",

@@ -70,6 +70,7 @@ margin = 0
 sample_rate_hz = 500
 saturate = false
 crate_name = "arm_ctrl"
+scalar = "f32"
 "#;
 
 #[test]
@@ -115,7 +116,8 @@ fn every_key() {
         Codegen {
             sample_rate_hz: 500.0,
             saturate: false,
-            crate_name: Some("arm_ctrl".into())
+            crate_name: Some("arm_ctrl".into()),
+            scalar: hinfgen::spec::Scalar::F32,
         }
     );
     let c = spec.check(&model).unwrap_or_else(|e| panic!("{e}"));

@@ -6,9 +6,14 @@
 //! * Certified (continuous time): ‖T_wz‖∞ < γ = 4.655326e-2 (verified 3.957790e-2).
 //! * Sampled at 1000 Hz: spectral radius 0.995749990, ‖T_wz‖∞ = 3.957790e-2.
 //!
-//! `no_std`, no heap, no dependencies, no `unsafe`. See [`Controller`] and `README.md`.
+//! * Scalar: f64.
+//!
+//! `no_std`, no heap, no dependencies. No `unsafe` outside the module [`capi`] of the
+//! feature `capi` (the C ABI: a C caller hands raw pointers). See [`Controller`] and
+//! `README.md`.
 #![no_std]
-#![forbid(unsafe_code)]
+#![cfg_attr(not(feature = "capi"), forbid(unsafe_code))]
+#![cfg_attr(feature = "capi", deny(unsafe_code))]
 #![deny(missing_docs)]
 include!("controller.rs");
 /// The nonlinear plant, emitted from hinfgen's symbolic dynamics: the constraint residual
@@ -16,3 +21,15 @@ include!("controller.rs");
 /// `H q̈ + c = S u + J_dᵀ w + Jᵀλ` and `J q̈ + J̇v = 0`. Use it to monitor the constraint
 /// violation on the robot or to simulate the nonlinear closed loop.
 pub mod model;
+/// The C ABI: `extern "C"` functions over a caller-owned controller, declared in
+/// `include/quadruped_controller.h`.
+#[cfg(feature = "capi")]
+pub mod capi;
+/// The panic handler a `staticlib` or `cdylib` of this `no_std` crate needs (feature
+/// `panic-handler`; leave it off where the firmware or `std` provides one). The step has no
+/// indexing, unwrap or overflow that can panic, so it only halts.
+#[cfg(feature = "panic-handler")]
+#[panic_handler]
+fn halt(_: &core::panic::PanicInfo<'_>) -> ! {
+    loop {}
+}

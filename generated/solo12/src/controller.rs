@@ -4502,7 +4502,10 @@ impl core::fmt::Display for StepError {
 /// [`TAU_MIN`], [`TAU_MAX`]), then the update with the torque as applied,
 /// `x̂[k+1] = Φ_e x̂[k] + Γ_u (τ[k] − U0) + Γ (y[k] − Y_OP)`: a clamped torque does not
 /// corrupt the estimate (the estimation error does not depend on the torque).
+///
+/// `#[repr(C)]`: the C ABI's caller-owned struct (feature `capi`) has this layout.
 #[derive(Debug, Clone, PartialEq)]
+#[repr(C)]
 pub struct Controller {
     x: [f64; N],
 }
