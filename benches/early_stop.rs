@@ -1,6 +1,7 @@
 //! The default experiment set of every shipped robot with and without the certified early
-//! stops (`hinfgen::simulate::certify`), in one run: the wall time and the robot time of
-//! each, their ratio, and every figure compared. Verdicts, limits, peaks, settling times
+//! stops (`hinfgen::simulate::certify`: the pushes and regions of attraction on the design's
+//! loop, every model-error run on its scaled plant's own), in one run: the wall time and the
+//! robot time of each, their ratio, the model-error runs' task time, and every figure compared. Verdicts, limits, peaks, settling times
 //! and torques must be identical; contact extremes may differ by a relative 1e-4 (on the
 //! safe side); the bench panics otherwise. Also the region of attraction over every
 //! coordinate (`--all`) against the default set (the coordinates z weighs).
@@ -98,6 +99,10 @@ fn main() {
             } else {
                 format!("{} differ", diff.len())
             }
+        );
+        println!(
+            "  model error: {:.2} s of task time full, {:.2} s early-stopped",
+            full.timings.model_s, early.timings.model_s
         );
         assert!(diff.is_empty(), "{robot}: {diff:#?}");
         // the region of attraction: every coordinate against the default set

@@ -420,7 +420,10 @@ pub struct ModelRun {
     /// The first contact violation (null: none).
     #[serde(default)]
     pub contact_violation: Option<ContactViolation>,
-    /// ‖q ⊖ q₀‖∞ at the end (rad or m).
+    /// ‖q ⊖ q₀‖∞ at the end (rad or m); 0 when at most 1e-6
+    /// (`simulate::experiments::OFFSET_RESOLUTION`: below it the last digits are how far
+    /// the slowest mode has decayed, which a run stopped once certified at rest does not
+    /// simulate).
     #[serde(deserialize_with = "number")]
     pub offset: f64,
     #[serde(deserialize_with = "number")]

@@ -17,6 +17,14 @@
 //! run's contact extremes are known to within [`EXTREMES_TOLERANCE`], the run stops: its
 //! figures are the full run's, the contact extremes on their safe side.
 //!
+//! A model-error run (masses scaled) rests at its own fixed point, not at ξ = 0: its
+//! certificate ([`Certificate::at_rest`]) linearizes one sample of that run's own loop at
+//! the fixed point (found by chord iterations, [`sampled_map`]), ξ being the distance from
+//! it in (q ⊖ q₀, v, x̂). Its runs ([`crate::simulate::EarlyStop::AtRest`]) stop when the
+//! rest cannot fall, raise the torque peak, reach an effort limit or first leave the floor,
+//! and the last sample is certified within an offset and a speed; their contact extremes
+//! are not a figure, so those are not waited for.
+//!
 //! The bound is only as good as the measured remainder, so each linear bound is widened
 //! by [`WIDEN`] and c and κ by [`C_SAFETY`]; a test compares early-stopped runs with
 //! full-length ones on every shipped robot (`tests/integration/early_stop.rs`, and the
@@ -27,6 +35,9 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use crate::artifact::checked::dm;
 use crate::artifact::StoredDesign;
 use crate::dynamics::{self, RobotPlant};
+
+mod at_rest;
+mod sampled_map;
 
 /// The safety factor on the measured quadratic coefficient of the remainder.
 const C_SAFETY: f64 = 4.0;
@@ -62,10 +73,13 @@ struct ContactMap {
     gain_t: f64,
 }
 
-/// What a design and its plant need to certify runs: built once per job.
+/// What a design and its plant need to certify runs: built once per job (once per scaled
+/// plant for the model-error runs, [`Certificate::at_rest`]).
 #[derive(Debug, Clone)]
 pub struct Certificate {
     nr: usize,
+    /// The point the loop is linearized at, in ξ's coordinates (0 for the design's plant).
+    center: DVector<f64>,
     /// Closed loop Φ (n_ξ × n_ξ), and the disturbance input of the plant rows (n_r × n_w)
     /// and of the controller rows through D₂ (n_c × n_w).
     phi: DMatrix<f64>,
@@ -75,13 +89,20 @@ pub struct Certificate {
     to_r: DMatrix<f64>,
     p: DMatrix<f64>,
     lambda: f64,
-    /// δq = dev ξ (n_v × n_ξ), and max over its rows of the P⁻¹ norm.
+    /// δq = dev ξ (n_v × n_ξ), and max over its rows of the P⁻¹ norm; ‖δq‖∞ at the center.
     dev: DMatrix<f64>,
     dev_gain: f64,
-    /// τ − u₀ = K x̂ as a map of ξ, and per input the P⁻¹ norm of its row.
+    dev_center: f64,
+    /// v = speed ξ, its largest row's P⁻¹ norm, ‖v‖∞ at the center.
+    speed: DMatrix<f64>,
+    speed_gain: f64,
+    speed_center: f64,
+    /// τ − τ_c = K (x̂ − x̂_c) as a map of ξ, and per input the P⁻¹ norm of its row.
     torque: DMatrix<f64>,
     torque_gain: Vec<f64>,
+    /// The torque at the center τ_c (u₀ for the design's plant), and τ_c − u₀.
     u0: Vec<f64>,
+    feedback_center: Vec<f64>,
     limits: Vec<f64>,
     contacts: Vec<ContactMap>,
     dt: f64,
@@ -127,24 +148,9 @@ impl Certificate {
         let nr = design.discrete.plant_Phi.len();
         let n = cl.a().nrows();
         let nc = n.checked_sub(nr)?;
-        let nw = design.disturbance_names.len();
         if nr == 0 {
             return None;
         }
-        let phi = cl.a().clone();
-        let gamma_w = cl.b().rows(0, nr).into_owned();
-        let gamma_d2 = cl.b().rows(nr, nc).into_owned();
-        // μ halfway between the spectral radius and 1: P's norm contracts by nearly μ per
-        // sample (with μ = 1, by 1 − 1/λ_max(P), which a non-normal loop makes ~1 − 1e-6)
-        let rho = design.figures.sampled.spectral_radius;
-        if !(rho.is_finite() && rho < 1.0) {
-            return None;
-        }
-        let mu = 0.5 * (1.0 + rho);
-        let p = shifted_lyapunov(&phi, mu)?;
-        let pmax = p.symmetric_eigenvalues().max();
-        let lambda = mu * (1.0 - 1.0 / pmax).max(0.0).sqrt();
-        let p_inv = p.clone().cholesky()?.inverse();
         let nv = design.v0.len();
         let m = &design.model;
         let nmat = dm("model.N", &m.N, 2 * nv, nr).ok()?;
@@ -156,31 +162,79 @@ impl Certificate {
             nr_full.view_mut((0, nr), (2 * nv, nrho)).copy_from(r);
         }
         let to_r = crate::linalg::pinv(&nr_full).rows(0, nr).into_owned();
-        let mut dev = DMatrix::zeros(nv, n);
-        dev.view_mut((0, 0), (nv, nr)).copy_from(&nmat.rows(0, nv));
-        let dev_gain = dual_norms(&dev, &p_inv).into_iter().fold(0.0, f64::max);
-        let mut torque = DMatrix::zeros(k.nrows(), n);
-        torque.view_mut((0, nr), (k.nrows(), nc)).copy_from(&k);
+        Certificate::from_loop(
+            design,
+            plant,
+            Loop {
+                phi: cl.a().clone(),
+                rho: design.figures.sampled.spectral_radius,
+                gamma_w: cl.b().rows(0, nr).into_owned(),
+                gamma_d2: cl.b().rows(nr, nc).into_owned(),
+                to_r,
+                nmat,
+                k,
+                center: DVector::zeros(n),
+                q: DVector::from_column_slice(&design.q0),
+                v: DVector::zeros(nv),
+                u: design.u0.clone(),
+            },
+        )
+    }
+
+    /// The certificate of a sampled loop `l` (Φ, its inputs, the coordinates) of `design`
+    /// on `plant`.
+    fn from_loop(design: &StoredDesign, plant: &RobotPlant<'_>, l: Loop) -> Option<Certificate> {
+        let (nr, n) = (l.nmat.ncols(), l.phi.nrows());
+        let nc = n.checked_sub(nr)?;
+        let nw = design.disturbance_names.len();
+        // μ halfway between the spectral radius and 1: P's norm contracts by nearly μ per
+        // sample (with μ = 1, by 1 − 1/λ_max(P), which a non-normal loop makes ~1 − 1e-6)
+        if !(l.rho.is_finite() && l.rho < 1.0) {
+            return None;
+        }
+        let mu = 0.5 * (1.0 + l.rho);
+        let p = shifted_lyapunov(&l.phi, mu)?;
+        let pmax = p.symmetric_eigenvalues().max();
+        let lambda = mu * (1.0 - 1.0 / pmax).max(0.0).sqrt();
+        let p_inv = p.clone().cholesky()?.inverse();
+        let nv = design.v0.len();
+        let rows = |from: usize| {
+            let mut m = DMatrix::zeros(nv, n);
+            m.view_mut((0, 0), (nv, nr))
+                .copy_from(&l.nmat.rows(from, nv));
+            m
+        };
+        let (dev, speed) = (rows(0), rows(nv));
+        let gain = |m: &DMatrix<f64>| dual_norms(m, &p_inv).into_iter().fold(0.0, f64::max);
+        let (dev_gain, speed_gain) = (gain(&dev), gain(&speed));
+        let mut torque = DMatrix::zeros(l.k.nrows(), n);
+        torque.view_mut((0, nr), (l.k.nrows(), nc)).copy_from(&l.k);
         let torque_gain = dual_norms(&torque, &p_inv);
         let limits: Vec<f64> = design
             .torque_bounds()
             .iter()
             .map(|(lo, hi)| lo.abs().min(hi.abs()))
             .collect();
-        let contacts = contact_maps(design, plant, &nmat, &k, nr, nc, nw, &p_inv)?;
+        let contacts = contact_maps(plant, &l, nw, &p_inv)?;
         Some(Certificate {
             nr,
-            phi,
-            gamma_w,
-            gamma_d2,
-            to_r,
+            dev_center: (&dev * &l.center).amax(),
+            speed_center: (&speed * &l.center).amax(),
+            feedback_center: l.u.iter().zip(&design.u0).map(|(u, u0)| u - u0).collect(),
+            center: l.center,
+            phi: l.phi,
+            gamma_w: l.gamma_w,
+            gamma_d2: l.gamma_d2,
+            to_r: l.to_r,
             p,
             lambda,
             dev,
             dev_gain,
+            speed,
+            speed_gain,
             torque,
             torque_gain,
-            u0: design.u0.clone(),
+            u0: l.u,
             limits,
             contacts,
             dt: 1.0 / design.sample_rate_hz,
@@ -193,11 +247,12 @@ impl Certificate {
         let x = DVector::from_fn(2 * nv, |i, _| if i < nv { dq[i] } else { v[i - nv] });
         let r = &self.to_r * x;
         DVector::from_fn(self.nr + x_hat.len(), |i, _| {
-            if i < self.nr {
+            let xi = if i < self.nr {
                 r[i]
             } else {
                 x_hat[i - self.nr]
-            }
+            };
+            xi - self.center[i]
         })
     }
 
@@ -228,26 +283,42 @@ impl Certificate {
     }
 }
 
-/// Per point contact, its force at the operating point and the linear maps from ξ (by
-/// central differences of the plant along each column of N and each input) and from w.
-#[allow(clippy::too_many_arguments)]
+/// A sampled closed loop ξ⁺ = Φ ξ + Γ w in the coordinates ξ = (r, x̂) − center, with
+/// r = to_r (q ⊖ q₀, v) and (q ⊖ q₀, v) = N r to first order, linearized at the state
+/// (q, v) where the controller commands u.
+struct Loop {
+    phi: DMatrix<f64>,
+    rho: f64,
+    gamma_w: DMatrix<f64>,
+    gamma_d2: DMatrix<f64>,
+    to_r: DMatrix<f64>,
+    nmat: DMatrix<f64>,
+    /// τ = u + K (x̂ − x̂_c).
+    k: DMatrix<f64>,
+    center: DVector<f64>,
+    q: DVector<f64>,
+    v: DVector<f64>,
+    u: Vec<f64>,
+}
+
+/// Per point contact, its force at the loop's linearization point and the linear maps
+/// from ξ (by central differences of the plant along each column of N and each input)
+/// and from w.
 fn contact_maps(
-    design: &StoredDesign,
     plant: &RobotPlant<'_>,
-    nmat: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-    nr: usize,
-    nc: usize,
+    l: &Loop,
     nw: usize,
     p_inv: &DMatrix<f64>,
 ) -> Option<Vec<ContactMap>> {
     if plant.contacts.is_empty() {
         return Some(Vec::new());
     }
+    let (nmat, k) = (&l.nmat, &l.k);
+    let (nr, nc) = (nmat.ncols(), k.ncols());
     let model = plant.model;
     let nv = model.nv;
-    let q0 = DVector::from_column_slice(&design.q0);
-    let u0 = DVector::from_column_slice(&design.u0);
+    let (q0, v0) = (&l.q, &l.v);
+    let u0 = DVector::from_column_slice(&l.u);
     let w0 = DVector::zeros(nw);
     let forces = |q: &DVector<f64>, v: &DVector<f64>, u: &DVector<f64>, w: &DVector<f64>| {
         plant
@@ -255,7 +326,7 @@ fn contact_maps(
             .ok()
             .map(|cs| cs.iter().map(|c| c.force).collect::<Vec<_>>())
     };
-    let f0 = forces(&q0, &DVector::zeros(nv), &u0, &w0)?;
+    let f0 = forces(q0, v0, &u0, &w0)?;
     let nk = plant.contacts.len();
     let h = 1e-6;
     // one column of ∂f/∂(·) by central differences of `at(±h)`
@@ -273,8 +344,8 @@ fn contact_maps(
         let dq = DVector::from_fn(nv, |i, _| nmat[(i, j)]);
         let dv = DVector::from_fn(nv, |i, _| nmat[(nv + i, j)]);
         column(&mut f_r, j, &|s| {
-            let q = dynamics::integrate(model, &q0, &dq, s).ok()?;
-            forces(&q, &(&dv * s), &u0, &w0)
+            let q = dynamics::integrate(model, q0, &dq, s).ok()?;
+            forces(&q, &(v0 + &dv * s), &u0, &w0)
         })?;
     }
     let mut f_u = DMatrix::zeros(3 * nk, u0.len());
@@ -282,7 +353,7 @@ fn contact_maps(
         column(&mut f_u, i, &|s| {
             let mut u = u0.clone();
             u[i] += s;
-            forces(&q0, &DVector::zeros(nv), &u, &w0)
+            forces(q0, v0, &u, &w0)
         })?;
     }
     let mut f_w = DMatrix::zeros(3 * nk, nw);
@@ -290,7 +361,7 @@ fn contact_maps(
         column(&mut f_w, i, &|s| {
             let mut w = w0.clone();
             w[i] += s;
-            forces(&q0, &DVector::zeros(nv), &u0, &w)
+            forces(q0, v0, &u0, &w)
         })?;
     }
     // F_ξ = [F_r, F_u K]
@@ -339,6 +410,14 @@ pub(crate) struct Recorded<'a> {
     pub limit_hit: bool,
     /// Per contact: (least f_n, largest |f_t|/f_n) seen.
     pub contacts: &'a [(f64, f64)],
+    /// Whether those extremes are a figure of the run, to be known within
+    /// [`EXTREMES_TOLERANCE`] (else a stop returns the safe side of their certified range).
+    pub extremes: bool,
+    /// Whether the floor must hold for the rest (not once a violation is recorded and the
+    /// extremes are not a figure: the first violation is the one reported).
+    pub floor: bool,
+    /// (‖q ⊖ q₀‖∞, ‖v‖∞) the run's last sample must be certified within, if any.
+    pub at_end: Option<(f64, f64)>,
 }
 
 /// The certification state of one run.
@@ -350,6 +429,7 @@ pub(crate) struct Monitor<'c> {
     y: DVector<f64>,
     y_p: f64,
     y_dev: f64,
+    y_speed: f64,
     y_torque: Vec<f64>,
     y_force: Vec<Vector3<f64>>,
     push: Vec<f64>,
@@ -396,6 +476,7 @@ impl<'c> Monitor<'c> {
             cert,
             y_p: cert.p_norm(&y),
             y_dev: (&cert.dev * &y).amax(),
+            y_speed: (&cert.speed * &y).amax(),
             y_torque: (&cert.torque * &y).iter().map(|x| x.abs()).collect(),
             y_force,
             y,
@@ -487,26 +568,56 @@ impl<'c> Monitor<'c> {
         let mut most_rest = vec![(0.0_f64, 0.0_f64); nk];
         let mut peak_torque = 0.0_f64;
         let mut peak_feedback = 0.0_f64;
+        if let Some((offset, speed)) = recorded.at_end {
+            // B_j ≥ λʲ B₀: an end the bound cannot reach skips the walk through the rest
+            let floor = s * cert.lambda.powi(steps.min(i32::MAX as usize) as i32);
+            let end = (-self.end).exp();
+            if cert.dev_center + WIDEN * (cert.dev_gain * floor + end * self.y_dev) > offset
+                || cert.speed_center + WIDEN * (cert.speed_gain * floor + end * self.y_speed)
+                    > speed
+            {
+                return None;
+            }
+        }
         let (mut bj, mut ej) = (s, (-t).exp());
-        for _ in 0..=steps {
+        for j in 0..=steps {
             let yj = ej * self.y_p;
             if !(bj.is_finite() && bj + yj <= self.largest) {
                 // beyond the states the remainder was measured at
                 return None;
             }
-            if WIDEN * (cert.dev_gain * bj + ej * self.y_dev) > recorded.band {
+            let dev = cert.dev_center + WIDEN * (cert.dev_gain * bj + ej * self.y_dev);
+            if dev > recorded.band {
                 return None;
+            }
+            if let (true, Some((offset, speed))) = (j == steps, recorded.at_end) {
+                let v = cert.speed_center + WIDEN * (cert.speed_gain * bj + ej * self.y_speed);
+                if dev > offset || v > speed {
+                    return None;
+                }
             }
             for (i, g) in cert.torque_gain.iter().enumerate() {
                 let b = WIDEN * (g * bj + ej * self.y_torque[i]);
-                peak_feedback = peak_feedback.max(b);
+                peak_feedback = peak_feedback.max(cert.feedback_center[i].abs() + b);
                 peak_torque = peak_torque.max(cert.u0[i].abs() + b);
                 if !recorded.limit_hit && cert.u0[i].abs() + b >= cert.limits[i] {
                     return None;
                 }
             }
             let remainder = kappa * (bj + yj).powi(2);
-            for (k, (m, yf)) in cert.contacts.iter().zip(&self.y_force).enumerate() {
+            // no contact is judged once neither its violation nor its extremes can change
+            let judged = if recorded.floor || recorded.extremes {
+                nk
+            } else {
+                0
+            };
+            for (k, (m, yf)) in cert
+                .contacts
+                .iter()
+                .zip(&self.y_force)
+                .enumerate()
+                .take(judged)
+            {
                 let f = m.f0 + yf * ej;
                 let f_n = m.normal.dot(&f);
                 let f_t = (f - m.normal * f_n).norm();
@@ -535,8 +646,9 @@ impl<'c> Monitor<'c> {
         for (k, &(least, most)) in recorded.contacts.iter().enumerate() {
             let least_all = (least.min(least_rest[k].0), least.min(least_rest[k].1));
             let most_all = (most.max(most_rest[k].0), most.max(most_rest[k].1));
-            if least_all.1 - least_all.0 > EXTREMES_TOLERANCE * least.abs()
-                || most_all.1 - most_all.0 > EXTREMES_TOLERANCE * most.abs().max(1e-3)
+            if recorded.extremes
+                && (least_all.1 - least_all.0 > EXTREMES_TOLERANCE * least.abs()
+                    || most_all.1 - most_all.0 > EXTREMES_TOLERANCE * most.abs().max(1e-3))
             {
                 return None;
             }

@@ -100,6 +100,11 @@ pub enum EarlyStop {
     PeakFraction(f64),
     /// An absolute deviation (rad or m; a displaced start: back within 2 % of it).
     Below(f64),
+    /// Never falling (the scenario's abort deviation) and ending with ‖q ⊖ q₀‖∞ below
+    /// `offset` and ‖v‖∞ below `speed` (a model-error run: at rest within its allowance).
+    /// The contact extremes are not kept (the stop reports the safe side of their certified
+    /// range), only whether and where a foot first left the floor.
+    AtRest { offset: f64, speed: f64 },
 }
 
 impl Scenario {
@@ -347,9 +352,12 @@ pub fn simulate_certified(
                     .iter()
                     .map(|e| (e.min_normal, e.max_friction_ratio)),
             );
-            let band = match *rule {
-                EarlyStop::PeakFraction(f) => f * run.peak_deviation,
-                EarlyStop::Below(b) => b,
+            let (band, at_end) = match *rule {
+                EarlyStop::PeakFraction(f) => (f * run.peak_deviation, None),
+                EarlyStop::Below(b) => (b, None),
+                EarlyStop::AtRest { offset, speed } => {
+                    (scenario.abort_deviation, Some((offset, speed)))
+                }
             };
             let recorded = Recorded {
                 band,
@@ -357,6 +365,9 @@ pub fn simulate_certified(
                 peak_feedback: run.peak_feedback,
                 limit_hit: run.limit_hit,
                 contacts: &seen,
+                extremes: at_end.is_none(),
+                floor: run.contact_violation.is_none(),
+                at_end,
             };
             if let Some(bounds) = m.observe(t, &dq, &v, ctrl.state(), &recorded) {
                 for (e, (least, most)) in run.contacts.iter_mut().zip(bounds) {

@@ -3,13 +3,14 @@
 //! shipped robot, the push runs at the stored limits (the last that recovers, the first
 //! that fails, on the floor and bolted) give the same verdicts, peaks, settling times,
 //! torques and contact violations, and contact extremes within 1e-4 on the safe side
-//! (a smaller least force, a larger friction ratio). The full experiment sets are
-//! compared in `benches/early_stop.rs`.
+//! (a smaller least force, a larger friction ratio). Model-error runs, certified on the
+//! scaled plant's own loop, report exactly the full runs' figures on a sample of scales.
+//! The full experiment sets are compared in `benches/early_stop.rs`.
 
 use hinfgen::codegen::StoredDesign;
 use hinfgen::inputs::Inputs;
 use hinfgen::simulate::certify::Certificate;
-use hinfgen::simulate::experiments::{push_one, Context, PushRun};
+use hinfgen::simulate::experiments::{model_one, push_one, Context, PushRun};
 use hinfgen::simulate::{simulation_plant, ExperimentOptions};
 
 use super::common::root;
@@ -128,4 +129,45 @@ fn a_robot_on_soles_is_not_certified() {
     let (inputs, d) = load("quadruped");
     let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
     assert!(Certificate::new(&d, &plant).is_some());
+}
+
+/// Model-error runs at `scales` (each bolted, and stopping at its first violation) both
+/// ways: the same figures, every one. Returns (samples of the full runs, of the early ones).
+fn compare_model(robot: &str, scales: &[f64]) -> (usize, usize) {
+    let (inputs, d) = load(robot);
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
+    let full_opts = ExperimentOptions {
+        early_stop: false,
+        ..ExperimentOptions::default()
+    };
+    let early_opts = ExperimentOptions::default();
+    let full = Context::new(&plant, &d, &full_opts);
+    let early = Context::new(&plant, &d, &early_opts);
+    for &scale in scales {
+        for stop in [false, true] {
+            let f = model_one(&full, scale, stop).expect("runs");
+            let e = model_one(&early, scale, stop).expect("runs");
+            assert_eq!(f, e, "{robot} scale {scale}");
+        }
+    }
+    eprintln!(
+        "{robot}: {} samples full, {} early-stopped",
+        full.samples(),
+        early.samples()
+    );
+    (full.samples(), early.samples())
+}
+
+/// On the quadruped: held runs either side of 1 (they stop), one whose foot lifts off
+/// (bolted it holds), one still settling at the end (2.6: it goes full length) and one
+/// that does not hold.
+#[test]
+fn quadruped_early_stopped_model_errors_report_the_full_runs_figures() {
+    let (full, early) = compare_model("quadruped", &[0.125, 0.6, 1.4, 2.6, 3.05]);
+    assert!(early * 10 < full * 7, "{early} of {full} samples");
+}
+
+#[test]
+fn solo12_early_stopped_model_errors_report_the_full_runs_figures() {
+    compare_model("solo12", &[0.8, 1.2]);
 }

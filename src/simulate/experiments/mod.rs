@@ -31,7 +31,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub use self::agreement::linear_agreement;
-pub use self::model_error::{model_direction, model_one};
+pub use self::model_error::{model_direction, model_one, OFFSET_RESOLUTION};
 pub use self::noise::noise;
 pub use self::offset::offset_one;
 pub use self::push::{push_channel, push_one};
@@ -110,9 +110,10 @@ pub struct ExperimentOptions {
     pub agreement_duration: f64,
     /// A run stops as fallen beyond this ‖q ⊖ q₀‖∞ (rad or m).
     pub abort_deviation: f64,
-    /// Push and region-of-attraction runs stop once the sampled linear loop certifies
-    /// that the rest changes none of their figures ([`crate::simulate::certify`]); off,
-    /// every run goes to its end (for comparison: the figures are the same).
+    /// Push, region-of-attraction and model-error runs stop once the sampled linear loop
+    /// (for a model-error run, the scaled plant's own) certifies that the rest changes none
+    /// of their figures ([`crate::simulate::certify`]); off, every run goes to its end (for
+    /// comparison: the figures are the same).
     pub early_stop: bool,
 }
 
@@ -237,13 +238,17 @@ impl<'a> Context<'a> {
     /// Runs one scenario on `plant` (one of [`Context::plant`]'s copies) and books its
     /// residual and the progress.
     pub fn run(&self, plant: &RobotPlant<'_>, s: &Scenario) -> Result<Run, SimError> {
-        let r = simulate_certified(
-            self.design,
-            plant,
-            s,
-            &self.opts.sim,
-            self.certificate.as_ref(),
-        )?;
+        self.run_certified(plant, s, self.certificate.as_ref())
+    }
+
+    /// [`Context::run`] with `certificate` (of the design on `plant`) instead of the job's.
+    pub(crate) fn run_certified(
+        &self,
+        plant: &RobotPlant<'_>,
+        s: &Scenario,
+        certificate: Option<&Certificate>,
+    ) -> Result<Run, SimError> {
+        let r = simulate_certified(self.design, plant, s, &self.opts.sim, certificate)?;
         if let Ok(mut m) = self.residual.lock() {
             let slot = if r.failure.is_none() {
                 &mut m.0

@@ -2,8 +2,16 @@
 //! unchanged; the largest relative error up and down that the loop still holds.
 
 use super::{bracket_both_runs, Context, ModelRun};
+use crate::simulate::certify::Certificate;
 use crate::simulate::plant::scaled_model;
-use crate::simulate::SimError;
+use crate::simulate::{EarlyStop, SimError};
+
+/// A final offset at most this (rad or m) is reported as 0: a held run's last digits
+/// depend on how its slowest mode has decayed by the end (round-off, on the quadruped),
+/// which only the full run gives, and a run certified at rest is known to end below it.
+pub const OFFSET_RESOLUTION: f64 = 1e-6;
+/// The largest ‖v‖∞ at the end (rad/s or m/s) of a run that holds.
+const REST_SPEED: f64 = 1e-2;
 
 /// One model-error run at mass/inertia scale `scale`: the job's plant on the scaled model
 /// ([`crate::dynamics::RobotPlant::on_model`]); with `stop_at_violation` it ends at its
@@ -18,11 +26,28 @@ pub fn model_one(
     let plant = ctx.plant_on(&m)?;
     let mut s = ctx.scenario(ctx.q0.clone(), o.model_duration);
     s.stop_at_violation = stop_at_violation;
-    let r = ctx.run(&plant, &s)?;
+    // certified on the scaled plant's own loop: it rests at its own fixed point
+    let certificate = if o.early_stop {
+        Certificate::at_rest(ctx.design, &plant, &o.sim)
+    } else {
+        None
+    };
+    s.early_stop = Some(EarlyStop::AtRest {
+        offset: OFFSET_RESOLUTION,
+        speed: REST_SPEED,
+    });
+    let r = ctx.run_certified(&plant, &s, certificate.as_ref())?;
     let stopped = stop_at_violation && r.contact_violation.is_some();
+    // a certified stop: ‖q ⊖ q₀‖∞ ≤ OFFSET_RESOLUTION and ‖v‖∞ ≤ REST_SPEED at the end
+    let settled = r.certified_at.is_some();
     let vmax = r.final_v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    let offset = r.final_deviation();
-    let bolted = r.failure.is_none() && vmax <= 1e-2 && offset <= o.model_max_offset;
+    let offset = match r.final_deviation() {
+        _ if settled => 0.0,
+        d if d <= OFFSET_RESOLUTION => 0.0,
+        d => d,
+    };
+    let at_rest = settled || vmax <= REST_SPEED;
+    let bolted = r.failure.is_none() && at_rest && offset <= o.model_max_offset;
     Ok(ModelRun {
         scale,
         held: bolted && r.contact_violation.is_none(),
