@@ -23,6 +23,16 @@ fn load(robot: &str) -> (Inputs, StoredDesign) {
     (inputs, d)
 }
 
+/// The robot's design and plant, and the experiment options without and with early stops.
+fn both_ways(robot: &str) -> (Inputs, StoredDesign, [ExperimentOptions; 2]) {
+    let (inputs, d) = load(robot);
+    let full = ExperimentOptions {
+        early_stop: false,
+        ..ExperimentOptions::default()
+    };
+    (inputs, d, [full, ExperimentOptions::default()])
+}
+
 /// The amplitudes at the stored push limits of channel 0 (both sides, floor and bolted).
 fn limit_amplitudes(d: &StoredDesign) -> Vec<f64> {
     let p = d
@@ -70,13 +80,8 @@ fn same_run(robot: &str, full: &PushRun, early: &PushRun) {
 
 /// Returns (samples of the full runs, of the early-stopped ones).
 fn compare(robot: &str) -> (usize, usize) {
-    let (inputs, d) = load(robot);
+    let (inputs, d, [full_opts, early_opts]) = both_ways(robot);
     let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
-    let full_opts = ExperimentOptions {
-        early_stop: false,
-        ..ExperimentOptions::default()
-    };
-    let early_opts = ExperimentOptions::default();
     let full = Context::new(&plant, &d, &full_opts);
     let early = Context::new(&plant, &d, &early_opts);
     let (pf, pe) = (full.plant(), early.plant());
@@ -134,13 +139,8 @@ fn a_robot_on_soles_is_not_certified() {
 /// Model-error runs at `scales` (each bolted, and stopping at its first violation) both
 /// ways: the same figures, every one. Returns (samples of the full runs, of the early ones).
 fn compare_model(robot: &str, scales: &[f64]) -> (usize, usize) {
-    let (inputs, d) = load(robot);
+    let (inputs, d, [full_opts, early_opts]) = both_ways(robot);
     let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
-    let full_opts = ExperimentOptions {
-        early_stop: false,
-        ..ExperimentOptions::default()
-    };
-    let early_opts = ExperimentOptions::default();
     let full = Context::new(&plant, &d, &full_opts);
     let early = Context::new(&plant, &d, &early_opts);
     for &scale in scales {
