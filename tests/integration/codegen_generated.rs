@@ -107,6 +107,9 @@ fn snapshots_of_the_generated_sources() {
         ] {
             insta::assert_snapshot!(format!("{robot}__{key}"), masked(&files[rel]));
         }
+        let d = load(&robot);
+        let header = format!("include/{}.h", d.crate_name.replace('-', "_"));
+        insta::assert_snapshot!(format!("{robot}__c_header"), masked(&files[&header]));
     }
 }
 

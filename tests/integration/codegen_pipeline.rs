@@ -95,7 +95,16 @@ fn generated_files_have_the_header_and_parse() {
         }
     }
     let lib = &files["src/lib.rs"];
-    assert!(lib.contains("#![no_std]") && lib.contains("#![forbid(unsafe_code)]"));
+    assert!(lib.contains("#![no_std]"));
+    // No unsafe without the C ABI; with it, only in its module.
+    assert!(lib.contains("#![cfg_attr(not(feature = \"capi\"), forbid(unsafe_code))]"));
+    assert!(lib.contains("#![cfg_attr(feature = \"capi\", deny(unsafe_code))]"));
+    assert!(files["src/capi.rs"].contains("#![allow(unsafe_code)]"));
+    for (name, text) in &files {
+        if name.ends_with(".rs") && name != "src/capi.rs" && name != "src/lib.rs" {
+            assert!(!text.contains("unsafe"), "{name} mentions unsafe");
+        }
+    }
     // The module for build scripts has no inner attributes (it is `include!`d).
     let module = codegen::module(d).expect("renders");
     assert!(!module.contains("#!["));
