@@ -168,3 +168,59 @@ fn the_region_of_attraction_measures_what_z_weighs_unless_all() {
     let weighed: Vec<&str> = weighed.iter().map(|&i| names[i].as_str()).collect();
     assert_eq!(weighed, ["root_joint.z", "root_joint.wx", "root_joint.wy"]);
 }
+
+/// `--scalar f32` runs the controller as an f32 crate would (the design's figures.f32 says
+/// its rounded loop holds): the text says so, and the three-link arm's push limit is the
+/// f64 controller's. A design.json from before the f32 re-verification gets a warning.
+#[test]
+fn the_f32_controller_runs_on_the_nonlinear_plant() {
+    let run = |scalar: &str| {
+        let out = hinfgen(&[
+            "simulate",
+            "robots/three_link.urdf",
+            "--experiment",
+            "push",
+            "--scalar",
+            scalar,
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).expect("utf-8")
+    };
+    let (f64_text, f32_text) = (run("f64"), run("f32"));
+    assert!(f32_text
+        .lines()
+        .next()
+        .expect("a title")
+        .contains("the controller in f32"));
+    assert!(!f64_text.contains("in f32"));
+    let limit = |t: &str| {
+        t.lines()
+            .find(|l| l.starts_with("push w = A·e^(−t): recovers up to"))
+            .expect("the push limit line")
+            .to_string()
+    };
+    assert_eq!(limit(&f64_text), limit(&f32_text));
+    let old = hinfgen(&[
+        "simulate",
+        "robots/quadruped.urdf",
+        "--design",
+        "tests/fixtures/nonlinear/quadruped.design.json",
+        "--experiment",
+        "offset",
+        "--scalar",
+        "f32",
+    ]);
+    assert!(old.status.success());
+    assert!(
+        String::from_utf8_lossy(&old.stderr).contains("predates the f32 re-verification"),
+        "{}",
+        String::from_utf8_lossy(&old.stderr)
+    );
+    let bad = hinfgen(&["simulate", "robots/three_link.urdf", "--scalar", "f16"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("f16"));
+}

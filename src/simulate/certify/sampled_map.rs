@@ -66,7 +66,9 @@ impl<'a, 'm> SampledMap<'a, 'm> {
             .ok()?
             .measure(model, &q, &v, &vec![0.0; nw], &mut y)
             .ok()?;
-        let mut ctrl = ReferenceController::new(d);
+        // f64 whatever the design's scalar: central differences of an f32 step would be
+        // rounding noise; what the f32 step adds is in the remainder the monitor measures.
+        let mut ctrl = ReferenceController::<f64>::new(d);
         ctrl.x = chi
             .rows(2 * nv, chi.len() - 2 * nv)
             .iter()
