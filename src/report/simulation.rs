@@ -255,7 +255,7 @@ fn model_error(out: &mut String, s: &SimulationData) {
                 &yes(r.held),
                 &r.bolted_held.map_or("—", yes),
                 &violation(r.contact_violation.as_ref()),
-                &num(r.offset),
+                &offset_text(r.offset),
                 &num(r.peak_torque),
                 &yes(r.limit_hit),
             ],
@@ -307,4 +307,14 @@ fn noise(out: &mut String, s: &SimulationData) {
         yes(n.fell),
         violation(n.contact_violation.as_ref())
     );
+}
+
+/// A model-error run's steady offset: 0 stands for "at most the resolution" (below it the
+/// last digits are how far the run was integrated, not a figure: they are stored as 0).
+fn offset_text(offset: f64) -> String {
+    if offset == 0.0 {
+        format!("≤ {}", num(crate::simulate::experiments::OFFSET_RESOLUTION))
+    } else {
+        num(offset)
+    }
 }

@@ -143,10 +143,14 @@ impl SimulationReport {
                 push_line(
                     &mut s,
                     format!(
-                        "  scale {:>7.4}: held {:<3} steady offset {:.4e}, peak |τ| {:.3}{}",
+                        "  scale {:>7.4}: held {:<3} steady offset {}, peak |τ| {:.3}{}",
                         r.scale,
                         yes(r.held),
-                        r.offset,
+                        if r.offset == 0.0 {
+                            format!("≤ {:.0e}", super::experiments::OFFSET_RESOLUTION)
+                        } else {
+                            format!("{:.4e}", r.offset)
+                        },
                         r.peak_torque,
                         if r.limit_hit {
                             ", effort limit hit"
