@@ -15,18 +15,26 @@ use crate::simulate::run::SimOptions;
 
 impl Certificate {
     /// The certificate of runs at rest (w = 0) of `design` on `plant` integrated as
-    /// `opts` says; `None` when the loop has no fixed point it converges to (spectral
-    /// radius ≥ 1), a contact has a sole, or the maps fail to evaluate.
+    /// `opts` says, for a stop that needs the run to end within `max_offset` (rad or m) of
+    /// q₀; `None` when the loop has no fixed point it converges to (spectral radius ≥ 1),
+    /// its fixed point is further than `max_offset` from q₀ (no run could stop: the
+    /// certificate would cost its Jacobian and Lyapunov solve for nothing), a contact has
+    /// a sole, or the maps fail to evaluate.
     pub fn at_rest(
         design: &StoredDesign,
         plant: &RobotPlant<'_>,
         opts: &SimOptions,
+        max_offset: f64,
     ) -> Option<Certificate> {
         if plant.contacts.iter().any(|c| c.sole.is_some()) {
             return None;
         }
         let map = SampledMap::new(design, plant, opts);
-        let (center, phi) = map.fixed_point()?;
+        let center = map.fixed_point()?;
+        if center.rows(0, plant.model.nv).amax() > max_offset {
+            return None;
+        }
+        let phi = map.jacobian(&center)?;
         let rho = crate::analysis::spectral_radius(&phi).ok()?;
         let nx = 2 * plant.model.nv;
         let nc = map.dim() - nx;

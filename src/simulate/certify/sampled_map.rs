@@ -127,8 +127,8 @@ impl<'a, 'm> SampledMap<'a, 'm> {
 
     /// The fixed point χ* of [`SampledMap::step`] from the nominal rest χ = 0 (chord
     /// iterations with the Jacobian there: the loop is nearly linear in the load it
-    /// settles under), and the Jacobian at χ*; `None` when they do not converge.
-    pub(super) fn fixed_point(&self) -> Option<(DVector<f64>, DMatrix<f64>)> {
+    /// settles under); `None` when they do not converge.
+    pub(super) fn fixed_point(&self) -> Option<DVector<f64>> {
         let n = self.dim();
         let mut chi = DVector::zeros(n);
         let j0 = self.jacobian(&chi)?;
@@ -136,7 +136,7 @@ impl<'a, 'm> SampledMap<'a, 'm> {
         for _ in 0..ITERATIONS {
             let g = self.step(&chi)? - &chi;
             if g.amax() <= TOLERANCE * (1.0 + chi.amax()) {
-                return Some((chi.clone(), self.jacobian(&chi)?));
+                return Some(chi);
             }
             chi -= lu.solve(&g)?;
         }

@@ -28,7 +28,7 @@ pub fn model_one(
     s.stop_at_violation = stop_at_violation;
     // certified on the scaled plant's own loop: it rests at its own fixed point
     let certificate = if o.early_stop {
-        Certificate::at_rest(ctx.design, &plant, &o.sim)
+        Certificate::at_rest(ctx.design, &plant, &o.sim, OFFSET_RESOLUTION)
     } else {
         None
     };
