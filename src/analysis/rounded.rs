@@ -55,6 +55,17 @@ impl StepMatrix {
         }
     }
 
+    /// This matrix of `c`.
+    fn of(self, c: &DiscreteController) -> &DMatrix<f64> {
+        match self {
+            StepMatrix::GainK => &c.k,
+            StepMatrix::ObserverPhi => &c.phi,
+            StepMatrix::ObserverPhiE => &c.phi_e,
+            StepMatrix::ObserverGammaU => &c.gamma_u,
+            StepMatrix::ObserverGamma => &c.gamma,
+        }
+    }
+
     /// The matrices the step reads: the clamping step feeds the applied torque back.
     fn used(clamps: bool) -> &'static [StepMatrix] {
         if clamps {
@@ -81,21 +92,21 @@ fn rounded_controller(
     clamps: bool,
     which: &[StepMatrix],
 ) -> DiscreteController {
-    let pick = |m: StepMatrix, x: &DMatrix<f64>| {
+    let pick = |m: StepMatrix| {
         if which.contains(&m) {
-            round_matrix(x)
+            round_matrix(m.of(c))
         } else {
-            x.clone()
+            m.of(c).clone()
         }
     };
-    let k = pick(StepMatrix::GainK, &c.k);
-    let gamma = pick(StepMatrix::ObserverGamma, &c.gamma);
-    let phi_e = pick(StepMatrix::ObserverPhiE, &c.phi_e);
-    let gamma_u = pick(StepMatrix::ObserverGammaU, &c.gamma_u);
+    let k = pick(StepMatrix::GainK);
+    let gamma = pick(StepMatrix::ObserverGamma);
+    let phi_e = pick(StepMatrix::ObserverPhiE);
+    let gamma_u = pick(StepMatrix::ObserverGammaU);
     let phi = if clamps {
         &phi_e + &gamma_u * &k
     } else {
-        pick(StepMatrix::ObserverPhi, &c.phi)
+        pick(StepMatrix::ObserverPhi)
     };
     DiscreteController {
         dt: c.dt,
@@ -209,14 +220,8 @@ pub fn verify_rounded(
     let largest_entry_change = used
         .iter()
         .map(|&s| {
-            let x = match s {
-                StepMatrix::GainK => &ctrl.k,
-                StepMatrix::ObserverPhi => &ctrl.phi,
-                StepMatrix::ObserverPhiE => &ctrl.phi_e,
-                StepMatrix::ObserverGammaU => &ctrl.gamma_u,
-                StepMatrix::ObserverGamma => &ctrl.gamma,
-            };
-            x.iter()
+            s.of(ctrl)
+                .iter()
                 .filter(|e| **e != 0.0)
                 .map(|e| ((round_f32(*e) - e) / e).abs())
                 .fold(0.0, f64::max)
