@@ -344,3 +344,51 @@ fn a_published_legged_robot_with_a_welded_base_is_refused_with_the_reason() {
         "{help}"
     );
 }
+
+/// Issue 29: an f32 crate whose rounded loop breaks the bound is not shipped. At 10 MHz
+/// the paper arm's Φ_e sits within two f32 steps of I: the design names the matrix and the
+/// lever, exits non-zero and writes nothing; the same spec in f64 passes the same design
+/// stage (`synthesize`: the main job's gate would simulate ten million samples a second).
+#[test]
+fn the_main_job_refuses_an_f32_crate_that_rounding_breaks() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let spec = root().join("tests/fixtures/specs/three_link_paper_f32_10mhz.toml");
+    let run = |spec: &std::path::Path, out: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+            .current_dir(root())
+            .args(["robots/three_link_paper.urdf", "--no-simulate", "--spec"])
+            .arg(spec)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .expect("runs")
+    };
+    let out = tmp.path().join("f32");
+    let o = run(&spec, &out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("hinfgen::codegen::f32_rounding"), "{err}");
+    assert!(err.contains("above the bound γ"), "{err}");
+    assert!(err.contains("OBSERVER_PHI_E"), "names the matrix: {err}");
+    assert!(err.contains("sample_rate_hz"), "names the lever: {err}");
+    assert!(!out.exists());
+    let f64_spec = tmp.path().join("f64.toml");
+    let text = std::fs::read_to_string(&spec).expect("reads");
+    std::fs::write(
+        &f64_spec,
+        text.replace("scalar = \"f32\"", "scalar = \"f64\""),
+    )
+    .expect("write");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hinfgen"))
+        .current_dir(root())
+        .args(["synthesize", "robots/three_link_paper.urdf", "--spec"])
+        .arg(&f64_spec)
+        .output()
+        .expect("runs");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
