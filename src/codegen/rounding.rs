@@ -130,21 +130,15 @@ pub fn rounding_bound(d: &StoredDesign, steps: usize) -> Result<RoundingBound, C
     let f64_loop: Simulation = simulate_in(d, &ones, steps, true, Scalar::F64);
     let dd = &d.discrete;
     let (nr, n, nu) = (dd.plant_Phi.len(), dd.Phi.len(), d.u0.len());
-    let (ny, nxi) = (d.y_op.len(), nr + n);
+    let nxi = nr + n;
     let m = |name: &str, v: &[Vec<f64>], rows: usize, cols: usize| {
         dm(name, v, rows, cols).map_err(CodegenError::Invalid)
     };
-    // The sampled loop A and the perturbation input G.
-    let k = m("K", &dd.K, nu, n)?;
+    // The sampled loop A (the stored design's own, as its re-verification forms it) and the
+    // perturbation input G.
+    let (cl, k) = d.sampled_loop().map_err(CodegenError::Invalid)?;
+    let a = cl.a();
     let plant_gu = m("plant_Gamma_u", &dd.plant_Gamma_u, nr, nu)?;
-    let mut a = DMatrix::zeros(nxi, nxi);
-    a.view_mut((0, 0), (nr, nr))
-        .copy_from(&m("plant_Phi", &dd.plant_Phi, nr, nr)?);
-    a.view_mut((0, nr), (nr, n)).copy_from(&(&plant_gu * &k));
-    a.view_mut((nr, 0), (n, nr))
-        .copy_from(&(m("Gamma", &dd.Gamma, n, ny)? * m("plant_C", &dd.plant_C, ny, nr)?));
-    a.view_mut((nr, nr), (n, n))
-        .copy_from(&m("Phi", &dd.Phi, n, n)?);
     let mut g = DMatrix::zeros(nxi, nu + n);
     g.view_mut((0, 0), (nr, nu)).copy_from(&plant_gu);
     if d.saturates() {
@@ -159,7 +153,7 @@ pub fn rounding_bound(d: &StoredDesign, steps: usize) -> Result<RoundingBound, C
     let mut impulse: Vec<DMatrix<f64>> = Vec::with_capacity(steps);
     for _ in 0..steps {
         impulse.push((&kx * &w).abs());
-        w = &a * &w;
+        w = a * &w;
     }
     let mut state = vec![0.0; n];
     let mut c: Vec<Vec<f64>> = Vec::with_capacity(steps);
