@@ -23,7 +23,7 @@ pub mod expm;
 pub(crate) mod freq;
 pub mod hinf;
 pub(crate) mod hinf_discrete;
-mod linalg;
+pub(crate) mod linalg;
 pub(crate) mod linear_model;
 pub(crate) mod lyapunov;
 pub mod pbh;

@@ -6,6 +6,8 @@
 //! JSON has no NaN or infinity: serde_json writes them as `null`, so every number here
 //! reads `null` back as NaN.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::dynamics::{ContactState, ViolationKind};
@@ -295,9 +297,58 @@ pub struct RoaEntry {
     pub bolted_converges: f64,
     #[serde(default)]
     pub bolted_fails: Option<f64>,
+    /// On a row along a slow closed-loop mode (`slow_mode_1`, …) instead of one coordinate:
+    /// the mode and its posture direction; the offsets are then those of
+    /// [`RoaMode::largest`], the direction's largest entry.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<RoaMode>,
+}
+
+/// A slow mode of the state-feedback loop A_r + B K_r that the region of attraction probes
+/// (docs/method.md §9c): the posture offset a·δq from rest, δq = N_q v for its eigenvector v
+/// (the real direction of a complex pair's longest phase), scaled to a largest entry of +1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoaMode {
+    /// λ (rad/s) as [Re, Im], Im ≥ 0 (a complex pair is one mode).
+    pub eigenvalue: [f64; 2],
+    /// δq by coordinate name (entries below 1e-9 left out).
+    pub direction: BTreeMap<String, f64>,
+    /// The coordinate whose entry is +1: the row's offsets are its offsets, in its unit.
+    pub largest: String,
+}
+
+impl RoaMode {
+    /// "λ = −1.911 ± 2.305i rad/s, along base_z 1, base_pitch −0.312, …" (the direction's
+    /// four largest entries).
+    pub fn describe(&self) -> String {
+        use crate::present::num;
+        let [re, im] = self.eigenvalue;
+        let lambda = if im > 0.0 {
+            format!("{} ± {}i", num(re), num(im))
+        } else {
+            num(re)
+        };
+        let mut terms: Vec<(&String, f64)> = self.direction.iter().map(|(k, v)| (k, *v)).collect();
+        terms.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()).then(a.0.cmp(b.0)));
+        let shown: Vec<String> = terms
+            .iter()
+            .take(4)
+            .map(|(k, v)| format!("{k} {}", num(*v)))
+            .collect();
+        let more = if terms.len() > 4 { ", …" } else { "" };
+        format!(
+            "λ = {lambda} rad/s (A_r + B K_r), along {}{more}",
+            shown.join(", ")
+        )
+    }
 }
 
 impl RoaEntry {
+    /// The coordinate whose unit the row's offsets are in.
+    pub fn unit_coordinate(&self) -> &str {
+        self.mode.as_ref().map_or(&self.coordinate, |m| &m.largest)
+    }
+
     /// "+" or "−" for [`RoaEntry::sign`].
     pub fn sign_symbol(&self) -> &'static str {
         if self.sign > 0 {

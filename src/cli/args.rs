@@ -166,7 +166,8 @@ pub(crate) enum Command {
         #[arg(long, value_name = "SIGMA")]
         noise: Option<f64>,
         /// The region of attraction over every actuated and base coordinate (default: the
-        /// coordinates the spec's [output] weights name, where a fall shows first).
+        /// coordinates the spec's [output] weights name, where a fall shows first); both
+        /// also probe the two slowest modes of the state-feedback loop.
         #[arg(long)]
         all: bool,
         /// Run the controller in this scalar type (f64 or f32: the crate's step rounded as

@@ -210,7 +210,7 @@ fn roa(out: &mut String, s: &SimulationData) {
     let Some(roa) = &s.figures.roa else { return };
     out.push_str(
         "### Region of attraction\n\nThe posture offset along one coordinate (put back on the \
-         constraint manifold with that coordinate kept), from rest; converges: the deviation ends \
+         constraint manifold with that coordinate kept) or along a slow mode, from rest; converges: the deviation ends \
          within 2 % of its start. Bisection bracket: the largest offset that converged and the \
          smallest that failed (— when none failed up to the largest tried), with the feet on \
          the floor and with them bolted.\n\n\
@@ -226,11 +226,29 @@ fn roa(out: &mut String, s: &SimulationData) {
                 &num_or_dash(r.fails),
                 &num(r.bolted_converges),
                 &num_or_dash(r.bolted_fails),
-                &s.coordinate_unit(&r.coordinate),
+                &s.coordinate_unit(r.unit_coordinate()),
             ],
         );
     }
     out.push('\n');
+    let modes: Vec<String> = roa
+        .iter()
+        .filter(|r| r.sign > 0)
+        .filter_map(|r| {
+            r.mode
+                .as_ref()
+                .map(|m| format!("- `{}`: {}", r.coordinate, m.describe()))
+        })
+        .collect();
+    if !modes.is_empty() {
+        out.push_str(
+            "The `slow_mode` rows offset the posture along the slowest modes of the \
+             state-feedback loop (its eigenvector's position part, largest entry 1: the \
+             offsets are that coordinate's):\n\n",
+        );
+        out.push_str(&modes.join("\n"));
+        out.push_str("\n\n");
+    }
     if let Some(line) = s.figures.held_by_contacts_sentence() {
         out.push_str(&line);
         out.push_str("\n\n");

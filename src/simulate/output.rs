@@ -49,6 +49,11 @@ impl SimulationReport {
                     ),
                 );
             }
+            for e in roa.iter().filter(|e| e.sign > 0) {
+                if let Some(m) = &e.mode {
+                    push_line(&mut s, format!("  {}: {}", e.coordinate, m.describe()));
+                }
+            }
         }
         if let Some(line) = self.figures.held_by_contacts_sentence() {
             push_line(&mut s, line);

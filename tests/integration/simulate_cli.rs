@@ -147,7 +147,18 @@ fn the_region_of_attraction_measures_what_z_weighs_unless_all() {
         |r: &serde_json::Value| format!("{}{}", r["coordinate"].as_str().unwrap(), r["sign"]);
     let default = rows(&["robots/quadruped.urdf"]);
     let names: Vec<String> = default.iter().map(name).collect();
-    assert_eq!(names.len(), 12, "{names:?}");
+    // six weighed coordinates and the two slowest modes, both signs
+    assert_eq!(names.len(), 16, "{names:?}");
+    assert_eq!(
+        names[12..],
+        [
+            "slow_mode_11",
+            "slow_mode_1-1",
+            "slow_mode_21",
+            "slow_mode_2-1"
+        ]
+    );
+    slow_modes_are_eigenvectors(&default[12..]);
     assert!(!names.iter().any(|n| n.starts_with("base_x")), "{names:?}");
     let all = rows(&["robots/quadruped.urdf", "--all"]);
     let all_names: Vec<String> = all.iter().map(name).collect();
@@ -167,6 +178,67 @@ fn the_region_of_attraction_measures_what_z_weighs_unless_all() {
             .expect("weights");
     let weighed: Vec<&str> = weighed.iter().map(|&i| names[i].as_str()).collect();
     assert_eq!(weighed, ["root_joint.z", "root_joint.wx", "root_joint.wy"]);
+}
+
+/// The slow-mode rows' directions checked against the committed quadruped design with
+/// nalgebra alone: each λ is one of the two eigenvalues of A_r + B K_r nearest the imaginary
+/// axis (nalgebra's own eigenvalues), and for a real λ the posture direction δq, with the
+/// velocity λ δq, is the tangent state x = N r of an eigenvector: (A − λI) N⁺x = 0.
+fn slow_modes_are_eigenvectors(rows: &[serde_json::Value]) {
+    let design: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("generated/quadruped/design.json")).expect("design"),
+    )
+    .expect("JSON");
+    let mat = |v: &serde_json::Value| {
+        let rows: Vec<Vec<f64>> = serde_json::from_value(v.clone()).expect("a matrix");
+        nalgebra::DMatrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+    };
+    let a =
+        mat(&design["model"]["A_r"]) + mat(&design["model"]["B"]) * mat(&design["gains"]["K_r"]);
+    let n = mat(&design["model"]["N"]);
+    let inputs = hinfgen::inputs::load(&root().join("robots/quadruped.urdf"), None).expect("loads");
+    let names = inputs.urdf.model.tangent_names();
+    let mut lambdas: Vec<nalgebra::Complex<f64>> =
+        a.complex_eigenvalues().iter().copied().collect();
+    lambdas.retain(|l| l.im >= 0.0);
+    lambdas.sort_by(|x, y| y.re.total_cmp(&x.re));
+    let nv = n.nrows() / 2;
+    for (k, row) in rows.iter().step_by(2).enumerate() {
+        let mode = &row["mode"];
+        let lambda = [
+            mode["eigenvalue"][0].as_f64().unwrap(),
+            mode["eigenvalue"][1].as_f64().unwrap(),
+        ];
+        assert!(
+            (lambda[0] - lambdas[k].re).abs() <= 1e-8 * lambdas[k].norm()
+                && (lambda[1] - lambdas[k].im).abs() <= 1e-8 * lambdas[k].norm(),
+            "mode {k}: {lambda:?} vs {}",
+            lambdas[k]
+        );
+        let direction = mode["direction"].as_object().expect("a direction");
+        let largest = mode["largest"].as_str().unwrap();
+        assert_eq!(direction[largest].as_f64(), Some(1.0));
+        if lambda[1] != 0.0 {
+            continue;
+        }
+        let mut x = nalgebra::DVector::zeros(2 * nv);
+        for (c, v) in direction {
+            let i = names.iter().position(|t| t == c).expect("a tangent name");
+            x[i] = v.as_f64().unwrap();
+            x[nv + i] = lambda[0] * x[i];
+        }
+        let r = n.clone().pseudo_inverse(1e-12).expect("pinv") * &x;
+        // x lies in N's range (a tangent state) and r is an eigenvector
+        assert!(
+            (&n * &r - &x).norm() <= 1e-6 * x.norm(),
+            "mode {k}: not tangent"
+        );
+        let residual = (&a * &r - &r * lambda[0]).norm();
+        assert!(
+            residual <= 1e-6 * a.norm() * r.norm(),
+            "mode {k}: residual {residual}"
+        );
+    }
 }
 
 /// `--scalar f32` runs the controller as an f32 crate would (the design's figures.f32 says

@@ -21,6 +21,7 @@ mod noise;
 mod offset;
 mod push;
 mod roa;
+pub(crate) mod slow_modes;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -35,7 +36,8 @@ pub use self::model_error::{model_direction, model_one, OFFSET_RESOLUTION};
 pub use self::noise::noise;
 pub use self::offset::offset_one;
 pub use self::push::{push_channel, push_one};
-pub use self::roa::{held_by_contacts, roa_coordinates, roa_one, weighed_coordinates};
+pub use self::roa::{held_by_contacts, roa_coordinates, roa_mode, roa_one, weighed_coordinates};
+pub use self::slow_modes::{slow_modes, SlowMode, SLOW_MODES};
 pub use crate::artifact::simulation::{
     ContactFigures, LinearAgreement, ModelErrorReport, ModelRun, NoiseReport, OffsetEntry,
     PushReport, PushRun, RestContact, RoaEntry, SimulationFigures,
@@ -391,6 +393,7 @@ enum Task {
     ModelUp,
     ModelDown,
     Roa(usize, f64),
+    RoaMode(usize, f64),
     Offset(usize),
     Noise,
     Agreement,
@@ -449,6 +452,7 @@ pub fn run_experiment_set(
         tasks.push(Task::ModelDown);
     }
     let mut held = Vec::new();
+    let mut modes = Vec::new();
     if want(Experiment::Roa) {
         let mut coordinates = roa_coordinates(model, &plant.actuated);
         if let Some(only) = &opts.roa_only {
@@ -466,6 +470,11 @@ pub fn run_experiment_set(
         for c in coordinates.into_iter().filter(|c| !held.contains(c)) {
             tasks.push(Task::Roa(c, 1.0));
             tasks.push(Task::Roa(c, -1.0));
+        }
+        modes = slow_modes::slow_modes(design, model.nv, slow_modes::SLOW_MODES);
+        for k in 0..modes.len() {
+            tasks.push(Task::RoaMode(k, 1.0));
+            tasks.push(Task::RoaMode(k, -1.0));
         }
     }
     if want(Experiment::Offset) {
@@ -492,6 +501,7 @@ pub fn run_experiment_set(
                     model_direction(&ctx, false).map(|(l, r)| Outcome::Model(false, l, r))
                 }
                 Task::Roa(c, s) => roa_one(&ctx, *c, *s).map(Outcome::Roa),
+                Task::RoaMode(k, s) => roa_mode(&ctx, &modes[*k], *s).map(Outcome::Roa),
                 Task::Offset(i) => offset_one(&ctx, *i, opts.offset).map(Outcome::Offset),
                 Task::Noise => noise(&ctx).map(Outcome::Noise),
                 Task::Agreement => linear_agreement(&ctx).map(Outcome::Agreement),

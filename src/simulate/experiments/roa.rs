@@ -3,7 +3,9 @@
 
 use nalgebra::DVector;
 
+use super::slow_modes::SlowMode;
 use super::{bracket_both, Context, RoaEntry};
+use crate::artifact::simulation::RoaMode;
 use crate::artifact::StoredDesign;
 use crate::dynamics;
 use crate::model::Model;
@@ -84,21 +86,68 @@ pub fn held_by_contacts(design: &StoredDesign, coordinates: &[usize]) -> Vec<usi
 /// from rest; it converges when ‖q ⊖ q₀‖∞ ends within 2 % of its start (a run that comes
 /// halfway inside that band, nearly at rest, stops early as converged).
 pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimError> {
+    let mut unit = DVector::zeros(ctx.model.nv);
+    unit[c] = 1.0;
+    let (floor, bolted) = roa_along(ctx, &unit, Some(c), sign)?;
+    Ok(entry(
+        ctx.model.tangent_names()[c].clone(),
+        sign,
+        floor,
+        bolted,
+        None,
+    ))
+}
+
+/// Region of attraction along a slow mode's posture direction ([`SlowMode::dq`], tangent
+/// to the manifold at q₀, so it is put back on it with no coordinate held).
+pub fn roa_mode(ctx: &Context<'_>, mode: &SlowMode, sign: f64) -> Result<RoaEntry, SimError> {
+    let (floor, bolted) = roa_along(ctx, &mode.dq, None, sign)?;
+    let record = mode.record(&ctx.model.tangent_names());
+    Ok(entry(mode.name.clone(), sign, floor, bolted, Some(record)))
+}
+
+type Bracket = (f64, Option<f64>);
+
+fn entry(
+    coordinate: String,
+    sign: f64,
+    floor: Bracket,
+    bolted: Bracket,
+    mode: Option<RoaMode>,
+) -> RoaEntry {
+    RoaEntry {
+        coordinate,
+        sign: if sign > 0.0 { 1 } else { -1 },
+        converges: floor.0,
+        fails: floor.1,
+        bolted_converges: bolted.0,
+        bolted_fails: bolted.1,
+        mode,
+    }
+}
+
+/// The bisection of offsets ±a·`direction` from rest, the posture projected on the
+/// manifold with `hold` kept (floor and bolted brackets).
+fn roa_along(
+    ctx: &Context<'_>,
+    direction: &DVector<f64>,
+    hold: Option<usize>,
+    sign: f64,
+) -> Result<(Bracket, Bracket), SimError> {
     let o = ctx.opts;
     let model = ctx.model;
     let plant = ctx.plant();
-    let (floor, bolted) = bracket_both(
+    bracket_both(
         ctx,
         o.roa_initial,
         o.roa_max,
         o.roa_bisections,
         |a, stop| {
-            let mut dq = DVector::zeros(model.nv);
-            dq[c] = sign * a;
+            let dq = direction * (sign * a);
             let Ok(q) = dynamics::integrate(model, &ctx.q0, &dq, 1.0) else {
                 return Ok((Some(false), false));
             };
-            let Some(q) = plant.project_position(&q, Some(c)) else {
+            let Some(q) = plant.project_position(&q, hold) else {
                 return Ok((Some(false), false));
             };
             let start = dynamics::difference(model, &ctx.q0, &q)
@@ -119,13 +168,5 @@ pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimEr
                 bolted && r.contact_violation.is_none(),
             ))
         },
-    )?;
-    Ok(RoaEntry {
-        coordinate: model.tangent_names()[c].clone(),
-        sign: if sign > 0.0 { 1 } else { -1 },
-        converges: floor.0,
-        fails: floor.1,
-        bolted_converges: bolted.0,
-        bolted_fails: bolted.1,
-    })
+    )
 }
