@@ -119,7 +119,23 @@ fn snapshots_of_the_generated_sources() {
 /// interior-point path slightly; a change of method moves γ by far more.)
 #[test]
 fn stored_designs_are_what_synthesis_gives_now() {
-    for robot in robots_with_crates() {
+    stored_designs_are_synthesized_again(false);
+}
+
+/// [`stored_designs_are_what_synthesis_gives_now`] for [`super::common::HEAVY_ROBOTS`].
+#[test]
+#[ignore = "a minute of solves (solo12, bolt); .ci/run runs it"]
+fn stored_heavy_designs_are_what_synthesis_gives_now() {
+    stored_designs_are_synthesized_again(true);
+}
+
+fn stored_designs_are_synthesized_again(heavy: bool) {
+    let robots: Vec<String> = robots_with_crates()
+        .into_iter()
+        .filter(|r| super::common::is_heavy(r) == heavy)
+        .collect();
+    assert!(robots.len() >= 2, "{robots:?}");
+    for robot in robots {
         let d = load(&robot);
         let regen = format!("run `cargo run --release -- robots/{}`", d.urdf_file);
         // the process's one design of each shipped robot (shared with report_robots),

@@ -124,6 +124,16 @@ pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The shipped robots whose design takes most of a minute of solves (solo12's LMI of 67
+/// rows, bolt's 21-solve search): the suite's tests that design every shipped robot design
+/// the others, and an ignored twin, which `.ci/run` runs, designs these.
+pub const HEAVY_ROBOTS: &[&str] = &["bolt", "solo12"];
+
+/// Whether `robot` (a file stem) is in [`HEAVY_ROBOTS`].
+pub fn is_heavy(robot: &str) -> bool {
+    HEAVY_ROBOTS.contains(&robot)
+}
+
 /// The design of a shipped robot (`robots/<name>.urdf` with its spec, the spec's own
 /// options), made once per test process: two tests check every shipped design (the stored
 /// designs are what synthesis gives now; every robot gets a report), and a full set of

@@ -39,7 +39,8 @@ fn a_build_script_is_refused_a_falling_controller_with_the_clis_verdict() {
     std::fs::create_dir_all(krate.join("src")).expect("mkdir");
     let manifest = std::fs::read_to_string(fixture.join("Cargo.toml"))
         .expect("reads")
-        .replace("HINFGEN_PATH", &root().display().to_string());
+        .replace("HINFGEN_PATH", &root().display().to_string())
+        .replace("HINFGEN_PROFILES", &profiles());
     std::fs::write(krate.join("Cargo.toml"), manifest).expect("writes");
     for f in ["build.rs", "src/lib.rs"] {
         std::fs::copy(fixture.join(f), krate.join(f)).expect("copies");
@@ -75,6 +76,25 @@ fn a_build_script_is_refused_a_falling_controller_with_the_clis_verdict() {
         .into_iter()
         .any(|p| p.ends_with("three_link_paper_controller.rs"));
     assert!(!written, "a module was written");
+}
+
+/// hinfgen's `[profile.*]` tables, as its Cargo.toml states them (the opt-levels the suite's
+/// dependencies were compiled with), less the test profile, which a build never uses.
+fn profiles() -> String {
+    let manifest = std::fs::read_to_string(root().join("Cargo.toml")).expect("Cargo.toml");
+    let mut out = String::new();
+    let mut keep = false;
+    for line in manifest.lines() {
+        if line.starts_with('[') {
+            keep = line.starts_with("[profile.dev");
+        }
+        if keep {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    assert!(out.contains("[profile.dev.package.\"*\"]"), "{out}");
+    out
 }
 
 fn walk(dir: &Path) -> Vec<std::path::PathBuf> {

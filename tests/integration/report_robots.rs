@@ -421,8 +421,29 @@ fn check_report(robot: &str, d: &Design, inputs: &Inputs, dir: &Path) {
 
 #[test]
 fn every_robot_gets_a_report() {
-    let urdfs = robots();
-    assert!(urdfs.len() >= 3, "robots/: {urdfs:?}");
+    let made = reports_of(false);
+    for r in ["three_link_paper", "three_link", "quadruped"] {
+        assert!(made.iter().any(|m| m == r), "no report for {r}");
+    }
+}
+
+/// [`every_robot_gets_a_report`] for [`super::common::HEAVY_ROBOTS`].
+#[test]
+#[ignore = "a minute of solves (solo12, bolt); .ci/run runs it"]
+fn every_heavy_robot_gets_a_report() {
+    let made = reports_of(true);
+    for r in super::common::HEAVY_ROBOTS {
+        assert!(made.iter().any(|m| m == r), "no report for {r}");
+    }
+}
+
+/// Designs and reports every robot of robots/ that is (or is not) heavy; the robots reported.
+fn reports_of(heavy: bool) -> Vec<String> {
+    let urdfs: Vec<PathBuf> = robots()
+        .into_iter()
+        .filter(|u| super::common::is_heavy(&u.file_stem().unwrap().to_string_lossy()) == heavy)
+        .collect();
+    assert!(urdfs.len() >= 2, "robots/: {urdfs:?}");
     let mut made = Vec::new();
     for urdf in &urdfs {
         let robot = urdf.file_stem().unwrap().to_string_lossy().into_owned();
@@ -463,9 +484,7 @@ fn every_robot_gets_a_report() {
             (Err(e), None) => panic!("{robot}: the design failed: {e}"),
         }
     }
-    for r in ["three_link_paper", "three_link", "quadruped"] {
-        assert!(made.iter().any(|m| m == r), "no report for {r}");
-    }
+    made
 }
 
 #[test]

@@ -155,6 +155,7 @@ fn gain_reduction_keeps_gamma_on_the_quadruped() {
 }
 
 #[test]
+#[ignore = "solo12's LMI solved twice (half a minute); .ci/run runs it"]
 fn gain_reduction_keeps_gamma_on_solo12() {
     same_gamma_with_and_without(
         "tests/fixtures/urdf/solo12.urdf",

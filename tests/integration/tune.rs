@@ -114,6 +114,7 @@ fn values_the_spec_writes_are_kept() {
 /// posture holds nothing, so its load unit is checked against gravity's stiffness.
 /// (talos_left_arm takes a minute and the legged robots several: README, "Your own robot".)
 #[test]
+#[ignore = "ur5's tuner (five designs, over half a minute); .ci/run runs it"]
 fn init_specs_of_the_arms_design_as_written() {
     for robot in ["double_pendulum", "ur5_robot"] {
         let urdf = format!("{ROOT}/tests/fixtures/urdf/{robot}.urdf");
