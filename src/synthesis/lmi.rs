@@ -140,6 +140,21 @@ pub enum Form {
     Transposed,
 }
 
+/// One [`Lmi::term`] kept in factored form, `scale · L X R` (or its `form`) in block
+/// (bi, bj): the structured solver forms its Schur complement from L and R rather than from
+/// the expanded coefficients (src/synthesis/sdp/).
+#[derive(Debug, Clone)]
+pub(crate) struct Factored {
+    pub bi: usize,
+    pub bj: usize,
+    pub l: DMatrix<f64>,
+    pub var: Var,
+    pub r: DMatrix<f64>,
+    pub form: Form,
+    /// Product of the congruence factors and variable scalings applied since.
+    pub scale: f64,
+}
+
 /// One LMI F(x) ⪯ 0 with a block structure.
 #[derive(Debug, Clone)]
 pub struct Lmi {
@@ -149,6 +164,8 @@ pub struct Lmi {
     constant: DMatrix<f64>,
     /// (x index, row, col) → coefficient, row ≤ col (global positions).
     coef: BTreeMap<(usize, usize, usize), f64>,
+    /// The `term` calls, factored; `coef` holds their expansion (plus `scalar_identity`).
+    factored: Vec<Factored>,
 }
 
 impl Lmi {
@@ -165,6 +182,7 @@ impl Lmi {
             size,
             constant: DMatrix::zeros(size, size),
             coef: BTreeMap::new(),
+            factored: Vec::new(),
         }
     }
 
@@ -206,6 +224,15 @@ impl Lmi {
         r: &DMatrix<f64>,
         form: Form,
     ) {
+        self.factored.push(Factored {
+            bi,
+            bj,
+            l: l.clone(),
+            var: x,
+            r: r.clone(),
+            form,
+            scale: 1.0,
+        });
         let symmetrize = form == Form::Symmetrized;
         let transpose = form == Form::Transposed;
         let (rows, cols) = (l.nrows(), r.ncols());
@@ -272,6 +299,9 @@ impl Lmi {
         for (&(_, r, c), v) in self.coef.iter_mut() {
             *v *= factor[r] * factor[c];
         }
+        for t in &mut self.factored {
+            t.scale *= d[t.bi] * d[t.bj];
+        }
     }
 
     /// Substitutes X = s·X̃ for the variable X: its coefficients are multiplied by s, and
@@ -287,10 +317,35 @@ impl Lmi {
                 *v *= s;
             }
         }
+        for t in &mut self.factored {
+            if t.var == x {
+                t.scale *= s;
+            }
+        }
     }
 
     pub(crate) fn block_count(&self) -> usize {
         self.offsets.len()
+    }
+
+    /// First row of each diagonal block.
+    pub(crate) fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// F₀ (upper triangle meaningful).
+    pub(crate) fn constant_matrix(&self) -> &DMatrix<f64> {
+        &self.constant
+    }
+
+    /// The expanded coefficients (x index, row, col, value), row ≤ col.
+    pub(crate) fn coefficients(&self) -> impl Iterator<Item = (usize, usize, usize, f64)> + '_ {
+        self.coef.iter().map(|(&(k, r, c), &v)| (k, r, c, v))
+    }
+
+    /// The `term` calls in factored form.
+    pub(crate) fn factored(&self) -> &[Factored] {
+        &self.factored
     }
 
     /// Adds `c · I` to the whole matrix (a strictness margin: F + δI ⪯ 0 ⇔ F ⪯ −δI).

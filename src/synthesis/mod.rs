@@ -1,6 +1,7 @@
 //! Stage `synthesis`: Theorem 1's LMI on Clarabel, the ε search, gain recovery.
 
 pub mod lmi;
+pub mod sdp;
 pub mod search;
 pub mod theorem1;
 

@@ -1,0 +1,104 @@
+//! Does a structured interior-point iteration pay on Theorem 1 (issue 28, item 4)? Per robot
+//! at its shipped ε (generated/<robot>/design.json) with the spec's options: one Clarabel
+//! solve (its time / its iterations), against one iteration's dominant work of the
+//! structured method: forming the Schur complement M_kl = Σ tr(F_k X F_l S⁻¹) from the
+//! factored terms at a random interior point, and its dense Cholesky (medians of 5).
+//!
+//!     cargo bench --bench structured_sdp [-- robot ...]
+
+use std::path::Path;
+use std::time::Instant;
+
+use hinfgen::design::DesignOptions;
+use hinfgen::synthesis::sdp::Schur;
+use hinfgen::synthesis::solve;
+use hinfgen::synthesis::theorem1::assemble;
+use nalgebra::DMatrix;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// A reproducible symmetric positive definite matrix.
+fn spd(n: usize, seed: &mut u64) -> DMatrix<f64> {
+    let mut next = || {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let a = DMatrix::from_fn(n, n, |_, _| next());
+    &a * a.transpose() * (0.5 / n as f64) + DMatrix::identity(n, n)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let robots: Vec<&str> = if args.is_empty() {
+        vec!["quadruped", "solo12"]
+    } else {
+        args.iter().map(|s| s.as_str()).collect()
+    };
+    println!("robot        LMIs (sizes)        vars  Clarabel: ms  iters  ms/iter | structured: M ms  chol ms  iter ms | ratio");
+    for robot in robots {
+        let urdf = format!("{ROOT}/robots/{robot}.urdf");
+        let spec = format!("{ROOT}/robots/{robot}.toml");
+        let inputs =
+            hinfgen::inputs::load(Path::new(&urdf), Some(Path::new(&spec))).expect("inputs");
+        let opts = DesignOptions::from_spec(&inputs.spec);
+        let lin = hinfgen::linearize::pipeline::linearize(
+            &inputs.urdf.model,
+            &inputs.spec,
+            &opts.linearize,
+        )
+        .expect("linearize");
+        let stored: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(format!("{ROOT}/generated/{robot}/design.json"))
+                .expect("design.json"),
+        )
+        .expect("json");
+        let eps = stored["figures"]["epsilon"].as_f64().expect("ε");
+        let lm = &lin.model;
+        let program = assemble(lm, eps, &opts.solve);
+        let schur = Schur::new(&program.lmis, program.nvars).expect("structured form");
+        let sizes = schur.sizes();
+        let mut seed = 1u64;
+        let (xs, zs): (Vec<_>, Vec<_>) = sizes
+            .iter()
+            .map(|&n| (spd(n, &mut seed), spd(n, &mut seed)))
+            .unzip();
+        let (mut form_ms, mut chol_ms) = (Vec::new(), Vec::new());
+        for _ in 0..5 {
+            let t = Instant::now();
+            let mut m = schur.form(&xs, &zs);
+            form_ms.push(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            assert!(schur.factor(&mut m), "M positive definite");
+            chol_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        let outs: Vec<_> = (0..3).map(|_| solve(lm, eps, &opts.solve)).collect();
+        let clarabel_ms = median(outs.iter().map(|o| o.solve_ms).collect());
+        let iters = outs[0].iterations;
+        let per_iter = clarabel_ms / iters as f64;
+        let (f, c) = (median(form_ms), median(chol_ms));
+        println!(
+            "{robot:<12} {:<18} {:>5}   {:>10.1}  {:>5}  {:>7.2} |  {:>14.2}  {:>7.2}  {:>7.2} | {:.1}×  (γ {:.6}, {})",
+            format!("{:?}", sizes),
+            program.nvars,
+            clarabel_ms,
+            iters,
+            per_iter,
+            f,
+            c,
+            f + c,
+            per_iter / (f + c),
+            outs[0].gamma.unwrap_or(f64::NAN),
+            outs[0].status.name(),
+        );
+    }
+}

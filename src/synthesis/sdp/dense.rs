@@ -1,0 +1,31 @@
+//! Dense Cholesky of the m × m Schur complement (column-major, lower triangle) on faer,
+//! single-threaded like the rest of the synthesis (the ε search may already run in parallel).
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::cholesky::llt::solve::solve_in_place;
+use faer::{MatMut, MatRef, Par};
+
+/// Factors M = L Lᵀ in place (L over the lower triangle). False when M is not
+/// numerically positive definite (or not finite).
+pub(crate) fn factor(m: &mut [f64], n: usize) -> bool {
+    if m.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
+    let a = MatMut::from_column_major_slice_mut(m, n, n);
+    let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
+        n,
+        Par::Seq,
+        Default::default(),
+    ));
+    let stack = MemStack::new(&mut mem);
+    cholesky_in_place(a, Default::default(), Par::Seq, stack, Default::default()).is_ok()
+}
+
+/// Solves L Lᵀ y = rhs in place with the factor of [`factor`].
+pub(crate) fn solve(l: &[f64], n: usize, rhs: &mut [f64]) {
+    let l = MatRef::from_column_major_slice(l, n, n);
+    let r = MatMut::from_column_major_slice_mut(rhs, n, 1);
+    let mut mem = MemBuffer::new(faer::dyn_stack::StackReq::EMPTY);
+    solve_in_place(l, r, Par::Seq, MemStack::new(&mut mem));
+}
