@@ -10,7 +10,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use hinfgen::design::DesignOptions;
-use hinfgen::synthesis::sdp::Schur;
+use hinfgen::synthesis::sdp::{solve_program, Schur};
 use hinfgen::synthesis::solve;
 use hinfgen::synthesis::theorem1::assemble;
 use nalgebra::DMatrix;
@@ -99,6 +99,21 @@ fn main() {
             per_iter / (f + c),
             outs[0].gamma.unwrap_or(f64::NAN),
             outs[0].status.name(),
+        );
+        // The whole structured solve (assembly included, as Clarabel's time is).
+        let t = Instant::now();
+        let program = assemble(lm, eps, &opts.solve);
+        let sol = solve_program(&program, &opts.solve).expect("structured form");
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        let gamma = program.gamma.value(&sol.x)[(0, 0)];
+        let g0 = outs[0].gamma.unwrap_or(f64::NAN);
+        println!(
+            "{robot:<12} structured solve: {ms:.1} ms, {} iterations ({:.2} ms/iter), {}, γ {gamma:.6} ({:+.2e} relative to Clarabel); Clarabel {clarabel_ms:.1} ms: {:.1}× faster",
+            sol.iterations,
+            ms / sol.iterations.max(1) as f64,
+            sol.status.name(),
+            (gamma - g0) / g0,
+            clarabel_ms / ms,
         );
     }
 }

@@ -7,18 +7,43 @@
 //!
 //! - `structure`: an LMI as the solver reads it (stacked term factors, expansion);
 //! - `schur`: M from the factors;
-//! - `dense`: Cholesky of M.
+//! - `dense`: Cholesky of M;
+//! - `ipm`: the interior-point iteration.
 
-#[allow(dead_code)] // the solver (next) uses all of it
 mod dense;
+pub mod ipm;
 mod schur;
-#[allow(dead_code)]
 mod structure;
 
 use nalgebra::DMatrix;
 
-use super::lmi::Lmi;
+use super::lmi::{Lmi, Var};
+use super::theorem1::{Program, SolveOptions, CREEP_FROM_LMI_SIZE, STALL_FROM_LMI_SIZE};
 use structure::Structure;
+
+/// Theorem 1's program (min γ) on the structured solver, with the tolerance, iteration
+/// limit and stall rule the Clarabel path uses. None when an LMI is not in a form it
+/// covers (the caller then solves with Clarabel).
+pub fn solve_program(program: &Program, opts: &SolveOptions) -> Option<ipm::IpmSolution> {
+    let schur = Schur::new(&program.lmis, program.nvars)?;
+    let mut c = vec![0.0; program.nvars];
+    let Var::Scalar { offset } = program.gamma else {
+        return None;
+    };
+    c[offset] = 1.0;
+    let size = program.lmis.first().map_or(0, |l| l.size());
+    let ipm_opts = ipm::IpmOptions {
+        tol: opts.tol,
+        max_iter: opts.max_iter,
+        stall: size >= STALL_FROM_LMI_SIZE,
+        creep: size >= CREEP_FROM_LMI_SIZE,
+    };
+    Some(ipm::solve(&schur, &c, &ipm_opts))
+}
+
+/// A variable whose squared pivot in the Gram matrix of the F_k is below this fraction of
+/// its own tr(F_k²) counts as dependent on the variables before it.
+const DEPENDENCE: f64 = 1e-10;
 
 /// The Schur complement of a program's LMIs, for the solver and its benchmark.
 pub struct Schur {
@@ -67,6 +92,75 @@ impl Schur {
             schur::add_half(s, xj, zj, &self.dense_var, b, m);
         }
         schur::symmetrize(b, m);
+    }
+
+    /// Variables the LMIs do not pin down, each a combination of earlier ones'
+    /// directions (Σ v_k F_k = 0 for some v): the solver holds them at 0, which changes no
+    /// F(x) it can reach. Theorem 1 has them when V has more columns than the LMI sees
+    /// (V′ multiplies [C E, D₂] only through sym(V′C E) and V′D₂).
+    pub fn dependent_variables(&self) -> Vec<usize> {
+        let m = self.nvars;
+        let id: Vec<_> = self
+            .blocks
+            .iter()
+            .map(|b| DMatrix::identity(b.n, b.n))
+            .collect();
+        // The Gram matrix tr(F_k F_l): its Cholesky (fast) settles the usual case.
+        let gram = self.form(&id, &id);
+        let mut l = gram.clone();
+        let clean = dense::factor_exact(&mut l, m)
+            && (0..m).all(|k| l[k * m + k].powi(2) > DEPENDENCE * gram[k * m + k]);
+        if clean {
+            return Vec::new();
+        }
+        // Otherwise Cholesky in variable order, skipping a variable whose pivot vanishes.
+        let g = |i: usize, j: usize| {
+            if i >= j {
+                gram[i + j * m]
+            } else {
+                gram[j + i * m]
+            }
+        };
+        let mut kept: Vec<usize> = Vec::new();
+        let mut rows: Vec<Vec<f64>> = Vec::new(); // L's rows over the kept variables
+        let mut dropped = Vec::new();
+        for k in 0..m {
+            let mut row = Vec::with_capacity(kept.len());
+            for (j, &kj) in kept.iter().enumerate() {
+                let s: f64 = (0..j).map(|i| row[i] * rows[j][i]).sum();
+                row.push((g(k, kj) - s) / rows[j][j]);
+            }
+            let pivot = g(k, k) - row.iter().map(|v| v * v).sum::<f64>();
+            if pivot > DEPENDENCE * g(k, k) && g(k, k) > 0.0 {
+                row.push(pivot.sqrt());
+                kept.push(k);
+                rows.push(row);
+            } else {
+                dropped.push(k);
+            }
+        }
+        dropped
+    }
+
+    /// The same program with |x_k| ≤ `bound` for every variable not in `fixed`, as 1 × 1
+    /// LMIs. Theorem 1 has directions along which F(x) only decreases at no cost (Q₂'s
+    /// static-state block: A_c and S vanish on it), so the barrier of S alone has no
+    /// minimum and the central path runs off to infinity; an inactive box gives it one.
+    pub fn with_box(&self, bound: f64, fixed: &[usize]) -> Schur {
+        let mut blocks = self.blocks.clone();
+        for k in 0..self.nvars {
+            if fixed.contains(&k) {
+                continue;
+            }
+            for sign in [1.0, -1.0] {
+                blocks.push(Structure::bound(k, sign, bound));
+            }
+        }
+        Schur {
+            blocks,
+            nvars: self.nvars,
+            dense_var: self.dense_var.clone(),
+        }
     }
 
     /// Cholesky of M in place; false if M is not positive definite.

@@ -4,6 +4,7 @@ use super::*;
 use crate::linearize::LinearModel;
 use crate::synthesis::theorem1::assemble;
 use crate::synthesis::SolveOptions;
+use crate::synthesis::SolveStatus;
 
 /// A reproducible pseudo-random stream in [−1, 1).
 pub(super) struct Rng(u64);
@@ -103,4 +104,116 @@ fn schur_matches_brute_force_on_theorem1() {
     // and it is positive definite: it factors
     let mut f = got.clone();
     assert!(schur.factor(&mut f));
+}
+
+fn ipm_opts() -> ipm::IpmOptions {
+    ipm::IpmOptions {
+        tol: 1e-9,
+        max_iter: 100,
+        stall: false,
+        creep: false,
+    }
+}
+
+#[test]
+fn largest_eigenvalue_is_min_t_with_a_below_t_i() {
+    use crate::synthesis::lmi::Layout;
+    let mut rng = Rng(3);
+    let a = rng.matrix(5, 5);
+    let a = (&a + a.transpose()) * 2.0;
+    let mut layout = Layout::default();
+    let t = layout.scalar();
+    let mut lmi = Lmi::new(&[5]);
+    lmi.constant(0, 0, &a);
+    lmi.scalar_identity(0, t, -1.0);
+    let schur = Schur::new(&[lmi], 1).unwrap();
+    let sol = ipm::solve(&schur, &[1.0], &ipm_opts());
+    assert_eq!(sol.status, SolveStatus::Solved);
+    let lmax = a.symmetric_eigenvalues().max();
+    assert!(
+        (sol.x[0] - lmax).abs() < 1e-7 * lmax.abs().max(1.0),
+        "{} vs {lmax}",
+        sol.x[0]
+    );
+}
+
+#[test]
+fn lyapunov_minimum_trace_is_the_equation_solution() {
+    use crate::synthesis::lmi::{Form, Layout, Var};
+    // min tr P s.t. AᵀP + PA + Q ⪯ 0, P ⪰ 0 (A Hurwitz): P of AᵀP + PA = −Q.
+    let n = 4;
+    let mut rng = Rng(11);
+    let a = rng.matrix(n, n) - DMatrix::identity(n, n) * 3.0;
+    let q = rng.spd(n);
+    let mut layout = Layout::default();
+    let p = layout.sym(n);
+    let id = DMatrix::<f64>::identity(n, n);
+    let mut lyap = Lmi::new(&[n]);
+    lyap.term(0, 0, &a.transpose(), p, &id, Form::Symmetrized);
+    lyap.constant(0, 0, &q);
+    let mut pos = Lmi::new(&[n]);
+    pos.term(0, 0, &(-&id), p, &id, Form::Plain);
+    let schur = Schur::new(&[lyap, pos], layout.len()).unwrap();
+    let mut c = vec![0.0; layout.len()];
+    for i in 0..n {
+        c[i * (i + 1) / 2 + i] = 1.0;
+    }
+    let sol = ipm::solve(&schur, &c, &ipm_opts());
+    assert_eq!(sol.status, SolveStatus::Solved);
+    // vec(AᵀP + PA) = (I ⊗ Aᵀ + Aᵀ ⊗ I) vec P
+    let k = id.kronecker(&a.transpose()) + a.transpose().kronecker(&id);
+    let vq = DMatrix::from_column_slice(n * n, 1, (-&q).as_slice());
+    let vp = k.lu().solve(&vq).unwrap();
+    let want: f64 = (0..n).map(|i| vp[(i + i * n, 0)]).sum();
+    let got: f64 = Var::Sym { offset: 0, n }.value(&sol.x).trace();
+    assert!((got - want).abs() < 1e-7 * want.abs(), "{got} vs {want}");
+}
+
+#[test]
+fn theorem1_gamma_matches_clarabel_on_random_plants() {
+    for seed in [1u64, 2, 3, 4] {
+        let mut rng = Rng(seed);
+        let model = small_model(&mut rng);
+        for (eps, bounds) in [(1e-2, false), (1e-4, true)] {
+            let opts = SolveOptions {
+                max_gain_kr: bounds.then_some(200.0),
+                max_gain_l: bounds.then_some(500.0),
+                ..Default::default()
+            };
+            let clarabel = crate::synthesis::solve(&model, eps, &opts);
+            let program = assemble(&model, eps, &opts);
+            let schur = Schur::new(&program.lmis, program.nvars).unwrap();
+            let mut c = vec![0.0; program.nvars];
+            let crate::synthesis::lmi::Var::Scalar { offset } = program.gamma else {
+                unreachable!()
+            };
+            c[offset] = 1.0;
+            let sol = ipm::solve(&schur, &c, &ipm_opts());
+            match clarabel.gamma {
+                Some(g) => {
+                    assert!(
+                        sol.status.has_candidate(),
+                        "seed {seed} ε {eps}: {:?} (Clarabel γ {g})",
+                        sol.status
+                    );
+                    let rel = (sol.x[offset] - g).abs() / g;
+                    eprintln!(
+                        "seed {seed} ε {eps}: γ {} vs Clarabel {g}, {} iterations",
+                        sol.x[offset], sol.iterations
+                    );
+                    assert!(
+                        rel < 1e-4,
+                        "seed {seed} ε {eps}: γ {} vs {g}",
+                        sol.x[offset]
+                    );
+                    // and x is feasible: every F_j(x) ⪯ 0 up to the tolerance
+                    for lmi in &program.lmis {
+                        let top = lmi.evaluate(&sol.x).symmetric_eigenvalues().max();
+                        assert!(top < 1e-8, "seed {seed} ε {eps}: λ_max {top:e}");
+                    }
+                }
+                None => assert!(!sol.status.has_candidate() || sol.x[offset] > 0.0),
+            }
+        }
+    }
 }
