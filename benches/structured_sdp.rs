@@ -3,16 +3,21 @@
 //! solve (its time / its iterations), against one iteration's dominant work of the
 //! structured method: forming the Schur complement M_kl = Σ tr(F_k X F_l S⁻¹) from the
 //! factored terms at a random interior point, and its dense Cholesky (medians of 5).
+//! Then the whole solve with `Solver::Structured` (fallback included) against Clarabel's
+//! (median of 3, one for solo12): time, iterations, γ, and whether each one's gains pass
+//! the analysis stage's verification.
 //!
 //!     cargo bench --bench structured_sdp [-- robot ...]
 
 use std::path::Path;
 use std::time::Instant;
 
+use hinfgen::analysis::verify::verify_with_decay;
+use hinfgen::design::design_gains;
 use hinfgen::design::DesignOptions;
-use hinfgen::synthesis::sdp::{solve_program, Schur};
-use hinfgen::synthesis::solve;
+use hinfgen::synthesis::sdp::Schur;
 use hinfgen::synthesis::theorem1::assemble;
+use hinfgen::synthesis::{solve, SolveOptions, Solver};
 use nalgebra::DMatrix;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -40,7 +45,13 @@ fn main() {
         .filter(|a| !a.starts_with('-'))
         .collect();
     let robots: Vec<&str> = if args.is_empty() {
-        vec!["quadruped", "solo12"]
+        vec![
+            "three_link",
+            "three_link_paper",
+            "quadruped",
+            "bolt",
+            "solo12",
+        ]
     } else {
         args.iter().map(|s| s.as_str()).collect()
     };
@@ -81,7 +92,8 @@ fn main() {
             assert!(schur.factor(&mut m), "M positive definite");
             chol_ms.push(t.elapsed().as_secs_f64() * 1e3);
         }
-        let outs: Vec<_> = (0..3).map(|_| solve(lm, eps, &opts.solve)).collect();
+        let repeats = if program.nvars > 500 { 1 } else { 3 };
+        let outs: Vec<_> = (0..repeats).map(|_| solve(lm, eps, &opts.solve)).collect();
         let clarabel_ms = median(outs.iter().map(|o| o.solve_ms).collect());
         let iters = outs[0].iterations;
         let per_iter = clarabel_ms / iters as f64;
@@ -100,19 +112,33 @@ fn main() {
             outs[0].gamma.unwrap_or(f64::NAN),
             outs[0].status.name(),
         );
-        // The whole structured solve (assembly included, as Clarabel's time is).
+        // The whole structured solve through `solve` (assembly, fallback, gains), and both
+        // designs' gains through the analysis stage's verification.
+        let structured = SolveOptions {
+            solver: Solver::Structured,
+            ..opts.solve.clone()
+        };
         let t = Instant::now();
-        let program = assemble(lm, eps, &opts.solve);
-        let sol = solve_program(&program, &opts.solve).expect("structured form");
+        let out = solve(lm, eps, &structured);
         let ms = t.elapsed().as_secs_f64() * 1e3;
-        let gamma = program.gamma.value(&sol.x)[(0, 0)];
+        let verified = |o: &hinfgen::synthesis::SolveOutcome| match (&o.gains, o.gamma) {
+            (Some(g), Some(gamma)) => {
+                verify_with_decay(lm, design_gains(g), gamma, opts.solve.decay_rate).passed
+            }
+            _ => false,
+        };
         let g0 = outs[0].gamma.unwrap_or(f64::NAN);
+        let gamma = out.gamma.unwrap_or(f64::NAN);
         println!(
-            "{robot:<12} structured solve: {ms:.1} ms, {} iterations ({:.2} ms/iter), {}, γ {gamma:.6} ({:+.2e} relative to Clarabel); Clarabel {clarabel_ms:.1} ms: {:.1}× faster",
-            sol.iterations,
-            ms / sol.iterations.max(1) as f64,
-            sol.status.name(),
+            "{robot:<12} structured solve: {ms:.1} ms, {} iterations ({:.2} ms/iter), {}{}, γ {gamma:.6} ({:+.2e} relative to Clarabel), verified {}; Clarabel {clarabel_ms:.1} ms, verified {}: {:.1}× faster",
+            out.iterations,
+            ms / out.iterations.max(1) as f64,
+            out.status.name(),
+            out.fell_back_from
+                .map_or(String::new(), |(s, n)| format!(" (fell back from {} after {n})", s.name())),
             (gamma - g0) / g0,
+            verified(&out),
+            verified(&outs[0]),
             clarabel_ms / ms,
         );
     }

@@ -5,4 +5,4 @@ pub mod sdp;
 pub mod search;
 pub mod theorem1;
 
-pub use theorem1::{solve, DirectSolver, Gains, SolveOptions, SolveOutcome, SolveStatus};
+pub use theorem1::{solve, DirectSolver, Gains, SolveOptions, SolveOutcome, SolveStatus, Solver};

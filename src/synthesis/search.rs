@@ -408,6 +408,7 @@ mod tests {
             iterations: 10,
             solve_ms: 1.0,
             lmi_size: 4,
+            fell_back_from: None,
         };
         (o, feasible.then_some(g))
     }

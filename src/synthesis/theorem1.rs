@@ -77,6 +77,29 @@ pub struct SolveOptions {
     /// [`MAX_INPUT_SPREAD`] (U = S W̃ U″, see [`input_scale`]): the same LMI in U, its
     /// variables scaled. Off: U as it is, for comparison.
     pub balance_inputs: bool,
+    /// The SDP solver. [`Solver::Structured`] falls back to Clarabel at the same ε when it
+    /// gives no candidate (the outcome's `fell_back_from` says so). Left out of the
+    /// serialized options at its default, so that stored outputs do not change.
+    #[serde(skip_serializing_if = "Solver::is_clarabel")]
+    pub solver: Solver,
+}
+
+/// Which interior-point method solves Theorem 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Solver {
+    /// Clarabel on PSD cones (the default).
+    #[default]
+    Clarabel,
+    /// The structured HKM solver of `synthesis::sdp` (Schur complement from the factored
+    /// terms, dense Cholesky).
+    Structured,
+}
+
+impl Solver {
+    fn is_clarabel(&self) -> bool {
+        *self == Solver::Clarabel
+    }
 }
 
 /// Which factorization solves Clarabel's KKT systems.
@@ -164,6 +187,7 @@ impl Default for SolveOptions {
             direct_solver: DirectSolver::Auto,
             reduce_gains: true,
             balance_inputs: true,
+            solver: Solver::Clarabel,
         }
     }
 }
@@ -239,6 +263,10 @@ pub struct SolveOutcome {
     pub solve_ms: f64,
     /// Size of the main LMI.
     pub lmi_size: usize,
+    /// With [`Solver::Structured`]: its status and iterations when it gave no candidate
+    /// and Clarabel solved instead (`iterations` are then Clarabel's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fell_back_from: Option<(SolveStatus, u32)>,
 }
 
 /// Assembled Theorem 1 program: its LMIs and where the variables live.
@@ -598,6 +626,7 @@ fn solve_scaled(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Solve
         iterations: 0,
         solve_ms: start.elapsed().as_secs_f64() * 1e3,
         lmi_size: 0,
+        fell_back_from: None,
     };
     if model.check_dimensions().is_err() || !(epsilon.is_finite() && epsilon > 0.0) {
         return bad(SolveStatus::BadData);
@@ -607,6 +636,22 @@ fn solve_scaled(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Solve
     let data = conic_data(&program.lmis, program.nvars);
     if data.b.iter().any(|v| !v.is_finite()) || data.a.nzval.iter().any(|v| !v.is_finite()) {
         return bad(SolveStatus::BadData);
+    }
+    let mut fell_back_from = None;
+    if opts.solver == Solver::Structured {
+        match super::sdp::solve_program(&program, opts) {
+            Some(sdp) if sdp.status.has_candidate() => {
+                let mut out = candidate(&program, epsilon, sdp.status, &sdp.x, sdp.iterations);
+                out.lmi_size = lmi_size;
+                if out.status.has_candidate() {
+                    out.solve_ms = start.elapsed().as_secs_f64() * 1e3;
+                    return out;
+                }
+                fell_back_from = Some((out.status, sdp.iterations));
+            }
+            Some(sdp) => fell_back_from = Some((sdp.status, sdp.iterations)),
+            None => fell_back_from = Some((SolveStatus::BadData, 0)),
+        }
     }
     let p = CscMatrix::zeros((program.nvars, program.nvars));
     let mut c = vec![0.0; program.nvars];
@@ -663,17 +708,33 @@ fn solve_scaled(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Solve
         }
         s => SolveStatus::from_clarabel(s),
     };
+    let mut outcome = candidate(&program, epsilon, status, &sol.x, sol.iterations);
+    outcome.lmi_size = lmi_size;
+    outcome.fell_back_from = fell_back_from;
+    outcome.solve_ms = start.elapsed().as_secs_f64() * 1e3;
+    outcome
+}
+
+/// The outcome of a solver's x: the gains when the status has a candidate and P₁, Q₂ are
+/// positive definite, else NumericalError (lmi_size and solve_ms are the caller's).
+fn candidate(
+    program: &Program,
+    epsilon: f64,
+    status: SolveStatus,
+    x: &[f64],
+    iterations: u32,
+) -> SolveOutcome {
     let mut outcome = SolveOutcome {
         epsilon,
         status,
         gamma: None,
         gains: None,
-        iterations: sol.iterations,
+        iterations,
         solve_ms: 0.0,
-        lmi_size,
+        lmi_size: 0,
+        fell_back_from: None,
     };
     if status.has_candidate() {
-        let x = &sol.x;
         let p1 = program.p1.value(x);
         let q2 = program.q2.value(x) * program.qscale;
         let u = &program.u_basis * program.u.value(x);
@@ -699,7 +760,6 @@ fn solve_scaled(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Solve
             _ => outcome.status = SolveStatus::NumericalError,
         }
     }
-    outcome.solve_ms = start.elapsed().as_secs_f64() * 1e3;
     outcome
 }
 
