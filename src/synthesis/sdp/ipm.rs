@@ -23,9 +23,6 @@ pub struct IpmOptions {
 /// Clarabel's reduced tolerances: what an AlmostSolved iterate meets.
 const REDUCED_GAP: f64 = 5e-5;
 const REDUCED_FEAS: f64 = 1e-4;
-/// |x_k| ≤ this for every variable (see [`Schur::with_box`]): far above the scaled
-/// Theorem 1's solutions (O(1)–O(10³) entries), so inactive at the optimum.
-const BOX_BOUND: f64 = 1e5;
 /// Fraction of the step to the boundary of the cone.
 const STEP_FRACTION: f64 = 0.95;
 
@@ -87,12 +84,10 @@ fn max_step(a: &DMatrix<f64>, d: &DMatrix<f64>) -> Option<f64> {
 
 /// Solves the program. Never panics on bad data: non-finite data gives BadData; a point
 /// where no tolerance is met gives a non-candidate status (the caller falls back).
-pub fn solve(original: &Schur, c: &[f64], opts: &IpmOptions) -> IpmSolution {
-    let m = original.nvars;
+pub fn solve(schur: &Schur, c: &[f64], opts: &IpmOptions) -> IpmSolution {
+    let m = schur.nvars;
     // Held at 0: their rows and columns of M become the identity's, their steps 0.
-    let fixed = original.dependent_variables();
-    let boxed = original.with_box(BOX_BOUND, &fixed);
-    let schur = &boxed;
+    let fixed = schur.dependent_variables();
     let blocks = &schur.blocks;
     let fail = |status| IpmSolution {
         status,
@@ -153,6 +148,7 @@ pub fn solve(original: &Schur, c: &[f64], opts: &IpmOptions) -> IpmSolution {
     let mut mmat = vec![0.0; m * m];
     let mut costs = Vec::new();
     let mut last: Option<Measures> = None;
+    let mut prev_x = x.clone();
     let mut status = SolveStatus::MaxIterations;
     let mut iterations = 0;
     for it in 0..=opts.max_iter {
@@ -199,7 +195,19 @@ pub fn solve(original: &Schur, c: &[f64], opts: &IpmOptions) -> IpmSolution {
                 meas.cost, meas.gap_abs, meas.gap_rel, meas.res_p, meas.res_d, mu
             );
         }
+        // Going backwards (a direction spoilt by rounding near the end: the residuals jump
+        // by orders of magnitude): stop at the previous iterate, like Clarabel's
+        // InsufficientProgress, which may still meet the reduced tolerances.
+        if let Some(prev) = last {
+            let worse = |now: f64, before: f64| now > 100.0 * before.max(opts.tol);
+            if worse(meas.res_p, prev.res_p) || worse(meas.res_d, prev.res_d) {
+                x = prev_x;
+                status = SolveStatus::InsufficientProgress;
+                break;
+            }
+        }
         last = Some(meas);
+        prev_x.clone_from(&x);
         iterations = it;
         if meas.within(opts.tol, opts.tol) {
             status = SolveStatus::Solved;

@@ -142,27 +142,6 @@ impl Schur {
         dropped
     }
 
-    /// The same program with |x_k| ≤ `bound` for every variable not in `fixed`, as 1 × 1
-    /// LMIs. Theorem 1 has directions along which F(x) only decreases at no cost (Q₂'s
-    /// static-state block: A_c and S vanish on it), so the barrier of S alone has no
-    /// minimum and the central path runs off to infinity; an inactive box gives it one.
-    pub fn with_box(&self, bound: f64, fixed: &[usize]) -> Schur {
-        let mut blocks = self.blocks.clone();
-        for k in 0..self.nvars {
-            if fixed.contains(&k) {
-                continue;
-            }
-            for sign in [1.0, -1.0] {
-                blocks.push(Structure::bound(k, sign, bound));
-            }
-        }
-        Schur {
-            blocks,
-            nvars: self.nvars,
-            dense_var: self.dense_var.clone(),
-        }
-    }
-
     /// Cholesky of M in place; false if M is not positive definite.
     pub fn factor(&self, m: &mut [f64]) -> bool {
         dense::factor(m, self.nvars)

@@ -166,26 +166,6 @@ impl Structure {
         })
     }
 
-    /// The 1 × 1 LMI sign·x_k − bound ≤ 0, as the term sign·1·x_k·1 with weight ½·sign
-    /// (F_k = w (G + Gᵀ) = sign).
-    pub fn bound(k: usize, sign: f64, bound: f64) -> Structure {
-        Structure {
-            n: 1,
-            w: DMatrix::from_element(1, 2, 1.0),
-            terms: vec![TermCols {
-                weight: 0.5 * sign,
-                l0: 0,
-                p: 1,
-                r0: 1,
-                q: 1,
-                elems: vec![(k, 0, None)],
-            }],
-            dense: Vec::new(),
-            coef: vec![(k, 0, 0, sign)],
-            constant: DMatrix::from_element(1, 1, -bound),
-        }
-    }
-
     /// F(x) = F₀ + Σ x_k F_k, full symmetric.
     pub fn evaluate(&self, x: &[f64]) -> DMatrix<f64> {
         let mut f = self.constant.clone();
