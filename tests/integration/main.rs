@@ -44,6 +44,7 @@ mod synthesis_reference;
 mod synthesis_robots;
 mod synthesis_robust;
 mod synthesis_scale;
+mod synthesis_structured;
 mod tune;
 mod urdf_errors;
 mod urdf_load;
