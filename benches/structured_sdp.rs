@@ -93,7 +93,11 @@ fn main() {
             chol_ms.push(t.elapsed().as_secs_f64() * 1e3);
         }
         let repeats = if program.nvars > 500 { 1 } else { 3 };
-        let outs: Vec<_> = (0..repeats).map(|_| solve(lm, eps, &opts.solve)).collect();
+        let clarabel = SolveOptions {
+            solver: Solver::Clarabel,
+            ..opts.solve.clone()
+        };
+        let outs: Vec<_> = (0..repeats).map(|_| solve(lm, eps, &clarabel)).collect();
         let clarabel_ms = median(outs.iter().map(|o| o.solve_ms).collect());
         let iters = outs[0].iterations;
         let per_iter = clarabel_ms / iters as f64;

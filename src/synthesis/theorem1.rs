@@ -77,10 +77,10 @@ pub struct SolveOptions {
     /// [`MAX_INPUT_SPREAD`] (U = S W̃ U″, see [`input_scale`]): the same LMI in U, its
     /// variables scaled. Off: U as it is, for comparison.
     pub balance_inputs: bool,
-    /// The SDP solver. [`Solver::Structured`] falls back to Clarabel at the same ε when it
+    /// The SDP solver. The structured one falls back to Clarabel at the same ε when it
     /// gives no candidate (the outcome's `fell_back_from` says so). Left out of the
     /// serialized options at its default, so that stored outputs do not change.
-    #[serde(skip_serializing_if = "Solver::is_clarabel")]
+    #[serde(skip_serializing_if = "Solver::is_auto")]
     pub solver: Solver,
 }
 
@@ -88,17 +88,36 @@ pub struct SolveOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Solver {
-    /// Clarabel on PSD cones (the default).
+    /// The structured solver from [`STRUCTURED_FROM_LMI_SIZE`] on, Clarabel below it.
     #[default]
+    Auto,
+    /// Clarabel on PSD cones.
     Clarabel,
     /// The structured HKM solver of `synthesis::sdp` (Schur complement from the factored
     /// terms, dense Cholesky).
     Structured,
 }
 
+/// Main LMI size from which [`Solver::Auto`] takes the structured solver. Measured at each
+/// shipped robot's ε in one run (`cargo bench --bench structured_sdp`): solo12 (LMI 87)
+/// 1.75 vs 6.77 s for Clarabel, γ −1.4e-5 relative; the quadruped (28) 52 vs 237 ms and the
+/// three-link arms 3.8 vs 18.0 and 7.0 vs 9.2 ms, but bolt (40) ends NumericalError and
+/// falls back (537 vs 485 ms). Below it the shipped designs keep Clarabel's solution, and
+/// their stored figures, to the last digit.
+pub const STRUCTURED_FROM_LMI_SIZE: usize = 50;
+
 impl Solver {
-    fn is_clarabel(&self) -> bool {
-        *self == Solver::Clarabel
+    fn is_auto(&self) -> bool {
+        *self == Solver::Auto
+    }
+
+    /// Whether a main LMI of `lmi_size` is solved by the structured solver first.
+    pub fn structured(self, lmi_size: usize) -> bool {
+        match self {
+            Solver::Structured => true,
+            Solver::Clarabel => false,
+            Solver::Auto => lmi_size >= STRUCTURED_FROM_LMI_SIZE,
+        }
     }
 }
 
@@ -187,7 +206,7 @@ impl Default for SolveOptions {
             direct_solver: DirectSolver::Auto,
             reduce_gains: true,
             balance_inputs: true,
-            solver: Solver::Clarabel,
+            solver: Solver::Auto,
         }
     }
 }
@@ -638,7 +657,7 @@ fn solve_scaled(model: &LinearModel, epsilon: f64, opts: &SolveOptions) -> Solve
         return bad(SolveStatus::BadData);
     }
     let mut fell_back_from = None;
-    if opts.solver == Solver::Structured {
+    if opts.solver.structured(lmi_size) {
         match super::sdp::solve_program(&program, opts) {
             Some(sdp) if sdp.status.has_candidate() => {
                 let mut out = candidate(&program, epsilon, sdp.status, &sdp.x, sdp.iterations);

@@ -25,7 +25,14 @@ fn compare(robot: &str) {
     .unwrap();
     let eps = stored["figures"]["epsilon"].as_f64().unwrap();
     let lm = &lin.model;
-    let clarabel = solve(lm, eps, &opts.solve);
+    let clarabel = solve(
+        lm,
+        eps,
+        &SolveOptions {
+            solver: Solver::Clarabel,
+            ..opts.solve.clone()
+        },
+    );
     let structured = solve(
         lm,
         eps,
