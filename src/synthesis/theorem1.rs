@@ -102,9 +102,13 @@ pub enum Solver {
 /// shipped robot's ε in one run (`cargo bench --bench structured_sdp`): solo12 (LMI 87)
 /// 1.75 vs 6.77 s for Clarabel, γ −1.4e-5 relative; the quadruped (28) 52 vs 237 ms and the
 /// three-link arms 3.8 vs 18.0 and 7.0 vs 9.2 ms, but bolt (40) ends NumericalError and
-/// falls back (537 vs 485 ms). Below it the shipped designs keep Clarabel's solution, and
-/// their stored figures, to the last digit.
-pub const STRUCTURED_FROM_LMI_SIZE: usize = 50;
+/// falls back (537 vs 485 ms). Its solution is another point of the same near-optimal set,
+/// and its gains move the nonlinear figures: solo12 designed with it (its search 6 solves in
+/// 11.7 s) recovers 9.53 N on the floor instead of 9.22, but 36.9 N bolted instead of 170
+/// and holds masses to +47.5 % instead of +127.5 %. So the shipped robots (LMI ≤ 87) keep
+/// Clarabel's solutions; from 100 rows, where a Clarabel solve costs 1.7× solo12's and
+/// grows as LMI^3.65 (the fit over the shipped LMIs), the structured one is taken.
+pub const STRUCTURED_FROM_LMI_SIZE: usize = 100;
 
 impl Solver {
     fn is_auto(&self) -> bool {

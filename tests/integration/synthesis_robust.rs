@@ -120,8 +120,10 @@ fn zero_decay_rate_is_the_unshifted_lmi_exactly() {
     let d0 = design(&model, &s0, &o0, |_, _| {}).unwrap();
     let d1 = design(&model, &s1, &o1, |_, _| {}).unwrap();
     assert_eq!(d0.gamma().to_bits(), d1.gamma().to_bits());
-    // The same γ as before the option existed (the shipped three-link spec of then).
-    let paper_style = 0.004758264900005173;
+    // The same γ as before the option existed (the shipped three-link spec of then), to
+    // round-off: hinfgen-lapack's move from faer 0.24 to 0.21 (Clarabel's) changed the last
+    // bits (0.004758264900005173 before, 2.4e-11 relative).
+    let paper_style = 0.004758264899889394;
     assert_eq!(d1.gamma(), paper_style, "γ of three_link_ones.toml");
 }
 

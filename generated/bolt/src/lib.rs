@@ -3,8 +3,8 @@
 //! `bolt.urdf` and `bolt.toml`.
 //!
 //! * Measurements P = 12, actuators U = 6, observer states N = 12 (6 active, 6 static).
-//! * Certified (continuous time): ‖T_wz‖∞ < γ = 1.453643e0 (verified 3.662878e-1).
-//! * Sampled at 1000 Hz: spectral radius 0.997711781, ‖T_wz‖∞ = 3.662878e-1.
+//! * Certified (continuous time): ‖T_wz‖∞ < γ = 1.453984e0 (verified 3.662702e-1).
+//! * Sampled at 1000 Hz: spectral radius 0.997711973, ‖T_wz‖∞ = 3.662702e-1.
 //!
 //! * Scalar: f64.
 //!

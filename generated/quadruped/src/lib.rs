@@ -3,8 +3,8 @@
 //! `quadruped.urdf` and `quadruped.toml`.
 //!
 //! * Measurements P = 10, actuators U = 4, observer states N = 11 (6 active, 5 static).
-//! * Certified (continuous time): ‖T_wz‖∞ < γ = 4.655326e-2 (verified 3.957790e-2).
-//! * Sampled at 1000 Hz: spectral radius 0.995749990, ‖T_wz‖∞ = 3.957790e-2.
+//! * Certified (continuous time): ‖T_wz‖∞ < γ = 4.655328e-2 (verified 3.957794e-2).
+//! * Sampled at 1000 Hz: spectral radius 0.995749676, ‖T_wz‖∞ = 3.957794e-2.
 //!
 //! * Scalar: f64.
 //!

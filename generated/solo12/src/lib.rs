@@ -3,8 +3,8 @@
 //! `solo12.urdf` and `solo12.toml`.
 //!
 //! * Measurements P = 30, actuators U = 12, observer states N = 27 (12 active, 15 static).
-//! * Certified (continuous time): ‖T_wz‖∞ < γ = 2.940717e-1 (verified 2.936205e-1).
-//! * Sampled at 1000 Hz: spectral radius 0.998088765, ‖T_wz‖∞ = 2.936647e-1.
+//! * Certified (continuous time): ‖T_wz‖∞ < γ = 2.940725e-1 (verified 2.936213e-1).
+//! * Sampled at 1000 Hz: spectral radius 0.998088765, ‖T_wz‖∞ = 2.936642e-1.
 //!
 //! * Scalar: f64.
 //!

@@ -3,8 +3,8 @@
 //! `three_link.urdf` and `three_link.toml`.
 //!
 //! * Measurements P = 4, actuators U = 1, observer states N = 5 (2 active, 3 static).
-//! * Certified (continuous time): ‖T_wz‖∞ < γ = 5.688414e-2 (verified 4.656933e-2).
-//! * Sampled at 1000 Hz: spectral radius 0.998997983, ‖T_wz‖∞ = 4.686046e-2.
+//! * Certified (continuous time): ‖T_wz‖∞ < γ = 5.688413e-2 (verified 4.656932e-2).
+//! * Sampled at 1000 Hz: spectral radius 0.998997965, ‖T_wz‖∞ = 4.686045e-2.
 //!
 //! * Scalar: f64.
 //!
