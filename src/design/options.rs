@@ -56,6 +56,7 @@ impl DesignOptions {
             solve.margin = m;
         }
         solve.decay_rate = s.min_decay_rate;
+        solve.solver = s.solver;
         DesignOptions {
             linearize: LinearizeOptions::default(),
             solve,

@@ -10,7 +10,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::types::{
-    InputPoint, LinearizationMethod, LoadEstimate, Scalar, Search, StaticStates, Tune,
+    InputPoint, LinearizationMethod, LoadEstimate, Scalar, Search, Solver, StaticStates, Tune,
 };
 
 /// `impl Deserialize for $ty` by a visitor that takes what its arms name: a number
@@ -350,6 +350,7 @@ pub struct RawSynthesis {
     pub margin: Option<Spanned<f64>>,
     pub min_decay_rate: Option<Spanned<f64>>,
     pub tune: Option<Spanned<Tune>>,
+    pub solver: Option<Spanned<Solver>>,
 }
 
 /// `[codegen]`.

@@ -716,6 +716,22 @@ pub enum Search {
 
 crate::names::serde_names!(Search);
 
+/// Which interior-point method solves Theorem 1 (spec `solver`; docs/method.md §5f).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Solver {
+    /// The structured solver from a main LMI of 100 rows on, Clarabel below it (default).
+    #[default]
+    Auto,
+    /// Clarabel on PSD cones.
+    Clarabel,
+    /// The structured HKM solver of `synthesis::sdp` (Schur complement from the factored
+    /// terms, dense Cholesky), falling back to Clarabel at an ε where it gives no candidate.
+    Structured,
+}
+
+crate::names::serde_names!(Solver);
+
 /// Whether the design stage picks the decay rate and the gain bounds (spec `tune`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -752,6 +768,8 @@ pub struct Synthesis {
     pub min_decay_rate_given: bool,
     /// Default [`Tune::Off`].
     pub tune: Tune,
+    /// Default [`Solver::Auto`].
+    pub solver: Solver,
 }
 
 impl Default for Synthesis {
@@ -766,6 +784,7 @@ impl Default for Synthesis {
             min_decay_rate: 0.0,
             min_decay_rate_given: false,
             tune: Tune::Off,
+            solver: Solver::Auto,
         }
     }
 }
@@ -823,6 +842,7 @@ mod tests {
         crate::names::assert_serde_names!(LinearizationMethod, ["paper", "central", "exact"]);
         crate::names::assert_serde_names!(StaticStates, ["position", "full"]);
         crate::names::assert_serde_names!(Search, ["auto", "grid"]);
+        crate::names::assert_serde_names!(Solver, ["auto", "clarabel", "structured"]);
         crate::names::assert_serde_names!(InputPoint, ["zero", "equilibrium", "minimum_norm"]);
         crate::names::assert_serde_names!(Scalar, ["f64", "f32"]);
     }

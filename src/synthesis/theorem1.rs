@@ -84,19 +84,8 @@ pub struct SolveOptions {
     pub solver: Solver,
 }
 
-/// Which interior-point method solves Theorem 1.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Solver {
-    /// The structured solver from [`STRUCTURED_FROM_LMI_SIZE`] on, Clarabel below it.
-    #[default]
-    Auto,
-    /// Clarabel on PSD cones.
-    Clarabel,
-    /// The structured HKM solver of `synthesis::sdp` (Schur complement from the factored
-    /// terms, dense Cholesky).
-    Structured,
-}
+/// Which interior-point method solves Theorem 1: the spec's option itself (`solver`).
+pub use crate::spec::Solver;
 
 /// Main LMI size from which [`Solver::Auto`] takes the structured solver. Measured at each
 /// shipped robot's ε in one run (`cargo bench --bench structured_sdp`): solo12 (LMI 87)

@@ -329,6 +329,19 @@ fn unknown_scalar_type() {
 }
 
 #[test]
+fn unknown_solver() {
+    single(
+        "unknown_solver",
+        (
+            "unknown_value",
+            "unknown value `mosek` in [synthesis]",
+            26,
+            Some("`auto`, `clarabel`, `structured`"),
+        ),
+    );
+}
+
+#[test]
 fn single_brackets_for_an_array_of_tables() {
     single(
         "not_array_of_tables",

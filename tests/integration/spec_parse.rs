@@ -60,6 +60,7 @@ rank_tolerance = 1e-9
 
 [synthesis]
 search = "grid"
+solver = "structured"
 kappa_step = 0.01
 epsilon = [1e-4, 0.5]
 max_gain_kr = 100
@@ -109,7 +110,15 @@ fn every_key() {
             min_decay_rate: 0.0,
             min_decay_rate_given: false,
             tune: hinfgen::spec::Tune::Off,
+            solver: hinfgen::spec::Solver::Structured,
         }
+    );
+    let checked = spec.check(&model).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        hinfgen::design::DesignOptions::from_spec(&checked)
+            .solve
+            .solver,
+        hinfgen::spec::Solver::Structured
     );
     assert_eq!(
         spec.codegen,

@@ -9,6 +9,9 @@ impl Parser<'_> {
         if let Some(s) = raw.search {
             self.spec.synthesis.search = *s.get_ref();
         }
+        if let Some(s) = raw.solver {
+            self.spec.synthesis.solver = *s.get_ref();
+        }
         if let Some(Some(k)) = self.positive(&raw.kappa_step, "[synthesis] `kappa_step`", false) {
             self.spec.synthesis.kappa_step = k;
         }
