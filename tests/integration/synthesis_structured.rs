@@ -25,22 +25,14 @@ fn compare(robot: &str) {
     .unwrap();
     let eps = stored["figures"]["epsilon"].as_f64().unwrap();
     let lm = &lin.model;
-    let clarabel = solve(
-        lm,
-        eps,
-        &SolveOptions {
-            solver: Solver::Clarabel,
+    let with = |solver: Solver| {
+        let o = SolveOptions {
+            solver,
             ..opts.solve.clone()
-        },
-    );
-    let structured = solve(
-        lm,
-        eps,
-        &SolveOptions {
-            solver: Solver::Structured,
-            ..opts.solve.clone()
-        },
-    );
+        };
+        solve(lm, eps, &o)
+    };
+    let (clarabel, structured) = (with(Solver::Clarabel), with(Solver::Structured));
     let (g0, g1) = (clarabel.gamma.unwrap(), structured.gamma.unwrap());
     assert!(
         (g1 - g0).abs() <= 1e-3 * g0,
