@@ -660,6 +660,12 @@ pub struct Baseline {
     pub push: Option<PushReport>,
     #[serde(default)]
     pub model_error: Option<ModelErrorReport>,
+    /// SHA-256 of everything the record depends on: this build of hinfgen, the URDF, the
+    /// spec's content without the options left out (comments and layout do not count), and
+    /// the design and experiment options. A later main job into the same folder with the
+    /// same key takes this record instead of designing and simulating it again.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub key: Option<String>,
 }
 
 /// The certified contact margin as rows of a `| figure | value |` table (REPORT.md, the

@@ -280,7 +280,8 @@ pub(crate) fn main_job(args: &MainArgs, urdf: &Path) -> Result<(), Failure> {
         .project(args.project)
         .allow_sampled_excess(args.allow_sampled_excess)
         .allow_falling(args.allow_falling)
-        .simulate(!args.no_simulate);
+        .simulate(!args.no_simulate)
+        .previous_output(&dir);
     let view = MainJobView {
         progress: JobProgress::new(),
     };
@@ -301,7 +302,7 @@ pub(crate) fn main_job(args: &MainArgs, urdf: &Path) -> Result<(), Failure> {
     if let Some(t) = &out.tuning {
         print::print_tuning(t);
     }
-    print::print_baseline(&out.artifact, &out.baseline_without);
+    print::print_baseline(&out.artifact, &out.baseline_without, out.baseline_reused);
     // the job's own findings (the gate, the contacts' margins, the linear agreement); those
     // of the URDF, the spec, the linearization and the sampled loop are printed already
     let printed: Vec<String> = inputs

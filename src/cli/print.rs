@@ -341,11 +341,21 @@ pub(crate) fn print_tuning(t: &hinfgen::job::tune::Tuning) {
 }
 
 /// One line comparing the design with the same spec designed without its options.
-pub(crate) fn print_baseline(stored: &hinfgen::codegen::StoredDesign, options: &[String]) {
+/// `reused`: taken from the output folder's previous `design.json` (same key).
+pub(crate) fn print_baseline(
+    stored: &hinfgen::codegen::StoredDesign,
+    options: &[String],
+    reused: bool,
+) {
     let Some(b) = &stored.baseline else { return };
     let without = options.join(" and ");
+    let from = if reused {
+        " (the previous run's, from the same inputs: design.json's baseline.key)"
+    } else {
+        ""
+    };
     if let Some(e) = &b.error {
-        println!("without {without}: no design ({e})");
+        println!("without {without}{from}: no design ({e})");
         return;
     }
     let mut parts = Vec::new();
@@ -377,7 +387,7 @@ pub(crate) fn print_baseline(stored: &hinfgen::codegen::StoredDesign, options: &
             num(stored.figures.spectral_abscissa)
         ));
     }
-    println!("without {without} → with: {}", parts.join(", "));
+    println!("without {without}{from} → with: {}", parts.join(", "));
 }
 
 /// The nonlinear experiments' headline figures (the tables are in REPORT.md).

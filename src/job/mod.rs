@@ -95,6 +95,9 @@ pub struct JobOutput {
     pub simulated: Option<Simulated>,
     /// The robustness options the baseline was designed without (empty: no baseline).
     pub baseline_without: Vec<String>,
+    /// Whether the baseline was taken from the previous run's `design.json`
+    /// ([`MainJob::previous_output`]) instead of being designed again.
+    pub baseline_reused: bool,
     /// Non-fatal findings, in the order found.
     pub warnings: Vec<String>,
     pub timings: Timings,
@@ -196,6 +199,7 @@ pub struct MainJob {
     allow_sampled_excess: bool,
     allow_falling: bool,
     simulate: bool,
+    previous: Option<PathBuf>,
 }
 
 impl Default for MainJob {
@@ -205,6 +209,7 @@ impl Default for MainJob {
             allow_sampled_excess: false,
             allow_falling: false,
             simulate: true,
+            previous: None,
         }
     }
 }
@@ -226,6 +231,17 @@ impl MainJob {
         allow_falling,
         /// Run the nonlinear experiments and the baseline (default: yes).
         simulate,
+    }
+
+    /// The folder an earlier run wrote (the CLI's output folder, before it is replaced):
+    /// what that run computed from the same inputs is taken from its `design.json` instead
+    /// of being computed again. Today that is the baseline, whose [`key`] digests all it
+    /// depends on, hinfgen's build included; anything else there is left as it is.
+    ///
+    /// [`key`]: crate::artifact::Baseline::key
+    pub fn previous_output(mut self, dir: impl AsRef<Path>) -> MainJob {
+        self.previous = Some(dir.as_ref().to_path_buf());
+        self
     }
 
     /// The design options this job uses for `inputs`.
@@ -306,6 +322,7 @@ impl MainJob {
 
         let t = Instant::now();
         let mut baseline_without = Vec::new();
+        let mut baseline_reused = false;
         let simulated = if self.simulate {
             let s = simulate_into(inputs, &plant, &mut artifact, &|d, n| {
                 observer.progress(Stage::Experiments, d, n)
@@ -323,9 +340,13 @@ impl MainJob {
                 }
             }
             baseline_without = robustness_options(&inputs.spec);
-            baseline_into(inputs, &opts, &mut artifact, &|d, n| {
-                observer.progress(Stage::Baseline, d, n)
-            })?;
+            baseline_reused = baseline_into(
+                inputs,
+                &opts,
+                &mut artifact,
+                self.previous.as_deref(),
+                &|d, n| observer.progress(Stage::Baseline, d, n),
+            )?;
             observer.finished(Stage::Baseline);
             Some(s)
         } else {
@@ -337,6 +358,7 @@ impl MainJob {
             gate,
             simulated,
             baseline_without,
+            baseline_reused,
             warnings,
             timings: Timings {
                 design: t_design,
@@ -524,21 +546,22 @@ pub(crate) fn baseline_into(
     inputs: &Inputs,
     opts: &DesignOptions,
     stored: &mut StoredDesign,
+    previous: Option<&Path>,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(), JobError> {
+) -> Result<bool, JobError> {
     use crate::simulate::{Experiment, ExperimentOptions};
     let without = robustness_options(&inputs.spec);
     if without.is_empty() {
         stored.baseline = None;
-        return Ok(());
+        return Ok(false);
     }
-    let mut plain = inputs.clone();
-    plain.spec.loads.clear();
-    plain.spec.spec.synthesis.min_decay_rate = 0.0;
-    let mut plain_opts = opts.clone();
-    plain_opts.solve.decay_rate = 0.0;
-    // the baseline records its failure's message, not a probe of what would have worked
-    plain_opts.diagnose_failures = false;
+    let (plain, plain_opts) = without_options(inputs, opts);
+    let xo = ExperimentOptions::default();
+    let key = baseline_key(inputs, &plain_opts, &xo);
+    if let Some(b) = previous.and_then(|dir| previous_baseline(dir, &key)) {
+        stored.baseline = Some(b);
+        return Ok(true);
+    }
     let mut baseline = crate::artifact::Baseline {
         without,
         gamma: None,
@@ -546,6 +569,7 @@ pub(crate) fn baseline_into(
         error: None,
         push: None,
         model_error: None,
+        key: Some(key),
     };
     match design::design(&plain.urdf.model, &plain.spec, &plain_opts, |_, _| {})
         .map_err(JobError::from)
@@ -555,7 +579,6 @@ pub(crate) fn baseline_into(
         Ok((plain_stored, d)) => {
             baseline.gamma = Some(d.gamma());
             baseline.spectral_abscissa = Some(plain_stored.figures.spectral_abscissa);
-            let xo = ExperimentOptions::default();
             let plant = sim::simulation_plant(&plain.urdf.model, &plain.spec, &plain_stored)?;
             let both = [Experiment::Push, Experiment::Model];
             let f =
@@ -566,7 +589,65 @@ pub(crate) fn baseline_into(
         }
     }
     stored.baseline = Some(baseline);
-    Ok(())
+    Ok(false)
+}
+
+/// The baseline's inputs and design options: `inputs` and `opts` without loads and
+/// without a decay-rate bound.
+fn without_options(inputs: &Inputs, opts: &DesignOptions) -> (Inputs, DesignOptions) {
+    let mut plain = inputs.clone();
+    plain.spec.loads.clear();
+    plain.spec.spec.synthesis.min_decay_rate = 0.0;
+    let mut plain_opts = opts.clone();
+    plain_opts.solve.decay_rate = 0.0;
+    // the baseline records its failure's message, not a probe of what would have worked
+    plain_opts.diagnose_failures = false;
+    (plain, plain_opts)
+}
+
+/// [`crate::artifact::Baseline::key`] for `inputs` designed with `plain_opts` and measured
+/// with `xo`: the build of hinfgen, the URDF's bytes, the spec parsed with `[loads]`,
+/// `[[load]]` and `min_decay_rate` taken out (written back canonically, so an edit of a
+/// comment, of the layout or of those options keeps the key), and the options' values.
+pub(crate) fn baseline_key(
+    inputs: &Inputs,
+    plain_opts: &DesignOptions,
+    xo: &crate::simulate::ExperimentOptions,
+) -> String {
+    use sha2::{Digest, Sha256};
+    let text = inputs.spec.spec.source.text();
+    let spec = match text.parse::<toml::Table>() {
+        Ok(mut t) => {
+            t.remove("loads");
+            t.remove("load");
+            if let Some(toml::Value::Table(s)) = t.get_mut("synthesis") {
+                s.remove("min_decay_rate");
+            }
+            toml::to_string(&t).unwrap_or_else(|_| text.to_string())
+        }
+        Err(_) => text.to_string(),
+    };
+    let mut h = Sha256::new();
+    let mut part = |bytes: &[u8]| {
+        h.update((bytes.len() as u64).to_le_bytes());
+        h.update(bytes);
+    };
+    part(b"hinfgen-baseline-v1");
+    part(env!("HINFGEN_BUILD_ID").as_bytes());
+    part(inputs.urdf.text().as_bytes());
+    part(spec.as_bytes());
+    part(format!("{:?}", inputs.spec.spec.base).as_bytes());
+    part(format!("{plain_opts:?}").as_bytes());
+    part(format!("{xo:?}").as_bytes());
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The baseline of `dir`'s `design.json` when it is intact and was computed from what
+/// `key` digests; `None` otherwise (no file, another format, an edited file, other
+/// inputs): the baseline is then designed again.
+fn previous_baseline(dir: &Path, key: &str) -> Option<crate::artifact::Baseline> {
+    let d = StoredDesign::read(&dir.join("design.json")).ok()?;
+    d.baseline.filter(|b| b.key.as_deref() == Some(key))
 }
 
 /// The report's view of a simulation: plain data (the report stage knows no simulator).
@@ -618,4 +699,57 @@ fn coordinate_unit(model: &crate::model::Model, v: usize) -> &'static str {
         }
     }
     "rad"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The three-link arm's inputs with its spec text passed through `edit`.
+    fn three_link(edit: impl Fn(&str) -> String) -> Inputs {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots");
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let spec = std::fs::read_to_string(root.join("three_link.toml")).expect("the spec");
+        let path = dir.path().join("three_link.toml");
+        std::fs::write(&path, edit(&spec)).expect("the edited spec written");
+        crate::inputs::load(&root.join("three_link.urdf"), Some(&path)).expect("inputs load")
+    }
+
+    fn key(inputs: &Inputs) -> String {
+        let (_, opts) = without_options(inputs, &MainJob::new().design_options(inputs));
+        baseline_key(
+            inputs,
+            &opts,
+            &crate::simulate::ExperimentOptions::default(),
+        )
+    }
+
+    /// The key digests what the baseline depends on and nothing else: the options it is
+    /// designed without, comments and layout leave it; a weight, a gain bound or the URDF
+    /// change it.
+    #[test]
+    fn the_baseline_key_changes_with_what_the_baseline_depends_on() {
+        let base = key(&three_link(str::to_string));
+        assert_eq!(base.len(), 64);
+        let same = [
+            three_link(|s| s.replace("min_decay_rate = 1.0", "min_decay_rate = 1.5")),
+            three_link(|s| s.replace("unit = 10.0", "unit = 20.0")),
+            three_link(|s| format!("# a comment\n\n{}", s.replace(" = ", "  =  "))),
+        ];
+        for (i, inputs) in same.iter().enumerate() {
+            assert_eq!(key(inputs), base, "edit {i} should keep the key");
+        }
+        let other = [
+            three_link(|s| s.replace("\"q.joint1\" = 100", "\"q.joint1\" = 50")),
+            three_link(|s| s.replace("max_gain_l = 50.0", "max_gain_l = 40.0")),
+        ];
+        for (i, inputs) in other.iter().enumerate() {
+            assert_ne!(key(inputs), base, "edit {i} should change the key");
+        }
+        // another URDF text (a comment: the model is the same, the bytes are not)
+        let mut inputs = three_link(str::to_string);
+        let text = format!("{}\n<!-- edited -->\n", inputs.urdf.text());
+        inputs.urdf = crate::urdf::load_str("three_link.urdf", &text).expect("urdf parses");
+        assert_ne!(key(&inputs), base);
+    }
 }

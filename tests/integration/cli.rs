@@ -400,3 +400,51 @@ fn the_main_job_never_reverts_an_edit_nor_writes_through_a_link() {
         assert_eq!(std::fs::read_to_string(user.join(f)).unwrap(), text, "{f}");
     }
 }
+
+/// A re-run into the same folder takes the previous run's baseline when what it depends on
+/// is unchanged (here only the decay-rate bound it is designed without, and a comment),
+/// and the record is the one the first run computed; another weight designs it again.
+#[test]
+fn a_rerun_reuses_the_baseline_only_from_the_same_inputs() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path();
+    std::fs::copy(
+        format!("{ROOT}/robots/three_link.urdf"),
+        dir.join("three_link.urdf"),
+    )
+    .expect("copy");
+    let spec = std::fs::read_to_string(format!("{ROOT}/robots/three_link.toml")).expect("spec");
+    let urdf = dir.join("three_link.urdf").display().to_string();
+    let out = dir.join("out");
+    let o = out.display().to_string();
+    let baseline = || -> serde_json::Value {
+        let text = std::fs::read_to_string(out.join("design.json")).expect("design.json");
+        serde_json::from_str::<serde_json::Value>(&text).expect("json")["baseline"].clone()
+    };
+    let run = |text: &str| {
+        std::fs::write(dir.join("three_link.toml"), text).expect("spec written");
+        let (code, stdout, err) = hinfgen(&[&urdf, "--out", &o]);
+        assert_eq!(code, 0, "{stdout}\n{err}");
+        stdout
+    };
+    let first = run(&spec);
+    assert!(!first.contains("the previous run's"), "{first}");
+    let b1 = baseline();
+    assert_eq!(b1["key"].as_str().map(str::len), Some(64), "{b1}");
+    assert!(b1["push"]["limit"].as_f64().is_some(), "{b1}");
+
+    let faster = format!(
+        "# a re-run\n{}",
+        spec.replace("min_decay_rate = 1.0", "min_decay_rate = 1.2")
+    );
+    let second = run(&faster);
+    assert!(
+        second.contains("without loads and min_decay_rate (the previous run's"),
+        "{second}"
+    );
+    assert_eq!(baseline(), b1);
+
+    let third = run(&spec.replace("\"q.joint1\" = 100", "\"q.joint1\" = 80"));
+    assert!(!third.contains("the previous run's"), "{third}");
+    assert_ne!(baseline()["key"], b1["key"]);
+}
