@@ -23,7 +23,10 @@
 //! it in (q ⊖ q₀, v, x̂). Its runs ([`crate::simulate::EarlyStop::AtRest`]) stop when the
 //! rest cannot fall, raise the torque peak, reach an effort limit or first leave the floor,
 //! and the last sample is certified within an offset and a speed; their contact extremes
-//! are not a figure, so those are not waited for.
+//! are not a figure, so those are not waited for. A region-of-attraction run
+//! ([`crate::simulate::EarlyStop::EndsWithin`]) keeps only its verdict: it stops when the
+//! rest cannot fall, reach an effort limit or first leave the floor and its last sample is
+//! certified within 2 % of its start, without waiting for a peak or an extreme.
 //!
 //! The bound is only as good as the measured remainder, so each linear bound is widened
 //! by [`WIDEN`] and c and κ by [`C_SAFETY`]; a test compares early-stopped runs with

@@ -98,8 +98,11 @@ pub struct Scenario {
 pub enum EarlyStop {
     /// This fraction of the peak deviation so far (a push: recovered within 2 % of it).
     PeakFraction(f64),
-    /// An absolute deviation (rad or m; a displaced start: back within 2 % of it).
-    Below(f64),
+    /// Never falling (the scenario's abort deviation) and ending within this ‖q ⊖ q₀‖∞
+    /// (rad or m; a displaced start: back within 2 % of it). Only that verdict and whether
+    /// and where a foot first left the floor are kept: the run's peaks and contact extremes
+    /// are not a figure of it.
+    EndsWithin(f64),
     /// Never falling (the scenario's abort deviation) and ending with ‖q ⊖ q₀‖∞ below
     /// `offset` and ‖v‖∞ below `speed` (a model-error run: at rest within its allowance).
     /// The contact extremes are not kept (the stop reports the safe side of their certified
@@ -354,15 +357,25 @@ pub fn simulate_certified(
             );
             let (band, at_end) = match *rule {
                 EarlyStop::PeakFraction(f) => (f * run.peak_deviation, None),
-                EarlyStop::Below(b) => (b, None),
+                EarlyStop::EndsWithin(b) => (scenario.abort_deviation, Some((b, f64::INFINITY))),
                 EarlyStop::AtRest { offset, speed } => {
                     (scenario.abort_deviation, Some((offset, speed)))
                 }
             };
+            // a verdict-only run keeps no peak: the rest may raise it
+            let peaks = !matches!(rule, EarlyStop::EndsWithin(_));
             let recorded = Recorded {
                 band,
-                peak_torque: run.peak_torque,
-                peak_feedback: run.peak_feedback,
+                peak_torque: if peaks {
+                    run.peak_torque
+                } else {
+                    f64::INFINITY
+                },
+                peak_feedback: if peaks {
+                    run.peak_feedback
+                } else {
+                    f64::INFINITY
+                },
                 limit_hit: run.limit_hit,
                 contacts: &seen,
                 extremes: at_end.is_none(),

@@ -10,7 +10,7 @@
 use hinfgen::codegen::StoredDesign;
 use hinfgen::inputs::Inputs;
 use hinfgen::simulate::certify::Certificate;
-use hinfgen::simulate::experiments::{model_one, push_one, Context, PushRun};
+use hinfgen::simulate::experiments::{model_one, push_one, roa_one, Context, PushRun};
 use hinfgen::simulate::{simulation_plant, ExperimentOptions};
 
 use super::common::root;
@@ -170,4 +170,36 @@ fn quadruped_early_stopped_model_errors_report_the_full_runs_figures() {
 #[test]
 fn solo12_early_stopped_model_errors_report_the_full_runs_figures() {
     compare_model("solo12", &[0.8, 1.2]);
+}
+
+/// Region-of-attraction runs keep only their verdict (they end within 2 % of their start,
+/// never falling, and whether a foot left the floor): certified, they stop once the end is
+/// known, before the deviation is inside the band. Both ways on the quadruped's smallest
+/// region (base_z, both signs) and its pitch, with fewer bisections: the same brackets.
+#[test]
+fn quadruped_early_stopped_regions_of_attraction_are_the_full_runs() {
+    let (inputs, d, [mut full_opts, mut early_opts]) = both_ways("quadruped");
+    for o in [&mut full_opts, &mut early_opts] {
+        o.roa_bisections = 3;
+    }
+    let plant = simulation_plant(&inputs.urdf.model, &inputs.spec, &d).expect("plant");
+    let full = Context::new(&plant, &d, &full_opts);
+    let early = Context::new(&plant, &d, &early_opts);
+    let names = inputs.urdf.model.tangent_names();
+    for coordinate in ["base_z", "base_pitch"] {
+        let c = names
+            .iter()
+            .position(|n| n == coordinate)
+            .unwrap_or_else(|| panic!("{coordinate} in {names:?}"));
+        for sign in [1.0, -1.0] {
+            let f = roa_one(&full, c, sign).expect("runs");
+            let e = roa_one(&early, c, sign).expect("runs");
+            assert_eq!(f, e, "{coordinate} {sign}");
+        }
+    }
+    let (fs, es) = (full.samples(), early.samples());
+    eprintln!("quadruped regions of attraction: {fs} samples full, {es} early-stopped");
+    // the full runs stop too, halfway inside the band and nearly at rest: the certificate
+    // saves the time from its stop to there (here a fifth)
+    assert!(es * 10 < fs * 9, "{es} of {fs} samples");
 }

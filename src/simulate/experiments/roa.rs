@@ -83,8 +83,9 @@ pub fn held_by_contacts(design: &StoredDesign, coordinates: &[usize]) -> Vec<usi
 /// Region of attraction along coordinate `c` (velocity index; named by its position
 /// direction, [`Model::tangent_names`]) with sign `sign`: the
 /// posture q₀ ⊕ (±a·e_c) put back on the manifold by Gauss–Newton with coordinate c held,
-/// from rest; it converges when ‖q ⊖ q₀‖∞ ends within 2 % of its start (a run that comes
-/// halfway inside that band, nearly at rest, stops early as converged).
+/// from rest; it converges when ‖q ⊖ q₀‖∞ ends within 2 % of its start (a run stops early
+/// as converged once it comes halfway inside that band nearly at rest, or once the sampled
+/// loop certifies that it ends within the band without falling).
 pub fn roa_one(ctx: &Context<'_>, c: usize, sign: f64) -> Result<RoaEntry, SimError> {
     let mut unit = DVector::zeros(ctx.model.nv);
     unit[c] = 1.0;
@@ -159,9 +160,11 @@ fn roa_along(
             // regime there and its slowest mode only decays further.
             s.converged_below = 0.01 * start;
             s.stop_at_violation = stop;
-            s.early_stop = Some(EarlyStop::Below(0.02 * start));
+            s.early_stop = Some(EarlyStop::EndsWithin(0.02 * start));
             let r = ctx.run(&plant, &s)?;
-            let bolted = r.failure.is_none() && r.final_deviation() <= 0.02 * start;
+            // a certified stop: the run ends within 2 % of its start, never having fallen
+            let ends_within = r.certified_at.is_some() || r.final_deviation() <= 0.02 * start;
+            let bolted = r.failure.is_none() && ends_within;
             let stopped = stop && r.contact_violation.is_some();
             Ok((
                 (!stopped).then_some(bolted),
