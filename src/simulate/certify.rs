@@ -59,6 +59,9 @@ const EXTREMES_TOLERANCE: f64 = 1e-4;
 const WINDOW: usize = 500;
 /// Samples between two checks of the rest of a run (each bounds it sample by sample).
 const CHECK_EVERY: usize = 50;
+/// Samples of a check whose linear part is propagated exactly ([`Monitor::bound_rest`]):
+/// on the quadruped 800 certified its regions of attraction as early as 2000 at less cost.
+const EXACT_STEPS: usize = 800;
 /// Samples measured before a run may stop (the remainder must have been seen).
 const WARM_UP: usize = WINDOW;
 
@@ -108,6 +111,8 @@ pub struct Certificate {
     feedback_center: Vec<f64>,
     limits: Vec<f64>,
     contacts: Vec<ContactMap>,
+    /// Every figure's map of ξ stacked: dev, speed, torque, then each contact's F_ξ.
+    stack: DMatrix<f64>,
     dt: f64,
 }
 
@@ -219,7 +224,18 @@ impl Certificate {
             .map(|(lo, hi)| lo.abs().min(hi.abs()))
             .collect();
         let contacts = contact_maps(plant, &l, nw, &p_inv)?;
+        let maps: Vec<&DMatrix<f64>> = [&dev, &speed, &torque]
+            .into_iter()
+            .chain(contacts.iter().map(|c| &c.f_xi))
+            .collect();
+        let mut stack = DMatrix::zeros(maps.iter().map(|m| m.nrows()).sum(), n);
+        let mut row = 0;
+        for m in maps {
+            stack.view_mut((row, 0), (m.nrows(), n)).copy_from(m);
+            row += m.nrows();
+        }
         Some(Certificate {
+            stack,
             nr,
             dev_center: (&dev * &l.center).amax(),
             speed_center: (&speed * &l.center).amax(),
@@ -435,6 +451,10 @@ pub(crate) struct Monitor<'c> {
     y_speed: f64,
     y_torque: Vec<f64>,
     y_force: Vec<Vector3<f64>>,
+    /// dev Y, speed Y and torque Y themselves (signed), for the exact phase.
+    dev_y: DVector<f64>,
+    speed_y: DVector<f64>,
+    torque_y: DVector<f64>,
     push: Vec<f64>,
     /// ζ_k and ‖ξ_k‖_P, awaiting ζ_{k+1}; ξ_k, awaiting sample k's contact forces.
     last: Option<(DVector<f64>, f64)>,
@@ -482,6 +502,9 @@ impl<'c> Monitor<'c> {
             y_speed: (&cert.speed * &y).amax(),
             y_torque: (&cert.torque * &y).iter().map(|x| x.abs()).collect(),
             y_force,
+            dev_y: &cert.dev * &y,
+            speed_y: &cert.speed * &y,
+            torque_y: &cert.torque * &y,
             y,
             push: push.to_vec(),
             last: None,
@@ -555,9 +578,16 @@ impl<'c> Monitor<'c> {
         self.bound_rest(t, s, recorded)
     }
 
-    /// The certificate of the rest of a run from sample time `t`, where ‖ζ‖_P = `s`: the
-    /// bound B_j on every later ‖ζ_j‖_P from B_{j+1} = λ B_j + c (B_j + y_j)², y_j the
-    /// forced part e^(−t_j) ‖Y‖_P, and at each later sample each figure's bound from B_j.
+    /// The certificate of the rest of a run from sample time `t`, where ζ is the state last
+    /// observed and ‖ζ‖_P = `s`. ζ_j = Φʲ ζ + ρ_j: for up to [`EXACT_STEPS`] samples the
+    /// linear part Φʲ ζ is propagated exactly and each figure takes its own value there,
+    /// the remainder ρ_j bounded in the P-norm by R_{j+1} = λ R_j + c (B_j + y_j)², R₀ = 0,
+    /// B_j = ‖Φʲ ζ‖_P + R_j, y_j the forced part e^(−t_j) ‖Y‖_P; from then on the whole
+    /// ζ_j is in the ball B_{j+1} = λ B_j + c (B_j + y_j)² (each figure from its P⁻¹-norm
+    /// gain). The exact phase only tightens the ball's bound (|ℓ Φʲ ζ| ≤ ‖ℓ‖_P⁻¹ λʲ s),
+    /// and spares the wait for the ball to shrink below a direction the state is not in. A
+    /// model-error run, whose end must be certified within 1e-6, uses the ball throughout:
+    /// its ball bound at the end is cheap to test first.
     fn bound_rest(&self, t: f64, s: f64, recorded: &Recorded<'_>) -> Option<Vec<(f64, f64)>> {
         let cert = self.cert;
         let c = C_SAFETY * self.recent.iter().copied().fold(0.0, f64::max);
@@ -565,13 +595,20 @@ impl<'c> Monitor<'c> {
         let step = (-cert.dt).exp();
         let steps = ((self.end - t) / cert.dt).round().max(0.0) as usize;
         let nk = cert.contacts.len();
+        let (nv, nu) = (cert.dev.nrows(), cert.torque.nrows());
         // per contact: least f_n and largest |f_t| / f_n over the rest
         // (lower, upper) bounds of each
         let mut least_rest = vec![(f64::INFINITY, f64::INFINITY); nk];
         let mut most_rest = vec![(0.0_f64, 0.0_f64); nk];
         let mut peak_torque = 0.0_f64;
         let mut peak_feedback = 0.0_f64;
-        if let Some((offset, speed)) = recorded.at_end {
+        let hard_end = recorded.at_end.is_some_and(|(_, speed)| speed.is_finite());
+        let mut exact = if hard_end {
+            0
+        } else {
+            EXACT_STEPS.min(steps + 1)
+        };
+        if let (true, Some((offset, speed))) = (exact == 0, recorded.at_end) {
             // B_j ≥ λʲ B₀: an end the bound cannot reach skips the walk through the rest
             let floor = s * cert.lambda.powi(steps.min(i32::MAX as usize) as i32);
             let end = (-self.end).exp();
@@ -582,25 +619,67 @@ impl<'c> Monitor<'c> {
                 return None;
             }
         }
-        let (mut bj, mut ej) = (s, (-t).exp());
+        // the exact phase's state z_j = Φʲ ζ, its image under every figure's map, and R_j;
+        // in the ball phase `r` is the whole bound B_j
+        let mut z = match (&self.last, exact > 0) {
+            (Some((zeta, _)), true) => zeta.clone(),
+            _ => DVector::zeros(cert.phi.nrows()),
+        };
+        let mut z_next = z.clone();
+        let mut pz = z.clone();
+        let mut lin = DVector::zeros(cert.stack.nrows());
+        let mut r = if exact > 0 { 0.0 } else { s };
+        let mut ej = (-t).exp();
         for j in 0..=steps {
+            let zp = if j < exact {
+                lin.gemv(1.0, &cert.stack, &z, 0.0);
+                pz.gemv(1.0, &cert.p, &z, 0.0);
+                z.dot(&pz).max(0.0).sqrt()
+            } else {
+                if j == exact && exact > 0 {
+                    // from here the whole ζ_j in the ball: B_j = ‖z_j‖_P + R_j
+                    pz.gemv(1.0, &cert.p, &z, 0.0);
+                    r += z.dot(&pz).max(0.0).sqrt();
+                    lin.fill(0.0);
+                    exact = 0;
+                }
+                0.0
+            };
+            let bj = zp + r;
             let yj = ej * self.y_p;
             if !(bj.is_finite() && bj + yj <= self.largest) {
                 // beyond the states the remainder was measured at
                 return None;
             }
-            let dev = cert.dev_center + WIDEN * (cert.dev_gain * bj + ej * self.y_dev);
+            let ball = exact == 0;
+            // ‖ℓ(z_j + e^(−t_j) Y)‖∞ over the rows of a figure's map, and its ball part
+            let amax = |rows: std::ops::Range<usize>, y: &DVector<f64>, y_amax: f64| {
+                if ball {
+                    ej * y_amax
+                } else {
+                    rows.zip(y.iter())
+                        .fold(0.0_f64, |m, (i, yi)| m.max((lin[i] + ej * yi).abs()))
+                }
+            };
+            let dev = cert.dev_center
+                + WIDEN * (amax(0..nv, &self.dev_y, self.y_dev) + cert.dev_gain * r);
             if dev > recorded.band {
                 return None;
             }
             if let (true, Some((offset, speed))) = (j == steps, recorded.at_end) {
-                let v = cert.speed_center + WIDEN * (cert.speed_gain * bj + ej * self.y_speed);
+                let v = cert.speed_center
+                    + WIDEN * (amax(nv..2 * nv, &self.speed_y, self.y_speed) + cert.speed_gain * r);
                 if dev > offset || v > speed {
                     return None;
                 }
             }
             for (i, g) in cert.torque_gain.iter().enumerate() {
-                let b = WIDEN * (g * bj + ej * self.y_torque[i]);
+                let part = if ball {
+                    ej * self.y_torque[i]
+                } else {
+                    (lin[2 * nv + i] + ej * self.torque_y[i]).abs()
+                };
+                let b = WIDEN * (g * r + part);
                 peak_feedback = peak_feedback.max(cert.feedback_center[i].abs() + b);
                 peak_torque = peak_torque.max(cert.u0[i].abs() + b);
                 if !recorded.limit_hit && cert.u0[i].abs() + b >= cert.limits[i] {
@@ -621,23 +700,35 @@ impl<'c> Monitor<'c> {
                 .enumerate()
                 .take(judged)
             {
-                let f = m.f0 + yf * ej;
+                let o = 2 * nv + nu + 3 * k;
+                let fl = Vector3::new(lin[o], lin[o + 1], lin[o + 2]);
+                let f = m.f0 + yf * ej + fl;
                 let f_n = m.normal.dot(&f);
                 let f_t = (f - m.normal * f_n).norm();
-                let low = f_n - WIDEN * m.gain_n * bj - remainder;
-                let high_t = f_t + WIDEN * m.gain_t * bj + remainder;
+                // the exact part widened as the ball's is
+                let ln = m.normal.dot(&fl);
+                let (wn, wt) = (
+                    (WIDEN - 1.0) * ln.abs(),
+                    (WIDEN - 1.0) * (fl - m.normal * ln).norm(),
+                );
+                let low = f_n - wn - WIDEN * m.gain_n * r - remainder;
+                let high_t = f_t + wt + WIDEN * m.gain_t * r + remainder;
                 // the floor holds: it pushes, never pulls, within friction
                 if low <= 0.0 || high_t > m.friction * low {
                     return None;
                 }
-                let high = f_n + WIDEN * m.gain_n * bj + remainder;
-                let low_t = (f_t - WIDEN * m.gain_t * bj - remainder).max(0.0);
+                let high = f_n + wn + WIDEN * m.gain_n * r + remainder;
+                let low_t = (f_t - wt - WIDEN * m.gain_t * r - remainder).max(0.0);
                 let (l, h) = least_rest[k];
                 least_rest[k] = (l.min(low), h.min(high));
                 let (l, h) = most_rest[k];
                 most_rest[k] = (l.max(low_t / high), h.max(high_t / low));
             }
-            bj = cert.lambda * bj + c * (bj + yj).powi(2);
+            r = cert.lambda * r + c * (bj + yj).powi(2);
+            if j < exact {
+                z_next.gemv(1.0, &cert.phi, &z, 0.0);
+                std::mem::swap(&mut z, &mut z_next);
+            }
             ej *= step;
         }
         if peak_torque > recorded.peak_torque || peak_feedback > recorded.peak_feedback {
