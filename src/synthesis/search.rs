@@ -6,7 +6,7 @@
 //!   threads at a time, and cut short once γ has clearly risen away from its best:
 //!   [`risen_away`]) followed by a bisection on log ε around the best bracket point, two
 //!   solves at a time, to a relative width of 2 % in ε or γ agreement of 1e-3 (see
-//!   [`refine`]). γ*(ε) is not guaranteed unimodal; the bracket
+//!   [`refine`]); none when the bracket has risen away from the range's low end itself. γ*(ε) is not guaranteed unimodal; the bracket
 //!   makes the search robust to infeasible stretches, and the tests compare it with a
 //!   dense grid.
 //!
@@ -262,7 +262,13 @@ where
                 rec.record(o, g);
             }
             let best_i = best_accepted(&gammas);
-            if let Some(i) = best_i {
+            // Risen away from the range's low end itself: γ climbs at least 4× over three
+            // or more bracket points from ε_min, each above the one before, so the minimum
+            // over the range is the end, which a round between it and its neighbour (4.2×
+            // in ε) would only confirm (it did on every shipped robot: solo12 0.294073 at
+            // 1e-5, then 0.294523 and 0.296582 inside, 0.300091 at the neighbour).
+            let end_is_best = best_i == Some(0) && stop.is_some();
+            if let (Some(i), false) = (best_i, end_is_best) {
                 // The bracket's best and its neighbours (log ε, γ or +∞ if rejected).
                 let mut known: Vec<(f64, f64)> = (i.saturating_sub(1)..=(i + 1).min(eps.len() - 1))
                     .map(|k| (eps[k].ln(), gammas[k].unwrap_or(f64::INFINITY)))
@@ -493,16 +499,40 @@ mod tests {
     }
 
     #[test]
-    fn a_bracket_that_has_risen_away_from_its_best_stops_and_refines_the_same() {
+    fn a_bracket_risen_away_from_the_low_end_stops_there() {
         let auto = search(&SearchOptions::default(), steep, |_, _| {});
-        // 1e-5, 4.2e-5, 1.8e-4 (×3.2), 7.5e-4 (×5.6 ≥ 4): stop; then one round of two
-        assert_eq!(auto.solves(), 6, "{:?}", auto.trials);
+        // 1e-5, 4.2e-5, 1.8e-4 (×3.2), 7.5e-4 (×5.6 ≥ 4): stop, the low end itself best,
+        // so no refinement
+        assert_eq!(auto.solves(), 4, "{:?}", auto.trials);
         let best = auto.best.as_ref().unwrap();
         assert!((best.epsilon - 1e-5).abs() < 1e-15);
         // the full bracket finds the same best and the same refinement
         let full: Vec<f64> = log_points((1e-5, 1.0), 9);
         let g: Vec<Option<f64>> = full.iter().map(|&e| steep(e).1).collect();
         assert!(!risen_away(&g[..3]) && risen_away(&g[..4]));
+    }
+
+    /// Risen away from an interior best (the bracket's second point): the bracket stops,
+    /// and the refinement still runs around that best.
+    #[test]
+    fn a_bracket_risen_away_from_an_interior_best_is_refined() {
+        let valley = |eps: f64| {
+            let x = eps / 4.21697e-5;
+            let g = 0.05 * (x.powf(0.8) + x.powf(-0.8));
+            let (mut o, _) = rising(eps);
+            o.gamma = Some(g);
+            (o, Some(g))
+        };
+        let auto = search(&SearchOptions::default(), valley, |_, _| {});
+        // 4 bracket points (stopped at 7.5e-4, ×5 its best), then at least one round of two
+        assert!(auto.solves() >= 6, "{:?}", auto.trials);
+        assert!(auto.trials[4].epsilon < 1.8e-4, "{:?}", auto.trials);
+        let best = auto.best.as_ref().unwrap();
+        assert!(
+            (best.epsilon / 4.21697e-5 - 1.0).abs() < 0.05,
+            "{}",
+            best.epsilon
+        );
     }
 
     #[test]
