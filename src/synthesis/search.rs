@@ -262,7 +262,7 @@ where
                 rec.record(o, g);
             }
             let best_i = best_accepted(&gammas);
-            // Risen away from the range's low end itself: γ climbs at least 4× over three
+            // Risen away from the range's low end itself: γ climbs at least 3× over three
             // or more bracket points from ε_min, each above the one before, so the minimum
             // over the range is the end, which a round between it and its neighbour (4.2×
             // in ε) would only confirm (it did on every shipped robot: solo12 0.294073 at
@@ -296,8 +296,11 @@ where
 }
 
 /// How far above its best the bracket's γ must have climbed before the rest of the
-/// bracket is skipped ([`risen_away`]).
-pub(crate) const RISEN_AWAY: f64 = 4.0;
+/// bracket is skipped ([`risen_away`]). 3: solo12's design without its loads and decay
+/// rate rises 0.2936 … 0.2936, 0.3002, 0.9702 (3.3×) over six points, then its solver
+/// fails at the seventh; with 4 the bracket ran whole (11 solves for the same best ε, 6
+/// now). No shipped robot's γ(ε) dips after a 3× rise.
+pub(crate) const RISEN_AWAY: f64 = 3.0;
 
 /// Whether the bracket's points so far (`gammas`, by increasing ε; `None` rejected) say the
 /// rest cannot hold the minimum: from the best point on, at least two more, every one
@@ -485,14 +488,14 @@ mod tests {
         let auto = search(&SearchOptions::default(), rising, |_, _| {});
         let best = auto.best.as_ref().unwrap();
         assert!((best.epsilon - 1e-5).abs() < 1e-15);
-        // the bracket (9, never 4× above its best: all of it) and one round of two
+        // the bracket (9, never 3× above its best: all of it) and one round of two
         assert_eq!(auto.solves(), 11);
     }
 
     fn steep(eps: f64) -> (SolveOutcome, Option<f64>) {
-        // γ(ε) rising steeply from the low end (×5.6 over three points; the quadruped's
-        // rises ×33)
-        let g = 0.05 * (eps / 1e-5).powf(0.4);
+        // γ(ε) rising steeply from the low end (×3.6 over four points; the quadruped's
+        // rises ×7.7 over three)
+        let g = 0.05 * (eps / 1e-5).powf(0.3);
         let (mut o, _) = rising(eps);
         o.gamma = Some(g);
         (o, Some(g))
@@ -501,7 +504,7 @@ mod tests {
     #[test]
     fn a_bracket_risen_away_from_the_low_end_stops_there() {
         let auto = search(&SearchOptions::default(), steep, |_, _| {});
-        // 1e-5, 4.2e-5, 1.8e-4 (×3.2), 7.5e-4 (×5.6 ≥ 4): stop, the low end itself best,
+        // 1e-5, 4.2e-5, 1.8e-4 (×2.4), 7.5e-4 (×3.6 ≥ 3): stop, the low end itself best,
         // so no refinement
         assert_eq!(auto.solves(), 4, "{:?}", auto.trials);
         let best = auto.best.as_ref().unwrap();
@@ -553,8 +556,8 @@ mod tests {
         ]));
         // a rejected point beyond the best: not a rise
         assert!(!risen_away(&[Some(1.0), None, Some(5.0), Some(9.0)]));
-        // not yet 4× the best
-        assert!(!risen_away(&[Some(1.0), Some(1.5), Some(3.9)]));
+        // not yet 3× the best
+        assert!(!risen_away(&[Some(1.0), Some(1.5), Some(2.9)]));
         assert!(!risen_away(&[None, None, None]));
     }
 
