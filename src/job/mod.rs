@@ -558,7 +558,9 @@ pub(crate) fn baseline_into(
     let (plain, plain_opts) = without_options(inputs, opts);
     let xo = ExperimentOptions::default();
     let key = baseline_key(inputs, &plain_opts, &xo);
-    if let Some(b) = previous.and_then(|dir| previous_baseline(dir, &key)) {
+    if let Some(mut b) = previous.and_then(|dir| previous_baseline(dir, &key)) {
+        // the same design without them, whichever of the options this spec uses
+        b.without = without;
         stored.baseline = Some(b);
         return Ok(true);
     }

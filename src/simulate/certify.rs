@@ -620,10 +620,13 @@ impl<'c> Monitor<'c> {
             }
         }
         // the exact phase's state z_j = Φʲ ζ, its image under every figure's map, and R_j;
-        // in the ball phase `r` is the whole bound B_j
+        // in the ball phase `r` is the whole bound B_j (all of it, without a ζ to propagate)
         let mut z = match (&self.last, exact > 0) {
             (Some((zeta, _)), true) => zeta.clone(),
-            _ => DVector::zeros(cert.phi.nrows()),
+            _ => {
+                exact = 0;
+                DVector::zeros(cert.phi.nrows())
+            }
         };
         let mut z_next = z.clone();
         let mut pz = z.clone();

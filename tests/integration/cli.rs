@@ -402,8 +402,9 @@ fn the_main_job_never_reverts_an_edit_nor_writes_through_a_link() {
 }
 
 /// A re-run into the same folder takes the previous run's baseline when what it depends on
-/// is unchanged (here only the decay-rate bound it is designed without, and a comment),
-/// and the record is the one the first run computed; another weight designs it again.
+/// is unchanged (here the decay-rate bound it is designed without is dropped, and a comment
+/// added), and the record is the one the first run computed but for the options it names;
+/// another weight designs it again.
 #[test]
 fn a_rerun_reuses_the_baseline_only_from_the_same_inputs() {
     let tmp = tempfile::tempdir().expect("tempdir");
@@ -433,16 +434,20 @@ fn a_rerun_reuses_the_baseline_only_from_the_same_inputs() {
     assert_eq!(b1["key"].as_str().map(str::len), Some(64), "{b1}");
     assert!(b1["push"]["limit"].as_f64().is_some(), "{b1}");
 
-    let faster = format!(
+    // the decay-rate bound dropped: the design without the options is the same one, and
+    // the record says which option this spec uses
+    let second = run(&format!(
         "# a re-run\n{}",
-        spec.replace("min_decay_rate = 1.0", "min_decay_rate = 1.2")
-    );
-    let second = run(&faster);
+        spec.replace("min_decay_rate = 1.0", "")
+    ));
     assert!(
-        second.contains("without loads and min_decay_rate (the previous run's"),
+        second.contains("without loads (the previous run's"),
         "{second}"
     );
-    assert_eq!(baseline(), b1);
+    let mut b2 = baseline();
+    assert_eq!(b2["without"], serde_json::json!(["loads"]));
+    b2["without"] = b1["without"].clone();
+    assert_eq!(b2, b1);
 
     let third = run(&spec.replace("\"q.joint1\" = 100", "\"q.joint1\" = 80"));
     assert!(!third.contains("the previous run's"), "{third}");
