@@ -437,6 +437,10 @@ pub(crate) struct Recorded<'a> {
     pub floor: bool,
     /// (‖q ⊖ q₀‖∞, ‖v‖∞) the run's last sample must be certified within, if any.
     pub at_end: Option<(f64, f64)>,
+    /// Whether a check propagates the linear part exactly ([`EXACT_STEPS`]); off for an end
+    /// certified to a resolution only the ball's decay reaches (a model-error run's 1e-6),
+    /// where the ball's end bound is the cheap test made first.
+    pub exact: bool,
 }
 
 /// The certification state of one run.
@@ -602,11 +606,10 @@ impl<'c> Monitor<'c> {
         let mut most_rest = vec![(0.0_f64, 0.0_f64); nk];
         let mut peak_torque = 0.0_f64;
         let mut peak_feedback = 0.0_f64;
-        let hard_end = recorded.at_end.is_some_and(|(_, speed)| speed.is_finite());
-        let mut exact = if hard_end {
-            0
-        } else {
+        let mut exact = if recorded.exact {
             EXACT_STEPS.min(steps + 1)
+        } else {
+            0
         };
         if let (true, Some((offset, speed))) = (exact == 0, recorded.at_end) {
             // B_j ≥ λʲ B₀: an end the bound cannot reach skips the walk through the rest

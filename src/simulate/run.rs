@@ -381,6 +381,7 @@ pub fn simulate_certified(
                 extremes: at_end.is_none(),
                 floor: run.contact_violation.is_none(),
                 at_end,
+                exact: !matches!(rule, EarlyStop::AtRest { .. }),
             };
             if let Some(bounds) = m.observe(t, &dq, &v, &ctrl.state(), &recorded) {
                 for (e, (least, most)) in run.contacts.iter_mut().zip(bounds) {

@@ -17,17 +17,29 @@ const PIVOT_FLOOR: f64 = 1e-13;
 /// Factors M = L Lᵀ in place (L over the lower triangle). False when M is not finite or
 /// has a negative pivot beyond the floor's reach.
 pub(crate) fn factor(m: &mut [f64], n: usize) -> bool {
+    let big = (0..n).map(|i| m[i * n + i]).fold(0.0, f64::max);
+    big > 0.0
+        && cholesky(
+            m,
+            n,
+            LltRegularization {
+                dynamic_regularization_delta: PIVOT_FLOOR * big,
+                dynamic_regularization_epsilon: PIVOT_FLOOR * big,
+            },
+        )
+}
+
+/// Factors M = L Lᵀ in place without the pivot floor (false on any non-positive pivot).
+pub(crate) fn factor_exact(m: &mut [f64], n: usize) -> bool {
+    cholesky(m, n, Default::default())
+}
+
+/// faer's LLᵀ in place with `regularization`; false when M is not finite or not positive
+/// definite after it.
+fn cholesky(m: &mut [f64], n: usize, regularization: LltRegularization<f64>) -> bool {
     if m.iter().any(|v| !v.is_finite()) {
         return false;
     }
-    let big = (0..n).map(|i| m[i * n + i]).fold(0.0, f64::max);
-    if big <= 0.0 {
-        return false;
-    }
-    let floor = LltRegularization {
-        dynamic_regularization_delta: PIVOT_FLOOR * big,
-        dynamic_regularization_epsilon: PIVOT_FLOOR * big,
-    };
     let a = MatMut::from_column_major_slice_mut(m, n, n);
     let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
         n,
@@ -35,7 +47,7 @@ pub(crate) fn factor(m: &mut [f64], n: usize) -> bool {
         Default::default(),
     ));
     let stack = MemStack::new(&mut mem);
-    cholesky_in_place(a, floor, Par::Seq, stack, Default::default()).is_ok()
+    cholesky_in_place(a, regularization, Par::Seq, stack, Default::default()).is_ok()
 }
 
 /// Solves L Lᵀ y = rhs in place with the factor of [`factor`].
@@ -44,19 +56,4 @@ pub(crate) fn solve(l: &[f64], n: usize, rhs: &mut [f64]) {
     let r = MatMut::from_column_major_slice_mut(rhs, n, 1);
     let mut mem = MemBuffer::new(faer::dyn_stack::StackReq::EMPTY);
     solve_in_place(l, r, Par::Seq, MemStack::new(&mut mem));
-}
-
-/// Factors M = L Lᵀ in place without the pivot floor (false on any non-positive pivot).
-pub(crate) fn factor_exact(m: &mut [f64], n: usize) -> bool {
-    if m.iter().any(|v| !v.is_finite()) {
-        return false;
-    }
-    let a = MatMut::from_column_major_slice_mut(m, n, n);
-    let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
-        n,
-        Par::Seq,
-        Default::default(),
-    ));
-    let stack = MemStack::new(&mut mem);
-    cholesky_in_place(a, Default::default(), Par::Seq, stack, Default::default()).is_ok()
 }
